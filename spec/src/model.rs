@@ -1,0 +1,226 @@
+//! The packing description: raw (as written, before validation) and validated (exact
+//! polynomials in the parameters).
+
+use crate::algebra::Poly;
+use std::fmt;
+
+/// Names that parameters may not take: the material symbols of the expansion.
+pub const RESERVED: [&str; 4] = ["k", "h", "rho", "sqrt"];
+
+/// A packing as written, in TOML or in `packing!`, before any check.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RawPacking {
+    /// The packing's name.
+    pub name: String,
+    /// 2 (in-plane: u1, u2, θ3) or 3 (all six degrees of freedom).
+    pub dim: i64,
+    /// Faces need not tessellate the block (a single-leaf wall in 3D, say).
+    pub open: bool,
+    /// Geometric parameters and their default values (expressions of numbers), metres.
+    pub params: Vec<(String, String)>,
+    /// Block half-sizes along x, y, z (expressions), metres.
+    pub block: Vec<String>,
+    /// One entry per neighbour pair γ.
+    pub contacts: Vec<RawContact>,
+    /// Taylor orders to specialise at compile time (`None`: the default set).
+    pub orders: Option<Vec<i64>>,
+}
+
+/// One neighbour pair γ as written.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RawContact {
+    /// The contact's name.
+    pub name: String,
+    /// Half-vector r from the block centroid to the contact face centroid.
+    pub r: Vec<String>,
+    /// Face normal n (unit).
+    pub n: Vec<String>,
+    /// Face tangent t (unit, ⟂ n); s = n × t.
+    pub t: Vec<String>,
+    /// Face half-sizes b_t, b_s.
+    pub half: Vec<String>,
+}
+
+/// The spatial setting of a packing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Dim {
+    /// In-plane: u1, u2, θ3; s = e3 on every face.
+    Two,
+    /// All six degrees of freedom.
+    Three,
+}
+
+impl Dim {
+    /// Number of spatial components of r, n, t.
+    pub fn components(self) -> usize {
+        match self {
+            Dim::Two => 2,
+            Dim::Three => 3,
+        }
+    }
+
+    /// Number of degrees of freedom per block.
+    pub fn dofs(self) -> usize {
+        match self {
+            Dim::Two => 3,
+            Dim::Three => 6,
+        }
+    }
+}
+
+/// Default Taylor orders specialised at compile time.
+pub const DEFAULT_ORDERS: [u32; 6] = [2, 4, 6, 8, 12, 16];
+
+/// A validated packing: every component an exact polynomial in the parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Packing {
+    /// The packing's name.
+    pub name: String,
+    /// 2D in-plane or 3D.
+    pub dim: Dim,
+    /// Faces need not tessellate the block.
+    pub open: bool,
+    /// Parameters with default values.
+    pub params: Vec<Param>,
+    /// Block half-sizes along x, y, z, metres.
+    pub block: [Poly; 3],
+    /// The neighbour pairs γ.
+    pub contacts: Vec<Contact>,
+    /// Taylor orders to specialise.
+    pub orders: Vec<u32>,
+}
+
+/// A geometric parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// Its name, as used in expressions.
+    pub name: String,
+    /// Its default value, metres.
+    pub default: f64,
+}
+
+/// A validated neighbour pair: vectors in 3D components (z = 0 in 2D).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contact {
+    /// The contact's name.
+    pub name: String,
+    /// Half-vector r, metres.
+    pub r: [Poly; 3],
+    /// Face normal.
+    pub n: [Poly; 3],
+    /// Face tangent.
+    pub t: [Poly; 3],
+    /// s = n × t.
+    pub s: [Poly; 3],
+    /// Half-sizes b_t, b_s, metres.
+    pub half: [Poly; 2],
+}
+
+/// A field of the description, for error messages.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Field {
+    /// `name`
+    Name,
+    /// `dim`
+    Dim,
+    /// `params`, or one parameter.
+    Param(Option<String>),
+    /// `block`
+    Block,
+    /// `contacts` as a whole (tessellation).
+    Contacts,
+    /// A contact's name.
+    ContactName,
+    /// `r`
+    R,
+    /// `n`
+    N,
+    /// `t`
+    T,
+    /// `half`
+    Half,
+    /// `orders`
+    Orders,
+}
+
+impl fmt::Display for Field {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = match self {
+            Field::Name => "name",
+            Field::Dim => "dim",
+            Field::Param(None) => "params",
+            Field::Param(Some(p)) => return write!(f, "params.{p}"),
+            Field::Block => "block",
+            Field::Contacts => "contact",
+            Field::ContactName => "name",
+            Field::R => "r",
+            Field::N => "n",
+            Field::T => "t",
+            Field::Half => "half",
+            Field::Orders => "orders",
+        };
+        write!(f, "{s}")
+    }
+}
+
+/// Where in the description a problem is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Place {
+    /// The contact, by index and name, if the problem is in one.
+    pub contact: Option<(usize, String)>,
+    /// The field.
+    pub field: Field,
+    /// The component (0-based) within the field, if one.
+    pub component: Option<usize>,
+}
+
+impl Place {
+    /// A top-level field.
+    pub fn top(field: Field) -> Self {
+        Place {
+            contact: None,
+            field,
+            component: None,
+        }
+    }
+}
+
+impl fmt::Display for Place {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some((_, name)) = &self.contact {
+            write!(f, "contact `{name}`, ")?;
+        }
+        write!(f, "field `{}`", self.field)?;
+        if let Some(c) = self.component {
+            write!(f, " component {}", c + 1)?;
+        }
+        Ok(())
+    }
+}
+
+/// One validation problem, with its place.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{place}: {message}")]
+pub struct Problem {
+    /// Where it is.
+    pub place: Place,
+    /// What is wrong, in words that name the rule.
+    pub message: String,
+}
+
+/// Every problem found in a description.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", .0.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("\n"))]
+pub struct Problems(pub Vec<Problem>);
+
+impl Packing {
+    /// The default value of every parameter.
+    pub fn defaults(&self) -> Vec<(String, f64)> {
+        self.params.iter().map(|p| (p.name.clone(), p.default)).collect()
+    }
+
+    /// Index of a parameter by name.
+    pub fn param_index(&self, name: &str) -> Option<usize> {
+        self.params.iter().position(|p| p.name == name)
+    }
+}

@@ -1,0 +1,417 @@
+//! The rules that make a packing valid: raw description → validated `Packing`, or every problem
+//! at once. Used by `packing!` at compile time and by the TOML loader at run time.
+
+use crate::algebra::Poly;
+use crate::expr::{Expr, ExprError};
+use crate::model::*;
+
+/// Relative tolerance of the numeric checks (unit length, orthogonality, tessellation).
+pub const TOLERANCE: f64 = 1e-9;
+
+/// Validates a raw description; on failure returns every problem found.
+pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
+    let problems = std::cell::RefCell::new(Vec::new());
+    let push = |place: Place, message: String| problems.borrow_mut().push(Problem { place, message });
+
+    if raw.name.trim().is_empty() {
+        push(Place::top(Field::Name), "the packing needs a name".into());
+    }
+    let dim = match raw.dim {
+        2 => Dim::Two,
+        3 => Dim::Three,
+        d => {
+            push(
+                Place::top(Field::Dim),
+                format!("dim must be 2 (in-plane u1, u2, θ3) or 3 (six DOFs), not {d}"),
+            );
+            Dim::Two
+        }
+    };
+
+    // Parameters: unique names, not reserved, numeric defaults.
+    let mut params: Vec<Param> = Vec::new();
+    for (name, value) in &raw.params {
+        let place = Place::top(Field::Param(Some(name.clone())));
+        if !is_identifier(name) {
+            push(place.clone(), format!("`{name}` is not a valid parameter name"));
+            continue;
+        }
+        if RESERVED.contains(&name.as_str()) {
+            push(place.clone(), format!("`{name}` is reserved (k, h, rho are the material constants)"));
+            continue;
+        }
+        if params.iter().any(|p| &p.name == name) {
+            push(place.clone(), format!("parameter `{name}` is declared twice"));
+            continue;
+        }
+        match Expr::parse(value).map_err(|e| e.to_string()).and_then(|e| {
+            if let Some(n) = e.names().first() {
+                return Err(format!("the default of `{name}` must be a number, not a formula in `{n}`"));
+            }
+            e.eval(&|_| None).ok_or_else(|| format!("the default of `{name}` is not a finite number"))
+        }) {
+            Ok(v) => params.push(Param {
+                name: name.clone(),
+                default: v,
+            }),
+            Err(m) => push(place, m),
+        }
+    }
+    if raw.params.is_empty() {
+        push(Place::top(Field::Param(None)), "declare at least one geometric parameter".into());
+    }
+    let is_param = |n: &str| raw.params.iter().any(|(p, _)| p == n);
+
+    let lower_vec = |exprs: &[String], want: usize, place: Place, what: &str| -> Option<Vec<Poly>> {
+        if exprs.len() != want {
+            push(
+                place.clone(),
+                format!("{what} needs {want} components here, found {}", exprs.len()),
+            );
+            return None;
+        }
+        let mut out = Vec::new();
+        let mut ok = true;
+        for (i, text) in exprs.iter().enumerate() {
+            let component_place = Place {
+                component: Some(i),
+                ..place.clone()
+            };
+            match Expr::parse(text).and_then(|e| e.lower(&is_param)) {
+                Ok(p) => out.push(p),
+                Err(e) => {
+                    ok = false;
+                    push(component_place, expr_message(&e));
+                }
+            }
+        }
+        ok.then_some(out)
+    };
+
+    let block = lower_vec(&raw.block, 3, Place::top(Field::Block), "block (cuboid half-sizes x, y, z)");
+
+    let ncomp = dim.components();
+    let mut contacts = Vec::new();
+    for (ci, c) in raw.contacts.iter().enumerate() {
+        let at = |field: Field| Place {
+            contact: Some((ci, c.name.clone())),
+            field,
+            component: None,
+        };
+        if !is_identifier(&c.name) {
+            push(at(Field::ContactName), format!("`{}` is not a valid contact name", c.name));
+        }
+        if raw.contacts[..ci].iter().any(|o| o.name == c.name) {
+            push(at(Field::ContactName), format!("contact name `{}` is used twice", c.name));
+        }
+        let dims = if ncomp == 2 { "2 (in-plane; s = e3)" } else { "3" };
+        let r = lower_vec(&c.r, ncomp, at(Field::R), &format!("r (dim {})", raw.dim));
+        let n = lower_vec(&c.n, ncomp, at(Field::N), &format!("n (dim {})", raw.dim));
+        let t = lower_vec(&c.t, ncomp, at(Field::T), &format!("t (dim {})", raw.dim));
+        let _ = dims;
+        let half = lower_vec(&c.half, 2, at(Field::Half), "half (b_t, b_s)");
+        if let (Some(r), Some(n), Some(t), Some(half)) = (r, n, t, half) {
+            let pad = |v: Vec<Poly>| -> [Poly; 3] {
+                let mut it = v.into_iter();
+                [
+                    it.next().unwrap_or_default(),
+                    it.next().unwrap_or_default(),
+                    it.next().unwrap_or_default(),
+                ]
+            };
+            let (r, n, t) = (pad(r), pad(n), pad(t));
+            let s = cross(&n, &t);
+            contacts.push(Contact {
+                name: c.name.clone(),
+                r,
+                n,
+                t,
+                s,
+                half: [half[0].clone(), half[1].clone()],
+            });
+        }
+    }
+    if raw.contacts.is_empty() {
+        push(Place::top(Field::Contacts), "declare at least one contact (neighbour pair)".into());
+    }
+
+    let orders = match &raw.orders {
+        None => DEFAULT_ORDERS.to_vec(),
+        Some(list) => {
+            let mut out = Vec::new();
+            for &o in list {
+                if !(0..=200).contains(&o) || o % 2 != 0 {
+                    push(
+                        Place::top(Field::Orders),
+                        format!("order {o} is not an even number from 0 to 200"),
+                    );
+                } else if !out.contains(&(o as u32)) {
+                    out.push(o as u32);
+                }
+            }
+            out
+        }
+    };
+
+    let problems = problems.into_inner();
+    if !problems.is_empty() {
+        return Err(Problems(problems));
+    }
+    let packing = Packing {
+        name: raw.name.clone(),
+        dim,
+        open: raw.open,
+        params,
+        block: block.expect("block validated").try_into().expect("three components"),
+        contacts,
+        orders,
+    };
+    let defaults = packing.defaults();
+    let geometry = check_geometry(&packing, &defaults);
+    if geometry.is_empty() {
+        Ok(packing)
+    } else {
+        Err(Problems(geometry))
+    }
+}
+
+fn expr_message(e: &ExprError) -> String {
+    match e {
+        ExprError::UnknownParameter(n) => format!("unknown parameter `{n}`"),
+        ExprError::Algebra(crate::algebra::AlgebraError::DivisionByZero) => "division by zero".into(),
+        other => other.to_string(),
+    }
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    chars.next().is_some_and(|c| c.is_alphabetic() || c == '_') && chars.all(|c| c.is_alphanumeric() || c == '_')
+}
+
+/// `a × b` for exact 3-vectors.
+pub fn cross(a: &[Poly; 3], b: &[Poly; 3]) -> [Poly; 3] {
+    [
+        a[1].mul(&b[2]).sub(&a[2].mul(&b[1])),
+        a[2].mul(&b[0]).sub(&a[0].mul(&b[2])),
+        a[0].mul(&b[1]).sub(&a[1].mul(&b[0])),
+    ]
+}
+
+/// `a · b` for exact 3-vectors.
+pub fn dot(a: &[Poly; 3], b: &[Poly; 3]) -> Poly {
+    a[0].mul(&b[0]).add(&a[1].mul(&b[1])).add(&a[2].mul(&b[2]))
+}
+
+/// The numeric rules, checked at the given parameter values (the defaults at validation; any
+/// values a user sets at run time): unit, orthogonal frames; r·n > 0; positive sizes; distinct
+/// neighbours; faces that tessellate the block unless the packing is open.
+pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
+    let mut problems = Vec::new();
+    let value = |n: &str| values.iter().find(|(k, _)| k == n).map(|(_, v)| *v).unwrap_or(f64::NAN);
+    let ev = |x: &Poly| x.eval(&value);
+    let ev3 = |v: &[Poly; 3]| [ev(&v[0]), ev(&v[1]), ev(&v[2])];
+    let d3 = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let at = |ci: usize, field: Field| Place {
+        contact: Some((ci, p.contacts[ci].name.clone())),
+        field,
+        component: None,
+    };
+    let fmt = |x: f64| format!("{x:.6}");
+
+    let block = ev3(&p.block);
+    for (i, h) in block.iter().enumerate() {
+        if !(h.is_finite() && *h > 0.0) {
+            problems.push(Problem {
+                place: Place {
+                    component: Some(i),
+                    ..Place::top(Field::Block)
+                },
+                message: format!("block half-size must be positive, is {h} here"),
+            });
+        }
+    }
+    let volume = 8.0 * block[0] * block[1] * block[2];
+
+    let mut rs: Vec<[f64; 3]> = Vec::new();
+    let mut tessellation = 0.0;
+    for (ci, c) in p.contacts.iter().enumerate() {
+        let (r, n, t) = (ev3(&c.r), ev3(&c.n), ev3(&c.t));
+        let nn = d3(n, n).sqrt();
+        let tt = d3(t, t).sqrt();
+        if !((nn - 1.0).abs() <= TOLERANCE) {
+            problems.push(Problem {
+                place: at(ci, Field::N),
+                message: format!("n must be a unit vector; |n| = {} here", fmt(nn)),
+            });
+        }
+        if !((tt - 1.0).abs() <= TOLERANCE) {
+            problems.push(Problem {
+                place: at(ci, Field::T),
+                message: format!("t must be a unit vector; |t| = {} here", fmt(tt)),
+            });
+        }
+        let nt = d3(n, t);
+        if !(nt.abs() <= TOLERANCE) {
+            problems.push(Problem {
+                place: at(ci, Field::T),
+                message: format!("t must be orthogonal to n; n·t = {} here", fmt(nt)),
+            });
+        }
+        let rn = d3(r, n);
+        if !(rn > 0.0) {
+            problems.push(Problem {
+                place: at(ci, Field::R),
+                message: format!(
+                    "r·n must be positive (n points from the block to the neighbour); r·n = {rn} here"
+                ),
+            });
+        }
+        let half = [ev(&c.half[0]), ev(&c.half[1])];
+        for (i, b) in half.iter().enumerate() {
+            if !(b.is_finite() && *b > 0.0) {
+                problems.push(Problem {
+                    place: Place {
+                        component: Some(i),
+                        ..at(ci, Field::Half)
+                    },
+                    message: format!(
+                        "contact half-size {} must be positive, is {b} here",
+                        if i == 0 { "b_t" } else { "b_s" }
+                    ),
+                });
+            }
+        }
+        let scale = d3(r, r).sqrt();
+        for (oi, o) in rs.iter().enumerate() {
+            let same = (0..3).map(|k| (r[k] - o[k]).abs()).fold(0.0, f64::max) <= TOLERANCE * scale;
+            let opposite = (0..3).map(|k| (r[k] + o[k]).abs()).fold(0.0, f64::max) <= TOLERANCE * scale;
+            if same || opposite {
+                problems.push(Problem {
+                    place: at(ci, Field::R),
+                    message: format!(
+                        "describes the {} neighbour as contact `{}` (each pair γ± once; γ− is implied at −r)",
+                        if same { "same" } else { "opposite" },
+                        p.contacts[oi].name
+                    ),
+                });
+            }
+        }
+        rs.push(r);
+        tessellation += 4.0 * half[0] * half[1] * rn;
+    }
+
+    if !p.open && problems.is_empty() {
+        // 2D: prisms over the faces fill the block, Σ 4 b_t b_s (r·n) = V; 3D: pyramids,
+        // (2/3) Σ 4 b_t b_s (r·n) = V.
+        let filled = match p.dim {
+            Dim::Two => tessellation,
+            Dim::Three => tessellation * 2.0 / 3.0,
+        };
+        if !((filled - volume).abs() <= TOLERANCE * volume) {
+            let rule = match p.dim {
+                Dim::Two => "Σ_γ 4 b_t b_s (r·n)",
+                Dim::Three => "(2/3) Σ_γ 4 b_t b_s (r·n)",
+            };
+            problems.push(Problem {
+                place: Place::top(Field::Contacts),
+                message: format!(
+                    "contact faces do not tessellate the block: {rule} = {filled:.6e} but the block volume is {volume:.6e} (mark the packing `open` if that is intended)"
+                ),
+            });
+        }
+    }
+    problems
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn running_bond() -> RawPacking {
+        let v = |xs: &[&str]| xs.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        RawPacking {
+            name: "running-bond".into(),
+            dim: 2,
+            open: false,
+            params: vec![("a1".into(), "0.03".into()), ("a2".into(), "0.015".into()), ("b".into(), "0.02".into())],
+            block: v(&["a1", "a2", "b"]),
+            contacts: vec![
+                RawContact { name: "head".into(), r: v(&["a1", "0"]), n: v(&["1", "0"]), t: v(&["0", "1"]), half: v(&["a2", "b"]) },
+                RawContact { name: "bed_right".into(), r: v(&["a1/2", "a2"]), n: v(&["0", "1"]), t: v(&["-1", "0"]), half: v(&["a1/2", "b"]) },
+                RawContact { name: "bed_left".into(), r: v(&["-a1/2", "a2"]), n: v(&["0", "1"]), t: v(&["-1", "0"]), half: v(&["a1/2", "b"]) },
+            ],
+            orders: None,
+        }
+    }
+
+    fn messages(raw: &RawPacking) -> Vec<String> {
+        match validate(raw) {
+            Ok(_) => vec![],
+            Err(Problems(ps)) => ps.iter().map(|p| p.to_string()).collect(),
+        }
+    }
+
+    #[test]
+    fn the_running_bond_is_valid() {
+        let p = validate(&running_bond()).unwrap();
+        assert_eq!(p.contacts.len(), 3);
+        assert_eq!(p.contacts[0].s[2], Poly::int(1));
+    }
+
+    #[test]
+    fn every_rule_names_its_place() {
+        let mut raw = running_bond();
+        raw.contacts[0].r[0] = "a3".into();
+        assert_eq!(messages(&raw), vec!["contact `head`, field `r` component 1: unknown parameter `a3`"]);
+
+        let mut raw = running_bond();
+        raw.contacts[1].n = vec!["0".into(), "2".into()];
+        assert!(messages(&raw)[0].contains("contact `bed_right`, field `n`: n must be a unit vector"));
+
+        let mut raw = running_bond();
+        raw.contacts[1].t = vec!["1".into(), "1".into()];
+        let m = messages(&raw);
+        assert!(m.iter().any(|m| m.contains("t must be a unit vector")), "{m:?}");
+        assert!(m.iter().any(|m| m.contains("t must be orthogonal to n")), "{m:?}");
+
+        let mut raw = running_bond();
+        raw.contacts[0].n = vec!["-1".into(), "0".into()];
+        assert!(messages(&raw)[0].contains("r·n must be positive"));
+
+        let mut raw = running_bond();
+        raw.contacts[0].half[0] = "-a2".into();
+        assert!(messages(&raw)[0].contains("half-size b_t must be positive"));
+
+        let mut raw = running_bond();
+        raw.block[2] = "0".into();
+        assert!(messages(&raw)[0].contains("block half-size must be positive"));
+
+        let mut raw = running_bond();
+        raw.contacts[2].r = vec!["-a1/2".into(), "-a2".into()];
+        raw.contacts[2].n = vec!["0".into(), "-1".into()];
+        assert!(messages(&raw)[0].contains("opposite neighbour as contact `bed_right`"));
+
+        let mut raw = running_bond();
+        raw.contacts.pop();
+        assert!(messages(&raw)[0].contains("do not tessellate"));
+        raw.open = true;
+        assert!(messages(&raw).is_empty());
+
+        let mut raw = running_bond();
+        raw.contacts[0].r = vec!["a1".into()];
+        assert!(messages(&raw)[0].contains("r (dim 2) needs 2 components here, found 1"));
+
+        let mut raw = running_bond();
+        raw.contacts[0].half[1] = "b/(a1 - a1)".into();
+        assert_eq!(messages(&raw), vec!["contact `head`, field `half` component 2: division by zero"]);
+    }
+
+    #[test]
+    fn all_problems_are_reported_at_once() {
+        let mut raw = running_bond();
+        raw.contacts[0].r[0] = "a3".into();
+        raw.contacts[1].half[0] = "q".into();
+        raw.dim = 4;
+        assert_eq!(messages(&raw).len(), 3);
+    }
+}

@@ -1,0 +1,1 @@
+//! Eigen-solver (in progress).

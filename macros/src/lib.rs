@@ -1,1 +1,36 @@
-extern crate proc_macro;
+//! `packing!`: declare a block packing in Rust source; at compile time it is validated (every
+//! problem reported at once, at the offending tokens) and expanded into a type with
+//! straight-line code for its stiffness blocks, continuum tensors and characteristic matrices.
+//!
+//! Stages: parse (tokens → the shared raw description) → validate (the shared rules of
+//! `continuumnize-spec`) → expand exactly (symbolic) → emit (`quote!`).
+
+mod emit;
+mod parse;
+
+use proc_macro::TokenStream;
+
+/// Declares a packing type; see the crate documentation of `continuumnize` for the syntax.
+#[proc_macro]
+pub fn packing(input: TokenStream) -> TokenStream {
+    let input = syn::parse_macro_input!(input as parse::Input);
+    match continuumnize_spec::validate(&input.raw) {
+        Ok(p) => emit::expand(&input, &p).into(),
+        Err(continuumnize_spec::Problems(problems)) => {
+            let mut errors = problems.iter().map(|pr| {
+                let tokens = input.spans.tokens(&pr.place);
+                syn::Error::new_spanned(tokens, format!("{}: {}", pr.place, pr.message))
+            });
+            let mut all = errors.next().expect("at least one problem");
+            for e in errors {
+                all.combine(e);
+            }
+            // Still declare the type, so that one mistake does not cascade into others.
+            let attrs = &input.attrs;
+            let vis = &input.vis;
+            let ident = &input.ident;
+            let err = all.to_compile_error();
+            quote::quote!(#err #(#attrs)* #vis struct #ident;).into()
+        }
+    }
+}

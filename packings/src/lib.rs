@@ -1,1 +1,57 @@
+//! Built-in packings, declared with `packing!`; each has a TOML twin in `packings/toml/`.
 
+// The generated code names `::continuumnize`; here that is the runtime itself.
+extern crate continuumnize_runtime as continuumnize;
+
+use continuumnize_macros::packing;
+use continuumnize_runtime::Packing;
+
+packing! {
+    /// Running (stretcher) bond of the paper's Fig. 2: bricks 2a1 × 2a2 × 2b, each course
+    /// shifted by half a brick. Defaults: the paper's 60 × 30 × 40 mm bricks.
+    pub RunningBond {
+        name: "running-bond",
+        dim: 2,
+        params: { a1 = 0.03, a2 = 0.015, b = 0.02 },
+        block: cuboid(a1, a2, b),
+        contacts: {
+            head:      { r: [a1, 0],     n: [1, 0], t: [0, 1],  half: [a2, b] },
+            bed_right: { r: [a1/2, a2],  n: [0, 1], t: [-1, 0], half: [a1/2, b] },
+            bed_left:  { r: [-a1/2, a2], n: [0, 1], t: [-1, 0], half: [a1/2, b] },
+        },
+    }
+}
+
+packing! {
+    /// Stack bond: bricks 2a1 × 2a2 × 2b in aligned columns (continuous head joints).
+    pub StackBond {
+        name: "stack-bond",
+        dim: 2,
+        params: { a1 = 0.03, a2 = 0.015, b = 0.02 },
+        block: cuboid(a1, a2, b),
+        contacts: {
+            head: { r: [a1, 0], n: [1, 0], t: [0, 1],  half: [a2, b] },
+            bed:  { r: [0, a2], n: [0, 1], t: [-1, 0], half: [a1, b] },
+        },
+    }
+}
+
+/// The TOML twin of each built-in packing, by name.
+pub const TOML_TWINS: &[(&str, &str)] = &[
+    ("running-bond", include_str!("../toml/running-bond.toml")),
+    ("stack-bond", include_str!("../toml/stack-bond.toml")),
+];
+
+/// Names of the built-in packings.
+pub fn names() -> Vec<&'static str> {
+    TOML_TWINS.iter().map(|(n, _)| *n).collect()
+}
+
+/// A built-in packing by name.
+pub fn builtin(name: &str) -> Option<Box<dyn Packing>> {
+    match name {
+        "running-bond" => Some(Box::new(RunningBond)),
+        "stack-bond" => Some(Box::new(StackBond)),
+        _ => None,
+    }
+}

@@ -1,6 +1,21 @@
 //! The continuumnize runtime: numeric packings, continuum tensors, characteristic matrices and
 //! their Hermitian solve, long-wave velocities, the RBSM simulator, and reports.
 
+pub mod characteristic;
+pub mod dispersion;
 pub mod eigen;
+pub mod label;
 pub mod output;
+pub mod packing;
+pub mod packing_file;
 pub mod plot;
+pub mod tensors;
+pub mod velocities;
+
+pub use characteristic::{Assembly, Model, Specialised};
+pub use continuumnize_spec as spec;
+pub use dispersion::{AssemblyPath, Branch, Dispersion, DispersionError, Point, Status};
+pub use label::Label;
+pub use nalgebra;
+pub use packing::{ContactBlocks, Dim, Discrete, Interpreted, Material, Packing, PackingError, Params};
+pub use tensors::{Tensor, TensorValue, Tensors};

@@ -1,0 +1,400 @@
+//! Dispersion ω(ξ) of a packing for any continuum model: every branch with ω², mode shape,
+//! label, group velocity and stability, and branch tracking along a path of ξ.
+//!
+//! The generalised problem R(ξ) Y = ω² M Y is mass-normalised to A = M^{-1/2} R M^{-1/2} and
+//! solved with the graded Jacobi solver of [`crate::eigen`], which keeps every eigenvalue to
+//! high relative accuracy: at ξa = 1e-8 the acoustic ω² is ~1e-16 of the spin ω² and still has
+//! full digits, because each entry of R is computed to full relative accuracy (sin², Taylor sums
+//! by recurrence) and Jacobi does not mix the scales.
+
+use crate::characteristic::{Assembly, Model, assemble};
+use crate::eigen::{EigenError, sym_eigen};
+use crate::label::{Label, dominant, shares};
+use crate::packing::{Dim, Discrete, Material, Packing, PackingError, Params, dof_map};
+use crate::velocities::{VelocityError, direction, long_waves};
+use nalgebra::{SMatrix, Vector3};
+
+/// Which code assembles the characteristic matrix.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum AssemblyPath {
+    /// Specialised code where the packing has it for the model, otherwise generic.
+    #[default]
+    Auto,
+    /// Always the generic interpreter.
+    Generic,
+    /// Only specialised code (an error where there is none).
+    Specialised,
+}
+
+/// Whether a branch is physically admissible.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// ω² ≥ 0.
+    Stable,
+    /// ω² < 0: the truncated model is not positive definite here.
+    Unstable,
+}
+
+impl Status {
+    /// Lower-case name as in CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Stable => "stable",
+            Status::Unstable => "unstable",
+        }
+    }
+}
+
+/// One branch at one wave vector.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Branch {
+    /// Tracked branch index (ascending ω² at the first point of a path).
+    pub index: usize,
+    /// ω², rad²/s²; negative when unstable.
+    pub omega2: f64,
+    /// p, s, r (2D); also f, t in 3D.
+    pub label: Label,
+    /// Kinetic-energy shares (p, s, f, r, t).
+    pub shares: [f64; 5],
+    /// Mode over the kept DOFs as (re, im): translations real, rotations imaginary
+    /// (convention e^{+iξ·x}); mass-normalised (X^H M X = 1), kg^{-1/2}.
+    pub mode: Vec<(f64, f64)>,
+    /// Group velocity ∇_ξ ω, m/s; `None` when ω² ≤ 0 away from ξ = 0.
+    pub group_velocity: Option<[f64; 3]>,
+    /// Stable or unstable.
+    pub status: Status,
+    /// Mass-weighted real eigenvector (for tracking).
+    #[serde(skip)]
+    pub y: Vec<f64>,
+}
+
+impl Branch {
+    /// ω, rad/s, if stable.
+    pub fn omega(&self) -> Option<f64> {
+        (self.status == Status::Stable).then(|| self.omega2.max(0.0).sqrt())
+    }
+}
+
+/// All branches at one wave vector ξ = ξ (cos θ, sin θ).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Point {
+    /// Wave number ξ, rad/m.
+    pub xi: f64,
+    /// Direction θ, radians from x.
+    pub theta: f64,
+    /// Branches, by tracked index.
+    pub branches: Vec<Branch>,
+}
+
+/// Why a dispersion point cannot be computed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DispersionError {
+    /// The packing or material is invalid.
+    #[error(transparent)]
+    Packing(#[from] PackingError),
+    /// The model's matrix overflows (a high Taylor order far beyond the zone).
+    #[error("the characteristic matrix of {model} is not finite at ξ = {xi} rad/m (the Taylor polynomial overflows)")]
+    Overflow {
+        /// The model.
+        model: Model,
+        /// The wave number.
+        xi: f64,
+    },
+    /// The eigen-solver did not converge.
+    #[error("eigen-solver: {0}")]
+    Eigen(#[from] EigenError),
+    /// Long-wave limit unavailable.
+    #[error(transparent)]
+    Velocity(#[from] VelocityError),
+    /// No specialised code for this model.
+    #[error("packing `{packing}` has no specialised code for {model}")]
+    NotSpecialised {
+        /// The packing.
+        packing: String,
+        /// The model.
+        model: Model,
+    },
+    /// A wave number or direction that is not finite.
+    #[error("wave number and direction must be finite, got ξ = {xi}, θ = {theta}")]
+    NotFinite {
+        /// ξ.
+        xi: f64,
+        /// θ.
+        theta: f64,
+    },
+}
+
+/// A dispersion solver for one packing at fixed parameters and material.
+pub struct Dispersion<'a> {
+    packing: &'a dyn Packing,
+    discrete: Discrete,
+    inv_sqrt_mass: Vec<f64>,
+    path: AssemblyPath,
+}
+
+impl<'a> Dispersion<'a> {
+    /// Checks parameters and material, and evaluates the discrete model once.
+    pub fn new(packing: &'a dyn Packing, params: &Params, material: &Material) -> Result<Self, DispersionError> {
+        let discrete = packing.checked_discrete(params, material)?;
+        let inv_sqrt_mass = discrete.dof_masses().iter().map(|m| 1.0 / m.sqrt()).collect();
+        Ok(Dispersion {
+            packing,
+            discrete,
+            inv_sqrt_mass,
+            path: AssemblyPath::Auto,
+        })
+    }
+
+    /// Chooses the assembly path.
+    pub fn with_path(mut self, path: AssemblyPath) -> Self {
+        self.path = path;
+        self
+    }
+
+    /// The discrete model.
+    pub fn discrete(&self) -> &Discrete {
+        &self.discrete
+    }
+
+    /// The characteristic matrix R(ξ) (2D packings).
+    pub fn assemble2(&self, model: Model, xi: &Vector3<f64>, grad: bool) -> Result<Assembly<3>, DispersionError> {
+        if self.path != AssemblyPath::Generic
+            && let Some(s) = self.packing.specialised()
+            && let Some(a) = s.assemble2(&self.discrete, model, xi, grad)
+        {
+            return Ok(a);
+        }
+        self.fallback(model)?;
+        Ok(assemble::<3>(&self.discrete, model, xi, grad))
+    }
+
+    /// The characteristic matrix R(ξ) (3D packings).
+    pub fn assemble3(&self, model: Model, xi: &Vector3<f64>, grad: bool) -> Result<Assembly<6>, DispersionError> {
+        if self.path != AssemblyPath::Generic
+            && let Some(s) = self.packing.specialised()
+            && let Some(a) = s.assemble3(&self.discrete, model, xi, grad)
+        {
+            return Ok(a);
+        }
+        self.fallback(model)?;
+        Ok(assemble::<6>(&self.discrete, model, xi, grad))
+    }
+
+    fn fallback(&self, model: Model) -> Result<(), DispersionError> {
+        if self.path == AssemblyPath::Specialised {
+            return Err(DispersionError::NotSpecialised {
+                packing: self.packing.description().name.clone(),
+                model,
+            });
+        }
+        Ok(())
+    }
+
+    /// Every branch at ξ (rad/m) in direction θ (radians), ascending ω².
+    pub fn solve(&self, model: Model, theta: f64, xi: f64) -> Result<Point, DispersionError> {
+        if !(xi.is_finite() && theta.is_finite()) {
+            return Err(DispersionError::NotFinite { xi, theta });
+        }
+        let e = direction(theta);
+        let k = e * xi;
+        let branches = match self.discrete.dim {
+            Dim::Two => {
+                let a = self.assemble2(model, &k, true)?;
+                self.branches::<3>(model, &a, theta, xi)?
+            }
+            Dim::Three => {
+                let a = self.assemble3(model, &k, true)?;
+                self.branches::<6>(model, &a, theta, xi)?
+            }
+        };
+        Ok(Point { xi, theta, branches })
+    }
+
+    /// ω² only, ascending, without modes, labels or group velocities (the cheapest solve).
+    pub fn omega2(&self, model: Model, theta: f64, xi: f64) -> Result<Vec<f64>, DispersionError> {
+        let k = direction(theta) * xi;
+        Ok(match self.discrete.dim {
+            Dim::Two => {
+                let a = self.assemble2(model, &k, false)?;
+                sym_eigen(&self.scaled::<3>(model, &a.r, xi)?)?.values.to_vec()
+            }
+            Dim::Three => {
+                let a = self.assemble3(model, &k, false)?;
+                sym_eigen(&self.scaled::<6>(model, &a.r, xi)?)?.values.to_vec()
+            }
+        })
+    }
+
+    fn scaled<const N: usize>(&self, model: Model, r: &SMatrix<f64, N, N>, xi: f64) -> Result<SMatrix<f64, N, N>, DispersionError> {
+        let s = &self.inv_sqrt_mass;
+        let a = SMatrix::<f64, N, N>::from_fn(|i, j| r[(i, j)] * s[i] * s[j]);
+        if a.iter().any(|v| !v.is_finite()) {
+            return Err(DispersionError::Overflow { model, xi });
+        }
+        Ok(a)
+    }
+
+    fn branches<const N: usize>(&self, model: Model, a: &Assembly<N>, theta: f64, xi: f64) -> Result<Vec<Branch>, DispersionError> {
+        let scaled = self.scaled::<N>(model, &a.r, xi)?;
+        let eig = sym_eigen(&scaled)?;
+        let map = dof_map(self.discrete.dim);
+        let e = direction(theta);
+        let s = &self.inv_sqrt_mass;
+        let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut out = Vec::with_capacity(N);
+        let mut acoustic_at_zero = Vec::new();
+        for col in 0..N {
+            let mut lambda = eig.values[col];
+            let y: Vec<f64> = (0..N).map(|i| eig.vectors[(i, col)]).collect();
+            // A PSD model can only be negative by rounding of an exact zero.
+            if model.is_psd() && lambda < 0.0 && -lambda <= 64.0 * f64::EPSILON * largest {
+                lambda = 0.0;
+            }
+            if xi == 0.0 && lambda == 0.0 {
+                acoustic_at_zero.push(out.len());
+            }
+            out.push(self.make_branch(model, a, y, lambda, &e, map, s, xi));
+        }
+        if !acoustic_at_zero.is_empty() {
+            self.replace_with_long_waves(&mut out, &acoustic_at_zero, theta)?;
+        }
+        Ok(out)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn make_branch<const N: usize>(
+        &self,
+        _model: Model,
+        a: &Assembly<N>,
+        mut y: Vec<f64>,
+        lambda: f64,
+        e: &Vector3<f64>,
+        map: &[usize],
+        s: &[f64],
+        xi: f64,
+    ) -> Branch {
+        // Sign: the largest mass-weighted component positive.
+        let big = y.iter().copied().fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m });
+        if big < 0.0 {
+            y.iter_mut().for_each(|v| *v = -*v);
+        }
+        let (mut u, mut w) = (Vector3::zeros(), Vector3::zeros());
+        for (i, &g) in map.iter().enumerate() {
+            if g < 3 { u[g] = y[i] } else { w[g - 3] = y[i] }
+        }
+        let sh = shares(&u, &w, e);
+        let label = dominant(&sh);
+        let yy: Vec<f64> = (0..N).map(|i| y[i] * s[i]).collect();
+        let mode = map
+            .iter()
+            .zip(&yy)
+            .map(|(&g, &v)| if g < 3 { (v, 0.0) } else { (0.0, v) })
+            .collect();
+        let status = if lambda < 0.0 { Status::Unstable } else { Status::Stable };
+        let group_velocity = (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
+            let omega = lambda.sqrt();
+            std::array::from_fn(|k| {
+                let g = &a.grad[k];
+                let mut q = 0.0;
+                for i in 0..N {
+                    for j in 0..N {
+                        q += yy[i] * g[(i, j)] * yy[j];
+                    }
+                }
+                if omega > 0.0 { q / (2.0 * omega) } else { 0.0 }
+            })
+        });
+        Branch {
+            index: 0,
+            omega2: lambda,
+            label,
+            shares: sh,
+            mode,
+            group_velocity,
+            status,
+            y,
+        }
+    }
+
+    /// At ξ = 0 the acoustic eigenvectors are any basis of the translations; use the long-wave
+    /// modes of the direction instead, with their group velocities.
+    fn replace_with_long_waves(&self, out: &mut [Branch], slots: &[usize], theta: f64) -> Result<(), DispersionError> {
+        let waves = long_waves(&self.discrete, theta)?;
+        let map = dof_map(self.discrete.dim);
+        let h = 1e-5;
+        let plus = long_waves(&self.discrete, theta + h)?;
+        let minus = long_waves(&self.discrete, theta - h)?;
+        let e = direction(theta);
+        let across = Vector3::new(-e.y, e.x, 0.0);
+        let m = self.discrete.mass;
+        for (slot, (k, w)) in slots.iter().zip(waves.iter().enumerate()) {
+            let b = &mut out[*slot];
+            let ntr = map.iter().filter(|g| **g < 3).count();
+            let mut y = vec![0.0; map.len()];
+            y[..ntr].copy_from_slice(&w.mode[..ntr]);
+            let mut u = Vector3::zeros();
+            for i in 0..ntr {
+                u[i] = w.mode[i];
+            }
+            b.shares = shares(&u, &Vector3::zeros(), &e);
+            b.label = w.label;
+            b.mode = y.iter().map(|v| (v / m.sqrt(), 0.0)).collect();
+            let dc = (plus[k].velocity - minus[k].velocity) / (2.0 * h);
+            let v = w.velocity * e + dc * across;
+            b.group_velocity = Some([v.x, v.y, v.z]);
+            b.y = y;
+        }
+        Ok(())
+    }
+
+    /// Tracked dispersion along a ray θ over the wave numbers `xis` (rad/m): branch indices
+    /// follow the mode shape by continuity, not by sorting.
+    pub fn sweep(&self, model: Model, theta: f64, xis: &[f64]) -> Result<Vec<Point>, DispersionError> {
+        let mut out: Vec<Point> = Vec::with_capacity(xis.len());
+        for &xi in xis {
+            let mut p = self.solve(model, theta, xi)?;
+            match out.last() {
+                None => p.branches.iter_mut().enumerate().for_each(|(i, b)| b.index = i),
+                Some(prev) => track(&prev.branches, &mut p.branches),
+            }
+            p.branches.sort_by_key(|b| b.index);
+            out.push(p);
+        }
+        Ok(out)
+    }
+}
+
+/// Assigns to `next` the indices of `prev` that maximise the total mode overlap.
+pub fn track(prev: &[Branch], next: &mut [Branch]) {
+    let n = prev.len();
+    let overlap: Vec<Vec<f64>> = prev
+        .iter()
+        .map(|p| next.iter().map(|q| p.y.iter().zip(&q.y).map(|(a, b)| a * b).sum::<f64>().abs()).collect())
+        .collect();
+    let mut perm: Vec<usize> = (0..n).collect();
+    let mut best = perm.clone();
+    let mut best_score = f64::NEG_INFINITY;
+    permute(&mut perm, 0, &mut |p| {
+        let score: f64 = (0..n).map(|i| overlap[i][p[i]]).sum();
+        if score > best_score + 1e-12 {
+            best_score = score;
+            best.copy_from_slice(p);
+        }
+    });
+    for (i, &j) in best.iter().enumerate() {
+        next[j].index = prev[i].index;
+    }
+}
+
+fn permute(p: &mut Vec<usize>, k: usize, f: &mut dyn FnMut(&[usize])) {
+    if k == p.len() {
+        f(p);
+        return;
+    }
+    for i in k..p.len() {
+        p.swap(k, i);
+        permute(p, k + 1, f);
+        p.swap(k, i);
+    }
+}

@@ -1,0 +1,76 @@
+//! Branch labels from the polarisation: the share of kinetic energy along ξ (p), across ξ in
+//! the plane (s), out of the plane (f, 3D), in rotation about z (r), in rotation about the
+//! in-plane axes (t, 3D).
+
+use nalgebra::Vector3;
+use std::fmt;
+
+/// A branch label.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Label {
+    /// Pressure: translation along ξ.
+    P,
+    /// Shear: in-plane translation across ξ.
+    S,
+    /// Flexural: out-of-plane translation (3D).
+    F,
+    /// Rotation about z (the in-plane spin).
+    R,
+    /// Rotation about an in-plane axis: twist and tilt (3D).
+    T,
+}
+
+impl Label {
+    /// Lower-case name as in CSV and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Label::P => "p",
+            Label::S => "s",
+            Label::F => "f",
+            Label::R => "r",
+            Label::T => "t",
+        }
+    }
+
+    /// Every label, in share order.
+    pub const ALL: [Label; 5] = [Label::P, Label::S, Label::F, Label::R, Label::T];
+}
+
+impl fmt::Display for Label {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl serde::Serialize for Label {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+/// Kinetic-energy shares (p, s, f, r, t), summing to one, of a mode given by its
+/// mass-weighted amplitudes: translations `u` (√m·|U|) and rotations `w` (√I·|Θ|, per axis).
+pub fn shares(u: &Vector3<f64>, w: &Vector3<f64>, along: &Vector3<f64>) -> [f64; 5] {
+    let across = Vector3::new(-along.y, along.x, 0.0);
+    let p = u.dot(along).powi(2);
+    let s = u.dot(&across).powi(2);
+    let f = u.z * u.z;
+    let r = w.z * w.z;
+    let t = w.x * w.x + w.y * w.y;
+    let total = p + s + f + r + t;
+    if total == 0.0 {
+        return [0.0; 5];
+    }
+    [p / total, s / total, f / total, r / total, t / total]
+}
+
+/// The label with the largest share.
+pub fn dominant(shares: &[f64; 5]) -> Label {
+    let mut best = 0;
+    for i in 1..5 {
+        if shares[i] > shares[best] {
+            best = i;
+        }
+    }
+    Label::ALL[best]
+}

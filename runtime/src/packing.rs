@@ -1,0 +1,327 @@
+//! Numeric packings: parameters, material, the evaluated discrete model (contact stiffness
+//! blocks, block mass and inertia), and the `Packing` trait that `packing!` types and the
+//! generic TOML interpreter both implement.
+
+use crate::tensors::TensorValue;
+use continuumnize_spec as spec;
+use nalgebra::{Matrix3, Vector3};
+use std::sync::Arc;
+
+pub use spec::Dim;
+
+/// Material constants of the contact springs and the blocks.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Material {
+    /// Block density ρ, kg/m³.
+    pub rho: f64,
+    /// Normal spring stiffness k per unit area, N/m³.
+    pub k: f64,
+    /// Tangential spring stiffness h per unit area, N/m³.
+    pub h: f64,
+}
+
+impl Material {
+    /// The paper's section 3.1 case: ρ = 1850 kg/m³, k = 5.12e11 N/m³, h = 2.22e11 N/m³.
+    pub const PAPER: Material = Material {
+        rho: 1850.0,
+        k: 5.12e11,
+        h: 2.22e11,
+    };
+
+    /// Checks that every constant is positive and finite.
+    pub fn check(&self) -> Result<(), PackingError> {
+        for (name, v) in [("rho", self.rho), ("k", self.k), ("h", self.h)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(PackingError::Material { name, value: v });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why a numeric packing cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PackingError {
+    /// A material constant is not positive.
+    #[error("material constant `{name}` must be positive and finite, got {value}")]
+    Material {
+        /// `rho`, `k` or `h`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A parameter name the packing does not declare.
+    #[error("packing `{packing}` has no parameter `{name}` (it has: {known})")]
+    UnknownParameter {
+        /// The packing.
+        packing: String,
+        /// The name given.
+        name: String,
+        /// The declared names.
+        known: String,
+    },
+    /// A parameter value that is not finite.
+    #[error("parameter `{name}` must be a finite number, got {value}")]
+    BadParameter {
+        /// The name.
+        name: String,
+        /// The value.
+        value: f64,
+    },
+    /// The geometry is invalid at these parameter values.
+    #[error("{0}")]
+    Geometry(spec::Problems),
+}
+
+/// Values of a packing's geometric parameters, metres, in declaration order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    names: Vec<String>,
+    values: Vec<f64>,
+    packing: String,
+}
+
+impl Params {
+    /// The declared defaults.
+    pub fn defaults(desc: &spec::Packing) -> Self {
+        Params {
+            names: desc.params.iter().map(|p| p.name.clone()).collect(),
+            values: desc.params.iter().map(|p| p.default).collect(),
+            packing: desc.name.clone(),
+        }
+    }
+
+    /// Sets one parameter by name.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), PackingError> {
+        let Some(i) = self.names.iter().position(|n| n == name) else {
+            return Err(PackingError::UnknownParameter {
+                packing: self.packing.clone(),
+                name: name.to_string(),
+                known: self.names.join(", "),
+            });
+        };
+        if !value.is_finite() {
+            return Err(PackingError::BadParameter {
+                name: name.to_string(),
+                value,
+            });
+        }
+        self.values[i] = value;
+        Ok(())
+    }
+
+    /// A parameter's value by name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.names.iter().position(|n| n == name).map(|i| self.values[i])
+    }
+
+    /// Values in declaration order.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Names in declaration order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// (name, value) pairs.
+    pub fn pairs(&self) -> Vec<(String, f64)> {
+        self.names.iter().cloned().zip(self.values.iter().copied()).collect()
+    }
+
+    /// Every parameter multiplied by `factor` (all lengths scaled).
+    pub fn scaled(&self, factor: f64) -> Self {
+        let mut out = self.clone();
+        out.values.iter_mut().for_each(|v| *v *= factor);
+        out
+    }
+}
+
+/// One neighbour pair γ, evaluated: geometry and stiffness blocks in 3D components.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactBlocks {
+    /// The contact's name.
+    pub name: String,
+    /// Half-vector r to the face centroid, m (the neighbour sits at 2r).
+    pub r: Vector3<f64>,
+    /// K, N/m.
+    pub k: Matrix3<f64>,
+    /// K̂, N.
+    pub k_hat: Matrix3<f64>,
+    /// K̄, N·m.
+    pub k_bar: Matrix3<f64>,
+    /// K̿, N·m.
+    pub k_bbar: Matrix3<f64>,
+    /// The face frame n, t, s (unit vectors).
+    pub frame: [Vector3<f64>; 3],
+    /// Spring stiffness of the face along n, t, s: 4 b_t b_s (k, h, h), N/m.
+    pub springs: [f64; 3],
+}
+
+/// The discrete model of a packing at given parameters and material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Discrete {
+    /// 2D in-plane or 3D.
+    pub dim: Dim,
+    /// Block volume V_b, m³.
+    pub volume: f64,
+    /// Block mass m, kg.
+    pub mass: f64,
+    /// Principal moments of inertia about x, y, z, kg·m².
+    pub inertia: Vector3<f64>,
+    /// The neighbour pairs.
+    pub contacts: Vec<ContactBlocks>,
+}
+
+impl Discrete {
+    /// The global DOF indices (0..3 translations, 3..6 rotations) this dimension keeps.
+    pub fn dof_map(&self) -> &'static [usize] {
+        dof_map(self.dim)
+    }
+
+    /// Mass (or inertia) of each kept DOF, kg or kg·m².
+    pub fn dof_masses(&self) -> Vec<f64> {
+        self.dof_map()
+            .iter()
+            .map(|&g| if g < 3 { self.mass } else { self.inertia[g - 3] })
+            .collect()
+    }
+
+    /// The largest |r| over contacts, m.
+    pub fn max_r(&self) -> f64 {
+        self.contacts.iter().map(|c| c.r.norm()).fold(0.0, f64::max)
+    }
+}
+
+/// The global DOF indices kept in a dimension: (u1, u2, θ3) in 2D, all six in 3D.
+pub fn dof_map(dim: Dim) -> &'static [usize] {
+    match dim {
+        Dim::Two => &[0, 1, 5],
+        Dim::Three => &[0, 1, 2, 3, 4, 5],
+    }
+}
+
+/// A packing: either a `packing!` type (specialised code) or an interpreted description.
+pub trait Packing: Send + Sync {
+    /// The validated description (names, parameters, contacts as exact formulas).
+    fn description(&self) -> &spec::Packing;
+
+    /// The discrete model at these parameters and material.
+    fn discrete(&self, params: &Params, material: &Material) -> Discrete;
+
+    /// The non-zero continuum tensor components at these parameters and material.
+    fn tensor_values(&self, params: &Params, material: &Material) -> Vec<TensorValue>;
+
+    /// Compile-time specialised characteristic matrices, if this packing has them.
+    fn specialised(&self) -> Option<&dyn crate::characteristic::Specialised> {
+        None
+    }
+
+    /// Whether this is generated code (`packing!`) rather than the generic interpreter.
+    fn is_generated(&self) -> bool {
+        false
+    }
+
+    /// The defaults of the description.
+    fn default_params(&self) -> Params {
+        Params::defaults(self.description())
+    }
+
+    /// Checks parameters and material, then evaluates the discrete model.
+    fn checked_discrete(&self, params: &Params, material: &Material) -> Result<Discrete, PackingError> {
+        material.check()?;
+        let problems = spec::check_geometry(self.description(), &params.pairs());
+        if !problems.is_empty() {
+            return Err(PackingError::Geometry(spec::Problems(problems)));
+        }
+        Ok(self.discrete(params, material))
+    }
+}
+
+/// A packing interpreted from its description at run time (every TOML packing).
+#[derive(Clone, Debug)]
+pub struct Interpreted {
+    desc: Arc<spec::Packing>,
+}
+
+impl Interpreted {
+    /// Wraps a validated description.
+    pub fn new(desc: spec::Packing) -> Self {
+        Interpreted { desc: Arc::new(desc) }
+    }
+}
+
+fn eval3(p: &[spec::Poly; 3], value: &dyn Fn(&str) -> f64) -> Vector3<f64> {
+    Vector3::new(p[0].eval(value), p[1].eval(value), p[2].eval(value))
+}
+
+/// The stiffness blocks of one contact from its evaluated geometry (DERIVATION.md §2).
+pub fn contact_blocks(
+    name: &str,
+    r: Vector3<f64>,
+    n: Vector3<f64>,
+    t: Vector3<f64>,
+    s: Vector3<f64>,
+    (bt, bs): (f64, f64),
+    material: &Material,
+) -> ContactBlocks {
+    let (k, h) = (material.k, material.h);
+    let a = 4.0 * bt * bs;
+    let (rn, rt, rs) = (r.cross(&n), r.cross(&t), r.cross(&s));
+    ContactBlocks {
+        name: name.to_string(),
+        r,
+        k: a * (k * n * n.transpose() + h * t * t.transpose() + h * s * s.transpose()),
+        k_hat: a * (k * n * rn.transpose() + h * t * rt.transpose() + h * s * rs.transpose()),
+        k_bar: a * (k * rn * rn.transpose() + h * rt * rt.transpose() + h * rs * rs.transpose()),
+        k_bbar: (4.0 / 3.0)
+            * (h * (bt * bs.powi(3) + bt.powi(3) * bs) * n * n.transpose()
+                + k * bt * bs.powi(3) * t * t.transpose()
+                + k * bt.powi(3) * bs * s * s.transpose()),
+        frame: [n, t, s],
+        springs: [a * k, a * h, a * h],
+    }
+}
+
+impl Packing for Interpreted {
+    fn description(&self) -> &spec::Packing {
+        &self.desc
+    }
+
+    fn discrete(&self, params: &Params, material: &Material) -> Discrete {
+        let value = |n: &str| params.get(n).unwrap_or(f64::NAN);
+        let half = eval3(&self.desc.block, &value);
+        let volume = 8.0 * half.x * half.y * half.z;
+        let mass = material.rho * volume;
+        let sq = half.component_mul(&half);
+        let inertia = mass / 3.0 * Vector3::new(sq.y + sq.z, sq.x + sq.z, sq.x + sq.y);
+        let contacts = self
+            .desc
+            .contacts
+            .iter()
+            .map(|c| {
+                contact_blocks(
+                    &c.name,
+                    eval3(&c.r, &value),
+                    eval3(&c.n, &value),
+                    eval3(&c.t, &value),
+                    eval3(&c.s, &value),
+                    (c.half[0].eval(&value), c.half[1].eval(&value)),
+                    material,
+                )
+            })
+            .collect();
+        Discrete {
+            dim: self.desc.dim,
+            volume,
+            mass,
+            inertia,
+            contacts,
+        }
+    }
+
+    fn tensor_values(&self, params: &Params, material: &Material) -> Vec<TensorValue> {
+        crate::tensors::numeric_components(self.description(), &self.discrete(params, material))
+    }
+}

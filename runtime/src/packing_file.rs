@@ -1,0 +1,218 @@
+//! Packings from TOML files: parsed with serde, validated by the same rules as `packing!`,
+//! interpreted by the generic path.
+
+use crate::packing::Interpreted;
+use continuumnize_spec as spec;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// Why a packing file cannot be used: every problem, each naming its place.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", .problems.iter().map(|p| format!("{}: {p}", .file.display())).collect::<Vec<_>>().join("\n"))]
+pub struct PackingFileError {
+    /// The file (or `<string>`).
+    pub file: PathBuf,
+    /// One line per problem.
+    pub problems: Vec<String>,
+}
+
+/// An expression: a string, or a TOML number.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+enum ExprText {
+    Text(String),
+    Int(i64),
+    Float(f64),
+}
+
+impl ExprText {
+    fn text(&self) -> String {
+        match self {
+            ExprText::Text(s) => s.clone(),
+            ExprText::Int(i) => i.to_string(),
+            // Rust prints the shortest decimal that round-trips, which is the literal written.
+            ExprText::Float(f) => {
+                let s = format!("{f:?}");
+                if s.contains("inf") || s.contains("NaN") { "0/0".into() } else { s }
+            }
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileBlock {
+    cuboid: Vec<ExprText>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileContact {
+    name: String,
+    r: Vec<ExprText>,
+    n: Vec<ExprText>,
+    t: Vec<ExprText>,
+    half: Vec<ExprText>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    name: String,
+    dim: i64,
+    #[serde(default)]
+    open: bool,
+    params: toml::Table,
+    block: FileBlock,
+    contact: Vec<FileContact>,
+    #[serde(default)]
+    orders: Option<Vec<i64>>,
+}
+
+fn texts(v: &[ExprText]) -> Vec<String> {
+    v.iter().map(ExprText::text).collect()
+}
+
+/// Parses TOML text into the raw description (no validation yet).
+pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawPacking, PackingFileError> {
+    let err = |m: String| PackingFileError {
+        file: source.to_path_buf(),
+        problems: vec![m],
+    };
+    let file: File = toml::from_str(text).map_err(|e| err(toml_message(&e)))?;
+    let mut params = Vec::new();
+    let mut problems = Vec::new();
+    for (name, value) in &file.params {
+        let text = match value {
+            toml::Value::Integer(i) => i.to_string(),
+            toml::Value::Float(f) => format!("{f:?}"),
+            toml::Value::String(s) => s.clone(),
+            other => {
+                problems.push(format!(
+                    "field `params.{name}`: the default must be a number, not a {}",
+                    other.type_str()
+                ));
+                continue;
+            }
+        };
+        params.push((name.clone(), text));
+    }
+    if !problems.is_empty() {
+        return Err(PackingFileError {
+            file: source.to_path_buf(),
+            problems,
+        });
+    }
+    Ok(spec::RawPacking {
+        name: file.name,
+        dim: file.dim,
+        open: file.open,
+        params,
+        block: texts(&file.block.cuboid),
+        contacts: file
+            .contact
+            .iter()
+            .map(|c| spec::RawContact {
+                name: c.name.clone(),
+                r: texts(&c.r),
+                n: texts(&c.n),
+                t: texts(&c.t),
+                half: texts(&c.half),
+            })
+            .collect(),
+        orders: file.orders,
+    })
+}
+
+fn toml_message(e: &toml::de::Error) -> String {
+    // toml's message carries the line and column and the offending key; keep it on one line.
+    let msg = e.message().replace('\n', " ");
+    match e.span() {
+        Some(span) => format!("invalid TOML at byte {}: {msg}", span.start),
+        None => format!("invalid TOML: {msg}"),
+    }
+}
+
+/// Parses and validates TOML text.
+pub fn from_str(text: &str, source: &Path) -> Result<Interpreted, PackingFileError> {
+    let raw = parse_raw(text, source)?;
+    let desc = spec::validate(&raw).map_err(|spec::Problems(ps)| PackingFileError {
+        file: source.to_path_buf(),
+        problems: ps.iter().map(|p| p.to_string()).collect(),
+    })?;
+    Ok(Interpreted::new(desc))
+}
+
+/// Reads, parses and validates a packing file.
+pub fn load(path: &Path) -> Result<Interpreted, PackingFileError> {
+    let text = std::fs::read_to_string(path).map_err(|e| PackingFileError {
+        file: path.to_path_buf(),
+        problems: vec![format!("cannot read: {e}")],
+    })?;
+    from_str(&text, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::packing::Packing;
+
+    const RUNNING: &str = r#"
+name = "running-bond"
+dim = 2
+[params]
+a1 = 0.03
+a2 = 0.015
+b = "1/50"
+[block]
+cuboid = ["a1", "a2", "b"]
+[[contact]]
+name = "head"
+r = ["a1", 0]
+n = [1, 0]
+t = [0, 1]
+half = ["a2", "b"]
+[[contact]]
+name = "bed_right"
+r = ["a1/2", "a2"]
+n = ["0", "1"]
+t = ["-1", "0"]
+half = ["a1/2", "b"]
+[[contact]]
+name = "bed_left"
+r = ["-a1/2", "a2"]
+n = ["0", "1"]
+t = ["-1", "0"]
+half = ["a1/2", "b"]
+"#;
+
+    fn problems(text: &str) -> Vec<String> {
+        match from_str(text, Path::new("bond.toml")) {
+            Ok(_) => vec![],
+            Err(e) => e.to_string().lines().map(String::from).collect(),
+        }
+    }
+
+    #[test]
+    fn loads_the_running_bond() {
+        let p = from_str(RUNNING, Path::new("x.toml")).unwrap();
+        assert_eq!(p.description().contacts.len(), 3);
+        assert_eq!(p.default_params().get("b"), Some(0.02));
+    }
+
+    #[test]
+    fn rejections_name_file_contact_and_field() {
+        assert_eq!(
+            problems(&RUNNING.replacen("r = [\"a1\", 0]", "r = [\"a9\", 0]", 1)),
+            vec!["bond.toml: contact `head`, field `r` component 1: unknown parameter `a9`"]
+        );
+        let p = problems(&RUNNING.replacen("name = \"head\"", "name = \"head\"\ncolour = 1", 1));
+        assert!(p[0].starts_with("bond.toml: invalid TOML") && p[0].contains("colour"), "{p:?}");
+        let p = problems(&RUNNING.replacen("n = [1, 0]", "n = [2, 0]", 1));
+        assert!(p[0].contains("contact `head`, field `n`: n must be a unit vector"), "{p:?}");
+        let p = problems("name = 3");
+        assert!(p[0].contains("invalid TOML"), "{p:?}");
+        let p = problems(&RUNNING.replacen("b = \"1/50\"", "b = [1]", 1));
+        assert!(p[0].contains("field `params.b`"), "{p:?}");
+    }
+}

@@ -2,6 +2,7 @@
 //! their Hermitian solve, long-wave velocities, the RBSM simulator, and reports.
 
 pub mod characteristic;
+pub mod closed_forms;
 pub mod dispersion;
 pub mod eigen;
 pub mod label;

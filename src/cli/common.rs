@@ -1,0 +1,135 @@
+//! Options shared by the subcommands: which packing, its parameters, the material; and the
+//! input error that exits with status 2.
+
+use continuumnize::{Material, Packing, Params, packing_file, packings};
+use std::fmt;
+use std::path::Path;
+
+/// Bad input: one line per problem on stderr, exit status 2.
+#[derive(Debug)]
+pub struct InputError(pub Vec<String>);
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.0.join("\n"))
+    }
+}
+
+impl std::error::Error for InputError {}
+
+impl InputError {
+    /// One problem.
+    pub fn one(msg: impl Into<String>) -> Self {
+        InputError(vec![msg.into()])
+    }
+}
+
+/// Which packing, with which parameters and material.
+#[derive(clap::Args, Debug, Clone)]
+pub struct PackingArgs {
+    /// A built-in packing (running-bond, stack-bond, ...) or a packing TOML file.
+    #[arg(long, default_value = "running-bond")]
+    pub packing: String,
+    /// Set a geometric parameter, metres (repeatable).
+    #[arg(long = "param", value_name = "NAME=VALUE")]
+    pub params: Vec<String>,
+    /// Block density, kg/m³.
+    #[arg(long, default_value_t = Material::PAPER.rho)]
+    pub rho: f64,
+    /// Normal spring stiffness per unit area, N/m³.
+    #[arg(long, default_value_t = Material::PAPER.k)]
+    pub k: f64,
+    /// Tangential spring stiffness per unit area, N/m³.
+    #[arg(long, default_value_t = Material::PAPER.h)]
+    pub h: f64,
+}
+
+/// A packing ready to evaluate.
+pub struct Resolved {
+    /// The packing.
+    pub packing: Box<dyn Packing>,
+    /// Its parameter values.
+    pub params: Params,
+    /// Its material.
+    pub material: Material,
+}
+
+/// Finds a packing by built-in name or file path.
+pub fn load_packing(spec: &str) -> Result<Box<dyn Packing>, InputError> {
+    if let Some(p) = packings::builtin(spec) {
+        return Ok(p);
+    }
+    let path = Path::new(spec);
+    if spec.ends_with(".toml") || path.exists() {
+        return packing_file::load(path)
+            .map(|p| Box::new(p) as Box<dyn Packing>)
+            .map_err(|e| InputError(e.to_string().lines().map(String::from).collect()));
+    }
+    Err(InputError::one(format!(
+        "--packing: unknown packing `{spec}` (built-in: {}; or give a .toml file)",
+        packings::names().join(", ")
+    )))
+}
+
+impl PackingArgs {
+    /// Loads the packing and checks parameters and material.
+    pub fn resolve(&self) -> Result<Resolved, InputError> {
+        let packing = load_packing(&self.packing)?;
+        let mut params = packing.default_params();
+        let mut problems = Vec::new();
+        for p in &self.params {
+            let Some((name, value)) = p.split_once('=') else {
+                problems.push(format!("--param `{p}`: expected NAME=VALUE"));
+                continue;
+            };
+            match value.trim().parse::<f64>() {
+                Ok(v) => {
+                    if let Err(e) = params.set(name.trim(), v) {
+                        problems.push(format!("--param {p}: {e}"));
+                    }
+                }
+                Err(_) => problems.push(format!("--param {p}: `{value}` is not a number")),
+            }
+        }
+        let material = Material { rho: self.rho, k: self.k, h: self.h };
+        for (name, v) in [("--rho", self.rho), ("--k", self.k), ("--h", self.h)] {
+            if !(v.is_finite() && v > 0.0) {
+                problems.push(format!("{name}: must be a positive number, got {v}"));
+            }
+        }
+        if problems.is_empty()
+            && let Err(e) = packing.checked_discrete(&params, &material)
+        {
+            problems.extend(e.to_string().lines().map(|l| format!("{}: {l}", self.packing)));
+        }
+        if !problems.is_empty() {
+            return Err(InputError(problems));
+        }
+        Ok(Resolved { packing, params, material })
+    }
+}
+
+/// Parses a comma-separated list of angles in degrees.
+pub fn parse_degrees(list: &str, what: &str) -> Result<Vec<f64>, InputError> {
+    list.split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| InputError::one(format!("{what}: `{s}` is not an angle in degrees")))
+        })
+        .collect()
+}
+
+/// Output format.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Format {
+    /// Human-readable text.
+    #[default]
+    Text,
+    /// JSON.
+    Json,
+    /// CSV.
+    Csv,
+}

@@ -1,0 +1,93 @@
+//! `continuumnize velocities`: long-wave p and s velocities with mode shapes, and the spin
+//! frequency.
+
+use super::common::{Format, InputError, PackingArgs, Resolved, parse_degrees};
+use continuumnize::velocities::{Wave, long_waves, spin_frequencies, spin_frequency};
+
+/// Options of `velocities`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub packing: PackingArgs,
+    /// Directions of propagation, degrees from x (comma-separated).
+    #[arg(long, default_value = "0,90")]
+    pub theta: String,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+/// The long-wave branches in one direction.
+#[derive(serde::Serialize)]
+pub struct Direction {
+    /// θ, degrees.
+    pub theta_deg: f64,
+    /// The branches, slowest first.
+    pub waves: Vec<Wave>,
+}
+
+/// Long-wave properties of a resolved packing in the given directions.
+pub fn compute(r: &Resolved, thetas: &[f64]) -> Result<(f64, Vec<f64>, Vec<Direction>), InputError> {
+    let d = r.packing.discrete(&r.params, &r.material);
+    let mut out = Vec::new();
+    for &t in thetas {
+        let waves = long_waves(&d, t.to_radians()).map_err(|e| InputError::one(e.to_string()))?;
+        out.push(Direction { theta_deg: t, waves });
+    }
+    Ok((spin_frequency(&d), spin_frequencies(&d), out))
+}
+
+/// Text form of one direction.
+pub fn text(dir: &Direction, dofs: &[&str]) -> String {
+    let mut s = format!("θ = {}°\n", dir.theta_deg);
+    for w in &dir.waves {
+        let mode: Vec<String> = w.mode.iter().map(|v| format!("{v:.12}")).collect();
+        s += &format!(
+            "  {}: {:>14.8} m/s   mode {{{}}} = {{{}}}\n",
+            w.label,
+            w.velocity,
+            dofs.join(", "),
+            mode.join(", ")
+        );
+    }
+    s
+}
+
+/// DOF names of the mode vector.
+pub fn mode_names(r: &Resolved) -> Vec<&'static str> {
+    match r.packing.description().dim {
+        continuumnize::Dim::Two => vec!["u1", "u2", "θ3/(iξ)"],
+        continuumnize::Dim::Three => vec!["u1", "u2", "u3", "θ1/(iξ)", "θ2/(iξ)", "θ3/(iξ)"],
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<(), InputError> {
+    if args.format == Format::Csv {
+        return Err(InputError::one("--format: velocities prints text or json"));
+    }
+    let thetas = parse_degrees(&args.theta, "--theta")?;
+    let r = args.packing.resolve()?;
+    let (spin, spins, dirs) = compute(&r, &thetas)?;
+    match args.format {
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "packing": r.packing.description().name,
+                "spin_frequency": spin,
+                "spin_frequencies": spins,
+                "directions": dirs,
+            }))
+            .expect("serialisable")
+        ),
+        _ => {
+            println!("Long-wave properties of `{}`:", r.packing.description().name);
+            println!("spin frequency ω_spin = {spin:.8e} rad/s");
+            let names = mode_names(&r);
+            for d in &dirs {
+                print!("{}", text(d, &names));
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,109 @@
+//! The generated code of `packing!` and the generic interpreter of the same description (and of
+//! its TOML twin) agree on every quantity: discrete blocks, tensors, characteristic matrices.
+
+use continuumnize::packings::{RunningBond, StackBond, TOML_TWINS};
+use continuumnize::{Dispersion, AssemblyPath, Interpreted, Material, Model, Packing, Params, packing_file};
+use continuumnize::nalgebra::Vector3;
+use proptest::prelude::*;
+use std::path::Path;
+
+fn close(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE)
+}
+
+fn twin(name: &str) -> Interpreted {
+    let text = TOML_TWINS.iter().find(|(n, _)| *n == name).unwrap().1;
+    packing_file::from_str(text, Path::new(name)).unwrap()
+}
+
+/// Every quantity of `a` and `b` agrees to 1e-12 relative (per matrix, against its largest entry).
+fn agree(a: &dyn Packing, b: &dyn Packing, params: &Params, m: &Material) -> Result<(), String> {
+    let (da, db) = (a.discrete(params, m), b.discrete(params, m));
+    let scalar = |x: f64, y: f64, what: &str| if close(x, y, x.abs()) { Ok(()) } else { Err(format!("{what}: {x} vs {y}")) };
+    scalar(da.volume, db.volume, "volume")?;
+    scalar(da.mass, db.mass, "mass")?;
+    for i in 0..3 {
+        scalar(da.inertia[i], db.inertia[i], "inertia")?;
+    }
+    for (ca, cb) in da.contacts.iter().zip(&db.contacts) {
+        for (x, y, what) in [(&ca.k, &cb.k, "K"), (&ca.k_hat, &cb.k_hat, "K̂"), (&ca.k_bar, &cb.k_bar, "K̄"), (&ca.k_bbar, &cb.k_bbar, "K̿")] {
+            let s = x.amax();
+            if !x.iter().zip(y.iter()).all(|(p, q)| close(*p, *q, s)) {
+                return Err(format!("{what} of {}: {x} vs {y}", ca.name));
+            }
+        }
+        if (ca.r - cb.r).amax() > 1e-15 * ca.r.amax() {
+            return Err(format!("r of {}", ca.name));
+        }
+    }
+    let (ta, tb) = (a.tensor_values(params, m), b.tensor_values(params, m));
+    if ta.len() != tb.len() {
+        return Err("different tensor component lists".into());
+    }
+    for (x, y) in ta.iter().zip(&tb) {
+        if x.label() != y.label() || !close(x.value, y.value, x.value.abs()) {
+            return Err(format!("{}: {} vs {} {}", x.label(), x.value, y.label(), y.value));
+        }
+    }
+    Ok(())
+}
+
+fn matrices_agree(gen_: &dyn Packing, params: &Params, m: &Material, xi: Vector3<f64>) -> Result<(), String> {
+    let fast = Dispersion::new(gen_, params, m).unwrap().with_path(AssemblyPath::Specialised);
+    let slow = Dispersion::new(gen_, params, m).unwrap().with_path(AssemblyPath::Generic);
+    let mut models = vec![Model::Isc, Model::Oc];
+    models.extend(gen_.specialised().unwrap().orders().iter().map(|&n| Model::Order(n)));
+    for model in models {
+        let (a, b) = (fast.assemble2(model, &xi, true).unwrap(), slow.assemble2(model, &xi, true).unwrap());
+        for (x, y, what) in [(&a.r, &b.r, "R"), (&a.grad[0], &b.grad[0], "dR/dξx"), (&a.grad[1], &b.grad[1], "dR/dξy")] {
+            let s = x.amax().max(y.amax());
+            for (p, q) in x.iter().zip(y.iter()) {
+                if (p - q).abs() > 1e-12 * s {
+                    return Err(format!("{model} {what} at ξ = {xi:?}: {x} vs {y}"));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn random_params(p: &dyn Packing, a1: f64, gamma: f64, b: f64) -> Params {
+    let mut q = p.default_params();
+    q.set("a1", a1).unwrap();
+    q.set("a2", a1 * gamma).unwrap();
+    q.set("b", b).unwrap();
+    q
+}
+
+#[test]
+fn toml_twins_give_identical_results() {
+    for (name, gen_) in [("running-bond", &RunningBond as &dyn Packing), ("stack-bond", &StackBond)] {
+        let t = twin(name);
+        assert_eq!(t.description(), gen_.description(), "{name}: descriptions differ");
+        let params = gen_.default_params();
+        agree(gen_, &t, &params, &Material::PAPER).unwrap();
+        // The interpreted twin and the interpreted generated description are the same model.
+        let via_gen = Interpreted::new(gen_.description().clone());
+        assert_eq!(t.discrete(&params, &Material::PAPER), via_gen.discrete(&params, &Material::PAPER));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn generated_and_generic_paths_agree(
+        a1 in 0.005f64..0.5, gamma in 0.05f64..20.0, b in 0.005f64..0.5,
+        log_k in 8.0f64..13.0, log_eta in -4.0f64..1.0, rho in 100.0f64..10000.0,
+        xa in -1.5f64..1.5, ya in -1.5f64..1.5,
+    ) {
+        let m = Material { rho, k: 10f64.powf(log_k), h: 10f64.powf(log_k + log_eta) };
+        for (name, gen_) in [("running-bond", &RunningBond as &dyn Packing), ("stack-bond", &StackBond)] {
+            let params = random_params(gen_, a1, gamma, b);
+            let t = twin(name);
+            agree(gen_, &t, &params, &m).map_err(TestCaseError::fail)?;
+            let xi = Vector3::new(xa / a1, ya / (a1 * gamma), 0.0);
+            matrices_agree(gen_, &params, &m, xi).map_err(TestCaseError::fail)?;
+        }
+    }
+}

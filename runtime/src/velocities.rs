@@ -201,7 +201,7 @@ pub fn long_waves(m: &Discrete, theta: f64) -> Result<Vec<Wave>, VelocityError> 
         waves.push(Wave {
             label,
             velocity: (lambda / rho).sqrt(),
-            mode: u.iter().chain(b.iter()).copied().collect(),
+            mode: u.iter().chain(b.iter()).map(|v| v + 0.0).collect(),
         });
     }
     Ok(waves)

@@ -1,7 +1,8 @@
 //! The generated code of `packing!` and the generic interpreter of the same description (and of
 //! its TOML twin) agree on every quantity: discrete blocks, tensors, characteristic matrices.
 
-use continuumnize::packings::{RunningBond, StackBond, TOML_TWINS};
+use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall, StackBond, TOML_TWINS};
+use continuumnize::Dim;
 use continuumnize::{Dispersion, AssemblyPath, Interpreted, Material, Model, Packing, Params, packing_file};
 use continuumnize::nalgebra::Vector3;
 use proptest::prelude::*;
@@ -40,8 +41,11 @@ fn agree(a: &dyn Packing, b: &dyn Packing, params: &Params, m: &Material) -> Res
     if ta.len() != tb.len() {
         return Err("different tensor component lists".into());
     }
+    // Relative to the tensor's largest component: v subtracts K̄ from K̿, so a small component
+    // carries the rounding of its large summands in the numeric path (the formula has none).
+    let norm = |t: continuumnize::Tensor| ta.iter().filter(|c| c.tensor == t).fold(0.0f64, |m, c| m.max(c.value.abs()));
     for (x, y) in ta.iter().zip(&tb) {
-        if x.label() != y.label() || !close(x.value, y.value, x.value.abs()) {
+        if x.label() != y.label() || !close(x.value, y.value, norm(x.tensor)) {
             return Err(format!("{}: {} vs {} {}", x.label(), x.value, y.label(), y.value));
         }
     }
@@ -54,17 +58,41 @@ fn matrices_agree(gen_: &dyn Packing, params: &Params, m: &Material, xi: Vector3
     let mut models = vec![Model::Isc, Model::Oc];
     models.extend(gen_.specialised().unwrap().orders().iter().map(|&n| Model::Order(n)));
     for model in models {
-        let (a, b) = (fast.assemble2(model, &xi, true).unwrap(), slow.assemble2(model, &xi, true).unwrap());
-        for (x, y, what) in [(&a.r, &b.r, "R"), (&a.grad[0], &b.grad[0], "dR/dξx"), (&a.grad[1], &b.grad[1], "dR/dξy")] {
-            let s = x.amax().max(y.amax());
-            for (p, q) in x.iter().zip(y.iter()) {
+        let pairs: Vec<(Vec<f64>, Vec<f64>, &str)> = match gen_.description().dim {
+            Dim::Two => {
+                let (a, b) = (fast.assemble2(model, &xi, true).unwrap(), slow.assemble2(model, &xi, true).unwrap());
+                (0..4).map(|k| {
+                    let (x, y) = if k == 0 { (&a.r, &b.r) } else { (&a.grad[k - 1], &b.grad[k - 1]) };
+                    (x.iter().copied().collect(), y.iter().copied().collect(), ["R", "dR/dξx", "dR/dξy", "dR/dξz"][k])
+                }).collect()
+            }
+            Dim::Three => {
+                let (a, b) = (fast.assemble3(model, &xi, true).unwrap(), slow.assemble3(model, &xi, true).unwrap());
+                (0..4).map(|k| {
+                    let (x, y) = if k == 0 { (&a.r, &b.r) } else { (&a.grad[k - 1], &b.grad[k - 1]) };
+                    (x.iter().copied().collect(), y.iter().copied().collect(), ["R", "dR/dξx", "dR/dξy", "dR/dξz"][k])
+                }).collect()
+            }
+        };
+        for (x, y, what) in pairs {
+            let s = x.iter().chain(&y).fold(0.0f64, |m, v| m.max(v.abs()));
+            for (p, q) in x.iter().zip(&y) {
                 if (p - q).abs() > 1e-12 * s {
-                    return Err(format!("{model} {what} at ξ = {xi:?}: {x} vs {y}"));
+                    return Err(format!("{model} {what} at ξ = {xi:?}: {x:?} vs {y:?}"));
                 }
             }
         }
     }
     Ok(())
+}
+
+fn all() -> [(&'static str, &'static dyn Packing); 4] {
+    [
+        ("running-bond", &RunningBond),
+        ("stack-bond", &StackBond),
+        ("running-bond-wall", &RunningBondWall),
+        ("multi-leaf-wall", &MultiLeafWall),
+    ]
 }
 
 fn random_params(p: &dyn Packing, a1: f64, gamma: f64, b: f64) -> Params {
@@ -77,7 +105,7 @@ fn random_params(p: &dyn Packing, a1: f64, gamma: f64, b: f64) -> Params {
 
 #[test]
 fn toml_twins_give_identical_results() {
-    for (name, gen_) in [("running-bond", &RunningBond as &dyn Packing), ("stack-bond", &StackBond)] {
+    for (name, gen_) in all() {
         let t = twin(name);
         assert_eq!(t.description(), gen_.description(), "{name}: descriptions differ");
         let params = gen_.default_params();
@@ -98,11 +126,12 @@ proptest! {
         xa in -1.5f64..1.5, ya in -1.5f64..1.5,
     ) {
         let m = Material { rho, k: 10f64.powf(log_k), h: 10f64.powf(log_k + log_eta) };
-        for (name, gen_) in [("running-bond", &RunningBond as &dyn Packing), ("stack-bond", &StackBond)] {
+        for (name, gen_) in all() {
             let params = random_params(gen_, a1, gamma, b);
             let t = twin(name);
             agree(gen_, &t, &params, &m).map_err(TestCaseError::fail)?;
-            let xi = Vector3::new(xa / a1, ya / (a1 * gamma), 0.0);
+            let za = if gen_.description().dim == Dim::Three { xa * ya } else { 0.0 };
+            let xi = Vector3::new(xa / a1, ya / (a1 * gamma), za / b);
             matrices_agree(gen_, &params, &m, xi).map_err(TestCaseError::fail)?;
         }
     }

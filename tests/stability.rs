@@ -1,0 +1,313 @@
+//! Numerical hard cases of the dispersion engine, each with its stated tolerance: tiny and zero
+//! wave numbers, the zone edge and beyond, extreme aspect and stiffness ratios, high orders,
+//! branch crossings, invariants, and truncated models that lose positive definiteness.
+
+use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall};
+use continuumnize::velocities::{long_waves, spin_frequency};
+use continuumnize::{Dispersion, Label, Material, Model, Packing, Params, Status, packing_file};
+use proptest::prelude::*;
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::path::Path;
+
+const MODELS: [Model; 5] = [Model::Isc, Model::Oc, Model::SOC, Model::Order(8), Model::Order(40)];
+
+fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+fn running(a1: f64, a2: f64) -> Params {
+    let mut p = RunningBond.default_params();
+    p.set("a1", a1).unwrap();
+    p.set("a2", a2).unwrap();
+    p
+}
+
+/// Exact ISC p-branch of the running bond at 0° and 90° (decoupled; DERIVATION.md §4).
+fn running_p_exact(a1: f64, a2: f64, m: &Material, theta: f64, xi: f64) -> f64 {
+    if theta == 0.0 {
+        (2.0 * m.k * (xi * a1).sin().powi(2) / a1 + 2.0 * m.h * (xi * a1 / 2.0).sin().powi(2) / a2) / m.rho
+    } else {
+        2.0 * m.k * (xi * a2).sin().powi(2) / (m.rho * a2)
+    }
+}
+
+/// Every branch at tiny ξa against the long-wave limit: acoustic ω²/ξ² = c², rotational ω² =
+/// ω_spin²; the O((ξa)²) dispersion correction is below 1e-12 for ξa ≤ 1e-6.
+fn check_long_wave_limit(p: &dyn Packing, params: &Params, m: &Material, tol: f64) {
+    let solver = Dispersion::new(p, params, m).unwrap();
+    let d = solver.discrete().clone();
+    let a = d.max_r();
+    for theta in [0.0, 0.3, FRAC_PI_2] {
+        let waves = long_waves(&d, theta).unwrap();
+        for xia in [1e-12, 1e-10, 1e-8, 1e-6] {
+            let xi = xia / a;
+            for model in MODELS {
+                let pt = solver.solve(model, theta, xi).unwrap();
+                let mut acoustic: Vec<f64> = pt.branches.iter().map(|b| b.omega2 / (xi * xi)).collect();
+                acoustic.sort_by(f64::total_cmp);
+                for (w, got) in waves.iter().zip(&acoustic) {
+                    if w.velocity == 0.0 {
+                        continue; // flexural: ω ∝ ξ², checked elsewhere
+                    }
+                    let e = rel(got.sqrt(), w.velocity);
+                    assert!(e <= tol, "{model} θ = {theta} ξa = {xia:e}: {} vs {} ({e:e})", got.sqrt(), w.velocity);
+                }
+                if d.dim == continuumnize::Dim::Two {
+                    let spin = pt.branches.iter().map(|b| b.omega2).fold(0.0, f64::max).sqrt();
+                    assert!(rel(spin, spin_frequency(&d)) <= tol, "{model}: spin {spin}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn tiny_wave_numbers_keep_full_relative_accuracy() {
+    // Tolerance 1e-10 relative on every branch, ξa from 1e-12 to 1e-6, every model.
+    check_long_wave_limit(&RunningBond, &RunningBond.default_params(), &Material::PAPER, 1e-10);
+    check_long_wave_limit(&MultiLeafWall, &MultiLeafWall.default_params(), &Material::PAPER, 1e-10);
+}
+
+#[test]
+fn xi_zero_gives_exact_zeros_and_the_spin() {
+    for p in [&RunningBond as &dyn Packing, &RunningBondWall, &MultiLeafWall] {
+        let solver = Dispersion::new(p, &p.default_params(), &Material::PAPER).unwrap();
+        for model in MODELS {
+            let pt = solver.solve(model, 0.4, 0.0).unwrap();
+            let zeros = pt.branches.iter().filter(|b| b.omega2 == 0.0).count();
+            assert_eq!(zeros, 3.min(pt.branches.len() - 1).max(2), "{model}: acoustic ω² must be exactly 0");
+            for b in &pt.branches {
+                assert_eq!(b.status, Status::Stable);
+                assert!(b.group_velocity.is_some_and(|v| v.iter().all(|x| x.is_finite())));
+            }
+        }
+    }
+}
+
+#[test]
+fn exact_p_branch_at_extreme_ratios() {
+    // a2/a1 from 1e-3 to 1e3 and h/k from 1e-8 to 1e4, stiff and soft materials: the decoupled
+    // ISC p-branch at 0° and 90° to 1e-10 relative, from ξa = 1e-8 to the zone edge.
+    for gamma in [1e-3, 1e-1, 1.0, 10.0, 1e3] {
+        for eta in [1e-8, 1e-4, 1.0, 1e4] {
+            for k in [1e6, 5.12e11, 1e16] {
+                let m = Material { rho: 1850.0, k, h: k * eta };
+                let (a1, a2) = (0.03, 0.03 * gamma);
+                let params = running(a1, a2);
+                let solver = Dispersion::new(&RunningBond, &params, &m).unwrap();
+                for (theta, a) in [(0.0, a1), (FRAC_PI_2, a2)] {
+                    for xia in [1e-8, 1e-3, 0.5, 1.5, FRAC_PI_2] {
+                        let xi = xia / a;
+                        let pt = solver.solve(Model::Isc, theta, xi).unwrap();
+                        let exact = running_p_exact(a1, a2, &m, theta, xi);
+                        let p = pt
+                            .branches
+                            .iter()
+                            .filter(|b| b.shares[0] > 0.5)
+                            .map(|b| rel(b.omega2, exact))
+                            .fold(f64::INFINITY, f64::min);
+                        assert!(p <= 1e-10, "γ = {gamma}, η = {eta}, k = {k}, θ = {theta}, ξa = {xia}: {p:e}");
+                        assert!(pt.branches.iter().all(|b| b.omega2 >= 0.0 && b.omega2.is_finite()));
+                    }
+                }
+                // The shear branch at long waves, where it is well conditioned: its ω² is a Schur
+                // complement that cancels by 1/(4ηγ²) (the rotation is that much stiffer than
+                // the shear), so entry-wise rounding is amplified by that factor in any solver
+                // that works from the matrix; we test up to a factor 1e6 (at 1e-9).
+                if 4.0 * eta * gamma * gamma >= 1e-6 {
+                    let d = solver.discrete().clone();
+                    let cs = long_waves(&d, 0.0).unwrap()[0].velocity;
+                    let xi = 1e-9 / a1.max(a2);
+                    let w = solver.solve(Model::Isc, 0.0, xi).unwrap();
+                    let s = w.branches.iter().map(|b| b.omega2).fold(f64::INFINITY, f64::min).sqrt() / xi;
+                    assert!(rel(s, cs) <= 1e-9, "γ = {gamma}, η = {eta}, k = {k}: c_s {s} vs {cs}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn isc_is_periodic_in_the_reciprocal_lattice_and_finite_beyond_the_zone() {
+    let m = Material::PAPER;
+    let params = RunningBond.default_params();
+    let (a1, a2) = (0.03, 0.015);
+    let solver = Dispersion::new(&RunningBond, &params, &m).unwrap();
+    // Reciprocal vectors of A1 = (2a1, 0), A2 = (a1, 2a2): G1 = (π/a1, −π/(2a2)), G2 = (0, π/a2).
+    let g = [(PI / a1, -PI / (2.0 * a2)), (0.0, PI / a2)];
+    for &(x, y) in &[(3.0, 1.0), (10.0, -20.0), (40.0, 55.0)] {
+        let base = solver.omega2(Model::Isc, f64::atan2(y, x), f64::hypot(x, y)).unwrap();
+        for (gx, gy) in g {
+            let (x2, y2) = (x + gx, y + gy);
+            let shifted = solver.omega2(Model::Isc, f64::atan2(y2, x2), f64::hypot(x2, y2)).unwrap();
+            for (a, b) in base.iter().zip(&shifted) {
+                assert!(rel(*a, *b) <= 1e-9, "ω² {a} vs {b} after a reciprocal shift");
+            }
+        }
+    }
+    // Far beyond the zone: ISC stays bounded; a high order is reported, finite or as an error.
+    for xia in [5.0, 50.0, 500.0] {
+        let w = solver.omega2(Model::Isc, 0.2, xia / a1).unwrap();
+        assert!(w.iter().all(|v| v.is_finite() && *v >= 0.0));
+        match solver.solve(Model::Order(200), 0.2, xia / a1) {
+            Ok(pt) => assert!(pt.branches.iter().all(|b| b.omega2.is_finite())),
+            Err(e) => assert!(e.to_string().contains("not finite"), "{e}"),
+        }
+    }
+}
+
+#[test]
+fn order_n_converges_to_isc() {
+    // At ξa = 1.5 the error falls with N and is ≤ 1e-12 by N = 30; order 200 keeps every digit.
+    let params = RunningBond.default_params();
+    let solver = Dispersion::new(&RunningBond, &params, &Material::PAPER).unwrap();
+    for (theta, a) in [(0.0, 0.03), (FRAC_PI_2, 0.015), (0.7, 0.03)] {
+        let xi = 1.5 / a;
+        let isc = solver.omega2(Model::Isc, theta, xi).unwrap();
+        let err = |n: u32| -> f64 {
+            let w = solver.omega2(Model::Order(n), theta, xi).unwrap();
+            w.iter().zip(&isc).map(|(a, b)| rel(*a, *b)).fold(0.0, f64::max)
+        };
+        let errors: Vec<f64> = [4, 8, 12, 16, 20, 24].iter().map(|&n| err(n)).collect();
+        for pair in errors.windows(2) {
+            assert!(pair[1] < pair[0], "error must fall with N: {errors:?}");
+        }
+        for n in [30, 50, 100, 200] {
+            assert!(err(n) <= 1e-12, "order {n} at θ = {theta}: {:e}", err(n));
+        }
+    }
+}
+
+#[test]
+fn soc_loses_positive_definiteness_and_says_so() {
+    // SOC for the running bond at 0° turns unstable near ξa1 ≈ 0.667; never NaN.
+    let solver = Dispersion::new(&RunningBond, &RunningBond.default_params(), &Material::PAPER).unwrap();
+    let xis: Vec<f64> = (1..=300).map(|i| i as f64 * 0.005 / 0.03).collect();
+    let pts = solver.sweep(Model::SOC, 0.0, &xis).unwrap();
+    let first = pts
+        .iter()
+        .find(|p| p.branches.iter().any(|b| b.status == Status::Unstable))
+        .map(|p| p.xi * 0.03)
+        .unwrap();
+    assert!((first - 0.667).abs() < 0.01, "SOC turns unstable at ξa1 = {first}");
+    for p in &pts {
+        for b in &p.branches {
+            assert!(b.omega2.is_finite());
+            assert_eq!(b.status == Status::Unstable, b.omega2 < 0.0);
+            assert_eq!(b.omega().is_none(), b.status == Status::Unstable);
+            if b.status == Status::Unstable {
+                assert!(b.group_velocity.is_none());
+            }
+        }
+    }
+    // ISC and OC never do.
+    for model in [Model::Isc, Model::Oc] {
+        for p in solver.sweep(model, 0.0, &xis).unwrap() {
+            assert!(p.branches.iter().all(|b| b.status == Status::Stable));
+        }
+    }
+}
+
+/// The label sequence of each tracked branch along a sweep.
+fn labels(solver: &Dispersion, model: Model, theta: f64, xis: &[f64]) -> Vec<Vec<Label>> {
+    let pts = solver.sweep(model, theta, xis).unwrap();
+    let n = pts[0].branches.len();
+    (0..n).map(|i| pts.iter().map(|p| p.branches[i].label).collect()).collect()
+}
+
+#[test]
+fn branches_are_tracked_through_crossings() {
+    let solver = Dispersion::new(&RunningBond, &RunningBond.default_params(), &Material::PAPER).unwrap();
+    let xis: Vec<f64> = (1..=200).map(|i| i as f64 * 1.5 / 200.0 / 0.03).collect();
+    // At 0° the p motion decouples exactly, so its branch crosses the others: it must stay p.
+    let exact = labels(&solver, Model::Isc, 0.0, &xis);
+    let p_branch = exact.iter().find(|b| b[0] == Label::P).unwrap();
+    assert!(p_branch.iter().all(|l| *l == Label::P), "{p_branch:?}");
+    // Slightly off the axis the crossing is avoided by a tiny gap: tracking follows the mode.
+    let near = labels(&solver, Model::Isc, 1e-7, &xis);
+    let p_near = near.iter().find(|b| b[0] == Label::P).unwrap();
+    assert!(p_near.iter().all(|l| *l == Label::P), "{p_near:?}");
+    // Tracking returns the same branch set as sorting, only permuted.
+    let pts = solver.sweep(Model::Isc, 0.0, &xis).unwrap();
+    for (p, &xi) in pts.iter().zip(&xis) {
+        let mut a: Vec<f64> = p.branches.iter().map(|b| b.omega2).collect();
+        a.sort_by(f64::total_cmp);
+        assert_eq!(a, solver.omega2(Model::Isc, 0.0, xi).unwrap());
+    }
+}
+
+/// A running bond with every vector rotated by φ (numbers only, from TOML).
+fn rotated_running_bond(phi: f64) -> continuumnize::Interpreted {
+    let (s, c) = phi.sin_cos();
+    let rot = |x: f64, y: f64| (c * x - s * y, s * x + c * y);
+    let (a1, a2) = (0.03, 0.015);
+    let v = |x: f64, y: f64| {
+        let (p, q) = rot(x, y);
+        format!("[{p:?}, {q:?}]")
+    };
+    let contact = |name: &str, r: (f64, f64), n: (f64, f64), t: (f64, f64), half: &str| {
+        format!(
+            "[[contact]]\nname = \"{name}\"\nr = {}\nn = {}\nt = {}\nhalf = {half}\n",
+            v(r.0, r.1),
+            v(n.0, n.1),
+            v(t.0, t.1)
+        )
+    };
+    let text = format!(
+        "name = \"rotated\"\ndim = 2\n[params]\nb = 0.02\n[block]\ncuboid = [{a1}, {a2}, \"b\"]\n{}{}{}",
+        contact("head", (a1, 0.0), (1.0, 0.0), (0.0, 1.0), "[0.015, \"b\"]"),
+        contact("bed_right", (a1 / 2.0, a2), (0.0, 1.0), (-1.0, 0.0), "[0.015, \"b\"]"),
+        contact("bed_left", (-a1 / 2.0, a2), (0.0, 1.0), (-1.0, 0.0), "[0.015, \"b\"]"),
+    );
+    packing_file::from_str(&text, Path::new("rotated.toml")).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn invariants(
+        gamma in 0.05f64..20.0, log_eta in -4.0f64..1.0,
+        theta in -PI..PI, xia in 0.0f64..3.0, phi in -PI..PI, lambda in 0.01f64..100.0,
+    ) {
+        let m = Material { rho: 1850.0, k: 5.12e11, h: 5.12e11 * 10f64.powf(log_eta) };
+        let params = running(0.03, 0.03 * gamma);
+        let solver = Dispersion::new(&RunningBond, &params, &m).unwrap();
+        let xi = xia / 0.03;
+        for model in [Model::Isc, Model::Oc, Model::SOC, Model::Order(6)] {
+            let a = solver.assemble2(model, &(continuumnize::velocities::direction(theta) * xi), false).unwrap().r;
+            // R (hence H = P R Pᴴ) is symmetric (Hermitian) exactly.
+            prop_assert_eq!(a, a.transpose());
+            let w = solver.omega2(model, theta, xi).unwrap();
+            // ω(ξ) = ω(−ξ).
+            let back = solver.omega2(model, theta + PI, xi).unwrap();
+            for (x, y) in w.iter().zip(&back) {
+                prop_assert!((x - y).abs() <= 1e-10 * w[2].abs().max(1.0), "{} vs {}", x, y);
+            }
+            // ISC and OC are positive semi-definite.
+            if model.is_psd() {
+                prop_assert!(w.iter().all(|v| *v >= 0.0), "{:?}", w);
+            }
+        }
+        // Scaling every length by λ (joints too, so k, h per unit area scale by 1/λ) scales ω by
+        // 1/λ at fixed ξa; lengths alone (k, h fixed) scale ω² by 1/λ.
+        let w = solver.omega2(Model::Isc, theta, xi).unwrap();
+        let joints = Material { rho: m.rho, k: m.k / lambda, h: m.h / lambda };
+        for (mat, power) in [(joints, 2.0), (m, 1.0)] {
+            let scaled = Dispersion::new(&RunningBond, &params.scaled(lambda), &mat).unwrap();
+            let ws = scaled.omega2(Model::Isc, theta, xi / lambda).unwrap();
+            for (x, y) in w.iter().zip(&ws) {
+                prop_assert!((y * lambda.powf(power) - x).abs() <= 1e-10 * w[2], "{} vs {}", y * lambda.powf(power), x);
+            }
+        }
+        // Rotating the whole packing by φ rotates the dispersion.
+        let rotated = rotated_running_bond(phi);
+        let base = Dispersion::new(&RunningBond, &RunningBond.default_params(), &Material::PAPER).unwrap();
+        let turned = Dispersion::new(&rotated, &rotated.default_params(), &Material::PAPER).unwrap();
+        let w0 = base.omega2(Model::Isc, theta, xi).unwrap();
+        let w1 = turned.omega2(Model::Isc, theta + phi, xi).unwrap();
+        for (x, y) in w0.iter().zip(&w1) {
+            prop_assert!((x - y).abs() <= 1e-9 * w0[2], "{} vs {}", x, y);
+        }
+    }
+}

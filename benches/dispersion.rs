@@ -9,10 +9,18 @@ use continuumnize::{AssemblyPath, Dispersion, Material, Model, Packing, eigen};
 use divan::black_box;
 use std::time::Instant;
 
-const MODELS: [Model; 5] = [Model::Oc, Model::SOC, Model::Order(8), Model::Order(16), Model::Isc];
+const MODELS: [Model; 5] = [
+    Model::Oc,
+    Model::SOC,
+    Model::Order(8),
+    Model::Order(16),
+    Model::Isc,
+];
 
 fn solver(p: &'static dyn Packing, path: AssemblyPath) -> Dispersion<'static> {
-    Dispersion::new(p, &p.default_params(), &Material::PAPER).unwrap().with_path(path)
+    Dispersion::new(p, &p.default_params(), &Material::PAPER)
+        .unwrap()
+        .with_path(path)
 }
 
 fn xi() -> Vector3<f64> {
@@ -22,13 +30,19 @@ fn xi() -> Vector3<f64> {
 #[divan::bench(args = MODELS)]
 fn assemble_specialised(b: divan::Bencher, model: Model) {
     let s = solver(&RunningBond, AssemblyPath::Specialised);
-    b.bench(|| s.assemble2(black_box(model), black_box(&xi()), false).unwrap());
+    b.bench(|| {
+        s.assemble2(black_box(model), black_box(&xi()), false)
+            .unwrap()
+    });
 }
 
 #[divan::bench(args = MODELS)]
 fn assemble_generic(b: divan::Bencher, model: Model) {
     let s = solver(&RunningBond, AssemblyPath::Generic);
-    b.bench(|| s.assemble2(black_box(model), black_box(&xi()), false).unwrap());
+    b.bench(|| {
+        s.assemble2(black_box(model), black_box(&xi()), false)
+            .unwrap()
+    });
 }
 
 #[divan::bench]
@@ -43,7 +57,10 @@ fn eigen_2d(b: divan::Bencher) {
 #[divan::bench]
 fn eigen_3d(b: divan::Bencher) {
     let s = solver(&MultiLeafWall, AssemblyPath::Auto);
-    let r = s.assemble3(Model::Isc, &Vector3::new(20.0, 15.0, 5.0), false).unwrap().r;
+    let r = s
+        .assemble3(Model::Isc, &Vector3::new(20.0, 15.0, 5.0), false)
+        .unwrap()
+        .r;
     let m = s.discrete().dof_masses();
     let a: Matrix6<f64> = Matrix6::from_fn(|i, j| r[(i, j)] / (m[i] * m[j]).sqrt());
     b.bench(|| eigen::sym_eigen(black_box(&a)).unwrap());
@@ -52,19 +69,28 @@ fn eigen_3d(b: divan::Bencher) {
 #[divan::bench(args = [AssemblyPath::Specialised, AssemblyPath::Generic])]
 fn isc_point_2d_with_labels(b: divan::Bencher, path: AssemblyPath) {
     let s = solver(&RunningBond, path);
-    b.bench(|| s.solve(Model::Isc, black_box(0.6), black_box(25.0)).unwrap());
+    b.bench(|| {
+        s.solve(Model::Isc, black_box(0.6), black_box(25.0))
+            .unwrap()
+    });
 }
 
 #[divan::bench(args = [AssemblyPath::Specialised, AssemblyPath::Generic])]
 fn isc_omega2_2d(b: divan::Bencher, path: AssemblyPath) {
     let s = solver(&RunningBond, path);
-    b.bench(|| s.omega2(Model::Isc, black_box(0.6), black_box(25.0)).unwrap());
+    b.bench(|| {
+        s.omega2(Model::Isc, black_box(0.6), black_box(25.0))
+            .unwrap()
+    });
 }
 
 #[divan::bench]
 fn isc_point_3d_with_labels(b: divan::Bencher) {
     let s = solver(&MultiLeafWall, AssemblyPath::Auto);
-    b.bench(|| s.solve(Model::Isc, black_box(0.6), black_box(25.0)).unwrap());
+    b.bench(|| {
+        s.solve(Model::Isc, black_box(0.6), black_box(25.0))
+            .unwrap()
+    });
 }
 
 #[divan::bench]
@@ -91,15 +117,64 @@ fn median_ns(mut f: impl FnMut(), n: u32, rounds: usize) -> f64 {
 
 fn main() {
     divan::main();
-    println!("\nSpecialised (packing!) against generic assembly, same run, median of 15 × 20000 calls:");
-    println!("{:<10} {:>14} {:>12} {:>8}", "model", "specialised ns", "generic ns", "ratio");
-    let (fast, slow) = (solver(&RunningBond, AssemblyPath::Specialised), solver(&RunningBond, AssemblyPath::Generic));
+    println!(
+        "\nSpecialised (packing!) against generic assembly, same run, median of 15 × 20000 calls:"
+    );
+    println!(
+        "{:<10} {:>14} {:>12} {:>8}",
+        "model", "specialised ns", "generic ns", "ratio"
+    );
+    let (fast, slow) = (
+        solver(&RunningBond, AssemblyPath::Specialised),
+        solver(&RunningBond, AssemblyPath::Generic),
+    );
     for model in MODELS {
-        let a = median_ns(|| drop(black_box(fast.assemble2(model, &black_box(xi()), true).unwrap())), 20000, 15);
-        let g = median_ns(|| drop(black_box(slow.assemble2(model, &black_box(xi()), true).unwrap())), 20000, 15);
-        println!("{:<10} {:>14.1} {:>12.1} {:>7.2}×", model.to_string(), a, g, g / a);
+        let a = median_ns(
+            || {
+                drop(black_box(
+                    fast.assemble2(model, &black_box(xi()), true).unwrap(),
+                ))
+            },
+            20000,
+            15,
+        );
+        let g = median_ns(
+            || {
+                drop(black_box(
+                    slow.assemble2(model, &black_box(xi()), true).unwrap(),
+                ))
+            },
+            20000,
+            15,
+        );
+        println!(
+            "{:<10} {:>14.1} {:>12.1} {:>7.2}×",
+            model.to_string(),
+            a,
+            g,
+            g / a
+        );
     }
-    let p = median_ns(|| drop(black_box(fast.solve(Model::Isc, 0.6, black_box(25.0)).unwrap())), 20000, 15);
-    let q = median_ns(|| drop(black_box(slow.solve(Model::Isc, 0.6, black_box(25.0)).unwrap())), 20000, 15);
-    println!("2D ISC point with labels and group velocities: specialised {p:.1} ns, generic {q:.1} ns ({:.2}×); target ≤ 200 ns", q / p);
+    let p = median_ns(
+        || {
+            drop(black_box(
+                fast.solve(Model::Isc, 0.6, black_box(25.0)).unwrap(),
+            ))
+        },
+        20000,
+        15,
+    );
+    let q = median_ns(
+        || {
+            drop(black_box(
+                slow.solve(Model::Isc, 0.6, black_box(25.0)).unwrap(),
+            ))
+        },
+        20000,
+        15,
+    );
+    println!(
+        "2D ISC point with labels and group velocities: specialised {p:.1} ns, generic {q:.1} ns ({:.2}×); target ≤ 200 ns",
+        q / p
+    );
 }

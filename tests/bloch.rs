@@ -42,7 +42,12 @@ fn lattice(d: &Discrete) -> (Vec<Vector3<f64>>, Vec<Vec<i64>>) {
 }
 
 /// The 12-DOF Hessian of one contact (u, θ, u⁺, θ⁺), DERIVATION.md §2.
-fn contact_hessian(k: &Matrix3<f64>, kh: &Matrix3<f64>, kb: &Matrix3<f64>, kbb: &Matrix3<f64>) -> DMatrix<f64> {
+fn contact_hessian(
+    k: &Matrix3<f64>,
+    kh: &Matrix3<f64>,
+    kb: &Matrix3<f64>,
+    kbb: &Matrix3<f64>,
+) -> DMatrix<f64> {
     let blocks = [
         [*k, *kh, -k, *kh],
         [kh.transpose(), kb + kbb, -kh.transpose(), kb - kbb],
@@ -72,7 +77,10 @@ fn compare_model(p: &dyn Packing, n: usize, model: Model) -> f64 {
     let map = dof_map(d.dim);
     let nd = map.len();
     let cells = n.pow(dims as u32);
-    let index = |c: &[i64]| -> usize { c.iter().fold(0usize, |acc, &x| acc * n + x.rem_euclid(n as i64) as usize) };
+    let index = |c: &[i64]| -> usize {
+        c.iter()
+            .fold(0usize, |acc, &x| acc * n + x.rem_euclid(n as i64) as usize)
+    };
     let mut kmat = DMatrix::<f64>::zeros(cells * nd, cells * nd);
     for cell in 0..cells {
         let mut c = vec![0i64; dims];
@@ -98,8 +106,12 @@ fn compare_model(p: &dyn Packing, n: usize, model: Model) -> f64 {
         }
     }
     let masses = d.dof_masses();
-    let scale: Vec<f64> = (0..cells * nd).map(|i| 1.0 / masses[i % nd].sqrt()).collect();
-    let a = DMatrix::from_fn(cells * nd, cells * nd, |i, j| kmat[(i, j)] * scale[i] * scale[j]);
+    let scale: Vec<f64> = (0..cells * nd)
+        .map(|i| 1.0 / masses[i % nd].sqrt())
+        .collect();
+    let a = DMatrix::from_fn(cells * nd, cells * nd, |i, j| {
+        kmat[(i, j)] * scale[i] * scale[j]
+    });
     let mut lattice_w2: Vec<f64> = a.symmetric_eigen().eigenvalues.iter().copied().collect();
     lattice_w2.sort_by(f64::total_cmp);
 
@@ -140,7 +152,11 @@ fn compare_model(p: &dyn Packing, n: usize, model: Model) -> f64 {
         .zip(&isc)
         .map(|(a, b)| {
             // Exact zeros (rigid motions) compare absolutely against the largest ω².
-            if b.abs() < 1e-9 * top { (a - b).abs() / top } else { ((a - b) / b).abs() }
+            if b.abs() < 1e-9 * top {
+                (a - b).abs() / top
+            } else {
+                ((a - b) / b).abs()
+            }
         })
         .fold(0.0, f64::max)
 }
@@ -167,5 +183,8 @@ fn multi_leaf_wall_3d_periodic_lattice_equals_isc() {
 fn the_comparison_detects_a_wrong_model() {
     // SOC is not the lattice's Bloch symbol: the same comparison must fail clearly.
     let err = compare_model(&RunningBond, 12, Model::SOC);
-    assert!(err > 1e-2, "SOC should differ from the lattice, got {err:e}");
+    assert!(
+        err > 1e-2,
+        "SOC should differ from the lattice, got {err:e}"
+    );
 }

@@ -34,7 +34,9 @@ fn params(p: &dyn Packing, a1: f64, a2: f64, b: f64) -> Params {
 
 /// Checks every Table 1–2 entry and Eq. 8 for one case; returns the largest relative error.
 fn check_running(packing: &dyn Packing, a1: f64, a2: f64, b: f64, m: &Material) -> f64 {
-    let d = packing.checked_discrete(&params(packing, a1, a2, b), m).unwrap();
+    let d = packing
+        .checked_discrete(&params(packing, a1, a2, b), m)
+        .unwrap();
     let (cp0, cp90, cs, spin, alpha) = running_closed(a1, a2, m);
     let mut worst: f64 = rel(spin_frequency(&d), spin);
     for (theta, cp) in [(0.0, cp0), (std::f64::consts::FRAC_PI_2, cp90)] {
@@ -64,7 +66,9 @@ fn tables_1_2_and_eq_8_for_the_paper_case() {
     let err = check_running(&RunningBond, 0.03, 0.015, 0.02, &Material::PAPER);
     assert!(err <= 1e-12, "max relative error {err:e}");
     // The paper's numbers, for the record: ω_spin ≈ 2.26e5 rad/s for this case.
-    let d = RunningBond.checked_discrete(&RunningBond.default_params(), &Material::PAPER).unwrap();
+    let d = RunningBond
+        .checked_discrete(&RunningBond.default_params(), &Material::PAPER)
+        .unwrap();
     assert!((spin_frequency(&d) - 2.257e5).abs() < 1e2);
 }
 

@@ -9,7 +9,13 @@ use proptest::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
-const MODELS: [Model; 5] = [Model::Isc, Model::Oc, Model::SOC, Model::Order(8), Model::Order(40)];
+const MODELS: [Model; 5] = [
+    Model::Isc,
+    Model::Oc,
+    Model::SOC,
+    Model::Order(8),
+    Model::Order(40),
+];
 
 fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
@@ -25,7 +31,8 @@ fn running(a1: f64, a2: f64) -> Params {
 /// Exact ISC p-branch of the running bond at 0° and 90° (decoupled; DERIVATION.md §4).
 fn running_p_exact(a1: f64, a2: f64, m: &Material, theta: f64, xi: f64) -> f64 {
     if theta == 0.0 {
-        (2.0 * m.k * (xi * a1).sin().powi(2) / a1 + 2.0 * m.h * (xi * a1 / 2.0).sin().powi(2) / a2) / m.rho
+        (2.0 * m.k * (xi * a1).sin().powi(2) / a1 + 2.0 * m.h * (xi * a1 / 2.0).sin().powi(2) / a2)
+            / m.rho
     } else {
         2.0 * m.k * (xi * a2).sin().powi(2) / (m.rho * a2)
     }
@@ -43,17 +50,28 @@ fn check_long_wave_limit(p: &dyn Packing, params: &Params, m: &Material, tol: f6
             let xi = xia / a;
             for model in MODELS {
                 let pt = solver.solve(model, theta, xi).unwrap();
-                let mut acoustic: Vec<f64> = pt.branches.iter().map(|b| b.omega2 / (xi * xi)).collect();
+                let mut acoustic: Vec<f64> =
+                    pt.branches.iter().map(|b| b.omega2 / (xi * xi)).collect();
                 acoustic.sort_by(f64::total_cmp);
                 for (w, got) in waves.iter().zip(&acoustic) {
                     if w.velocity == 0.0 {
                         continue; // flexural: ω ∝ ξ², checked elsewhere
                     }
                     let e = rel(got.sqrt(), w.velocity);
-                    assert!(e <= tol, "{model} θ = {theta} ξa = {xia:e}: {} vs {} ({e:e})", got.sqrt(), w.velocity);
+                    assert!(
+                        e <= tol,
+                        "{model} θ = {theta} ξa = {xia:e}: {} vs {} ({e:e})",
+                        got.sqrt(),
+                        w.velocity
+                    );
                 }
                 if d.dim == continuumnize::Dim::Two {
-                    let spin = pt.branches.iter().map(|b| b.omega2).fold(0.0, f64::max).sqrt();
+                    let spin = pt
+                        .branches
+                        .iter()
+                        .map(|b| b.omega2)
+                        .fold(0.0, f64::max)
+                        .sqrt();
                     assert!(rel(spin, spin_frequency(&d)) <= tol, "{model}: spin {spin}");
                 }
             }
@@ -64,21 +82,42 @@ fn check_long_wave_limit(p: &dyn Packing, params: &Params, m: &Material, tol: f6
 #[test]
 fn tiny_wave_numbers_keep_full_relative_accuracy() {
     // Tolerance 1e-10 relative on every branch, ξa from 1e-12 to 1e-6, every model.
-    check_long_wave_limit(&RunningBond, &RunningBond.default_params(), &Material::PAPER, 1e-10);
-    check_long_wave_limit(&MultiLeafWall, &MultiLeafWall.default_params(), &Material::PAPER, 1e-10);
+    check_long_wave_limit(
+        &RunningBond,
+        &RunningBond.default_params(),
+        &Material::PAPER,
+        1e-10,
+    );
+    check_long_wave_limit(
+        &MultiLeafWall,
+        &MultiLeafWall.default_params(),
+        &Material::PAPER,
+        1e-10,
+    );
 }
 
 #[test]
 fn xi_zero_gives_exact_zeros_and_the_spin() {
-    for p in [&RunningBond as &dyn Packing, &RunningBondWall, &MultiLeafWall] {
+    for p in [
+        &RunningBond as &dyn Packing,
+        &RunningBondWall,
+        &MultiLeafWall,
+    ] {
         let solver = Dispersion::new(p, &p.default_params(), &Material::PAPER).unwrap();
         for model in MODELS {
             let pt = solver.solve(model, 0.4, 0.0).unwrap();
             let zeros = pt.branches.iter().filter(|b| b.omega2 == 0.0).count();
-            assert_eq!(zeros, 3.min(pt.branches.len() - 1).max(2), "{model}: acoustic ω² must be exactly 0");
+            assert_eq!(
+                zeros,
+                3.min(pt.branches.len() - 1).max(2),
+                "{model}: acoustic ω² must be exactly 0"
+            );
             for b in &pt.branches {
                 assert_eq!(b.status, Status::Stable);
-                assert!(b.group_velocity.is_some_and(|v| v.iter().all(|x| x.is_finite())));
+                assert!(
+                    b.group_velocity
+                        .is_some_and(|v| v.iter().all(|x| x.is_finite()))
+                );
             }
         }
     }
@@ -91,7 +130,11 @@ fn exact_p_branch_at_extreme_ratios() {
     for gamma in [1e-3, 1e-1, 1.0, 10.0, 1e3] {
         for eta in [1e-8, 1e-4, 1.0, 1e4] {
             for k in [1e6, 5.12e11, 1e16] {
-                let m = Material { rho: 1850.0, k, h: k * eta };
+                let m = Material {
+                    rho: 1850.0,
+                    k,
+                    h: k * eta,
+                };
                 let (a1, a2) = (0.03, 0.03 * gamma);
                 let params = running(a1, a2);
                 let solver = Dispersion::new(&RunningBond, &params, &m).unwrap();
@@ -106,8 +149,15 @@ fn exact_p_branch_at_extreme_ratios() {
                             .filter(|b| b.shares[0] > 0.5)
                             .map(|b| rel(b.omega2, exact))
                             .fold(f64::INFINITY, f64::min);
-                        assert!(p <= 1e-10, "γ = {gamma}, η = {eta}, k = {k}, θ = {theta}, ξa = {xia}: {p:e}");
-                        assert!(pt.branches.iter().all(|b| b.omega2 >= 0.0 && b.omega2.is_finite()));
+                        assert!(
+                            p <= 1e-10,
+                            "γ = {gamma}, η = {eta}, k = {k}, θ = {theta}, ξa = {xia}: {p:e}"
+                        );
+                        assert!(
+                            pt.branches
+                                .iter()
+                                .all(|b| b.omega2 >= 0.0 && b.omega2.is_finite())
+                        );
                     }
                 }
                 // The shear branch at long waves, where it is well conditioned: its ω² is a Schur
@@ -119,8 +169,17 @@ fn exact_p_branch_at_extreme_ratios() {
                     let cs = long_waves(&d, 0.0).unwrap()[0].velocity;
                     let xi = 1e-9 / a1.max(a2);
                     let w = solver.solve(Model::Isc, 0.0, xi).unwrap();
-                    let s = w.branches.iter().map(|b| b.omega2).fold(f64::INFINITY, f64::min).sqrt() / xi;
-                    assert!(rel(s, cs) <= 1e-9, "γ = {gamma}, η = {eta}, k = {k}: c_s {s} vs {cs}");
+                    let s = w
+                        .branches
+                        .iter()
+                        .map(|b| b.omega2)
+                        .fold(f64::INFINITY, f64::min)
+                        .sqrt()
+                        / xi;
+                    assert!(
+                        rel(s, cs) <= 1e-9,
+                        "γ = {gamma}, η = {eta}, k = {k}: c_s {s} vs {cs}"
+                    );
                 }
             }
         }
@@ -136,12 +195,19 @@ fn isc_is_periodic_in_the_reciprocal_lattice_and_finite_beyond_the_zone() {
     // Reciprocal vectors of A1 = (2a1, 0), A2 = (a1, 2a2): G1 = (π/a1, −π/(2a2)), G2 = (0, π/a2).
     let g = [(PI / a1, -PI / (2.0 * a2)), (0.0, PI / a2)];
     for &(x, y) in &[(3.0, 1.0), (10.0, -20.0), (40.0, 55.0)] {
-        let base = solver.omega2(Model::Isc, f64::atan2(y, x), f64::hypot(x, y)).unwrap();
+        let base = solver
+            .omega2(Model::Isc, f64::atan2(y, x), f64::hypot(x, y))
+            .unwrap();
         for (gx, gy) in g {
             let (x2, y2) = (x + gx, y + gy);
-            let shifted = solver.omega2(Model::Isc, f64::atan2(y2, x2), f64::hypot(x2, y2)).unwrap();
+            let shifted = solver
+                .omega2(Model::Isc, f64::atan2(y2, x2), f64::hypot(x2, y2))
+                .unwrap();
             for (a, b) in base.iter().zip(&shifted) {
-                assert!(rel(*a, *b) <= 1e-9, "ω² {a} vs {b} after a reciprocal shift");
+                assert!(
+                    rel(*a, *b) <= 1e-9,
+                    "ω² {a} vs {b} after a reciprocal shift"
+                );
             }
         }
     }
@@ -166,7 +232,10 @@ fn order_n_converges_to_isc() {
         let isc = solver.omega2(Model::Isc, theta, xi).unwrap();
         let err = |n: u32| -> f64 {
             let w = solver.omega2(Model::Order(n), theta, xi).unwrap();
-            w.iter().zip(&isc).map(|(a, b)| rel(*a, *b)).fold(0.0, f64::max)
+            w.iter()
+                .zip(&isc)
+                .map(|(a, b)| rel(*a, *b))
+                .fold(0.0, f64::max)
         };
         let errors: Vec<f64> = [4, 8, 12, 16, 20, 24].iter().map(|&n| err(n)).collect();
         for pair in errors.windows(2) {
@@ -181,7 +250,12 @@ fn order_n_converges_to_isc() {
 #[test]
 fn soc_loses_positive_definiteness_and_says_so() {
     // SOC for the running bond at 0° turns unstable near ξa1 ≈ 0.667; never NaN.
-    let solver = Dispersion::new(&RunningBond, &RunningBond.default_params(), &Material::PAPER).unwrap();
+    let solver = Dispersion::new(
+        &RunningBond,
+        &RunningBond.default_params(),
+        &Material::PAPER,
+    )
+    .unwrap();
     let xis: Vec<f64> = (1..=300).map(|i| i as f64 * 0.005 / 0.03).collect();
     let pts = solver.sweep(Model::SOC, 0.0, &xis).unwrap();
     let first = pts
@@ -189,7 +263,10 @@ fn soc_loses_positive_definiteness_and_says_so() {
         .find(|p| p.branches.iter().any(|b| b.status == Status::Unstable))
         .map(|p| p.xi * 0.03)
         .unwrap();
-    assert!((first - 0.667).abs() < 0.01, "SOC turns unstable at ξa1 = {first}");
+    assert!(
+        (first - 0.667).abs() < 0.01,
+        "SOC turns unstable at ξa1 = {first}"
+    );
     for p in &pts {
         for b in &p.branches {
             assert!(b.omega2.is_finite());
@@ -212,12 +289,19 @@ fn soc_loses_positive_definiteness_and_says_so() {
 fn labels(solver: &Dispersion, model: Model, theta: f64, xis: &[f64]) -> Vec<Vec<Label>> {
     let pts = solver.sweep(model, theta, xis).unwrap();
     let n = pts[0].branches.len();
-    (0..n).map(|i| pts.iter().map(|p| p.branches[i].label).collect()).collect()
+    (0..n)
+        .map(|i| pts.iter().map(|p| p.branches[i].label).collect())
+        .collect()
 }
 
 #[test]
 fn branches_are_tracked_through_crossings() {
-    let solver = Dispersion::new(&RunningBond, &RunningBond.default_params(), &Material::PAPER).unwrap();
+    let solver = Dispersion::new(
+        &RunningBond,
+        &RunningBond.default_params(),
+        &Material::PAPER,
+    )
+    .unwrap();
     let xis: Vec<f64> = (1..=200).map(|i| i as f64 * 1.5 / 200.0 / 0.03).collect();
     // At 0° the p motion decouples exactly, so its branch crosses the others: it must stay p.
     let exact = labels(&solver, Model::Isc, 0.0, &xis);
@@ -256,8 +340,20 @@ fn rotated_running_bond(phi: f64) -> continuumnize::Interpreted {
     let text = format!(
         "name = \"rotated\"\ndim = 2\n[params]\nb = 0.02\n[block]\ncuboid = [{a1}, {a2}, \"b\"]\n{}{}{}",
         contact("head", (a1, 0.0), (1.0, 0.0), (0.0, 1.0), "[0.015, \"b\"]"),
-        contact("bed_right", (a1 / 2.0, a2), (0.0, 1.0), (-1.0, 0.0), "[0.015, \"b\"]"),
-        contact("bed_left", (-a1 / 2.0, a2), (0.0, 1.0), (-1.0, 0.0), "[0.015, \"b\"]"),
+        contact(
+            "bed_right",
+            (a1 / 2.0, a2),
+            (0.0, 1.0),
+            (-1.0, 0.0),
+            "[0.015, \"b\"]"
+        ),
+        contact(
+            "bed_left",
+            (-a1 / 2.0, a2),
+            (0.0, 1.0),
+            (-1.0, 0.0),
+            "[0.015, \"b\"]"
+        ),
     );
     packing_file::from_str(&text, Path::new("rotated.toml")).unwrap()
 }

@@ -1,10 +1,12 @@
 //! The generated code of `packing!` and the generic interpreter of the same description (and of
 //! its TOML twin) agree on every quantity: discrete blocks, tensors, characteristic matrices.
 
-use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall, StackBond, TOML_TWINS};
 use continuumnize::Dim;
-use continuumnize::{Dispersion, AssemblyPath, Interpreted, Material, Model, Packing, Params, packing_file};
 use continuumnize::nalgebra::Vector3;
+use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall, StackBond, TOML_TWINS};
+use continuumnize::{
+    AssemblyPath, Dispersion, Interpreted, Material, Model, Packing, Params, packing_file,
+};
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -20,14 +22,25 @@ fn twin(name: &str) -> Interpreted {
 /// Every quantity of `a` and `b` agrees to 1e-12 relative (per matrix, against its largest entry).
 fn agree(a: &dyn Packing, b: &dyn Packing, params: &Params, m: &Material) -> Result<(), String> {
     let (da, db) = (a.discrete(params, m), b.discrete(params, m));
-    let scalar = |x: f64, y: f64, what: &str| if close(x, y, x.abs()) { Ok(()) } else { Err(format!("{what}: {x} vs {y}")) };
+    let scalar = |x: f64, y: f64, what: &str| {
+        if close(x, y, x.abs()) {
+            Ok(())
+        } else {
+            Err(format!("{what}: {x} vs {y}"))
+        }
+    };
     scalar(da.volume, db.volume, "volume")?;
     scalar(da.mass, db.mass, "mass")?;
     for i in 0..3 {
         scalar(da.inertia[i], db.inertia[i], "inertia")?;
     }
     for (ca, cb) in da.contacts.iter().zip(&db.contacts) {
-        for (x, y, what) in [(&ca.k, &cb.k, "K"), (&ca.k_hat, &cb.k_hat, "K̂"), (&ca.k_bar, &cb.k_bar, "K̄"), (&ca.k_bbar, &cb.k_bbar, "K̿")] {
+        for (x, y, what) in [
+            (&ca.k, &cb.k, "K"),
+            (&ca.k_hat, &cb.k_hat, "K̂"),
+            (&ca.k_bar, &cb.k_bar, "K̄"),
+            (&ca.k_bbar, &cb.k_bbar, "K̿"),
+        ] {
             let s = x.amax();
             if !x.iter().zip(y.iter()).all(|(p, q)| close(*p, *q, s)) {
                 return Err(format!("{what} of {}: {x} vs {y}", ca.name));
@@ -43,35 +56,86 @@ fn agree(a: &dyn Packing, b: &dyn Packing, params: &Params, m: &Material) -> Res
     }
     // Relative to the tensor's largest component: v subtracts K̄ from K̿, so a small component
     // carries the rounding of its large summands in the numeric path (the formula has none).
-    let norm = |t: continuumnize::Tensor| ta.iter().filter(|c| c.tensor == t).fold(0.0f64, |m, c| m.max(c.value.abs()));
+    let norm = |t: continuumnize::Tensor| {
+        ta.iter()
+            .filter(|c| c.tensor == t)
+            .fold(0.0f64, |m, c| m.max(c.value.abs()))
+    };
     for (x, y) in ta.iter().zip(&tb) {
         if x.label() != y.label() || !close(x.value, y.value, norm(x.tensor)) {
-            return Err(format!("{}: {} vs {} {}", x.label(), x.value, y.label(), y.value));
+            return Err(format!(
+                "{}: {} vs {} {}",
+                x.label(),
+                x.value,
+                y.label(),
+                y.value
+            ));
         }
     }
     Ok(())
 }
 
-fn matrices_agree(gen_: &dyn Packing, params: &Params, m: &Material, xi: Vector3<f64>) -> Result<(), String> {
-    let fast = Dispersion::new(gen_, params, m).unwrap().with_path(AssemblyPath::Specialised);
-    let slow = Dispersion::new(gen_, params, m).unwrap().with_path(AssemblyPath::Generic);
+fn matrices_agree(
+    gen_: &dyn Packing,
+    params: &Params,
+    m: &Material,
+    xi: Vector3<f64>,
+) -> Result<(), String> {
+    let fast = Dispersion::new(gen_, params, m)
+        .unwrap()
+        .with_path(AssemblyPath::Specialised);
+    let slow = Dispersion::new(gen_, params, m)
+        .unwrap()
+        .with_path(AssemblyPath::Generic);
     let mut models = vec![Model::Isc, Model::Oc];
-    models.extend(gen_.specialised().unwrap().orders().iter().map(|&n| Model::Order(n)));
+    models.extend(
+        gen_.specialised()
+            .unwrap()
+            .orders()
+            .iter()
+            .map(|&n| Model::Order(n)),
+    );
     for model in models {
         let pairs: Vec<(Vec<f64>, Vec<f64>, &str)> = match gen_.description().dim {
             Dim::Two => {
-                let (a, b) = (fast.assemble2(model, &xi, true).unwrap(), slow.assemble2(model, &xi, true).unwrap());
-                (0..4).map(|k| {
-                    let (x, y) = if k == 0 { (&a.r, &b.r) } else { (&a.grad[k - 1], &b.grad[k - 1]) };
-                    (x.iter().copied().collect(), y.iter().copied().collect(), ["R", "dR/dξx", "dR/dξy", "dR/dξz"][k])
-                }).collect()
+                let (a, b) = (
+                    fast.assemble2(model, &xi, true).unwrap(),
+                    slow.assemble2(model, &xi, true).unwrap(),
+                );
+                (0..4)
+                    .map(|k| {
+                        let (x, y) = if k == 0 {
+                            (&a.r, &b.r)
+                        } else {
+                            (&a.grad[k - 1], &b.grad[k - 1])
+                        };
+                        (
+                            x.iter().copied().collect(),
+                            y.iter().copied().collect(),
+                            ["R", "dR/dξx", "dR/dξy", "dR/dξz"][k],
+                        )
+                    })
+                    .collect()
             }
             Dim::Three => {
-                let (a, b) = (fast.assemble3(model, &xi, true).unwrap(), slow.assemble3(model, &xi, true).unwrap());
-                (0..4).map(|k| {
-                    let (x, y) = if k == 0 { (&a.r, &b.r) } else { (&a.grad[k - 1], &b.grad[k - 1]) };
-                    (x.iter().copied().collect(), y.iter().copied().collect(), ["R", "dR/dξx", "dR/dξy", "dR/dξz"][k])
-                }).collect()
+                let (a, b) = (
+                    fast.assemble3(model, &xi, true).unwrap(),
+                    slow.assemble3(model, &xi, true).unwrap(),
+                );
+                (0..4)
+                    .map(|k| {
+                        let (x, y) = if k == 0 {
+                            (&a.r, &b.r)
+                        } else {
+                            (&a.grad[k - 1], &b.grad[k - 1])
+                        };
+                        (
+                            x.iter().copied().collect(),
+                            y.iter().copied().collect(),
+                            ["R", "dR/dξx", "dR/dξy", "dR/dξz"][k],
+                        )
+                    })
+                    .collect()
             }
         };
         for (x, y, what) in pairs {
@@ -107,12 +171,19 @@ fn random_params(p: &dyn Packing, a1: f64, gamma: f64, b: f64) -> Params {
 fn toml_twins_give_identical_results() {
     for (name, gen_) in all() {
         let t = twin(name);
-        assert_eq!(t.description(), gen_.description(), "{name}: descriptions differ");
+        assert_eq!(
+            t.description(),
+            gen_.description(),
+            "{name}: descriptions differ"
+        );
         let params = gen_.default_params();
         agree(gen_, &t, &params, &Material::PAPER).unwrap();
         // The interpreted twin and the interpreted generated description are the same model.
         let via_gen = Interpreted::new(gen_.description().clone());
-        assert_eq!(t.discrete(&params, &Material::PAPER), via_gen.discrete(&params, &Material::PAPER));
+        assert_eq!(
+            t.discrete(&params, &Material::PAPER),
+            via_gen.discrete(&params, &Material::PAPER)
+        );
     }
 }
 

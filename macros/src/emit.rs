@@ -37,7 +37,11 @@ pub fn poly_code(p: &Poly) -> TokenStream {
                     }
                 };
                 let pw = e.abs();
-                let f = if pw == 1 { base } else { quote!(#base.powi(#pw)) };
+                let f = if pw == 1 {
+                    base
+                } else {
+                    quote!(#base.powi(#pw))
+                };
                 if *e > 0 { num.push(f) } else { den.push(f) }
             }
             let mut t = quote!(#cv);
@@ -91,7 +95,10 @@ fn raw_code(raw: &RawPacking) -> TokenStream {
 }
 
 fn mat_code(m: &Mat3) -> TokenStream {
-    let e: Vec<TokenStream> = (0..3).flat_map(|i| (0..3).map(move |j| (i, j))).map(|(i, j)| poly_code(&m[i][j])).collect();
+    let e: Vec<TokenStream> = (0..3)
+        .flat_map(|i| (0..3).map(move |j| (i, j)))
+        .map(|(i, j)| poly_code(&m[i][j]))
+        .collect();
     quote!(::continuumnize::nalgebra::Matrix3::new(#(#e),*))
 }
 
@@ -175,7 +182,11 @@ fn accumulate_fn(p: &Packing, blocks: &[ContactBlocks]) -> TokenStream {
             .filter(|&k| !c.r[k].is_zero())
             .map(|k| quote!(xi[#k] * #cg.r[#k]))
             .collect();
-        let x = if parts.is_empty() { quote!(0.0f64) } else { quote!(#(#parts)+*) };
+        let x = if parts.is_empty() {
+            quote!(0.0f64)
+        } else {
+            quote!(#(#parts)+*)
+        };
         prelude.push(quote! {
             let #cg = &d.contacts[#g];
             let #xg: f64 = #x;
@@ -195,7 +206,11 @@ fn accumulate_fn(p: &Packing, blocks: &[ContactBlocks]) -> TokenStream {
             let cg = format_ident!("c{}", g);
             let fg = format_ident!("f{}", g);
             let w = |name: &str| {
-                let field = if deriv.is_some() { format_ident!("d_{}", name) } else { format_ident!("{}", name) };
+                let field = if deriv.is_some() {
+                    format_ident!("d_{}", name)
+                } else {
+                    format_ident!("{}", name)
+                };
                 quote!(#fg.#field)
             };
             let mut t: Vec<TokenStream> = Vec::new();
@@ -258,7 +273,9 @@ fn accumulate_fn(p: &Packing, blocks: &[ContactBlocks]) -> TokenStream {
                 if i == j {
                     stmts.push(quote!(#target[(#i, #j)] = #e;));
                 } else {
-                    stmts.push(quote!({ let v = #e; #target[(#i, #j)] = v; #target[(#j, #i)] = v; }));
+                    stmts.push(
+                        quote!({ let v = #e; #target[(#i, #j)] = v; #target[(#j, #i)] = v; }),
+                    );
                 }
             }
         }
@@ -298,7 +315,11 @@ fn tensor_docs(p: &Packing) -> Vec<String> {
         String::new(),
         format!(
             "Non-zero components, in the parameters ({}) and the spring stiffnesses k, h (N/m³); c, q, d in N/m², v in N:",
-            p.params.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", ")
+            p.params
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
         String::new(),
     ];

@@ -5,7 +5,9 @@ use continuumnize_spec::{Field, Place, RawContact, RawPacking};
 use proc_macro2::{Span, TokenStream, TokenTree};
 use quote::ToTokens;
 use syn::parse::{Parse, ParseStream};
-use syn::{Attribute, Ident, LitBool, LitInt, LitStr, Token, Visibility, braced, bracketed, parenthesized};
+use syn::{
+    Attribute, Ident, LitBool, LitInt, LitStr, Token, Visibility, braced, bracketed, parenthesized,
+};
 
 /// The macro input: attributes, visibility, type name and the raw description.
 pub struct Input {
@@ -38,14 +40,16 @@ impl SpanTable {
     pub fn tokens(&self, place: &Place) -> TokenStream {
         let exact = self.entries.iter().find(|(p, _)| p == place);
         let field = || {
-            self.entries
-                .iter()
-                .find(|(p, _)| p.contact == place.contact && p.field == place.field && p.component.is_none())
+            self.entries.iter().find(|(p, _)| {
+                p.contact == place.contact && p.field == place.field && p.component.is_none()
+            })
         };
         let contact = || {
-            self.entries
-                .iter()
-                .find(|(p, _)| place.contact.is_some() && p.contact == place.contact && p.field == Field::ContactName)
+            self.entries.iter().find(|(p, _)| {
+                place.contact.is_some()
+                    && p.contact == place.contact
+                    && p.field == Field::ContactName
+            })
         };
         exact
             .or_else(field)
@@ -75,7 +79,10 @@ fn components(tokens: TokenStream) -> Vec<(String, TokenStream)> {
     out.into_iter().map(|t| (t.to_string(), t)).collect()
 }
 
-fn expr_list(input: ParseStream, bracket: bool) -> syn::Result<(Vec<(String, TokenStream)>, TokenStream)> {
+fn expr_list(
+    input: ParseStream,
+    bracket: bool,
+) -> syn::Result<(Vec<(String, TokenStream)>, TokenStream)> {
     let content;
     let group_span: Span;
     if bracket {
@@ -112,7 +119,10 @@ impl Parse for Input {
             let key: Ident = body.parse()?;
             let key_s = key.to_string();
             if seen.contains(&key_s) {
-                return Err(syn::Error::new(key.span(), format!("field `{key_s}` is given twice")));
+                return Err(syn::Error::new(
+                    key.span(),
+                    format!("field `{key_s}` is given twice"),
+                ));
             }
             seen.push(key_s.clone());
             body.parse::<Token![:]>()?;
@@ -160,11 +170,17 @@ impl Parse for Input {
                             value.extend([tt]);
                         }
                         if value.is_empty() {
-                            return Err(syn::Error::new(name.span(), format!("parameter `{name}` needs a default value")));
+                            return Err(syn::Error::new(
+                                name.span(),
+                                format!("parameter `{name}` needs a default value"),
+                            ));
                         }
                         let mut place_tokens = name.to_token_stream();
                         place_tokens.extend(value.clone());
-                        spans.add(Place::top(Field::Param(Some(name.to_string()))), place_tokens);
+                        spans.add(
+                            Place::top(Field::Param(Some(name.to_string()))),
+                            place_tokens,
+                        );
                         raw.params.push((name.to_string(), value.to_string()));
                         if !content.is_empty() {
                             content.parse::<Token![,]>()?;
@@ -176,7 +192,9 @@ impl Parse for Input {
                     if shape != "cuboid" {
                         return Err(syn::Error::new(
                             shape.span(),
-                            format!("unknown block shape `{shape}`: use `cuboid(hx, hy, hz)` with half-sizes"),
+                            format!(
+                                "unknown block shape `{shape}`: use `cuboid(hx, hy, hz)` with half-sizes"
+                            ),
                         ));
                     }
                     let (comps, whole) = expr_list(&body, false)?;
@@ -217,7 +235,10 @@ impl Parse for Input {
                             let fkey: Ident = fields.parse()?;
                             let fk = fkey.to_string();
                             if fseen.contains(&fk) {
-                                return Err(syn::Error::new(fkey.span(), format!("field `{fk}` is given twice")));
+                                return Err(syn::Error::new(
+                                    fkey.span(),
+                                    format!("field `{fk}` is given twice"),
+                                ));
                             }
                             fseen.push(fk.clone());
                             fields.parse::<Token![:]>()?;
@@ -229,7 +250,9 @@ impl Parse for Input {
                                 _ => {
                                     return Err(syn::Error::new(
                                         fkey.span(),
-                                        format!("unknown contact field `{fk}`: expected r, n, t or half"),
+                                        format!(
+                                            "unknown contact field `{fk}`: expected r, n, t or half"
+                                        ),
                                     ));
                                 }
                             };
@@ -272,7 +295,10 @@ impl Parse for Input {
         }
         for need in ["dim", "params", "block", "contacts"] {
             if !seen.iter().any(|s| s == need) {
-                return Err(syn::Error::new(ident.span(), format!("packing `{ident}` is missing field `{need}`")));
+                return Err(syn::Error::new(
+                    ident.span(),
+                    format!("packing `{ident}` is missing field `{need}`"),
+                ));
             }
         }
         Ok(Input {

@@ -76,8 +76,14 @@ packing! {
 pub const TOML_TWINS: &[(&str, &str)] = &[
     ("running-bond", include_str!("../toml/running-bond.toml")),
     ("stack-bond", include_str!("../toml/stack-bond.toml")),
-    ("running-bond-wall", include_str!("../toml/running-bond-wall.toml")),
-    ("multi-leaf-wall", include_str!("../toml/multi-leaf-wall.toml")),
+    (
+        "running-bond-wall",
+        include_str!("../toml/running-bond-wall.toml"),
+    ),
+    (
+        "multi-leaf-wall",
+        include_str!("../toml/multi-leaf-wall.toml"),
+    ),
 ];
 
 /// Names of the built-in packings.

@@ -205,7 +205,12 @@ fn add_block<const N: usize>(
 }
 
 /// The generic (interpreted) assembly of R(ξ) for any model and packing.
-pub fn assemble<const N: usize>(d: &Discrete, model: Model, xi: &Vector3<f64>, grad: bool) -> Assembly<N> {
+pub fn assemble<const N: usize>(
+    d: &Discrete,
+    model: Model,
+    xi: &Vector3<f64>,
+    grad: bool,
+) -> Assembly<N> {
     let map = dof_map(d.dim);
     assert_eq!(map.len(), N, "matrix size must match the packing's DOFs");
     let mut out = Assembly {
@@ -245,10 +250,22 @@ pub trait Specialised: Send + Sync {
     fn orders(&self) -> &'static [u32];
 
     /// R(ξ) for a 2D packing, or `None` if this model is not specialised.
-    fn assemble2(&self, d: &Discrete, model: Model, xi: &Vector3<f64>, grad: bool) -> Option<Assembly<3>>;
+    fn assemble2(
+        &self,
+        d: &Discrete,
+        model: Model,
+        xi: &Vector3<f64>,
+        grad: bool,
+    ) -> Option<Assembly<3>>;
 
     /// R(ξ) for a 3D packing, or `None` if this model is not specialised.
-    fn assemble3(&self, d: &Discrete, model: Model, xi: &Vector3<f64>, grad: bool) -> Option<Assembly<6>>;
+    fn assemble3(
+        &self,
+        d: &Discrete,
+        model: Model,
+        xi: &Vector3<f64>,
+        grad: bool,
+    ) -> Option<Assembly<6>>;
 }
 
 #[cfg(test)]
@@ -259,7 +276,14 @@ mod tests {
     fn model_names_round_trip() {
         for s in ["isc", "soc", "oc", "order:0", "order:8", "order:200"] {
             let m: Model = s.parse().unwrap();
-            assert_eq!(m.to_string(), if s == "order:2" { "soc".into() } else { s.to_string() });
+            assert_eq!(
+                m.to_string(),
+                if s == "order:2" {
+                    "soc".into()
+                } else {
+                    s.to_string()
+                }
+            );
         }
         assert_eq!("order:2".parse::<Model>().unwrap(), Model::SOC);
         for bad in ["order:3", "order:", "isc2", "order:-2", "order:1000"] {
@@ -271,7 +295,10 @@ mod tests {
     fn taylor_converges_to_trigonometry() {
         for &y in &[1e-8, 0.3, 1.0, 3.0, 6.0] {
             let (omc, s, _) = taylor(y, 120);
-            assert!((omc - 2.0 * (y / 2.0).sin().powi(2)).abs() <= 1e-15 * (1.0 + omc.abs()), "{y}");
+            assert!(
+                (omc - 2.0 * (y / 2.0).sin().powi(2)).abs() <= 1e-15 * (1.0 + omc.abs()),
+                "{y}"
+            );
             assert!((s - y.sin()).abs() <= 4e-16 * (1.0 + y), "{y}");
         }
         // Small y: relative accuracy, no cancellation.

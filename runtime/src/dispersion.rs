@@ -46,6 +46,43 @@ impl Status {
     }
 }
 
+/// Up to six values, one per kept DOF, stored inline (no allocation on the hot path).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DofVec<T: Copy + Default> {
+    values: [T; 6],
+    len: usize,
+}
+
+impl<T: Copy + Default> DofVec<T> {
+    /// From the first `len` values produced by `f`.
+    pub fn from_fn(len: usize, mut f: impl FnMut(usize) -> T) -> Self {
+        let mut values = [T::default(); 6];
+        for (i, v) in values.iter_mut().enumerate().take(len) {
+            *v = f(i);
+        }
+        DofVec { values, len }
+    }
+}
+
+impl<T: Copy + Default> std::ops::Deref for DofVec<T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        &self.values[..self.len]
+    }
+}
+
+impl<T: Copy + Default> std::ops::DerefMut for DofVec<T> {
+    fn deref_mut(&mut self) -> &mut [T] {
+        &mut self.values[..self.len]
+    }
+}
+
+impl<T: Copy + Default + serde::Serialize> serde::Serialize for DofVec<T> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter())
+    }
+}
+
 /// One branch at one wave vector.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Branch {
@@ -59,14 +96,14 @@ pub struct Branch {
     pub shares: [f64; 5],
     /// Mode over the kept DOFs as (re, im): translations real, rotations imaginary
     /// (convention e^{+iξ·x}); mass-normalised (X^H M X = 1), kg^{-1/2}.
-    pub mode: Vec<(f64, f64)>,
+    pub mode: DofVec<(f64, f64)>,
     /// Group velocity ∇_ξ ω, m/s; `None` when ω² ≤ 0 away from ξ = 0.
     pub group_velocity: Option<[f64; 3]>,
     /// Stable or unstable.
     pub status: Status,
     /// Mass-weighted real eigenvector (for tracking).
     #[serde(skip)]
-    pub y: Vec<f64>,
+    pub y: DofVec<f64>,
 }
 
 impl Branch {
@@ -94,7 +131,9 @@ pub enum DispersionError {
     #[error(transparent)]
     Packing(#[from] PackingError),
     /// The model's matrix overflows (a high Taylor order far beyond the zone).
-    #[error("the characteristic matrix of {model} is not finite at ξ = {xi} rad/m (the Taylor polynomial overflows)")]
+    #[error(
+        "the characteristic matrix of {model} is not finite at ξ = {xi} rad/m (the Taylor polynomial overflows)"
+    )]
     Overflow {
         /// The model.
         model: Model,
@@ -135,9 +174,17 @@ pub struct Dispersion<'a> {
 
 impl<'a> Dispersion<'a> {
     /// Checks parameters and material, and evaluates the discrete model once.
-    pub fn new(packing: &'a dyn Packing, params: &Params, material: &Material) -> Result<Self, DispersionError> {
+    pub fn new(
+        packing: &'a dyn Packing,
+        params: &Params,
+        material: &Material,
+    ) -> Result<Self, DispersionError> {
         let discrete = packing.checked_discrete(params, material)?;
-        let inv_sqrt_mass = discrete.dof_masses().iter().map(|m| 1.0 / m.sqrt()).collect();
+        let inv_sqrt_mass = discrete
+            .dof_masses()
+            .iter()
+            .map(|m| 1.0 / m.sqrt())
+            .collect();
         Ok(Dispersion {
             packing,
             discrete,
@@ -158,7 +205,12 @@ impl<'a> Dispersion<'a> {
     }
 
     /// The characteristic matrix R(ξ) (2D packings).
-    pub fn assemble2(&self, model: Model, xi: &Vector3<f64>, grad: bool) -> Result<Assembly<3>, DispersionError> {
+    pub fn assemble2(
+        &self,
+        model: Model,
+        xi: &Vector3<f64>,
+        grad: bool,
+    ) -> Result<Assembly<3>, DispersionError> {
         if self.path != AssemblyPath::Generic
             && let Some(s) = self.packing.specialised()
             && let Some(a) = s.assemble2(&self.discrete, model, xi, grad)
@@ -170,7 +222,12 @@ impl<'a> Dispersion<'a> {
     }
 
     /// The characteristic matrix R(ξ) (3D packings).
-    pub fn assemble3(&self, model: Model, xi: &Vector3<f64>, grad: bool) -> Result<Assembly<6>, DispersionError> {
+    pub fn assemble3(
+        &self,
+        model: Model,
+        xi: &Vector3<f64>,
+        grad: bool,
+    ) -> Result<Assembly<6>, DispersionError> {
         if self.path != AssemblyPath::Generic
             && let Some(s) = self.packing.specialised()
             && let Some(a) = s.assemble3(&self.discrete, model, xi, grad)
@@ -208,7 +265,11 @@ impl<'a> Dispersion<'a> {
                 self.branches::<6>(model, &a, theta, xi)?
             }
         };
-        Ok(Point { xi, theta, branches })
+        Ok(Point {
+            xi,
+            theta,
+            branches,
+        })
     }
 
     /// ω² only, ascending, without modes, labels or group velocities (the cheapest solve).
@@ -217,16 +278,25 @@ impl<'a> Dispersion<'a> {
         Ok(match self.discrete.dim {
             Dim::Two => {
                 let a = self.assemble2(model, &k, false)?;
-                sym_eigen(&self.scaled::<3>(model, &a.r, xi)?)?.values.to_vec()
+                sym_eigen(&self.scaled::<3>(model, &a.r, xi)?)?
+                    .values
+                    .to_vec()
             }
             Dim::Three => {
                 let a = self.assemble3(model, &k, false)?;
-                sym_eigen(&self.scaled::<6>(model, &a.r, xi)?)?.values.to_vec()
+                sym_eigen(&self.scaled::<6>(model, &a.r, xi)?)?
+                    .values
+                    .to_vec()
             }
         })
     }
 
-    fn scaled<const N: usize>(&self, model: Model, r: &SMatrix<f64, N, N>, xi: f64) -> Result<SMatrix<f64, N, N>, DispersionError> {
+    fn scaled<const N: usize>(
+        &self,
+        model: Model,
+        r: &SMatrix<f64, N, N>,
+        xi: f64,
+    ) -> Result<SMatrix<f64, N, N>, DispersionError> {
         let s = &self.inv_sqrt_mass;
         let a = SMatrix::<f64, N, N>::from_fn(|i, j| r[(i, j)] * s[i] * s[j]);
         if a.iter().any(|v| !v.is_finite()) {
@@ -235,7 +305,13 @@ impl<'a> Dispersion<'a> {
         Ok(a)
     }
 
-    fn branches<const N: usize>(&self, model: Model, a: &Assembly<N>, theta: f64, xi: f64) -> Result<Vec<Branch>, DispersionError> {
+    fn branches<const N: usize>(
+        &self,
+        model: Model,
+        a: &Assembly<N>,
+        theta: f64,
+        xi: f64,
+    ) -> Result<Vec<Branch>, DispersionError> {
         let scaled = self.scaled::<N>(model, &a.r, xi)?;
         let eig = sym_eigen(&scaled)?;
         let map = dof_map(self.discrete.dim);
@@ -246,7 +322,7 @@ impl<'a> Dispersion<'a> {
         let mut acoustic_at_zero = Vec::new();
         for col in 0..N {
             let mut lambda = eig.values[col];
-            let y: Vec<f64> = (0..N).map(|i| eig.vectors[(i, col)]).collect();
+            let y = DofVec::from_fn(N, |i| eig.vectors[(i, col)]);
             // A PSD model can only be negative by rounding of an exact zero.
             if model.is_psd() && lambda < 0.0 && -lambda <= 64.0 * f64::EPSILON * largest {
                 lambda = 0.0;
@@ -267,7 +343,7 @@ impl<'a> Dispersion<'a> {
         &self,
         _model: Model,
         a: &Assembly<N>,
-        mut y: Vec<f64>,
+        mut y: DofVec<f64>,
         lambda: f64,
         e: &Vector3<f64>,
         map: &[usize],
@@ -275,7 +351,10 @@ impl<'a> Dispersion<'a> {
         xi: f64,
     ) -> Branch {
         // Sign: the largest mass-weighted component positive.
-        let big = y.iter().copied().fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m });
+        let big = y
+            .iter()
+            .copied()
+            .fold(0.0f64, |m, v| if v.abs() > m.abs() { v } else { m });
         if big < 0.0 {
             y.iter_mut().for_each(|v| *v = -*v);
         }
@@ -285,13 +364,19 @@ impl<'a> Dispersion<'a> {
         }
         let sh = shares(&u, &w, e);
         let label = dominant(&sh);
-        let yy: Vec<f64> = (0..N).map(|i| y[i] * s[i]).collect();
-        let mode = map
-            .iter()
-            .zip(&yy)
-            .map(|(&g, &v)| if g < 3 { (v, 0.0) } else { (0.0, v) })
-            .collect();
-        let status = if lambda < 0.0 { Status::Unstable } else { Status::Stable };
+        let yy: [f64; N] = std::array::from_fn(|i| y[i] * s[i]);
+        let mode = DofVec::from_fn(N, |i| {
+            if map[i] < 3 {
+                (yy[i], 0.0)
+            } else {
+                (0.0, yy[i])
+            }
+        });
+        let status = if lambda < 0.0 {
+            Status::Unstable
+        } else {
+            Status::Stable
+        };
         let group_velocity = (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
             let omega = lambda.sqrt();
             std::array::from_fn(|k| {
@@ -319,7 +404,12 @@ impl<'a> Dispersion<'a> {
 
     /// At ξ = 0 the acoustic eigenvectors are any basis of the translations; use the long-wave
     /// modes of the direction instead, with their group velocities.
-    fn replace_with_long_waves(&self, out: &mut [Branch], slots: &[usize], theta: f64) -> Result<(), DispersionError> {
+    fn replace_with_long_waves(
+        &self,
+        out: &mut [Branch],
+        slots: &[usize],
+        theta: f64,
+    ) -> Result<(), DispersionError> {
         let waves = long_waves(&self.discrete, theta)?;
         let map = dof_map(self.discrete.dim);
         let h = 1e-5;
@@ -331,15 +421,14 @@ impl<'a> Dispersion<'a> {
         for (slot, (k, w)) in slots.iter().zip(waves.iter().enumerate()) {
             let b = &mut out[*slot];
             let ntr = map.iter().filter(|g| **g < 3).count();
-            let mut y = vec![0.0; map.len()];
-            y[..ntr].copy_from_slice(&w.mode[..ntr]);
+            let y = DofVec::from_fn(map.len(), |i| if i < ntr { w.mode[i] } else { 0.0 });
             let mut u = Vector3::zeros();
             for i in 0..ntr {
                 u[i] = w.mode[i];
             }
             b.shares = shares(&u, &Vector3::zeros(), &e);
             b.label = w.label;
-            b.mode = y.iter().map(|v| (v / m.sqrt(), 0.0)).collect();
+            b.mode = DofVec::from_fn(map.len(), |i| (y[i] / m.sqrt(), 0.0));
             let dc = (plus[k].velocity - minus[k].velocity) / (2.0 * h);
             let v = w.velocity * e + dc * across;
             b.group_velocity = Some([v.x, v.y, v.z]);
@@ -350,12 +439,21 @@ impl<'a> Dispersion<'a> {
 
     /// Tracked dispersion along a ray θ over the wave numbers `xis` (rad/m): branch indices
     /// follow the mode shape by continuity, not by sorting.
-    pub fn sweep(&self, model: Model, theta: f64, xis: &[f64]) -> Result<Vec<Point>, DispersionError> {
+    pub fn sweep(
+        &self,
+        model: Model,
+        theta: f64,
+        xis: &[f64],
+    ) -> Result<Vec<Point>, DispersionError> {
         let mut out: Vec<Point> = Vec::with_capacity(xis.len());
         for &xi in xis {
             let mut p = self.solve(model, theta, xi)?;
             match out.last() {
-                None => p.branches.iter_mut().enumerate().for_each(|(i, b)| b.index = i),
+                None => p
+                    .branches
+                    .iter_mut()
+                    .enumerate()
+                    .for_each(|(i, b)| b.index = i),
                 Some(prev) => track(&prev.branches, &mut p.branches),
             }
             p.branches.sort_by_key(|b| b.index);
@@ -370,7 +468,17 @@ pub fn track(prev: &[Branch], next: &mut [Branch]) {
     let n = prev.len();
     let overlap: Vec<Vec<f64>> = prev
         .iter()
-        .map(|p| next.iter().map(|q| p.y.iter().zip(&q.y).map(|(a, b)| a * b).sum::<f64>().abs()).collect())
+        .map(|p| {
+            next.iter()
+                .map(|q| {
+                    p.y.iter()
+                        .zip(q.y.iter())
+                        .map(|(a, b)| a * b)
+                        .sum::<f64>()
+                        .abs()
+                })
+                .collect()
+        })
         .collect();
     let mut perm: Vec<usize> = (0..n).collect();
     let mut best = perm.clone();

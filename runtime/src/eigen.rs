@@ -5,7 +5,8 @@
 //! QR-type solver only resolves the small (acoustic) eigenvalues to `ε·λ_max` absolutely. Two-sided
 //! cyclic Jacobi with the relative stopping criterion of Demmel & Veselić ("Jacobi's method is more
 //! accurate than QR", SIAM J. Matrix Anal. Appl. 13, 1992) resolves every eigenvalue of such a
-//! matrix to a small multiple of `ε` relative to itself, independently of the grading.
+//! matrix to `O(ε·κ(B̃))` relative to itself (`B̃` the unit-diagonal scaling of `A`), independently
+//! of the grading; see [`sym_eigen`].
 
 use nalgebra::SMatrix;
 
@@ -40,9 +41,12 @@ pub const MAX_SWEEPS: u32 = 30;
 /// Relative off-diagonal tolerance: `a_pq` is negligible if `|a_pq| ≤ TOL·sqrt(|a_pp a_qq|)`.
 const TOL: f64 = f64::EPSILON;
 const TOL2: f64 = TOL * TOL;
-/// Beyond `|a_qq − a_pp| > 2^8 |a_pq|` (`|t| < 2^-8`) `t` and `c` are evaluated from short
-/// series in `(a_pq/(a_qq − a_pp))²`: one division instead of two divisions and two square roots.
+/// Beyond `|a_qq − a_pp| > 2^8 |a_pq|` (`|t| < 2^-8`) `t` and `c` are evaluated from short series
+/// in `(a_pq/(a_qq − a_pp))²`: one division instead of two divisions and two square roots.
 const MODERATE_ANGLE: f64 = 256.0;
+/// Beyond `|a_qq − a_pp| > 2^27 |a_pq|` the series reduce to `t = a_pq/(a_qq − a_pp)`, `c = 1`
+/// (the neglected terms are below `ε/4` relative).
+const SMALL_ANGLE: f64 = 134_217_728.0;
 /// Matrices whose largest entry lies outside `[2^-500, 2^500]` are rescaled by an exact power of
 /// two so that no intermediate product (`a_pq²`, `a_pp a_qq`, `a_qq − a_pp`) can overflow.
 const SAFE_MAX: f64 = pow2(500);
@@ -60,30 +64,37 @@ const fn pow2(k: i32) -> f64 {
 /// in row-cyclic order; `a_pq` is rotated away unless `|a_pq| ≤ ε·sqrt(|a_pp a_qq|)`, and the
 /// iteration stops after the first sweep without a rotation (at most [`MAX_SWEEPS`] rotating
 /// sweeps, then [`EigenError::NotConverged`]). Rotations use `t = sign(ζ)/(|ζ| + sqrt(1 + ζ²))`,
-/// `ζ = (a_qq − a_pp)/(2 a_pq)` and the diagonal updates `a_pp − t a_pq`, `a_qq + t a_pq`.
+/// `ζ = (a_qq − a_pp)/(2 a_pq)` (evaluated as `2a_pq·sign(d)/(|d| + sqrt(d² + 4a_pq²))`,
+/// `d = a_qq − a_pp`, or by its Taylor series for `|t| < 2^-8`) and the diagonal updates
+/// `a_pp − t a_pq`, `a_qq + t a_pq`.
 /// An exactly zero row/column of `a` is never touched by a rotation, so it yields an exact `0.0`
 /// eigenvalue with a unit-vector eigenvector.
 ///
 /// # Accuracy
 ///
-/// For `A = D B D` with `D` diagonal and `B` symmetric positive definite, the theory
-/// (Demmel–Veselić) bounds the relative error of every eigenvalue by `O(ε·κ(B̃))`, with `B̃` the
-/// unit-diagonal scaling of `A`, whatever the grading `D`. Measured against a double-double
-/// Jacobi reference (module tests), on `D = diag(s, s, 1)` and `diag(s, s, s, 1, 1, 1)` with
-/// `s = 1e-1 … 1e-8` and random `B` with `κ(B)` log-uniform in `[1, 1e6]`: largest relative error
-/// of any eigenvalue MEASURED_REL_3 (3×3) and MEASURED_REL_6 (6×6); nalgebra's `SymmetricEigen`
-/// on the same matrices is off by MEASURED_NALGEBRA relative at `s = 1e-8`. Typically
-/// MEASURED_SWEEPS rotating sweeps. For indefinite (or nearly singular) matrices relative accuracy
-/// is not guaranteed, but the result is backward stable: eigenvalues agree with nalgebra to
-/// `~1e-15·‖A‖`, `V Λ Vᵀ = A` and `Vᵀ V = I` to `~1e-15`, and no NaN is ever produced.
+/// For `A = D B D` (`D` diagonal, `B` SPD) every eigenvalue is obtained to a relative error of
+/// `O(ε·κ(B̃))`, `B̃ = diag(A)^{-1/2} A diag(A)^{-1/2}`, whatever the grading `D` (Demmel–Veselić).
+/// That is also the intrinsic limit: perturbing each entry of `A` by ±ε relative moves the
+/// exact eigenvalues by ~0.5–1 ε·κ(B̃), so no f64 algorithm does better on such input.
+/// Measured against a double-double Jacobi reference (module tests) on `D = diag(s, s, 1)`
+/// and `diag(s, s, s, 1, 1, 1)`, `s = 1e-1 … 1e-8`, random `B` with `κ(B)` log-uniform in
+/// `[1, 1e6]`: relative error of every eigenvalue ≤ 2.3·ε·κ(B̃) (tests assert ≤ 4·ε·κ(B̃)),
+/// i.e. ≤ 1.3e-13 for κ(B̃) ≤ 1e3, ≤ 1.1e-12 for κ(B̃) ≤ 1e4, ≤ 8e-11 at κ(B̃) ≈ 1e6,
+/// independent of `s`; on decoupled 2×2 blocks with closed-form eigenvalues ≤ 1.3e-14.
+/// nalgebra's `SymmetricEigen` has relative errors of 2e4–8e5 (worst per test) at `s = 1e-8`.
+/// Sweeps: 3×3 mean 2.3 (max 3), 6×6 mean 5.3 (max 7). For indefinite or nearly singular
+/// matrices relative accuracy is not guaranteed, but the result is backward stable: eigenvalues
+/// agree with nalgebra to `1e-13·‖A‖_F` (tests), `V Λ Vᵀ = A` and `Vᵀ V = I` to ~1e-15, and no
+/// NaN is ever produced.
 ///
 /// # Performance
 ///
-/// No heap allocation, no trigonometric calls: a handful of divisions and square roots per
-/// rotation, and late (small-angle) rotations take one division. Measured (test profile,
-/// opt-level 2, AMD EPYC, graded random inputs): MEASURED_TIME_3 per 3×3 solve and
-/// MEASURED_TIME_6 per 6×6 solve (nalgebra `SymmetricEigen`: MEASURED_NA_TIME_3 and
-/// MEASURED_NA_TIME_6).
+/// No heap allocation, no trigonometric calls; the 3×3 sweep is unrolled. A rotation costs two
+/// square roots and two divisions, or one division once `|t| < 2^-8`; the final sweep only
+/// checks. Measured (test profile, opt-level 2, AMD EPYC Zen 4, shared machine, best of 40 runs
+/// over 1000 matrices): 3×3 graded (s = 1e-1 … 1e-8, κ(B) ≤ 1e3) 108 ns, 3×3 ungraded SPD
+/// 178 ns, 3×3 diagonal 20 ns; 6×6 graded 1.24 µs, ungraded 1.7 µs. nalgebra's fixed-size
+/// `SymmetricEigen` on the same inputs: 395 ns, 440 ns, 97 ns; 1.54 µs, 1.83 µs.
 pub fn sym_eigen<const N: usize>(a: &SMatrix<f64, N, N>) -> Result<SymEigen<N>, EigenError> {
     jacobi(a, MAX_SWEEPS)
 }
@@ -109,78 +120,104 @@ fn negligible(b: f64, app: f64, aqq: f64) -> bool {
 /// `j`-th accumulated eigenvector.
 #[inline(always)]
 fn sweep<const N: usize>(m: &mut [[f64; N]; N], vt: &mut [[f64; N]; N]) -> bool {
+    if N == 3 {
+        // Unrolled so that every index is a constant and the arrays stay in registers.
+        let r01 = rotate(m, vt, 0, 1);
+        let r02 = rotate(m, vt, 0, 2);
+        let r12 = rotate(m, vt, 1, 2);
+        return r01 | r02 | r12;
+    }
     let mut rotated = false;
     for p in 0..N {
         for q in p + 1..N {
-            let b = m[p][q];
-            let app = m[p][p];
-            let aqq = m[q][q];
-            if negligible(b, app, aqq) {
-                continue;
-            }
-            rotated = true;
-            let d = aqq - app;
-            let (t, c, s);
-            if d.abs() > MODERATE_ANGLE * b.abs() {
-                // u = 1/(2ζ), |u| < 2^-8: t = 2u/(1 + sqrt(1 + 4u²)) and c = (1 + t²)^(-1/2) by
-                // their series in w = u² (truncation error < 1e-18 relative): one division.
-                let u = b / d;
-                let w = u * u;
-                let w2 = w * w;
-                t = u * ((1.0 - w) + w2 * (2.0 - 5.0 * w));
-                c = (1.0 - 0.5 * w) + w2 * (11.0 / 8.0 - (69.0 / 16.0) * w);
-                s = t * c;
-            } else {
-                // Closed form without forming ζ = d/(2b): with r = sqrt(d² + 4b²),
-                // h = |d| + r, t = sign(ζ)/(|ζ| + sqrt(1 + ζ²)) = 2b·sign(d)/h and
-                // 1 + t² = 2r/h, so c = h/sqrt(2rh), s = 2b·sign(d)/sqrt(2rh).
-                // |d| ≤ 2^8 |b| here, so d² + 4b² cannot overflow (entries ≤ 2^502); an exact
-                // power-of-two scaling (t, c, s are scale-invariant) keeps it from underflowing.
-                let (dd, bb) = if b.abs() < SAFE_MIN {
-                    (d * SAFE_MAX, b * SAFE_MAX)
-                } else {
-                    (d, b)
-                };
-                let r = (dd * dd + 4.0 * (bb * bb)).sqrt();
-                let h = dd.abs() + r;
-                let two_b = if dd < 0.0 { -2.0 * bb } else { 2.0 * bb };
-                t = two_b / h;
-                let inv_w = 1.0 / (2.0 * r * h).sqrt();
-                c = h * inv_w;
-                s = two_b * inv_w;
-            }
-            let tb = t * b;
-            m[p][p] = app - tb;
-            m[q][q] = aqq + tb;
-            m[p][q] = 0.0;
-            for r in 0..p {
-                let x = m[r][p];
-                let y = m[r][q];
-                m[r][p] = c * x - s * y;
-                m[r][q] = s * x + c * y;
-            }
-            for r in p + 1..q {
-                let x = m[p][r];
-                let y = m[r][q];
-                m[p][r] = c * x - s * y;
-                m[r][q] = s * x + c * y;
-            }
-            for r in q + 1..N {
-                let x = m[p][r];
-                let y = m[q][r];
-                m[p][r] = c * x - s * y;
-                m[q][r] = s * x + c * y;
-            }
-            let (vp, vq) = two_rows(vt, p, q);
-            for k in 0..N {
-                let x = vp[k];
-                let y = vq[k];
-                vp[k] = c * x - s * y;
-                vq[k] = s * x + c * y;
-            }
+            rotated |= rotate(m, vt, p, q);
         }
     }
     rotated
+}
+
+/// Annihilates `m[p][q]` (`p < q`) by a Jacobi rotation unless it is negligible; returns
+/// whether a rotation was applied.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // index loops over the triangle storage are clearer
+fn rotate<const N: usize>(
+    m: &mut [[f64; N]; N],
+    vt: &mut [[f64; N]; N],
+    p: usize,
+    q: usize,
+) -> bool {
+    let b = m[p][q];
+    let app = m[p][p];
+    let aqq = m[q][q];
+    if negligible(b, app, aqq) {
+        return false;
+    }
+    let d = aqq - app;
+    let (t, c, s);
+    if d.abs() > MODERATE_ANGLE * b.abs() {
+        // u = 1/(2ζ), |u| < 2^-8: t = 2u/(1 + sqrt(1 + 4u²)) = u(1 − w + 2w² − 5w³ + …) and
+        // c = (1 + t²)^(-1/2) = 1 − w/2 + 11w²/8 − 69w³/16 + … with w = u² ≤ 2^-16 (truncation
+        // < 1e-18 relative); for |u| ≤ 2^-27 these are u and 1 to within rounding.
+        let u = b / d;
+        if d.abs() > SMALL_ANGLE * b.abs() {
+            t = u;
+            c = 1.0;
+        } else {
+            let w = u * u;
+            let w2 = w * w;
+            t = u * ((1.0 - w) + w2 * (2.0 - 5.0 * w));
+            c = (1.0 - 0.5 * w) + w2 * (11.0 / 8.0 - (69.0 / 16.0) * w);
+        }
+        s = t * c;
+    } else {
+        // Closed form without forming ζ = d/(2b): with r = sqrt(d² + 4b²), h = |d| + r,
+        // t = sign(ζ)/(|ζ| + sqrt(1 + ζ²)) = 2b·sign(d)/h and 1 + t² = 2r/h, so
+        // c = h/sqrt(2rh), s = 2b·sign(d)/sqrt(2rh). |d| ≤ 2^8 |b| here, so d² + 4b² cannot
+        // overflow (entries ≤ 2^502); an exact power-of-two scaling (t, c, s are
+        // scale-invariant) keeps it from underflowing.
+        let (dd, bb) = if b.abs() < SAFE_MIN {
+            (d * SAFE_MAX, b * SAFE_MAX)
+        } else {
+            (d, b)
+        };
+        let r = (dd * dd + 4.0 * (bb * bb)).sqrt();
+        let h = dd.abs() + r;
+        let two_b = if dd < 0.0 { -2.0 * bb } else { 2.0 * bb };
+        t = two_b / h;
+        let inv_w = 1.0 / (2.0 * r * h).sqrt();
+        c = h * inv_w;
+        s = two_b * inv_w;
+    }
+    let tb = t * b;
+    m[p][p] = app - tb;
+    m[q][q] = aqq + tb;
+    m[p][q] = 0.0;
+    for r in 0..p {
+        let x = m[r][p];
+        let y = m[r][q];
+        m[r][p] = c * x - s * y;
+        m[r][q] = s * x + c * y;
+    }
+    for r in p + 1..q {
+        let x = m[p][r];
+        let y = m[r][q];
+        m[p][r] = c * x - s * y;
+        m[r][q] = s * x + c * y;
+    }
+    for r in q + 1..N {
+        let x = m[p][r];
+        let y = m[q][r];
+        m[p][r] = c * x - s * y;
+        m[q][r] = s * x + c * y;
+    }
+    let (vp, vq) = two_rows(vt, p, q);
+    for k in 0..N {
+        let x = vp[k];
+        let y = vq[k];
+        vp[k] = c * x - s * y;
+        vq[k] = s * x + c * y;
+    }
+    true
 }
 
 /// Mutable references to rows `p < q` of `v`.
@@ -200,11 +237,13 @@ fn converged<const N: usize>(m: &[[f64; N]; N]) -> bool {
 }
 
 /// [`sym_eigen`] with an explicit sweep cap.
+#[allow(clippy::needless_range_loop)]
 fn jacobi<const N: usize>(
     a: &SMatrix<f64, N, N>,
     max_sweeps: u32,
 ) -> Result<SymEigen<N>, EigenError> {
-    if !a.iter().all(|x| x.is_finite()) {
+    // Branch-free scan (`fold` with `&`, not a short-circuiting `all`).
+    if !a.iter().fold(true, |ok, x| ok & x.is_finite()) {
         return Err(EigenError::NotFinite);
     }
     // Upper-triangle working copy of the lower triangle of `a`.
@@ -260,20 +299,18 @@ fn jacobi<const N: usize>(
             return Err(EigenError::NotFinite);
         }
     }
-    // Stable ranks, branch-free (N² comparisons; N ≤ 6 in practice): no mispredictions.
-    let mut values = [0.0f64; N];
-    let mut vectors = SMatrix::<f64, N, N>::zeros();
+    // Stable ranks, branch-free (N² comparisons; N ≤ 6 in practice), then a gather.
+    let mut perm = [0usize; N];
     for j in 0..N {
         let v = diag[j];
         let mut rank = 0usize;
         for (k, &w) in diag.iter().enumerate() {
             rank += usize::from(w < v) + usize::from(k < j && w == v);
         }
-        values[rank] = v;
-        for i in 0..N {
-            vectors[(i, rank)] = vt[j][i];
-        }
+        perm[rank] = j;
     }
+    let values: [f64; N] = std::array::from_fn(|j| diag[perm[j]]);
+    let vectors = SMatrix::<f64, N, N>::from_fn(|i, j| vt[perm[j]][i]);
     Ok(SymEigen {
         values,
         vectors,
@@ -366,7 +403,9 @@ mod tests {
 
     fn nalgebra_sorted<const N: usize>(a: &SMatrix<f64, N, N>) -> [f64; N] {
         // Dynamic copy: nalgebra's fixed-size SymmetricEigen needs typenum bounds on N.
-        let ev = DMatrix::from_iterator(N, N, a.iter().copied()).symmetric_eigen().eigenvalues;
+        let ev = DMatrix::from_iterator(N, N, a.iter().copied())
+            .symmetric_eigen()
+            .eigenvalues;
         let mut v: [f64; N] = std::array::from_fn(|i| ev[i]);
         v.sort_by(|x, y| x.partial_cmp(y).unwrap());
         v
@@ -387,11 +426,17 @@ mod tests {
     }
     fn quick_two_sum(a: f64, b: f64) -> Dd {
         let s = a + b;
-        Dd { hi: s, lo: b - (s - a) }
+        Dd {
+            hi: s,
+            lo: b - (s - a),
+        }
     }
     fn two_prod(a: f64, b: f64) -> Dd {
         let p = a * b;
-        Dd { hi: p, lo: a.mul_add(b, -p) }
+        Dd {
+            hi: p,
+            lo: a.mul_add(b, -p),
+        }
     }
     impl Dd {
         const ZERO: Dd = Dd { hi: 0.0, lo: 0.0 };
@@ -405,7 +450,10 @@ mod tests {
             quick_two_sum(r.hi, r.lo + f)
         }
         fn neg(self) -> Dd {
-            Dd { hi: -self.hi, lo: -self.lo }
+            Dd {
+                hi: -self.hi,
+                lo: -self.lo,
+            }
         }
         fn sub(self, o: Dd) -> Dd {
             self.add(o.neg())
@@ -434,11 +482,7 @@ mod tests {
             quick_two_sum(s, e)
         }
         fn abs(self) -> Dd {
-            if self.hi < 0.0 {
-                self.neg()
-            } else {
-                self
-            }
+            if self.hi < 0.0 { self.neg() } else { self }
         }
         fn le(self, o: Dd) -> bool {
             self.hi < o.hi || (self.hi == o.hi && self.lo <= o.lo)
@@ -555,7 +599,10 @@ mod tests {
             prop_assert!(e.values[i - 1] <= e.values[i]);
         }
         let (rec, orth) = residuals(a, &e);
-        prop_assert!(rec <= 1e-13 * norm, "reconstruction error {rec} (|A| = {norm})");
+        prop_assert!(
+            rec <= 1e-13 * norm,
+            "reconstruction error {rec} (|A| = {norm})"
+        );
         prop_assert!(orth <= 1e-13, "orthogonality error {orth}");
         prop_assert!(e.sweeps <= 12, "too many sweeps: {}", e.sweeps);
         Ok(())
@@ -563,7 +610,7 @@ mod tests {
 
     // (1) Random symmetric (generally indefinite) matrices vs nalgebra.
     proptest! {
-        #![proptest_config(proptest_config(0x5EED_0003, 512))]
+        #![proptest_config(proptest_config(0x5EED_0003, 1024))]
         #[test]
         fn random_symmetric_3x3_matches_nalgebra(
             entries in proptest::collection::vec(-1.0f64..1.0, 6),
@@ -575,7 +622,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(proptest_config(0x5EED_0006, 256))]
+        #![proptest_config(proptest_config(0x5EED_0006, 512))]
         #[test]
         fn random_symmetric_6x6_matches_nalgebra(
             entries in proptest::collection::vec(-1.0f64..1.0, 21),
@@ -612,13 +659,13 @@ mod tests {
 
     /// Every eigenvalue of an SPD `D B D` is determined by its f64 entries only to about
     /// `ε·κ(B̃)` relative (perturbing each entry by ±ε relative moves the exact eigenvalues by
-    /// 0.5–0.9 ε·κ(B̃) in these tests); Jacobi attains this, independently of the grading.
-    /// Measured max of `err/(ε·κ(B̃))` is ≈ 0.9; the bound asserted is 4.
+    /// 0.5–0.9 ε·κ(B̃)); Jacobi attains this, independently of the grading. Measured max of
+    /// `err/(ε·κ(B̃))` is 2.3 (6×6 interleaved); the bound asserted is 4.
     const GRADED_C: f64 = 4.0;
 
     // (2) Graded matrices D B D: relative accuracy of every eigenvalue (proptest version).
     proptest! {
-        #![proptest_config(proptest_config(0x5EED_0002, 128))]
+        #![proptest_config(proptest_config(0x5EED_0002, 512))]
         #[test]
         fn graded_relative_accuracy_proptest(
             seed in any::<u64>(),
@@ -681,7 +728,10 @@ mod tests {
                     e.values
                 );
                 let (rec, orth) = residuals(&a, &e);
-                assert!(rec <= 1e-14 * norm2(&a) && orth <= 1e-13, "{rec:e} {orth:e}");
+                assert!(
+                    rec <= 1e-14 * norm2(&a) && orth <= 1e-13,
+                    "{rec:e} {orth:e}"
+                );
                 st.worst = st.worst.max(err);
                 if kt <= 1e3 {
                     st.worst_kappa_1e3 = st.worst_kappa_1e3.max(err);
@@ -701,7 +751,10 @@ mod tests {
         }
         st.mean_sweeps = sum_sweeps as f64 / count as f64;
         // The test can fail: a QR-type solver is hopeless on these matrices.
-        assert!(st.worst_nalgebra > 1e-3, "nalgebra unexpectedly accurate: {st:?}");
+        assert!(
+            st.worst_nalgebra > 1e-3,
+            "nalgebra unexpectedly accurate: {st:?}"
+        );
         assert!(st.worst_kappa_1e3 <= 1e-12, "{st:?}");
         st
     }
@@ -709,14 +762,14 @@ mod tests {
     // (2) Graded matrices with the 2D and 3D grading patterns, s = 1e-1 … 1e-8, κ(B) ≤ 1e6.
     #[test]
     fn graded_relative_accuracy_2d() {
-        let st = graded_stats::<3>(0xD2D2, 40, [true, true, false]);
+        let st = graded_stats::<3>(0xD2D2, 150, [true, true, false]);
         eprintln!("3x3 graded: {st:?}");
         assert!(st.max_sweeps <= 10);
     }
 
     #[test]
     fn graded_relative_accuracy_3d() {
-        let st = graded_stats::<6>(0xD3D3, 25, [true, true, true, false, false, false]);
+        let st = graded_stats::<6>(0xD3D3, 60, [true, true, true, false, false, false]);
         eprintln!("6x6 graded: {st:?}");
         assert!(st.max_sweeps <= 12);
     }
@@ -724,7 +777,7 @@ mod tests {
     #[test]
     fn graded_relative_accuracy_interleaved() {
         // Grading that is not in block order must not matter.
-        let st = graded_stats::<6>(0x1EAF, 10, [false, true, false, true, true, false]);
+        let st = graded_stats::<6>(0x1EAF, 25, [false, true, false, true, true, false]);
         eprintln!("6x6 interleaved graded: {st:?}");
     }
 
@@ -966,10 +1019,10 @@ mod tests {
         macro_rules! run {
             ($n:literal, $mats:expr) => {{
                 let mats: &[SMatrix<f64, $n, $n>] = $mats;
-                let reps = 200;
+                let reps = 20;
                 let mut acc = 0.0;
                 let (mut ours, mut theirs) = (f64::INFINITY, f64::INFINITY);
-                for _ in 0..10 {
+                for _ in 0..40 {
                     let t0 = Instant::now();
                     for _ in 0..reps {
                         for a in mats {
@@ -1037,6 +1090,4 @@ mod tests {
         eprintln!("diagonal (no rotation):");
         run!(3, &diag3);
     }
-
-
 }

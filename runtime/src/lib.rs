@@ -18,5 +18,7 @@ pub use continuumnize_spec as spec;
 pub use dispersion::{AssemblyPath, Branch, Dispersion, DispersionError, Point, Status};
 pub use label::Label;
 pub use nalgebra;
-pub use packing::{ContactBlocks, Dim, Discrete, Interpreted, Material, Packing, PackingError, Params, dof_map};
+pub use packing::{
+    ContactBlocks, Dim, Discrete, Interpreted, Material, Packing, PackingError, Params, dof_map,
+};
 pub use tensors::{Tensor, TensorValue, Tensors};

@@ -112,7 +112,10 @@ impl Params {
 
     /// A parameter's value by name.
     pub fn get(&self, name: &str) -> Option<f64> {
-        self.names.iter().position(|n| n == name).map(|i| self.values[i])
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.values[i])
     }
 
     /// Values in declaration order.
@@ -127,7 +130,11 @@ impl Params {
 
     /// (name, value) pairs.
     pub fn pairs(&self) -> Vec<(String, f64)> {
-        self.names.iter().cloned().zip(self.values.iter().copied()).collect()
+        self.names
+            .iter()
+            .cloned()
+            .zip(self.values.iter().copied())
+            .collect()
     }
 
     /// Every parameter multiplied by `factor` (all lengths scaled).
@@ -184,7 +191,13 @@ impl Discrete {
     pub fn dof_masses(&self) -> Vec<f64> {
         self.dof_map()
             .iter()
-            .map(|&g| if g < 3 { self.mass } else { self.inertia[g - 3] })
+            .map(|&g| {
+                if g < 3 {
+                    self.mass
+                } else {
+                    self.inertia[g - 3]
+                }
+            })
             .collect()
     }
 
@@ -229,7 +242,11 @@ pub trait Packing: Send + Sync {
     }
 
     /// Checks parameters and material, then evaluates the discrete model.
-    fn checked_discrete(&self, params: &Params, material: &Material) -> Result<Discrete, PackingError> {
+    fn checked_discrete(
+        &self,
+        params: &Params,
+        material: &Material,
+    ) -> Result<Discrete, PackingError> {
         material.check()?;
         let problems = spec::check_geometry(self.description(), &params.pairs());
         if !problems.is_empty() {
@@ -248,7 +265,9 @@ pub struct Interpreted {
 impl Interpreted {
     /// Wraps a validated description.
     pub fn new(desc: spec::Packing) -> Self {
-        Interpreted { desc: Arc::new(desc) }
+        Interpreted {
+            desc: Arc::new(desc),
+        }
     }
 }
 

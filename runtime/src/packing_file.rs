@@ -33,7 +33,11 @@ impl ExprText {
             // Rust prints the shortest decimal that round-trips, which is the literal written.
             ExprText::Float(f) => {
                 let s = format!("{f:?}");
-                if s.contains("inf") || s.contains("NaN") { "0/0".into() } else { s }
+                if s.contains("inf") || s.contains("NaN") {
+                    "0/0".into()
+                } else {
+                    s
+                }
             }
         }
     }
@@ -207,9 +211,15 @@ half = ["a1/2", "b"]
             vec!["bond.toml: contact `head`, field `r` component 1: unknown parameter `a9`"]
         );
         let p = problems(&RUNNING.replacen("name = \"head\"", "name = \"head\"\ncolour = 1", 1));
-        assert!(p[0].starts_with("bond.toml: invalid TOML") && p[0].contains("colour"), "{p:?}");
+        assert!(
+            p[0].starts_with("bond.toml: invalid TOML") && p[0].contains("colour"),
+            "{p:?}"
+        );
         let p = problems(&RUNNING.replacen("n = [1, 0]", "n = [2, 0]", 1));
-        assert!(p[0].contains("contact `head`, field `n`: n must be a unit vector"), "{p:?}");
+        assert!(
+            p[0].contains("contact `head`, field `n`: n must be a unit vector"),
+            "{p:?}"
+        );
         let p = problems("name = 3");
         assert!(p[0].contains("invalid TOML"), "{p:?}");
         let p = problems(&RUNNING.replacen("b = \"1/50\"", "b = [1]", 1));

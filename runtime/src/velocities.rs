@@ -60,7 +60,11 @@ pub fn direction(theta: f64) -> Vector3<f64> {
 }
 
 /// The condensed acoustic tensor Γ(ê) over translational DOFs, N/m², and d⁻¹(q·ê)ᵀ.
-pub fn acoustic_tensor(t: &Tensors, dim: Dim, e: &Vector3<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), VelocityError> {
+pub fn acoustic_tensor(
+    t: &Tensors,
+    dim: Dim,
+    e: &Vector3<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), VelocityError> {
     let (tr, rot) = (translational(dim), rotational(dim));
     let space = translational(dim);
     let mut cee = DMatrix::zeros(tr.len(), tr.len());
@@ -92,7 +96,10 @@ pub fn acoustic_tensor(t: &Tensors, dim: Dim, e: &Vector3<f64>) -> Result<(DMatr
 }
 
 /// Γ(ê) by Cauchy–Binet over the springs (see the module's accuracy note), N/m².
-pub fn acoustic_tensor_exact(m: &Discrete, e: &Vector3<f64>) -> Result<DMatrix<f64>, VelocityError> {
+pub fn acoustic_tensor_exact(
+    m: &Discrete,
+    e: &Vector3<f64>,
+) -> Result<DMatrix<f64>, VelocityError> {
     let (tr, rot) = (translational(m.dim), rotational(m.dim));
     let q = rot.len();
     // Spring rows: weight, translational part (ê·r) m, rotational part r × m.
@@ -183,7 +190,10 @@ pub fn long_waves(m: &Discrete, theta: f64) -> Result<Vec<Wave>, VelocityError> 
     let mut waves = Vec::new();
     for i in order {
         let mut u: DVector<f64> = eig.eigenvectors.column(i).into_owned();
-        let big = u.iter().copied().fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
+        let big = u
+            .iter()
+            .copied()
+            .fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
         if big < 0.0 {
             u = -u;
         }
@@ -219,7 +229,12 @@ pub fn spin_frequencies(m: &Discrete) -> Vec<f64> {
             a[(i, j)] = m.volume * t.d[p][q] / (m.inertia[p] * m.inertia[q]).sqrt();
         }
     }
-    let mut w: Vec<f64> = a.symmetric_eigen().eigenvalues.iter().map(|l| l.max(0.0).sqrt()).collect();
+    let mut w: Vec<f64> = a
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .map(|l| l.max(0.0).sqrt())
+        .collect();
     w.sort_by(f64::total_cmp);
     w
 }

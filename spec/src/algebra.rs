@@ -138,7 +138,11 @@ impl Poly {
     /// `−self`.
     pub fn neg(&self) -> Poly {
         Poly {
-            terms: self.terms.iter().map(|(m, c)| (m.clone(), -c.clone())).collect(),
+            terms: self
+                .terms
+                .iter()
+                .map(|(m, c)| (m.clone(), -c.clone()))
+                .collect(),
         }
     }
 
@@ -176,7 +180,11 @@ impl Poly {
 
     /// `self^n` for any integer `n` (negative powers divide).
     pub fn powi(&self, n: i32) -> Result<Poly, AlgebraError> {
-        let mut base = if n < 0 { Poly::int(1).div(self)? } else { self.clone() };
+        let mut base = if n < 0 {
+            Poly::int(1).div(self)?
+        } else {
+            self.clone()
+        };
         let mut e = n.unsigned_abs();
         let mut acc = Poly::int(1);
         while e > 0 {
@@ -220,7 +228,9 @@ impl Poly {
                     }
                 }
                 // 1/sqrt(p)^e = sqrt(p)^e / p^e
-                Atom::Sqrt(p) => Poly::atom(a.clone()).powi(*e)?.mul(&p.reciprocal()?.powi(*e)?),
+                Atom::Sqrt(p) => Poly::atom(a.clone())
+                    .powi(*e)?
+                    .mul(&p.reciprocal()?.powi(*e)?),
                 // 1/(1/p)^e = p^e
                 Atom::Inv(p) => p.powi(*e)?,
             };
@@ -245,7 +255,9 @@ impl Poly {
         }
         if self.terms.len() == 1 {
             let (m, c) = self.terms.iter().next().expect("one term");
-            let all_even_syms = m.iter().all(|(a, e)| matches!(a, Atom::Sym(_)) && e % 2 == 0);
+            let all_even_syms = m
+                .iter()
+                .all(|(a, e)| matches!(a, Atom::Sym(_)) && e % 2 == 0);
             if all_even_syms && c.is_positive() {
                 let half: Monomial = m.iter().map(|(a, e)| (a.clone(), e / 2)).collect();
                 let root_c = Poly::constant(c.clone()).sqrt()?;
@@ -339,7 +351,11 @@ fn reduce_monomial(m: Monomial) -> Poly {
     let base = Poly {
         terms: [(rest, BigRational::one())].into_iter().collect(),
     };
-    if extra == Poly::int(1) { base } else { base.mul(&extra) }
+    if extra == Poly::int(1) {
+        base
+    } else {
+        base.mul(&extra)
+    }
 }
 
 fn exact_isqrt(n: &BigInt) -> Option<BigInt> {
@@ -389,7 +405,11 @@ fn write_term(f: &mut fmt::Formatter<'_>, m: &Monomial, c: &BigRational) -> fmt:
             Atom::Sym(s) => s.clone(),
             Atom::Sqrt(p) => format!("sqrt({p})"),
             Atom::Inv(p) => {
-                let s = if *e == 1 { format!("({p})") } else { format!("({p})^{e}") };
+                let s = if *e == 1 {
+                    format!("({p})")
+                } else {
+                    format!("({p})^{e}")
+                };
                 den.push(s);
                 continue;
             }
@@ -428,11 +448,17 @@ mod tests {
             .unwrap();
         assert_eq!(e.terms().count(), 2);
         let back = e.mul(&Poly::int(2).mul(&a2));
-        let expect = a1.mul(&a1).mul(&s("h")).add(&Poly::int(4).mul(&a1).mul(&a2).mul(&s("k")));
+        let expect = a1
+            .mul(&a1)
+            .mul(&s("h"))
+            .add(&Poly::int(4).mul(&a1).mul(&a2).mul(&s("k")));
         assert_eq!(back, expect);
         assert!(e.sub(&e).is_zero());
         let shown = e.to_string();
-        assert!(shown.contains("a1^2*h/(2*a2)") && shown.contains("2*a1*k"), "{shown}");
+        assert!(
+            shown.contains("a1^2*h/(2*a2)") && shown.contains("2*a1*k"),
+            "{shown}"
+        );
     }
 
     #[test]
@@ -441,7 +467,9 @@ mod tests {
         let r = two.sqrt().unwrap();
         assert_eq!(r.mul(&r), two);
         assert_eq!(Poly::ratio(9, 4).sqrt().unwrap(), Poly::ratio(3, 2));
-        let a = s("a").mul(&s("a")).scale(&BigRational::from_integer(4.into()));
+        let a = s("a")
+            .mul(&s("a"))
+            .scale(&BigRational::from_integer(4.into()));
         assert_eq!(a.sqrt().unwrap(), Poly::int(2).mul(&s("a")));
         assert!(Poly::int(-1).sqrt().is_err());
         let half = Poly::int(1).div(&two.sqrt().unwrap()).unwrap();

@@ -44,11 +44,27 @@ pub fn contact_blocks(c: &Contact) -> ContactBlocks {
     let bs3 = bs.mul(bs).mul(bs);
     let third4 = Poly::ratio(4, 3);
     ContactBlocks {
-        k: sum3(outer(&c.n, &c.n, &kk), outer(&c.t, &c.t, &hh), outer(&c.s, &c.s, &hh)),
-        k_hat: sum3(outer(&c.n, &rn, &kk), outer(&c.t, &rt, &hh), outer(&c.s, &rs, &hh)),
-        k_bar: sum3(outer(&rn, &rn, &kk), outer(&rt, &rt, &hh), outer(&rs, &rs, &hh)),
+        k: sum3(
+            outer(&c.n, &c.n, &kk),
+            outer(&c.t, &c.t, &hh),
+            outer(&c.s, &c.s, &hh),
+        ),
+        k_hat: sum3(
+            outer(&c.n, &rn, &kk),
+            outer(&c.t, &rt, &hh),
+            outer(&c.s, &rs, &hh),
+        ),
+        k_bar: sum3(
+            outer(&rn, &rn, &kk),
+            outer(&rt, &rt, &hh),
+            outer(&rs, &rs, &hh),
+        ),
         k_bbar: sum3(
-            outer(&c.n, &c.n, &third4.mul(&h).mul(&bt.mul(&bs3).add(&bt3.mul(bs)))),
+            outer(
+                &c.n,
+                &c.n,
+                &third4.mul(&h).mul(&bt.mul(&bs3).add(&bt3.mul(bs))),
+            ),
             outer(&c.t, &c.t, &third4.mul(&k).mul(&bt.mul(&bs3))),
             outer(&c.s, &c.s, &third4.mul(&k).mul(&bt3.mul(bs))),
         ),
@@ -57,7 +73,10 @@ pub fn contact_blocks(c: &Contact) -> ContactBlocks {
 
 /// Block volume V_b = 8 h_x h_y h_z, m³.
 pub fn volume(p: &Packing) -> Poly {
-    Poly::int(8).mul(&p.block[0]).mul(&p.block[1]).mul(&p.block[2])
+    Poly::int(8)
+        .mul(&p.block[0])
+        .mul(&p.block[1])
+        .mul(&p.block[2])
 }
 
 /// Principal moments of inertia per density (about x, y, z through the centroid), m⁵.
@@ -121,7 +140,9 @@ impl Component {
 /// v_ibjc = (4/V) Σ r_i r_j (K̿ − K̄)_bc. In 2D translations run over 1, 2 and rotations over 3.
 pub fn tensors(p: &Packing) -> Vec<Component> {
     let blocks: Vec<ContactBlocks> = p.contacts.iter().map(contact_blocks).collect();
-    let scale = Poly::int(4).div(&volume(p)).expect("validated block volume is non-zero");
+    let scale = Poly::int(4)
+        .div(&volume(p))
+        .expect("validated block volume is non-zero");
     let (tr, rot): (Vec<usize>, Vec<usize>) = match p.dim {
         Dim::Two => (vec![0, 1], vec![2]),
         Dim::Three => (vec![0, 1, 2], vec![0, 1, 2]),
@@ -148,7 +169,11 @@ pub fn tensors(p: &Packing) -> Vec<Component> {
         for &a in &tr {
             for &j in &space {
                 for &b in &tr {
-                    keep(Tensor::C, vec![i, a, j, b], sum(&|c, k| c.r[i].mul(&c.r[j]).mul(&k.k[a][b])));
+                    keep(
+                        Tensor::C,
+                        vec![i, a, j, b],
+                        sum(&|c, k| c.r[i].mul(&c.r[j]).mul(&k.k[a][b])),
+                    );
                 }
             }
         }
@@ -156,7 +181,11 @@ pub fn tensors(p: &Packing) -> Vec<Component> {
     for &a in &tr {
         for &i in &space {
             for &b in &rot {
-                keep(Tensor::Q, vec![a, i, b], sum(&|c, k| k.k_hat[a][b].mul(&c.r[i])));
+                keep(
+                    Tensor::Q,
+                    vec![a, i, b],
+                    sum(&|c, k| k.k_hat[a][b].mul(&c.r[i])),
+                );
             }
         }
     }
@@ -172,7 +201,11 @@ pub fn tensors(p: &Packing) -> Vec<Component> {
                     keep(
                         Tensor::V,
                         vec![i, b, j, c_],
-                        sum(&|c, k| c.r[i].mul(&c.r[j]).mul(&k.k_bbar[b][c_].sub(&k.k_bar[b][c_]))),
+                        sum(&|c, k| {
+                            c.r[i]
+                                .mul(&c.r[j])
+                                .mul(&k.k_bbar[b][c_].sub(&k.k_bar[b][c_]))
+                        }),
                     );
                 }
             }
@@ -187,17 +220,30 @@ mod tests {
     use crate::expr::Expr;
     use crate::model::{RawContact, RawPacking};
 
-    fn raw(name: &str, contacts: &[(&str, [&str; 2], [&str; 2], [&str; 2], [&str; 2])]) -> RawPacking {
+    fn raw(
+        name: &str,
+        contacts: &[(&str, [&str; 2], [&str; 2], [&str; 2], [&str; 2])],
+    ) -> RawPacking {
         let v = |xs: &[&str]| xs.iter().map(|s| s.to_string()).collect::<Vec<_>>();
         RawPacking {
             name: name.into(),
             dim: 2,
             open: false,
-            params: vec![("a1".into(), "0.03".into()), ("a2".into(), "0.015".into()), ("b".into(), "0.02".into())],
+            params: vec![
+                ("a1".into(), "0.03".into()),
+                ("a2".into(), "0.015".into()),
+                ("b".into(), "0.02".into()),
+            ],
             block: v(&["a1", "a2", "b"]),
             contacts: contacts
                 .iter()
-                .map(|(n, r, nn, t, h)| RawContact { name: n.to_string(), r: v(r), n: v(nn), t: v(t), half: v(h) })
+                .map(|(n, r, nn, t, h)| RawContact {
+                    name: n.to_string(),
+                    r: v(r),
+                    n: v(nn),
+                    t: v(t),
+                    half: v(h),
+                })
                 .collect(),
             orders: None,
         }
@@ -209,10 +255,18 @@ mod tests {
 
     fn check(components: &[Component], expected: &[(&str, &str)]) {
         for (label, text) in expected {
-            let c = components.iter().find(|c| c.label() == *label).unwrap_or_else(|| panic!("{label} missing"));
+            let c = components
+                .iter()
+                .find(|c| c.label() == *label)
+                .unwrap_or_else(|| panic!("{label} missing"));
             assert_eq!(c.formula, formula(text), "{label}: got {}", c.formula);
         }
-        assert_eq!(components.len(), expected.len(), "{:?}", components.iter().map(|c| c.label()).collect::<Vec<_>>());
+        assert_eq!(
+            components.len(),
+            expected.len(),
+            "{:?}",
+            components.iter().map(|c| c.label()).collect::<Vec<_>>()
+        );
     }
 
     #[test]
@@ -221,8 +275,20 @@ mod tests {
             "running",
             &[
                 ("head", ["a1", "0"], ["1", "0"], ["0", "1"], ["a2", "b"]),
-                ("bed_right", ["a1/2", "a2"], ["0", "1"], ["-1", "0"], ["a1/2", "b"]),
-                ("bed_left", ["-a1/2", "a2"], ["0", "1"], ["-1", "0"], ["a1/2", "b"]),
+                (
+                    "bed_right",
+                    ["a1/2", "a2"],
+                    ["0", "1"],
+                    ["-1", "0"],
+                    ["a1/2", "b"],
+                ),
+                (
+                    "bed_left",
+                    ["-a1/2", "a2"],
+                    ["0", "1"],
+                    ["-1", "0"],
+                    ["a1/2", "b"],
+                ),
             ],
         ))
         .unwrap();
@@ -236,7 +302,10 @@ mod tests {
                 ("q_123", "-2*a2*h"),
                 ("q_213", "a1*(a1*k + 4*a2*h)/(2*a2)"),
                 ("d_33", "a1^2*k/(2*a2) + 2*a1*h + 2*a2*h"),
-                ("v_1313", "a1*(-a1^3*k - 24*a1^2*a2*h - 6*a1*a2^2*h + 8*a2^3*k)/(12*a2)"),
+                (
+                    "v_1313",
+                    "a1*(-a1^3*k - 24*a1^2*a2*h - 6*a1*a2^2*h + 8*a2^3*k)/(12*a2)",
+                ),
                 ("v_2323", "-a2*(a1^2*k + 6*a2^2*h)/3"),
             ],
         );
@@ -253,7 +322,13 @@ mod tests {
         ))
         .unwrap();
         let comps = tensors(&p);
-        let get = |l: &str| comps.iter().find(|c| c.label() == l).map(|c| c.formula.clone()).unwrap_or_default();
+        let get = |l: &str| {
+            comps
+                .iter()
+                .find(|c| c.label() == l)
+                .map(|c| c.formula.clone())
+                .unwrap_or_default()
+        };
         assert_eq!(get("c_1111"), formula("2*a1*k"));
         assert_eq!(get("c_2222"), formula("2*a2*k"));
         assert_eq!(get("c_1212"), formula("2*a1*h"));
@@ -263,11 +338,18 @@ mod tests {
 
     #[test]
     fn cuboid_inertia() {
-        let p = crate::validate(&raw("stack", &[
-            ("head", ["a1", "0"], ["1", "0"], ["0", "1"], ["a2", "b"]),
-            ("bed", ["0", "a2"], ["0", "1"], ["-1", "0"], ["a1", "b"]),
-        ])).unwrap();
+        let p = crate::validate(&raw(
+            "stack",
+            &[
+                ("head", ["a1", "0"], ["1", "0"], ["0", "1"], ["a2", "b"]),
+                ("bed", ["0", "a2"], ["0", "1"], ["-1", "0"], ["a1", "b"]),
+            ],
+        ))
+        .unwrap();
         assert_eq!(volume(&p), formula("8*a1*a2*b"));
-        assert_eq!(inertia_per_density(&p)[2], formula("8*a1*a2*b*(a1^2 + a2^2)/3"));
+        assert_eq!(
+            inertia_per_density(&p)[2],
+            formula("8*a1*a2*b*(a1^2 + a2^2)/3")
+        );
     }
 }

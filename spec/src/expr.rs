@@ -60,7 +60,11 @@ impl Expr {
     /// Parses expression text.
     pub fn parse(text: &str) -> Result<Expr, ExprError> {
         let tokens = lex(text)?;
-        let mut p = Parser { tokens, pos: 0, text };
+        let mut p = Parser {
+            tokens,
+            pos: 0,
+            text,
+        };
         let e = p.expr()?;
         if p.pos != p.tokens.len() {
             return Err(p.error(format!("unexpected `{}`", p.tokens[p.pos])));
@@ -211,9 +215,13 @@ fn lex(text: &str) -> Result<Vec<Tok>, ExprError> {
         let c = chars[i];
         if c.is_whitespace() {
             i += 1;
-        } else if c.is_ascii_digit() || (c == '.' && chars.get(i + 1).is_some_and(|d| d.is_ascii_digit())) {
+        } else if c.is_ascii_digit()
+            || (c == '.' && chars.get(i + 1).is_some_and(|d| d.is_ascii_digit()))
+        {
             let start = i;
-            while i < chars.len() && (chars[i].is_ascii_digit() || chars[i] == '.' || chars[i] == '_') {
+            while i < chars.len()
+                && (chars[i].is_ascii_digit() || chars[i] == '.' || chars[i] == '_')
+            {
                 i += 1;
             }
             if i < chars.len() && (chars[i] == 'e' || chars[i] == 'E') {
@@ -238,7 +246,9 @@ fn lex(text: &str) -> Result<Vec<Tok>, ExprError> {
             if lit.ends_with('.') {
                 lit.push('0');
             }
-            out.push(Tok::Num(parse_decimal(&lit).ok_or_else(|| err(format!("bad number `{lit}`")))?));
+            out.push(Tok::Num(
+                parse_decimal(&lit).ok_or_else(|| err(format!("bad number `{lit}`")))?,
+            ));
         } else if c.is_alphabetic() || c == '_' {
             let start = i;
             while i < chars.len() && (chars[i].is_alphanumeric() || chars[i] == '_') {
@@ -366,7 +376,9 @@ impl Parser<'_> {
                         .try_into()
                         .ok()
                         .filter(|n: &i32| n.abs() <= 64)
-                        .ok_or_else(|| self.error(format!("exponent {c} is too large (at most 64)")))?;
+                        .ok_or_else(|| {
+                            self.error(format!("exponent {c} is too large (at most 64)"))
+                        })?;
                     return Ok(Expr::Pow(Box::new(base), if negative { -n } else { n }));
                 }
                 _ => return Err(self.error("`^` takes an integer exponent".into())),
@@ -385,7 +397,9 @@ impl Parser<'_> {
                 self.pos += 1;
                 if self.peek() == Some(&Tok::Sym('(')) {
                     if name != "sqrt" {
-                        return Err(self.error(format!("unknown function `{name}` (only `sqrt` is allowed)")));
+                        return Err(self.error(format!(
+                            "unknown function `{name}` (only `sqrt` is allowed)"
+                        )));
                     }
                     self.pos += 1;
                     let inner = self.expr()?;
@@ -439,8 +453,14 @@ mod tests {
     #[test]
     fn errors_name_the_problem() {
         assert!(matches!(Expr::parse("a1 +"), Err(ExprError::Syntax { .. })));
-        assert!(matches!(Expr::parse("cos(a1)"), Err(ExprError::Syntax { .. })));
-        assert!(matches!(Expr::parse("a1 $ 2"), Err(ExprError::Syntax { .. })));
+        assert!(matches!(
+            Expr::parse("cos(a1)"),
+            Err(ExprError::Syntax { .. })
+        ));
+        assert!(matches!(
+            Expr::parse("a1 $ 2"),
+            Err(ExprError::Syntax { .. })
+        ));
         let e = Expr::parse("a3 * 2").unwrap().lower(&|n| n == "a1");
         assert_eq!(e, Err(ExprError::UnknownParameter("a3".into())));
         let z = Expr::parse("1/(a1 - a1)").unwrap().lower(&|n| n == "a1");

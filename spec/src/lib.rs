@@ -10,5 +10,7 @@ pub mod validate;
 pub use algebra::{Atom, Poly};
 pub use expand::{Component, ContactBlocks, Tensor};
 pub use expr::{Expr, ExprError};
-pub use model::{Contact, Dim, Field, Packing, Param, Place, Problem, Problems, RawContact, RawPacking};
+pub use model::{
+    Contact, Dim, Field, Packing, Param, Place, Problem, Problems, RawContact, RawPacking,
+};
 pub use validate::{check_geometry, validate};

@@ -216,7 +216,10 @@ pub struct Problems(pub Vec<Problem>);
 impl Packing {
     /// The default value of every parameter.
     pub fn defaults(&self) -> Vec<(String, f64)> {
-        self.params.iter().map(|p| (p.name.clone(), p.default)).collect()
+        self.params
+            .iter()
+            .map(|p| (p.name.clone(), p.default))
+            .collect()
     }
 
     /// Index of a parameter by name.

@@ -11,7 +11,8 @@ pub const TOLERANCE: f64 = 1e-9;
 /// Validates a raw description; on failure returns every problem found.
 pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
     let problems = std::cell::RefCell::new(Vec::new());
-    let push = |place: Place, message: String| problems.borrow_mut().push(Problem { place, message });
+    let push =
+        |place: Place, message: String| problems.borrow_mut().push(Problem { place, message });
 
     if raw.name.trim().is_empty() {
         push(Place::top(Field::Name), "the packing needs a name".into());
@@ -33,22 +34,34 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
     for (name, value) in &raw.params {
         let place = Place::top(Field::Param(Some(name.clone())));
         if !is_identifier(name) {
-            push(place.clone(), format!("`{name}` is not a valid parameter name"));
+            push(
+                place.clone(),
+                format!("`{name}` is not a valid parameter name"),
+            );
             continue;
         }
         if RESERVED.contains(&name.as_str()) {
-            push(place.clone(), format!("`{name}` is reserved (k, h, rho are the material constants)"));
+            push(
+                place.clone(),
+                format!("`{name}` is reserved (k, h, rho are the material constants)"),
+            );
             continue;
         }
         if params.iter().any(|p| &p.name == name) {
-            push(place.clone(), format!("parameter `{name}` is declared twice"));
+            push(
+                place.clone(),
+                format!("parameter `{name}` is declared twice"),
+            );
             continue;
         }
         match Expr::parse(value).map_err(|e| e.to_string()).and_then(|e| {
             if let Some(n) = e.names().first() {
-                return Err(format!("the default of `{name}` must be a number, not a formula in `{n}`"));
+                return Err(format!(
+                    "the default of `{name}` must be a number, not a formula in `{n}`"
+                ));
             }
-            e.eval(&|_| None).ok_or_else(|| format!("the default of `{name}` is not a finite number"))
+            e.eval(&|_| None)
+                .ok_or_else(|| format!("the default of `{name}` is not a finite number"))
         }) {
             Ok(v) => params.push(Param {
                 name: name.clone(),
@@ -58,37 +71,46 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
         }
     }
     if raw.params.is_empty() {
-        push(Place::top(Field::Param(None)), "declare at least one geometric parameter".into());
+        push(
+            Place::top(Field::Param(None)),
+            "declare at least one geometric parameter".into(),
+        );
     }
     let is_param = |n: &str| raw.params.iter().any(|(p, _)| p == n);
 
-    let lower_vec = |exprs: &[String], want: usize, place: Place, what: &str| -> Option<Vec<Poly>> {
-        if exprs.len() != want {
-            push(
-                place.clone(),
-                format!("{what} needs {want} components here, found {}", exprs.len()),
-            );
-            return None;
-        }
-        let mut out = Vec::new();
-        let mut ok = true;
-        for (i, text) in exprs.iter().enumerate() {
-            let component_place = Place {
-                component: Some(i),
-                ..place.clone()
-            };
-            match Expr::parse(text).and_then(|e| e.lower(&is_param)) {
-                Ok(p) => out.push(p),
-                Err(e) => {
-                    ok = false;
-                    push(component_place, expr_message(&e));
+    let lower_vec =
+        |exprs: &[String], want: usize, place: Place, what: &str| -> Option<Vec<Poly>> {
+            if exprs.len() != want {
+                push(
+                    place.clone(),
+                    format!("{what} needs {want} components here, found {}", exprs.len()),
+                );
+                return None;
+            }
+            let mut out = Vec::new();
+            let mut ok = true;
+            for (i, text) in exprs.iter().enumerate() {
+                let component_place = Place {
+                    component: Some(i),
+                    ..place.clone()
+                };
+                match Expr::parse(text).and_then(|e| e.lower(&is_param)) {
+                    Ok(p) => out.push(p),
+                    Err(e) => {
+                        ok = false;
+                        push(component_place, expr_message(&e));
+                    }
                 }
             }
-        }
-        ok.then_some(out)
-    };
+            ok.then_some(out)
+        };
 
-    let block = lower_vec(&raw.block, 3, Place::top(Field::Block), "block (cuboid half-sizes x, y, z)");
+    let block = lower_vec(
+        &raw.block,
+        3,
+        Place::top(Field::Block),
+        "block (cuboid half-sizes x, y, z)",
+    );
 
     let ncomp = dim.components();
     let mut contacts = Vec::new();
@@ -99,12 +121,22 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
             component: None,
         };
         if !is_identifier(&c.name) {
-            push(at(Field::ContactName), format!("`{}` is not a valid contact name", c.name));
+            push(
+                at(Field::ContactName),
+                format!("`{}` is not a valid contact name", c.name),
+            );
         }
         if raw.contacts[..ci].iter().any(|o| o.name == c.name) {
-            push(at(Field::ContactName), format!("contact name `{}` is used twice", c.name));
+            push(
+                at(Field::ContactName),
+                format!("contact name `{}` is used twice", c.name),
+            );
         }
-        let dims = if ncomp == 2 { "2 (in-plane; s = e3)" } else { "3" };
+        let dims = if ncomp == 2 {
+            "2 (in-plane; s = e3)"
+        } else {
+            "3"
+        };
         let r = lower_vec(&c.r, ncomp, at(Field::R), &format!("r (dim {})", raw.dim));
         let n = lower_vec(&c.n, ncomp, at(Field::N), &format!("n (dim {})", raw.dim));
         let t = lower_vec(&c.t, ncomp, at(Field::T), &format!("t (dim {})", raw.dim));
@@ -132,7 +164,10 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
         }
     }
     if raw.contacts.is_empty() {
-        push(Place::top(Field::Contacts), "declare at least one contact (neighbour pair)".into());
+        push(
+            Place::top(Field::Contacts),
+            "declare at least one contact (neighbour pair)".into(),
+        );
     }
 
     let orders = match &raw.orders {
@@ -162,7 +197,10 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
         dim,
         open: raw.open,
         params,
-        block: block.expect("block validated").try_into().expect("three components"),
+        block: block
+            .expect("block validated")
+            .try_into()
+            .expect("three components"),
         contacts,
         orders,
     };
@@ -178,14 +216,17 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
 fn expr_message(e: &ExprError) -> String {
     match e {
         ExprError::UnknownParameter(n) => format!("unknown parameter `{n}`"),
-        ExprError::Algebra(crate::algebra::AlgebraError::DivisionByZero) => "division by zero".into(),
+        ExprError::Algebra(crate::algebra::AlgebraError::DivisionByZero) => {
+            "division by zero".into()
+        }
         other => other.to_string(),
     }
 }
 
 fn is_identifier(s: &str) -> bool {
     let mut chars = s.chars();
-    chars.next().is_some_and(|c| c.is_alphabetic() || c == '_') && chars.all(|c| c.is_alphanumeric() || c == '_')
+    chars.next().is_some_and(|c| c.is_alphabetic() || c == '_')
+        && chars.all(|c| c.is_alphanumeric() || c == '_')
 }
 
 /// `a × b` for exact 3-vectors.
@@ -207,7 +248,13 @@ pub fn dot(a: &[Poly; 3], b: &[Poly; 3]) -> Poly {
 /// neighbours; faces that tessellate the block unless the packing is open.
 pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
     let mut problems = Vec::new();
-    let value = |n: &str| values.iter().find(|(k, _)| k == n).map(|(_, v)| *v).unwrap_or(f64::NAN);
+    let value = |n: &str| {
+        values
+            .iter()
+            .find(|(k, _)| k == n)
+            .map(|(_, v)| *v)
+            .unwrap_or(f64::NAN)
+    };
     let ev = |x: &Poly| x.eval(&value);
     let ev3 = |v: &[Poly; 3]| [ev(&v[0]), ev(&v[1]), ev(&v[2])];
     let d3 = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -284,7 +331,8 @@ pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
         let scale = d3(r, r).sqrt();
         for (oi, o) in rs.iter().enumerate() {
             let same = (0..3).map(|k| (r[k] - o[k]).abs()).fold(0.0, f64::max) <= TOLERANCE * scale;
-            let opposite = (0..3).map(|k| (r[k] + o[k]).abs()).fold(0.0, f64::max) <= TOLERANCE * scale;
+            let opposite =
+                (0..3).map(|k| (r[k] + o[k]).abs()).fold(0.0, f64::max) <= TOLERANCE * scale;
             if same || opposite {
                 problems.push(Problem {
                     place: at(ci, Field::R),
@@ -333,12 +381,34 @@ mod tests {
             name: "running-bond".into(),
             dim: 2,
             open: false,
-            params: vec![("a1".into(), "0.03".into()), ("a2".into(), "0.015".into()), ("b".into(), "0.02".into())],
+            params: vec![
+                ("a1".into(), "0.03".into()),
+                ("a2".into(), "0.015".into()),
+                ("b".into(), "0.02".into()),
+            ],
             block: v(&["a1", "a2", "b"]),
             contacts: vec![
-                RawContact { name: "head".into(), r: v(&["a1", "0"]), n: v(&["1", "0"]), t: v(&["0", "1"]), half: v(&["a2", "b"]) },
-                RawContact { name: "bed_right".into(), r: v(&["a1/2", "a2"]), n: v(&["0", "1"]), t: v(&["-1", "0"]), half: v(&["a1/2", "b"]) },
-                RawContact { name: "bed_left".into(), r: v(&["-a1/2", "a2"]), n: v(&["0", "1"]), t: v(&["-1", "0"]), half: v(&["a1/2", "b"]) },
+                RawContact {
+                    name: "head".into(),
+                    r: v(&["a1", "0"]),
+                    n: v(&["1", "0"]),
+                    t: v(&["0", "1"]),
+                    half: v(&["a2", "b"]),
+                },
+                RawContact {
+                    name: "bed_right".into(),
+                    r: v(&["a1/2", "a2"]),
+                    n: v(&["0", "1"]),
+                    t: v(&["-1", "0"]),
+                    half: v(&["a1/2", "b"]),
+                },
+                RawContact {
+                    name: "bed_left".into(),
+                    r: v(&["-a1/2", "a2"]),
+                    n: v(&["0", "1"]),
+                    t: v(&["-1", "0"]),
+                    half: v(&["a1/2", "b"]),
+                },
             ],
             orders: None,
         }
@@ -362,17 +432,28 @@ mod tests {
     fn every_rule_names_its_place() {
         let mut raw = running_bond();
         raw.contacts[0].r[0] = "a3".into();
-        assert_eq!(messages(&raw), vec!["contact `head`, field `r` component 1: unknown parameter `a3`"]);
+        assert_eq!(
+            messages(&raw),
+            vec!["contact `head`, field `r` component 1: unknown parameter `a3`"]
+        );
 
         let mut raw = running_bond();
         raw.contacts[1].n = vec!["0".into(), "2".into()];
-        assert!(messages(&raw)[0].contains("contact `bed_right`, field `n`: n must be a unit vector"));
+        assert!(
+            messages(&raw)[0].contains("contact `bed_right`, field `n`: n must be a unit vector")
+        );
 
         let mut raw = running_bond();
         raw.contacts[1].t = vec!["1".into(), "1".into()];
         let m = messages(&raw);
-        assert!(m.iter().any(|m| m.contains("t must be a unit vector")), "{m:?}");
-        assert!(m.iter().any(|m| m.contains("t must be orthogonal to n")), "{m:?}");
+        assert!(
+            m.iter().any(|m| m.contains("t must be a unit vector")),
+            "{m:?}"
+        );
+        assert!(
+            m.iter().any(|m| m.contains("t must be orthogonal to n")),
+            "{m:?}"
+        );
 
         let mut raw = running_bond();
         raw.contacts[0].n = vec!["-1".into(), "0".into()];
@@ -403,7 +484,10 @@ mod tests {
 
         let mut raw = running_bond();
         raw.contacts[0].half[1] = "b/(a1 - a1)".into();
-        assert_eq!(messages(&raw), vec!["contact `head`, field `half` component 2: division by zero"]);
+        assert_eq!(
+            messages(&raw),
+            vec!["contact `head`, field `half` component 2: division by zero"]
+        );
     }
 
     #[test]

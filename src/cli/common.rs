@@ -91,7 +91,11 @@ impl PackingArgs {
                 Err(_) => problems.push(format!("--param {p}: `{value}` is not a number")),
             }
         }
-        let material = Material { rho: self.rho, k: self.k, h: self.h };
+        let material = Material {
+            rho: self.rho,
+            k: self.k,
+            h: self.h,
+        };
         for (name, v) in [("--rho", self.rho), ("--k", self.k), ("--h", self.h)] {
             if !(v.is_finite() && v > 0.0) {
                 problems.push(format!("{name}: must be a positive number, got {v}"));
@@ -100,12 +104,20 @@ impl PackingArgs {
         if problems.is_empty()
             && let Err(e) = packing.checked_discrete(&params, &material)
         {
-            problems.extend(e.to_string().lines().map(|l| format!("{}: {l}", self.packing)));
+            problems.extend(
+                e.to_string()
+                    .lines()
+                    .map(|l| format!("{}: {l}", self.packing)),
+            );
         }
         if !problems.is_empty() {
             return Err(InputError(problems));
         }
-        Ok(Resolved { packing, params, material })
+        Ok(Resolved {
+            packing,
+            params,
+            material,
+        })
     }
 }
 

@@ -48,14 +48,31 @@ pub fn parse_list(s: &str, what: &str) -> Result<Vec<f64>, InputError> {
         if parts.len() != 3 {
             return Err(bad(format!("`{s}` is not START:STOP:COUNT")));
         }
-        let start: f64 = parts[0].trim().parse().map_err(|_| bad(format!("`{}` is not a number", parts[0])))?;
-        let stop: f64 = parts[1].trim().parse().map_err(|_| bad(format!("`{}` is not a number", parts[1])))?;
-        let count: usize = parts[2].trim().parse().map_err(|_| bad(format!("`{}` is not a count", parts[2])))?;
+        let start: f64 = parts[0]
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("`{}` is not a number", parts[0])))?;
+        let stop: f64 = parts[1]
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("`{}` is not a number", parts[1])))?;
+        let count: usize = parts[2]
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("`{}` is not a count", parts[2])))?;
         if !(start.is_finite() && stop.is_finite()) || count == 0 || count > 1_000_000 {
-            return Err(bad(format!("`{s}`: need finite START, STOP and 1 ≤ COUNT ≤ 1e6")));
+            return Err(bad(format!(
+                "`{s}`: need finite START, STOP and 1 ≤ COUNT ≤ 1e6"
+            )));
         }
         return Ok((0..count)
-            .map(|i| if count == 1 { start } else { start + (stop - start) * i as f64 / (count - 1) as f64 })
+            .map(|i| {
+                if count == 1 {
+                    start
+                } else {
+                    start + (stop - start) * i as f64 / (count - 1) as f64
+                }
+            })
             .collect());
     }
     s.split(',')
@@ -72,12 +89,19 @@ pub fn parse_list(s: &str, what: &str) -> Result<Vec<f64>, InputError> {
 /// Parses a comma-separated model list.
 pub fn parse_models(s: &str) -> Result<Vec<Model>, InputError> {
     s.split(',')
-        .map(|m| m.parse::<Model>().map_err(|e| InputError::one(format!("--model: {e}"))))
+        .map(|m| {
+            m.parse::<Model>()
+                .map_err(|e| InputError::one(format!("--model: {e}")))
+        })
         .collect()
 }
 
 /// The length parameter used for ξa in direction θ (degrees), and its value, m.
-pub fn length_for(r: &Resolved, theta_deg: f64, explicit: Option<&str>) -> Result<(String, f64), InputError> {
+pub fn length_for(
+    r: &Resolved,
+    theta_deg: f64,
+    explicit: Option<&str>,
+) -> Result<(String, f64), InputError> {
     let name = match explicit {
         Some(n) => n.to_string(),
         None => {
@@ -92,7 +116,10 @@ pub fn length_for(r: &Resolved, theta_deg: f64, explicit: Option<&str>) -> Resul
         }
     };
     let v = r.params.get(&name).ok_or_else(|| {
-        InputError::one(format!("--length: packing has no parameter `{name}` (it has: {})", r.params.names().join(", ")))
+        InputError::one(format!(
+            "--length: packing has no parameter `{name}` (it has: {})",
+            r.params.names().join(", ")
+        ))
     })?;
     Ok((name, v))
 }
@@ -118,7 +145,8 @@ pub fn sweep(
     xia: Option<&[f64]>,
     length: Option<&str>,
 ) -> Result<Vec<Ray>, InputError> {
-    let solver = Dispersion::new(r.packing.as_ref(), &r.params, &r.material).map_err(|e| InputError::one(e.to_string()))?;
+    let solver = Dispersion::new(r.packing.as_ref(), &r.params, &r.material)
+        .map_err(|e| InputError::one(e.to_string()))?;
     let mut rays = Vec::new();
     for &theta_deg in thetas {
         let len = length_for(r, theta_deg, length)?;
@@ -131,15 +159,30 @@ pub fn sweep(
             let points = solver
                 .sweep(model, theta_deg.to_radians(), &xis)
                 .map_err(|e| InputError::one(format!("{model} at θ = {theta_deg}°: {e}")))?;
-            rays.push(Ray { model, theta_deg, length: len.clone(), points });
+            rays.push(Ray {
+                model,
+                theta_deg,
+                length: len.clone(),
+                points,
+            });
         }
     }
     Ok(rays)
 }
 
 /// CSV columns (a stable interface).
-pub const COLUMNS: [&str; 10] =
-    ["model", "theta_deg", "xi", "xia", "branch", "label", "omega2", "omega", "group_velocity", "status"];
+pub const COLUMNS: [&str; 10] = [
+    "model",
+    "theta_deg",
+    "xi",
+    "xia",
+    "branch",
+    "label",
+    "omega2",
+    "omega",
+    "group_velocity",
+    "status",
+];
 
 /// The CSV table of rays.
 pub fn csv(rays: &[Ray]) -> Result<Csv, InputError> {
@@ -149,7 +192,9 @@ pub fn csv(rays: &[Ray]) -> Result<Csv, InputError> {
         let dir = continuumnize::velocities::direction(ray.theta_deg.to_radians());
         for p in &ray.points {
             for b in &p.branches {
-                let vg = b.group_velocity.map(|v| v[0] * dir.x + v[1] * dir.y + v[2] * dir.z);
+                let vg = b
+                    .group_velocity
+                    .map(|v| v[0] * dir.x + v[1] * dir.y + v[2] * dir.z);
                 t.push_row(&[
                     CsvValue::Text(ray.model.to_string()),
                     ray.theta_deg.into(),
@@ -228,7 +273,9 @@ pub fn draw(path: &Path, rays: &[Ray], title: &str) -> Result<(), InputError> {
         for bi in 0..nb {
             let mut run: Vec<(f64, f64)> = Vec::new();
             let mut run_key: Option<(Label, Status)> = None;
-            let mut flush = |run: &mut Vec<(f64, f64)>, key: Option<(Label, Status)>, series: &mut Vec<Series>| {
+            let mut flush = |run: &mut Vec<(f64, f64)>,
+                             key: Option<(Label, Status)>,
+                             series: &mut Vec<Series>| {
                 if let Some((label, status)) = key
                     && run.len() > 1
                 {
@@ -236,11 +283,28 @@ pub fn draw(path: &Path, rays: &[Ray], title: &str) -> Result<(), InputError> {
                         "{} {}{}",
                         ray.model,
                         label,
-                        if status == Status::Unstable { " (unstable, √|ω²|)" } else { "" }
+                        if status == Status::Unstable {
+                            " (unstable, √|ω²|)"
+                        } else {
+                            ""
+                        }
                     );
-                    let shown = if seen_legend.insert(legend.clone()) { legend } else { String::new() };
-                    let st = if status == Status::Unstable { LineStyle::Dotted } else { style };
-                    series.push(Series::new(shown, label_color(label), st, std::mem::take(run)));
+                    let shown = if seen_legend.insert(legend.clone()) {
+                        legend
+                    } else {
+                        String::new()
+                    };
+                    let st = if status == Status::Unstable {
+                        LineStyle::Dotted
+                    } else {
+                        style
+                    };
+                    series.push(Series::new(
+                        shown,
+                        label_color(label),
+                        st,
+                        std::mem::take(run),
+                    ));
                 }
                 run.clear();
             };
@@ -264,7 +328,10 @@ pub fn draw(path: &Path, rays: &[Ray], title: &str) -> Result<(), InputError> {
         }
     }
     let lengths: Vec<String> = {
-        let mut l: Vec<String> = rays.iter().map(|r| format!("{}° → ξ·{}", r.theta_deg, r.length.0)).collect();
+        let mut l: Vec<String> = rays
+            .iter()
+            .map(|r| format!("{}° → ξ·{}", r.theta_deg, r.length.0))
+            .collect();
         l.dedup();
         l
     };
@@ -287,15 +354,28 @@ pub fn draw_polar(path: &Path, r: &Resolved) -> Result<(), InputError> {
         let t = (i as f64).to_radians();
         for w in long_waves(&d, t).map_err(|e| InputError::one(e.to_string()))? {
             let (s, c) = t.sin_cos();
-            by_label.entry(w.label).or_default().push((w.velocity * c, w.velocity * s));
+            by_label
+                .entry(w.label)
+                .or_default()
+                .push((w.velocity * c, w.velocity * s));
         }
     }
     let series = by_label
         .into_iter()
-        .map(|(l, pts)| Series::new(format!("{l} velocity (m/s)"), label_color(l), LineStyle::Points, pts))
+        .map(|(l, pts)| {
+            Series::new(
+                format!("{l} velocity (m/s)"),
+                label_color(l),
+                LineStyle::Points,
+                pts,
+            )
+        })
         .collect();
     let plot = LinePlot {
-        title: format!("Long-wave velocities of {} against direction", r.packing.description().name),
+        title: format!(
+            "Long-wave velocities of {} against direction",
+            r.packing.description().name
+        ),
         x_label: "v cos θ (m/s)".into(),
         y_label: "v sin θ (m/s)".into(),
         series,
@@ -309,14 +389,24 @@ pub fn draw_polar(path: &Path, r: &Resolved) -> Result<(), InputError> {
 pub fn run(args: &Args) -> Result<(), InputError> {
     let models = parse_models(&args.model)?;
     let thetas = parse_degrees(&args.theta, "--theta")?;
-    let xi = args.xi.as_deref().map(|s| parse_list(s, "--xi")).transpose()?;
-    let xia = args.xia.as_deref().map(|s| parse_list(s, "--xia")).transpose()?;
+    let xi = args
+        .xi
+        .as_deref()
+        .map(|s| parse_list(s, "--xi"))
+        .transpose()?;
+    let xia = args
+        .xia
+        .as_deref()
+        .map(|s| parse_list(s, "--xia"))
+        .transpose()?;
     if args.format == Format::Text {
         return Err(InputError::one("--format: dispersion prints csv or json"));
     }
     let r = args.packing.resolve()?;
     if xi.is_none() && xia.is_none() {
-        return Err(InputError::one("give --xi LIST (rad/m) or --xia LIST (normalised)"));
+        return Err(InputError::one(
+            "give --xi LIST (rad/m) or --xia LIST (normalised)",
+        ));
     }
     if xia.is_some() && args.length.is_none() {
         for &t in &thetas {
@@ -327,13 +417,27 @@ pub fn run(args: &Args) -> Result<(), InputError> {
             }
         }
     }
-    let rays = sweep(&r, &models, &thetas, xi.as_deref(), xia.as_deref(), args.length.as_deref())?;
+    let rays = sweep(
+        &r,
+        &models,
+        &thetas,
+        xi.as_deref(),
+        xia.as_deref(),
+        args.length.as_deref(),
+    )?;
     match args.format {
-        Format::Json => println!("{}", serde_json::to_string_pretty(&json(&rays)).expect("serialisable")),
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&json(&rays)).expect("serialisable")
+        ),
         _ => print!("{}", csv(&rays)?.as_str()),
     }
     if let Some(p) = &args.plot {
-        draw(p, &rays, &format!("Dispersion of {}", r.packing.description().name))?;
+        draw(
+            p,
+            &rays,
+            &format!("Dispersion of {}", r.packing.description().name),
+        )?;
     }
     if let Some(p) = &args.polar {
         draw_polar(p, &r)?;
@@ -352,7 +456,13 @@ pub struct Section {
 /// The main job's dispersion: OC, SOC, order 4, order 8 and ISC at 0° and 90° for ξa up to 1.5,
 /// as CSV and figures under `out`, and the validity ranges of each model against ISC.
 pub fn report_section(r: &Resolved, out: &Path) -> Result<Section, InputError> {
-    let models = [Model::Oc, Model::SOC, Model::Order(4), Model::Order(8), Model::Isc];
+    let models = [
+        Model::Oc,
+        Model::SOC,
+        Model::Order(4),
+        Model::Order(8),
+        Model::Isc,
+    ];
     let xia: Vec<f64> = (0..=300).map(|i| 1.5 * i as f64 / 300.0).collect();
     let mut md = String::from("\n## Dispersion (ξa from 0 to 1.5)\n\n");
     let mut files = Vec::new();
@@ -360,19 +470,36 @@ pub fn report_section(r: &Resolved, out: &Path) -> Result<Section, InputError> {
     for theta in [0.0, 90.0] {
         let rays = sweep(r, &models, &[theta], None, Some(&xia), None)?;
         let csv_path = out.join(format!("dispersion-{theta}.csv"));
-        csv(&rays)?.write(&csv_path).map_err(|e| InputError::one(e.to_string()))?;
+        csv(&rays)?
+            .write(&csv_path)
+            .map_err(|e| InputError::one(e.to_string()))?;
         files.push(csv_path.display().to_string());
         for m in &models {
             let subset: Vec<Ray> = rays
                 .iter()
                 .filter(|x| x.model == *m || (x.model == Model::Isc && *m != Model::Isc))
-                .map(|x| Ray { model: x.model, theta_deg: x.theta_deg, length: x.length.clone(), points: x.points.clone() })
+                .map(|x| Ray {
+                    model: x.model,
+                    theta_deg: x.theta_deg,
+                    length: x.length.clone(),
+                    points: x.points.clone(),
+                })
                 .collect();
-            let png = out.join(format!("dispersion-{}-{theta}.png", m.to_string().replace(':', "")));
-            draw(&png, &subset, &format!("{} at θ = {theta}° (ISC for reference)", m))?;
+            let png = out.join(format!(
+                "dispersion-{}-{theta}.png",
+                m.to_string().replace(':', "")
+            ));
+            draw(
+                &png,
+                &subset,
+                &format!("{} at θ = {theta}° (ISC for reference)", m),
+            )?;
             files.push(png.display().to_string());
         }
-        let isc = rays.iter().find(|x| x.model == Model::Isc).expect("isc swept");
+        let isc = rays
+            .iter()
+            .find(|x| x.model == Model::Isc)
+            .expect("isc swept");
         for ray in rays.iter().filter(|x| x.model != Model::Isc) {
             ranges.extend(validity_rows(ray, isc));
         }
@@ -422,7 +549,10 @@ pub fn validity_rows(ray: &Ray, isc: &Ray) -> Vec<Validity> {
         .map(|bi| {
             let mut first = [None, None];
             for (p, q) in ray.points.iter().zip(&isc.points) {
-                let (Some(b), Some(c)) = (p.branches.iter().find(|b| b.index == bi), q.branches.iter().find(|b| b.index == bi)) else {
+                let (Some(b), Some(c)) = (
+                    p.branches.iter().find(|b| b.index == bi),
+                    q.branches.iter().find(|b| b.index == bi),
+                ) else {
                     continue;
                 };
                 let dev = match (b.omega(), c.omega()) {
@@ -436,7 +566,12 @@ pub fn validity_rows(ray: &Ray, isc: &Ray) -> Vec<Validity> {
                     }
                 }
             }
-            let label = isc.points.get(1).or(isc.points.first()).and_then(|p| p.branches.iter().find(|b| b.index == bi)).map_or("?".into(), |b| b.label.name().to_string());
+            let label = isc
+                .points
+                .get(1)
+                .or(isc.points.first())
+                .and_then(|p| p.branches.iter().find(|b| b.index == bi))
+                .map_or("?".into(), |b| b.label.name().to_string());
             Validity {
                 model: ray.model.to_string(),
                 theta_deg: ray.theta_deg,

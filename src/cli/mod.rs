@@ -36,7 +36,8 @@ pub fn run(cli: Cli) -> Result<(), common::InputError> {
     match cli.command {
         None => {
             let args = <report::Args as clap::FromArgMatches>::from_arg_matches(
-                &<report::Args as clap::Args>::augment_args(clap::Command::new("report")).get_matches_from(["report"]),
+                &<report::Args as clap::Args>::augment_args(clap::Command::new("report"))
+                    .get_matches_from(["report"]),
             )
             .expect("defaults parse");
             report::run(&args)

@@ -4,9 +4,9 @@
 
 use super::common::{InputError, PackingArgs};
 use super::{dispersion, tensors, velocities};
+use continuumnize::Label;
 use continuumnize::closed_forms::closed_forms;
 use continuumnize::output::write_atomic;
-use continuumnize::Label;
 use std::path::PathBuf;
 
 /// Options of `report`.
@@ -49,7 +49,9 @@ pub fn run(args: &Args) -> Result<(), InputError> {
                 "c_p(90°)" => find(90.0, Label::P).map(|w| w.velocity),
                 "c_s(90°)" => find(90.0, Label::S).map(|w| w.velocity),
                 "s-mode θ3/(iξ u2) at 0°" => find(0.0, Label::S).map(|w| w.mode[2] / w.mode[1]),
-                "s-mode θ3/(iξ u1) at 90°" => find(90.0, Label::S).map(|w| w.mode[2] / w.mode[0]),
+                "s-mode θ3/(iξ u1) at 90°" => {
+                    find(90.0, Label::S).map(|w| w.mode[2] / w.mode[0])
+                }
                 "ω_spin" => Some(spin),
                 _ => None,
             };
@@ -68,7 +70,12 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     let mut md = format!("# continuumnize report: `{name}`\n\n");
     md += &format!(
         "Parameters: {}; ρ = {} kg/m³, k = {:e} N/m³, h = {:e} N/m³.\n\n",
-        r.params.pairs().iter().map(|(n, v)| format!("{n} = {v} m")).collect::<Vec<_>>().join(", "),
+        r.params
+            .pairs()
+            .iter()
+            .map(|(n, v)| format!("{n} = {v} m"))
+            .collect::<Vec<_>>()
+            .join(", "),
         r.material.rho,
         r.material.k,
         r.material.h
@@ -101,7 +108,10 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     md += &disp.markdown;
 
     print!("{md}");
-    let worst = checks.iter().map(|c| c.relative_difference).fold(0.0, f64::max);
+    let worst = checks
+        .iter()
+        .map(|c| c.relative_difference)
+        .fold(0.0, f64::max);
     let json = serde_json::json!({
         "packing": name,
         "params": r.params.pairs().into_iter().collect::<std::collections::BTreeMap<_, _>>(),
@@ -117,9 +127,14 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     write_atomic(&args.out.join("report.md"), md.as_bytes()).map_err(io)?;
     write_atomic(
         &args.out.join("report.json"),
-        serde_json::to_string_pretty(&json).expect("serialisable").as_bytes(),
+        serde_json::to_string_pretty(&json)
+            .expect("serialisable")
+            .as_bytes(),
     )
     .map_err(io)?;
-    eprintln!("wrote {}/report.md and report.json (max relative difference {worst:.2e})", args.out.display());
+    eprintln!(
+        "wrote {}/report.md and report.json (max relative difference {worst:.2e})",
+        args.out.display()
+    );
     Ok(())
 }

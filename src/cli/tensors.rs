@@ -31,7 +31,11 @@ pub fn rows(r: &super::common::Resolved) -> Vec<Row> {
     formulas
         .iter()
         .zip(values)
-        .map(|(f, v)| Row { component: f.label(), formula: f.formula.to_string(), value: v.value })
+        .map(|(f, v)| Row {
+            component: f.label(),
+            formula: f.formula.to_string(),
+            value: v.value,
+        })
         .collect()
 }
 
@@ -39,7 +43,12 @@ pub fn rows(r: &super::common::Resolved) -> Vec<Row> {
 pub fn text(rows: &[Row]) -> String {
     let w = rows.iter().map(|r| r.formula.len()).max().unwrap_or(0);
     rows.iter()
-        .map(|r| format!("  {:<7} = {:<w$} = {:>14.6e}\n", r.component, r.formula, r.value))
+        .map(|r| {
+            format!(
+                "  {:<7} = {:<w$} = {:>14.6e}\n",
+                r.component, r.formula, r.value
+            )
+        })
         .collect()
 }
 
@@ -60,7 +69,10 @@ pub fn run(args: &Args) -> Result<(), InputError> {
             .expect("serialisable")
         ),
         _ => {
-            println!("Continuum tensors of `{}` (c, q, d in N/m², v in N):", r.packing.description().name);
+            println!(
+                "Continuum tensors of `{}` (c, q, d in N/m², v in N):",
+                r.packing.description().name
+            );
             print!("{}", text(&rows));
         }
     }

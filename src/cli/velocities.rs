@@ -27,12 +27,18 @@ pub struct Direction {
 }
 
 /// Long-wave properties of a resolved packing in the given directions.
-pub fn compute(r: &Resolved, thetas: &[f64]) -> Result<(f64, Vec<f64>, Vec<Direction>), InputError> {
+pub fn compute(
+    r: &Resolved,
+    thetas: &[f64],
+) -> Result<(f64, Vec<f64>, Vec<Direction>), InputError> {
     let d = r.packing.discrete(&r.params, &r.material);
     let mut out = Vec::new();
     for &t in thetas {
         let waves = long_waves(&d, t.to_radians()).map_err(|e| InputError::one(e.to_string()))?;
-        out.push(Direction { theta_deg: t, waves });
+        out.push(Direction {
+            theta_deg: t,
+            waves,
+        });
     }
     Ok((spin_frequency(&d), spin_frequencies(&d), out))
 }
@@ -81,7 +87,10 @@ pub fn run(args: &Args) -> Result<(), InputError> {
             .expect("serialisable")
         ),
         _ => {
-            println!("Long-wave properties of `{}`:", r.packing.description().name);
+            println!(
+                "Long-wave properties of `{}`:",
+                r.packing.description().name
+            );
             println!("spin frequency ω_spin = {spin:.8e} rad/s");
             let names = mode_names(&r);
             for d in &dirs {

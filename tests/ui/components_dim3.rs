@@ -1,0 +1,17 @@
+// dim 3: every vector needs three components; r of `head` has two.
+
+continuumnize::packing! {
+    pub RunningBond {
+        name: "running-bond",
+        dim: 3,
+        params: { a1 = 0.03, a2 = 0.015, b = 0.02 },
+        block: cuboid(a1, a2, b),
+        contacts: {
+            head:  { r: [a1, 0],    n: [1, 0, 0], t: [0, 1, 0],  half: [a2, b] },
+            bed:   { r: [0, a2, 0], n: [0, 1, 0], t: [-1, 0, 0], half: [a1, b] },
+            cross: { r: [0, 0, b],  n: [0, 0, 1], t: [1, 0, 0],  half: [a1, a2] },
+        },
+    }
+}
+
+fn main() {}

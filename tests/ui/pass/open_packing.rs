@@ -1,0 +1,21 @@
+// The faces of `head` and `bed_right` alone do not tessellate the block (see
+// tests/ui/not_tessellating.rs); marked `open: true`, the same declaration compiles.
+
+continuumnize::packing! {
+    pub HalfBond {
+        name: "half-bond",
+        dim: 2,
+        open: true,
+        params: { a1 = 0.03, a2 = 0.015, b = 0.02 },
+        block: cuboid(a1, a2, b),
+        contacts: {
+            head:      { r: [a1, 0],    n: [1, 0], t: [0, 1],  half: [a2, b] },
+            bed_right: { r: [a1/2, a2], n: [0, 1], t: [-1, 0], half: [a1/2, b] },
+        },
+    }
+}
+
+fn main() {
+    use continuumnize::Packing;
+    assert!(HalfBond.description().open);
+}

@@ -12,6 +12,7 @@ packing! {
     pub RunningBond {
         name: "running-bond",
         dim: 2,
+        orders: [2, 4, 6, 8, 12, 16, 24, 32],
         params: { a1 = 0.03, a2 = 0.015, b = 0.02 },
         block: cuboid(a1, a2, b),
         contacts: {

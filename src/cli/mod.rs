@@ -1,6 +1,7 @@
 //! The command-line interface: one file per subcommand.
 
 pub mod common;
+pub mod cost;
 pub mod dispersion;
 pub mod report;
 pub mod tensors;
@@ -29,6 +30,8 @@ pub enum Command {
     Velocities(velocities::Args),
     /// Dispersion ω(ξ) of one or more models along rays.
     Dispersion(dispersion::Args),
+    /// What accuracy costs in time: every model's time per point and error against ISC.
+    Cost(cost::Args),
 }
 
 /// Runs the parsed command line.
@@ -46,5 +49,6 @@ pub fn run(cli: Cli) -> Result<(), common::InputError> {
         Some(Command::Tensors(a)) => tensors::run(&a),
         Some(Command::Velocities(a)) => velocities::run(&a),
         Some(Command::Dispersion(a)) => dispersion::run(&a),
+        Some(Command::Cost(a)) => cost::run(&a),
     }
 }

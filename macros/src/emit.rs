@@ -115,7 +115,7 @@ fn taylor_coefficients(n: u32) -> (Vec<f64>, Vec<f64>) {
     let (mut a, mut b) = (Vec::new(), Vec::new());
     let mut term = BigRational::one(); // 2^m / m!
     for m in 1..=n {
-        term = term * BigRational::new(BigInt::from(2), BigInt::from(m));
+        term *= BigRational::new(BigInt::from(2), BigInt::from(m));
         let sign = if (m / 2) % 2 == 0 { 1.0 } else { -1.0 };
         let v = rational_to_f64(&term);
         if m % 2 == 0 {

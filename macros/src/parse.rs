@@ -108,8 +108,10 @@ impl Parse for Input {
         let ident: Ident = input.parse()?;
         let body;
         braced!(body in input);
-        let mut spans = SpanTable::default();
-        spans.body = Some(ident.to_token_stream());
+        let mut spans = SpanTable {
+            body: Some(ident.to_token_stream()),
+            ..SpanTable::default()
+        };
         let mut raw = RawPacking {
             name: kebab(&ident.to_string()),
             ..RawPacking::default()

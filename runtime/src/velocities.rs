@@ -131,7 +131,7 @@ pub fn acoustic_tensor_exact(
         let dt = g.determinant();
         det_d += w * dt * dt;
     });
-    if !(det_d > 0.0) {
+    if det_d.is_nan() || det_d <= 0.0 {
         return Err(VelocityError::SingularD);
     }
     // Γ_ab = Σ_S w_S det[f_a | G]_S det[f_b | G]_S / det D, |S| = q + 1.

@@ -246,6 +246,8 @@ pub fn dot(a: &[Poly; 3], b: &[Poly; 3]) -> Poly {
 /// The numeric rules, checked at the given parameter values (the defaults at validation; any
 /// values a user sets at run time): unit, orthogonal frames; r·n > 0; positive sizes; distinct
 /// neighbours; faces that tessellate the block unless the packing is open.
+// Negated comparisons on purpose: a NaN (from a bad parameter value) must fail every check.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
     let mut problems = Vec::new();
     let value = |n: &str| {

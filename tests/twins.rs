@@ -75,6 +75,11 @@ fn agree(a: &dyn Packing, b: &dyn Packing, params: &Params, m: &Material) -> Res
     Ok(())
 }
 
+/// R and its three gradients as flat vectors.
+fn flatten<const N: usize>(a: &continuumnize::Assembly<N>) -> Vec<Vec<f64>> {
+    std::iter::once(&a.r).chain(&a.grad).map(|m| m.iter().copied().collect()).collect()
+}
+
 fn matrices_agree(
     gen_: &dyn Packing,
     params: &Params,
@@ -96,48 +101,17 @@ fn matrices_agree(
             .map(|&n| Model::Order(n)),
     );
     for model in models {
-        let pairs: Vec<(Vec<f64>, Vec<f64>, &str)> = match gen_.description().dim {
-            Dim::Two => {
-                let (a, b) = (
-                    fast.assemble2(model, &xi, true).unwrap(),
-                    slow.assemble2(model, &xi, true).unwrap(),
-                );
-                (0..4)
-                    .map(|k| {
-                        let (x, y) = if k == 0 {
-                            (&a.r, &b.r)
-                        } else {
-                            (&a.grad[k - 1], &b.grad[k - 1])
-                        };
-                        (
-                            x.iter().copied().collect(),
-                            y.iter().copied().collect(),
-                            ["R", "dR/dξx", "dR/dξy", "dR/dξz"][k],
-                        )
-                    })
-                    .collect()
-            }
-            Dim::Three => {
-                let (a, b) = (
-                    fast.assemble3(model, &xi, true).unwrap(),
-                    slow.assemble3(model, &xi, true).unwrap(),
-                );
-                (0..4)
-                    .map(|k| {
-                        let (x, y) = if k == 0 {
-                            (&a.r, &b.r)
-                        } else {
-                            (&a.grad[k - 1], &b.grad[k - 1])
-                        };
-                        (
-                            x.iter().copied().collect(),
-                            y.iter().copied().collect(),
-                            ["R", "dR/dξx", "dR/dξy", "dR/dξz"][k],
-                        )
-                    })
-                    .collect()
-            }
+        let (a, b) = match gen_.description().dim {
+            Dim::Two => (
+                flatten(&fast.assemble2(model, &xi, true).unwrap()),
+                flatten(&slow.assemble2(model, &xi, true).unwrap()),
+            ),
+            Dim::Three => (
+                flatten(&fast.assemble3(model, &xi, true).unwrap()),
+                flatten(&slow.assemble3(model, &xi, true).unwrap()),
+            ),
         };
+        let pairs = a.into_iter().zip(b).zip(["R", "dR/dξx", "dR/dξy", "dR/dξz"]).map(|((x, y), w)| (x, y, w));
         for (x, y, what) in pairs {
             let s = x.iter().chain(&y).fold(0.0f64, |m, v| m.max(v.abs()));
             for (p, q) in x.iter().zip(&y) {

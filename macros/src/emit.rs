@@ -455,28 +455,28 @@ pub fn expand(input: &crate::parse::Input, p: &Packing) -> TokenStream {
             }
 
             #[allow(unused_variables, clippy::all)]
-            fn discrete(&self, params: &::continuumnize::Params, material: &::continuumnize::Material) -> ::continuumnize::Discrete {
-                let __v = params.values();
+            fn discrete(&self, __params: &::continuumnize::Params, __material: &::continuumnize::Material) -> ::continuumnize::Discrete {
+                let __v = __params.values();
                 #(#bindings)*
-                let k = material.k;
-                let h = material.h;
-                let volume: f64 = #volume;
-                let mass = material.rho * volume;
+                let k = __material.k;
+                let h = __material.h;
+                let __volume: f64 = #volume;
+                let __mass = __material.rho * __volume;
                 ::continuumnize::Discrete {
                     dim: #dim,
-                    volume,
-                    mass,
-                    inertia: material.rho * #inertia,
+                    volume: __volume,
+                    mass: __mass,
+                    inertia: __material.rho * #inertia,
                     contacts: ::std::vec![#(#contacts),*],
                 }
             }
 
             #[allow(unused_variables, clippy::all)]
-            fn tensor_values(&self, params: &::continuumnize::Params, material: &::continuumnize::Material) -> ::std::vec::Vec<::continuumnize::TensorValue> {
-                let __v = params.values();
+            fn tensor_values(&self, __params: &::continuumnize::Params, __material: &::continuumnize::Material) -> ::std::vec::Vec<::continuumnize::TensorValue> {
+                let __v = __params.values();
                 #(#bindings)*
-                let k = material.k;
-                let h = material.h;
+                let k = __material.k;
+                let h = __material.h;
                 ::std::vec![#(#tensor_values),*]
             }
 

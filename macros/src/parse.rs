@@ -61,13 +61,17 @@ impl SpanTable {
 }
 
 /// Splits a token stream at top-level commas into (text, tokens) per component.
-fn components(tokens: TokenStream) -> Vec<(String, TokenStream)> {
+/// An empty component (`[, 0]`, `[a1, , 0]`) is an error at its comma.
+fn components(tokens: TokenStream) -> syn::Result<Vec<(String, TokenStream)>> {
     let mut out = Vec::new();
     let mut current = TokenStream::new();
     for tt in tokens {
         if let TokenTree::Punct(p) = &tt
             && p.as_char() == ','
         {
+            if current.is_empty() {
+                return Err(syn::Error::new(p.span(), "empty component before this comma"));
+            }
             out.push(std::mem::take(&mut current));
             continue;
         }
@@ -76,7 +80,7 @@ fn components(tokens: TokenStream) -> Vec<(String, TokenStream)> {
     if !current.is_empty() {
         out.push(current);
     }
-    out.into_iter().map(|t| (t.to_string(), t)).collect()
+    Ok(out.into_iter().map(|t| (t.to_string(), t)).collect())
 }
 
 fn expr_list(
@@ -98,7 +102,7 @@ fn expr_list(
     } else {
         inner.clone()
     };
-    Ok((components(inner), whole))
+    Ok((components(inner)?, whole))
 }
 
 impl Parse for Input {

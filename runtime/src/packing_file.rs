@@ -18,7 +18,7 @@ pub struct PackingFileError {
 
 /// An expression: a string, or a TOML number.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "a number or an expression string")]
 enum ExprText {
     Text(String),
     Int(i64),
@@ -26,19 +26,13 @@ enum ExprText {
 }
 
 impl ExprText {
-    fn text(&self) -> String {
+    fn text(&self) -> Result<String, String> {
         match self {
-            ExprText::Text(s) => s.clone(),
-            ExprText::Int(i) => i.to_string(),
+            ExprText::Text(s) => Ok(s.clone()),
+            ExprText::Int(i) => Ok(i.to_string()),
             // Rust prints the shortest decimal that round-trips, which is the literal written.
-            ExprText::Float(f) => {
-                let s = format!("{f:?}");
-                if s.contains("inf") || s.contains("NaN") {
-                    "0/0".into()
-                } else {
-                    s
-                }
-            }
+            ExprText::Float(f) if f.is_finite() => Ok(format!("{f:?}")),
+            ExprText::Float(f) => Err(format!("must be a finite number, not {f}")),
         }
     }
 }
@@ -73,8 +67,17 @@ struct File {
     orders: Option<Vec<i64>>,
 }
 
-fn texts(v: &[ExprText]) -> Vec<String> {
-    v.iter().map(ExprText::text).collect()
+/// The expression texts of one field; non-finite numbers are reported with the field's place.
+fn texts(v: &[ExprText], place: &str, problems: &mut Vec<String>) -> Vec<String> {
+    v.iter()
+        .enumerate()
+        .map(|(i, e)| {
+            e.text().unwrap_or_else(|m| {
+                problems.push(format!("{place} component {}: {m}", i + 1));
+                String::new()
+            })
+        })
+        .collect()
 }
 
 /// Parses TOML text into the raw description (no validation yet).
@@ -89,7 +92,11 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawPacking, PackingF
     for (name, value) in &file.params {
         let text = match value {
             toml::Value::Integer(i) => i.to_string(),
-            toml::Value::Float(f) => format!("{f:?}"),
+            toml::Value::Float(f) if f.is_finite() => format!("{f:?}"),
+            toml::Value::Float(f) => {
+                problems.push(format!("field `params.{name}`: the default must be a finite number, not {f}"));
+                continue;
+            }
             toml::Value::String(s) => s.clone(),
             other => {
                 problems.push(format!(
@@ -101,6 +108,21 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawPacking, PackingF
         };
         params.push((name.clone(), text));
     }
+    let block = texts(&file.block.cuboid, "field `block`", &mut problems);
+    let contacts = file
+        .contact
+        .iter()
+        .map(|c| {
+            let at = |f: &str| format!("contact `{}`, field `{f}`", c.name);
+            spec::RawContact {
+                name: c.name.clone(),
+                r: texts(&c.r, &at("r"), &mut problems),
+                n: texts(&c.n, &at("n"), &mut problems),
+                t: texts(&c.t, &at("t"), &mut problems),
+                half: texts(&c.half, &at("half"), &mut problems),
+            }
+        })
+        .collect();
     if !problems.is_empty() {
         return Err(PackingFileError {
             file: source.to_path_buf(),
@@ -112,18 +134,8 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawPacking, PackingF
         dim: file.dim,
         open: file.open,
         params,
-        block: texts(&file.block.cuboid),
-        contacts: file
-            .contact
-            .iter()
-            .map(|c| spec::RawContact {
-                name: c.name.clone(),
-                r: texts(&c.r),
-                n: texts(&c.n),
-                t: texts(&c.t),
-                half: texts(&c.half),
-            })
-            .collect(),
+        block,
+        contacts,
         orders: file.orders,
     })
 }

@@ -274,7 +274,8 @@ impl Poly {
         self.terms
             .iter()
             .map(|(m, c)| rational_to_f64(c) * eval_monomial(m, value))
-            .sum()
+            // A fold from +0: an empty sum is 0, not the −0 of `Sum for f64`.
+            .fold(0.0, |a, x| a + x)
     }
 
     /// The names of every symbol that occurs.

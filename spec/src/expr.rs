@@ -276,7 +276,7 @@ fn lex(text: &str) -> Result<Vec<Tok>, ExprError> {
 /// An exact rational from decimal text such as `0.03`, `12`, `1.5e-3`.
 pub fn parse_decimal(lit: &str) -> Option<BigRational> {
     let (mantissa, exp) = match lit.find(['e', 'E']) {
-        Some(p) => (&lit[..p], lit[p + 1..].parse::<i32>().ok()?),
+        Some(p) => (&lit[..p], lit[p + 1..].parse::<i32>().ok().filter(|e| e.abs() <= 400)?),
         None => (lit, 0),
     };
     let (int, frac) = match mantissa.split_once('.') {
@@ -288,7 +288,10 @@ pub fn parse_decimal(lit: &str) -> Option<BigRational> {
     }
     let digits = format!("{int}{frac}");
     let n: BigInt = digits.parse().ok()?;
-    let scale = exp - frac.len() as i32;
+    let scale = exp.checked_sub(i32::try_from(frac.len()).ok()?)?;
+    if scale.abs() > 1000 {
+        return None;
+    }
     let ten = BigInt::from(10);
     Some(if scale >= 0 {
         BigRational::from_integer(n * num_traits::pow(ten, scale as usize))

@@ -40,10 +40,12 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
             );
             continue;
         }
-        if RESERVED.contains(&name.as_str()) {
+        if RESERVED.contains(&name.as_str()) || name.starts_with("__") {
             push(
                 place.clone(),
-                format!("`{name}` is reserved (k, h, rho are the material constants)"),
+                format!(
+                    "`{name}` is reserved (k, h, rho are the material constants, sqrt is a function, names starting with `__` belong to the generated code)"
+                ),
             );
             continue;
         }

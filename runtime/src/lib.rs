@@ -1,8 +1,10 @@
 //! The continuumnize runtime: numeric packings, continuum tensors, characteristic matrices and
 //! their Hermitian solve, long-wave velocities, the RBSM simulator, and reports.
 
+pub mod analysis;
 pub mod characteristic;
 pub mod closed_forms;
+pub mod damping;
 pub mod dispersion;
 pub mod eigen;
 pub mod label;
@@ -10,6 +12,8 @@ pub mod output;
 pub mod packing;
 pub mod packing_file;
 pub mod plot;
+pub mod rbsm;
+pub mod strips;
 pub mod tensors;
 pub mod velocities;
 

@@ -3,7 +3,9 @@
 pub mod common;
 pub mod cost;
 pub mod dispersion;
+pub mod fft;
 pub mod report;
+pub mod simulate;
 pub mod tensors;
 pub mod velocities;
 
@@ -32,6 +34,10 @@ pub enum Command {
     Dispersion(dispersion::Args),
     /// What accuracy costs in time: every model's time per point and error against ISC.
     Cost(cost::Args),
+    /// Run an RBSM scene (TOML): waves, energy, probes, strips, snapshots with fronts.
+    Simulate(simulate::Args),
+    /// Double FFT of recorded strips (or of a scene's, running it first) against OC, SOC, ISC.
+    Fft(fft::Args),
 }
 
 /// Runs the parsed command line.
@@ -49,6 +55,8 @@ pub fn run(cli: Cli) -> Result<(), common::InputError> {
         Some(Command::Tensors(a)) => tensors::run(&a),
         Some(Command::Velocities(a)) => velocities::run(&a),
         Some(Command::Dispersion(a)) => dispersion::run(&a),
+        Some(Command::Simulate(a)) => simulate::run(&a),
         Some(Command::Cost(a)) => cost::run(&a),
+        Some(Command::Fft(a)) => fft::run(&a),
     }
 }

@@ -1,0 +1,151 @@
+//! Throughput of the RBSM simulator (divan): `cargo bench --bench simulator`.
+//!
+//! - `full_scene`: the paper's full scene (20.3 m × 13.0 m wall, ≈146 000 bricks of 60 × 30 mm,
+//!   vertical input, 2 ms at Δt = 1 µs = 2000 steps), as `continuumnize simulate` runs it
+//!   without writing files, with and without the active region; the throughput is in
+//!   block-steps (blocks × steps) per second.
+//! - `step`: one kernel step on the full wall, whole domain, for each effect set (the cost of
+//!   each effect), and the straightforward CSR sparse-matrix step it is compared with.
+
+use continuumnize::Packing;
+use continuumnize::packings;
+use continuumnize::rbsm::active::ActiveRegion;
+use continuumnize::rbsm::effects::{Fx, RunFx};
+use continuumnize::rbsm::kernel::StepCoef;
+use continuumnize::rbsm::reference::{CsrState, stiffness_csr};
+use continuumnize::rbsm::run::{RunOptions, run_plan};
+use continuumnize::rbsm::{Dofs, Plan, Simulation, check};
+use divan::Bencher;
+use divan::counter::ItemsCount;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+fn main() {
+    divan::main();
+}
+
+fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
+    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
+}
+
+fn plan() -> &'static Plan {
+    static PLAN: OnceLock<Plan> = OnceLock::new();
+    PLAN.get_or_init(|| {
+        let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/vertical.toml");
+        check::load(&file, &resolve, None).unwrap_or_else(|e| panic!("{e}"))
+    })
+}
+
+/// The whole scene (2000 steps): active region on and off.
+#[divan::bench(args = [true, false], sample_count = 3, sample_size = 1)]
+fn full_scene(bencher: Bencher, active: bool) {
+    let p = plan();
+    bencher
+        .counter(ItemsCount::new(p.lattice.len() * p.steps))
+        .bench(|| {
+            let r = run_plan(
+                p,
+                RunOptions {
+                    active_region: Some(active),
+                    energy_every: Some(0),
+                    ..RunOptions::default()
+                },
+            )
+            .unwrap();
+            divan::black_box(r.summary.energy_at_end)
+        });
+}
+
+const STEPS: usize = 20;
+
+/// `STEPS` kernel steps on the whole wall with the effect set `F` (measuring every step if `M`).
+fn steps<F: RunFx, const M: bool>(bencher: Bencher, zeta: f64, load: bool) {
+    let p = plan();
+    let lat = &p.lattice;
+    let coef = StepCoef::new(lat, p.dt, 2.0 * zeta * lat.inertia * p.omega_spin);
+    let mut u0 = Dofs::zeros(lat.len());
+    // A non-trivial state: a smooth bump.
+    for n in 0..lat.len() {
+        let r2 = (lat.x[n] - 10.15).powi(2) + (lat.y[n] - 6.5).powi(2);
+        u0.u2[n] = 1e-4 * (-r2).exp();
+    }
+    let load = load.then(|| {
+        let mut l = Dofs::zeros(lat.len());
+        l.u1.iter_mut().for_each(|v| *v = 1.0);
+        l
+    });
+    let mut sim = Simulation::new(
+        lat,
+        coef,
+        u0,
+        load,
+        p.sources.clone(),
+        ActiveRegion::full(lat),
+    );
+    bencher
+        .counter(ItemsCount::new(lat.len() * STEPS))
+        .bench_local(|| {
+            for _ in 0..STEPS {
+                divan::black_box(sim.advance::<F, M>());
+                sim.finish_step::<F>();
+            }
+        });
+}
+
+mod step {
+    use super::*;
+
+    /// Plain: no damping, no load, no sources, no monitoring.
+    #[divan::bench(sample_count = 10)]
+    fn plain(b: Bencher) {
+        steps::<Fx<false, false, false, false, false>, false>(b, 0.0, false);
+    }
+
+    /// With the prescribed source fix-up (one block).
+    #[divan::bench(sample_count = 10)]
+    fn sources(b: Bencher) {
+        steps::<Fx<false, false, true, false, false>, false>(b, 0.0, false);
+    }
+
+    /// With rotational dampers.
+    #[divan::bench(sample_count = 10)]
+    fn damping(b: Bencher) {
+        steps::<Fx<true, false, false, false, false>, false>(b, 0.05, false);
+    }
+
+    /// With a held load on every block.
+    #[divan::bench(sample_count = 10)]
+    fn load(b: Bencher) {
+        steps::<Fx<false, true, false, false, false>, false>(b, 0.0, true);
+    }
+
+    /// Energy monitoring with dampers: the dissipation summed every step.
+    #[divan::bench(sample_count = 10)]
+    fn damping_monitored(b: Bencher) {
+        steps::<Fx<true, false, false, false, true>, false>(b, 0.05, false);
+    }
+
+    /// A measuring step (energy and momentum), as taken at the energy cadence.
+    #[divan::bench(sample_count = 10)]
+    fn measuring(b: Bencher) {
+        steps::<Fx<false, false, false, false, true>, true>(b, 0.0, false);
+    }
+
+    /// The straightforward CSR sparse-matrix step (SpMV + update, rayon over rows).
+    #[divan::bench(sample_count = 10)]
+    fn csr_reference(b: Bencher) {
+        let p = plan();
+        let k = stiffness_csr(&p.lattice);
+        let mut st = CsrState::new(&p.lattice, p.dt);
+        for (i, v) in st.u.iter_mut().enumerate() {
+            *v = 1e-6 * ((i % 17) as f64 - 8.0);
+        }
+        b.counter(ItemsCount::new(p.lattice.len() * STEPS))
+            .bench_local(|| {
+                for _ in 0..STEPS {
+                    st.step(&k);
+                }
+                divan::black_box(st.u[0])
+            });
+    }
+}

@@ -1,0 +1,127 @@
+//! `summary.json`: what was run, how fast, how well energy was kept, and the fronts.
+//!
+//! Stable keys (an interface): `blocks`, `steps`, `dt` (s), `wall_seconds`,
+//! `block_steps_per_second` (blocks × steps / wall_seconds), `energy_drift` (relative change of
+//! T + U from the end of the sources to the end of the run), and `fronts` when snapshots asked
+//! for them (see [`super::outputs::fronts::Front`]). The other keys are documented on the fields.
+
+use super::outputs::fronts::Front;
+use super::static_solve::StaticSolution;
+
+/// Long-wave velocities on the axes, m/s.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct AxisVelocities {
+    /// p at 0°.
+    pub p_0: f64,
+    /// s at 0°.
+    pub s_0: f64,
+    /// p at 90°.
+    pub p_90: f64,
+    /// s at 90°.
+    pub s_90: f64,
+}
+
+/// The summary of one run.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Summary {
+    /// The scene file.
+    pub scene: String,
+    /// Its title.
+    pub title: Option<String>,
+    /// The packing's name.
+    pub packing: String,
+    /// Number of blocks.
+    pub blocks: usize,
+    /// Number of rows of blocks.
+    pub rows: usize,
+    /// Number of time steps.
+    pub steps: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Wall time of the whole run (static solve, stepping, outputs), s.
+    pub wall_seconds: f64,
+    /// Wall time of the time stepping alone, s.
+    pub stepping_seconds: f64,
+    /// blocks × steps / wall_seconds.
+    pub block_steps_per_second: f64,
+    /// blocks × steps / stepping_seconds.
+    pub stepping_block_steps_per_second: f64,
+    /// Block updates actually done (less than blocks × steps with the active region).
+    pub updated_block_steps: u64,
+    /// Threads used.
+    pub threads: usize,
+    /// Effects the kernel was compiled for.
+    pub effects: Vec<&'static str>,
+    /// (E_end − E_s) / |E_s| for E = T + U, E_s at the end of the sources (t = 0 without any).
+    pub energy_drift: f64,
+    /// The same for the modified energy (conserved exactly by Verlet, see energy.csv).
+    pub modified_energy_drift: f64,
+    /// Time the sources end, s.
+    pub sources_end: f64,
+    /// T + U when the sources end, J.
+    pub energy_at_sources_end: f64,
+    /// T + U at the end, J.
+    pub energy_at_end: f64,
+    /// Work of the sources, J (when energy is monitored).
+    pub work: Option<f64>,
+    /// Highest lattice frequency (ISC maximum over the Brillouin zone), rad/s.
+    pub omega_max: f64,
+    /// Stability limit 2/ω_max, s.
+    pub dt_limit: f64,
+    /// Largest ISC group velocity, m/s.
+    pub max_group_velocity: f64,
+    /// Spin frequency (Eq. 8), rad/s.
+    pub omega_spin: f64,
+    /// Damping ratio ζ.
+    pub zeta: f64,
+    /// C̄33 = 2ζ I33 ω_spin, N·m·s.
+    pub damping_coefficient: f64,
+    /// Long-wave velocities on the axes, m/s.
+    pub long_wave: AxisVelocities,
+    /// The static solve, when a load starts from its static state.
+    pub static_solve: Option<StaticSolution>,
+    /// Measured and predicted fronts, per snapshot and section.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fronts: Option<Vec<Front>>,
+}
+
+impl Summary {
+    /// A few lines for the terminal.
+    pub fn text(&self) -> String {
+        let mut s = format!(
+            "{} blocks, {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\nenergy drift after the sources: {:.3e} (T + U), {:.3e} (modified energy)\n",
+            self.blocks,
+            self.steps,
+            self.dt,
+            self.duration * 1e3,
+            self.wall_seconds,
+            self.stepping_seconds,
+            self.block_steps_per_second,
+            self.stepping_block_steps_per_second,
+            self.threads,
+            self.energy_drift,
+            self.modified_energy_drift
+        );
+        if let Some(st) = &self.static_solve {
+            s += &format!(
+                "static solve: {} CG iterations, relative residual {:.3e}\n",
+                st.iterations, st.relative_residual
+            );
+        }
+        if let Some(fr) = &self.fronts {
+            for f in fr {
+                let m = f.measured.map_or("-".to_string(), |m| format!("{m:.4} m"));
+                let e = f
+                    .relative_error
+                    .map_or("-".to_string(), |e| format!("{:+.2} %", 100.0 * e));
+                s += &format!(
+                    "front t = {:.4e} s {} {:>5}° {}-wave ({}): predicted {:.4} m, measured {} ({})\n",
+                    f.time, f.section, f.angle_deg, f.wave, f.component, f.predicted, m, e
+                );
+            }
+        }
+        s
+    }
+}

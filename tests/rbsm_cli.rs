@@ -200,3 +200,35 @@ fn a_good_scene_writes_its_outputs_atomically() {
         assert!(out.join(z).join("summary.json").exists(), "{z}");
     }
 }
+
+#[test]
+fn the_schema_is_read_from_the_serde_types() {
+    use continuumnize::rbsm::scene::SceneFile;
+    use continuumnize::rbsm::schema::fields_of;
+    let schema = fields_of::<SceneFile>();
+    for (path, field) in [
+        ("", "packing"),
+        ("time", "dt"),
+        ("source[]", "component"),
+        ("source[].region", "x"),
+        ("load[]", "static"),
+        ("damping", "zeta"),
+        ("output.snapshot[]", "cells"),
+        ("output.strip[]", "through"),
+    ] {
+        assert!(
+            schema.get(path).is_some_and(|f| f.contains(&field)),
+            "{path}.{field} missing from {schema:?}"
+        );
+    }
+    let text = GOOD
+        .replace("omega = 6.0e4", "omega = 6.0e4\nfrequency = 1")
+        .replace("[output]", "[output]\nformat = 2");
+    let err = continuumnize::rbsm::scene::parse(&text, Path::new("s.toml")).unwrap_err();
+    let fields: Vec<&str> = err.problems.iter().map(|p| p.field.as_str()).collect();
+    assert_eq!(
+        fields,
+        ["source[0].frequency", "output.format"],
+        "in the order of the file"
+    );
+}

@@ -2,7 +2,7 @@
 //! of blocks that are updated; it only grows, as a disc of radius
 //!
 //! ```text
-//! R(t) = (1 + margin) · v_g,max · t + pad,      pad = 8 max|2r| + the source's own extent
+//! R(t) = (1 + margin) · v_g,max · t + pad,      pad = 16 max|2r| + the source's own extent
 //! ```
 //!
 //! around each source (v_g,max: the largest ISC group velocity over the Brillouin zone). Blocks
@@ -11,6 +11,10 @@
 //! a full-domain run to round-off (tested to 1e-12).
 
 use super::lattice::Lattice;
+
+/// Neighbour spacings added to the radius (what the lattice lets through ahead of the fastest
+/// wave at early times, when the margin on v_g,max·t is still small).
+pub const PAD_HOPS: f64 = 16.0;
 
 /// A disc a disturbance starts from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,7 +66,7 @@ impl ActiveRegion {
 
     /// Growing from `origins` at `speed` (m/s, margin included).
     pub fn growing(lat: &Lattice, origins: Vec<Origin>, speed: f64) -> Self {
-        let pad = 8.0 * lat.max_step() + lat.half[0].hypot(lat.half[1]);
+        let pad = PAD_HOPS * lat.max_step() + lat.half[0].hypot(lat.half[1]);
         let mut a = ActiveRegion {
             origins,
             speed,

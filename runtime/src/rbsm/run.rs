@@ -12,7 +12,6 @@ use super::outputs::fronts::FrontTracker;
 pub use super::outputs::fronts::SectionProfile;
 use super::outputs::probes::{ProbeRecorder, ProbeSeries};
 use super::outputs::snapshot::SnapshotWriter;
-use super::outputs::strips::RecordedStrip;
 use super::outputs::{energy, strips};
 use super::scene::LoadMode;
 use super::static_solve::{self, StaticSolution};
@@ -60,10 +59,8 @@ pub struct RunResult {
     pub energy: Vec<EnergyRow>,
     /// The probes' time series.
     pub probes: Vec<ProbeSeries>,
-    /// The strips, in the shape first returned (see [`RecordedStrip`]).
-    pub strips: Vec<RecordedStrip>,
     /// The strips in the shared strip format, as written to `strip-NAME.json/.f64`.
-    pub strip_files: Vec<Strip>,
+    pub strips: Vec<Strip>,
     /// The final displacements u^N, if asked.
     pub final_u: Option<Dofs>,
     /// The initial displacements (the static state, or zero).
@@ -355,13 +352,11 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
         crate::output::write_atomic(&d.join("summary.json"), json.as_bytes())?;
     }
     let final_u = opts.keep_final_state.then(|| sim.u().clone());
-    let recorded = strips.iter().map(RecordedStrip::from).collect();
     Ok(RunResult {
         summary,
         energy: energy_rows,
         probes: probes.series,
-        strips: recorded,
-        strip_files: strips,
+        strips,
         final_u,
         initial_u,
         profiles,

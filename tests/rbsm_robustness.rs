@@ -1,0 +1,148 @@
+//! The simulator near its stability limit, and the scene parser under arbitrary input: it
+//! refuses a time step above 2/ω_max, stays bounded just below it, and never panics on a
+//! mutated or random scene file — every rejection says why.
+
+use continuumnize::Packing;
+use continuumnize::packings;
+use continuumnize::rbsm::check;
+use continuumnize::rbsm::run::{RunOptions, run_plan};
+use proptest::prelude::*;
+use std::path::Path;
+
+fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
+    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
+}
+
+fn scene(dt: f64, steps: usize) -> String {
+    format!(
+        r#"
+[packing]
+name = "running-bond"
+[domain]
+width = 1.5
+height = 1.0
+[time]
+duration = {duration}
+dt = {dt}
+active_region = false
+[[source]]
+at = [0.75, 0.5]
+component = "theta3"
+amplitude = 0.035
+omega = 2.11e5
+[output]
+energy_every = 10
+"#,
+        duration = dt * steps as f64
+    )
+}
+
+/// The stability limit of the default bricks, s.
+fn limit() -> f64 {
+    // Probe with a safe step, then read the limit the plan computed.
+    let plan = check::from_str(&scene(1e-7, 10), Path::new("s.toml"), &resolve, None).unwrap();
+    2.0 / plan.limits.omega_max
+}
+
+#[test]
+fn refuses_a_step_above_the_limit_and_stays_bounded_just_below() {
+    let lim = limit();
+    // Above: refused, naming the field and both numbers.
+    let err = check::from_str(&scene(1.01 * lim, 100), Path::new("s.toml"), &resolve, None)
+        .err()
+        .expect("a step above 2/ω_max must be refused")
+        .to_string();
+    assert!(err.contains("time.dt"), "{err}");
+    // Just below (0.98 of the limit), 3000 steps: the energy Verlet conserves stays put and
+    // T + U stays bounded (it oscillates by O((ω_max Δt)²) but must not grow).
+    let plan = check::from_str(&scene(0.98 * lim, 3000), Path::new("s.toml"), &resolve, None).unwrap();
+    let r = run_plan(&plan, RunOptions::default()).unwrap();
+    let after: Vec<_> = r.energy.iter().filter(|e| e.t > 6.0e-5).collect();
+    let (first, last) = (after.first().unwrap(), after.last().unwrap());
+    assert!(
+        ((last.modified_total - first.modified_total) / first.modified_total).abs() < 1e-9,
+        "modified energy {} → {}",
+        first.modified_total,
+        last.modified_total
+    );
+    let max_total = after.iter().map(|e| e.total).fold(0.0, f64::max);
+    assert!(max_total.is_finite() && max_total < 10.0 * first.modified_total, "T + U grew to {max_total}");
+}
+
+const VALID: &str = r#"
+title = "fuzz"
+[packing]
+name = "running-bond"
+params = { a1 = 0.03 }
+[domain]
+width = 1.0
+height = 0.6
+[boundary]
+bottom = "fixed"
+[time]
+duration = 2.0e-5
+dt = 1.0e-6
+[[source]]
+at = [0.5, 0.3]
+component = "u2"
+amplitude = 0.002
+omega = 1.57e4
+[damping]
+zeta = 0.05
+[output]
+energy_every = 5
+[[output.probe]]
+name = "A"
+at = [0.5, 0.55]
+[[output.strip]]
+name = "h"
+direction = "horizontal"
+"#;
+
+#[test]
+fn the_valid_scene_is_accepted() {
+    check::from_str(VALID, Path::new("fuzz.toml"), &resolve, None).unwrap();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1500, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn the_scene_parser_never_panics_and_always_says_why(
+        edits in proptest::collection::vec((0usize..4, 0usize..2000, 0u8..128), 1..6),
+    ) {
+        let mut lines: Vec<String> = VALID.lines().map(String::from).collect();
+        for (kind, at, byte) in edits {
+            let n = lines.len().max(1);
+            match kind {
+                0 => { lines.remove(at % n); }
+                1 => { let l = lines[at % n].clone(); lines.insert(at % n, l); }
+                2 => {
+                    let l = &mut lines[at % n];
+                    if !l.is_empty() {
+                        let i = at % l.len();
+                        if l.is_char_boundary(i) && l.is_char_boundary(i + 1) {
+                            l.replace_range(i..i + 1, &char::from(byte.max(32)).to_string());
+                        }
+                    }
+                }
+                _ => lines.insert(at % n, format!("x{byte} = {byte}")),
+            }
+            if lines.is_empty() { break; }
+        }
+        let text = lines.join("\n");
+        if let Err(e) = check::from_str(&text, Path::new("fuzz.toml"), &resolve, None) {
+            let msg = e.to_string();
+            prop_assert!(!msg.trim().is_empty());
+            prop_assert!(msg.lines().all(|l| !l.trim().is_empty()), "{msg}");
+        }
+    }
+
+    #[test]
+    fn random_text_is_rejected_with_a_message(text in "\\PC{0,300}") {
+        match check::from_str(&text, Path::new("fuzz.toml"), &resolve, None) {
+            Ok(_) => {}
+            Err(e) => prop_assert!(!e.to_string().trim().is_empty()),
+        }
+    }
+}

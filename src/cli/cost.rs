@@ -22,6 +22,9 @@ pub struct Args {
     /// Timing rounds per model and path (the median and spread are over rounds).
     #[arg(long, default_value_t = 15)]
     pub rounds: usize,
+    /// Skip the simulator + double FFT row.
+    #[arg(long = "no-simulator", action = clap::ArgAction::SetFalse)]
+    pub simulator: bool,
     /// Directory for cost.md, cost.csv and cost-pareto.png.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
@@ -190,6 +193,63 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
     Ok(rows)
 }
 
+/// The small rotational-input scene the simulator row runs (running bond, 4 m × 3 m, 1 ms).
+const FFT_SCENE: &str = include_str!("../../scenes/rotation-small.toml");
+
+/// The simulator plus double FFT as a "model": the time per scene (simulation and analysis of
+/// both strips) and its agreement with ISC — the largest deviation beyond the FFT's resolution
+/// over the primary branches s, p, r, and the smallest ξa up to which they all agree within 2 %.
+pub fn simulator_row(rounds: usize) -> Result<(Row, f64), InputError> {
+    use continuumnize::analysis::{self, ModelSpec, Options};
+    use continuumnize::rbsm::{check, run};
+    let resolve = |name: &str, _: &std::path::Path| {
+        continuumnize::packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
+    };
+    let e = |x: &dyn std::fmt::Display| InputError::one(format!("cost (simulator row): {x}"));
+    let plan = check::from_str(FFT_SCENE, std::path::Path::new("rotation-small.toml"), &resolve, None)
+        .map_err(|x| e(&x))?;
+    let packing = continuumnize::packings::builtin("running-bond").expect("built in");
+    let mut outcome = None;
+    let mut err = None;
+    let (med, lo, hi) = time_per_point(rounds.clamp(3, 5), 1, || {
+        let result = run::run_plan(&plan, run::RunOptions::default()).map_err(|x| e(&x)).and_then(|res| {
+            res.strips
+                .iter()
+                .map(|s| {
+                    analysis::analyse(s, packing.as_ref(), &[ModelSpec::new(Model::Isc)], &Options::default())
+                        .map_err(|x| e(&x))
+                })
+                .collect::<Result<Vec<_>, _>>()
+        });
+        match result {
+            Ok(a) => outcome = Some(a),
+            Err(x) => err = Some(x),
+        }
+    });
+    if let Some(x) = err {
+        return Err(x);
+    }
+    let analyses = outcome.expect("ran at least once");
+    let (mut worst, mut agree) = (0.0f64, f64::INFINITY);
+    for a in &analyses {
+        for b in a.models[0].comparison.branches.iter().filter(|b| b.image == 0 && b.branch != "p") {
+            worst = worst.max(b.max_counted_all.unwrap_or(0.0));
+            agree = agree.min(b.agree_to.unwrap_or(0.0));
+        }
+    }
+    Ok((
+        Row {
+            model: "simulator + double FFT".into(),
+            path: "rotation-small scene".into(),
+            median_ns: med,
+            spread_ns: (lo, hi),
+            error_05: worst,
+            error_15: worst,
+        },
+        agree,
+    ))
+}
+
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
     let thetas = parse_degrees(&args.theta, "--theta")?;
@@ -197,7 +257,14 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         return Err(InputError::one("--rounds: must be at least 1"));
     }
     let r = args.packing.resolve()?;
-    let rows = measure(&r, &thetas, args.rounds)?;
+    let mut rows = measure(&r, &thetas, args.rounds)?;
+    let sim = if r.packing.description().name == "running-bond" && args.simulator {
+        let (row, agree) = simulator_row(args.rounds)?;
+        rows.push(row);
+        Some(agree)
+    } else {
+        None
+    };
     let io = |e: continuumnize::output::OutputError| InputError::one(e.to_string());
     let mut md = format!(
         "# What accuracy costs: `{}`, θ = {}°\n\nTime per dispersion point (every branch with mode, label and group velocity; one core; median over {} rounds, 10–90 % spread) and the maximum relative error of ω against ISC over every branch, ξa ∈ (0, 0.5] and (0, 1.5] (`unstable`: the model loses positive definiteness there).\n\n| model | path | ns / point | spread | error ξa ≤ 0.5 | error ξa ≤ 1.5 |\n|---|---|---|---|---|---|\n",
@@ -234,6 +301,11 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         .map(|w| format!("{} {:.2}×", w[0].model, w[1].median_ns / w[0].median_ns))
         .collect();
     md += &format!("\nSpecialised over generic, per point: {}.\n", speedups.join(", "));
+    if let Some(agree) = sim {
+        md += &format!(
+            "\nThe simulator row is one whole scene (`scenes/rotation-small.toml`: 4 m × 3 m, 1 ms, simulated and both strips analysed), not a point; its error is the largest deviation of the s and r ridges from ISC beyond the FFT's resolution cell, and they agree within 2 % up to ξa = {agree:.3} on both strips.\n"
+        );
+    }
     print!("{md}");
     write_atomic(&args.out.join("cost.md"), md.as_bytes()).map_err(io)?;
     csv.write(&args.out.join("cost.csv")).map_err(io)?;
@@ -243,6 +315,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         ("specialised", plot::P_COLOR, plot::PINK),
         ("generic", plot::BLUE, plot::CYAN),
         ("closed form", plot::S_COLOR, plot::GREY),
+        ("rotation-small scene", plot::BROWN, plot::BLACK_COLOR),
     ];
     for (path, c05, c15) in paths {
         for (limit, color, tag) in [(0.5, c05, "ξa ≤ 0.5"), (1.5, c15, "ξa ≤ 1.5")] {

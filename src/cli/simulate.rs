@@ -1,12 +1,15 @@
 //! `continuumnize simulate SCENE.toml [--out DIR] [--zeta LIST]`: runs an RBSM scene and writes
 //! summary.json, energy.csv, probes, strips, snapshots and fronts into DIR (default
-//! `out/simulate/<scene name>`; with several ζ, one subfolder `zeta-<ζ>` each).
+//! `out/simulate/<scene name>`; with several ζ, one subfolder `zeta-<ζ>` each, and the sweep's
+//! energy-vs-zeta, acceleration-A and damping files beside them, see
+//! [`continuumnize::rbsm::sweep`]; with one ζ, damping.csv/.md in DIR).
 
 use super::common::InputError;
 use continuumnize::Packing;
 use continuumnize::packing_file;
 use continuumnize::packings;
-use continuumnize::rbsm::run::{Progress, RunOptions, run_plan};
+use continuumnize::rbsm::run::{Progress, RunOptions, RunResult, run_plan};
+use continuumnize::rbsm::sweep;
 use continuumnize::rbsm::{Plan, check};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -71,7 +74,7 @@ fn bar(steps: usize) -> ProgressBar {
     pb
 }
 
-fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<(), InputError> {
+fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<RunResult, InputError> {
     let pb = (!quiet).then(|| bar(plan.steps));
     let mut warned = false;
     let mut progress = |p: &Progress| {
@@ -103,12 +106,59 @@ fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<(), InputE
     if let Some(pb) = &pb {
         pb.finish_and_clear();
     }
-    let r = result.map_err(|e| InputError::one(e.to_string()))?;
+    let mut r = result.map_err(|e| InputError::one(e.to_string()))?;
     if plan.zetas.len() > 1 {
         println!("ζ = {zeta}:");
     }
     print!("{}", r.summary.text());
     println!("wrote {}", dir.display());
+    // The sweep needs the energy and probes only.
+    r.strips.clear();
+    Ok(r)
+}
+
+/// The damping table (and, for several ζ, the sweep's figures) in `dir`.
+fn write_sweep(plan: &Plan, runs: &[(f64, &RunResult)], dir: &Path) -> Result<(), InputError> {
+    let skip = sweep::SKIP_FRACTION * plan.steps as f64 * plan.dt;
+    let fail = |e: String| InputError::one(e);
+    let mode = sweep::fundamental_mode(plan);
+    let rows = if runs.len() > 1 {
+        sweep::write_sweep(dir, runs, skip, mode.as_ref()).map_err(|e| fail(e.to_string()))?
+    } else {
+        let rows: Vec<_> = runs
+            .iter()
+            .map(|(z, r)| sweep::analyse(*z, r, skip, mode.as_ref()))
+            .collect();
+        let s = &runs[0].1.summary;
+        sweep::write_damping(dir, &rows, s.title.as_deref(), s.duration)
+            .map_err(|e| fail(e.to_string()))?;
+        rows
+    };
+    if let Some(m) = &mode {
+        println!(
+            "lowest mode of the lattice: f₁ = {:.3} Hz, modal damping ζ₁ = {:.5} ζ",
+            m.frequency_hz, m.damping_per_zeta
+        );
+    }
+    for r in &rows {
+        match &r.estimate {
+            Some(e) => println!(
+                "ζ = {}: f₁ = {:.3} Hz, translational damping ratio {:.5} (u1 at {}), E(end)/E₀ = {:.4}",
+                r.zeta,
+                e.frequency_hz,
+                e.damping_ratio,
+                r.probe.as_deref().unwrap_or("-"),
+                r.e_end / r.e0
+            ),
+            None => println!(
+                "ζ = {}: no damping estimate ({}), E(end)/E₀ = {:.4}",
+                r.zeta,
+                r.estimate_error.as_deref().unwrap_or("-"),
+                r.e_end / r.e0
+            ),
+        }
+    }
+    println!("wrote {}", dir.join("damping.md").display());
     Ok(())
 }
 
@@ -125,12 +175,20 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/simulate").join(stem));
-    if plan.zetas.len() == 1 {
-        run_one(&plan, plan.zetas[0], &out, args.quiet)
+    let results = if plan.zetas.len() == 1 {
+        vec![run_one(&plan, plan.zetas[0], &out, args.quiet)?]
     } else {
+        let mut v = Vec::new();
         for &z in &plan.zetas {
-            run_one(&plan, z, &out.join(format!("zeta-{z}")), args.quiet)?;
+            v.push(run_one(
+                &plan,
+                z,
+                &out.join(format!("zeta-{z}")),
+                args.quiet,
+            )?);
         }
-        Ok(())
-    }
+        v
+    };
+    let runs: Vec<(f64, &RunResult)> = plan.zetas.iter().copied().zip(&results).collect();
+    write_sweep(&plan, &runs, &out)
 }

@@ -13,7 +13,8 @@
 //!    its [`kernel`] (forces from [`stiffness`], fused with the Verlet update, rayon over rows),
 //!    after a [`static_solve`] when a load is released at t = 0;
 //! 4. [`outputs`] write snapshots (PNG + VTK .vti), probes, energy, strips and the fronts, and
-//!    [`summary`] the run's `summary.json`.
+//!    [`summary`] the run's `summary.json`; [`sweep`] the figures and damping table of a run
+//!    over several ζ (section 4).
 //!
 //! [`reference`](mod@reference) holds the obviously-correct versions the fast code is tested against: a CSR
 //! sparse stiffness assembled from the contact Hessians, a CSR step, and the dense stiffness of
@@ -37,6 +38,7 @@ pub mod source;
 pub mod static_solve;
 pub mod stiffness;
 pub mod summary;
+pub mod sweep;
 
 pub use check::{Plan, Resolver};
 pub use error::{LatticeError, Problem, RunError, SceneError};

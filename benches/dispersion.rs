@@ -131,8 +131,7 @@ fn main() {
     for model in MODELS {
         let a = median_ns(
             || {
-                drop(black_box(
-                    fast.assemble2(model, &black_box(xi()), true).unwrap(),
+                black_box(fast.assemble2(model, &black_box(xi();, true).unwrap(),
                 ))
             },
             20000,
@@ -140,8 +139,7 @@ fn main() {
         );
         let g = median_ns(
             || {
-                drop(black_box(
-                    slow.assemble2(model, &black_box(xi()), true).unwrap(),
+                black_box(slow.assemble2(model, &black_box(xi();, true).unwrap(),
                 ))
             },
             20000,
@@ -157,8 +155,7 @@ fn main() {
     }
     let p = median_ns(
         || {
-            drop(black_box(
-                fast.solve(Model::Isc, 0.6, black_box(25.0)).unwrap(),
+            black_box(fast.solve(Model::Isc, 0.6, black_box(25.0);.unwrap(),
             ))
         },
         20000,
@@ -166,8 +163,7 @@ fn main() {
     );
     let q = median_ns(
         || {
-            drop(black_box(
-                slow.solve(Model::Isc, 0.6, black_box(25.0)).unwrap(),
+            black_box(slow.solve(Model::Isc, 0.6, black_box(25.0);.unwrap(),
             ))
         },
         20000,

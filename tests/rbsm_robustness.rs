@@ -48,14 +48,20 @@ fn limit() -> f64 {
 fn refuses_a_step_above_the_limit_and_stays_bounded_just_below() {
     let lim = limit();
     // Above: refused, naming the field and both numbers.
-    let err = check::from_str(&scene(1.01 * lim, 100), Path::new("s.toml"), &resolve, None)
-        .err()
-        .expect("a step above 2/ω_max must be refused")
-        .to_string();
+    let err = match check::from_str(&scene(1.01 * lim, 100), Path::new("s.toml"), &resolve, None) {
+        Ok(_) => panic!("a step above 2/ω_max must be refused"),
+        Err(e) => e.to_string(),
+    };
     assert!(err.contains("time.dt"), "{err}");
     // Just below (0.98 of the limit), 3000 steps: the energy Verlet conserves stays put and
     // T + U stays bounded (it oscillates by O((ω_max Δt)²) but must not grow).
-    let plan = check::from_str(&scene(0.98 * lim, 3000), Path::new("s.toml"), &resolve, None).unwrap();
+    let plan = check::from_str(
+        &scene(0.98 * lim, 3000),
+        Path::new("s.toml"),
+        &resolve,
+        None,
+    )
+    .unwrap();
     let r = run_plan(&plan, RunOptions::default()).unwrap();
     let after: Vec<_> = r.energy.iter().filter(|e| e.t > 6.0e-5).collect();
     let (first, last) = (after.first().unwrap(), after.last().unwrap());
@@ -66,7 +72,10 @@ fn refuses_a_step_above_the_limit_and_stays_bounded_just_below() {
         last.modified_total
     );
     let max_total = after.iter().map(|e| e.total).fold(0.0, f64::max);
-    assert!(max_total.is_finite() && max_total < 10.0 * first.modified_total, "T + U grew to {max_total}");
+    assert!(
+        max_total.is_finite() && max_total < 10.0 * first.modified_total,
+        "T + U grew to {max_total}"
+    );
 }
 
 const VALID: &str = r#"

@@ -1094,7 +1094,9 @@ fn non_finite_toml_floats() {
         let got = rejected(&edit(BOND, "b = 0.02", &format!("b = {v}")));
         assert_eq!(
             got,
-            lines(&[&format!("field `params.b`: the default must be a finite number, not {shown}")]),
+            lines(&[&format!(
+                "field `params.b`: the default must be a finite number, not {shown}"
+            )]),
         );
     }
     // Out of the f64 range: a TOML error.

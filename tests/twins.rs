@@ -77,7 +77,10 @@ fn agree(a: &dyn Packing, b: &dyn Packing, params: &Params, m: &Material) -> Res
 
 /// R and its three gradients as flat vectors.
 fn flatten<const N: usize>(a: &continuumnize::Assembly<N>) -> Vec<Vec<f64>> {
-    std::iter::once(&a.r).chain(&a.grad).map(|m| m.iter().copied().collect()).collect()
+    std::iter::once(&a.r)
+        .chain(&a.grad)
+        .map(|m| m.iter().copied().collect())
+        .collect()
 }
 
 fn matrices_agree(
@@ -111,7 +114,11 @@ fn matrices_agree(
                 flatten(&slow.assemble3(model, &xi, true).unwrap()),
             ),
         };
-        let pairs = a.into_iter().zip(b).zip(["R", "dR/dξx", "dR/dξy", "dR/dξz"]).map(|((x, y), w)| (x, y, w));
+        let pairs = a
+            .into_iter()
+            .zip(b)
+            .zip(["R", "dR/dξx", "dR/dξy", "dR/dξz"])
+            .map(|((x, y), w)| (x, y, w));
         for (x, y, what) in pairs {
             let s = x.iter().chain(&y).fold(0.0f64, |m, v| m.max(v.abs()));
             for (p, q) in x.iter().zip(&y) {

@@ -70,7 +70,10 @@ fn components(tokens: TokenStream) -> syn::Result<Vec<(String, TokenStream)>> {
             && p.as_char() == ','
         {
             if current.is_empty() {
-                return Err(syn::Error::new(p.span(), "empty component before this comma"));
+                return Err(syn::Error::new(
+                    p.span(),
+                    "empty component before this comma",
+                ));
             }
             out.push(std::mem::take(&mut current));
             continue;

@@ -39,7 +39,9 @@ pub enum DampingError {
 /// (seconds, increasing); only samples at `t ≥ skip` are used.
 pub fn estimate(times: &[f64], values: &[f64], skip: f64) -> Result<DampingEstimate, DampingError> {
     if times.len() != values.len() {
-        return Err(DampingError::BadInput("times and values differ in length".into()));
+        return Err(DampingError::BadInput(
+            "times and values differ in length".into(),
+        ));
     }
     if times.iter().chain(values).any(|v| !v.is_finite()) {
         return Err(DampingError::BadInput("non-finite sample".into()));
@@ -50,11 +52,15 @@ pub fn estimate(times: &[f64], values: &[f64], skip: f64) -> Result<DampingEstim
     let start = times.partition_point(|t| *t < skip);
     let (t, x) = (&times[start..], &values[start..]);
     if t.len() < 16 {
-        return Err(DampingError::TooShort(format!("{} samples after t = {skip} s", t.len())));
+        return Err(DampingError::TooShort(format!(
+            "{} samples after t = {skip} s",
+            t.len()
+        )));
     }
     // A first estimate of the period from the spectrum, then smooth over T/10 and count crossings.
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-    let raw_period = spectral_period(x, dt).ok_or_else(|| DampingError::TooShort("no spectral peak".into()))?;
+    let raw_period =
+        spectral_period(x, dt).ok_or_else(|| DampingError::TooShort("no spectral peak".into()))?;
     // Band-pass: a moving average over T/10 less one over T. A linear filter keeps the decay
     // rate of a damped sinusoid exactly, and removes the slow drift of the mean that would bias
     // crossings late in the record; half a period at each end (edge effects) is dropped.
@@ -64,7 +70,8 @@ pub fn estimate(times: &[f64], values: &[f64], skip: f64) -> Result<DampingEstim
     let edge = (long / 2).min(t.len() / 4);
     let band: Vec<f64> = fast.iter().zip(&slow).map(|(a, b)| a - b).collect();
     let (t, smooth) = (&t[edge..t.len() - edge], &band[edge..band.len() - edge]);
-    let period = period(t, smooth).ok_or_else(|| DampingError::TooShort("fewer than two zero crossings".into()))?;
+    let period = period(t, smooth)
+        .ok_or_else(|| DampingError::TooShort("fewer than two zero crossings".into()))?;
     // Peaks: the maximum of each positive half-cycle.
     let mut peaks: Vec<(f64, f64)> = Vec::new();
     let mut best: Option<(f64, f64)> = None;
@@ -79,14 +86,19 @@ pub fn estimate(times: &[f64], values: &[f64], skip: f64) -> Result<DampingEstim
         }
     }
     if peaks.len() < 3 {
-        return Err(DampingError::TooShort(format!("{} peaks (need 3)", peaks.len())));
+        return Err(DampingError::TooShort(format!(
+            "{} peaks (need 3)",
+            peaks.len()
+        )));
     }
     let n = peaks.len() as f64;
-    let (st, sy) = peaks.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1.ln()));
-    let (mt, my) = (st / n, sy / n);
-    let (num, den) = peaks
+    let (st, sy) = peaks
         .iter()
-        .fold((0.0, 0.0), |(a, b), p| (a + (p.0 - mt) * (p.1.ln() - my), b + (p.0 - mt).powi(2)));
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1.ln()));
+    let (mt, my) = (st / n, sy / n);
+    let (num, den) = peaks.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mt) * (p.1.ln() - my), b + (p.0 - mt).powi(2))
+    });
     let slope = num / den;
     let delta = -slope * period;
     Ok(DampingEstimate {
@@ -133,7 +145,8 @@ fn period(t: &[f64], x: &[f64]) -> Option<f64> {
             crossings.push(t[i - 1] + (t[i] - t[i - 1]) * (-a) / (b - a));
         }
     }
-    (crossings.len() >= 2).then(|| (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64)
+    (crossings.len() >= 2)
+        .then(|| (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64)
 }
 
 /// Centred moving average of odd width ≥ `width` (shrinking at the ends).
@@ -160,7 +173,9 @@ mod tests {
         let wd = w * (1.0 - zeta * zeta).sqrt();
         let mut seed = 12345u64;
         let mut rand = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let t: Vec<f64> = (0..20000).map(|i| i as f64 * 1e-4).collect();
@@ -180,8 +195,14 @@ mod tests {
         for zeta in [0.005, 0.02, 0.05, 0.1] {
             let (t, x) = damped(zeta, 5.0, 0.2);
             let e = estimate(&t, &x, 0.0).unwrap();
-            assert!((e.frequency_hz - 5.0 * (1.0 - zeta * zeta).sqrt()).abs() < 0.02, "{e:?}");
-            assert!((e.damping_ratio - zeta).abs() < 0.1 * zeta + 2e-4, "ζ = {zeta}: {e:?}");
+            assert!(
+                (e.frequency_hz - 5.0 * (1.0 - zeta * zeta).sqrt()).abs() < 0.02,
+                "{e:?}"
+            );
+            assert!(
+                (e.damping_ratio - zeta).abs() < 0.1 * zeta + 2e-4,
+                "ζ = {zeta}: {e:?}"
+            );
         }
     }
 
@@ -198,6 +219,9 @@ mod tests {
         assert!(estimate(&[0.0, 1.0], &[1.0], 0.0).is_err());
         assert!(estimate(&[0.0, f64::NAN], &[1.0, 1.0], 0.0).is_err());
         let t: Vec<f64> = (0..100).map(|i| i as f64).collect();
-        assert!(matches!(estimate(&t, &t, 0.0), Err(DampingError::TooShort(_))));
+        assert!(matches!(
+            estimate(&t, &t, 0.0),
+            Err(DampingError::TooShort(_))
+        ));
     }
 }

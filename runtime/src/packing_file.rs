@@ -94,7 +94,9 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawPacking, PackingF
             toml::Value::Integer(i) => i.to_string(),
             toml::Value::Float(f) if f.is_finite() => format!("{f:?}"),
             toml::Value::Float(f) => {
-                problems.push(format!("field `params.{name}`: the default must be a finite number, not {f}"));
+                problems.push(format!(
+                    "field `params.{name}`: the default must be a finite number, not {f}"
+                ));
                 continue;
             }
             toml::Value::String(s) => s.clone(),

@@ -39,7 +39,7 @@
 //!
 //! [`read`] checks everything and names the file and the field in each error: a missing file,
 //! a data size that does not match the header, NaN or infinite values, non-uniform or
-//! non-increasing positions, fewer than [`MIN_BLOCKS`] blocks or [`MIN_TIMES`] samples. [`write`]
+//! non-increasing positions, fewer than [`MIN_BLOCKS`] blocks or [`MIN_TIMES`] samples. [`write()`]
 //! applies the same checks, then writes the data and then the header, each atomically.
 
 use crate::output::{OutputError, write_atomic, write_atomic_with};

@@ -10,7 +10,7 @@
 //! a2/a1 = 0.05 and h/k = 1e-4 about six digits). [`long_waves`] therefore forms Γ without any
 //! subtraction: the long-wave matrix is a Gram matrix FᵀWF over the springs (one row per face
 //! direction n, t, s: translations (ê·r) m, rotations r × m, weight 4 b_t b_s k or h), so by
-//! Cauchy–Binet Γ_ab = (4/V) Σ_S w_S det F_S[a, θ] det F_S[b, θ] / Σ_T w_T det F_T[θ]², sums of
+//! Cauchy–Binet Γ_ab = (4/V) Σ_S w_S det F_S(a, θ) det F_S(b, θ) / Σ_T w_T det F_T(θ)², sums of
 //! products of minors of the geometry. [`acoustic_tensor`] is the plain formula, kept as the
 //! reference it is tested against.
 

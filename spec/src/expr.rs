@@ -276,7 +276,13 @@ fn lex(text: &str) -> Result<Vec<Tok>, ExprError> {
 /// An exact rational from decimal text such as `0.03`, `12`, `1.5e-3`.
 pub fn parse_decimal(lit: &str) -> Option<BigRational> {
     let (mantissa, exp) = match lit.find(['e', 'E']) {
-        Some(p) => (&lit[..p], lit[p + 1..].parse::<i32>().ok().filter(|e| e.abs() <= 400)?),
+        Some(p) => (
+            &lit[..p],
+            lit[p + 1..]
+                .parse::<i32>()
+                .ok()
+                .filter(|e| e.abs() <= 400)?,
+        ),
         None => (lit, 0),
     };
     let (int, frac) = match mantissa.split_once('.') {

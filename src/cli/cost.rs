@@ -77,7 +77,11 @@ fn time_per_point(rounds: usize, points: usize, mut f: impl FnMut()) -> (f64, f6
         })
         .collect();
     t.sort_by(f64::total_cmp);
-    (percentile(&t, 0.5), percentile(&t, 0.1), percentile(&t, 0.9))
+    (
+        percentile(&t, 0.5),
+        percentile(&t, 0.1),
+        percentile(&t, 0.9),
+    )
 }
 
 /// Max relative error of `pts` against `isc` by tracked branch, over ξa ≤ limit.
@@ -99,7 +103,11 @@ fn max_error(pts: &[Point], isc: &[Point], length: f64, limit: f64) -> f64 {
 }
 
 fn fmt_err(e: f64) -> String {
-    if e.is_finite() { format!("{e:.2e}") } else { "unstable".into() }
+    if e.is_finite() {
+        format!("{e:.2e}")
+    } else {
+        "unstable".into()
+    }
 }
 
 /// Measures every model and path.
@@ -206,21 +214,33 @@ pub fn simulator_row(rounds: usize) -> Result<(Row, f64), InputError> {
         continuumnize::packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
     };
     let e = |x: &dyn std::fmt::Display| InputError::one(format!("cost (simulator row): {x}"));
-    let plan = check::from_str(FFT_SCENE, std::path::Path::new("rotation-small.toml"), &resolve, None)
-        .map_err(|x| e(&x))?;
+    let plan = check::from_str(
+        FFT_SCENE,
+        std::path::Path::new("rotation-small.toml"),
+        &resolve,
+        None,
+    )
+    .map_err(|x| e(&x))?;
     let packing = continuumnize::packings::builtin("running-bond").expect("built in");
     let mut outcome = None;
     let mut err = None;
     let (med, lo, hi) = time_per_point(rounds.clamp(3, 5), 1, || {
-        let result = run::run_plan(&plan, run::RunOptions::default()).map_err(|x| e(&x)).and_then(|res| {
-            res.strips
-                .iter()
-                .map(|s| {
-                    analysis::analyse(s, packing.as_ref(), &[ModelSpec::new(Model::Isc)], &Options::default())
+        let result = run::run_plan(&plan, run::RunOptions::default())
+            .map_err(|x| e(&x))
+            .and_then(|res| {
+                res.strips
+                    .iter()
+                    .map(|s| {
+                        analysis::analyse(
+                            s,
+                            packing.as_ref(),
+                            &[ModelSpec::new(Model::Isc)],
+                            &Options::default(),
+                        )
                         .map_err(|x| e(&x))
-                })
-                .collect::<Result<Vec<_>, _>>()
-        });
+                    })
+                    .collect::<Result<Vec<_>, _>>()
+            });
         match result {
             Ok(a) => outcome = Some(a),
             Err(x) => err = Some(x),
@@ -232,7 +252,12 @@ pub fn simulator_row(rounds: usize) -> Result<(Row, f64), InputError> {
     let analyses = outcome.expect("ran at least once");
     let (mut worst, mut agree) = (0.0f64, f64::INFINITY);
     for a in &analyses {
-        for b in a.models[0].comparison.branches.iter().filter(|b| b.image == 0 && b.branch != "p") {
+        for b in a.models[0]
+            .comparison
+            .branches
+            .iter()
+            .filter(|b| b.image == 0 && b.branch != "p")
+        {
             worst = worst.max(b.max_counted_all.unwrap_or(0.0));
             agree = agree.min(b.agree_to.unwrap_or(0.0));
         }
@@ -272,7 +297,15 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         args.theta,
         args.rounds
     );
-    let mut csv = Csv::new(&["model", "path", "median_ns", "p10_ns", "p90_ns", "error_0.5", "error_1.5"]);
+    let mut csv = Csv::new(&[
+        "model",
+        "path",
+        "median_ns",
+        "p10_ns",
+        "p90_ns",
+        "error_0.5",
+        "error_1.5",
+    ]);
     for row in &rows {
         md += &format!(
             "| {} | {} | {:.0} | {:.0}–{:.0} | {} | {} |\n",
@@ -297,10 +330,15 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     }
     let speedups: Vec<String> = rows
         .windows(2)
-        .filter(|w| w[0].model == w[1].model && w[0].path == "specialised" && w[1].path == "generic")
+        .filter(|w| {
+            w[0].model == w[1].model && w[0].path == "specialised" && w[1].path == "generic"
+        })
         .map(|w| format!("{} {:.2}×", w[0].model, w[1].median_ns / w[0].median_ns))
         .collect();
-    md += &format!("\nSpecialised over generic, per point: {}.\n", speedups.join(", "));
+    md += &format!(
+        "\nSpecialised over generic, per point: {}.\n",
+        speedups.join(", ")
+    );
     if let Some(agree) = sim {
         md += &format!(
             "\nThe simulator row is one whole scene (`scenes/rotation-small.toml`: 4 m × 3 m, 1 ms, simulated and both strips analysed), not a point; its error is the largest deviation of the s and r ridges from ISC beyond the FFT's resolution cell, and they agree within 2 % up to ξa = {agree:.3} on both strips.\n"
@@ -322,16 +360,29 @@ pub fn run(args: &Args) -> Result<(), InputError> {
             let pts: Vec<(f64, f64)> = rows
                 .iter()
                 .filter(|r| r.path == path)
-                .map(|r| (r.median_ns, if limit == 0.5 { r.error_05 } else { r.error_15 }.max(1e-17)))
+                .map(|r| {
+                    (
+                        r.median_ns,
+                        if limit == 0.5 { r.error_05 } else { r.error_15 }.max(1e-17),
+                    )
+                })
                 .filter(|p| p.1.is_finite())
                 .collect();
             if !pts.is_empty() {
-                series.push(Series::new(format!("{path}, {tag}"), color, LineStyle::Points, pts));
+                series.push(Series::new(
+                    format!("{path}, {tag}"),
+                    color,
+                    LineStyle::Points,
+                    pts,
+                ));
             }
         }
     }
     let fig = LinePlot {
-        title: format!("Error against ISC vs time per point: {}", r.packing.description().name),
+        title: format!(
+            "Error against ISC vs time per point: {}",
+            r.packing.description().name
+        ),
         x_label: "time per dispersion point (ns)".into(),
         y_label: "max relative error of ω (exact: 1e-17)".into(),
         series,
@@ -339,7 +390,11 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         log_y: true,
         ..LinePlot::default()
     };
-    plot::line_plot(&args.out.join("cost-pareto.png"), &fig).map_err(|e| InputError::one(e.to_string()))?;
-    eprintln!("wrote {}/cost.md, cost.csv, cost-pareto.png", args.out.display());
+    plot::line_plot(&args.out.join("cost-pareto.png"), &fig)
+        .map_err(|e| InputError::one(e.to_string()))?;
+    eprintln!(
+        "wrote {}/cost.md, cost.csv, cost-pareto.png",
+        args.out.display()
+    );
     Ok(())
 }

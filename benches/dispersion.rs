@@ -131,16 +131,14 @@ fn main() {
     for model in MODELS {
         let a = median_ns(
             || {
-                black_box(fast.assemble2(model, &black_box(xi();, true).unwrap(),
-                ))
+                black_box(fast.assemble2(model, &black_box(xi()), true).unwrap());
             },
             20000,
             15,
         );
         let g = median_ns(
             || {
-                black_box(slow.assemble2(model, &black_box(xi();, true).unwrap(),
-                ))
+                black_box(slow.assemble2(model, &black_box(xi()), true).unwrap());
             },
             20000,
             15,
@@ -155,16 +153,14 @@ fn main() {
     }
     let p = median_ns(
         || {
-            black_box(fast.solve(Model::Isc, 0.6, black_box(25.0);.unwrap(),
-            ))
+            black_box(fast.solve(Model::Isc, 0.6, black_box(25.0)).unwrap());
         },
         20000,
         15,
     );
     let q = median_ns(
         || {
-            black_box(slow.solve(Model::Isc, 0.6, black_box(25.0);.unwrap(),
-            ))
+            black_box(slow.solve(Model::Isc, 0.6, black_box(25.0)).unwrap());
         },
         20000,
         15,

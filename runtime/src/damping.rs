@@ -150,7 +150,7 @@ fn period(t: &[f64], x: &[f64]) -> Option<f64> {
 }
 
 /// Centred moving average of odd width ≥ `width` (shrinking at the ends).
-fn moving_average(x: &[f64], width: usize) -> Vec<f64> {
+pub fn moving_average(x: &[f64], width: usize) -> Vec<f64> {
     let half = width / 2;
     let mut prefix = vec![0.0; x.len() + 1];
     for (i, v) in x.iter().enumerate() {

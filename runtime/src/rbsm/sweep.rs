@@ -313,20 +313,6 @@ pub fn analyse(zeta: f64, result: &RunResult, skip: f64, mode: Option<&Mode>) ->
     }
 }
 
-/// Centred moving average over `width` samples (odd, shrinking at the ends).
-fn moving_average(x: &[f64], width: usize) -> Vec<f64> {
-    let half = width / 2;
-    let mut prefix = vec![0.0; x.len() + 1];
-    for (i, v) in x.iter().enumerate() {
-        prefix[i + 1] = prefix[i] + v;
-    }
-    (0..x.len())
-        .map(|i| {
-            let (lo, hi) = (i.saturating_sub(half), (i + half + 1).min(x.len()));
-            (prefix[hi] - prefix[lo]) / (hi - lo) as f64
-        })
-        .collect()
-}
 
 /// [`damping::estimate`] of the fundamental alone: `x` low-passed by [`LOW_PASS_PASSES`]
 /// moving averages over half the fundamental period `period` (zero response at 2f₁, 4f₁, …;
@@ -344,7 +330,7 @@ pub fn fundamental(
     let width = ((0.5 * period / dt).round() as usize).max(1) | 1;
     let mut y = x.to_vec();
     for _ in 0..LOW_PASS_PASSES {
-        y = moving_average(&y, width);
+        y = damping::moving_average(&y, width);
     }
     let end = t.partition_point(|&ti| ti <= t[t.len() - 1] - period);
     damping::estimate(&t[..end], &y[..end], skip.max(t[0] + period))

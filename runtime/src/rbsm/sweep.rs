@@ -313,7 +313,6 @@ pub fn analyse(zeta: f64, result: &RunResult, skip: f64, mode: Option<&Mode>) ->
     }
 }
 
-
 /// [`damping::estimate`] of the fundamental alone: `x` low-passed by [`LOW_PASS_PASSES`]
 /// moving averages over half the fundamental period `period` (zero response at 2f₁, 4f₁, …;
 /// 0.4 % of f₁'s at 3f₁), the last period (where the averages shrink) dropped.

@@ -258,11 +258,11 @@ impl<'a> Dispersion<'a> {
         let branches = match self.discrete.dim {
             Dim::Two => {
                 let a = self.assemble2(model, &k, true)?;
-                self.branches::<3>(model, &a, theta, xi)?
+                self.branches::<3>(model, &a, &e, theta, xi)?
             }
             Dim::Three => {
                 let a = self.assemble3(model, &k, true)?;
-                self.branches::<6>(model, &a, theta, xi)?
+                self.branches::<6>(model, &a, &e, theta, xi)?
             }
         };
         Ok(Point {
@@ -309,13 +309,13 @@ impl<'a> Dispersion<'a> {
         &self,
         model: Model,
         a: &Assembly<N>,
+        e: &Vector3<f64>,
         theta: f64,
         xi: f64,
     ) -> Result<Vec<Branch>, DispersionError> {
         let scaled = self.scaled::<N>(model, &a.r, xi)?;
         let eig = sym_eigen(&scaled)?;
         let map = dof_map(self.discrete.dim);
-        let e = direction(theta);
         let s = &self.inv_sqrt_mass;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut out = Vec::with_capacity(N);
@@ -330,7 +330,7 @@ impl<'a> Dispersion<'a> {
             if xi == 0.0 && lambda == 0.0 {
                 acoustic_at_zero.push(out.len());
             }
-            out.push(self.make_branch(model, a, y, lambda, &e, map, s, xi));
+            out.push(self.make_branch(a, y, lambda, e, map, s, xi));
         }
         if !acoustic_at_zero.is_empty() {
             self.replace_with_long_waves(&mut out, &acoustic_at_zero, theta)?;
@@ -341,7 +341,6 @@ impl<'a> Dispersion<'a> {
     #[allow(clippy::too_many_arguments)]
     fn make_branch<const N: usize>(
         &self,
-        _model: Model,
         a: &Assembly<N>,
         mut y: DofVec<f64>,
         lambda: f64,

@@ -82,34 +82,8 @@ fn trend_and_periods() {
 
 #[test]
 fn the_running_bond_folds_twice_along_a_row_and_once_up_a_column() {
-    let text = r#"
-name = "rb"
-dim = 2
-[params]
-a1 = 0.03
-a2 = 0.015
-b = 0.02
-[block]
-cuboid = ["a1", "a2", "b"]
-[[contact]]
-name = "head"
-r = ["a1", "0"]
-n = ["1", "0"]
-t = ["0", "1"]
-half = ["a2", "b"]
-[[contact]]
-name = "bed_right"
-r = ["a1/2", "a2"]
-n = ["0", "1"]
-t = ["-1", "0"]
-half = ["a1/2", "b"]
-[[contact]]
-name = "bed_left"
-r = ["-a1/2", "a2"]
-n = ["0", "1"]
-t = ["-1", "0"]
-half = ["a1/2", "b"]
-"#;
+    // The built-in running bond, from its TOML twin (the runtime cannot depend on packings/).
+    let text = include_str!("../../../packings/toml/running-bond.toml");
     let p = crate::packing_file::from_str(text, Path::new("rb.toml")).expect("packing");
     let d = p.discrete(&p.default_params(), &Material::PAPER);
     assert_eq!(fold_count(&d, Direction::Horizontal, 0.06), 2);

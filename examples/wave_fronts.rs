@@ -8,9 +8,9 @@
 
 use continuumnize::Packing;
 use continuumnize::packings;
-use continuumnize::plot::{LinePlot, LineStyle, P_COLOR, Series, line_plot};
 use continuumnize::rbsm::check;
 use continuumnize::rbsm::run::{RunOptions, run_plan};
+use continuumnize::report::plot::{LinePlot, LineStyle, P_COLOR, Series, line_plot};
 use std::path::{Path, PathBuf};
 
 fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
@@ -71,7 +71,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let x0 = (f.predicted - 2.5).max(0.0);
                 let mut series = vec![Series::new(
                     format!("{comp} (simulated)"),
-                    continuumnize::plot::BLUE,
+                    continuumnize::report::plot::BLUE,
                     LineStyle::Solid,
                     pts,
                 )];
@@ -84,7 +84,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 if let Some(m) = f.measured {
                     series.push(Series::new(
                         "measured front",
-                        continuumnize::plot::BLACK_COLOR,
+                        continuumnize::report::plot::BLACK_COLOR,
                         LineStyle::Dotted,
                         vec![(m, -amax), (m, amax)],
                     ));

@@ -1,19 +1,13 @@
-//! The continuumnize runtime: numeric packings, continuum tensors, characteristic matrices and
-//! their Hermitian solve, long-wave velocities, the RBSM simulator, and reports.
+//! The continuum core: numeric packings, continuum tensors, characteristic matrices and their
+//! Hermitian solve, dispersion, long-wave velocities and labels. No files, no figures.
 
-pub mod analysis;
 pub mod characteristic;
 pub mod closed_forms;
-pub mod damping;
 pub mod dispersion;
 pub mod eigen;
 pub mod label;
-pub mod output;
 pub mod packing;
 pub mod packing_file;
-pub mod plot;
-pub mod rbsm;
-pub mod strips;
 pub mod tensors;
 pub mod velocities;
 

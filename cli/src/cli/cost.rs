@@ -1,0 +1,403 @@
+//! `continuumnize cost`: what accuracy costs in time. For each model, through the compile-time
+//! specialised path and the generic path: the time per dispersion point (median over repeated
+//! runs, with the spread) and the error against ISC; also the closed-form long-wave velocities.
+//! Writes a Markdown table, CSV and a Pareto figure (error against time, log–log).
+
+use super::common::{InputError, PackingArgs, Resolved, parse_degrees};
+use continuumnize::formats::output::{Csv, CsvValue, write_atomic};
+use continuumnize::report::plot::{self, LinePlot, LineStyle, Series};
+use continuumnize::velocities::long_waves;
+use continuumnize::{AssemblyPath, Dispersion, Model, Point};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Options of `cost`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub packing: PackingArgs,
+    /// Directions, degrees (comma-separated).
+    #[arg(long, default_value = "0,90")]
+    pub theta: String,
+    /// Timing rounds per model and path (the median and spread are over rounds).
+    #[arg(long, default_value_t = 15)]
+    pub rounds: usize,
+    /// Skip the simulator + double FFT row.
+    #[arg(long = "no-simulator", action = clap::ArgAction::SetFalse)]
+    pub simulator: bool,
+    /// Directory for cost.md, cost.csv and cost-pareto.png.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// The models of the report, cheapest first.
+pub const MODELS: [Model; 11] = [
+    Model::Oc,
+    Model::SOC,
+    Model::Order(4),
+    Model::Order(6),
+    Model::Order(8),
+    Model::Order(12),
+    Model::Order(16),
+    Model::Order(24),
+    Model::Order(32),
+    Model::Order(64),
+    Model::Isc,
+];
+
+/// One row of the report.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Row {
+    /// Model name.
+    pub model: String,
+    /// `specialised`, `generic` or `closed form`.
+    pub path: String,
+    /// Median time per point, ns.
+    pub median_ns: f64,
+    /// 10th and 90th percentile over rounds, ns.
+    pub spread_ns: (f64, f64),
+    /// Max relative error against ISC over every branch and direction, ξa ∈ (0, 0.5].
+    pub error_05: f64,
+    /// The same over ξa ∈ (0, 1.5]; infinite where the model turns unstable.
+    pub error_15: f64,
+}
+
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
+/// Times `f` (which computes `points` points) over rounds: (median, p10, p90) ns per point.
+fn time_per_point(rounds: usize, points: usize, mut f: impl FnMut()) -> (f64, f64, f64) {
+    f(); // warm up
+    let mut t: Vec<f64> = (0..rounds.max(3))
+        .map(|_| {
+            let s = Instant::now();
+            f();
+            s.elapsed().as_nanos() as f64 / points as f64
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    (
+        percentile(&t, 0.5),
+        percentile(&t, 0.1),
+        percentile(&t, 0.9),
+    )
+}
+
+/// Max relative error of `pts` against `isc` by tracked branch, over ξa ≤ limit.
+fn max_error(pts: &[Point], isc: &[Point], length: f64, limit: f64) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (p, q) in pts.iter().zip(isc) {
+        if p.xi == 0.0 || p.xi * length > limit + 1e-12 {
+            continue;
+        }
+        for (b, c) in p.branches.iter().zip(&q.branches) {
+            let e = match (b.omega(), c.omega()) {
+                (Some(w), Some(wi)) if wi > 0.0 => ((w - wi) / wi).abs(),
+                _ => f64::INFINITY,
+            };
+            worst = worst.max(e);
+        }
+    }
+    worst
+}
+
+fn fmt_err(e: f64) -> String {
+    if e.is_finite() {
+        format!("{e:.2e}")
+    } else {
+        "unstable".into()
+    }
+}
+
+/// Measures every model and path.
+pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, InputError> {
+    let e = |e: continuumnize::DispersionError| InputError::one(e.to_string());
+    let fast = Dispersion::new(r.packing.as_ref(), &r.params, &r.material).map_err(e)?;
+    let slow = Dispersion::new(r.packing.as_ref(), &r.params, &r.material)
+        .map_err(e)?
+        .with_path(AssemblyPath::Generic);
+    let specialised = r.packing.specialised().map(|s| s.orders().to_vec());
+    let grid: Vec<f64> = (0..=150).map(|i| 1.5 * i as f64 / 150.0).collect();
+    let mut rays = Vec::new();
+    for &t in thetas {
+        let len = super::dispersion::length_for(r, t, None)?.1;
+        let xis: Vec<f64> = grid.iter().map(|x| x / len).collect();
+        let isc = fast.sweep(Model::Isc, t.to_radians(), &xis).map_err(e)?;
+        rays.push((t, len, xis, isc));
+    }
+    let mut rows = Vec::new();
+    for model in MODELS {
+        let has_fast = match (model, &specialised) {
+            (_, None) => false,
+            (Model::Isc | Model::Oc, Some(_)) => true,
+            (Model::Order(n), Some(o)) => o.contains(&n),
+        };
+        let mut paths = vec![("generic", &slow)];
+        if has_fast {
+            paths.insert(0, ("specialised", &fast));
+        }
+        let (mut e05, mut e15) = (0.0f64, 0.0f64);
+        for (t, len, xis, isc) in &rays {
+            let pts = slow.sweep(model, t.to_radians(), xis).map_err(e)?;
+            e05 = e05.max(max_error(&pts, isc, *len, 0.5));
+            e15 = e15.max(max_error(&pts, isc, *len, 1.5));
+        }
+        for (name, solver) in paths {
+            let n: usize = rays.iter().map(|r| r.2.len()).sum();
+            let (med, lo, hi) = time_per_point(rounds, n, || {
+                for (t, _, xis, _) in &rays {
+                    for &xi in xis {
+                        std::hint::black_box(solver.solve(model, t.to_radians(), xi).ok());
+                    }
+                }
+            });
+            rows.push(Row {
+                model: model.to_string(),
+                path: name.into(),
+                median_ns: med,
+                spread_ns: (lo, hi),
+                error_05: e05,
+                error_15: e15,
+            });
+        }
+    }
+    // The closed-form long-wave velocities: exact only as ξ → 0; their error is that of a
+    // non-dispersive model ω = c ξ against ISC.
+    let d = r.packing.discrete(&r.params, &r.material);
+    let (mut e05, mut e15) = (0.0f64, 0.0f64);
+    for (t, len, xis, isc) in &rays {
+        let waves = long_waves(&d, t.to_radians()).map_err(|x| InputError::one(x.to_string()))?;
+        for (p, &xi) in isc.iter().zip(xis) {
+            if xi == 0.0 {
+                continue;
+            }
+            let mut acoustic: Vec<f64> = p.branches.iter().filter_map(|b| b.omega()).collect();
+            acoustic.sort_by(f64::total_cmp);
+            for (w, wi) in waves.iter().zip(&acoustic) {
+                if w.velocity > 0.0 {
+                    let err = ((w.velocity * xi - wi) / wi).abs();
+                    e15 = e15.max(err);
+                    if xi * len <= 0.5 + 1e-12 {
+                        e05 = e05.max(err);
+                    }
+                }
+            }
+        }
+    }
+    let (med, lo, hi) = time_per_point(rounds, thetas.len(), || {
+        for &t in thetas {
+            std::hint::black_box(long_waves(&d, t.to_radians()).ok());
+        }
+    });
+    rows.push(Row {
+        model: "long-wave".into(),
+        path: "closed form".into(),
+        median_ns: med,
+        spread_ns: (lo, hi),
+        error_05: e05,
+        error_15: e15,
+    });
+    Ok(rows)
+}
+
+/// The small rotational-input scene the simulator row runs (running bond, 4 m × 3 m, 1 ms).
+const FFT_SCENE: &str = include_str!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../scenes/rotation-small.toml"
+));
+
+/// The simulator plus double FFT as a "model": the time per scene (simulation and analysis of
+/// both strips) and its agreement with ISC — the largest deviation beyond the FFT's resolution
+/// over the primary branches s, p, r, and the smallest ξa up to which they all agree within 2 %.
+pub fn simulator_row(rounds: usize) -> Result<(Row, f64), InputError> {
+    use continuumnize::analysis::{self, ModelSpec, Options};
+    use continuumnize::rbsm::{check, run};
+    let resolve = |name: &str, _: &std::path::Path| {
+        continuumnize::packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
+    };
+    let e = |x: &dyn std::fmt::Display| InputError::one(format!("cost (simulator row): {x}"));
+    let plan = check::from_str(
+        FFT_SCENE,
+        std::path::Path::new("rotation-small.toml"),
+        &resolve,
+        None,
+    )
+    .map_err(|x| e(&x))?;
+    let packing = continuumnize::packings::builtin("running-bond").expect("built in");
+    let mut outcome = None;
+    let mut err = None;
+    let (med, lo, hi) = time_per_point(rounds.clamp(3, 5), 1, || {
+        let result = run::run_plan(&plan, run::RunOptions::default())
+            .map_err(|x| e(&x))
+            .and_then(|res| {
+                res.strips
+                    .iter()
+                    .map(|s| {
+                        analysis::analyse(
+                            s,
+                            packing.as_ref(),
+                            &[ModelSpec::new(Model::Isc)],
+                            &Options::default(),
+                        )
+                        .map_err(|x| e(&x))
+                    })
+                    .collect::<Result<Vec<_>, _>>()
+            });
+        match result {
+            Ok(a) => outcome = Some(a),
+            Err(x) => err = Some(x),
+        }
+    });
+    if let Some(x) = err {
+        return Err(x);
+    }
+    let analyses = outcome.expect("ran at least once");
+    let (mut worst, mut agree) = (0.0f64, f64::INFINITY);
+    for a in &analyses {
+        for b in a.models[0]
+            .comparison
+            .branches
+            .iter()
+            .filter(|b| b.image == 0 && b.branch != "p")
+        {
+            worst = worst.max(b.max_counted_all.unwrap_or(0.0));
+            agree = agree.min(b.agree_to.unwrap_or(0.0));
+        }
+    }
+    Ok((
+        Row {
+            model: "simulator + double FFT".into(),
+            path: "rotation-small scene".into(),
+            median_ns: med,
+            spread_ns: (lo, hi),
+            error_05: worst,
+            error_15: worst,
+        },
+        agree,
+    ))
+}
+
+/// Runs the subcommand.
+pub fn run(args: &Args) -> Result<(), InputError> {
+    let thetas = parse_degrees(&args.theta, "--theta")?;
+    if args.rounds == 0 {
+        return Err(InputError::one("--rounds: must be at least 1"));
+    }
+    let r = args.packing.resolve()?;
+    let mut rows = measure(&r, &thetas, args.rounds)?;
+    let sim = if r.packing.description().name == "running-bond" && args.simulator {
+        let (row, agree) = simulator_row(args.rounds)?;
+        rows.push(row);
+        Some(agree)
+    } else {
+        None
+    };
+    let io = |e: continuumnize::formats::output::OutputError| InputError::one(e.to_string());
+    let mut md = format!(
+        "# What accuracy costs: `{}`, θ = {}°\n\nTime per dispersion point (every branch with mode, label and group velocity; one core; median over {} rounds, 10–90 % spread) and the maximum relative error of ω against ISC over every branch, ξa ∈ (0, 0.5] and (0, 1.5] (`unstable`: the model loses positive definiteness there).\n\n| model | path | ns / point | spread | error ξa ≤ 0.5 | error ξa ≤ 1.5 |\n|---|---|---|---|---|---|\n",
+        r.packing.description().name,
+        args.theta,
+        args.rounds
+    );
+    let mut csv = Csv::new(&[
+        "model",
+        "path",
+        "median_ns",
+        "p10_ns",
+        "p90_ns",
+        "error_0.5",
+        "error_1.5",
+    ]);
+    for row in &rows {
+        md += &format!(
+            "| {} | {} | {:.0} | {:.0}–{:.0} | {} | {} |\n",
+            row.model,
+            row.path,
+            row.median_ns,
+            row.spread_ns.0,
+            row.spread_ns.1,
+            fmt_err(row.error_05),
+            fmt_err(row.error_15)
+        );
+        csv.push_row(&[
+            CsvValue::Text(row.model.clone()),
+            CsvValue::Text(row.path.clone()),
+            row.median_ns.into(),
+            row.spread_ns.0.into(),
+            row.spread_ns.1.into(),
+            CsvValue::finite_or_empty(row.error_05),
+            CsvValue::finite_or_empty(row.error_15),
+        ])
+        .map_err(io)?;
+    }
+    let speedups: Vec<String> = rows
+        .windows(2)
+        .filter(|w| {
+            w[0].model == w[1].model && w[0].path == "specialised" && w[1].path == "generic"
+        })
+        .map(|w| format!("{} {:.2}×", w[0].model, w[1].median_ns / w[0].median_ns))
+        .collect();
+    md += &format!(
+        "\nSpecialised over generic, per point: {}.\n",
+        speedups.join(", ")
+    );
+    if let Some(agree) = sim {
+        md += &format!(
+            "\nThe simulator row is one whole scene (`scenes/rotation-small.toml`: 4 m × 3 m, 1 ms, simulated and both strips analysed), not a point; its error is the largest deviation of the s and r ridges from ISC beyond the FFT's resolution cell, and they agree within 2 % up to ξa = {agree:.3} on both strips.\n"
+        );
+    }
+    print!("{md}");
+    write_atomic(&args.out.join("cost.md"), md.as_bytes()).map_err(io)?;
+    csv.write(&args.out.join("cost.csv")).map_err(io)?;
+    // Pareto figure: error (floored at 1e-17 for exact models) against time.
+    let mut series = Vec::new();
+    let paths = [
+        ("specialised", plot::P_COLOR, plot::PINK),
+        ("generic", plot::BLUE, plot::CYAN),
+        ("closed form", plot::S_COLOR, plot::GREY),
+        ("rotation-small scene", plot::BROWN, plot::BLACK_COLOR),
+    ];
+    for (path, c05, c15) in paths {
+        for (limit, color, tag) in [(0.5, c05, "ξa ≤ 0.5"), (1.5, c15, "ξa ≤ 1.5")] {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.path == path)
+                .map(|r| {
+                    (
+                        r.median_ns,
+                        if limit == 0.5 { r.error_05 } else { r.error_15 }.max(1e-17),
+                    )
+                })
+                .filter(|p| p.1.is_finite())
+                .collect();
+            if !pts.is_empty() {
+                series.push(Series::new(
+                    format!("{path}, {tag}"),
+                    color,
+                    LineStyle::Points,
+                    pts,
+                ));
+            }
+        }
+    }
+    let fig = LinePlot {
+        title: format!(
+            "Error against ISC vs time per point: {}",
+            r.packing.description().name
+        ),
+        x_label: "time per dispersion point (ns)".into(),
+        y_label: "max relative error of ω (exact: 1e-17)".into(),
+        series,
+        log_x: true,
+        log_y: true,
+        ..LinePlot::default()
+    };
+    plot::line_plot(&args.out.join("cost-pareto.png"), &fig)
+        .map_err(|e| InputError::one(e.to_string()))?;
+    eprintln!(
+        "wrote {}/cost.md, cost.csv, cost-pareto.png",
+        args.out.display()
+    );
+    Ok(())
+}

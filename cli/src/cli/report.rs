@@ -1,0 +1,140 @@
+//! `continuumnize report` (the main job, also run with no arguments): for the default case,
+//! tensors, long-wave velocities beside the closed forms of Tables 1–2 and Eq. 8, and the
+//! dispersion of OC, SOC, order 4, order 8 and ISC; printed and written under `out/`.
+
+use super::common::{InputError, PackingArgs};
+use super::{dispersion, tensors, velocities};
+use continuumnize::Label;
+use continuumnize::closed_forms::closed_forms;
+use continuumnize::formats::output::write_atomic;
+use std::path::PathBuf;
+
+/// Options of `report`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub packing: PackingArgs,
+    /// Directory for report.md, report.json and the dispersion CSV and figures.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// One computed-versus-closed-form line.
+#[derive(serde::Serialize)]
+struct Check {
+    quantity: String,
+    source: &'static str,
+    closed_form: f64,
+    computed: f64,
+    relative_difference: f64,
+}
+
+/// Runs the main job.
+pub fn run(args: &Args) -> Result<(), InputError> {
+    let r = args.packing.resolve()?;
+    let name = r.packing.description().name.clone();
+    let tensor_rows = tensors::rows(&r);
+    let (spin, _, dirs) = velocities::compute(&r, &[0.0, 90.0])?;
+    let find = |theta: f64, label: Label| {
+        dirs.iter()
+            .find(|d| d.theta_deg == theta)
+            .and_then(|d| d.waves.iter().find(|w| w.label == label))
+    };
+    let mut checks = Vec::new();
+    if let Some(forms) = closed_forms(&name, &r.params, &r.material) {
+        for f in forms {
+            let computed = match f.name.as_str() {
+                "c_p(0°)" => find(0.0, Label::P).map(|w| w.velocity),
+                "c_s(0°)" => find(0.0, Label::S).map(|w| w.velocity),
+                "c_p(90°)" => find(90.0, Label::P).map(|w| w.velocity),
+                "c_s(90°)" => find(90.0, Label::S).map(|w| w.velocity),
+                "s-mode θ3/(iξ u2) at 0°" => find(0.0, Label::S).map(|w| w.mode[2] / w.mode[1]),
+                "s-mode θ3/(iξ u1) at 90°" => {
+                    find(90.0, Label::S).map(|w| w.mode[2] / w.mode[0])
+                }
+                "ω_spin" => Some(spin),
+                _ => None,
+            };
+            if let Some(c) = computed {
+                checks.push(Check {
+                    relative_difference: ((c - f.value) / f.value).abs(),
+                    quantity: f.name,
+                    source: f.source,
+                    closed_form: f.value,
+                    computed: c,
+                });
+            }
+        }
+    }
+
+    let mut md = format!("# continuumnize report: `{name}`\n\n");
+    md += &format!(
+        "Parameters: {}; ρ = {} kg/m³, k = {:e} N/m³, h = {:e} N/m³.\n\n",
+        r.params
+            .pairs()
+            .iter()
+            .map(|(n, v)| format!("{n} = {v} m"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        r.material.rho,
+        r.material.k,
+        r.material.h
+    );
+    md += "## Continuum tensors (non-zero components)\n\n| component | formula | value |\n|---|---|---|\n";
+    for t in &tensor_rows {
+        md += &format!("| {} | `{}` | {:.10e} |\n", t.component, t.formula, t.value);
+    }
+    md += "\n## Long-wave velocities against the closed forms\n\n";
+    if checks.is_empty() {
+        md += "No closed forms are known for this packing.\n";
+    } else {
+        md += "| quantity | source | closed form | computed | relative difference |\n|---|---|---|---|---|\n";
+        for c in &checks {
+            md += &format!(
+                "| {} | {} | {:.12e} | {:.12e} | {:.2e} |\n",
+                c.quantity, c.source, c.closed_form, c.computed, c.relative_difference
+            );
+        }
+    }
+    let names = velocities::mode_names(&r);
+    md += "\n## Long-wave branches\n\n```text\n";
+    md += &format!("spin frequency ω_spin = {spin:.10e} rad/s\n");
+    for d in &dirs {
+        md += &velocities::text(d, &names);
+    }
+    md += "```\n";
+
+    let disp = dispersion::report_section(&r, &args.out)?;
+    md += &disp.markdown;
+
+    print!("{md}");
+    let worst = checks
+        .iter()
+        .map(|c| c.relative_difference)
+        .fold(0.0, f64::max);
+    let json = serde_json::json!({
+        "packing": name,
+        "params": r.params.pairs().into_iter().collect::<std::collections::BTreeMap<_, _>>(),
+        "material": r.material,
+        "tensors": tensor_rows,
+        "spin_frequency": spin,
+        "directions": dirs,
+        "closed_form_checks": checks,
+        "max_relative_difference": worst,
+        "dispersion": disp.json,
+    });
+    let io = |e: continuumnize::formats::output::OutputError| InputError::one(e.to_string());
+    write_atomic(&args.out.join("report.md"), md.as_bytes()).map_err(io)?;
+    write_atomic(
+        &args.out.join("report.json"),
+        serde_json::to_string_pretty(&json)
+            .expect("serialisable")
+            .as_bytes(),
+    )
+    .map_err(io)?;
+    eprintln!(
+        "wrote {}/report.md and report.json (max relative difference {worst:.2e})",
+        args.out.display()
+    );
+    Ok(())
+}

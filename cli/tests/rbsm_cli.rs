@@ -1,0 +1,234 @@
+//! `continuumnize simulate`: bad scenes exit with status 2 naming the field, before anything is
+//! written; a good scene writes summary.json, energy.csv and the probes, nothing half-written.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "continuumnize-rbsm-cli-{tag}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const GOOD: &str = r#"
+[packing]
+name = "running-bond"
+[domain]
+width = 2.0
+height = 1.5
+[time]
+duration = 0.2e-3
+dt = 1.0e-6
+[[source]]
+at = [1.0, 0.75]
+component = "u2"
+amplitude = 0.002
+omega = 6.0e4
+[output]
+energy_every = 10
+[[output.probe]]
+name = "A"
+at = [1.0, 1.0]
+[[output.strip]]
+name = "h"
+direction = "horizontal"
+every = 4
+"#;
+
+/// Runs `simulate` on `scene` (written to a file) and returns (status, stderr, out dir).
+fn simulate(tag: &str, scene: &str, extra: &[&str]) -> (Option<i32>, String, PathBuf) {
+    let dir = temp_dir(tag);
+    let file = dir.join("scene.toml");
+    std::fs::write(&file, scene).unwrap();
+    let out = dir.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_continuumnize"))
+        .arg("simulate")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .args(extra)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        out,
+    )
+}
+
+fn empty_or_missing(d: &Path) -> bool {
+    !d.exists() || std::fs::read_dir(d).unwrap().next().is_none()
+}
+
+fn bad(tag: &str, scene: &str, extra: &[&str], fields: &[&str]) {
+    let (code, err, out) = simulate(tag, scene, extra);
+    assert_eq!(code, Some(2), "{tag}: exit status; stderr:\n{err}");
+    for f in fields {
+        assert!(err.contains(f), "{tag}: stderr does not name `{f}`:\n{err}");
+    }
+    assert!(
+        empty_or_missing(&out),
+        "{tag}: something was written to {}",
+        out.display()
+    );
+}
+
+#[test]
+fn every_unknown_field_is_named() {
+    let scene = GOOD
+        .replace("height = 1.5", "height = 1.5\nfrobnicate = 1")
+        .replace("dt = 1.0e-6", "dt = 1.0e-6\ndtt = 2");
+    bad(
+        "unknown",
+        &scene,
+        &[],
+        &["domain.frobnicate", "time.dtt", "unknown field"],
+    );
+    let scene = GOOD.replace("every = 4", "every = 4\ncolour = \"red\"");
+    bad("unknown-strip", &scene, &[], &["output.strip[0].colour"]);
+}
+
+#[test]
+fn a_missing_or_unknown_packing_is_named() {
+    let scene = GOOD.replace("[packing]\nname = \"running-bond\"\n", "");
+    bad("missing-packing", &scene, &[], &["packing"]);
+    let scene = GOOD.replace("running-bond", "herringbone");
+    bad(
+        "unknown-packing",
+        &scene,
+        &[],
+        &["packing.name", "herringbone"],
+    );
+}
+
+#[test]
+fn a_time_step_above_the_stability_limit_is_refused_with_both_numbers() {
+    let scene = GOOD.replace("dt = 1.0e-6", "dt = 1.0e-5");
+    let (code, err, out) = simulate("dt", &scene, &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("time.dt") && err.contains("0.00001 s") && err.contains("stability limit"),
+        "{err}"
+    );
+    // The limit 2/ω_max of the paper's bricks is about 6.7 µs.
+    assert!(err.contains("e-6 s"), "{err}");
+    assert!(empty_or_missing(&out));
+}
+
+#[test]
+fn negative_damping_is_refused() {
+    let scene = format!("{GOOD}\n[damping]\nzeta = -0.1\n");
+    bad("zeta", &scene, &[], &["damping.zeta", "-0.1"]);
+    bad("zeta-flag", GOOD, &["--zeta", "0.05,-1"], &["--zeta"]);
+}
+
+#[test]
+fn a_source_outside_the_domain_is_named() {
+    let scene = GOOD.replace("at = [1.0, 0.75]", "at = [3.0, 0.75]");
+    bad(
+        "source",
+        &scene,
+        &[],
+        &["source[0].at", "outside the domain"],
+    );
+}
+
+#[test]
+fn several_bad_values_are_all_reported() {
+    let scene = GOOD
+        .replace("width = 2.0", "width = -2.0")
+        .replace("omega = 6.0e4", "omega = 0.0")
+        .replace("name = \"A\"", "name = \"a b\"");
+    bad(
+        "values",
+        &scene,
+        &[],
+        &["domain.width", "source[0].omega", "output.probe[0].name"],
+    );
+    let scene = GOOD.replace("height = 1.5", "height = \"tall\"");
+    bad("type", &scene, &[], &["domain.height"]);
+}
+
+#[test]
+fn a_good_scene_writes_its_outputs_atomically() {
+    let (code, err, out) = simulate("good", GOOD, &[]);
+    assert_eq!(code, Some(0), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "blocks",
+        "steps",
+        "dt",
+        "wall_seconds",
+        "block_steps_per_second",
+        "energy_drift",
+    ] {
+        assert!(
+            summary.get(key).is_some_and(|v| v.is_number()),
+            "summary.json lacks {key}: {summary}"
+        );
+    }
+    assert_eq!(summary["steps"], 200);
+    let energy = std::fs::read_to_string(out.join("energy.csv")).unwrap();
+    assert!(
+        energy.starts_with("t,kinetic,potential,total,work,"),
+        "{energy}"
+    );
+    assert_eq!(energy.lines().count(), 1 + 21);
+    assert!(!energy.contains("NaN") && !energy.contains("inf"));
+    let probe = std::fs::read_to_string(out.join("probe-A.csv")).unwrap();
+    assert!(probe.starts_with("t,x,y,u1,u2,theta3,v1,v2,omega3,a1,a2,alpha3"));
+    assert_eq!(probe.lines().count(), 1 + 201);
+    // The strip reads back.
+    let strip = continuumnize::formats::strips::read(&out.join("strip-h.json")).unwrap();
+    assert_eq!(strip.header.n_times, 51);
+    assert_eq!(strip.data.len(), 51 * strip.header.n_blocks * 3);
+    // No temporary files are left.
+    for e in std::fs::read_dir(&out).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.starts_with('.'), "left behind: {name}");
+    }
+    // Several ζ: one subfolder each.
+    let (code, err, out) = simulate("sweep", GOOD, &["--zeta", "0,0.1"]);
+    assert_eq!(code, Some(0), "{err}");
+    for z in ["zeta-0", "zeta-0.1"] {
+        assert!(out.join(z).join("summary.json").exists(), "{z}");
+    }
+}
+
+#[test]
+fn the_schema_is_read_from_the_serde_types() {
+    use continuumnize::rbsm::scene::SceneFile;
+    use continuumnize::rbsm::schema::fields_of;
+    let schema = fields_of::<SceneFile>();
+    for (path, field) in [
+        ("", "packing"),
+        ("time", "dt"),
+        ("source[]", "component"),
+        ("source[].region", "x"),
+        ("load[]", "static"),
+        ("damping", "zeta"),
+        ("output.snapshot[]", "cells"),
+        ("output.strip[]", "through"),
+    ] {
+        assert!(
+            schema.get(path).is_some_and(|f| f.contains(&field)),
+            "{path}.{field} missing from {schema:?}"
+        );
+    }
+    let text = GOOD
+        .replace("omega = 6.0e4", "omega = 6.0e4\nfrequency = 1")
+        .replace("[output]", "[output]\nformat = 2");
+    let err = continuumnize::rbsm::scene::parse(&text, Path::new("s.toml")).unwrap_err();
+    let fields: Vec<&str> = err.problems.iter().map(|p| p.field.as_str()).collect();
+    assert_eq!(
+        fields,
+        ["source[0].frequency", "output.format"],
+        "in the order of the file"
+    );
+}

@@ -1,0 +1,120 @@
+//! Errors of the simulator: a scene that cannot run (every problem, each naming its field), a
+//! lattice that cannot be built, and a run that fails while writing its outputs.
+
+use std::path::PathBuf;
+
+/// One problem of a scene, naming the field it is about (`time.dt`, `source[0].at`, ...).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Problem {
+    /// The field's path in the scene, as written in TOML.
+    pub field: String,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+impl Problem {
+    /// A problem with a field.
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Problem {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}`: {}", self.field, self.message)
+    }
+}
+
+/// A scene that cannot run: every problem found, in the order of the file.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", .problems.iter().map(|p| format!("{}: {p}", .file.display())).collect::<Vec<_>>().join("\n"))]
+pub struct SceneError {
+    /// The scene file (or `<string>`).
+    pub file: PathBuf,
+    /// One entry per problem.
+    pub problems: Vec<Problem>,
+}
+
+/// Why a lattice cannot be built from a packing.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LatticeError {
+    /// The simulator is 2D in-plane for now.
+    #[error("the RBSM simulator supports 2D in-plane packings only (this packing is 3D)")]
+    NotTwoD,
+    /// The 2r vectors do not span a 2D lattice with an integer basis.
+    #[error(
+        "the neighbour vectors 2r of the packing do not generate a 2D lattice (no integer basis found)"
+    )]
+    NoBasis,
+    /// No block fits in the domain.
+    #[error("no block of {hx2} m × {hy2} m fits in the domain {width} m × {height} m")]
+    Empty {
+        /// Block width, m.
+        hx2: f64,
+        /// Block height, m.
+        hy2: f64,
+        /// Domain width, m.
+        width: f64,
+        /// Domain height, m.
+        height: f64,
+    },
+    /// A periodic lattice needs at least one cell each way.
+    #[error("a periodic lattice needs n1, n2 ≥ 1, got {n1} × {n2}")]
+    BadPeriod {
+        /// Cells along b1.
+        n1: usize,
+        /// Cells along b2.
+        n2: usize,
+    },
+    /// The lattice has more blocks than the index type allows.
+    #[error("the lattice would have {0} blocks (more than 2^31)")]
+    TooLarge(u64),
+}
+
+/// Why a run failed after its scene was accepted.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Writing an output file failed.
+    #[error(transparent)]
+    Output(#[from] continuumnize_formats::output::OutputError),
+    /// Writing a strip failed.
+    #[error(transparent)]
+    Strip(#[from] continuumnize_formats::strips::StripError),
+    /// Drawing a picture failed.
+    #[error(transparent)]
+    Plot(#[from] continuumnize_report::plot::PlotError),
+    /// The static solve did not converge.
+    #[error(
+        "static solve: conjugate gradient stopped after {iterations} iterations at relative residual {residual:e} (asked {tolerance:e})"
+    )]
+    StaticSolve {
+        /// Iterations run.
+        iterations: usize,
+        /// ‖F − K u‖ / ‖F‖ reached.
+        residual: f64,
+        /// The tolerance asked.
+        tolerance: f64,
+    },
+    /// The field blew up (should not happen below the stability limit).
+    #[error(
+        "the solution is no longer finite at t = {t} s (step {step}); the time step may be too close to the stability limit"
+    )]
+    NotFinite {
+        /// Time, s.
+        t: f64,
+        /// Step index.
+        step: usize,
+    },
+    /// A file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+}

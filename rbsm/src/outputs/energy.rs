@@ -1,0 +1,53 @@
+//! `energy.csv`: `t,kinetic,potential,total,work,modified_total,dissipated,px,py,lz`.
+//!
+//! - `kinetic` T(v^n) with v^n = (v^{n−½} + v^{n+½})/2, `potential` U(u^n), `total` = T + U (J);
+//! - `work`: work done on the lattice by prescribed sources and held loads up to t (J), by the
+//!   trapezoidal rule that velocity Verlet obeys exactly;
+//! - `modified_total`: ½ v^{n+½}·M v^{n−½} + U(u^n) = T − (Δt²/8) a·M a + U (J), the energy
+//!   velocity Verlet conserves exactly for this linear lattice; `modified_total + dissipated −
+//!   work` is constant to round-off;
+//! - `dissipated`: energy removed by the rotational dampers up to t (J);
+//! - `px`, `py` linear momentum (N·s), `lz` angular momentum about the domain origin (kg·m²/s).
+
+use crate::integrator::EnergyRow;
+use continuumnize_formats::output::{Csv, OutputError};
+use std::path::Path;
+
+/// The column names of energy.csv.
+pub const HEADER: [&str; 10] = [
+    "t",
+    "kinetic",
+    "potential",
+    "total",
+    "work",
+    "modified_total",
+    "dissipated",
+    "px",
+    "py",
+    "lz",
+];
+
+/// The rows as a CSV table.
+pub fn table(rows: &[EnergyRow]) -> Result<Csv, OutputError> {
+    let mut csv = Csv::new(&HEADER);
+    for r in rows {
+        csv.push([
+            r.t,
+            r.kinetic,
+            r.potential,
+            r.total,
+            r.work,
+            r.modified_total,
+            r.dissipated,
+            r.px,
+            r.py,
+            r.lz,
+        ])?;
+    }
+    Ok(csv)
+}
+
+/// Writes `energy.csv` atomically.
+pub fn write(path: &Path, rows: &[EnergyRow]) -> Result<(), OutputError> {
+    table(rows)?.write(path)
+}

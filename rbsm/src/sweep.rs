@@ -1,0 +1,756 @@
+//! A run over several rotational damping ratios ζ (paper section 4, Figs. 12–13): the total
+//! energy against time per ζ, the horizontal acceleration at point A, and a table of the
+//! fundamental frequency and the equivalent viscous damping ratio of the translational response.
+//!
+//! # Point A
+//! By convention point A is the probe named [`PROBE`] (`A`); a scene without one uses its first
+//! probe (the table says which). Its horizontal displacement `u1` is the signal whose damping is
+//! estimated and its horizontal acceleration `a1` is the one plotted.
+//!
+//! # Files (in the sweep's output directory, beside the `zeta-<ζ>/` folders)
+//! - `energy-vs-zeta.csv`: `t` and one column `total_zeta-<ζ>` (T + U, J) per ζ;
+//!   `energy-vs-zeta.png`: one curve per ζ (Fig. 12).
+//! - `acceleration-A.csv`: `t` and one column `a1_zeta-<ζ>` (m/s²) per ζ; `acceleration-A.png`:
+//!   the ζ nearest 0.05 alone (Fig. 13); `acceleration-A-zeta-<ζ>.png`: each ζ, on the same
+//!   scale (the plots draw the minimum and maximum of each of 2000 time bins; the CSV has every
+//!   sample).
+//! - `damping.csv` and `damping.md`: one row per ζ (see [`ZetaRow`]). With a single ζ only these
+//!   two are written, into that run's directory.
+//!
+//! # Method
+//! The damping ratio is that of the fundamental mode, from [`continuumnize_analysis::damping::estimate`] on `u1`
+//! at A for t ≥ skip (default [`SKIP_FRACTION`] of the duration, dropping the release
+//! transient): a band-pass (moving averages over T/10 less over T), the fundamental frequency
+//! from the spacing of upward zero crossings, and the logarithmic decrement δ from a
+//! least-squares line through ln(peak) against time, ζ_eq = δ/√(4π² + δ²).
+//!
+//! The band-pass keeps the second mode of a cantilever wall (at ≈ 3f₁; 10 % of the fundamental's
+//! amplitude at the top of the stone wall), whose phase drifts slowly against the fundamental's
+//! and tilts the line through the peaks: on the undamped stone wall the estimate on `u1` as it is
+//! gives ζ_eq ≈ 3e-4 instead of 0. So [`fundamental`] first low-passes `u1` by
+//! [`LOW_PASS_PASSES`] moving averages over T₁/2 (T₁ from the first estimate; a linear filter
+//! keeps the decay rate of each mode exactly) and estimates again: that is the reported ratio,
+//! the first one is kept as `raw` for comparison. Also for comparison, ζ_E is fitted to the
+//! energy envelope, T + U ∝ exp(−2 ζ_E ω₁ t) over the same window; it includes every mode.
+//!
+//! # Energy
+//! T + U of velocity Verlet fluctuates by O((ωΔt)²) about the exactly conserved modified energy
+//! ½ v^{n+½}·M v^{n−½} + U (see [`super::outputs::energy`]): both are reported. "Decreases
+//! monotonically" means no rise at all between consecutive `energy.csv` samples.
+
+use super::check::Plan;
+use super::fields::Dofs;
+use super::lattice::Extent;
+use super::outputs::probes::ProbeSeries;
+use super::run::RunResult;
+use crate::error::RunError;
+use continuumnize_analysis::damping::{self, DampingEstimate};
+use continuumnize_formats::output::{Csv, CsvValue, OutputError, write_atomic};
+use continuumnize_report::plot::{LinePlot, LineStyle, PALETTE, Series, line_plot};
+use std::path::Path;
+
+/// The name of the probe at point A.
+pub const PROBE: &str = "A";
+
+/// Default start of the damping window, as a fraction of the duration (0.5 s of a 3 s run:
+/// the paper's Fig. 13 transient is over by then).
+pub const SKIP_FRACTION: f64 = 1.0 / 6.0;
+
+/// Moving averages over T₁/2 applied before the estimate of the fundamental's damping.
+pub const LOW_PASS_PASSES: usize = 3;
+
+/// The fundamental mode of the undamped lattice and its first-order damping by the spin dampers.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Mode {
+    /// ω₁, rad/s.
+    pub omega: f64,
+    /// f₁ = ω₁/2π, Hz.
+    pub frequency_hz: f64,
+    /// Rotational share of the modal mass: Σ I φθ² / φᵀMφ.
+    pub rotational_fraction: f64,
+    /// ζ₁/ζ = φᵀC̄φ / (2ω₁ φᵀMφ ζ) = (ω_spin/ω₁) · rotational_fraction.
+    pub damping_per_zeta: f64,
+    /// Inverse iterations done.
+    pub iterations: usize,
+}
+
+/// Lattices above this many blocks get no modal prediction (it costs a few static solves).
+pub const MODE_MAX_BLOCKS: usize = 20_000;
+
+/// The lowest mode K φ = ω₁² M φ by inverse iteration (a static solve per iteration, from the
+/// shape u1 = y), for a lattice with a fixed edge (else K is singular) of at most
+/// [`MODE_MAX_BLOCKS`] blocks (else `None`). Its modal
+/// damping ratio under C̄ = 2ζ I ω_spin on every θ3 is, to first order in ζ (the classical
+/// modal-damping approximation, good while ζ₁ ≪ 1 and the modes stay apart),
+/// ζ₁ = φᵀC̄φ / (2ω₁ φᵀMφ) = ζ (ω_spin/ω₁) Σ I φθ² / φᵀMφ.
+pub fn fundamental_mode(plan: &Plan) -> Option<Mode> {
+    let lat = &plan.lattice;
+    match lat.extent {
+        Extent::Rect { boundary, .. } if boundary.any_fixed() => {}
+        _ => return None,
+    }
+    let n = lat.len();
+    if n > MODE_MAX_BLOCKS {
+        return None;
+    }
+    let (m, inertia) = (lat.mass, lat.inertia);
+    let mdot = |a: &Dofs, b: &Dofs| -> f64 {
+        (0..n)
+            .map(|k| m * (a.u1[k] * b.u1[k] + a.u2[k] * b.u2[k]) + inertia * a.th[k] * b.th[k])
+            .sum()
+    };
+    let mut u = Dofs::zeros(n);
+    u.u1.clone_from(&lat.y);
+    let mut omega2 = f64::NAN;
+    let mut iterations = 0;
+    for it in 1..=200 {
+        iterations = it;
+        let f = Dofs {
+            u1: u.u1.iter().map(|v| m * v).collect(),
+            u2: u.u2.iter().map(|v| m * v).collect(),
+            th: u.th.iter().map(|v| inertia * v).collect(),
+        };
+        let w = super::static_solve::solve(lat, &f, 1e-13, 200 * n + 1000).u;
+        // Rayleigh quotient: wᵀK w / wᵀM w = wᵀM u / wᵀM w.
+        let (wmu, wmw) = (mdot(&w, &u), mdot(&w, &w));
+        let next = wmu / wmw;
+        let scale = wmw.sqrt();
+        if !(next.is_finite() && scale > 0.0) {
+            return None;
+        }
+        u = Dofs {
+            u1: w.u1.iter().map(|v| v / scale).collect(),
+            u2: w.u2.iter().map(|v| v / scale).collect(),
+            th: w.th.iter().map(|v| v / scale).collect(),
+        };
+        let done = (next - omega2).abs() <= 1e-13 * next;
+        omega2 = next;
+        if done {
+            break;
+        }
+    }
+    let omega = omega2.sqrt();
+    let rot: f64 = u.th.iter().map(|t| inertia * t * t).sum::<f64>() / mdot(&u, &u);
+    Some(Mode {
+        omega,
+        frequency_hz: omega / (2.0 * std::f64::consts::PI),
+        rotational_fraction: rot,
+        damping_per_zeta: plan.omega_spin / omega * rot,
+        iterations,
+    })
+}
+
+/// One ζ's figures.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ZetaRow {
+    /// Rotational damping ratio ζ (Eq. 12).
+    pub zeta: f64,
+    /// The probe used as point A, if any.
+    pub probe: Option<String>,
+    /// Its block centroid, m.
+    pub probe_at: Option<[f64; 2]>,
+    /// Start of the damping window, s.
+    pub skip: f64,
+    /// The estimate from u1 at A low-passed to its fundamental (see the module): the result.
+    pub estimate: Option<DampingEstimate>,
+    /// [`damping::estimate`] on u1 at A as it is (higher modes left in), for comparison.
+    pub raw_estimate: Option<DampingEstimate>,
+    /// Why there is none.
+    pub estimate_error: Option<String>,
+    /// The fundamental mode's frequency from the lattice (see [`fundamental_mode`]), Hz.
+    pub modal_frequency_hz: Option<f64>,
+    /// Its first-order damping ratio ζ · [`Mode::damping_per_zeta`].
+    pub modal_damping_ratio: Option<f64>,
+    /// ζ_E from the energy envelope (needs the estimate's frequency).
+    pub energy_damping_ratio: Option<f64>,
+    /// T + U at t = 0 (at the end of the sources, for a scene with sources), J: E₀. The
+    /// energy figures below are over the record from then on.
+    pub e0: f64,
+    /// Simulated time, s.
+    pub t_end: f64,
+    /// T + U at the end, J.
+    pub e_end: f64,
+    /// (E_end − E_0)/E_0 for T + U.
+    pub total_change: f64,
+    /// (max − min)/E_0 of T + U over the record.
+    pub total_spread: Option<f64>,
+    /// (E_end − E_0)/E_0 for the modified energy.
+    pub modified_change: Option<f64>,
+    /// (max − min)/E_0 of the modified energy.
+    pub modified_spread: Option<f64>,
+    /// (max − min)/E_0 of modified energy + dissipated − work (0 to round-off).
+    pub balance_spread: Option<f64>,
+    /// Energy samples.
+    pub samples: usize,
+    /// Rises of T + U between consecutive samples.
+    pub total_rises: Option<usize>,
+    /// The largest rise of T + U, relative to E_0 (negative: it always fell).
+    pub largest_total_rise: Option<f64>,
+    /// Rises of the modified energy.
+    pub modified_rises: Option<usize>,
+    /// The largest rise of the modified energy, relative to E_0.
+    pub largest_modified_rise: Option<f64>,
+    /// Static solve: CG iterations and relative residual.
+    pub static_solve: Option<(usize, f64)>,
+    /// u1 at A at t = 0 (the static deflection when a load is released), m.
+    pub u1_at_a_initial: Option<f64>,
+}
+
+impl ZetaRow {
+    /// Whether T + U decreased monotonically (no rise between samples), when recorded.
+    pub fn monotone(&self) -> Option<bool> {
+        self.total_rises.map(|n| n == 0)
+    }
+}
+
+/// Point A of a run: the probe named `A`, else the first.
+pub fn point_a(result: &RunResult) -> Option<&ProbeSeries> {
+    result
+        .probes
+        .iter()
+        .find(|p| p.name == PROBE)
+        .or_else(|| result.probes.first())
+}
+
+fn rises(v: &[f64]) -> (usize, f64) {
+    v.windows(2).fold((0, f64::NEG_INFINITY), |(n, m), w| {
+        let d = w[1] - w[0];
+        (n + usize::from(d > 0.0), m.max(d))
+    })
+}
+
+fn spread(v: &[f64]) -> f64 {
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    hi - lo
+}
+
+/// Least-squares slope of y against x.
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let (num, den) = x.iter().zip(y).fold((0.0, 0.0), |(a, b), (xi, yi)| {
+        (a + (xi - mx) * (yi - my), b + (xi - mx).powi(2))
+    });
+    num / den
+}
+
+/// The figures of one run at damping ratio `zeta`, with the damping window from `skip` s and
+/// the prediction from `mode` if given.
+pub fn analyse(zeta: f64, result: &RunResult, skip: f64, mode: Option<&Mode>) -> ZetaRow {
+    let s = &result.summary;
+    let a = point_a(result);
+    let (raw_estimate, estimate, estimate_error) = match a {
+        None => (None, None, Some("the scene has no probe".to_string())),
+        Some(p) => {
+            let u1: Vec<f64> = p.u.iter().map(|u| u[0]).collect();
+            match damping::estimate(&p.t, &u1, skip) {
+                Ok(raw) => match fundamental(&p.t, &u1, skip, 1.0 / raw.frequency_hz) {
+                    Ok(e) => (Some(raw), Some(e), None),
+                    Err(e) => (Some(raw), None, Some(e.to_string())),
+                },
+                Err(e) => (None, None, Some(e.to_string())),
+            }
+        }
+    };
+    // From the end of the sources on (t = 0 for a released load), as summary.json's drift.
+    let from = result
+        .energy
+        .partition_point(|r| r.t < s.sources_end - 0.5 * s.dt);
+    let rows = &result.energy[from..];
+    let e0 = rows.first().map_or(s.energy_at_sources_end, |r| r.total);
+    let rel = |x: f64| if e0 == 0.0 { 0.0 } else { x / e0.abs() };
+    let have = !rows.is_empty();
+    let col =
+        |f: fn(&super::integrator::EnergyRow) -> f64| -> Vec<f64> { rows.iter().map(f).collect() };
+    let total = col(|r| r.total);
+    let modified = col(|r| r.modified_total);
+    let balance = col(|r| r.modified_total + r.dissipated - r.work);
+    let (tr, tmax) = rises(&total);
+    let (mr, mmax) = rises(&modified);
+    let energy_damping_ratio = estimate.as_ref().and_then(|e| {
+        let (t, ln): (Vec<f64>, Vec<f64>) = rows
+            .iter()
+            .filter(|r| r.t >= skip && r.total > 0.0)
+            .map(|r| (r.t, r.total.ln()))
+            .unzip();
+        (t.len() >= 3)
+            .then(|| -slope(&t, &ln) / (2.0 * 2.0 * std::f64::consts::PI * e.frequency_hz))
+    });
+    let e_end = rows.last().map_or(s.energy_at_end, |r| r.total);
+    ZetaRow {
+        zeta,
+        probe: a.map(|p| p.name.clone()),
+        probe_at: a.map(|p| p.at),
+        skip,
+        raw_estimate,
+        estimate,
+        estimate_error,
+        modal_frequency_hz: mode.map(|m| m.frequency_hz),
+        modal_damping_ratio: mode.map(|m| zeta * m.damping_per_zeta),
+        energy_damping_ratio,
+        e0,
+        t_end: rows.last().map_or(s.duration, |r| r.t),
+        e_end,
+        total_change: rel(e_end - e0),
+        total_spread: have.then(|| rel(spread(&total))),
+        modified_change: have.then(|| rel(modified[modified.len() - 1] - modified[0])),
+        modified_spread: have.then(|| rel(spread(&modified))),
+        balance_spread: have.then(|| rel(spread(&balance))),
+        samples: rows.len(),
+        total_rises: have.then_some(tr),
+        largest_total_rise: (rows.len() > 1).then(|| rel(tmax)),
+        modified_rises: have.then_some(mr),
+        largest_modified_rise: (rows.len() > 1).then(|| rel(mmax)),
+        static_solve: s
+            .static_solve
+            .as_ref()
+            .map(|st| (st.iterations, st.relative_residual)),
+        u1_at_a_initial: a.and_then(|p| p.u.first().map(|u| u[0])),
+    }
+}
+
+/// [`damping::estimate`] of the fundamental alone: `x` low-passed by [`LOW_PASS_PASSES`]
+/// moving averages over half the fundamental period `period` (zero response at 2f₁, 4f₁, …;
+/// 0.4 % of f₁'s at 3f₁), the last period (where the averages shrink) dropped.
+pub fn fundamental(
+    t: &[f64],
+    x: &[f64],
+    skip: f64,
+    period: f64,
+) -> Result<DampingEstimate, damping::DampingError> {
+    if t.len() < 2 || !period.is_finite() || period <= 0.0 {
+        return Err(damping::DampingError::TooShort("no period".into()));
+    }
+    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    let width = ((0.5 * period / dt).round() as usize).max(1) | 1;
+    let mut y = x.to_vec();
+    for _ in 0..LOW_PASS_PASSES {
+        y = damping::moving_average(&y, width);
+    }
+    let end = t.partition_point(|&ti| ti <= t[t.len() - 1] - period);
+    damping::estimate(&t[..end], &y[..end], skip.max(t[0] + period))
+}
+
+fn opt(v: Option<f64>) -> CsvValue {
+    v.map_or(CsvValue::Empty, CsvValue::finite_or_empty)
+}
+
+/// The columns of `damping.csv`.
+pub const DAMPING_HEADER: [&str; 29] = [
+    "zeta",
+    "frequency_hz",
+    "log_decrement",
+    "damping_ratio",
+    "peaks",
+    "raw_frequency_hz",
+    "raw_damping_ratio",
+    "modal_frequency_hz",
+    "modal_damping_ratio",
+    "energy_damping_ratio",
+    "signal",
+    "probe_x",
+    "probe_y",
+    "skip_s",
+    "e0_J",
+    "t_end_s",
+    "e_end_J",
+    "e_end_over_e0",
+    "total_change",
+    "total_spread",
+    "modified_change",
+    "modified_spread",
+    "balance_spread",
+    "energy_samples",
+    "total_rises",
+    "largest_total_rise",
+    "monotone",
+    "static_residual",
+    "u1_static_A_m",
+];
+
+/// `damping.csv` as a table.
+pub fn damping_table(rows: &[ZetaRow]) -> Result<Csv, OutputError> {
+    let mut csv = Csv::new(&DAMPING_HEADER);
+    for r in rows {
+        let e = r.estimate.as_ref();
+        csv.push_row(&[
+            r.zeta.into(),
+            opt(e.map(|e| e.frequency_hz)),
+            opt(e.map(|e| e.log_decrement)),
+            opt(e.map(|e| e.damping_ratio)),
+            e.map(|e| e.peaks).into(),
+            opt(r.raw_estimate.map(|e| e.frequency_hz)),
+            opt(r.raw_estimate.map(|e| e.damping_ratio)),
+            opt(r.modal_frequency_hz),
+            opt(r.modal_damping_ratio),
+            opt(r.energy_damping_ratio),
+            r.probe
+                .as_ref()
+                .map(|p| format!("u1 at probe {p} low-passed by 3 moving averages over T1/2"))
+                .into(),
+            opt(r.probe_at.map(|a| a[0])),
+            opt(r.probe_at.map(|a| a[1])),
+            r.skip.into(),
+            CsvValue::finite_or_empty(r.e0),
+            r.t_end.into(),
+            CsvValue::finite_or_empty(r.e_end),
+            CsvValue::finite_or_empty(r.e_end / r.e0),
+            CsvValue::finite_or_empty(r.total_change),
+            opt(r.total_spread),
+            opt(r.modified_change),
+            opt(r.modified_spread),
+            opt(r.balance_spread),
+            r.samples.into(),
+            r.total_rises.into(),
+            opt(r.largest_total_rise),
+            r.monotone().map(|m| if m { "yes" } else { "no" }).into(),
+            opt(r.static_solve.map(|s| s.1)),
+            opt(r.u1_at_a_initial),
+        ])?;
+    }
+    Ok(csv)
+}
+
+fn sci(v: f64) -> String {
+    format!("{v:.2e}")
+}
+
+/// A time for text: up to 6 significant digits, no trailing zeros.
+fn secs(v: f64) -> String {
+    continuumnize_report::plot::format_significant(v, 6)
+}
+
+/// `damping.md`: the table and the energy figures, for a README.
+pub fn damping_markdown(rows: &[ZetaRow], title: Option<&str>, duration: f64) -> String {
+    let mut s = format!(
+        "# Damping by decaying spins{}\n\n",
+        title.map_or(String::new(), |t| format!(": {t}"))
+    );
+    let a = rows.iter().find_map(|r| r.probe.clone().zip(r.probe_at));
+    let skip = rows.first().map_or(0.0, |r| r.skip);
+    let end = secs(rows.first().map_or(duration, |r| r.t_end));
+    s += "E₀: T + U at t = 0 (when the sources end, for a scene with sources); energies are over the record from then on.\n\n";
+    match &a {
+        Some((name, at)) => {
+            s += &format!(
+                "Signal: the horizontal displacement u1 of point A (probe `{name}`, block centroid ({:.4}, {:.4}) m) for t ≥ {} s of the {} s run.\n\n",
+                at[0],
+                at[1],
+                secs(skip),
+                secs(duration)
+            );
+            s += "Method: u1 low-passed to its fundamental by three moving averages over T₁/2 (zero response at 2f₁, 4f₁, …; 0.4 % at 3f₁, \
+                  where a cantilever's second mode is), then `damping::estimate`: band-pass (moving average over T/10 less one over T), \
+                  fundamental frequency f₁ from the spacing of upward zero crossings, equivalent viscous damping ratio ζ_eq = δ/√(4π² + δ²) \
+                  from the logarithmic decrement δ of a least-squares line through ln(peak) against time. \
+                  \"raw\": `damping::estimate` on u1 as it is (the second mode left in biases it). \
+                  ζ_E: the ratio fitted to the energy envelope, T + U ∝ exp(−2 ζ_E · 2πf₁ · t), over the same window (every mode, not only the fundamental). \
+                  Modal: the lattice's lowest mode by inverse iteration and its first-order damping ratio ζ₁ = φᵀC̄φ / (2ω₁ φᵀMφ), a prediction independent of the run.\n\n";
+        }
+        None => s += "No probe: no translational signal to estimate the damping from.\n\n",
+    }
+    s += &format!(
+        "| ζ (spin dampers) | f₁ (Hz) | ζ_eq (fundamental, u1 at A) | peaks | ζ_eq raw | ζ_E (energy) | modal f₁ (Hz) | modal ζ₁ | E₀ (J) | E({end} s)/E₀ | T + U decreases monotonically |\n\
+         |---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---|\n"
+    );
+    for r in rows {
+        let e = r.estimate.as_ref();
+        let mono = match (r.zeta > 0.0, r.total_rises) {
+            (false, _) => "— (ζ = 0: conserved)".to_string(),
+            (true, None) => "— (no energy record)".to_string(),
+            (true, Some(0)) => format!(
+                "yes ({} samples; modified energy: {} rises)",
+                r.samples,
+                r.modified_rises.unwrap_or(0)
+            ),
+            (true, Some(n)) => format!(
+                "no: {n} rises in {} samples, largest {} E₀",
+                r.samples,
+                sci(r.largest_total_rise.unwrap_or(f64::NAN))
+            ),
+        };
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {mono} |\n",
+            r.zeta,
+            e.map_or("—".into(), |e| format!("{:.3}", e.frequency_hz)),
+            e.map_or_else(
+                || format!("— ({})", r.estimate_error.clone().unwrap_or_default()),
+                |e| format!("{:.5}", e.damping_ratio)
+            ),
+            e.map_or("—".into(), |e| e.peaks.to_string()),
+            r.raw_estimate
+                .map_or("—".into(), |e| format!("{:.5}", e.damping_ratio)),
+            r.energy_damping_ratio
+                .map_or("—".into(), |z| format!("{z:.5}")),
+            r.modal_frequency_hz
+                .map_or("—".into(), |f| format!("{f:.3}")),
+            r.modal_damping_ratio
+                .map_or("—".into(), |z| format!("{z:.5}")),
+            r.e0,
+            r.e_end / r.e0,
+        );
+    }
+    if let Some(r) = rows.iter().find(|r| r.zeta == 0.0) {
+        s += "\n## Energy conservation at ζ = 0\n\n";
+        s += &format!(
+            "- T + U: relative change over the run {}, largest excursion (max − min)/E₀ {}. \
+             Velocity Verlet's T + U fluctuates by O((ωΔt)²) about the modified energy.\n",
+            sci(r.total_change),
+            r.total_spread.map_or("—".into(), sci)
+        );
+        s += &format!(
+            "- Modified energy ½ v^(n+½)·M v^(n−½) + U (conserved exactly by velocity Verlet): relative change {}, largest excursion {}.\n",
+            r.modified_change.map_or("—".into(), sci),
+            r.modified_spread.map_or("—".into(), sci)
+        );
+    }
+    let damped: Vec<&ZetaRow> = rows.iter().filter(|r| r.zeta > 0.0).collect();
+    if !damped.is_empty() {
+        s += "\n## Energy balance with dampers\n\n\
+              modified energy + dissipated − work is constant: its largest excursion relative to E₀ is ";
+        s += &damped
+            .iter()
+            .map(|r| {
+                format!(
+                    "{} (ζ = {})",
+                    r.balance_spread.map_or("—".into(), sci),
+                    r.zeta
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        s += ".\n";
+    }
+    if let Some(r) = rows.first()
+        && let Some((it, res)) = r.static_solve
+    {
+        s += &format!(
+            "\n## Static state\n\nPreconditioned CG: {it} iterations, relative residual {}; u1 at A before the release {} m.\n",
+            sci(res),
+            r.u1_at_a_initial.map_or("—".into(), |u| format!("{u:.4e}"))
+        );
+    }
+    s
+}
+
+/// Writes `damping.csv` and `damping.md` in `dir`.
+pub fn write_damping(
+    dir: &Path,
+    rows: &[ZetaRow],
+    title: Option<&str>,
+    duration: f64,
+) -> Result<(), OutputError> {
+    damping_table(rows)?.write(&dir.join("damping.csv"))?;
+    write_atomic(
+        &dir.join("damping.md"),
+        damping_markdown(rows, title, duration).as_bytes(),
+    )
+}
+
+fn label(z: f64) -> String {
+    format!("ζ = {z}")
+}
+
+/// At most `bins` pairs of points: the minimum and maximum of each time bin, in time order —
+/// a dense oscillating signal keeps its envelope on a plot a few thousand pixels wide.
+fn envelope(points: &[(f64, f64)], bins: usize) -> Vec<(f64, f64)> {
+    if points.len() <= 2 * bins {
+        return points.to_vec();
+    }
+    let per = points.len().div_ceil(bins);
+    points
+        .chunks(per)
+        .flat_map(|c| {
+            let lo = c.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1));
+            let hi = c.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1));
+            match (lo, hi) {
+                (Some(l), Some(h)) if l.0 <= h.0 => vec![l, h],
+                (Some(l), Some(h)) => vec![h, l],
+                _ => Vec::new(),
+            }
+        })
+        .collect()
+}
+
+/// One column per run, `t` from the first; rows past a shorter run are left empty.
+fn merged(
+    runs: &[(f64, &RunResult)],
+    prefix: &str,
+    t: impl Fn(&RunResult) -> Vec<f64>,
+    y: impl Fn(&RunResult) -> Vec<f64>,
+) -> Result<Csv, OutputError> {
+    let names: Vec<String> = std::iter::once("t".to_string())
+        .chain(runs.iter().map(|(z, _)| format!("{prefix}_zeta-{z}")))
+        .collect();
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut csv = Csv::new(&refs);
+    let cols: Vec<Vec<f64>> = runs.iter().map(|(_, r)| y(r)).collect();
+    let times = runs.first().map_or(Vec::new(), |(_, r)| t(r));
+    for (i, &ti) in times.iter().enumerate() {
+        let mut row = vec![CsvValue::Number(ti)];
+        row.extend(cols.iter().map(|c| opt(c.get(i).copied())));
+        csv.push_row(&row)?;
+    }
+    Ok(csv)
+}
+
+/// Writes the sweep's files (see the module) for `runs` (ζ, result) into `dir` and returns the
+/// table's rows; `skip` is the start of the damping window, s.
+pub fn write_sweep(
+    dir: &Path,
+    runs: &[(f64, &RunResult)],
+    skip: f64,
+    mode: Option<&Mode>,
+) -> Result<Vec<ZetaRow>, RunError> {
+    std::fs::create_dir_all(dir).map_err(|e| RunError::Io {
+        path: dir.to_path_buf(),
+        source: e,
+    })?;
+    let rows: Vec<ZetaRow> = runs
+        .iter()
+        .map(|(z, r)| analyse(*z, r, skip, mode))
+        .collect();
+    let first = runs.first().map(|(_, r)| &r.summary);
+    let title = first.and_then(|s| s.title.as_deref());
+    let duration = first.map_or(0.0, |s| s.duration);
+    let color = |i: usize| PALETTE[i % PALETTE.len()];
+    if runs.iter().any(|(_, r)| !r.energy.is_empty()) {
+        merged(
+            runs,
+            "total",
+            |r| r.energy.iter().map(|e| e.t).collect(),
+            |r| r.energy.iter().map(|e| e.total).collect(),
+        )?
+        .write(&dir.join("energy-vs-zeta.csv"))?;
+        let plot = LinePlot {
+            title: "Total energy T + U, rotational dampers ζ".into(),
+            x_label: "t (s)".into(),
+            y_label: "T + U (J)".into(),
+            series: runs
+                .iter()
+                .enumerate()
+                .map(|(i, (z, r))| {
+                    Series::new(
+                        label(*z),
+                        color(i),
+                        LineStyle::Solid,
+                        r.energy.iter().map(|e| (e.t, e.total)).collect(),
+                    )
+                })
+                .collect(),
+            ..LinePlot::default()
+        };
+        line_plot(&dir.join("energy-vs-zeta.png"), &plot)?;
+    }
+    if runs.iter().all(|(_, r)| point_a(r).is_some()) && !runs.is_empty() {
+        let a = |r: &RunResult| point_a(r).cloned().unwrap_or_default();
+        merged(
+            runs,
+            "a1",
+            |r| a(r).t,
+            |r| a(r).a.iter().map(|v| v[0]).collect(),
+        )?
+        .write(&dir.join("acceleration-A.csv"))?;
+        let points = |r: &RunResult| {
+            let p = a(r);
+            envelope(
+                &p.t.iter()
+                    .zip(&p.a)
+                    .map(|(t, v)| (*t, v[0]))
+                    .collect::<Vec<_>>(),
+                2000,
+            )
+        };
+        // One y range for every panel, so they compare.
+        let all: Vec<Vec<(f64, f64)>> = runs.iter().map(|(_, r)| points(r)).collect();
+        let peak = all.iter().flatten().fold(0.0f64, |m, p| m.max(p.1.abs()));
+        let name = a(runs[0].1).name;
+        let panel = |i: usize, z: f64| LinePlot {
+            title: format!("Horizontal acceleration at point A (probe {name}), ζ = {z}"),
+            x_label: "t (s)".into(),
+            y_label: "a1 (m/s²)".into(),
+            series: vec![Series::new(
+                label(z),
+                color(i),
+                LineStyle::Solid,
+                all[i].clone(),
+            )],
+            y_range: (peak > 0.0).then_some((-1.05 * peak, 1.05 * peak)),
+            ..LinePlot::default()
+        };
+        for (i, (z, _)) in runs.iter().enumerate() {
+            line_plot(
+                &dir.join(format!("acceleration-A-zeta-{z}.png")),
+                &panel(i, *z),
+            )?;
+        }
+        // Fig. 13: the ζ nearest 0.05.
+        let (k, (z, _)) = runs
+            .iter()
+            .enumerate()
+            .min_by(|x, y| (x.1.0 - 0.05).abs().total_cmp(&(y.1.0 - 0.05).abs()))
+            .expect("at least one run");
+        line_plot(&dir.join("acceleration-A.png"), &panel(k, *z))?;
+    }
+    write_damping(dir, &rows, title, duration)?;
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A damped fundamental plus a 10 % second mode at 2.99 f₁ (as at the top of the stone
+    /// wall), undamped or damped alike.
+    fn two_modes(zeta: f64) -> (Vec<f64>, Vec<f64>) {
+        let (f1, f2) = (12.0, 2.99 * 12.0);
+        let w1 = 2.0 * std::f64::consts::PI * f1;
+        let w2 = 2.0 * std::f64::consts::PI * f2;
+        let t: Vec<f64> = (0..30_000).map(|i| i as f64 * 1e-4).collect();
+        let x = t
+            .iter()
+            .map(|&t| {
+                (-zeta * w1 * t).exp() * (w1 * t).cos()
+                    + 0.1 * (-zeta * w2 * t).exp() * (w2 * t + 0.3).cos()
+            })
+            .collect();
+        (t, x)
+    }
+
+    #[test]
+    fn the_low_pass_removes_the_second_modes_bias() {
+        for zeta in [0.0, 0.0005, 0.002] {
+            let (t, x) = two_modes(zeta);
+            let raw = damping::estimate(&t, &x, 0.5).unwrap();
+            let e = fundamental(&t, &x, 0.5, 1.0 / raw.frequency_hz).unwrap();
+            assert!((e.frequency_hz - 12.0).abs() < 1e-3, "{e:?}");
+            assert!(
+                (e.damping_ratio - zeta).abs() < 3e-5,
+                "ζ = {zeta}: {e:?} (raw {raw:?})"
+            );
+        }
+        // Without the low-pass the undamped signal looks damped.
+        let (t, x) = two_modes(0.0);
+        assert!(damping::estimate(&t, &x, 0.5).unwrap().damping_ratio.abs() > 1e-4);
+    }
+
+    #[test]
+    fn envelope_keeps_extremes_in_time_order() {
+        let p: Vec<(f64, f64)> = (0..10_000)
+            .map(|i| (i as f64, ((i * 7919) % 101) as f64 - 50.0))
+            .collect();
+        let e = envelope(&p, 100);
+        assert!(e.len() <= 200);
+        assert!(e.windows(2).all(|w| w[1].0 > w[0].0));
+        assert_eq!(
+            e.iter().map(|q| q.1).fold(f64::NEG_INFINITY, f64::max),
+            50.0
+        );
+        assert_eq!(e.iter().map(|q| q.1).fold(f64::INFINITY, f64::min), -50.0);
+        assert_eq!(envelope(&p[..10], 100), p[..10].to_vec());
+    }
+}

@@ -1,0 +1,168 @@
+//! Figures like the paper's Figs. 8–10: the combined amplitude spectrum as a colour map (log
+//! scale, colour bar), ω (rad/s) against ξa, with a model's branches drawn over it — p red, s
+//! green, r yellow (solid), their folded images dashed — one PNG per model and strip; and the
+//! spectrum with the extracted ridge points alone.
+
+use crate::plot::{self, ColorMap, LineStyle, PlotError, Series};
+use continuumnize_analysis::StripAnalysis;
+use continuumnize_analysis::curves::Curves;
+use continuumnize_runtime::label::Label;
+use std::path::Path;
+
+/// The colour of a label: p red, s green, r yellow (gold), f blue, t purple.
+pub fn label_color(l: Label) -> (u8, u8, u8) {
+    match l {
+        Label::P => plot::P_COLOR,
+        Label::S => plot::S_COLOR,
+        Label::R => plot::R_COLOR,
+        Label::F => plot::BLUE,
+        Label::T => plot::PURPLE,
+    }
+}
+
+/// The highest ω shown, rad/s: 15 % above the highest ridge point or primary model curve in
+/// range, at most the Nyquist frequency.
+pub fn omega_top(a: &StripAnalysis, curves: &[&Curves]) -> f64 {
+    let mut top: f64 = a.peaks.iter().map(|p| p.omega).fold(0.0, f64::max);
+    for c in curves {
+        for b in c.branches.iter().filter(|b| b.image == 0) {
+            for w in b.omega.iter().flatten() {
+                top = top.max(*w);
+            }
+        }
+    }
+    let nyq = a.spectrum.resolution.nyquist_omega;
+    if top <= 0.0 {
+        nyq
+    } else {
+        (1.15 * top).min(nyq)
+    }
+}
+
+fn base_map(a: &StripAnalysis, top: f64, title: String) -> ColorMap {
+    let s = &a.spectrum;
+    let ncols = continuumnize_analysis::ridge::columns(s, a.xia_max);
+    let dw = s.omega.get(1).copied().unwrap_or(1.0);
+    let nrows = ((top / dw).ceil() as usize + 1).min(s.n_omega());
+    let dx = s.xia(1.min(s.n_xi() - 1)).max(1e-12);
+    let mut values = Vec::with_capacity(ncols * nrows);
+    for m in 0..nrows {
+        for k in 0..ncols {
+            values.push(s.at(m, k));
+        }
+    }
+    ColorMap {
+        title,
+        x_label: format!(
+            "ξ·{} ({} strip; {} = {} m)",
+            s.a_name, s.direction, s.a_name, s.a
+        ),
+        y_label: "ω (rad/s)".into(),
+        nx: ncols,
+        ny: nrows,
+        values,
+        x_range: (-0.5 * dx, (ncols as f64 - 0.5) * dx),
+        y_range: (-0.5 * dw, (nrows as f64 - 0.5) * dw),
+        value_range: None,
+        log_scale: true,
+        colorbar_label: "amplitude √(Σ m_c |S_c|²) (√kg·m)".into(),
+        overlays: Vec::new(),
+        size: (1100, 720),
+    }
+}
+
+/// The branches of `curves` as overlay series: coloured by label at each column (a curve is split
+/// where its label changes), solid for primary branches, dashed for images.
+pub fn curve_series(curves: &Curves, a: f64) -> Vec<Series> {
+    let mut out = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for b in &curves.branches {
+        let style = if b.image == 0 {
+            LineStyle::Solid
+        } else {
+            LineStyle::Dashed
+        };
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        let mut key: Option<Label> = None;
+        let mut flush = |run: &mut Vec<(f64, f64)>, key: Option<Label>, out: &mut Vec<Series>| {
+            if let Some(l) = key
+                && run.len() > 1
+            {
+                let legend = if b.image == 0 {
+                    format!("{} {l}", curves.name)
+                } else {
+                    format!("{} {l} (folded image)", curves.name)
+                };
+                let shown = if seen.insert(legend.clone()) {
+                    legend
+                } else {
+                    String::new()
+                };
+                out.push(Series::new(
+                    shown,
+                    label_color(l),
+                    style,
+                    std::mem::take(run),
+                ));
+            }
+            run.clear();
+        };
+        for (k, w) in b.omega.iter().enumerate() {
+            let Some(w) = w else {
+                flush(&mut run, key, &mut out);
+                key = None;
+                continue;
+            };
+            let l = b.labels[k];
+            let pt = (curves.xi[k] * a, *w);
+            if Some(l) != key {
+                let last = run.last().copied();
+                flush(&mut run, key, &mut out);
+                if let Some(p) = last {
+                    run.push(p);
+                }
+                key = Some(l);
+            }
+            run.push(pt);
+        }
+        flush(&mut run, key, &mut out);
+    }
+    out
+}
+
+/// Draws the spectrum of `a` with the branches of its model number `model` to `path` (PNG/SVG).
+pub fn model_figure(path: &Path, a: &StripAnalysis, model: usize) -> Result<(), PlotError> {
+    let r = &a.models[model];
+    let top = omega_top(a, &[&r.curves]);
+    let mut map = base_map(
+        a,
+        top,
+        format!(
+            "Strip {} ({}): double-FFT spectrum and {} branches",
+            a.spectrum.name, a.spectrum.direction, r.spec.name
+        ),
+    );
+    map.overlays = curve_series(&r.curves, a.spectrum.a);
+    plot::color_map(path, &map)
+}
+
+/// Draws the spectrum of `a` with its extracted ridge points (white) to `path` (PNG/SVG).
+pub fn ridge_figure(path: &Path, a: &StripAnalysis) -> Result<(), PlotError> {
+    let curves: Vec<&Curves> = a.models.iter().map(|m| &m.curves).collect();
+    let top = omega_top(a, &curves);
+    let mut map = base_map(
+        a,
+        top,
+        format!(
+            "Strip {} ({}): double-FFT spectrum and its ridge peaks",
+            a.spectrum.name, a.spectrum.direction
+        ),
+    );
+    map.overlays = vec![Series::new(
+        "ridge peaks",
+        plot::WHITE_COLOR,
+        LineStyle::Points,
+        a.peaks.iter().map(|p| (p.xia, p.omega)).collect(),
+    )];
+    plot::color_map(path, &map)
+}

@@ -1,12 +1,14 @@
-//! Emit stage: a validated packing → a type implementing the runtime's `Packing` and
-//! `Specialised` traits with straight-line code (structural zeros removed).
+//! Emit stage: a validated description → its IR (`continuumnize_spec::ir`) → a type
+//! implementing the runtime's `Packing` and `Specialised` traits with straight-line code
+//! (structural zeros removed). This module prints the IR; it derives no formula of its own.
+//! Every path in the output starts with the runtime's path (`#[packing(crate = …)]`).
 
 use continuumnize_spec::algebra::{Atom, rational_to_f64};
-use continuumnize_spec::expand::{self, ContactBlocks, Mat3};
-use continuumnize_spec::{Dim, Packing, Poly, RawPacking};
-use num_bigint::BigInt;
-use num_rational::BigRational;
-use num_traits::One;
+use continuumnize_spec::expand::Mat3;
+use continuumnize_spec::ir::{
+    BlockKind, Entry, Ir, MATRIX_TERMS, Model, TaylorSum, Truncation, Weight, taylor_coefficients,
+};
+use continuumnize_spec::{Description, Dim, Poly, RawDescription};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
@@ -62,7 +64,7 @@ fn exprs(v: &[String]) -> TokenStream {
 }
 
 /// Code that rebuilds the raw description at run time (for names and the interpreter).
-fn raw_code(raw: &RawPacking) -> TokenStream {
+fn raw_code(raw: &RawDescription, krate: &syn::Path) -> TokenStream {
     let name = &raw.name;
     let dim = raw.dim;
     let open = raw.open;
@@ -74,7 +76,7 @@ fn raw_code(raw: &RawPacking) -> TokenStream {
         .iter()
         .map(|c| {
             let (n, r, nn, t, h) = (&c.name, exprs(&c.r), exprs(&c.n), exprs(&c.t), exprs(&c.half));
-            quote!(::continuumnize::spec::RawContact { name: ::std::string::String::from(#n), r: #r, n: #nn, t: #t, half: #h })
+            quote!(#krate::spec::RawContact { name: ::std::string::String::from(#n), r: #r, n: #nn, t: #t, half: #h })
         })
         .collect();
     let orders = match &raw.orders {
@@ -82,7 +84,7 @@ fn raw_code(raw: &RawPacking) -> TokenStream {
         Some(o) => quote!(::std::option::Option::Some(::std::vec![#(#o),*])),
     };
     quote! {
-        ::continuumnize::spec::RawPacking {
+        #krate::spec::RawDescription {
             name: ::std::string::String::from(#name),
             dim: #dim,
             open: #open,
@@ -94,39 +96,17 @@ fn raw_code(raw: &RawPacking) -> TokenStream {
     }
 }
 
-fn mat_code(m: &Mat3) -> TokenStream {
+fn mat_code(m: &Mat3, krate: &syn::Path) -> TokenStream {
     let e: Vec<TokenStream> = (0..3)
         .flat_map(|i| (0..3).map(move |j| (i, j)))
         .map(|(i, j)| poly_code(&m[i][j]))
         .collect();
-    quote!(::continuumnize::nalgebra::Matrix3::new(#(#e),*))
+    quote!(#krate::nalgebra::Matrix3::new(#(#e),*))
 }
 
-fn vec_code(v: &[Poly; 3]) -> TokenStream {
+fn vec_code(v: &[Poly; 3], krate: &syn::Path) -> TokenStream {
     let e: Vec<TokenStream> = v.iter().map(poly_code).collect();
-    quote!(::continuumnize::nalgebra::Vector3::new(#(#e),*))
-}
-
-/// Exact Taylor coefficients in z = x² of the order-N factors (x = ξ·r, y = 2x):
-/// 1 − C_N(2x) = z Σ_j a_j z^j with a_j = (−1)^j 4^{j+1}/(2j+2)!, and
-/// S_N(2x) = x Σ_j b_j z^j with b_j = (−1)^j 2^{2j+1}/(2j+1)!, degrees ≤ N; exact rationals
-/// rounded once to f64.
-fn taylor_coefficients(n: u32) -> (Vec<f64>, Vec<f64>) {
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    let mut term = BigRational::one(); // 2^m / m!
-    for m in 1..=n {
-        term *= BigRational::new(BigInt::from(2), BigInt::from(m));
-        let sign = if (m / 2) % 2 == 0 { 1.0 } else { -1.0 };
-        let v = rational_to_f64(&term);
-        if m % 2 == 0 {
-            // m = 2j+2: sign (−1)^j = (−1)^{m/2 − 1}
-            a.push(-sign * v);
-        } else {
-            // m = 2j+1: sign (−1)^j = (−1)^{(m−1)/2}
-            b.push(sign * v);
-        }
-    }
-    (a, b)
+    quote!(#krate::nalgebra::Vector3::new(#(#e),*))
 }
 
 fn horner(coeffs: &[f64], z: &TokenStream) -> TokenStream {
@@ -142,39 +122,149 @@ fn horner(coeffs: &[f64], z: &TokenStream) -> TokenStream {
     }
 }
 
-/// The factor function of order N with its Horner coefficients baked in.
-fn order_factor_fn(n: u32) -> TokenStream {
-    let name = format_ident!("__factors_order_{}", n);
-    let (a, b) = taylor_coefficients(n);
-    let z = quote!(z);
-    let omc = horner(&a, &z);
-    let s = horner(&b, &z);
-    let lower: Vec<f64> = a.iter().take(a.len().saturating_sub(1)).copied().collect();
-    let omc_lower = horner(&lower, &z);
-    quote! {
-        #[inline(always)]
-        fn #name(x: f64) -> ::continuumnize::characteristic::Factors {
-            let z = x * x;
-            let omc = z * #omc;
-            let s = x * #s;
-            let omc_lower = z * #omc_lower;
-            ::continuumnize::characteristic::Factors {
-                uu: 2.0 * omc, ut: 2.0 * s, bar: 2.0 * (2.0 - omc), bbar: 2.0 * omc,
-                d_uu: 4.0 * s, d_ut: if #n == 0 { 0.0 } else { 4.0 * (1.0 - omc_lower) }, d_bar: -4.0 * s, d_bbar: 4.0 * s,
+/// The phases of one truncation at `x` as code: exact ones by the runtime, Taylor ones as
+/// Horner polynomials in z = x² whose coefficients are the IR's exact ones rounded once:
+/// 1 − C_N = z Σ_j a_j z^j, S_N = x Σ_j b_j z^j.
+fn phases_code(t: Truncation, krate: &syn::Path) -> TokenStream {
+    let phases = quote!(#krate::characteristic::Phases);
+    match t {
+        Truncation::Exact => quote!(#phases::exact(x)),
+        Truncation::Degree(n) => {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for (term, c) in taylor_coefficients(n) {
+                match term.sum {
+                    TaylorSum::OneMinusCos => a.push(rational_to_f64(&c)),
+                    TaylorSum::Sin => b.push(rational_to_f64(&c)),
+                }
             }
+            let z = quote!(z);
+            let omc = horner(&a, &z);
+            let s = horner(&b, &z);
+            let omc_lower = horner(&a[..a.len().saturating_sub(1)], &z);
+            quote! {{
+                let z = x * x;
+                #phases::from_taylor_sums(#n, z * #omc, x * #s, z * #omc_lower)
+            }}
         }
     }
 }
 
-/// Straight-line accumulation of R(ξ) and ∂R/∂ξ over the kept DOFs, only structural non-zeros.
-fn accumulate_fn(p: &Packing, blocks: &[ContactBlocks]) -> TokenStream {
-    let map: &[usize] = match p.dim {
-        Dim::Two => &[0, 1, 5],
-        Dim::Three => &[0, 1, 2, 3, 4, 5],
+fn model_code(m: Model, krate: &syn::Path) -> TokenStream {
+    match m {
+        Model::Isc => quote!(#krate::Model::Isc),
+        Model::Oc => quote!(#krate::Model::Oc),
+        Model::Order(n) => quote!(#krate::Model::Order(#n)),
+    }
+}
+
+fn factor_fn_name(m: Model) -> syn::Ident {
+    match m {
+        Model::Isc => format_ident!("__factors_isc"),
+        Model::Oc => format_ident!("__factors_oc"),
+        Model::Order(n) => format_ident!("__factors_order_{}", n),
+    }
+}
+
+/// The factor function of one model: its phases specialised per truncation, combined by the
+/// runtime's interpreter of the IR's weight rules (inlined, so the rules fold away).
+fn factor_fn(m: Model, krate: &syn::Path) -> TokenStream {
+    let name = factor_fn_name(m);
+    let model = model_code(m, krate);
+    let mut truncations: Vec<Truncation> = Vec::new();
+    for w in Weight::ALL {
+        let t = m.truncation(w);
+        if !truncations.contains(&t) {
+            truncations.push(t);
+        }
+    }
+    let arms: Vec<TokenStream> = truncations
+        .iter()
+        .map(|&t| {
+            let pattern = match t {
+                Truncation::Exact => quote!(#krate::spec::ir::Truncation::Exact),
+                Truncation::Degree(n) => quote!(#krate::spec::ir::Truncation::Degree(#n)),
+            };
+            let code = phases_code(t, krate);
+            quote!(#pattern => #code)
+        })
+        .collect();
+    quote! {
+        #[inline(always)]
+        fn #name(x: f64) -> #krate::characteristic::Factors {
+            #krate::characteristic::Factors::of(#model, |t| match t {
+                #(#arms,)*
+                _ => ::std::unreachable!("a truncation {} does not use", #model),
+            })
+        }
+    }
+}
+
+fn weight_field(w: Weight, derivative: bool) -> syn::Ident {
+    let name = match w {
+        Weight::Uu => "uu",
+        Weight::Ut => "ut",
+        Weight::Bar => "bar",
+        Weight::Bbar => "bbar",
     };
-    let n = map.len();
+    if derivative {
+        format_ident!("d_{}", name)
+    } else {
+        format_ident!("{}", name)
+    }
+}
+
+fn block_field(b: BlockKind) -> syn::Ident {
+    format_ident!(
+        "{}",
+        match b {
+            BlockKind::K => "k",
+            BlockKind::KHat => "k_hat",
+            BlockKind::KBar => "k_bar",
+            BlockKind::KBbar => "k_bbar",
+        }
+    )
+}
+
+/// The sum of an entry's terms: per contact `±w·block[(a, b)] + …`, times r_k for a gradient.
+fn entry_code(e: &Entry, deriv: Option<usize>) -> TokenStream {
+    let mut groups: Vec<(usize, Vec<TokenStream>)> = Vec::new();
+    for t in &e.terms {
+        let term = &MATRIX_TERMS[t.term];
+        let cg = format_ident!("c{}", t.contact);
+        let fg = format_ident!("f{}", t.contact);
+        let wf = weight_field(term.weight, deriv.is_some());
+        let bf = block_field(term.block);
+        let (a, b) = t.at;
+        let code = if term.sign < 0.0 {
+            quote!(-#fg.#wf * #cg.#bf[(#a, #b)])
+        } else {
+            quote!(#fg.#wf * #cg.#bf[(#a, #b)])
+        };
+        match groups.last_mut() {
+            Some((g, v)) if *g == t.contact => v.push(code),
+            _ => groups.push((t.contact, vec![code])),
+        }
+    }
+    let terms: Vec<TokenStream> = groups
+        .into_iter()
+        .map(|(g, t)| {
+            let cg = format_ident!("c{}", g);
+            let sum = quote!(#(#t)+*);
+            match deriv {
+                Some(k) => quote!(#cg.r[#k] * (#sum)),
+                None => sum,
+            }
+        })
+        .collect();
+    quote!(#(#terms)+*)
+}
+
+/// Straight-line accumulation of R(ξ) and ∂R/∂ξ over the kept DOFs: the IR's structurally
+/// non-zero entries only.
+fn accumulate_fn(ir: &Ir, krate: &syn::Path) -> TokenStream {
+    let n = ir.dofs.len();
     let mut prelude = Vec::new();
-    for (g, c) in p.contacts.iter().enumerate() {
+    for (g, c) in ir.contacts.iter().enumerate() {
         let cg = format_ident!("c{}", g);
         let xg = format_ident!("x{}", g);
         let fg = format_ident!("f{}", g);
@@ -193,122 +283,46 @@ fn accumulate_fn(p: &Packing, blocks: &[ContactBlocks]) -> TokenStream {
             let #fg = f(#xg);
         });
     }
-    // Entry (i, j): list of (contact, weight field, matrix expression).
-    let entry = |i: usize, j: usize, deriv: Option<usize>| -> TokenStream {
-        let (gi, gj) = (map[i], map[j]);
-        let mut terms = Vec::new();
-        for (g, b) in blocks.iter().enumerate() {
-            if let Some(k) = deriv
-                && p.contacts[g].r[k].is_zero()
-            {
-                continue;
+    let fill = |entries: &[Entry], deriv: Option<usize>, target: TokenStream| -> TokenStream {
+        let stmts = entries.iter().map(|e| {
+            let (i, j) = (e.row, e.col);
+            let v = entry_code(e, deriv);
+            if i == j {
+                quote!(#target[(#i, #j)] = #v;)
+            } else {
+                quote!({ let v = #v; #target[(#i, #j)] = v; #target[(#j, #i)] = v; })
             }
-            let cg = format_ident!("c{}", g);
-            let fg = format_ident!("f{}", g);
-            let w = |name: &str| {
-                let field = if deriv.is_some() {
-                    format_ident!("d_{}", name)
-                } else {
-                    format_ident!("{}", name)
-                };
-                quote!(#fg.#field)
-            };
-            let mut t: Vec<TokenStream> = Vec::new();
-            match (gi >= 3, gj >= 3) {
-                (false, false) => {
-                    if !b.k[gi][gj].is_zero() {
-                        let wf = w("uu");
-                        t.push(quote!(#wf * #cg.k[(#gi, #gj)]));
-                    }
-                }
-                (false, true) => {
-                    let jj = gj - 3;
-                    if !b.k_hat[gi][jj].is_zero() {
-                        let wf = w("ut");
-                        t.push(quote!(-#wf * #cg.k_hat[(#gi, #jj)]));
-                    }
-                }
-                (true, false) => {
-                    let ii = gi - 3;
-                    if !b.k_hat[gj][ii].is_zero() {
-                        let wf = w("ut");
-                        t.push(quote!(-#wf * #cg.k_hat[(#gj, #ii)]));
-                    }
-                }
-                (true, true) => {
-                    let (ii, jj) = (gi - 3, gj - 3);
-                    if !b.k_bar[ii][jj].is_zero() {
-                        let wf = w("bar");
-                        t.push(quote!(#wf * #cg.k_bar[(#ii, #jj)]));
-                    }
-                    if !b.k_bbar[ii][jj].is_zero() {
-                        let wf = w("bbar");
-                        t.push(quote!(#wf * #cg.k_bbar[(#ii, #jj)]));
-                    }
-                }
-            }
-            if t.is_empty() {
-                continue;
-            }
-            let sum = quote!(#(#t)+*);
-            terms.push(match deriv {
-                Some(k) => quote!(#cg.r[#k] * (#sum)),
-                None => sum,
-            });
-        }
-        if terms.is_empty() {
-            TokenStream::new()
-        } else {
-            quote!(#(#terms)+*)
-        }
-    };
-    let fill = |deriv: Option<usize>, target: TokenStream| -> TokenStream {
-        let mut stmts = Vec::new();
-        for i in 0..n {
-            for j in i..n {
-                let e = entry(i, j, deriv);
-                if e.is_empty() {
-                    continue;
-                }
-                if i == j {
-                    stmts.push(quote!(#target[(#i, #j)] = #e;));
-                } else {
-                    stmts.push(
-                        quote!({ let v = #e; #target[(#i, #j)] = v; #target[(#j, #i)] = v; }),
-                    );
-                }
-            }
-        }
+        });
         quote!(#(#stmts)*)
     };
-    let main = fill(None, quote!(r));
-    let g0 = fill(Some(0), quote!(grad[0]));
-    let g1 = fill(Some(1), quote!(grad[1]));
-    let g2 = fill(Some(2), quote!(grad[2]));
+    let main = fill(&ir.matrix, None, quote!(r));
+    let g0 = fill(&ir.gradient[0], Some(0), quote!(grad[0]));
+    let g1 = fill(&ir.gradient[1], Some(1), quote!(grad[1]));
+    let g2 = fill(&ir.gradient[2], Some(2), quote!(grad[2]));
     quote! {
         #[inline(always)]
-        fn __accumulate<F: Fn(f64) -> ::continuumnize::characteristic::Factors>(
-            d: &::continuumnize::Discrete,
-            xi: &::continuumnize::nalgebra::Vector3<f64>,
+        fn __accumulate<F: Fn(f64) -> #krate::characteristic::Factors>(
+            d: &#krate::Discrete,
+            xi: &#krate::nalgebra::Vector3<f64>,
             want_grad: bool,
             f: F,
-        ) -> ::continuumnize::Assembly<#n> {
+        ) -> #krate::Assembly<#n> {
             #(#prelude)*
-            let mut r = ::continuumnize::nalgebra::SMatrix::<f64, #n, #n>::zeros();
+            let mut r = #krate::nalgebra::SMatrix::<f64, #n, #n>::zeros();
             #main
-            let mut grad = [::continuumnize::nalgebra::SMatrix::<f64, #n, #n>::zeros(); 3];
+            let mut grad = [#krate::nalgebra::SMatrix::<f64, #n, #n>::zeros(); 3];
             if want_grad {
                 #g0
                 #g1
                 #g2
             }
-            ::continuumnize::Assembly { r, grad }
+            #krate::Assembly { r, grad }
         }
     }
 }
 
 /// The rustdoc lines listing the non-zero tensor components as formulas.
-fn tensor_docs(p: &Packing) -> Vec<String> {
+fn tensor_docs(p: &Description, ir: &Ir) -> Vec<String> {
     let mut lines = vec![
         String::new(),
         "# Continuum tensors (Eq. 7, corrected)".to_string(),
@@ -323,7 +337,7 @@ fn tensor_docs(p: &Packing) -> Vec<String> {
         ),
         String::new(),
     ];
-    for c in expand::tensors(p) {
+    for c in &ir.tensors {
         lines.push(format!("- `{}` = `{}`", c.label(), c.formula));
     }
     lines.push(String::new());
@@ -334,17 +348,19 @@ fn tensor_docs(p: &Packing) -> Vec<String> {
     lines
 }
 
-/// The whole expansion for a validated packing.
-pub fn expand(input: &crate::parse::Input, p: &Packing) -> TokenStream {
+/// The whole expansion for a validated description.
+pub fn expand(input: &crate::parse::Input, p: &Description) -> TokenStream {
+    let krate = &input.options.krate;
+    let ir = Ir::of(p);
     let attrs = &input.attrs;
     let vis = &input.vis;
     let ident = &input.ident;
-    let raw = raw_code(&input.raw);
-    let docs = tensor_docs(p);
-    let n = p.dim.dofs();
-    let dim = match p.dim {
-        Dim::Two => quote!(::continuumnize::Dim::Two),
-        Dim::Three => quote!(::continuumnize::Dim::Three),
+    let raw = raw_code(&input.raw, krate);
+    let docs = tensor_docs(p, &ir);
+    let n = ir.dofs.len();
+    let dim = match ir.dim {
+        Dim::Two => quote!(#krate::Dim::Two),
+        Dim::Three => quote!(#krate::Dim::Three),
     };
     let bindings: Vec<TokenStream> = p
         .params
@@ -355,29 +371,34 @@ pub fn expand(input: &crate::parse::Input, p: &Packing) -> TokenStream {
             quote!(let #id: f64 = __v[#i];)
         })
         .collect();
-    let blocks: Vec<ContactBlocks> = p.contacts.iter().map(expand::contact_blocks).collect();
-    let volume = poly_code(&expand::volume(p));
-    let inertia = vec_code(&expand::inertia_per_density(p));
-    let contacts: Vec<TokenStream> = p
+    let block = &ir.blocks[0];
+    let volume = poly_code(&block.volume);
+    let inertia = vec_code(&block.inertia_per_density, krate);
+    let contacts: Vec<TokenStream> = ir
         .contacts
         .iter()
-        .zip(&blocks)
-        .map(|(c, b)| {
+        .map(|c| {
             let name = &c.name;
-            let r = vec_code(&c.r);
-            let (k, kh, kb, kbb) = (mat_code(&b.k), mat_code(&b.k_hat), mat_code(&b.k_bar), mat_code(&b.k_bbar));
-            let (n, t, s) = (vec_code(&c.n), vec_code(&c.t), vec_code(&c.s));
-            let area = Poly::int(4).mul(&c.half[0]).mul(&c.half[1]);
-            let (wn, wt) = (poly_code(&area.mul(&Poly::sym("k"))), poly_code(&area.mul(&Poly::sym("h"))));
+            let r = vec_code(&c.r, krate);
+            let b = &c.blocks;
+            let (k, kh, kb, kbb) = (
+                mat_code(&b.k, krate),
+                mat_code(&b.k_hat, krate),
+                mat_code(&b.k_bar, krate),
+                mat_code(&b.k_bbar, krate),
+            );
+            let frame: Vec<TokenStream> = c.frame.iter().map(|d| vec_code(d, krate)).collect();
+            let springs: Vec<TokenStream> = c.springs.iter().map(poly_code).collect();
             quote! {
-                ::continuumnize::ContactBlocks {
+                #krate::ContactBlocks {
                     name: ::std::string::String::from(#name), r: #r, k: #k, k_hat: #kh, k_bar: #kb, k_bbar: #kbb,
-                    frame: [#n, #t, #s], springs: [#wn, #wt, #wt],
+                    frame: [#(#frame),*], springs: [#(#springs),*],
                 }
             }
         })
         .collect();
-    let tensor_values: Vec<TokenStream> = expand::tensors(p)
+    let tensor_values: Vec<TokenStream> = ir
+        .tensors
         .iter()
         .map(|c| {
             let t = match c.tensor {
@@ -388,24 +409,33 @@ pub fn expand(input: &crate::parse::Input, p: &Packing) -> TokenStream {
             };
             let idx = &c.indices;
             let v = poly_code(&c.formula);
-            quote!(::continuumnize::TensorValue { tensor: ::continuumnize::Tensor::#t, indices: ::std::vec![#(#idx),*], value: #v })
+            quote!(#krate::TensorValue { tensor: #krate::Tensor::#t, indices: ::std::vec![#(#idx),*], value: #v })
         })
         .collect();
-    let accumulate = accumulate_fn(p, &blocks);
+    let accumulate = accumulate_fn(&ir, krate);
     let orders = &p.orders;
-    let order_fns: Vec<TokenStream> = orders.iter().map(|&o| order_factor_fn(o)).collect();
-    let order_arms: Vec<TokenStream> = orders
+    let factor_fns: Vec<TokenStream> = ir.models.iter().map(|&m| factor_fn(m, krate)).collect();
+    let model_arms: Vec<TokenStream> = ir
+        .models
         .iter()
-        .map(|&o| {
-            let f = format_ident!("__factors_order_{}", o);
-            quote!(::continuumnize::Model::Order(#o) => Self::__accumulate(d, xi, grad, Self::#f))
+        .map(|&m| {
+            let f = factor_fn_name(m);
+            let pattern = model_code(m, krate);
+            quote!(#pattern => Self::__accumulate(d, xi, grad, Self::#f))
         })
         .collect();
-    let (assemble_mine, assemble_other) = match p.dim {
+    let (assemble_mine, assemble_other) = match ir.dim {
         Dim::Two => (format_ident!("assemble2"), format_ident!("assemble3")),
         Dim::Three => (format_ident!("assemble3"), format_ident!("assemble2")),
     };
     let other_n = if n == 3 { 6usize } else { 3usize };
+    let closed_forms = input.options.closed_forms.as_ref().map(|e| {
+        quote! {
+            fn closed_forms(&self) -> ::std::option::Option<&dyn #krate::closed_forms::ClosedForms> {
+                ::std::option::Option::Some(&#e)
+            }
+        }
+    });
     quote! {
         #(#attrs)*
         #(#[doc = #docs])*
@@ -414,55 +444,36 @@ pub fn expand(input: &crate::parse::Input, p: &Packing) -> TokenStream {
 
         impl #ident {
             /// The description as declared (validated at compile time; rebuilt once at run time).
-            pub fn raw() -> ::continuumnize::spec::RawPacking {
+            pub fn raw() -> #krate::spec::RawDescription {
                 #raw
             }
 
-            fn __description() -> &'static ::continuumnize::spec::Packing {
-                static DESC: ::std::sync::OnceLock<::continuumnize::spec::Packing> = ::std::sync::OnceLock::new();
+            fn __description() -> &'static #krate::spec::Description {
+                static DESC: ::std::sync::OnceLock<#krate::spec::Description> = ::std::sync::OnceLock::new();
                 DESC.get_or_init(|| {
-                    ::continuumnize::spec::validate(&Self::raw()).expect("validated by packing! at compile time")
+                    #krate::spec::validate(&Self::raw()).expect("validated by packing! at compile time")
                 })
             }
 
-            #[inline(always)]
-            fn __factors_isc(x: f64) -> ::continuumnize::characteristic::Factors {
-                let (s, c) = x.sin_cos();
-                let s2 = 2.0 * s * c;
-                let c2 = c * c - s * s;
-                ::continuumnize::characteristic::Factors {
-                    uu: 4.0 * s * s, ut: 2.0 * s2, bar: 4.0 * c * c, bbar: 4.0 * s * s,
-                    d_uu: 4.0 * s2, d_ut: 4.0 * c2, d_bar: -4.0 * s2, d_bbar: 4.0 * s2,
-                }
-            }
-
-            #[inline(always)]
-            fn __factors_oc(x: f64) -> ::continuumnize::characteristic::Factors {
-                ::continuumnize::characteristic::Factors {
-                    uu: 4.0 * x * x, ut: 4.0 * x, bar: 4.0, bbar: 4.0 * x * x,
-                    d_uu: 8.0 * x, d_ut: 4.0, d_bar: 0.0, d_bbar: 8.0 * x,
-                }
-            }
-
-            #(#order_fns)*
+            #(#factor_fns)*
 
             #accumulate
         }
 
-        impl ::continuumnize::Packing for #ident {
-            fn description(&self) -> &::continuumnize::spec::Packing {
+        impl #krate::Packing for #ident {
+            fn description(&self) -> &#krate::spec::Description {
                 Self::__description()
             }
 
             #[allow(unused_variables, clippy::all)]
-            fn discrete(&self, __params: &::continuumnize::Params, __material: &::continuumnize::Material) -> ::continuumnize::Discrete {
+            fn discrete(&self, __params: &#krate::Params, __material: &#krate::Material) -> #krate::Discrete {
                 let __v = __params.values();
                 #(#bindings)*
                 let k = __material.k;
                 let h = __material.h;
                 let __volume: f64 = #volume;
                 let __mass = __material.rho * __volume;
-                ::continuumnize::Discrete {
+                #krate::Discrete {
                     dim: #dim,
                     volume: __volume,
                     mass: __mass,
@@ -472,7 +483,7 @@ pub fn expand(input: &crate::parse::Input, p: &Packing) -> TokenStream {
             }
 
             #[allow(unused_variables, clippy::all)]
-            fn tensor_values(&self, __params: &::continuumnize::Params, __material: &::continuumnize::Material) -> ::std::vec::Vec<::continuumnize::TensorValue> {
+            fn tensor_values(&self, __params: &#krate::Params, __material: &#krate::Material) -> ::std::vec::Vec<#krate::TensorValue> {
                 let __v = __params.values();
                 #(#bindings)*
                 let k = __material.k;
@@ -480,16 +491,14 @@ pub fn expand(input: &crate::parse::Input, p: &Packing) -> TokenStream {
                 ::std::vec![#(#tensor_values),*]
             }
 
-            fn specialised(&self) -> ::std::option::Option<&dyn ::continuumnize::Specialised> {
+            fn specialised(&self) -> ::std::option::Option<&dyn #krate::Specialised> {
                 ::std::option::Option::Some(self)
             }
 
-            fn is_generated(&self) -> bool {
-                true
-            }
+            #closed_forms
         }
 
-        impl ::continuumnize::Specialised for #ident {
+        impl #krate::Specialised for #ident {
             fn orders(&self) -> &'static [u32] {
                 &[#(#orders),*]
             }
@@ -497,27 +506,25 @@ pub fn expand(input: &crate::parse::Input, p: &Packing) -> TokenStream {
             #[allow(clippy::all)]
             fn #assemble_mine(
                 &self,
-                d: &::continuumnize::Discrete,
-                model: ::continuumnize::Model,
-                xi: &::continuumnize::nalgebra::Vector3<f64>,
+                d: &#krate::Discrete,
+                model: #krate::Model,
+                xi: &#krate::nalgebra::Vector3<f64>,
                 grad: bool,
-            ) -> ::std::option::Option<::continuumnize::Assembly<#n>> {
+            ) -> ::std::option::Option<#krate::Assembly<#n>> {
                 // One monomorphised accumulation per model: each factor function inlines.
                 ::std::option::Option::Some(match model {
-                    ::continuumnize::Model::Isc => Self::__accumulate(d, xi, grad, Self::__factors_isc),
-                    ::continuumnize::Model::Oc => Self::__accumulate(d, xi, grad, Self::__factors_oc),
-                    #(#order_arms,)*
+                    #(#model_arms,)*
                     _ => return ::std::option::Option::None,
                 })
             }
 
             fn #assemble_other(
                 &self,
-                _d: &::continuumnize::Discrete,
-                _model: ::continuumnize::Model,
-                _xi: &::continuumnize::nalgebra::Vector3<f64>,
+                _d: &#krate::Discrete,
+                _model: #krate::Model,
+                _xi: &#krate::nalgebra::Vector3<f64>,
                 _grad: bool,
-            ) -> ::std::option::Option<::continuumnize::Assembly<#other_n>> {
+            ) -> ::std::option::Option<#krate::Assembly<#other_n>> {
                 ::std::option::Option::None
             }
         }

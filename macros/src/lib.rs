@@ -3,7 +3,7 @@
 //! straight-line code for its stiffness blocks, continuum tensors and characteristic matrices.
 //!
 //! Stages: parse (tokens → the shared raw description) → validate (the shared rules of
-//! `continuumnize-spec`) → expand exactly (symbolic) → emit (`quote!`).
+//! `continuumnize-spec`) → lower to the spec's IR (exact, symbolic) → print it (`quote!`).
 
 mod emit;
 mod parse;
@@ -11,12 +11,29 @@ mod parse;
 use proc_macro::TokenStream;
 
 /// Declares a packing type; see the crate documentation of `continuumnize` for the syntax.
+///
+/// Options go in an attribute on the type, `#[packing(...)]`, as serde's `#[serde(crate = …)]`:
+///
+/// - `crate = path`: the path that names the runtime in the emitted code (default
+///   `::continuumnize`, the facade). A crate that depends on `continuumnize-runtime` directly
+///   writes `#[packing(crate = ::continuumnize_runtime)]`; a crate that re-exports the runtime
+///   under another name gives that path.
+/// - `closed_forms = EXPR`: a constant expression (a unit struct, say) of a type implementing
+///   `closed_forms::ClosedForms`; `Packing::closed_forms` returns it.
+///
+/// ```ignore
+/// continuumnize_macros::packing! {
+///     /// Stack bond.
+///     #[packing(crate = ::continuumnize_runtime, closed_forms = StackBondForms)]
+///     pub StackBond { dim: 2, params: { a1 = 0.03, a2 = 0.015, b = 0.02 }, /* … */ }
+/// }
+/// ```
 #[proc_macro]
 pub fn packing(input: TokenStream) -> TokenStream {
     let input = syn::parse_macro_input!(input as parse::Input);
     match continuumnize_spec::validate(&input.raw) {
         Ok(p) => emit::expand(&input, &p).into(),
-        Err(continuumnize_spec::Problems(problems)) => {
+        Err(continuumnize_spec::Violations(problems)) => {
             let mut errors = problems.iter().map(|pr| {
                 let tokens = input.spans.tokens(&pr.place);
                 syn::Error::new_spanned(tokens, format!("{}: {}", pr.place, pr.message))

@@ -1,7 +1,7 @@
 //! Parse stage: `packing!` tokens → the shared raw description, plus where each place was
 //! written, so that validation problems point at the user's tokens.
 
-use continuumnize_spec::{Field, Place, RawContact, RawPacking};
+use continuumnize_spec::{FieldName as Field, Place, RawContact, RawDescription};
 use proc_macro2::{Span, TokenStream, TokenTree};
 use quote::ToTokens;
 use syn::parse::{Parse, ParseStream};
@@ -11,14 +11,16 @@ use syn::{
 
 /// The macro input: attributes, visibility, type name and the raw description.
 pub struct Input {
-    /// Outer attributes (doc comments) of the type.
+    /// Outer attributes (doc comments) of the type, without `#[packing(...)]`.
     pub attrs: Vec<Attribute>,
+    /// Options from `#[packing(...)]`.
+    pub options: Options,
     /// `pub`, `pub(crate)`, …
     pub vis: Visibility,
     /// The generated type's name.
     pub ident: Ident,
     /// The description as written.
-    pub raw: RawPacking,
+    pub raw: RawDescription,
     /// Where each place was written.
     pub spans: SpanTable,
 }
@@ -108,9 +110,47 @@ fn expr_list(
     Ok((components(inner)?, whole))
 }
 
+/// Options of the expansion, from `#[packing(crate = path, closed_forms = expr)]`.
+pub struct Options {
+    /// The path that names the runtime in the emitted code (default `::continuumnize`).
+    pub krate: syn::Path,
+    /// A constant expression implementing `ClosedForms`, returned by `Packing::closed_forms`.
+    pub closed_forms: Option<syn::Expr>,
+}
+
+impl Options {
+    fn from_attrs(attrs: &mut Vec<Attribute>) -> syn::Result<Self> {
+        let mut options = Options {
+            krate: syn::parse_quote!(::continuumnize),
+            closed_forms: None,
+        };
+        let mut rest = Vec::new();
+        for attr in attrs.drain(..) {
+            if !attr.path().is_ident("packing") {
+                rest.push(attr);
+                continue;
+            }
+            attr.parse_nested_meta(|meta| {
+                if meta.path.is_ident("crate") {
+                    options.krate = meta.value()?.parse()?;
+                    Ok(())
+                } else if meta.path.is_ident("closed_forms") {
+                    options.closed_forms = Some(meta.value()?.parse()?);
+                    Ok(())
+                } else {
+                    Err(meta.error("unknown packing option: expected `crate` or `closed_forms`"))
+                }
+            })?;
+        }
+        *attrs = rest;
+        Ok(options)
+    }
+}
+
 impl Parse for Input {
     fn parse(input: ParseStream) -> syn::Result<Self> {
-        let attrs = input.call(Attribute::parse_outer)?;
+        let mut attrs = input.call(Attribute::parse_outer)?;
+        let options = Options::from_attrs(&mut attrs)?;
         let vis: Visibility = input.parse()?;
         let ident: Ident = input.parse()?;
         let body;
@@ -119,9 +159,9 @@ impl Parse for Input {
             body: Some(ident.to_token_stream()),
             ..SpanTable::default()
         };
-        let mut raw = RawPacking {
+        let mut raw = RawDescription {
             name: kebab(&ident.to_string()),
-            ..RawPacking::default()
+            ..RawDescription::default()
         };
         let mut seen: Vec<String> = Vec::new();
         while !body.is_empty() {
@@ -312,6 +352,7 @@ impl Parse for Input {
         }
         Ok(Input {
             attrs,
+            options,
             vis,
             ident,
             raw,

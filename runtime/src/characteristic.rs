@@ -12,73 +12,119 @@
 //! replaces cos 2x, sin 2x by their Taylor polynomials C_N, S_N of degree ≤ N: f_uu = f_bbar =
 //! 2(1 − C_N), f_uθ = 2 S_N, f_bar = 2(1 + C_N). SOC is order 2; OC is SOC with f_bar = 4.
 //! A mode Y of R is the mode X = P Y of H: rotations carry a factor i.
+//!
+//! These rules (the contact terms, the weights as phases, each model's truncation, the Taylor
+//! terms) are data in `continuumnize_spec::ir`; this module interprets them numerically, and
+//! `packing!` prints the same data as specialised code.
 
-use crate::packing::{Discrete, dof_map};
-use nalgebra::{SMatrix, Vector3};
-use std::fmt;
-use std::str::FromStr;
+use crate::packing::{ContactBlocks, Discrete, dof_map};
+use continuumnize_spec::ir::{
+    BlockKind, MATRIX_TERMS, MatrixTerm, Phase, TaylorSum, Truncation, Weight, taylor_term,
+};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 
-/// A continuum model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Model {
-    /// Original continuumnization (Hori et al.): SOC with θ⁺ + 2θ + θ⁻ taken as 4θ.
-    Oc,
-    /// Taylor order N (even); SOC is order 2.
-    Order(u32),
-    /// Infinite series: the exact Bloch symbol of the lattice.
-    Isc,
+pub use continuumnize_spec::ir::{MAX_ORDER, Model, ModelError};
+
+/// The phase functions of y = 2ξ·r under one truncation (see [`Phase`]), each to full
+/// relative accuracy.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Phases {
+    /// 1 − C(y).
+    pub one_minus_cos: f64,
+    /// 1 + C(y).
+    pub one_plus_cos: f64,
+    /// S(y).
+    pub sin: f64,
+    /// dS/dy.
+    pub cos: f64,
 }
 
-/// The highest Taylor order accepted.
-pub const MAX_ORDER: u32 = 400;
-
-impl Model {
-    /// Second-order continuumnization.
-    pub const SOC: Model = Model::Order(2);
-
-    /// Whether the model is positive semi-definite by construction (ISC and OC).
-    pub fn is_psd(self) -> bool {
-        matches!(self, Model::Isc | Model::Oc)
-    }
-}
-
-impl fmt::Display for Model {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Model::Oc => write!(f, "oc"),
-            Model::Order(2) => write!(f, "soc"),
-            Model::Order(n) => write!(f, "order:{n}"),
-            Model::Isc => write!(f, "isc"),
+impl Phases {
+    /// The value of one phase.
+    #[inline(always)]
+    pub fn get(&self, phase: Phase) -> f64 {
+        match phase {
+            Phase::OneMinusCos => self.one_minus_cos,
+            Phase::OnePlusCos => self.one_plus_cos,
+            Phase::Sin => self.sin,
+            Phase::Cos => self.cos,
         }
     }
-}
 
-/// Why a model name is not understood.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown model `{0}`: use isc, soc, oc or order:N with N even, 0 ≤ N ≤ {MAX_ORDER}")]
-pub struct ModelError(pub String);
+    /// The trigonometric phases at x = ξ·r: 1 − cos 2x = 2 sin²x and 1 + cos 2x = 2 cos²x,
+    /// so that neither cancels.
+    #[inline(always)]
+    pub fn exact(x: f64) -> Self {
+        let (s, c) = x.sin_cos();
+        Phases {
+            one_minus_cos: 2.0 * s * s,
+            one_plus_cos: 2.0 * c * c,
+            sin: 2.0 * s * c,
+            cos: c * c - s * s,
+        }
+    }
 
-impl FromStr for Model {
-    type Err = ModelError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let t = s.trim().to_ascii_lowercase();
-        match t.as_str() {
-            "isc" => Ok(Model::Isc),
-            "soc" => Ok(Model::SOC),
-            "oc" => Ok(Model::Oc),
-            _ => {
-                let n = t
-                    .strip_prefix("order:")
-                    .and_then(|n| n.parse::<u32>().ok())
-                    .filter(|n| n % 2 == 0 && *n <= MAX_ORDER)
-                    .ok_or_else(|| ModelError(s.to_string()))?;
-                Ok(Model::Order(n))
+    /// The phases of degree ≤ n from the Taylor sums 1 − C_n, S_n and 1 − C_{n−2} (as
+    /// [`taylor`] returns them, or as specialised code evaluates them).
+    #[inline(always)]
+    pub fn from_taylor_sums(
+        n: u32,
+        one_minus_cos: f64,
+        sin: f64,
+        one_minus_cos_lower: f64,
+    ) -> Self {
+        Phases {
+            one_minus_cos,
+            one_plus_cos: 2.0 - one_minus_cos,
+            sin,
+            // dS_n/dy = C_{n−1} = C_{n−2} for even n; S_0 = 0 has no derivative.
+            cos: if n == 0 {
+                0.0
+            } else {
+                1.0 - one_minus_cos_lower
+            },
+        }
+    }
+
+    /// The phases at x = ξ·r under a truncation.
+    #[inline]
+    pub fn at(x: f64, truncation: Truncation) -> Self {
+        match truncation {
+            Truncation::Exact => Phases::exact(x),
+            Truncation::Degree(n) => {
+                let (omc, s, lower) = taylor(2.0 * x, n);
+                Phases::from_taylor_sums(n, omc, s, lower)
             }
         }
     }
 }
 
-/// The per-contact trigonometric factors at x = ξ·r and their derivatives d/dx.
+/// Taylor sums at y of degree ≤ n: (1 − C_n(y), S_n(y), 1 − C_{n−2}(y)), over the terms of
+/// [`taylor_term`] by their recurrence (no factorials or powers: no overflow before the true
+/// value overflows, no cancellation at small y).
+pub fn taylor(y: f64, n: u32) -> (f64, f64, f64) {
+    let mut one_minus_c = 0.0;
+    let mut one_minus_c_lower = 0.0;
+    let mut s = 0.0;
+    let mut term = 1.0; // y^m / m!
+    for m in 1..=n {
+        let t = taylor_term(m);
+        term *= y * t.step.0 as f64 / t.step.1 as f64;
+        let signed = if t.negative { -term } else { term };
+        match t.sum {
+            TaylorSum::Sin => s += signed,
+            TaylorSum::OneMinusCos => {
+                one_minus_c += signed;
+                if m + 2 <= n {
+                    one_minus_c_lower += signed;
+                }
+            }
+        }
+    }
+    (one_minus_c, s, one_minus_c_lower)
+}
+
+/// The per-contact phase weights at x = ξ·r and their derivatives d/dx.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Factors {
     /// Multiplies K in R_uu.
@@ -99,77 +145,64 @@ pub struct Factors {
     pub d_bbar: f64,
 }
 
-/// Taylor sums at y of degree ≤ n: (1 − C_n(y), S_n(y), 1 − C_{n−2}(y)), by term recurrence
-/// (no factorials or powers: no overflow before the true value overflows, no cancellation at
-/// small y).
-pub fn taylor(y: f64, n: u32) -> (f64, f64, f64) {
-    let mut one_minus_c = 0.0;
-    let mut one_minus_c_lower = 0.0;
-    let mut s = 0.0;
-    let mut term = 1.0; // y^m / m!
-    for m in 1..=n {
-        term *= y / m as f64;
-        match m % 4 {
-            1 => s += term,
-            2 => {
-                one_minus_c += term;
-                if m + 2 <= n {
-                    one_minus_c_lower += term;
-                }
-            }
-            3 => s -= term,
-            _ => {
-                one_minus_c -= term;
-                if m + 2 <= n {
-                    one_minus_c_lower -= term;
-                }
-            }
+impl Factors {
+    /// The weights of a model from its phases (`phases(t)` at this contact's x under each
+    /// truncation the model uses), by the IR's weight rules and the model's truncation.
+    #[inline(always)]
+    pub fn of(model: Model, phases: impl Fn(Truncation) -> Phases) -> Factors {
+        let main = model.truncation(Weight::Uu);
+        let at_main = phases(main);
+        let weight = |w: Weight| -> (f64, f64) {
+            let t = model.truncation(w);
+            let p = if t == main { at_main } else { phases(t) };
+            let r = w.rule();
+            (
+                r.scale * p.get(r.phase),
+                r.scale * (r.derivative_scale * p.get(r.derivative_phase)),
+            )
+        };
+        let (uu, d_uu) = weight(Weight::Uu);
+        let (ut, d_ut) = weight(Weight::Ut);
+        let (bar, d_bar) = weight(Weight::Bar);
+        let (bbar, d_bbar) = weight(Weight::Bbar);
+        Factors {
+            uu,
+            ut,
+            bar,
+            bbar,
+            d_uu,
+            d_ut,
+            d_bar,
+            d_bbar,
         }
     }
-    (one_minus_c, s, one_minus_c_lower)
+
+    /// One weight.
+    #[inline(always)]
+    pub fn weight(&self, w: Weight) -> f64 {
+        match w {
+            Weight::Uu => self.uu,
+            Weight::Ut => self.ut,
+            Weight::Bar => self.bar,
+            Weight::Bbar => self.bbar,
+        }
+    }
+
+    /// One weight's derivative d/dx.
+    #[inline(always)]
+    pub fn derivative(&self, w: Weight) -> f64 {
+        match w {
+            Weight::Uu => self.d_uu,
+            Weight::Ut => self.d_ut,
+            Weight::Bar => self.d_bar,
+            Weight::Bbar => self.d_bbar,
+        }
+    }
 }
 
 /// The factors of a model at x = ξ·r.
 pub fn factors(model: Model, x: f64) -> Factors {
-    match model {
-        Model::Isc => {
-            let (s, c) = x.sin_cos();
-            let (s2, c2) = (2.0 * s * c, c * c - s * s);
-            Factors {
-                uu: 4.0 * s * s,
-                ut: 2.0 * s2,
-                bar: 4.0 * c * c,
-                bbar: 4.0 * s * s,
-                d_uu: 4.0 * s2,
-                d_ut: 4.0 * c2,
-                d_bar: -4.0 * s2,
-                d_bbar: 4.0 * s2,
-            }
-        }
-        Model::Order(n) => {
-            let (omc, s, omc_lower) = taylor(2.0 * x, n);
-            Factors {
-                uu: 2.0 * omc,
-                ut: 2.0 * s,
-                bar: 2.0 * (2.0 - omc),
-                bbar: 2.0 * omc,
-                d_uu: 4.0 * s,
-                d_ut: if n == 0 { 0.0 } else { 4.0 * (1.0 - omc_lower) },
-                d_bar: -4.0 * s,
-                d_bbar: 4.0 * s,
-            }
-        }
-        Model::Oc => Factors {
-            uu: 4.0 * x * x,
-            ut: 4.0 * x,
-            bar: 4.0,
-            bbar: 4.0 * x * x,
-            d_uu: 8.0 * x,
-            d_ut: 4.0,
-            d_bar: 0.0,
-            d_bbar: 8.0 * x,
-        },
-    }
+    Factors::of(model, |t| Phases::at(x, t))
 }
 
 /// The characteristic matrix R(ξ) (N×N over the kept DOFs) and, if asked, ∂R/∂ξ_k.
@@ -181,30 +214,35 @@ pub struct Assembly<const N: usize> {
     pub grad: [SMatrix<f64, N, N>; 3],
 }
 
-/// Adds `w · M` restricted to the kept DOFs into the (row-block, column-block) of `out`.
+fn block_of(c: &ContactBlocks, kind: BlockKind) -> &Matrix3<f64> {
+    match kind {
+        BlockKind::K => &c.k,
+        BlockKind::KHat => &c.k_hat,
+        BlockKind::KBar => &c.k_bar,
+        BlockKind::KBbar => &c.k_bbar,
+    }
+}
+
+/// Adds `w · block` of one matrix term, restricted to the kept DOFs, into `out`.
 #[inline]
-fn add_block<const N: usize>(
+fn add_term<const N: usize>(
     out: &mut SMatrix<f64, N, N>,
     map: &[usize],
-    rows_rot: bool,
-    cols_rot: bool,
+    term: &MatrixTerm,
     w: f64,
-    m: &nalgebra::Matrix3<f64>,
+    m: &Matrix3<f64>,
 ) {
     for (i, &gi) in map.iter().enumerate() {
-        if (gi >= 3) != rows_rot {
-            continue;
-        }
         for (j, &gj) in map.iter().enumerate() {
-            if (gj >= 3) != cols_rot {
-                continue;
+            if term.applies(gi, gj) {
+                out[(i, j)] += w * m[term.block_index(gi, gj)];
             }
-            out[(i, j)] += w * m[(gi % 3, gj % 3)];
         }
     }
 }
 
-/// The generic (interpreted) assembly of R(ξ) for any model and packing.
+/// The generic (interpreted) assembly of R(ξ) for any model and packing: every contact term
+/// of the IR, dense over the kept DOFs.
 pub fn assemble<const N: usize>(
     d: &Discrete,
     model: Model,
@@ -218,26 +256,19 @@ pub fn assemble<const N: usize>(
         grad: [SMatrix::zeros(); 3],
     };
     for c in &d.contacts {
-        let x = xi.dot(&c.r);
-        let f = factors(model, x);
-        let kh_t = c.k_hat.transpose();
-        add_block(&mut out.r, map, false, false, f.uu, &c.k);
-        add_block(&mut out.r, map, false, true, -f.ut, &c.k_hat);
-        add_block(&mut out.r, map, true, false, -f.ut, &kh_t);
-        add_block(&mut out.r, map, true, true, f.bar, &c.k_bar);
-        add_block(&mut out.r, map, true, true, f.bbar, &c.k_bbar);
-        if grad {
-            for k in 0..3 {
-                let rk = c.r[k];
-                if rk == 0.0 {
-                    continue;
+        let f = factors(model, xi.dot(&c.r));
+        for term in &MATRIX_TERMS {
+            let m = block_of(c, term.block);
+            add_term(&mut out.r, map, term, term.sign * f.weight(term.weight), m);
+            if grad {
+                for k in 0..3 {
+                    let rk = c.r[k];
+                    if rk == 0.0 {
+                        continue;
+                    }
+                    let w = term.sign * f.derivative(term.weight) * rk;
+                    add_term(&mut out.grad[k], map, term, w, m);
                 }
-                let g = &mut out.grad[k];
-                add_block(g, map, false, false, f.d_uu * rk, &c.k);
-                add_block(g, map, false, true, -f.d_ut * rk, &c.k_hat);
-                add_block(g, map, true, false, -f.d_ut * rk, &kh_t);
-                add_block(g, map, true, true, f.d_bar * rk, &c.k_bar);
-                add_block(g, map, true, true, f.d_bbar * rk, &c.k_bbar);
             }
         }
     }

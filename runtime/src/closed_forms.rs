@@ -1,5 +1,6 @@
-//! Closed forms of the long-wave properties (DERIVATION.md §6) for the running and stack bonds,
-//! to print beside the computed values and to test against.
+//! Closed forms of long-wave properties (DERIVATION.md §6), to print beside the computed values
+//! and to test against. A packing that has them returns them from `Packing::closed_forms`; the
+//! built-in running and stack bonds do (`continuumnize-packings`).
 
 use crate::packing::{Material, Params};
 
@@ -14,59 +15,20 @@ pub struct Closed {
     pub source: &'static str,
 }
 
-/// The closed forms for a built-in bond by name, if it has them.
-pub fn closed_forms(packing: &str, params: &Params, m: &Material) -> Option<Vec<Closed>> {
-    let (a1, a2) = (params.get("a1")?, params.get("a2")?);
-    let (k, h, rho) = (m.k, m.h, m.rho);
-    let c = |name: &str, value: f64, source| Closed {
-        name: name.to_string(),
-        value,
-        source,
-    };
-    match packing {
-        "running-bond" => {
-            let (eta, gamma) = (h / k, a2 / a1);
-            let alpha =
-                (1.0 + 4.0 * eta * gamma) / (1.0 + 4.0 * eta * gamma + 4.0 * eta * gamma * gamma);
-            let cs = (2.0 * k * a2 * eta * alpha / rho).sqrt();
-            Some(vec![
-                c(
-                    "c_p(0°)",
-                    (k * a2 * (eta + 4.0 * gamma) / (2.0 * rho * gamma * gamma)).sqrt(),
-                    "Table 2",
-                ),
-                c("c_s(0°)", cs, "Table 2"),
-                c("s-mode θ3/(iξ u2) at 0°", alpha, "Table 2, corrected"),
-                c("c_p(90°)", (2.0 * k * a2 / rho).sqrt(), "Table 1"),
-                c("c_s(90°)", cs, "Table 1"),
-                c(
-                    "s-mode θ3/(iξ u1) at 90°",
-                    -(1.0 - alpha),
-                    "Table 1, corrected",
-                ),
-                c(
-                    "ω_spin",
-                    ((3.0 * k * a1 * a1 + 12.0 * h * a1 * a2 + 12.0 * h * a2 * a2)
-                        / (2.0 * rho * a1 * a1 * a2 + 2.0 * rho * a2.powi(3)))
-                    .sqrt(),
-                    "Eq. 8",
-                ),
-            ])
+impl Closed {
+    /// A named value with its source.
+    pub fn new(name: &str, value: f64, source: &'static str) -> Self {
+        Closed {
+            name: name.to_string(),
+            value,
+            source,
         }
-        "stack-bond" => {
-            let cs = (2.0 * h * a1 * a2 / (rho * (a1 + a2))).sqrt();
-            Some(vec![
-                c("c_p(0°)", (2.0 * k * a1 / rho).sqrt(), "DERIVATION §6"),
-                c("c_s(0°)", cs, "DERIVATION §6"),
-                c("c_p(90°)", (2.0 * k * a2 / rho).sqrt(), "DERIVATION §6"),
-                c("c_s(90°)", cs, "DERIVATION §6"),
-                c(
-                    "ω_spin",
-                    (6.0 * h * (a1 + a2) / (rho * (a1 * a1 + a2 * a2))).sqrt(),
-                    "DERIVATION §6",
-                ),
-            ])
-        }
-        _ => None,
     }
+}
+
+/// The closed forms of one packing.
+pub trait ClosedForms: Send + Sync {
+    /// Every closed-form quantity at these parameters and material (`None` if the parameters
+    /// they need are missing).
+    fn evaluate(&self, params: &Params, material: &Material) -> Option<Vec<Closed>>;
 }

@@ -1,13 +1,16 @@
 //! Numeric packings: parameters, material, the evaluated discrete model (contact stiffness
 //! blocks, block mass and inertia), and the `Packing` trait that `packing!` types and the
-//! generic TOML interpreter both implement.
+//! generic TOML interpreter both implement. The interpreter evaluates the description's IR
+//! (`continuumnize_spec::ir`); it derives no formula of its own.
 
-use crate::tensors::TensorValue;
+use crate::closed_forms::ClosedForms;
+use crate::tensors::{TensorValue, Tensors};
 use continuumnize_spec as spec;
 use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
 
 pub use spec::Dim;
+pub use spec::ir::dof_map;
 
 /// Material constants of the contact springs and the blocks.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -70,7 +73,7 @@ pub enum PackingError {
     },
     /// The geometry is invalid at these parameter values.
     #[error("{0}")]
-    Geometry(spec::Problems),
+    Geometry(spec::Violations),
 }
 
 /// Values of a packing's geometric parameters, metres, in declaration order.
@@ -83,7 +86,7 @@ pub struct Params {
 
 impl Params {
     /// The declared defaults.
-    pub fn defaults(desc: &spec::Packing) -> Self {
+    pub fn defaults(desc: &spec::Description) -> Self {
         Params {
             names: desc.params.iter().map(|p| p.name.clone()).collect(),
             values: desc.params.iter().map(|p| p.default).collect(),
@@ -207,18 +210,10 @@ impl Discrete {
     }
 }
 
-/// The global DOF indices kept in a dimension: (u1, u2, θ3) in 2D, all six in 3D.
-pub fn dof_map(dim: Dim) -> &'static [usize] {
-    match dim {
-        Dim::Two => &[0, 1, 5],
-        Dim::Three => &[0, 1, 2, 3, 4, 5],
-    }
-}
-
 /// A packing: either a `packing!` type (specialised code) or an interpreted description.
 pub trait Packing: Send + Sync {
     /// The validated description (names, parameters, contacts as exact formulas).
-    fn description(&self) -> &spec::Packing;
+    fn description(&self) -> &spec::Description;
 
     /// The discrete model at these parameters and material.
     fn discrete(&self, params: &Params, material: &Material) -> Discrete;
@@ -231,9 +226,9 @@ pub trait Packing: Send + Sync {
         None
     }
 
-    /// Whether this is generated code (`packing!`) rather than the generic interpreter.
-    fn is_generated(&self) -> bool {
-        false
+    /// Closed forms of the long-wave properties, if this packing has them.
+    fn closed_forms(&self) -> Option<&dyn ClosedForms> {
+        None
     }
 
     /// The defaults of the description.
@@ -250,7 +245,7 @@ pub trait Packing: Send + Sync {
         material.check()?;
         let problems = spec::check_geometry(self.description(), &params.pairs());
         if !problems.is_empty() {
-            return Err(PackingError::Geometry(spec::Problems(problems)));
+            return Err(PackingError::Geometry(spec::Violations(problems)));
         }
         Ok(self.discrete(params, material))
     }
@@ -259,15 +254,23 @@ pub trait Packing: Send + Sync {
 /// A packing interpreted from its description at run time (every TOML packing).
 #[derive(Clone, Debug)]
 pub struct Interpreted {
-    desc: Arc<spec::Packing>,
+    desc: Arc<spec::Description>,
+    ir: Arc<spec::Ir>,
 }
 
 impl Interpreted {
-    /// Wraps a validated description.
-    pub fn new(desc: spec::Packing) -> Self {
+    /// Wraps a validated description, lowering it to the IR once.
+    pub fn new(desc: spec::Description) -> Self {
+        let ir = spec::Ir::of(&desc);
         Interpreted {
             desc: Arc::new(desc),
+            ir: Arc::new(ir),
         }
+    }
+
+    /// The IR it interprets.
+    pub fn ir(&self) -> &spec::Ir {
+        &self.ir
     }
 }
 
@@ -275,72 +278,48 @@ fn eval3(p: &[spec::Poly; 3], value: &dyn Fn(&str) -> f64) -> Vector3<f64> {
     Vector3::new(p[0].eval(value), p[1].eval(value), p[2].eval(value))
 }
 
-/// The stiffness blocks of one contact from its evaluated geometry (DERIVATION.md §2).
-pub fn contact_blocks(
-    name: &str,
-    r: Vector3<f64>,
-    n: Vector3<f64>,
-    t: Vector3<f64>,
-    s: Vector3<f64>,
-    (bt, bs): (f64, f64),
-    material: &Material,
-) -> ContactBlocks {
-    let (k, h) = (material.k, material.h);
-    let a = 4.0 * bt * bs;
-    let (rn, rt, rs) = (r.cross(&n), r.cross(&t), r.cross(&s));
-    ContactBlocks {
-        name: name.to_string(),
-        r,
-        k: a * (k * n * n.transpose() + h * t * t.transpose() + h * s * s.transpose()),
-        k_hat: a * (k * n * rn.transpose() + h * t * rt.transpose() + h * s * rs.transpose()),
-        k_bar: a * (k * rn * rn.transpose() + h * rt * rt.transpose() + h * rs * rs.transpose()),
-        k_bbar: (4.0 / 3.0)
-            * (h * (bt * bs.powi(3) + bt.powi(3) * bs) * n * n.transpose()
-                + k * bt * bs.powi(3) * t * t.transpose()
-                + k * bt.powi(3) * bs * s * s.transpose()),
-        frame: [n, t, s],
-        springs: [a * k, a * h, a * h],
-    }
+fn eval33(p: &spec::expand::Mat3, value: &dyn Fn(&str) -> f64) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| p[i][j].eval(value))
 }
 
 impl Packing for Interpreted {
-    fn description(&self) -> &spec::Packing {
+    fn description(&self) -> &spec::Description {
         &self.desc
     }
 
     fn discrete(&self, params: &Params, material: &Material) -> Discrete {
-        let value = |n: &str| params.get(n).unwrap_or(f64::NAN);
-        let half = eval3(&self.desc.block, &value);
-        let volume = 8.0 * half.x * half.y * half.z;
-        let mass = material.rho * volume;
-        let sq = half.component_mul(&half);
-        let inertia = mass / 3.0 * Vector3::new(sq.y + sq.z, sq.x + sq.z, sq.x + sq.y);
+        let value = |n: &str| match n {
+            "k" => material.k,
+            "h" => material.h,
+            _ => params.get(n).unwrap_or(f64::NAN),
+        };
+        let block = &self.ir.blocks[0];
+        let volume = block.volume.eval(&value);
         let contacts = self
-            .desc
+            .ir
             .contacts
             .iter()
-            .map(|c| {
-                contact_blocks(
-                    &c.name,
-                    eval3(&c.r, &value),
-                    eval3(&c.n, &value),
-                    eval3(&c.t, &value),
-                    eval3(&c.s, &value),
-                    (c.half[0].eval(&value), c.half[1].eval(&value)),
-                    material,
-                )
+            .map(|c| ContactBlocks {
+                name: c.name.clone(),
+                r: eval3(&c.r, &value),
+                k: eval33(&c.blocks.k, &value),
+                k_hat: eval33(&c.blocks.k_hat, &value),
+                k_bar: eval33(&c.blocks.k_bar, &value),
+                k_bbar: eval33(&c.blocks.k_bbar, &value),
+                frame: c.frame.each_ref().map(|d| eval3(d, &value)),
+                springs: c.springs.each_ref().map(|w| w.eval(&value)),
             })
             .collect();
         Discrete {
-            dim: self.desc.dim,
+            dim: self.ir.dim,
             volume,
-            mass,
-            inertia,
+            mass: material.rho * volume,
+            inertia: material.rho * eval3(&block.inertia_per_density, &value),
             contacts,
         }
     }
 
     fn tensor_values(&self, params: &Params, material: &Material) -> Vec<TensorValue> {
-        crate::tensors::numeric_components(self.description(), &self.discrete(params, material))
+        Tensors::of(&self.discrete(params, material)).components(&self.ir.tensors)
     }
 }

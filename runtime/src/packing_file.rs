@@ -81,7 +81,7 @@ fn texts(v: &[ExprText], place: &str, problems: &mut Vec<String>) -> Vec<String>
 }
 
 /// Parses TOML text into the raw description (no validation yet).
-pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawPacking, PackingFileError> {
+pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawDescription, PackingFileError> {
     let err = |m: String| PackingFileError {
         file: source.to_path_buf(),
         problems: vec![m],
@@ -131,7 +131,7 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawPacking, PackingF
             problems,
         });
     }
-    Ok(spec::RawPacking {
+    Ok(spec::RawDescription {
         name: file.name,
         dim: file.dim,
         open: file.open,
@@ -154,7 +154,7 @@ fn toml_message(e: &toml::de::Error) -> String {
 /// Parses and validates TOML text.
 pub fn from_str(text: &str, source: &Path) -> Result<Interpreted, PackingFileError> {
     let raw = parse_raw(text, source)?;
-    let desc = spec::validate(&raw).map_err(|spec::Problems(ps)| PackingFileError {
+    let desc = spec::validate(&raw).map_err(|spec::Violations(ps)| PackingFileError {
         file: source.to_path_buf(),
         problems: ps.iter().map(|p| p.to_string()).collect(),
     })?;

@@ -1,10 +1,12 @@
 //! Continuum tensors c, q, d, v of Eq. 7 (corrected, DERIVATION.md §5), numerically from the
-//! discrete model: c_iajb = (4/V) Σ r_i r_j K_ab, q_aib = (4/V) Σ K̂_ab r_i, d = (4/V) Σ K̄,
-//! v_ibjc = (4/V) Σ r_i r_j (K̿ − K̄)_bc.
+//! discrete model by the one definition of each component, `continuumnize_spec::expand::
+//! tensor_term` (the same that gives the exact formulas).
 
-use crate::packing::Discrete;
+use crate::packing::{ContactBlocks, Discrete};
 use continuumnize_spec as spec;
 pub use spec::Tensor;
+use spec::expand::tensor_term;
+use spec::ir::BlockKind;
 
 /// One tensor component's value.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -43,34 +45,47 @@ pub struct Tensors {
     pub v: [[[[f64; 3]; 3]; 3]; 3],
 }
 
+fn block(c: &ContactBlocks, kind: BlockKind, a: usize, b: usize) -> f64 {
+    let m = match kind {
+        BlockKind::K => &c.k,
+        BlockKind::KHat => &c.k_hat,
+        BlockKind::KBar => &c.k_bar,
+        BlockKind::KBbar => &c.k_bbar,
+    };
+    m[(a, b)]
+}
+
 impl Tensors {
     /// The tensors of a discrete model.
     pub fn of(m: &Discrete) -> Self {
         let s = 4.0 / m.volume;
         let mut t = Tensors::default();
         for c in &m.contacts {
-            let kv = c.k_bbar - c.k_bar;
+            let r = [c.r.x, c.r.y, c.r.z];
+            let term = |tensor, idx: &[usize]| {
+                tensor_term(tensor, idx, &s, &r, |kind, a, b| block(c, kind, a, b))
+            };
             for i in 0..3 {
                 for a in 0..3 {
                     for b in 0..3 {
-                        t.q[a][i][b] += s * c.k_hat[(a, b)] * c.r[i];
+                        t.q[a][i][b] += term(Tensor::Q, &[a, i, b]);
                         for j in 0..3 {
-                            t.c[i][a][j][b] += s * c.r[i] * c.r[j] * c.k[(a, b)];
-                            t.v[i][a][j][b] += s * c.r[i] * c.r[j] * kv[(a, b)];
+                            t.c[i][a][j][b] += term(Tensor::C, &[i, a, j, b]);
+                            t.v[i][a][j][b] += term(Tensor::V, &[i, a, j, b]);
                         }
                     }
                 }
             }
             for a in 0..3 {
                 for b in 0..3 {
-                    t.d[a][b] += s * c.k_bar[(a, b)];
+                    t.d[a][b] += term(Tensor::D, &[a, b]);
                 }
             }
         }
         t
     }
 
-    /// The value of a component given as in `spec::Component` (1-based indices).
+    /// The value of a component given as in `spec::TensorFormula` (1-based indices).
     pub fn get(&self, tensor: Tensor, idx: &[usize]) -> f64 {
         let i: Vec<usize> = idx.iter().map(|i| i - 1).collect();
         match tensor {
@@ -80,17 +95,16 @@ impl Tensors {
             Tensor::V => self.v[i[0]][i[1]][i[2]][i[3]],
         }
     }
-}
 
-/// The structurally non-zero components of a description, valued from a discrete model.
-pub fn numeric_components(desc: &spec::Packing, m: &Discrete) -> Vec<TensorValue> {
-    let t = Tensors::of(m);
-    spec::expand::tensors(desc)
-        .into_iter()
-        .map(|c| TensorValue {
-            tensor: c.tensor,
-            value: t.get(c.tensor, &c.indices),
-            indices: c.indices,
-        })
-        .collect()
+    /// The values of the structurally non-zero components listed by a description's IR.
+    pub fn components(&self, formulas: &[spec::TensorFormula]) -> Vec<TensorValue> {
+        formulas
+            .iter()
+            .map(|c| TensorValue {
+                tensor: c.tensor,
+                value: self.get(c.tensor, &c.indices),
+                indices: c.indices.clone(),
+            })
+            .collect()
+    }
 }

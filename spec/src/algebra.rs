@@ -288,6 +288,44 @@ impl Poly {
     }
 }
 
+/// The arithmetic that formulas written once need, for exact polynomials (symbolic expansion)
+/// and for f64 (numeric interpretation): the same formula, two scalar types.
+pub trait Scalar: Clone {
+    /// `self + other`.
+    fn plus(&self, other: &Self) -> Self;
+    /// `self − other`.
+    fn minus(&self, other: &Self) -> Self;
+    /// `self · other`.
+    fn times(&self, other: &Self) -> Self;
+}
+
+impl Scalar for Poly {
+    fn plus(&self, other: &Self) -> Self {
+        self.add(other)
+    }
+    fn minus(&self, other: &Self) -> Self {
+        self.sub(other)
+    }
+    fn times(&self, other: &Self) -> Self {
+        self.mul(other)
+    }
+}
+
+impl Scalar for f64 {
+    #[inline]
+    fn plus(&self, other: &Self) -> Self {
+        self + other
+    }
+    #[inline]
+    fn minus(&self, other: &Self) -> Self {
+        self - other
+    }
+    #[inline]
+    fn times(&self, other: &Self) -> Self {
+        self * other
+    }
+}
+
 fn collect_symbols(p: &Poly, out: &mut Vec<String>) {
     for m in p.terms.keys() {
         for a in m.keys() {

@@ -1,19 +1,21 @@
-//! Exact symbolic expansion of a validated packing: per-contact stiffness blocks K, K̂, K̄, K̿
-//! from the contact energy (DERIVATION.md §2), block volume and inertia per density, and the
-//! continuum tensors c, q, d, v (§5) with their structurally zero components removed.
+//! Exact symbolic expansion of a validated description: per-contact springs and stiffness
+//! blocks K, K̂, K̄, K̿ from the contact energy (DERIVATION.md §2), block volume and inertia per
+//! density, and the continuum tensors c, q, d, v (§5) with their structurally zero components
+//! removed. [`crate::ir::Ir`] gathers these; each formula is written here once.
 //!
-//! Symbols: the packing's parameters, and `k`, `h` for the normal and tangential stiffness.
+//! Symbols: the description's parameters, and `k`, `h` for the normal and tangential stiffness.
 
-use crate::algebra::Poly;
-use crate::model::{Contact, Dim, Packing};
+use crate::algebra::{Poly, Scalar};
+use crate::ir::{BlockKind, ContactTerms};
+use crate::model::{Contact, Description, Dim};
 use crate::validate::cross;
 
 /// A 3×3 matrix of exact polynomials.
 pub type Mat3 = [[Poly; 3]; 3];
 
-/// The four stiffness blocks of one contact, N/m (K), N (K̂), N·m (K̄, K̿).
+/// The four stiffness blocks of one contact as exact polynomials, N/m (K), N (K̂), N·m (K̄, K̿).
 #[derive(Clone, Debug, PartialEq)]
-pub struct ContactBlocks {
+pub struct SymbolicBlocks {
     /// K = 4 b_t b_s (k n⊗n + h t⊗t + h s⊗s).
     pub k: Mat3,
     /// K̂ = 4 b_t b_s (k n⊗(r×n) + h t⊗(r×t) + h s⊗(r×s)).
@@ -28,51 +30,65 @@ fn outer(a: &[Poly; 3], b: &[Poly; 3], w: &Poly) -> Mat3 {
     std::array::from_fn(|i| std::array::from_fn(|j| a[i].mul(&b[j]).mul(w)))
 }
 
-fn add3(a: &Mat3, b: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| a[i][j].add(&b[i][j])))
+fn sum_outer(terms: [(&[Poly; 3], &[Poly; 3], &Poly); 3]) -> Mat3 {
+    let mut out: Mat3 = Default::default();
+    for (a, b, w) in terms {
+        let m = outer(a, b, w);
+        for (row, mrow) in out.iter_mut().zip(&m) {
+            for (x, y) in row.iter_mut().zip(mrow) {
+                *x = x.add(y);
+            }
+        }
+    }
+    out
 }
 
-/// The stiffness blocks of one contact.
-pub fn contact_blocks(c: &Contact) -> ContactBlocks {
-    let (k, h) = (Poly::sym("k"), Poly::sym("h"));
+/// The terms of one contact: frame, stiffness (the material's k, h), springs and blocks.
+pub fn contact_terms(c: &Contact) -> ContactTerms {
+    let stiffness = [Poly::sym("k"), Poly::sym("h")];
     let (bt, bs) = (&c.half[0], &c.half[1]);
     let area4 = Poly::int(4).mul(bt).mul(bs);
-    let (kk, hh) = (area4.mul(&k), area4.mul(&h));
-    let (rn, rt, rs) = (cross(&c.r, &c.n), cross(&c.r, &c.t), cross(&c.r, &c.s));
-    let sum3 = |a: Mat3, b: Mat3, c: Mat3| add3(&add3(&a, &b), &c);
+    let springs = [
+        area4.mul(&stiffness[0]),
+        area4.mul(&stiffness[1]),
+        area4.mul(&stiffness[1]),
+    ];
+    let frame = [c.n.clone(), c.t.clone(), c.s.clone()];
+    let lever = frame.clone().map(|d| cross(&c.r, &d));
+    let [n, t, s] = &frame;
+    let [wn, wt, ws] = &springs;
+    let (rn, rt, rs) = (&lever[0], &lever[1], &lever[2]);
+    // The face's second moments (§1): ∫x_t² dA = (4/3) b_t³ b_s, ∫x_s² dA = (4/3) b_t b_s³.
+    let third4 = Poly::ratio(4, 3);
     let bt3 = bt.mul(bt).mul(bt);
     let bs3 = bs.mul(bs).mul(bs);
-    let third4 = Poly::ratio(4, 3);
-    ContactBlocks {
-        k: sum3(
-            outer(&c.n, &c.n, &kk),
-            outer(&c.t, &c.t, &hh),
-            outer(&c.s, &c.s, &hh),
-        ),
-        k_hat: sum3(
-            outer(&c.n, &rn, &kk),
-            outer(&c.t, &rt, &hh),
-            outer(&c.s, &rs, &hh),
-        ),
-        k_bar: sum3(
-            outer(&rn, &rn, &kk),
-            outer(&rt, &rt, &hh),
-            outer(&rs, &rs, &hh),
-        ),
-        k_bbar: sum3(
-            outer(
-                &c.n,
-                &c.n,
-                &third4.mul(&h).mul(&bt.mul(&bs3).add(&bt3.mul(bs))),
-            ),
-            outer(&c.t, &c.t, &third4.mul(&k).mul(&bt.mul(&bs3))),
-            outer(&c.s, &c.s, &third4.mul(&k).mul(&bt3.mul(bs))),
-        ),
+    let (kn, kt) = (&stiffness[0], &stiffness[1]);
+    let twist_n = third4.mul(kt).mul(&bt.mul(&bs3).add(&bt3.mul(bs)));
+    let twist_t = third4.mul(kn).mul(&bt.mul(&bs3));
+    let twist_s = third4.mul(kn).mul(&bt3.mul(bs));
+    let blocks = SymbolicBlocks {
+        k: sum_outer([(n, n, wn), (t, t, wt), (s, s, ws)]),
+        k_hat: sum_outer([(n, rn, wn), (t, rt, wt), (s, rs, ws)]),
+        k_bar: sum_outer([(rn, rn, wn), (rt, rt, wt), (rs, rs, ws)]),
+        k_bbar: sum_outer([(n, n, &twist_n), (t, t, &twist_t), (s, s, &twist_s)]),
+    };
+    ContactTerms {
+        name: c.name.clone(),
+        r: c.r.clone(),
+        frame,
+        stiffness,
+        springs,
+        blocks,
     }
 }
 
+/// The stiffness blocks of one contact.
+pub fn contact_blocks(c: &Contact) -> SymbolicBlocks {
+    contact_terms(c).blocks
+}
+
 /// Block volume V_b = 8 h_x h_y h_z, m³.
-pub fn volume(p: &Packing) -> Poly {
+pub fn volume(p: &Description) -> Poly {
     Poly::int(8)
         .mul(&p.block[0])
         .mul(&p.block[1])
@@ -80,7 +96,7 @@ pub fn volume(p: &Packing) -> Poly {
 }
 
 /// Principal moments of inertia per density (about x, y, z through the centroid), m⁵.
-pub fn inertia_per_density(p: &Packing) -> [Poly; 3] {
+pub fn inertia_per_density(p: &Description) -> [Poly; 3] {
     let v = volume(p);
     let sq: Vec<Poly> = p.block.iter().map(|h| h.mul(h)).collect();
     let third = Poly::ratio(1, 3);
@@ -118,7 +134,7 @@ impl Tensor {
 
 /// One non-zero tensor component with its exact formula.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Component {
+pub struct TensorFormula {
     /// The tensor.
     pub tensor: Tensor,
     /// 1-based indices, in the tensor's index order (c_iajb, q_aib, d_ab, v_ibjc).
@@ -127,7 +143,7 @@ pub struct Component {
     pub formula: Poly,
 }
 
-impl Component {
+impl TensorFormula {
     /// `c_1111` style label.
     pub fn label(&self) -> String {
         let idx: String = self.indices.iter().map(|i| i.to_string()).collect();
@@ -135,97 +151,113 @@ impl Component {
     }
 }
 
-/// The continuum tensors of Eq. 7 (corrected, DERIVATION.md §5), non-zero components only:
-/// c_iajb = (4/V) Σ r_i r_j K_ab, q_aib = (4/V) Σ K̂_ab r_i, d = (4/V) Σ K̄,
-/// v_ibjc = (4/V) Σ r_i r_j (K̿ − K̄)_bc. In 2D translations run over 1, 2 and rotations over 3.
-pub fn tensors(p: &Packing) -> Vec<Component> {
-    let blocks: Vec<ContactBlocks> = p.contacts.iter().map(contact_blocks).collect();
+/// One contact's contribution to a component of Eq. 7 (corrected, DERIVATION.md §5), with
+/// `scale` = 4/V_b and 0-based indices in the tensor's index order:
+/// c_iajb = scale r_i r_j K_ab, q_aib = scale K̂_ab r_i, d_ab = scale K̄_ab,
+/// v_ibjc = scale r_i r_j (K̿ − K̄)_bc. The one definition of the tensors, for exact
+/// polynomials and for f64.
+#[inline]
+pub fn tensor_term<S: Scalar>(
+    tensor: Tensor,
+    idx: &[usize],
+    scale: &S,
+    r: &[S; 3],
+    block: impl Fn(BlockKind, usize, usize) -> S,
+) -> S {
+    match tensor {
+        Tensor::C => {
+            scale
+                .times(&r[idx[0]])
+                .times(&r[idx[2]])
+                .times(&block(BlockKind::K, idx[1], idx[3]))
+        }
+        Tensor::Q => scale
+            .times(&block(BlockKind::KHat, idx[0], idx[2]))
+            .times(&r[idx[1]]),
+        Tensor::D => scale.times(&block(BlockKind::KBar, idx[0], idx[1])),
+        Tensor::V => {
+            let (b, c) = (idx[1], idx[3]);
+            scale
+                .times(&r[idx[0]])
+                .times(&r[idx[2]])
+                .times(&block(BlockKind::KBbar, b, c).minus(&block(BlockKind::KBar, b, c)))
+        }
+    }
+}
+
+/// Every index tuple (0-based) of a tensor over the axes a dimension keeps: space and
+/// translations over its translation axes, rotations over its rotation axes.
+pub fn tensor_indices(tensor: Tensor, dim: Dim) -> Vec<Vec<usize>> {
+    let tr: Vec<usize> = dim.translations().collect();
+    let rot: Vec<usize> = dim.rotations().collect();
+    let space = &tr;
+    let axes: Vec<&[usize]> = match tensor {
+        Tensor::C => vec![space, &tr, space, &tr],
+        Tensor::Q => vec![&tr, space, &rot],
+        Tensor::D => vec![&rot, &rot],
+        Tensor::V => vec![space, &rot, space, &rot],
+    };
+    let mut out = vec![Vec::new()];
+    for a in axes {
+        out = out
+            .into_iter()
+            .flat_map(|prefix| {
+                a.iter().map(move |&i| {
+                    let mut p = prefix.clone();
+                    p.push(i);
+                    p
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// The continuum tensors' structurally non-zero components as exact formulas, from the
+/// contacts' terms and the block volume.
+pub fn tensors_of(dim: Dim, contacts: &[ContactTerms], volume: &Poly) -> Vec<TensorFormula> {
     let scale = Poly::int(4)
-        .div(&volume(p))
+        .div(volume)
         .expect("validated block volume is non-zero");
-    let (tr, rot): (Vec<usize>, Vec<usize>) = match p.dim {
-        Dim::Two => (vec![0, 1], vec![2]),
-        Dim::Three => (vec![0, 1, 2], vec![0, 1, 2]),
-    };
-    let space = tr.clone();
-    let sum = |f: &dyn Fn(&Contact, &ContactBlocks) -> Poly| -> Poly {
-        p.contacts
-            .iter()
-            .zip(&blocks)
-            .fold(Poly::zero(), |acc, (c, b)| acc.add(&f(c, b)))
-            .mul(&scale)
-    };
     let mut out = Vec::new();
-    let mut keep = |tensor: Tensor, indices: Vec<usize>, formula: Poly| {
-        if !formula.is_zero() {
-            out.push(Component {
-                tensor,
-                indices: indices.iter().map(|i| i + 1).collect(),
-                formula,
+    for tensor in [Tensor::C, Tensor::Q, Tensor::D, Tensor::V] {
+        for idx in tensor_indices(tensor, dim) {
+            let formula = contacts.iter().fold(Poly::zero(), |acc, c| {
+                acc.add(&tensor_term(tensor, &idx, &scale, &c.r, |kind, a, b| {
+                    c.block(kind)[a][b].clone()
+                }))
             });
-        }
-    };
-    for &i in &space {
-        for &a in &tr {
-            for &j in &space {
-                for &b in &tr {
-                    keep(
-                        Tensor::C,
-                        vec![i, a, j, b],
-                        sum(&|c, k| c.r[i].mul(&c.r[j]).mul(&k.k[a][b])),
-                    );
-                }
-            }
-        }
-    }
-    for &a in &tr {
-        for &i in &space {
-            for &b in &rot {
-                keep(
-                    Tensor::Q,
-                    vec![a, i, b],
-                    sum(&|c, k| k.k_hat[a][b].mul(&c.r[i])),
-                );
-            }
-        }
-    }
-    for &a in &rot {
-        for &b in &rot {
-            keep(Tensor::D, vec![a, b], sum(&|_, k| k.k_bar[a][b].clone()));
-        }
-    }
-    for &i in &space {
-        for &b in &rot {
-            for &j in &space {
-                for &c_ in &rot {
-                    keep(
-                        Tensor::V,
-                        vec![i, b, j, c_],
-                        sum(&|c, k| {
-                            c.r[i]
-                                .mul(&c.r[j])
-                                .mul(&k.k_bbar[b][c_].sub(&k.k_bar[b][c_]))
-                        }),
-                    );
-                }
+            if !formula.is_zero() {
+                out.push(TensorFormula {
+                    tensor,
+                    indices: idx.iter().map(|i| i + 1).collect(),
+                    formula,
+                });
             }
         }
     }
     out
 }
 
+/// The continuum tensors of a description, non-zero components only (as [`crate::ir::Ir`]
+/// holds them). In 2D translations run over 1, 2 and rotations over 3.
+pub fn tensors(p: &Description) -> Vec<TensorFormula> {
+    let contacts: Vec<ContactTerms> = p.contacts.iter().map(contact_terms).collect();
+    tensors_of(p.dim, &contacts, &volume(p))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::expr::Expr;
-    use crate::model::{RawContact, RawPacking};
+    use crate::model::{RawContact, RawDescription};
 
     fn raw(
         name: &str,
         contacts: &[(&str, [&str; 2], [&str; 2], [&str; 2], [&str; 2])],
-    ) -> RawPacking {
+    ) -> RawDescription {
         let v = |xs: &[&str]| xs.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-        RawPacking {
+        RawDescription {
             name: name.into(),
             dim: 2,
             open: false,
@@ -253,7 +285,7 @@ mod tests {
         Expr::parse(text).unwrap().lower(&|_| true).unwrap()
     }
 
-    fn check(components: &[Component], expected: &[(&str, &str)]) {
+    fn check(components: &[TensorFormula], expected: &[(&str, &str)]) {
         for (label, text) in expected {
             let c = components
                 .iter()

@@ -1,16 +1,20 @@
 //! The packing model shared by `packing!` (compile time) and the TOML loader (run time):
-//! parse → validate → expand exactly. One source of truth for what a valid packing is.
+//! parse → validate → expand exactly → lower to the IR ([`ir`]). One source of truth for what
+//! a valid packing is and for every formula of its physics.
 
 pub mod algebra;
 pub mod expand;
 pub mod expr;
+pub mod ir;
 pub mod model;
 pub mod validate;
 
-pub use algebra::{Atom, Poly};
-pub use expand::{Component, ContactBlocks, Tensor};
+pub use algebra::{Atom, Poly, Scalar};
+pub use expand::{SymbolicBlocks, Tensor, TensorFormula};
 pub use expr::{Expr, ExprError};
+pub use ir::{Ir, Model, ModelError, dof_map};
 pub use model::{
-    Contact, Dim, Field, Packing, Param, Place, Problem, Problems, RawContact, RawPacking,
+    Contact, Description, Dim, FieldName, Param, Place, RawContact, RawDescription, Violation,
+    Violations,
 };
 pub use validate::{check_geometry, validate};

@@ -9,7 +9,7 @@ pub const RESERVED: [&str; 4] = ["k", "h", "rho", "sqrt"];
 
 /// A packing as written, in TOML or in `packing!`, before any check.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct RawPacking {
+pub struct RawDescription {
     /// The packing's name.
     pub name: String,
     /// 2 (in-plane: u1, u2, θ3) or 3 (all six degrees of freedom).
@@ -61,10 +61,20 @@ impl Dim {
 
     /// Number of degrees of freedom per block.
     pub fn dofs(self) -> usize {
-        match self {
-            Dim::Two => 3,
-            Dim::Three => 6,
-        }
+        crate::ir::dof_map(self).len()
+    }
+
+    /// The translation axes (0-based x, y, z) this dimension keeps.
+    pub fn translations(self) -> impl Iterator<Item = usize> + Clone {
+        crate::ir::dof_map(self).iter().copied().filter(|&g| g < 3)
+    }
+
+    /// The rotation axes (0-based x, y, z) this dimension keeps.
+    pub fn rotations(self) -> impl Iterator<Item = usize> + Clone {
+        crate::ir::dof_map(self)
+            .iter()
+            .filter(|&&g| g >= 3)
+            .map(|g| g - 3)
     }
 }
 
@@ -73,7 +83,7 @@ pub const DEFAULT_ORDERS: [u32; 6] = [2, 4, 6, 8, 12, 16];
 
 /// A validated packing: every component an exact polynomial in the parameters.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Packing {
+pub struct Description {
     /// The packing's name.
     pub name: String,
     /// 2D in-plane or 3D.
@@ -118,7 +128,7 @@ pub struct Contact {
 
 /// A field of the description, for error messages.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Field {
+pub enum FieldName {
     /// `name`
     Name,
     /// `dim`
@@ -143,21 +153,21 @@ pub enum Field {
     Orders,
 }
 
-impl fmt::Display for Field {
+impl fmt::Display for FieldName {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let s = match self {
-            Field::Name => "name",
-            Field::Dim => "dim",
-            Field::Param(None) => "params",
-            Field::Param(Some(p)) => return write!(f, "params.{p}"),
-            Field::Block => "block",
-            Field::Contacts => "contact",
-            Field::ContactName => "name",
-            Field::R => "r",
-            Field::N => "n",
-            Field::T => "t",
-            Field::Half => "half",
-            Field::Orders => "orders",
+            FieldName::Name => "name",
+            FieldName::Dim => "dim",
+            FieldName::Param(None) => "params",
+            FieldName::Param(Some(p)) => return write!(f, "params.{p}"),
+            FieldName::Block => "block",
+            FieldName::Contacts => "contact",
+            FieldName::ContactName => "name",
+            FieldName::R => "r",
+            FieldName::N => "n",
+            FieldName::T => "t",
+            FieldName::Half => "half",
+            FieldName::Orders => "orders",
         };
         write!(f, "{s}")
     }
@@ -169,14 +179,14 @@ pub struct Place {
     /// The contact, by index and name, if the problem is in one.
     pub contact: Option<(usize, String)>,
     /// The field.
-    pub field: Field,
+    pub field: FieldName,
     /// The component (0-based) within the field, if one.
     pub component: Option<usize>,
 }
 
 impl Place {
     /// A top-level field.
-    pub fn top(field: Field) -> Self {
+    pub fn top(field: FieldName) -> Self {
         Place {
             contact: None,
             field,
@@ -201,7 +211,7 @@ impl fmt::Display for Place {
 /// One validation problem, with its place.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{place}: {message}")]
-pub struct Problem {
+pub struct Violation {
     /// Where it is.
     pub place: Place,
     /// What is wrong, in words that name the rule.
@@ -211,9 +221,9 @@ pub struct Problem {
 /// Every problem found in a description.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{}", .0.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("\n"))]
-pub struct Problems(pub Vec<Problem>);
+pub struct Violations(pub Vec<Violation>);
 
-impl Packing {
+impl Description {
     /// The default value of every parameter.
     pub fn defaults(&self) -> Vec<(String, f64)> {
         self.params

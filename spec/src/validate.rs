@@ -1,4 +1,4 @@
-//! The rules that make a packing valid: raw description → validated `Packing`, or every problem
+//! The rules that make a packing valid: raw description → validated `Description`, or every problem
 //! at once. Used by `packing!` at compile time and by the TOML loader at run time.
 
 use crate::algebra::Poly;
@@ -9,20 +9,23 @@ use crate::model::*;
 pub const TOLERANCE: f64 = 1e-9;
 
 /// Validates a raw description; on failure returns every problem found.
-pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
+pub fn validate(raw: &RawDescription) -> Result<Description, Violations> {
     let problems = std::cell::RefCell::new(Vec::new());
     let push =
-        |place: Place, message: String| problems.borrow_mut().push(Problem { place, message });
+        |place: Place, message: String| problems.borrow_mut().push(Violation { place, message });
 
     if raw.name.trim().is_empty() {
-        push(Place::top(Field::Name), "the packing needs a name".into());
+        push(
+            Place::top(FieldName::Name),
+            "the packing needs a name".into(),
+        );
     }
     let dim = match raw.dim {
         2 => Dim::Two,
         3 => Dim::Three,
         d => {
             push(
-                Place::top(Field::Dim),
+                Place::top(FieldName::Dim),
                 format!("dim must be 2 (in-plane u1, u2, θ3) or 3 (six DOFs), not {d}"),
             );
             Dim::Two
@@ -32,7 +35,7 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
     // Parameters: unique names, not reserved, numeric defaults.
     let mut params: Vec<Param> = Vec::new();
     for (name, value) in &raw.params {
-        let place = Place::top(Field::Param(Some(name.clone())));
+        let place = Place::top(FieldName::Param(Some(name.clone())));
         if !is_identifier(name) {
             push(
                 place.clone(),
@@ -74,7 +77,7 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
     }
     if raw.params.is_empty() {
         push(
-            Place::top(Field::Param(None)),
+            Place::top(FieldName::Param(None)),
             "declare at least one geometric parameter".into(),
         );
     }
@@ -110,27 +113,27 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
     let block = lower_vec(
         &raw.block,
         3,
-        Place::top(Field::Block),
+        Place::top(FieldName::Block),
         "block (cuboid half-sizes x, y, z)",
     );
 
     let ncomp = dim.components();
     let mut contacts = Vec::new();
     for (ci, c) in raw.contacts.iter().enumerate() {
-        let at = |field: Field| Place {
+        let at = |field: FieldName| Place {
             contact: Some((ci, c.name.clone())),
             field,
             component: None,
         };
         if !is_identifier(&c.name) {
             push(
-                at(Field::ContactName),
+                at(FieldName::ContactName),
                 format!("`{}` is not a valid contact name", c.name),
             );
         }
         if raw.contacts[..ci].iter().any(|o| o.name == c.name) {
             push(
-                at(Field::ContactName),
+                at(FieldName::ContactName),
                 format!("contact name `{}` is used twice", c.name),
             );
         }
@@ -139,11 +142,26 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
         } else {
             "3"
         };
-        let r = lower_vec(&c.r, ncomp, at(Field::R), &format!("r (dim {})", raw.dim));
-        let n = lower_vec(&c.n, ncomp, at(Field::N), &format!("n (dim {})", raw.dim));
-        let t = lower_vec(&c.t, ncomp, at(Field::T), &format!("t (dim {})", raw.dim));
+        let r = lower_vec(
+            &c.r,
+            ncomp,
+            at(FieldName::R),
+            &format!("r (dim {})", raw.dim),
+        );
+        let n = lower_vec(
+            &c.n,
+            ncomp,
+            at(FieldName::N),
+            &format!("n (dim {})", raw.dim),
+        );
+        let t = lower_vec(
+            &c.t,
+            ncomp,
+            at(FieldName::T),
+            &format!("t (dim {})", raw.dim),
+        );
         let _ = dims;
-        let half = lower_vec(&c.half, 2, at(Field::Half), "half (b_t, b_s)");
+        let half = lower_vec(&c.half, 2, at(FieldName::Half), "half (b_t, b_s)");
         if let (Some(r), Some(n), Some(t), Some(half)) = (r, n, t, half) {
             let pad = |v: Vec<Poly>| -> [Poly; 3] {
                 let mut it = v.into_iter();
@@ -167,7 +185,7 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
     }
     if raw.contacts.is_empty() {
         push(
-            Place::top(Field::Contacts),
+            Place::top(FieldName::Contacts),
             "declare at least one contact (neighbour pair)".into(),
         );
     }
@@ -179,7 +197,7 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
             for &o in list {
                 if !(0..=200).contains(&o) || o % 2 != 0 {
                     push(
-                        Place::top(Field::Orders),
+                        Place::top(FieldName::Orders),
                         format!("order {o} is not an even number from 0 to 200"),
                     );
                 } else if !out.contains(&(o as u32)) {
@@ -192,9 +210,9 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
 
     let problems = problems.into_inner();
     if !problems.is_empty() {
-        return Err(Problems(problems));
+        return Err(Violations(problems));
     }
-    let packing = Packing {
+    let packing = Description {
         name: raw.name.clone(),
         dim,
         open: raw.open,
@@ -211,7 +229,7 @@ pub fn validate(raw: &RawPacking) -> Result<Packing, Problems> {
     if geometry.is_empty() {
         Ok(packing)
     } else {
-        Err(Problems(geometry))
+        Err(Violations(geometry))
     }
 }
 
@@ -250,7 +268,7 @@ pub fn dot(a: &[Poly; 3], b: &[Poly; 3]) -> Poly {
 /// neighbours; faces that tessellate the block unless the packing is open.
 // Negated comparisons on purpose: a NaN (from a bad parameter value) must fail every check.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
-pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
+pub fn check_geometry(p: &Description, values: &[(String, f64)]) -> Vec<Violation> {
     let mut problems = Vec::new();
     let value = |n: &str| {
         values
@@ -262,7 +280,7 @@ pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
     let ev = |x: &Poly| x.eval(&value);
     let ev3 = |v: &[Poly; 3]| [ev(&v[0]), ev(&v[1]), ev(&v[2])];
     let d3 = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let at = |ci: usize, field: Field| Place {
+    let at = |ci: usize, field: FieldName| Place {
         contact: Some((ci, p.contacts[ci].name.clone())),
         field,
         component: None,
@@ -272,10 +290,10 @@ pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
     let block = ev3(&p.block);
     for (i, h) in block.iter().enumerate() {
         if !(h.is_finite() && *h > 0.0) {
-            problems.push(Problem {
+            problems.push(Violation {
                 place: Place {
                     component: Some(i),
-                    ..Place::top(Field::Block)
+                    ..Place::top(FieldName::Block)
                 },
                 message: format!("block half-size must be positive, is {h} here"),
             });
@@ -290,28 +308,28 @@ pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
         let nn = d3(n, n).sqrt();
         let tt = d3(t, t).sqrt();
         if !((nn - 1.0).abs() <= TOLERANCE) {
-            problems.push(Problem {
-                place: at(ci, Field::N),
+            problems.push(Violation {
+                place: at(ci, FieldName::N),
                 message: format!("n must be a unit vector; |n| = {} here", fmt(nn)),
             });
         }
         if !((tt - 1.0).abs() <= TOLERANCE) {
-            problems.push(Problem {
-                place: at(ci, Field::T),
+            problems.push(Violation {
+                place: at(ci, FieldName::T),
                 message: format!("t must be a unit vector; |t| = {} here", fmt(tt)),
             });
         }
         let nt = d3(n, t);
         if !(nt.abs() <= TOLERANCE) {
-            problems.push(Problem {
-                place: at(ci, Field::T),
+            problems.push(Violation {
+                place: at(ci, FieldName::T),
                 message: format!("t must be orthogonal to n; n·t = {} here", fmt(nt)),
             });
         }
         let rn = d3(r, n);
         if !(rn > 0.0) {
-            problems.push(Problem {
-                place: at(ci, Field::R),
+            problems.push(Violation {
+                place: at(ci, FieldName::R),
                 message: format!(
                     "r·n must be positive (n points from the block to the neighbour); r·n = {rn} here"
                 ),
@@ -320,10 +338,10 @@ pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
         let half = [ev(&c.half[0]), ev(&c.half[1])];
         for (i, b) in half.iter().enumerate() {
             if !(b.is_finite() && *b > 0.0) {
-                problems.push(Problem {
+                problems.push(Violation {
                     place: Place {
                         component: Some(i),
-                        ..at(ci, Field::Half)
+                        ..at(ci, FieldName::Half)
                     },
                     message: format!(
                         "contact half-size {} must be positive, is {b} here",
@@ -338,8 +356,8 @@ pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
             let opposite =
                 (0..3).map(|k| (r[k] + o[k]).abs()).fold(0.0, f64::max) <= TOLERANCE * scale;
             if same || opposite {
-                problems.push(Problem {
-                    place: at(ci, Field::R),
+                problems.push(Violation {
+                    place: at(ci, FieldName::R),
                     message: format!(
                         "describes the {} neighbour as contact `{}` (each pair γ± once; γ− is implied at −r)",
                         if same { "same" } else { "opposite" },
@@ -364,8 +382,8 @@ pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
                 Dim::Two => "Σ_γ 4 b_t b_s (r·n)",
                 Dim::Three => "(2/3) Σ_γ 4 b_t b_s (r·n)",
             };
-            problems.push(Problem {
-                place: Place::top(Field::Contacts),
+            problems.push(Violation {
+                place: Place::top(FieldName::Contacts),
                 message: format!(
                     "contact faces do not tessellate the block: {rule} = {filled:.6e} but the block volume is {volume:.6e} (mark the packing `open` if that is intended)"
                 ),
@@ -379,9 +397,9 @@ pub fn check_geometry(p: &Packing, values: &[(String, f64)]) -> Vec<Problem> {
 mod tests {
     use super::*;
 
-    fn running_bond() -> RawPacking {
+    fn running_bond() -> RawDescription {
         let v = |xs: &[&str]| xs.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-        RawPacking {
+        RawDescription {
             name: "running-bond".into(),
             dim: 2,
             open: false,
@@ -418,10 +436,10 @@ mod tests {
         }
     }
 
-    fn messages(raw: &RawPacking) -> Vec<String> {
+    fn messages(raw: &RawDescription) -> Vec<String> {
         match validate(raw) {
             Ok(_) => vec![],
-            Err(Problems(ps)) => ps.iter().map(|p| p.to_string()).collect(),
+            Err(Violations(ps)) => ps.iter().map(|p| p.to_string()).collect(),
         }
     }
 

@@ -5,7 +5,6 @@
 use super::common::{InputError, PackingArgs};
 use super::{dispersion, tensors, velocities};
 use continuumnize::Label;
-use continuumnize::closed_forms::closed_forms;
 use continuumnize::formats::output::write_atomic;
 use std::path::PathBuf;
 
@@ -41,7 +40,11 @@ pub fn run(args: &Args) -> Result<(), InputError> {
             .and_then(|d| d.waves.iter().find(|w| w.label == label))
     };
     let mut checks = Vec::new();
-    if let Some(forms) = closed_forms(&name, &r.params, &r.material) {
+    if let Some(forms) = r
+        .packing
+        .closed_forms()
+        .and_then(|c| c.evaluate(&r.params, &r.material))
+    {
         for f in forms {
             let computed = match f.name.as_str() {
                 "c_p(0°)" => find(0.0, Label::P).map(|w| w.velocity),

@@ -42,7 +42,8 @@ fn main() {
     assert_eq!(d.contacts.len(), 3);
     assert_eq!(d.contacts[1].name, "bed_right");
     assert!((d.volume - 8.0 * 0.03 * 0.015 * 0.02).abs() < 1e-15);
-    assert!(packing.is_generated());
+    assert!(packing.specialised().is_some());
+    assert!(packing.closed_forms().is_none());
     assert_eq!(packing.specialised().unwrap().orders(), &[2, 4]);
     assert_eq!(RunningBond::raw().name, "running-bond");
 

@@ -8,9 +8,11 @@
 
 use continuumnize::Packing;
 use continuumnize::packings;
+use continuumnize::rbsm::Collector;
 use continuumnize::rbsm::check;
-use continuumnize::rbsm::run::{RunOptions, run_plan};
+use continuumnize::rbsm::run::{RunOptions, run_observed};
 use continuumnize::report::plot::{LinePlot, LineStyle, P_COLOR, Series, line_plot};
+use continuumnize::report::recorders::RunFiles;
 use std::path::{Path, PathBuf};
 
 fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
@@ -38,13 +40,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             plan.lattice.len(),
             plan.steps
         );
-        let r = run_plan(
+        // The run's files (snapshots, profiles, summary, ...) and the profiles in memory.
+        let mut collector = Collector::new();
+        let summary = run_observed(
             &plan,
-            RunOptions {
-                out_dir: Some(out.clone()),
-                ..RunOptions::default()
-            },
+            RunOptions::default(),
+            &mut (RunFiles::new(&plan, &out), &mut collector),
         )?;
+        let r = collector.into_result(summary);
         print!("{}", r.summary.text());
         // Figs. 5–6: each section near its front, both sides, with the predicted positions.
         let fronts = r.summary.fronts.clone().unwrap_or_default();

@@ -16,8 +16,8 @@
 use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::run::{RunOptions, RunResult, run_plan};
-use continuumnize::rbsm::sweep::{self, Mode, ZetaRow};
 use continuumnize::rbsm::{Plan, check};
+use continuumnize::report::studies::zeta_sweep::{self as sweep, Mode, ZetaRow};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;

@@ -1,5 +1,6 @@
 //! Errors of the simulator: a scene that cannot run (every problem, each naming its field), a
-//! lattice that cannot be built, and a run that fails while writing its outputs.
+//! lattice that cannot be built, and a run that fails (a static solve that does not converge, a
+//! field that blows up, or an observer that stops it).
 
 use std::path::PathBuf;
 
@@ -77,15 +78,9 @@ pub enum LatticeError {
 /// Why a run failed after its scene was accepted.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// Writing an output file failed.
-    #[error(transparent)]
-    Output(#[from] continuumnize_formats::output::OutputError),
-    /// Writing a strip failed.
-    #[error(transparent)]
-    Strip(#[from] continuumnize_formats::strips::StripError),
-    /// Drawing a picture failed.
-    #[error(transparent)]
-    Plot(#[from] continuumnize_report::plot::PlotError),
+    /// An observer stopped the run (e.g. a recorder could not write its file).
+    #[error("{0}")]
+    Observer(crate::observe::ObserverError),
     /// The static solve did not converge.
     #[error(
         "static solve: conjugate gradient stopped after {iterations} iterations at relative residual {residual:e} (asked {tolerance:e})"
@@ -107,14 +102,5 @@ pub enum RunError {
         t: f64,
         /// Step index.
         step: usize,
-    },
-    /// A file could not be written.
-    #[error("cannot write {}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
     },
 }

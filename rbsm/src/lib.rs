@@ -1,20 +1,25 @@
 //! The RBSM (rigid-body-spring) simulator: the blocks of any declared 2D packing over a
 //! rectangular wall, the contact springs from the same stiffness blocks K, K̂, K̄, K̿ as the
-//! dispersion engine, and velocity Verlet driven by TOML scenes.
+//! dispersion engine, and velocity Verlet driven by TOML scenes. It writes no files and draws
+//! nothing: what happens in a run is told to observers.
 //!
 //! Stages, one module each:
 //!
 //! 1. [`scene`] parses a scene (serde, unknown fields denied; [`schema`] reads the field names
 //!    from the serde types so every unknown field is reported at once);
-//! 2. [`check`] checks every value, builds the [`lattice`] and the [`limits`] (stability limit
-//!    and fastest group velocity from ISC), and places sources, loads and outputs on blocks;
+//! 2. [`check`] checks every value (every problem collected, each naming its field), then
+//!    builds the model — packing, [`lattice`] and [`limits`] (stability limit and fastest group
+//!    velocity from ISC) — and places sources, loads and outputs on blocks, into a [`Plan`];
 //! 3. [`run`] dispatches once on the scene's [`effects`] to a run loop compiled for exactly
 //!    that set, which drives the [`integrator`] (prescribed [`source`]s, energy bookkeeping) and
 //!    its [`kernel`] (forces from [`stiffness`], fused with the Verlet update, rayon over rows),
 //!    after a [`static_solve`] when a load is released at t = 0;
-//! 4. [`outputs`] write snapshots (PNG + VTK .vti), probes, energy, strips and the fronts, and
-//!    [`summary`] the run's `summary.json`; [`sweep`] the figures and damping table of a run
-//!    over several ζ (section 4).
+//! 4. at its output steps the loop tells an [`observe::Observer`] what happens: the start, the
+//!    [`probes`]' samples, the [`strips`]' samples (in the shared strip format), energy rows,
+//!    snapshots due, the [`fronts`] measured at them, progress, and the [`summary`] at the end.
+//!    [`collect::Collector`] keeps it all in memory ([`run_plan`] returns it as a
+//!    [`RunResult`]); the recorders that write files and figures, and the ζ sweep, are in
+//!    `continuumnize-report`. [`modal`] predicts the damping of the lowest mode.
 //!
 //! [`reference`](mod@reference) holds the obviously-correct versions the fast code is tested against: a CSR
 //! sparse stiffness assembled from the contact Hessians, a CSR step, and the dense stiffness of
@@ -22,14 +27,18 @@
 
 pub mod active;
 pub mod check;
+pub mod collect;
 pub mod effects;
 pub mod error;
 pub mod fields;
+pub mod fronts;
 pub mod integrator;
 pub mod kernel;
 pub mod lattice;
 pub mod limits;
-pub mod outputs;
+pub mod modal;
+pub mod observe;
+pub mod probes;
 pub mod reference;
 pub mod run;
 pub mod scene;
@@ -37,14 +46,16 @@ pub mod schema;
 pub mod source;
 pub mod static_solve;
 pub mod stiffness;
+pub mod strips;
 pub mod summary;
-pub mod sweep;
 
 pub use check::{Plan, Resolver};
+pub use collect::{Collector, RunResult};
 pub use error::{LatticeError, Problem, RunError, SceneError};
 pub use fields::Dofs;
 pub use integrator::{EnergyRow, Simulation};
 pub use lattice::{Boundary, Edge, EdgeKind, Extent, Lattice};
 pub use limits::Limits;
-pub use run::{RunOptions, RunResult, run_plan};
+pub use observe::{Observer, ObserverError};
+pub use run::{RunOptions, run_observed, run_plan};
 pub use summary::Summary;

@@ -1,76 +1,57 @@
 //! Running a checked scene: the static state (if a load starts from it), one dispatch to the run
-//! loop compiled for the scene's effects, the outputs at their steps, and the summary.
+//! loop compiled for the scene's effects, the events of the run told to an observer at its
+//! output steps, and the summary.
 
 use super::active::{ActiveRegion, Origin};
 use super::check::{Plan, long_wave};
+use super::collect::Collector;
+pub use super::collect::RunResult;
 use super::effects::{EffectSet, RunFx, WithEffects, dispatch};
 use super::error::RunError;
 use super::fields::Dofs;
+use super::fronts::FrontTracker;
+pub use super::fronts::SectionProfile;
 use super::integrator::{EnergyRow, Simulation};
 use super::kernel::StepCoef;
-use super::outputs::fronts::FrontTracker;
-pub use super::outputs::fronts::SectionProfile;
-use super::outputs::probes::{ProbeRecorder, ProbeSeries};
-use super::outputs::snapshot::SnapshotWriter;
-use super::outputs::{energy, strips};
+pub use super::observe::Progress;
+use super::observe::{
+    FrontsMeasured, Observer, PROGRESS_EVERY, RunEnd, RunStart, SnapshotDue, StepView, StripSample,
+};
+use super::probes::ProbeSampler;
 use super::scene::LoadMode;
 use super::static_solve::{self, StaticSolution};
 use super::summary::{AxisVelocities, Summary};
-use continuumnize_formats::strips::Strip;
-use std::path::PathBuf;
 use std::time::Instant;
 
 /// Relative residual the static solve must reach.
 pub const STATIC_TOLERANCE: f64 = 1e-12;
 
-/// Progress of a run, reported every few steps.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Progress {
-    /// Steps done.
-    pub step: usize,
-    /// Steps in all.
-    pub steps: usize,
-    /// Seconds since the run started.
-    pub elapsed: f64,
-}
-
 /// How to run a plan.
-#[derive(Default)]
-pub struct RunOptions<'a> {
-    /// Where to write the outputs (`None`: write nothing, e.g. in tests and benchmarks).
-    pub out_dir: Option<PathBuf>,
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions {
     /// The damping ratio ζ of this run (0: no dampers; the scene's values are [`Plan::zetas`]).
     pub zeta: f64,
-    /// Called every 64 steps.
-    pub progress: Option<&'a mut dyn FnMut(&Progress)>,
     /// Override the scene's `time.active_region`.
     pub active_region: Option<bool>,
     /// Override the energy cadence (steps); `Some(0)` turns energy monitoring off.
     pub energy_every: Option<usize>,
-    /// Keep the final displacements in the result.
+    /// Keep the initial and final displacements in [`run_plan`]'s result.
     pub keep_final_state: bool,
 }
 
-/// What a run produced.
-pub struct RunResult {
-    /// The summary (also in summary.json).
-    pub summary: Summary,
-    /// The energy record.
-    pub energy: Vec<EnergyRow>,
-    /// The probes' time series.
-    pub probes: Vec<ProbeSeries>,
-    /// The strips in the shared strip format, as written to `strip-NAME.json/.f64`.
-    pub strips: Vec<Strip>,
-    /// The final displacements u^N, if asked.
-    pub final_u: Option<Dofs>,
-    /// The initial displacements (the static state, or zero).
-    pub initial_u: Option<Dofs>,
-    /// The P–P and S–S profiles at each snapshot with fronts.
-    pub profiles: Vec<SectionProfile>,
+/// Runs `plan` with `opts` and collects its outputs in memory (see [`Collector`]).
+pub fn run_plan(plan: &Plan, opts: RunOptions) -> Result<RunResult, RunError> {
+    let mut collector = Collector::new().keep_state(opts.keep_final_state);
+    let summary = run_observed(plan, opts, &mut collector)?;
+    Ok(collector.into_result(summary))
 }
 
-/// Runs `plan` with `opts`.
-pub fn run_plan(plan: &Plan, opts: RunOptions<'_>) -> Result<RunResult, RunError> {
+/// Runs `plan` with `opts`, telling `observer` what happens; returns the summary.
+pub fn run_observed(
+    plan: &Plan,
+    opts: RunOptions,
+    observer: &mut dyn Observer,
+) -> Result<Summary, RunError> {
     let starts_static = plan.loads.iter().any(|l| l.start_static);
     let held = plan.loads.iter().any(|l| l.mode == LoadMode::Held);
     let energy_every = match opts.energy_every {
@@ -90,6 +71,7 @@ pub fn run_plan(plan: &Plan, opts: RunOptions<'_>) -> Result<RunResult, RunError
         Job {
             plan,
             opts,
+            observer,
             set,
             energy_every,
         },
@@ -98,13 +80,14 @@ pub fn run_plan(plan: &Plan, opts: RunOptions<'_>) -> Result<RunResult, RunError
 
 struct Job<'p, 'o> {
     plan: &'p Plan,
-    opts: RunOptions<'o>,
+    opts: RunOptions,
+    observer: &'o mut dyn Observer,
     set: EffectSet,
     energy_every: Option<usize>,
 }
 
 impl WithEffects for Job<'_, '_> {
-    type Output = Result<RunResult, RunError>;
+    type Output = Result<Summary, RunError>;
     fn run<F: RunFx>(self) -> Self::Output {
         run_loop::<F>(self)
     }
@@ -153,10 +136,11 @@ fn held_load(plan: &Plan) -> Dofs {
     f
 }
 
-fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
+fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<Summary, RunError> {
     let Job {
         plan,
-        mut opts,
+        opts,
+        observer,
         set,
         energy_every,
     } = job;
@@ -164,7 +148,6 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
     let lat = &plan.lattice;
     let (n, dt, steps) = (lat.len(), plan.dt, plan.steps);
     let c_damp = 2.0 * opts.zeta * lat.inertia * plan.omega_spin;
-    let dir = opts.out_dir.clone();
 
     let (u0, static_info) = initial_state(plan)?;
     // The active region grows from the sources (and from loads applied from rest).
@@ -183,7 +166,16 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
     } else {
         ActiveRegion::full(lat)
     };
-    let initial_u = opts.keep_final_state.then(|| u0.clone());
+    observer
+        .start(&RunStart {
+            plan,
+            zeta: opts.zeta,
+            effects: set,
+            energy_every: energy_every.filter(|_| F::MONITOR),
+            initial_u: &u0,
+        })
+        .map_err(RunError::Observer)?;
+    let step_every = observer.step_every().filter(|&e| e > 0);
     let load = F::LOAD.then(|| held_load(plan));
     let mut sim = Simulation::new(
         lat,
@@ -203,10 +195,7 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
         .fold(0.0, f64::max);
     let src_end = ((src_end_time / dt).ceil() as usize).min(steps);
 
-    let mut energy_rows: Vec<EnergyRow> = Vec::new();
-    let mut probes = ProbeRecorder::new(lat, &plan.probes);
-    let mut strips: Vec<Strip> = plan.strips.iter().map(|s| strips::start(plan, s)).collect();
-    let mut snapshots = SnapshotWriter::new();
+    let mut probes = ProbeSampler::new(&plan.probes);
     let mut fronts = FrontTracker::new(plan);
     let (mut e_src, mut e_end) = (EnergyRow::default(), EnergyRow::default());
     let step_started = Instant::now();
@@ -225,13 +214,16 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
             sim.advance::<F, false>()
         };
         let t = sim.t();
+        let o_start = Instant::now();
+        let mut output = step_every.is_some_and(|e| step % e == 0);
         if measure {
             let row = sim.energy_row(&sums);
             if !(row.total.is_finite() && row.modified_total.is_finite()) {
                 return Err(RunError::NotFinite { t, step });
             }
             if cadence && F::MONITOR {
-                energy_rows.push(row);
+                observer.energy(&row).map_err(RunError::Observer)?;
+                output = true;
             }
             if step == src_end {
                 e_src = row;
@@ -241,19 +233,30 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
             }
         }
         // Outputs at t_n: u^n is still the current state until `finish_step`.
-        let o_start = Instant::now();
         if probe_now {
-            probes.after(step, t, dt, sim.u(), &sim.v);
+            probes
+                .after(step, t, dt, sim.u(), &sim.v, |s| observer.probe(s))
+                .map_err(RunError::Observer)?;
+            output = true;
         }
-        for (s, strip) in plan.strips.iter().zip(strips.iter_mut()) {
+        for (index, s) in plan.strips.iter().enumerate() {
             if step >= s.start_step && (step - s.start_step) % s.every == 0 {
-                strips::record(strip, s, sim.u());
+                observer
+                    .strip(&StripSample {
+                        index,
+                        strip: s,
+                        step,
+                        t,
+                        u: sim.u(),
+                    })
+                    .map_err(RunError::Observer)?;
+                output = true;
             }
         }
         if let Some(fr) = fronts.as_mut() {
             fr.observe(lat, step, sim.u());
         }
-        for (si, snap) in plan
+        for (index, snap) in plan
             .snapshots
             .iter()
             .enumerate()
@@ -262,26 +265,54 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
             if !sim.u().all_finite() {
                 return Err(RunError::NotFinite { t, step });
             }
-            if let Some(d) = &dir {
-                snapshots.write(plan, snap, t, sim.u(), d)?;
-            }
+            output = true;
+            observer
+                .snapshot(&SnapshotDue {
+                    index,
+                    snapshot: snap,
+                    t,
+                    u: sim.u(),
+                })
+                .map_err(RunError::Observer)?;
             if let Some(fr) = fronts.as_mut()
                 && snap.fronts
             {
-                fr.at_snapshot(plan, si, t, sim.u(), dir.as_deref())?;
+                let (p0, f0) = (fr.profiles.len(), fr.fronts.len());
+                fr.at_snapshot(plan, index, t, sim.u());
+                if fr.profiles.len() > p0 {
+                    observer
+                        .fronts(&FrontsMeasured {
+                            index,
+                            t,
+                            profiles: &fr.profiles[p0..],
+                            fronts: &fr.fronts[f0..],
+                        })
+                        .map_err(RunError::Observer)?;
+                }
             }
+        }
+        if output {
+            observer
+                .step(&StepView {
+                    step,
+                    t,
+                    lattice: lat,
+                    u: sim.u(),
+                    v: &sim.v,
+                })
+                .map_err(RunError::Observer)?;
+        }
+        if step % PROGRESS_EVERY == 0 {
+            observer
+                .progress(&Progress {
+                    step,
+                    steps,
+                    elapsed: started.elapsed().as_secs_f64(),
+                })
+                .map_err(RunError::Observer)?;
         }
         output_seconds += o_start.elapsed().as_secs_f64();
         sim.finish_step::<F>();
-        if step % 64 == 0
-            && let Some(p) = opts.progress.as_mut()
-        {
-            p(&Progress {
-                step,
-                steps,
-                elapsed: started.elapsed().as_secs_f64(),
-            });
-        }
     }
     let stepping_seconds = (step_started.elapsed().as_secs_f64() - output_seconds).max(1e-9);
     if !sim.is_finite() {
@@ -291,24 +322,11 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
         });
     }
 
-    // Files at the end.
-    if let Some(d) = &dir {
-        if F::MONITOR {
-            energy::write(&d.join("energy.csv"), &energy_rows)?;
-        }
-        for p in &probes.series {
-            p.write(d)?;
-        }
-        for s in &strips {
-            continuumnize_formats::strips::write(d, &s.header.name, s)?;
-        }
-    }
     let rel = |a: f64, b: f64| if a == 0.0 { 0.0 } else { (b - a) / a.abs() };
     let (p0, s0) = long_wave(&plan.discrete, 0.0);
     let (p90, s90) = long_wave(&plan.discrete, 0.5 * std::f64::consts::PI);
     let wall = started.elapsed().as_secs_f64();
-    let (front_list, profiles) =
-        fronts.map_or((Vec::new(), Vec::new()), |f| (f.fronts, f.profiles));
+    let front_list = fronts.map_or(Vec::new(), |f| f.fronts);
     let summary = Summary {
         scene: plan.file.display().to_string(),
         title: plan.scene.title.clone(),
@@ -347,18 +365,11 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<RunResult, RunError> {
         fronts: (plan.snapshots.iter().any(|s| s.fronts) && plan.translational_input().is_some())
             .then_some(front_list),
     };
-    if let Some(d) = &dir {
-        let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
-        continuumnize_formats::output::write_atomic(&d.join("summary.json"), json.as_bytes())?;
-    }
-    let final_u = opts.keep_final_state.then(|| sim.u().clone());
-    Ok(RunResult {
-        summary,
-        energy: energy_rows,
-        probes: probes.series,
-        strips,
-        final_u,
-        initial_u,
-        profiles,
-    })
+    observer
+        .end(&RunEnd {
+            summary: &summary,
+            u: sim.u(),
+        })
+        .map_err(RunError::Observer)?;
+    Ok(summary)
 }

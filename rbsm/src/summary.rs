@@ -3,9 +3,9 @@
 //! Stable keys (an interface): `blocks`, `steps`, `dt` (s), `wall_seconds`,
 //! `block_steps_per_second` (blocks × steps / wall_seconds), `energy_drift` (relative change of
 //! T + U from the end of the sources to the end of the run), and `fronts` when snapshots asked
-//! for them (see [`super::outputs::fronts::Front`]). The other keys are documented on the fields.
+//! for them (see [`super::fronts::Front`]). The other keys are documented on the fields.
 
-use super::outputs::fronts::Front;
+use super::fronts::Front;
 use super::static_solve::StaticSolution;
 
 /// Long-wave velocities on the axes, m/s.

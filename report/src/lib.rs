@@ -1,8 +1,12 @@
 //! Reports: the figures and output files of every stage (dispersion plots, spectra, snapshots),
-//! and the recorders and studies that produce them.
+//! the [`recorders`] that observe a simulator run and write its files, and the [`studies`] over
+//! several runs (the ζ sweep).
 
 pub mod fft;
 pub mod plot;
+pub mod recorders;
+pub mod studies;
+pub mod vti;
 
 use continuumnize_formats::output::OutputError;
 use continuumnize_formats::strips::StripError;
@@ -20,4 +24,13 @@ pub enum ReportError {
     /// A strip could not be written.
     #[error(transparent)]
     Strip(#[from] StripError),
+    /// A directory could not be made.
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        /// The directory.
+        path: std::path::PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
 }

@@ -113,17 +113,19 @@ fn run_scene(scene: &Path, out: &Path) -> Result<(), InputError> {
             eprintln!("  {pct:3} % ({:.1} s)", p.elapsed);
         }
     };
-    rbsm::run_plan(
+    rbsm::run_observed(
         &plan,
         rbsm::RunOptions {
-            out_dir: Some(out.to_path_buf()),
             zeta: plan.zetas.first().copied().unwrap_or(0.0),
-            progress: Some(&mut progress),
             ..Default::default()
         },
+        &mut (
+            continuumnize::report::recorders::RunFiles::new(&plan, out),
+            rbsm::observe::OnProgress(&mut progress),
+        ),
     )
     .map_err(err)?;
-    // The simulator writes its strips through the strip format's writer ([`strips::write`]).
+    // The recorders write the strips through the strip format's writer ([`strips::write`]).
     Ok(())
 }
 

@@ -2,15 +2,21 @@
 //! summary.json, energy.csv, probes, strips, snapshots and fronts into DIR (default
 //! `out/simulate/<scene name>`; with several ζ, one subfolder `zeta-<ζ>` each, and the sweep's
 //! energy-vs-zeta, acceleration-A and damping files beside them, see
-//! [`continuumnize::rbsm::sweep`]; with one ζ, damping.csv/.md in DIR).
+//! [`continuumnize::report::studies::zeta_sweep`]; with one ζ, damping.csv/.md in DIR).
+//!
+//! The simulator writes nothing itself: each run is observed by the report's recorders
+//! ([`RunFiles`]) for the files, a [`Collector`] for the sweep's energy and probes, and a
+//! progress bar.
 
 use super::common::InputError;
 use continuumnize::Packing;
 use continuumnize::packing_file;
 use continuumnize::packings;
-use continuumnize::rbsm::run::{Progress, RunOptions, RunResult, run_plan};
-use continuumnize::rbsm::sweep;
-use continuumnize::rbsm::{Plan, check};
+use continuumnize::rbsm::observe::OnProgress;
+use continuumnize::rbsm::run::{Progress, RunOptions, RunResult, run_observed};
+use continuumnize::rbsm::{Collector, Plan, check};
+use continuumnize::report::recorders::RunFiles;
+use continuumnize::report::studies::zeta_sweep as sweep;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -94,26 +100,26 @@ fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<RunResult,
             }
         }
     };
-    let result = run_plan(
+    // The sweep needs the energy and probes only; the strips go straight to their files.
+    let mut collector = Collector::new().without_strips();
+    let mut files = RunFiles::new(plan, dir);
+    let result = run_observed(
         plan,
         RunOptions {
-            out_dir: Some(dir.to_path_buf()),
             zeta,
-            progress: Some(&mut progress),
             ..RunOptions::default()
         },
+        &mut (&mut files, &mut collector, OnProgress(&mut progress)),
     );
     if let Some(pb) = &pb {
         pb.finish_and_clear();
     }
-    let mut r = result.map_err(|e| InputError::one(e.to_string()))?;
+    let r = collector.into_result(result.map_err(|e| InputError::one(e.to_string()))?);
     if plan.zetas.len() > 1 {
         println!("ζ = {zeta}:");
     }
     print!("{}", r.summary.text());
     println!("wrote {}", dir.display());
-    // The sweep needs the energy and probes only.
-    r.strips.clear();
     Ok(r)
 }
 

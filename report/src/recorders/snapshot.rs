@@ -3,19 +3,21 @@
 //! running-bond wall — are grey in the PNG and 0 with `inside` = 0 in the .vti).
 //!
 //! PNG: a colour map of |u| (m), |θ3| (rad), u1 or u2, with the predicted p and s fronts (white
-//! solid and dashed curves, see [`super::fronts`]). VTK: `snapshot-….vti` with cell arrays
+//! solid and dashed curves, see [`continuumnize_rbsm::fronts`]). VTK: `snapshot-….vti` with cell arrays
 //! `u1`, `u2`, `theta3`, `translation` (|u|) and `inside`.
 
-use super::{fronts, vti};
-use crate::active::Origin;
-use crate::check::{Plan, PlannedSnapshot};
-use crate::error::RunError;
-use crate::fields::Dofs;
-use crate::lattice::Lattice;
-use crate::scene::Field;
-use continuumnize_report::plot::{ColorMap, LineStyle, PlotError, Series, WHITE_COLOR, color_map};
+use crate::ReportError;
+use crate::plot::{ColorMap, LineStyle, PlotError, Series, WHITE_COLOR, color_map};
+use crate::vti;
+use continuumnize_rbsm::active::Origin;
+use continuumnize_rbsm::check::{Plan, PlannedSnapshot};
+use continuumnize_rbsm::fields::Dofs;
+use continuumnize_rbsm::fronts;
+use continuumnize_rbsm::lattice::Lattice;
+use continuumnize_rbsm::observe::{Observer, ObserverError, SnapshotDue};
+use continuumnize_rbsm::scene::Field;
 use continuumnize_runtime::label::Label;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The block under each cell of a grid.
 #[derive(Clone, Debug, PartialEq)]
@@ -174,7 +176,7 @@ impl SnapshotWriter {
         t: f64,
         u: &Dofs,
         dir: &Path,
-    ) -> Result<(), RunError> {
+    ) -> Result<(), ReportError> {
         let lat = &plan.lattice;
         let i = match self.rasters.iter().position(|r| r.cells == snap.cells) {
             Some(i) => i,
@@ -214,6 +216,32 @@ impl SnapshotWriter {
             overlays,
         )?;
         write_vti(&dir.join(format!("{stem}.vti")), raster, u, t)?;
+        Ok(())
+    }
+}
+
+/// Writes every snapshot of a run of `plan` into a directory as it falls due.
+pub struct SnapshotRecorder<'p> {
+    plan: &'p Plan,
+    dir: PathBuf,
+    writer: SnapshotWriter,
+}
+
+impl<'p> SnapshotRecorder<'p> {
+    /// A recorder for runs of `plan`, writing into `dir`.
+    pub fn new(plan: &'p Plan, dir: &Path) -> Self {
+        SnapshotRecorder {
+            plan,
+            dir: dir.to_path_buf(),
+            writer: SnapshotWriter::new(),
+        }
+    }
+}
+
+impl Observer for SnapshotRecorder<'_> {
+    fn snapshot(&mut self, s: &SnapshotDue<'_>) -> Result<(), ObserverError> {
+        self.writer
+            .write(self.plan, s.snapshot, s.t, s.u, &self.dir)?;
         Ok(())
     }
 }

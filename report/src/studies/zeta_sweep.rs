@@ -35,19 +35,20 @@
 //!
 //! # Energy
 //! T + U of velocity Verlet fluctuates by O((ωΔt)²) about the exactly conserved modified energy
-//! ½ v^{n+½}·M v^{n−½} + U (see [`super::outputs::energy`]): both are reported. "Decreases
+//! ½ v^{n+½}·M v^{n−½} + U (see [`crate::recorders::energy`]): both are reported. "Decreases
 //! monotonically" means no rise at all between consecutive `energy.csv` samples.
 
-use super::check::Plan;
-use super::fields::Dofs;
-use super::lattice::Extent;
-use super::outputs::probes::ProbeSeries;
-use super::run::RunResult;
-use crate::error::RunError;
+use crate::ReportError;
+use crate::plot::{LinePlot, LineStyle, PALETTE, Series, line_plot};
 use continuumnize_analysis::damping::{self, DampingEstimate};
 use continuumnize_formats::output::{Csv, CsvValue, OutputError, write_atomic};
-use continuumnize_report::plot::{LinePlot, LineStyle, PALETTE, Series, line_plot};
+use continuumnize_rbsm::EnergyRow;
+use continuumnize_rbsm::probes::ProbeSeries;
+use continuumnize_rbsm::run::RunResult;
 use std::path::Path;
+
+/// The lattice's lowest mode, the modal prediction of the table (computed by the simulator).
+pub use continuumnize_rbsm::modal::{MODE_MAX_BLOCKS, Mode, fundamental_mode};
 
 /// The name of the probe at point A.
 pub const PROBE: &str = "A";
@@ -58,87 +59,6 @@ pub const SKIP_FRACTION: f64 = 1.0 / 6.0;
 
 /// Moving averages over T₁/2 applied before the estimate of the fundamental's damping.
 pub const LOW_PASS_PASSES: usize = 3;
-
-/// The fundamental mode of the undamped lattice and its first-order damping by the spin dampers.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct Mode {
-    /// ω₁, rad/s.
-    pub omega: f64,
-    /// f₁ = ω₁/2π, Hz.
-    pub frequency_hz: f64,
-    /// Rotational share of the modal mass: Σ I φθ² / φᵀMφ.
-    pub rotational_fraction: f64,
-    /// ζ₁/ζ = φᵀC̄φ / (2ω₁ φᵀMφ ζ) = (ω_spin/ω₁) · rotational_fraction.
-    pub damping_per_zeta: f64,
-    /// Inverse iterations done.
-    pub iterations: usize,
-}
-
-/// Lattices above this many blocks get no modal prediction (it costs a few static solves).
-pub const MODE_MAX_BLOCKS: usize = 20_000;
-
-/// The lowest mode K φ = ω₁² M φ by inverse iteration (a static solve per iteration, from the
-/// shape u1 = y), for a lattice with a fixed edge (else K is singular) of at most
-/// [`MODE_MAX_BLOCKS`] blocks (else `None`). Its modal
-/// damping ratio under C̄ = 2ζ I ω_spin on every θ3 is, to first order in ζ (the classical
-/// modal-damping approximation, good while ζ₁ ≪ 1 and the modes stay apart),
-/// ζ₁ = φᵀC̄φ / (2ω₁ φᵀMφ) = ζ (ω_spin/ω₁) Σ I φθ² / φᵀMφ.
-pub fn fundamental_mode(plan: &Plan) -> Option<Mode> {
-    let lat = &plan.lattice;
-    match lat.extent {
-        Extent::Rect { boundary, .. } if boundary.any_fixed() => {}
-        _ => return None,
-    }
-    let n = lat.len();
-    if n > MODE_MAX_BLOCKS {
-        return None;
-    }
-    let (m, inertia) = (lat.mass, lat.inertia);
-    let mdot = |a: &Dofs, b: &Dofs| -> f64 {
-        (0..n)
-            .map(|k| m * (a.u1[k] * b.u1[k] + a.u2[k] * b.u2[k]) + inertia * a.th[k] * b.th[k])
-            .sum()
-    };
-    let mut u = Dofs::zeros(n);
-    u.u1.clone_from(&lat.y);
-    let mut omega2 = f64::NAN;
-    let mut iterations = 0;
-    for it in 1..=200 {
-        iterations = it;
-        let f = Dofs {
-            u1: u.u1.iter().map(|v| m * v).collect(),
-            u2: u.u2.iter().map(|v| m * v).collect(),
-            th: u.th.iter().map(|v| inertia * v).collect(),
-        };
-        let w = super::static_solve::solve(lat, &f, 1e-13, 200 * n + 1000).u;
-        // Rayleigh quotient: wᵀK w / wᵀM w = wᵀM u / wᵀM w.
-        let (wmu, wmw) = (mdot(&w, &u), mdot(&w, &w));
-        let next = wmu / wmw;
-        let scale = wmw.sqrt();
-        if !(next.is_finite() && scale > 0.0) {
-            return None;
-        }
-        u = Dofs {
-            u1: w.u1.iter().map(|v| v / scale).collect(),
-            u2: w.u2.iter().map(|v| v / scale).collect(),
-            th: w.th.iter().map(|v| v / scale).collect(),
-        };
-        let done = (next - omega2).abs() <= 1e-13 * next;
-        omega2 = next;
-        if done {
-            break;
-        }
-    }
-    let omega = omega2.sqrt();
-    let rot: f64 = u.th.iter().map(|t| inertia * t * t).sum::<f64>() / mdot(&u, &u);
-    Some(Mode {
-        omega,
-        frequency_hz: omega / (2.0 * std::f64::consts::PI),
-        rotational_fraction: rot,
-        damping_per_zeta: plan.omega_spin / omega * rot,
-        iterations,
-    })
-}
 
 /// One ζ's figures.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -264,8 +184,7 @@ pub fn analyse(zeta: f64, result: &RunResult, skip: f64, mode: Option<&Mode>) ->
     let e0 = rows.first().map_or(s.energy_at_sources_end, |r| r.total);
     let rel = |x: f64| if e0 == 0.0 { 0.0 } else { x / e0.abs() };
     let have = !rows.is_empty();
-    let col =
-        |f: fn(&super::integrator::EnergyRow) -> f64| -> Vec<f64> { rows.iter().map(f).collect() };
+    let col = |f: fn(&EnergyRow) -> f64| -> Vec<f64> { rows.iter().map(f).collect() };
     let total = col(|r| r.total);
     let modified = col(|r| r.modified_total);
     let balance = col(|r| r.modified_total + r.dissipated - r.work);
@@ -421,7 +340,7 @@ fn sci(v: f64) -> String {
 
 /// A time for text: up to 6 significant digits, no trailing zeros.
 fn secs(v: f64) -> String {
-    continuumnize_report::plot::format_significant(v, 6)
+    crate::plot::format_significant(v, 6)
 }
 
 /// `damping.md`: the table and the energy figures, for a README.
@@ -605,8 +524,8 @@ pub fn write_sweep(
     runs: &[(f64, &RunResult)],
     skip: f64,
     mode: Option<&Mode>,
-) -> Result<Vec<ZetaRow>, RunError> {
-    std::fs::create_dir_all(dir).map_err(|e| RunError::Io {
+) -> Result<Vec<ZetaRow>, ReportError> {
+    std::fs::create_dir_all(dir).map_err(|e| ReportError::Io {
         path: dir.to_path_buf(),
         source: e,
     })?;

@@ -9,9 +9,10 @@
 //! - `dissipated`: energy removed by the rotational dampers up to t (J);
 //! - `px`, `py` linear momentum (N·s), `lz` angular momentum about the domain origin (kg·m²/s).
 
-use crate::integrator::EnergyRow;
 use continuumnize_formats::output::{Csv, OutputError};
-use std::path::Path;
+use continuumnize_rbsm::EnergyRow;
+use continuumnize_rbsm::observe::{Observer, ObserverError, RunEnd, RunStart};
+use std::path::{Path, PathBuf};
 
 /// The column names of energy.csv.
 pub const HEADER: [&str; 10] = [
@@ -50,4 +51,42 @@ pub fn table(rows: &[EnergyRow]) -> Result<Csv, OutputError> {
 /// Writes `energy.csv` atomically.
 pub fn write(path: &Path, rows: &[EnergyRow]) -> Result<(), OutputError> {
     table(rows)?.write(path)
+}
+
+/// Writes `energy.csv` into its directory at the end of a run that monitors energy.
+pub struct EnergyRecorder {
+    dir: PathBuf,
+    monitored: bool,
+    rows: Vec<EnergyRow>,
+}
+
+impl EnergyRecorder {
+    /// A recorder writing into `dir`.
+    pub fn new(dir: &Path) -> Self {
+        EnergyRecorder {
+            dir: dir.to_path_buf(),
+            monitored: false,
+            rows: Vec::new(),
+        }
+    }
+}
+
+impl Observer for EnergyRecorder {
+    fn start(&mut self, run: &RunStart<'_>) -> Result<(), ObserverError> {
+        self.monitored = run.energy_every.is_some();
+        self.rows.clear();
+        Ok(())
+    }
+
+    fn energy(&mut self, row: &EnergyRow) -> Result<(), ObserverError> {
+        self.rows.push(*row);
+        Ok(())
+    }
+
+    fn end(&mut self, _: &RunEnd<'_>) -> Result<(), ObserverError> {
+        if self.monitored {
+            write(&self.dir.join("energy.csv"), &self.rows)?;
+        }
+        Ok(())
+    }
 }

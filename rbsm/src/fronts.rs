@@ -30,17 +30,13 @@
 //! velocity rises with ξ (+4 % at ξa1 = 0.3), so the s front along x is the long-wave one only
 //! for pulses long against the bricks (the paper's ω = 1.57e4 rad/s is).
 
-use super::snapshot::time_label;
 use crate::active::Origin;
 use crate::check::{Plan, long_wave};
-use crate::error::RunError;
 use crate::fields::Dofs;
 use crate::lattice::Lattice;
-use continuumnize_report::plot::{LinePlot, LineStyle, PlotError, Series, line_plot};
 use continuumnize_runtime::label::Label;
 use continuumnize_runtime::packing::Discrete;
 use std::f64::consts::PI;
-use std::path::Path;
 
 /// Fraction of the leading packet's peak that marks its edge.
 pub const EDGE_FRACTION: f64 = 0.2;
@@ -275,59 +271,6 @@ pub fn measure(
     out
 }
 
-/// Plots a section's profile near the predicted front (Figs. 5–6): the component against the
-/// distance from the source, with the predicted front positions as vertical lines.
-pub fn plot_profile(
-    path: &Path,
-    title: &str,
-    p: &Profile,
-    component: &str,
-    predicted: &[f64],
-) -> Result<(), PlotError> {
-    let pts: Vec<(f64, f64)> = p.s.iter().zip(&p.value).map(|(s, v)| (*s, *v)).collect();
-    let amax = p
-        .value
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.abs()))
-        .max(1e-300);
-    let mut series = vec![Series::new(
-        component,
-        continuumnize_report::plot::BLUE,
-        LineStyle::Solid,
-        pts,
-    )];
-    for (i, &x) in predicted.iter().enumerate() {
-        series.push(Series::new(
-            if i == 0 { "predicted front" } else { "" },
-            continuumnize_report::plot::P_COLOR,
-            LineStyle::Dashed,
-            vec![(x, -amax), (x, amax)],
-        ));
-    }
-    line_plot(
-        path,
-        &LinePlot {
-            title: title.to_string(),
-            x_label: "distance from the source (m)".into(),
-            y_label: format!("{component} (m)"),
-            series,
-            ..LinePlot::default()
-        },
-    )
-}
-
-/// A profile as CSV: `s,VALUE` (distance from the source, m; the component, m).
-pub fn profile_csv(
-    p: &Profile,
-    component: &str,
-) -> Result<continuumnize_formats::output::Csv, continuumnize_formats::output::OutputError> {
-    let mut csv = continuumnize_formats::output::Csv::new(&["s", component]);
-    for (s, v) in p.s.iter().zip(&p.value) {
-        csv.push([*s, *v])?;
-    }
-    Ok(csv)
-}
-
 /// A section's profile at a snapshot.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SectionProfile {
@@ -416,18 +359,11 @@ impl FrontTracker {
         }
     }
 
-    /// At snapshot `index` (time `t`, field `u`): measures the fronts and, with `dir`, writes
-    /// `profile-P-P-<t>ms.png/.csv` and `profile-S-S-…` with the predicted front positions.
-    pub fn at_snapshot(
-        &mut self,
-        plan: &Plan,
-        index: usize,
-        t: f64,
-        u: &Dofs,
-        dir: Option<&Path>,
-    ) -> Result<(), RunError> {
+    /// At snapshot `index` (time `t`, field `u`): measures the fronts and keeps the section
+    /// profiles at `t` (nothing when this snapshot measures none).
+    pub fn at_snapshot(&mut self, plan: &Plan, index: usize, t: f64, u: &Dofs) {
         if t <= 0.0 || self.sample_steps[index].is_empty() {
-            return Ok(());
+            return;
         }
         let lat = &plan.lattice;
         let late = self.profiles_of(lat, u);
@@ -446,34 +382,21 @@ impl FrontTracker {
                 spec: *spec,
                 profile: late[k].clone(),
             });
-            let Some(dir) = dir else { continue };
-            let (ahead, behind) = if spec.horizontal {
-                (0.0, PI)
-            } else {
-                (0.5 * PI, 1.5 * PI)
-            };
-            let speed = |th: f64| {
-                let (p, s) = long_wave(&plan.discrete, th);
-                if spec.wave == Label::P { p } else { s }
-            };
-            let predicted = [speed(ahead) * t, -speed(behind) * t];
-            let comp = if spec.component == 0 { "u1" } else { "u2" };
-            let wave = if spec.wave == Label::P { "p" } else { "s" };
-            let title = format!(
-                "{} section at t = {:.3} ms ({wave} wave, {comp})",
-                spec.name,
-                t * 1e3
-            );
-            let stem = format!("profile-{}-{}", spec.name, time_label(t));
-            plot_profile(
-                &dir.join(format!("{stem}.png")),
-                &title,
-                &late[k],
-                comp,
-                &predicted,
-            )?;
-            profile_csv(&late[k], comp)?.write(&dir.join(format!("{stem}.csv")))?;
         }
-        Ok(())
     }
+}
+
+/// The predicted front positions on a section's two sides at time `t` (s): ahead (+) and
+/// behind (−) the source, from the long-wave velocity of the section's wave, m.
+pub fn predicted_positions(d: &Discrete, spec: &SectionSpec, t: f64) -> [f64; 2] {
+    let (ahead, behind) = if spec.horizontal {
+        (0.0, PI)
+    } else {
+        (0.5 * PI, 1.5 * PI)
+    };
+    let speed = |th: f64| {
+        let (p, s) = long_wave(d, th);
+        if spec.wave == Label::P { p } else { s }
+    };
+    [speed(ahead) * t, -speed(behind) * t]
 }

@@ -1,13 +1,15 @@
 //! Strips for the double FFT, recorded in the shared strip format of [`continuumnize_formats::strips`]
 //! (`strip-NAME.json` header + `strip-NAME.f64` little-endian f64, time-major
 //! value(time, block, component) with components u1, u2, θ3): one source of truth for the files
-//! the simulator writes and the analysis reads, whichever RBSM code wrote them.
+//! the simulator's recorders write and the analysis reads, whichever RBSM code wrote them.
+//! This module builds the strips in memory; writing them is a recorder's business.
 //!
 //! A horizontal strip is the row of blocks through the point; a vertical strip is one block per
 //! row, the one containing (x, y_row) — for the running bond its centroids zig-zag by ±a1/2
 //! (recorded in `centroids`), while `positions` (y) are evenly spaced by 2a2.
 
 use crate::check::{Plan, PlannedStrip};
+use crate::fields::Dofs;
 use continuumnize_formats::strips::{Direction, Strip, StripHeader};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -56,7 +58,7 @@ pub fn start(plan: &Plan, s: &PlannedStrip) -> Strip {
 }
 
 /// Appends one sample of u1, u2, θ3 of the strip's blocks.
-pub fn record(strip: &mut Strip, s: &PlannedStrip, u: &crate::fields::Dofs) {
+pub fn record(strip: &mut Strip, s: &PlannedStrip, u: &Dofs) {
     for &b in &s.blocks {
         strip.data.extend_from_slice(&[u.u1[b], u.u2[b], u.th[b]]);
     }

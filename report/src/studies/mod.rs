@@ -1,0 +1,3 @@
+//! Studies over several simulator runs, with their tables and figures.
+
+pub mod zeta_sweep;

@@ -1,26 +1,27 @@
-//! The scene checker: every value of a parsed scene is checked (all problems are collected, each
-//! naming its field), then the packing, lattice and limits are built and the sources, loads and
-//! outputs are placed on blocks. The result, a [`Plan`], is everything a run needs; nothing is
-//! written before a plan exists.
+//! The scene checker, in three steps: every value of a parsed scene is checked here (all
+//! problems are collected, each naming its field), then [`build`](super::build) makes the model
+//! (packing, lattice, limits) and [`place`](super::place) puts the sources, loads and outputs on
+//! blocks. The result, a [`Plan`], is everything a run needs; nothing is written before a plan
+//! exists.
 
-use super::error::{LatticeError, Problem, SceneError};
-use super::lattice::{Boundary, Edge, Extent, Lattice};
+use super::build::{self, Model};
+use super::error::{Problem, SceneError};
+use super::lattice::{Boundary, Lattice};
 use super::limits::Limits;
+use super::place::{self, Placed};
 use super::scene::{Direction, Field, LoadMode, SceneFile};
-use super::source::{Component, Prescribed, Pulse};
-use continuumnize_runtime::dispersion::Dispersion;
+use super::source::{Component, Prescribed};
 use continuumnize_runtime::packing::{Discrete, Material, Packing, Params};
 use continuumnize_runtime::velocities::spin_frequency;
 use std::path::{Path, PathBuf};
+
+pub use super::place::{MAX_STRIP_BYTES, edge_blocks};
 
 /// Finds a packing by the scene's `packing.name` (built-in name or file, relative to `dir`).
 pub type Resolver<'a> = &'a dyn Fn(&str, &Path) -> Result<Box<dyn Packing>, String>;
 
 /// The largest number of steps a scene may ask for.
 pub const MAX_STEPS: f64 = 2e9;
-
-/// The largest strip recording, bytes.
-pub const MAX_STRIP_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
 
 /// A load placed on blocks.
 #[derive(Clone, Debug, PartialEq)]
@@ -147,70 +148,99 @@ fn valid_name(p: &mut Vec<Problem>, field: &str, name: &str, seen: &mut Vec<Stri
     }
 }
 
-/// The outermost blocks along an edge: the first row (bottom), last row (top), or each row's
-/// first (left) or last (right) block.
-pub fn edge_blocks(lat: &Lattice, edge: Edge) -> Vec<usize> {
-    match edge {
-        Edge::Bottom => lat
-            .rows
-            .first()
-            .map(|r| (r.start..r.start + r.len).collect())
-            .unwrap_or_default(),
-        Edge::Top => lat
-            .rows
-            .last()
-            .map(|r| (r.start..r.start + r.len).collect())
-            .unwrap_or_default(),
-        Edge::Left => lat.rows.iter().map(|r| r.start).collect(),
-        Edge::Right => lat.rows.iter().map(|r| r.start + r.len - 1).collect(),
+/// The domain a scene's points must lie in.
+pub struct Bounds {
+    width: f64,
+    height: f64,
+    /// `W m × H m`, for messages.
+    pub text: String,
+}
+
+impl Bounds {
+    fn new(width: f64, height: f64) -> Self {
+        Bounds {
+            width,
+            height,
+            text: format!("{width} m × {height} m"),
+        }
+    }
+
+    /// Whether `q` (m) is a finite point inside the domain (edges included).
+    pub fn contains(&self, q: [f64; 2]) -> bool {
+        q.iter().all(|v| v.is_finite())
+            && q[0] >= 0.0
+            && q[0] <= self.width
+            && q[1] >= 0.0
+            && q[1] <= self.height
     }
 }
 
-/// Checks a parsed scene; `zetas` overrides `damping.zeta` (the `--zeta` option).
-pub fn check(
-    scene: SceneFile,
-    file: &Path,
-    resolve: Resolver<'_>,
-    zetas: Option<Vec<f64>>,
-) -> Result<Plan, SceneError> {
-    let mut p: Vec<Problem> = Vec::new();
-    let fail = |problems: Vec<Problem>| SceneError {
-        file: file.to_path_buf(),
-        problems,
-    };
-    let dir = file.parent().unwrap_or(Path::new(".")).to_path_buf();
+/// The values of a scene that need nothing else, checked.
+pub struct Values {
+    /// The material.
+    pub material: Material,
+    /// The domain.
+    pub bounds: Bounds,
+    /// Safety margin of the active region.
+    pub margin: f64,
+    /// The damping ratios to run.
+    pub zetas: Vec<f64>,
+}
 
-    // Values that need nothing else.
+/// Checks every value that needs nothing else, in the order of the file, pushing each problem
+/// onto `p`.
+fn check_values(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>) -> Values {
+    let material = check_material(scene, p);
+    let bounds = check_domain(scene, p);
+    let margin = check_time(scene, p);
+    check_sources(scene, &bounds, p);
+    check_loads(scene, p);
+    let zetas = check_damping(scene, zetas, p);
+    check_outputs(scene, &bounds, p);
+    Values {
+        material,
+        bounds,
+        margin,
+        zetas,
+    }
+}
+
+fn check_material(scene: &SceneFile, p: &mut Vec<Problem>) -> Material {
     let m = scene.material.map_or(Material::PAPER, |m| Material {
         rho: m.rho,
         k: m.k,
         h: m.h,
     });
-    finite_pos(&mut p, "material.rho", m.rho, "kg/m³");
-    finite_pos(&mut p, "material.k", m.k, "N/m³");
-    finite_pos(&mut p, "material.h", m.h, "N/m³");
-    let d = scene.domain;
-    finite_pos(&mut p, "domain.width", d.width, "m");
-    finite_pos(&mut p, "domain.height", d.height, "m");
-    let inside = |q: [f64; 2]| {
-        q.iter().all(|v| v.is_finite())
-            && q[0] >= 0.0
-            && q[0] <= d.width
-            && q[1] >= 0.0
-            && q[1] <= d.height
-    };
-    let dom = format!("{} m × {} m", d.width, d.height);
+    finite_pos(p, "material.rho", m.rho, "kg/m³");
+    finite_pos(p, "material.k", m.k, "N/m³");
+    finite_pos(p, "material.h", m.h, "N/m³");
+    m
+}
+
+fn check_domain(scene: &SceneFile, p: &mut Vec<Problem>) -> Bounds {
+    let d = &scene.domain;
+    finite_pos(p, "domain.width", d.width, "m");
+    finite_pos(p, "domain.height", d.height, "m");
+    let bounds = Bounds::new(d.width, d.height);
     if let Some(a) = d.anchor
-        && !inside(a)
+        && !bounds.contains(a)
     {
         p.push(Problem::new(
             "domain.anchor",
-            format!("point ({}, {}) m is outside the domain {dom}", a[0], a[1]),
+            format!(
+                "point ({}, {}) m is outside the domain {}",
+                a[0], a[1], bounds.text
+            ),
         ));
     }
-    let t = scene.time;
-    finite_pos(&mut p, "time.duration", t.duration, "s");
-    finite_pos(&mut p, "time.dt", t.dt, "s");
+    bounds
+}
+
+/// Checks `time`; returns the active region's margin.
+fn check_time(scene: &SceneFile, p: &mut Vec<Problem>) -> f64 {
+    let t = &scene.time;
+    finite_pos(p, "time.duration", t.duration, "s");
+    finite_pos(p, "time.dt", t.dt, "s");
     if t.duration.is_finite() && t.dt.is_finite() && t.dt > 0.0 && t.duration / t.dt > MAX_STEPS {
         p.push(Problem::new(
             "time.dt",
@@ -227,6 +257,12 @@ pub fn check(
             format!("must be a number ≥ 0, got {margin}"),
         ));
     }
+    margin
+}
+
+fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
+    let dom = &bounds.text;
+    let inside = |q: [f64; 2]| bounds.contains(q);
     for (i, s) in scene.source.iter().enumerate() {
         let f = format!("source[{i}]");
         match (s.at, s.region) {
@@ -268,8 +304,11 @@ pub fn check(
                 format!("must be a finite number (m or rad), got {}", s.amplitude),
             ));
         }
-        finite_pos(&mut p, &format!("{f}.omega"), s.omega, "rad/s");
+        finite_pos(p, &format!("{f}.omega"), s.omega, "rad/s");
     }
+}
+
+fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
     let any_fixed = Boundary {
         left: scene.boundary.left,
         right: scene.boundary.right,
@@ -299,7 +338,11 @@ pub fn check(
             ));
         }
     }
-    let zetas = match (&zetas, &scene.damping) {
+}
+
+/// Checks the damping ratios (`zetas` from `--zeta` overrides `damping.zeta`).
+fn check_damping(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>) -> Vec<f64> {
+    match (zetas, &scene.damping) {
         (Some(z), _) => {
             for v in z {
                 if !(v.is_finite() && *v >= 0.0) {
@@ -309,7 +352,7 @@ pub fn check(
                     ));
                 }
             }
-            z.clone()
+            z.to_vec()
         }
         (None, Some(dmp)) => {
             let v = dmp.zeta.values();
@@ -330,7 +373,13 @@ pub fn check(
             v
         }
         (None, None) => vec![0.0],
-    };
+    }
+}
+
+fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
+    let dom = &bounds.text;
+    let inside = |q: [f64; 2]| bounds.contains(q);
+    let t = &scene.time;
     let o = &scene.output;
     if o.energy_every == Some(0) {
         p.push(Problem::new(
@@ -361,7 +410,7 @@ pub fn check(
     let mut names = Vec::new();
     for (i, pr) in o.probe.iter().enumerate() {
         let f = format!("output.probe[{i}]");
-        valid_name(&mut p, &format!("{f}.name"), &pr.name, &mut names);
+        valid_name(p, &format!("{f}.name"), &pr.name, &mut names);
         if !inside(pr.at) {
             p.push(Problem::new(
                 format!("{f}.at"),
@@ -378,7 +427,7 @@ pub fn check(
     let mut names = Vec::new();
     for (i, s) in o.strip.iter().enumerate() {
         let f = format!("output.strip[{i}]");
-        valid_name(&mut p, &format!("{f}.name"), &s.name, &mut names);
+        valid_name(p, &format!("{f}.name"), &s.name, &mut names);
         match s.through {
             Some(q) if !inside(q) => p.push(Problem::new(
                 format!("{f}.through"),
@@ -402,252 +451,60 @@ pub fn check(
             ));
         }
     }
+}
 
-    // The packing.
-    let packing = match resolve(&scene.packing.name, &dir) {
-        Ok(pk) => Some(pk),
-        Err(e) => {
-            p.push(Problem::new("packing.name", e));
-            None
-        }
+/// Checks a parsed scene; `zetas` overrides `damping.zeta` (the `--zeta` option).
+pub fn check(
+    scene: SceneFile,
+    file: &Path,
+    resolve: Resolver<'_>,
+    zetas: Option<Vec<f64>>,
+) -> Result<Plan, SceneError> {
+    let fail = |problems: Vec<Problem>| SceneError {
+        file: file.to_path_buf(),
+        problems,
     };
-    let Some(packing) = packing else {
-        return Err(fail(p));
-    };
-    let mut params = packing.default_params();
-    for (k, v) in &scene.packing.params {
-        if let Err(e) = params.set(k, *v) {
-            p.push(Problem::new(format!("packing.params.{k}"), e.to_string()));
-        }
-    }
-    // The lattice and the limits need a good packing, material, domain and time step.
-    let needed = ["packing", "material", "domain", "time.dt", "time.duration"];
-    if p.iter()
-        .any(|q| needed.iter().any(|n| q.field.starts_with(n)))
-    {
-        return Err(fail(p));
-    }
-    let bad_source: Vec<bool> = (0..scene.source.len())
-        .map(|i| {
-            p.iter()
-                .any(|q| q.field.starts_with(&format!("source[{i}]")))
-        })
-        .collect();
-    let discrete = match packing.checked_discrete(&params, &m) {
-        Ok(dd) => dd,
-        Err(e) => {
-            p.push(Problem::new("packing.params", e.to_string()));
-            return Err(fail(p));
-        }
-    };
-    let boundary = Boundary {
-        left: scene.boundary.left,
-        right: scene.boundary.right,
-        bottom: scene.boundary.bottom,
-        top: scene.boundary.top,
-    };
-    let anchor = d.anchor.unwrap_or([0.5 * d.width, 0.5 * d.height]);
-    let lattice = match Lattice::new(
-        packing.as_ref(),
-        &params,
-        &discrete,
-        Extent::Rect {
-            width: d.width,
-            height: d.height,
-            anchor,
-            boundary,
-        },
-    ) {
-        Ok(l) => l,
-        Err(e @ LatticeError::Empty { .. }) => {
-            return Err(fail(vec![Problem::new("domain", e.to_string())]));
-        }
-        Err(e) => return Err(fail(vec![Problem::new("packing.name", e.to_string())])),
-    };
-    let disp = match Dispersion::new(packing.as_ref(), &params, &m) {
-        Ok(dd) => dd,
-        Err(e) => return Err(fail(vec![Problem::new("packing", e.to_string())])),
-    };
-    let limits = match Limits::of(&lattice, &disp) {
-        Ok(l) => l,
-        Err(e) => {
-            return Err(fail(vec![Problem::new(
-                "packing",
-                format!("cannot compute the stability limit: {e}"),
-            )]));
-        }
-    };
-    if t.dt >= limits.dt_limit {
-        p.push(Problem::new(
-            "time.dt",
-            format!(
-                "{} s is not below the stability limit 2/ω_max = {:.6e} s (ω_max = {:.6e} rad/s, the ISC maximum over the Brillouin zone)",
-                t.dt, limits.dt_limit, limits.omega_max
-            ),
-        ));
-    }
-    let dt = t.dt;
-    let steps = (t.duration / dt).round() as usize;
-
-    // Place sources, loads and outputs on blocks.
-    let mut sources = Vec::new();
-    for (i, s) in scene.source.iter().enumerate() {
-        let blocks: Vec<usize> = match (s.at, s.region) {
-            (Some(a), None) => lattice.nearest(a).into_iter().collect(),
-            (None, Some(r)) => (0..lattice.len())
-                .filter(|&n| {
-                    let (x, y) = (lattice.x[n], lattice.y[n]);
-                    x >= r.x[0] && x <= r.x[1] && y >= r.y[0] && y <= r.y[1]
-                })
-                .collect(),
-            _ => Vec::new(),
-        };
-        if blocks.is_empty() && !bad_source[i] {
-            p.push(Problem::new(
-                format!("source[{i}]"),
-                "no block of the lattice is there",
-            ));
-        }
-        sources.push(Prescribed {
-            blocks,
-            component: s.component,
-            pulse: Pulse {
-                amplitude: s.amplitude,
-                omega: s.omega,
-            },
-            hold: s.hold,
-        });
-    }
-    for (a, sa) in sources.iter().enumerate() {
-        for (b, sb) in sources.iter().enumerate().skip(a + 1) {
-            if sa.component == sb.component && sa.blocks.iter().any(|n| sb.blocks.contains(n)) {
-                p.push(Problem::new(
-                    format!("source[{b}]"),
-                    format!(
-                        "prescribes {} of a block that source[{a}] already prescribes",
-                        sb.component.name()
-                    ),
-                ));
-            }
-        }
-    }
-    let loads: Vec<PlannedLoad> = scene
-        .load
-        .iter()
-        .map(|l| {
-            let blocks = edge_blocks(&lattice, l.edge);
-            let n = blocks.len().max(1) as f64;
-            PlannedLoad {
-                blocks,
-                per_block: [l.force[0] / n, l.force[1] / n],
-                mode: l.mode,
-                start_static: l.mode == LoadMode::Released || l.start_static.unwrap_or(true),
-            }
-        })
-        .collect();
-    let size = [d.width, d.height];
-    let default_cells = |h: f64, len: f64| ((len / h).round() as usize).clamp(2, 2000);
-    let snapshots = o
-        .snapshot
-        .iter()
-        .map(|s| PlannedSnapshot {
-            step: ((s.time / dt).round() as usize).min(steps),
-            time: ((s.time / dt).round() as usize).min(steps) as f64 * dt,
-            field: s.field,
-            cells: s.cells.unwrap_or([
-                default_cells(lattice.half[0], size[0]),
-                default_cells(lattice.half[1], size[1]),
-            ]),
-            fronts: s.fronts,
-        })
-        .collect();
-    let mut probes = Vec::new();
-    for (i, pr) in o.probe.iter().enumerate() {
-        match lattice.nearest(pr.at) {
-            Some(block) => probes.push(PlannedProbe {
-                name: pr.name.clone(),
-                block,
-                every: pr.every.unwrap_or(1),
-            }),
-            None if inside(pr.at) => p.push(Problem::new(
-                format!("output.probe[{i}].at"),
-                "no block of the lattice is near this point",
-            )),
-            None => {}
-        }
-    }
-    let mut strips = Vec::new();
-    for (i, s) in o.strip.iter().enumerate() {
-        let through = s.through.or_else(|| {
-            sources
-                .first()
-                .and_then(|src| src.blocks.first())
-                .map(|&n| [lattice.x[n], lattice.y[n]])
-        });
-        let Some(through) = through else { continue };
-        let blocks = lattice.line(through, s.direction == Direction::Horizontal);
-        let every = s.every.unwrap_or(1);
-        let start_step = (s.start.unwrap_or(0.0) / dt).round() as usize;
-        let samples = (steps.saturating_sub(start_step)) / every + 1;
-        let bytes = samples as f64 * blocks.len() as f64 * 24.0;
-        if bytes > MAX_STRIP_BYTES {
-            p.push(Problem::new(
-                format!("output.strip[{i}].every"),
-                format!(
-                    "the strip would hold {:.1} GiB; record less often",
-                    bytes / 1024f64.powi(3)
-                ),
-            ));
-        }
-        if blocks.len() < continuumnize_formats::strips::MIN_BLOCKS {
-            p.push(Problem::new(
-                format!("output.strip[{i}].through"),
-                format!(
-                    "the strip has {} blocks; the strip format needs at least {}",
-                    blocks.len(),
-                    continuumnize_formats::strips::MIN_BLOCKS
-                ),
-            ));
-        }
-        if samples < continuumnize_formats::strips::MIN_TIMES {
-            p.push(Problem::new(
-                format!("output.strip[{i}].every"),
-                format!(
-                    "the strip would have {samples} samples; the strip format needs at least {}",
-                    continuumnize_formats::strips::MIN_TIMES
-                ),
-            ));
-        }
-        strips.push(PlannedStrip {
-            name: s.name.clone(),
-            direction: s.direction,
-            blocks,
-            every,
-            start_step,
-        });
-    }
+    let dir = file.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let mut p: Vec<Problem> = Vec::new();
+    let values = check_values(&scene, zetas.as_deref(), &mut p);
+    let Model {
+        packing,
+        params,
+        discrete,
+        lattice,
+        limits,
+        dt,
+        steps,
+    } = build::build(&scene, &dir, resolve, &values.material, &mut p).map_err(fail)?;
+    let Placed {
+        sources,
+        loads,
+        snapshots,
+        probes,
+        strips,
+    } = place::place(&scene, &values.bounds, &lattice, dt, steps, &mut p);
     if !p.is_empty() {
         return Err(fail(p));
     }
     let omega_spin = spin_frequency(&discrete);
     Ok(Plan {
         file: file.to_path_buf(),
-        active_region: t.active_region,
-        energy_every: o.energy_every,
+        active_region: scene.time.active_region,
+        energy_every: scene.output.energy_every,
         scene,
         packing,
         params,
-        material: m,
+        material: values.material,
         discrete,
         lattice,
         limits,
         omega_spin,
         dt,
         steps,
-        margin,
+        margin: values.margin,
         sources,
         loads,
-        zetas,
+        zetas: values.zetas,
         snapshots,
         probes,
         strips,

@@ -26,6 +26,7 @@
 //! a periodic lattice.
 
 pub mod active;
+pub mod build;
 pub mod check;
 pub mod collect;
 pub mod effects;
@@ -38,6 +39,7 @@ pub mod lattice;
 pub mod limits;
 pub mod modal;
 pub mod observe;
+pub mod place;
 pub mod probes;
 pub mod reference;
 pub mod run;

@@ -1,0 +1,131 @@
+//! Building the model of a checked scene: the packing with its parameters, the discrete
+//! blocks, the lattice over the domain and the limits (stability limit and fastest group
+//! velocity from ISC), and the time step against that limit.
+
+use super::error::{LatticeError, Problem};
+use super::lattice::{Boundary, Extent, Lattice};
+use super::limits::Limits;
+use super::scene::SceneFile;
+use crate::check::Resolver;
+use continuumnize_runtime::dispersion::Dispersion;
+use continuumnize_runtime::packing::{Discrete, Material, Packing, Params};
+use std::path::Path;
+
+/// The model a scene runs on.
+pub struct Model {
+    /// The packing.
+    pub packing: Box<dyn Packing>,
+    /// Its parameters.
+    pub params: Params,
+    /// The discrete model.
+    pub discrete: Discrete,
+    /// The lattice.
+    pub lattice: Lattice,
+    /// ω_max, stability limit, fastest group velocity.
+    pub limits: Limits,
+    /// Time step, s.
+    pub dt: f64,
+    /// Number of steps.
+    pub steps: usize,
+}
+
+/// Builds the model of `scene` (packing files relative to `dir`) of material `m`. A time step
+/// that is not below the stability limit is pushed onto `p`; when the model cannot be built the
+/// error holds every problem to report (those of `p` so far, or the one that stopped it).
+pub fn build(
+    scene: &SceneFile,
+    dir: &Path,
+    resolve: Resolver<'_>,
+    m: &Material,
+    p: &mut Vec<Problem>,
+) -> Result<Model, Vec<Problem>> {
+    let d = &scene.domain;
+    let t = &scene.time;
+    let packing = match resolve(&scene.packing.name, &dir) {
+        Ok(pk) => Some(pk),
+        Err(e) => {
+            p.push(Problem::new("packing.name", e));
+            None
+        }
+    };
+    let Some(packing) = packing else {
+        return Err(std::mem::take(p));
+    };
+    let mut params = packing.default_params();
+    for (k, v) in &scene.packing.params {
+        if let Err(e) = params.set(k, *v) {
+            p.push(Problem::new(format!("packing.params.{k}"), e.to_string()));
+        }
+    }
+    // The lattice and the limits need a good packing, material, domain and time step.
+    let needed = ["packing", "material", "domain", "time.dt", "time.duration"];
+    if p.iter()
+        .any(|q| needed.iter().any(|n| q.field.starts_with(n)))
+    {
+        return Err(std::mem::take(p));
+    }
+    let discrete = match packing.checked_discrete(&params, m) {
+        Ok(dd) => dd,
+        Err(e) => {
+            p.push(Problem::new("packing.params", e.to_string()));
+            return Err(std::mem::take(p));
+        }
+    };
+    let boundary = Boundary {
+        left: scene.boundary.left,
+        right: scene.boundary.right,
+        bottom: scene.boundary.bottom,
+        top: scene.boundary.top,
+    };
+    let anchor = d.anchor.unwrap_or([0.5 * d.width, 0.5 * d.height]);
+    let lattice = match Lattice::new(
+        packing.as_ref(),
+        &params,
+        &discrete,
+        Extent::Rect {
+            width: d.width,
+            height: d.height,
+            anchor,
+            boundary,
+        },
+    ) {
+        Ok(l) => l,
+        Err(e @ LatticeError::Empty { .. }) => {
+            return Err(vec![Problem::new("domain", e.to_string())]);
+        }
+        Err(e) => return Err(vec![Problem::new("packing.name", e.to_string())]),
+    };
+    let disp = match Dispersion::new(packing.as_ref(), &params, m) {
+        Ok(dd) => dd,
+        Err(e) => return Err(vec![Problem::new("packing", e.to_string())]),
+    };
+    let limits = match Limits::of(&lattice, &disp) {
+        Ok(l) => l,
+        Err(e) => {
+            return Err(vec![Problem::new(
+                "packing",
+                format!("cannot compute the stability limit: {e}"),
+            )]);
+        }
+    };
+    if t.dt >= limits.dt_limit {
+        p.push(Problem::new(
+            "time.dt",
+            format!(
+                "{} s is not below the stability limit 2/ω_max = {:.6e} s (ω_max = {:.6e} rad/s, the ISC maximum over the Brillouin zone)",
+                t.dt, limits.dt_limit, limits.omega_max
+            ),
+        ));
+    }
+    let dt = t.dt;
+    let steps = (t.duration / dt).round() as usize;
+    Ok(Model {
+        packing,
+        params,
+        discrete,
+        lattice,
+        limits,
+        dt,
+        steps,
+    })
+}

@@ -1,0 +1,210 @@
+//! Placing a scene on its lattice: the sources, loads, snapshots, probes and strips put on
+//! blocks (and in steps), with the problems only the lattice shows (a point with no block, two
+//! sources on one DOF, a strip too short or too large for the strip format).
+
+use super::check::{Bounds, PlannedLoad, PlannedProbe, PlannedSnapshot, PlannedStrip};
+use super::error::Problem;
+use super::lattice::{Edge, Lattice};
+use super::scene::{Direction, LoadMode, SceneFile};
+use super::source::{Prescribed, Pulse};
+
+/// The largest strip recording, bytes.
+pub const MAX_STRIP_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// Sources, loads and outputs on blocks.
+pub struct Placed {
+    /// Prescribed pulses.
+    pub sources: Vec<Prescribed>,
+    /// Loads.
+    pub loads: Vec<PlannedLoad>,
+    /// Snapshots.
+    pub snapshots: Vec<PlannedSnapshot>,
+    /// Probes.
+    pub probes: Vec<PlannedProbe>,
+    /// Strips.
+    pub strips: Vec<PlannedStrip>,
+}
+
+/// The outermost blocks along an edge: the first row (bottom), last row (top), or each row's
+/// first (left) or last (right) block.
+pub fn edge_blocks(lat: &Lattice, edge: Edge) -> Vec<usize> {
+    match edge {
+        Edge::Bottom => lat
+            .rows
+            .first()
+            .map(|r| (r.start..r.start + r.len).collect())
+            .unwrap_or_default(),
+        Edge::Top => lat
+            .rows
+            .last()
+            .map(|r| (r.start..r.start + r.len).collect())
+            .unwrap_or_default(),
+        Edge::Left => lat.rows.iter().map(|r| r.start).collect(),
+        Edge::Right => lat.rows.iter().map(|r| r.start + r.len - 1).collect(),
+    }
+}
+
+/// Places the sources, loads and outputs of `scene` on `lattice` (time step `dt`, `steps`
+/// steps), pushing each problem onto `p`; a source with a problem already in `p` is not
+/// reported again for having no block.
+pub fn place(
+    scene: &SceneFile,
+    bounds: &Bounds,
+    lattice: &Lattice,
+    dt: f64,
+    steps: usize,
+    p: &mut Vec<Problem>,
+) -> Placed {
+    let d = &scene.domain;
+    let o = &scene.output;
+    let inside = |q: [f64; 2]| bounds.contains(q);
+    let bad_source: Vec<bool> = (0..scene.source.len())
+        .map(|i| {
+            p.iter()
+                .any(|q| q.field.starts_with(&format!("source[{i}]")))
+        })
+        .collect();
+    let mut sources = Vec::new();
+    for (i, s) in scene.source.iter().enumerate() {
+        let blocks: Vec<usize> = match (s.at, s.region) {
+            (Some(a), None) => lattice.nearest(a).into_iter().collect(),
+            (None, Some(r)) => (0..lattice.len())
+                .filter(|&n| {
+                    let (x, y) = (lattice.x[n], lattice.y[n]);
+                    x >= r.x[0] && x <= r.x[1] && y >= r.y[0] && y <= r.y[1]
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        if blocks.is_empty() && !bad_source[i] {
+            p.push(Problem::new(
+                format!("source[{i}]"),
+                "no block of the lattice is there",
+            ));
+        }
+        sources.push(Prescribed {
+            blocks,
+            component: s.component,
+            pulse: Pulse {
+                amplitude: s.amplitude,
+                omega: s.omega,
+            },
+            hold: s.hold,
+        });
+    }
+    for (a, sa) in sources.iter().enumerate() {
+        for (b, sb) in sources.iter().enumerate().skip(a + 1) {
+            if sa.component == sb.component && sa.blocks.iter().any(|n| sb.blocks.contains(n)) {
+                p.push(Problem::new(
+                    format!("source[{b}]"),
+                    format!(
+                        "prescribes {} of a block that source[{a}] already prescribes",
+                        sb.component.name()
+                    ),
+                ));
+            }
+        }
+    }
+    let loads: Vec<PlannedLoad> = scene
+        .load
+        .iter()
+        .map(|l| {
+            let blocks = edge_blocks(lattice, l.edge);
+            let n = blocks.len().max(1) as f64;
+            PlannedLoad {
+                blocks,
+                per_block: [l.force[0] / n, l.force[1] / n],
+                mode: l.mode,
+                start_static: l.mode == LoadMode::Released || l.start_static.unwrap_or(true),
+            }
+        })
+        .collect();
+    let size = [d.width, d.height];
+    let default_cells = |h: f64, len: f64| ((len / h).round() as usize).clamp(2, 2000);
+    let snapshots = o
+        .snapshot
+        .iter()
+        .map(|s| PlannedSnapshot {
+            step: ((s.time / dt).round() as usize).min(steps),
+            time: ((s.time / dt).round() as usize).min(steps) as f64 * dt,
+            field: s.field,
+            cells: s.cells.unwrap_or([
+                default_cells(lattice.half[0], size[0]),
+                default_cells(lattice.half[1], size[1]),
+            ]),
+            fronts: s.fronts,
+        })
+        .collect();
+    let mut probes = Vec::new();
+    for (i, pr) in o.probe.iter().enumerate() {
+        match lattice.nearest(pr.at) {
+            Some(block) => probes.push(PlannedProbe {
+                name: pr.name.clone(),
+                block,
+                every: pr.every.unwrap_or(1),
+            }),
+            None if inside(pr.at) => p.push(Problem::new(
+                format!("output.probe[{i}].at"),
+                "no block of the lattice is near this point",
+            )),
+            None => {}
+        }
+    }
+    let mut strips = Vec::new();
+    for (i, s) in o.strip.iter().enumerate() {
+        let through = s.through.or_else(|| {
+            sources
+                .first()
+                .and_then(|src| src.blocks.first())
+                .map(|&n| [lattice.x[n], lattice.y[n]])
+        });
+        let Some(through) = through else { continue };
+        let blocks = lattice.line(through, s.direction == Direction::Horizontal);
+        let every = s.every.unwrap_or(1);
+        let start_step = (s.start.unwrap_or(0.0) / dt).round() as usize;
+        let samples = (steps.saturating_sub(start_step)) / every + 1;
+        let bytes = samples as f64 * blocks.len() as f64 * 24.0;
+        if bytes > MAX_STRIP_BYTES {
+            p.push(Problem::new(
+                format!("output.strip[{i}].every"),
+                format!(
+                    "the strip would hold {:.1} GiB; record less often",
+                    bytes / 1024f64.powi(3)
+                ),
+            ));
+        }
+        if blocks.len() < continuumnize_formats::strips::MIN_BLOCKS {
+            p.push(Problem::new(
+                format!("output.strip[{i}].through"),
+                format!(
+                    "the strip has {} blocks; the strip format needs at least {}",
+                    blocks.len(),
+                    continuumnize_formats::strips::MIN_BLOCKS
+                ),
+            ));
+        }
+        if samples < continuumnize_formats::strips::MIN_TIMES {
+            p.push(Problem::new(
+                format!("output.strip[{i}].every"),
+                format!(
+                    "the strip would have {samples} samples; the strip format needs at least {}",
+                    continuumnize_formats::strips::MIN_TIMES
+                ),
+            ));
+        }
+        strips.push(PlannedStrip {
+            name: s.name.clone(),
+            direction: s.direction,
+            blocks,
+            every,
+            start_step,
+        });
+    }
+    Placed {
+        sources,
+        loads,
+        snapshots,
+        probes,
+        strips,
+    }
+}

@@ -6,6 +6,9 @@
 //!   block-steps (blocks × steps) per second.
 //! - `step`: one kernel step on the full wall, whole domain, for each effect set (the cost of
 //!   each effect), and the straightforward CSR sparse-matrix step it is compared with.
+//! - `precursor`: steps of the real scene at t = 0.25 ms, when the numerical precursor ahead of
+//!   the front holds thousands of subnormal numbers, with flush-to-zero (the default) and
+//!   without; compare with `step::plain` (a smooth bump, no subnormals).
 
 use continuumnize::Packing;
 use continuumnize::packings;
@@ -147,5 +150,57 @@ mod step {
                 }
                 divan::black_box(st.u[0])
             });
+    }
+}
+
+/// The paper's scene stepped from rest to t = 0.25 ms (250 steps, sources on), whole domain.
+fn precursor_state(flush: bool) -> Simulation<'static> {
+    type Sources = Fx<false, false, true, false, false>;
+    let p = plan();
+    let lat = &p.lattice;
+    let mut coef = StepCoef::new(lat, p.dt, 0.0);
+    coef.flush_subnormals = flush;
+    let mut sim = Simulation::new(
+        lat,
+        coef,
+        Dofs::zeros(lat.len()),
+        None,
+        p.sources.clone(),
+        ActiveRegion::full(lat),
+    );
+    for _ in 0..250 {
+        sim.advance::<Sources, false>();
+        sim.finish_step::<Sources>();
+    }
+    sim
+}
+
+mod precursor {
+    use super::*;
+
+    fn bench_steps(b: Bencher, flush: bool) {
+        type Sources = Fx<false, false, true, false, false>;
+        let mut sim = precursor_state(flush);
+        let subnormal = sim.u().u2.iter().filter(|x| x.is_subnormal()).count();
+        eprintln!("precursor (flush {flush}): {subnormal} subnormal u2 values at t = 0.25 ms");
+        b.counter(ItemsCount::new(plan().lattice.len() * STEPS))
+            .bench_local(|| {
+                for _ in 0..STEPS {
+                    divan::black_box(sim.advance::<Sources, false>());
+                    sim.finish_step::<Sources>();
+                }
+            });
+    }
+
+    /// Flush-to-zero on (the default).
+    #[divan::bench(sample_count = 10)]
+    fn flushed(b: Bencher) {
+        bench_steps(b, true);
+    }
+
+    /// IEEE subnormals (flush-to-zero off).
+    #[divan::bench(sample_count = 10)]
+    fn ieee(b: Bencher) {
+        bench_steps(b, false);
     }
 }

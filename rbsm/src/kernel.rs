@@ -20,6 +20,10 @@
 //! allocation happens in a step. Work is split over rows by a fixed binary tree (`rayon::join`),
 //! so every sum comes out in the same order on any number of threads: runs are reproducible.
 //!
+//! # Subnormals
+//! Each leaf runs with flush-to-zero ([`crate::subnormal`]): the precursor ahead of a wave front
+//! passes through the subnormal range, where every operation would cost tens of cycles more.
+//!
 //! # Measuring steps
 //! With `MEASURE` the kernel also sums, over the updated blocks, the products needed for the
 //! energy (½ v⁻·M v⁺, ½ v̄·M v̄, −½ u·F), momentum and the dampers' work; a measuring step costs
@@ -29,6 +33,7 @@ use super::effects::KernelFx;
 use super::fields::{Dofs, DofsMut, DofsRef};
 use super::lattice::{Lattice, Row, Target};
 use super::stiffness::Coeffs2;
+use super::subnormal::FlushToZero;
 
 /// Blocks per tile (the forces of a tile stay in L1).
 pub const TILE: usize = 256;
@@ -53,6 +58,8 @@ pub struct StepCoef {
     pub mass: f64,
     /// Block inertia I33, kg·m².
     pub inertia: f64,
+    /// Treat subnormal numbers as zero in the kernel ([`crate::subnormal`]; on by default).
+    pub flush_subnormals: bool,
 }
 
 impl StepCoef {
@@ -67,6 +74,7 @@ impl StepCoef {
             damping,
             mass: lat.mass,
             inertia: lat.inertia,
+            flush_subnormals: true,
         }
     }
 }
@@ -379,6 +387,7 @@ fn leaf<K: KernelFx, const MEASURE: bool>(
     active: &[(u32, u32)],
     out: &mut StepOut<'_>,
 ) -> Sums {
+    let _flush = FlushToZero::new(inp.coef.flush_subnormals);
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above).

@@ -37,6 +37,7 @@ pub mod schema;
 pub mod source;
 pub mod static_solve;
 pub mod stiffness;
+pub mod subnormal;
 pub mod summary;
 pub mod sweep;
 

@@ -49,6 +49,7 @@ pub mod source;
 pub mod static_solve;
 pub mod stiffness;
 pub mod strips;
+pub mod subnormal;
 pub mod summary;
 
 pub use check::{Plan, Resolver};

@@ -358,7 +358,11 @@ fn images_and_files_are_written() {
         assert!(std::fs::metadata(&p).unwrap().len() > 0, "{name} empty");
     }
     let csv = std::fs::read_to_string(dir.join("deviations.csv")).unwrap();
-    assert!(csv.starts_with(&continuumnize::report::fft::files::DEVIATION_COLUMNS.join(",")));
+    let header = continuumnize::formats::output::CsvRows::<
+        continuumnize::report::fft::files::DeviationRow,
+    >::new();
+    assert!(csv.starts_with(header.as_str()));
+    assert!(csv.starts_with("strip,direction,a_name,model,branch,image,columns,points,"));
     if std::env::var_os("FFT_KEEP").is_none() {
         let _ = std::fs::remove_dir_all(&dir);
     } else {

@@ -1,20 +1,24 @@
-//! Output files that are never half-written, and a small CSV writer.
+//! Output files that are never half-written, and CSV tables.
 //!
-//! Every file is first written to a temporary file in the target's directory, flushed to disk
-//! (`fsync`) and then renamed over the target, so a reader sees either the old or the new file,
-//! never a partial one. On any error the temporary file is removed.
+//! Every file is first written to a temporary file in the target's directory (`tempfile`),
+//! flushed to disk (`fsync`) and then renamed over the target, so a reader sees either the old or
+//! the new file, never a partial one. On any error the temporary file is removed.
 //!
-//! CSV numbers are written with Rust's `Display` for `f64`, which is the shortest string that
-//! parses back to the identical value (never exponent notation). Non-finite numbers are
-//! rejected: callers must map unstable or undefined values to [`CsvValue::Empty`].
+//! CSV tables are rows of serde structs ([`CsvRows`]): the header is the struct's field names, the
+//! `csv` crate does the quoting. Numbers are written with Rust's `Display` for `f64`, which is the
+//! shortest string that parses back to the identical value (never exponent notation; the `csv`
+//! crate's own float format would differ). Non-finite numbers are rejected: callers must map
+//! unstable or undefined values to `None` (an empty cell).
 
 use std::fmt;
-use std::fs::{self, File, OpenOptions};
+use std::fs;
 use std::io::{self, BufWriter, Write};
+use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use thiserror::Error;
+
+mod row;
 
 /// Errors from writing output files, each naming the file (or CSV cell) and the cause.
 #[derive(Debug, Error)]
@@ -47,6 +51,9 @@ pub enum OutputError {
         /// Number of header columns.
         expected: usize,
     },
+    /// A CSV row type is not a struct of plain cells (numbers, text, options of them).
+    #[error("CSV row type cannot be written: {0}")]
+    RowType(String),
 }
 
 impl OutputError {
@@ -74,55 +81,30 @@ pub struct NonFiniteCell {
     pub value: f64,
 }
 
-static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// A fresh temporary path next to `path`; keeps `path`'s extension so format-sniffing encoders work.
-pub fn temp_path_for(path: &Path) -> Result<PathBuf, OutputError> {
-    let name = path.file_name().ok_or_else(|| OutputError::NotAFile {
-        path: path.to_path_buf(),
-    })?;
-    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp-{}-{}", std::process::id(), n));
-    if let Some(ext) = path.extension() {
-        tmp_name.push(".");
-        tmp_name.push(ext);
+/// Creates the parent directory of `path` (if it has a non-empty one); returns that directory.
+fn create_parent(path: &Path) -> Result<&Path, OutputError> {
+    if path.file_name().is_none() {
+        return Err(OutputError::NotAFile {
+            path: path.to_path_buf(),
+        });
     }
-    Ok(path.with_file_name(tmp_name))
-}
-
-/// Creates the parent directory of `path` (if it has a non-empty one).
-fn create_parent(path: &Path) -> Result<(), OutputError> {
     match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => {
-            fs::create_dir_all(dir).map_err(|e| OutputError::io(path, e))
+            fs::create_dir_all(dir).map_err(|e| OutputError::io(path, e))?;
+            Ok(dir)
         }
-        _ => Ok(()),
+        _ => Ok(Path::new(".")),
     }
 }
 
 /// Flushes the directory entry of `path` to disk (best effort; not all platforms allow it).
-fn sync_parent_dir(path: &Path) {
+fn sync_dir(dir: &Path) {
     #[cfg(unix)]
-    {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d,
-            _ => Path::new("."),
-        };
-        if let Ok(d) = File::open(dir) {
-            let _ = d.sync_all();
-        }
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
     }
     #[cfg(not(unix))]
-    let _ = path;
-}
-
-/// Renames the finished, synced temporary file over the target.
-fn commit(tmp: &Path, path: &Path) -> Result<(), OutputError> {
-    fs::rename(tmp, path).map_err(|e| OutputError::io(path, e))?;
-    sync_parent_dir(path);
-    Ok(())
+    let _ = dir;
 }
 
 /// Atomically replaces `path` with `bytes` (temp file in the same directory, fsync, rename).
@@ -138,60 +120,28 @@ pub fn write_atomic_with(
     path: &Path,
     f: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> Result<(), OutputError> {
-    create_parent(path)?;
-    let tmp = temp_path_for(path)?;
-    let file = OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&tmp)
+    let dir = create_parent(path)?;
+    // The temporary file is deleted when dropped, so every early return below cleans up.
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".continuumnize-");
+    // tempfile creates files owner-only (0600); an output file gets the usual 0666 & umask.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let tmp = builder
+        .tempfile_in(dir)
         .map_err(|e| OutputError::io(path, e))?;
-    let result = (|| -> io::Result<()> {
-        let mut w = BufWriter::new(file);
+    let tmp = (|| -> io::Result<tempfile::NamedTempFile> {
+        let mut w = BufWriter::new(tmp);
         f(&mut w)?;
-        let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()
-    })();
-    match result {
-        Ok(()) => commit(&tmp, path).inspect_err(|_| {
-            let _ = fs::remove_file(&tmp);
-        }),
-        Err(e) => {
-            let _ = fs::remove_file(&tmp);
-            Err(OutputError::io(path, e))
-        }
-    }
-}
-
-/// Atomically replaces `path` with a file that `render` writes itself at the temporary path it is
-/// given (for encoders that only write to paths; the temporary path keeps `path`'s extension).
-///
-/// On error from `render` (or a missing output) the temporary file is removed.
-pub fn write_atomic_via_path<E: From<OutputError>>(
-    path: &Path,
-    render: impl FnOnce(&Path) -> Result<(), E>,
-) -> Result<(), E> {
-    create_parent(path)?;
-    let tmp = temp_path_for(path)?;
-    let cleanup = |tmp: &Path| {
-        let _ = fs::remove_file(tmp);
-    };
-    if let Err(e) = render(&tmp) {
-        cleanup(&tmp);
-        return Err(e);
-    }
-    let synced = OpenOptions::new()
-        .read(true)
-        .write(true)
-        .open(&tmp)
-        .and_then(|f| f.sync_all());
-    if let Err(e) = synced {
-        cleanup(&tmp);
-        return Err(OutputError::io(path, e).into());
-    }
-    commit(&tmp, path).map_err(|e| {
-        cleanup(&tmp);
-        E::from(e)
-    })
+        let tmp = w.into_inner().map_err(|e| e.into_error())?;
+        tmp.as_file().sync_all()?;
+        Ok(tmp)
+    })()
+    .map_err(|e| OutputError::io(path, e))?;
+    tmp.persist(path)
+        .map_err(|e| OutputError::io(path, e.error))?;
+    sync_dir(dir);
+    Ok(())
 }
 
 /// One CSV cell: a number, a piece of text, or nothing.
@@ -258,25 +208,37 @@ impl<T: Into<CsvValue>> From<Option<T>> for CsvValue {
     }
 }
 
-/// Writes one CSV field (RFC 4180 quoting) to `out`.
-fn push_text_field(out: &mut String, s: &str) {
-    if s.contains([',', '"', '\n', '\r']) {
-        out.push('"');
-        for c in s.chars() {
-            if c == '"' {
-                out.push('"');
-            }
-            out.push(c);
+/// Formats one CSV record (with trailing `\n`); the `csv` crate quotes (RFC 4180) as needed.
+fn csv_line<S: AsRef<[u8]>>(fields: impl IntoIterator<Item = S>) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .terminator(csv::Terminator::Any(b'\n'))
+        .buffer_capacity(256)
+        .from_writer(Vec::new());
+    w.write_record(fields)
+        .expect("writing CSV to memory cannot fail");
+    let bytes = w.into_inner().expect("flushing CSV to memory cannot fail");
+    String::from_utf8(bytes).expect("CSV of UTF-8 fields is UTF-8")
+}
+
+/// The text of one cell, or the error naming `column` and `row` for a non-finite number.
+fn cell_text(cell: &CsvValue, column: &str, row: usize) -> Result<String, OutputError> {
+    match cell {
+        CsvValue::Number(v) if v.is_finite() => Ok(v.to_string()),
+        CsvValue::Number(v) => Err(NonFiniteCell {
+            column: column.to_string(),
+            row,
+            value: *v,
         }
-        out.push('"');
-    } else {
-        out.push_str(s);
+        .into()),
+        CsvValue::Text(s) => Ok(s.clone()),
+        CsvValue::Empty => Ok(String::new()),
     }
 }
 
 /// Formats one CSV line (with trailing `\n`) from a header, checking length and finiteness.
-fn format_row(
-    header: &[String],
+fn format_row<H: AsRef<str>>(
+    header: &[H],
     row_index: usize,
     cells: &[CsvValue],
 ) -> Result<String, OutputError> {
@@ -287,46 +249,123 @@ fn format_row(
             expected: header.len(),
         });
     }
-    let mut line = String::new();
-    for (i, (cell, column)) in cells.iter().zip(header).enumerate() {
-        if i > 0 {
-            line.push(',');
-        }
-        match cell {
-            CsvValue::Number(v) if v.is_finite() => {
-                use fmt::Write as _;
-                let _ = write!(line, "{v}");
-            }
-            CsvValue::Number(v) => {
-                return Err(NonFiniteCell {
-                    column: column.clone(),
-                    row: row_index,
-                    value: *v,
-                }
-                .into());
-            }
-            CsvValue::Text(s) => push_text_field(&mut line, s),
-            CsvValue::Empty => {}
-        }
-    }
-    line.push('\n');
-    Ok(line)
+    let fields = cells
+        .iter()
+        .zip(header)
+        .map(|(cell, column)| cell_text(cell, column.as_ref(), row_index))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(csv_line(&fields))
 }
 
-/// Formats the header line (with trailing `\n`).
-fn format_header(header: &[String]) -> String {
-    let mut line = String::new();
-    for (i, h) in header.iter().enumerate() {
-        if i > 0 {
-            line.push(',');
-        }
-        push_text_field(&mut line, h);
-    }
-    line.push('\n');
-    line
+/// A CSV table of serde rows: the header is the field names of `R`, one line per pushed row,
+/// written atomically with [`CsvRows::write`].
+///
+/// `R` must serialize as a struct whose fields are numbers, text, booleans or options of them
+/// (`None` is an empty cell). Rename a field with `#[serde(rename = "...")]` for a column name
+/// that is not an identifier.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvRows<R> {
+    header: Vec<&'static str>,
+    text: String,
+    rows: usize,
+    _row: PhantomData<fn(&R)>,
 }
 
-/// An in-memory CSV table: a header and validated rows, written atomically with [`Csv::write`].
+impl<R: serde::Serialize + Default> Default for CsvRows<R> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<R: serde::Serialize> CsvRows<R> {
+    /// Starts a table whose header is the field names of `R` (read from `R::default()`, so an
+    /// empty table still has its header).
+    pub fn new() -> Self
+    where
+        R: Default,
+    {
+        let header = row::flatten(&R::default())
+            .expect("a CSV row type serializes as a struct of plain cells")
+            .into_iter()
+            .map(|(name, _)| name)
+            .collect::<Vec<_>>();
+        CsvRows {
+            text: csv_line(&header),
+            header,
+            rows: 0,
+            _row: PhantomData,
+        }
+    }
+
+    /// A table of every row of `rows`.
+    pub fn from_rows(rows: impl IntoIterator<Item = R>) -> Result<Self, OutputError>
+    where
+        R: Default,
+    {
+        let mut t = Self::new();
+        for r in rows {
+            t.push(&r)?;
+        }
+        Ok(t)
+    }
+
+    /// Appends a row; errors (naming column and row) on a NaN/infinite number.
+    pub fn push(&mut self, row: &R) -> Result<(), OutputError> {
+        let cells = row::flatten(row)?;
+        if cells.len() != self.header.len()
+            || cells.iter().zip(&self.header).any(|((n, _), h)| n != h)
+        {
+            return Err(OutputError::RowLength {
+                row: self.rows,
+                got: cells.len(),
+                expected: self.header.len(),
+            });
+        }
+        let fields = cells
+            .iter()
+            .map(|(column, cell)| cell_text(cell, column, self.rows))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.text.push_str(&csv_line(&fields));
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// The column names (the field names of `R`).
+    pub fn header(&self) -> &[&'static str] {
+        &self.header
+    }
+
+    /// Number of data rows (header excluded).
+    pub fn len(&self) -> usize {
+        self.rows
+    }
+
+    /// True when no data rows have been added.
+    pub fn is_empty(&self) -> bool {
+        self.rows == 0
+    }
+
+    /// The CSV text (header line plus rows, `\n`-terminated).
+    pub fn as_str(&self) -> &str {
+        &self.text
+    }
+
+    /// Atomically writes the table to `path`.
+    pub fn write(&self, path: &Path) -> Result<(), OutputError> {
+        write_atomic(path, self.text.as_bytes())
+    }
+}
+
+impl<R> fmt::Display for CsvRows<R> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+/// An in-memory CSV table of positional cells, written atomically with [`Csv::write`].
+///
+/// Prefer [`CsvRows`] (the header from field names); this stays until the simulator's
+/// recorders have moved to it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Csv {
     header: Vec<String>,
@@ -338,7 +377,7 @@ impl Csv {
     /// Starts a table with the given column names.
     pub fn new(header: &[&str]) -> Self {
         let header: Vec<String> = header.iter().map(|s| s.to_string()).collect();
-        let text = format_header(&header);
+        let text = csv_line(&header);
         Csv {
             header,
             text,
@@ -395,59 +434,11 @@ impl fmt::Display for Csv {
     }
 }
 
-/// A streaming CSV writer over any `Write` (use inside [`write_atomic_with`] for large tables).
-///
-/// A rejected row (non-finite number, wrong length) is an `io::Error` of kind `InvalidData`
-/// whose inner error is the [`OutputError`] naming the column and row; nothing of that row is
-/// written.
-pub struct CsvStream<'w> {
-    out: &'w mut dyn Write,
-    header: Vec<String>,
-    rows: usize,
-}
-
-impl<'w> CsvStream<'w> {
-    /// Writes the header line and returns the stream.
-    pub fn new(out: &'w mut dyn Write, header: &[&str]) -> io::Result<Self> {
-        let header: Vec<String> = header.iter().map(|s| s.to_string()).collect();
-        out.write_all(format_header(&header).as_bytes())?;
-        Ok(CsvStream {
-            out,
-            header,
-            rows: 0,
-        })
-    }
-
-    /// Writes one row, rejecting non-finite numbers and wrong cell counts.
-    pub fn row(&mut self, cells: &[CsvValue]) -> io::Result<()> {
-        let line = format_row(&self.header, self.rows, cells)
-            .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))?;
-        self.out.write_all(line.as_bytes())?;
-        self.rows += 1;
-        Ok(())
-    }
-
-    /// Number of data rows written so far.
-    pub fn rows_written(&self) -> usize {
-        self.rows
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A fresh empty directory under the system temp dir.
-    fn temp_dir(tag: &str) -> PathBuf {
-        let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!(
-            "continuumnize-output-{tag}-{}-{n}",
-            std::process::id()
-        ));
-        let _ = fs::remove_dir_all(&dir);
-        fs::create_dir_all(&dir).unwrap();
-        dir
-    }
+    use tempfile::TempDir;
 
     fn entries(dir: &Path) -> Vec<String> {
         let mut v: Vec<String> = fs::read_dir(dir)
@@ -460,7 +451,8 @@ mod tests {
 
     #[test]
     fn atomic_write_creates_dirs_and_replaces() {
-        let dir = temp_dir("replace");
+        let tmp = TempDir::new().unwrap();
+        let dir = tmp.path();
         let path = dir.join("sub/deeper/out.txt");
         write_atomic(&path, b"first").unwrap();
         assert_eq!(fs::read(&path).unwrap(), b"first");
@@ -470,12 +462,12 @@ mod tests {
             entries(&dir.join("sub/deeper")),
             vec!["out.txt".to_string()]
         );
-        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn failing_writer_leaves_nothing_behind() {
-        let dir = temp_dir("failing");
+        let tmp = TempDir::new().unwrap();
+        let dir = tmp.path();
         let path = dir.join("out.csv");
         write_atomic(&path, b"old").unwrap();
         let err = write_atomic_with(&path, |w| {
@@ -492,30 +484,6 @@ mod tests {
         let fresh = dir.join("fresh.csv");
         assert!(write_atomic_with(&fresh, |_| Err(io::Error::other("nope"))).is_err());
         assert_eq!(entries(&dir), vec!["out.csv".to_string()]);
-        fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn via_path_keeps_extension_and_cleans_up() {
-        let dir = temp_dir("viapath");
-        let path = dir.join("pic.png");
-        write_atomic_via_path(&path, |tmp| {
-            assert_eq!(tmp.extension().unwrap(), "png");
-            assert_eq!(tmp.parent(), path.parent());
-            fs::write(tmp, b"data").map_err(|e| OutputError::io(tmp, e))
-        })
-        .unwrap();
-        assert_eq!(fs::read(&path).unwrap(), b"data");
-        let r: Result<(), OutputError> = write_atomic_via_path(&path, |tmp| {
-            fs::write(tmp, b"junk").unwrap();
-            Err(OutputError::NotAFile {
-                path: tmp.to_path_buf(),
-            })
-        });
-        assert!(r.is_err());
-        assert_eq!(fs::read(&path).unwrap(), b"data");
-        assert_eq!(entries(&dir), vec!["pic.png".to_string()]);
-        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -551,11 +519,11 @@ mod tests {
         let third: f64 = "0.3333333333333333".parse().unwrap();
         assert_eq!(third, 1.0 / 3.0);
 
-        let dir = temp_dir("csv");
+        let tmp = TempDir::new().unwrap();
+        let dir = tmp.path();
         let path = dir.join("t.csv");
         csv.write(&path).unwrap();
         assert_eq!(fs::read_to_string(&path).unwrap(), expected);
-        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -583,31 +551,142 @@ mod tests {
         assert_eq!(CsvValue::finite_or_empty(f64::NAN), CsvValue::Empty);
     }
 
+    #[derive(Default, serde::Serialize)]
+    struct Row<'a> {
+        name: &'a str,
+        #[serde(rename = "omega, rad/s")]
+        omega: f64,
+        note: Option<&'a str>,
+        count: usize,
+        maybe: Option<f64>,
+    }
+
     #[test]
-    fn csv_stream_rejects_nan_and_leaves_no_file() {
-        let dir = temp_dir("stream");
-        let path = dir.join("s.csv");
-        write_atomic_with(&path, |w| {
-            let mut s = CsvStream::new(w, &["t", "E"])?;
-            s.row(&[0.0.into(), 1.0.into()])?;
-            s.row(&[0.5.into(), CsvValue::Empty])?;
-            Ok(())
+    fn csv_rows_header_from_fields_and_same_text_as_cells() {
+        let mut rows = CsvRows::<Row>::new();
+        assert_eq!(rows.as_str(), "name,\"omega, rad/s\",note,count,maybe\n");
+        rows.push(&Row {
+            name: "say \"hi\", twice",
+            omega: 1.0 / 3.0,
+            note: Some("line\nbreak"),
+            count: 3,
+            maybe: None,
         })
         .unwrap();
-        assert_eq!(fs::read_to_string(&path).unwrap(), "t,E\n0,1\n0.5,\n");
+        rows.push(&Row {
+            name: "p",
+            omega: 1e-7,
+            note: None,
+            count: 0,
+            maybe: Some(-2.5e20),
+        })
+        .unwrap();
+        // The positional writer gives the same bytes for the same cells.
+        let mut cells = Csv::new(&["name", "omega, rad/s", "note", "count", "maybe"]);
+        cells
+            .push_row(&[
+                "say \"hi\", twice".into(),
+                (1.0 / 3.0).into(),
+                "line\nbreak".into(),
+                3usize.into(),
+                CsvValue::Empty,
+            ])
+            .unwrap();
+        cells
+            .push_row(&[
+                "p".into(),
+                1e-7.into(),
+                CsvValue::Empty,
+                0usize.into(),
+                (-2.5e20).into(),
+            ])
+            .unwrap();
+        assert_eq!(rows.as_str(), cells.as_str());
+        assert_eq!(
+            rows.as_str(),
+            "name,\"omega, rad/s\",note,count,maybe\n\
+             \"say \"\"hi\"\", twice\",0.3333333333333333,\"line\nbreak\",3,\n\
+             p,0.0000001,,0,-250000000000000000000\n"
+        );
+        assert_eq!(rows.len(), 2);
+        assert_eq!(
+            rows.header(),
+            ["name", "omega, rad/s", "note", "count", "maybe"]
+        );
 
-        let bad = dir.join("bad.csv");
-        let err = write_atomic_with(&bad, |w| {
-            let mut s = CsvStream::new(w, &["t", "E"])?;
-            s.row(&[0.0.into(), f64::NAN.into()])
+        let tmp = TempDir::new().unwrap();
+        let path = tmp.path().join("rows.csv");
+        rows.write(&path).unwrap();
+        assert_eq!(fs::read_to_string(&path).unwrap(), rows.as_str());
+    }
+
+    #[test]
+    fn csv_rows_reject_nan_naming_column_and_row() {
+        let ok = Row {
+            omega: 1.0,
+            ..Row::default()
+        };
+        let mut rows = CsvRows::from_rows([ok]).unwrap();
+        for bad in [
+            Row {
+                omega: f64::NAN,
+                ..Row::default()
+            },
+            Row {
+                maybe: Some(f64::INFINITY),
+                ..Row::default()
+            },
+        ] {
+            let before = rows.as_str().to_string();
+            let err = rows.push(&bad).unwrap_err();
+            let OutputError::NonFinite(c) = &err else {
+                panic!("unexpected {err:?}");
+            };
+            assert_eq!(c.row, 1);
+            assert!(c.column == "omega, rad/s" || c.column == "maybe", "{c:?}");
+            assert!(err.to_string().contains("data row 1"), "{err}");
+            assert_eq!(rows.as_str(), before, "a rejected row is not added");
+        }
+        assert_eq!(rows.len(), 1);
+    }
+
+    #[test]
+    fn csv_rows_refuse_nested_values() {
+        #[derive(Default, serde::Serialize)]
+        struct Nested {
+            v: Vec<f64>,
+        }
+        let err = row::flatten(&Nested { v: vec![1.0] }).unwrap_err();
+        assert!(matches!(err, OutputError::RowType(_)), "{err}");
+    }
+
+    #[test]
+    fn failed_write_leaves_no_temporary_file() {
+        let tmp = TempDir::new().unwrap();
+        let err = write_atomic_with(&tmp.path().join("x.csv"), |w| {
+            w.write_all(b"half")?;
+            Err(io::Error::other("stop"))
         })
         .unwrap_err();
-        let msg = err.to_string();
-        assert!(
-            msg.contains("bad.csv") && msg.contains("`E`") && msg.contains("row 0"),
-            "{msg}"
-        );
-        assert_eq!(entries(&dir), vec!["s.csv".to_string()]);
-        fs::remove_dir_all(&dir).unwrap();
+        assert!(matches!(err, OutputError::Io { .. }));
+        assert!(entries(tmp.path()).is_empty());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn output_files_are_not_owner_only() {
+        use std::os::unix::fs::PermissionsExt;
+        let tmp = TempDir::new().unwrap();
+        let path = tmp.path().join("p.txt");
+        write_atomic(&path, b"x").unwrap();
+        let mode = fs::metadata(&path).unwrap().permissions().mode();
+        // 0666 & umask: readable by the group unless the umask forbids it; never exactly 0600
+        // unless the umask is 077.
+        let umask_allows_group_read = {
+            let probe = tmp.path().join("probe");
+            fs::write(&probe, b"").unwrap();
+            fs::metadata(&probe).unwrap().permissions().mode() & 0o040 != 0
+        };
+        assert_eq!(mode & 0o040 != 0, umask_allows_group_read, "{mode:o}");
     }
 }

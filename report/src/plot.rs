@@ -372,12 +372,25 @@ fn render_svg(size: (u32, u32), painter: &impl Painter) -> Result<String, Render
     Ok(s)
 }
 
-/// Renders `painter` to a PNG file at `path` (normally a temporary path).
-fn render_png(path: &Path, size: (u32, u32), painter: &impl Painter) -> Result<(), RenderErr> {
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    painter.paint(&root, false)?;
-    root.present()?;
-    Ok(())
+/// Renders `painter` into an RGB buffer and encodes it as PNG bytes.
+fn render_png(size: (u32, u32), painter: &impl Painter) -> Result<Vec<u8>, RenderErr> {
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        painter.paint(&root, false)?;
+        root.present()?;
+    }
+    encode_png(size.0, size.1, &rgb)
+}
+
+/// Encodes an RGB buffer (rows top to bottom) as PNG bytes, as plotters' file backend would.
+fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, RenderErr> {
+    use image::ImageEncoder as _;
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| RenderErr(e.to_string()))?;
+    Ok(png)
 }
 
 /// Renders `painter` to `path` in `format`, atomically.
@@ -392,9 +405,10 @@ fn render_to(
         message: e.0,
     };
     match format {
-        Format::Png => output::write_atomic_via_path(path, |tmp| {
-            render_png(tmp, size, painter).map_err(render_err)
-        }),
+        Format::Png => {
+            let png = render_png(size, painter).map_err(render_err)?;
+            Ok(output::write_atomic(path, &png)?)
+        }
         Format::Svg => {
             let svg = render_svg(size, painter).map_err(render_err)?;
             Ok(output::write_atomic(path, svg.as_bytes())?)
@@ -1305,8 +1319,8 @@ pub fn color_map(path: &Path, map: &ColorMap) -> Result<(), PlotError> {
                 message: e.0,
             };
             let svg = render_svg(map.size, &painter).map_err(render_err)?;
-            let raster =
-                encode_png_via_temp(path, map.nx as u32, map.ny as u32, &grid_rgb(map, &colors))?;
+            let raster = encode_png(map.nx as u32, map.ny as u32, &grid_rgb(map, &colors))
+                .map_err(render_err)?;
             let svg = embed_raster(path, svg, &raster)?;
             Ok(output::write_atomic(path, svg.as_bytes())?)
         }
@@ -1322,33 +1336,6 @@ fn grid_rgb(map: &ColorMap, colors: &[(u8, u8, u8)]) -> Vec<u8> {
         }
     }
     buf
-}
-
-/// Encodes an RGB buffer as PNG bytes (plotters only encodes to files: a temp file next to `near`).
-fn encode_png_via_temp(near: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, PlotError> {
-    let tmp = output::temp_path_for(&near.with_extension("raster.png"))?;
-    if let Some(dir) = tmp.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| OutputError::io(near, e))?;
-    }
-    struct Remove<'a>(&'a Path);
-    impl Drop for Remove<'_> {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_file(self.0);
-        }
-    }
-    let _guard = Remove(&tmp);
-    {
-        let mut backend = BitMapBackend::new(&tmp, (w, h));
-        let render = |e: String| PlotError::Render {
-            path: near.to_path_buf(),
-            message: e,
-        };
-        backend
-            .blit_bitmap((0, 0), (w, h), rgb)
-            .map_err(|e| render(e.to_string()))?;
-        backend.present().map_err(|e| render(e.to_string()))?;
-    }
-    Ok(std::fs::read(&tmp).map_err(|e| OutputError::io(near, e))?)
 }
 
 /// Standard base64 (with padding).
@@ -1659,19 +1646,6 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    /// A fresh empty directory under the system temp dir.
-    fn temp_dir(tag: &str) -> PathBuf {
-        static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-        let n = N.fetch_add(1, Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!(
-            "continuumnize-plot-{tag}-{}-{n}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
-    }
-
     fn entries(dir: &Path) -> Vec<String> {
         let mut v: Vec<String> = std::fs::read_dir(dir)
             .unwrap()
@@ -1797,7 +1771,8 @@ mod tests {
 
     #[test]
     fn line_plot_png_and_svg() {
-        let dir = temp_dir("line");
+        let tmp = tempfile::TempDir::new().unwrap();
+        let dir = tmp.path().to_path_buf();
         let plot = dispersion_plot();
         line_plot(&dir.join("disp.png"), &plot).unwrap();
         line_plot(&dir.join("disp.svg"), &plot).unwrap();
@@ -1809,12 +1784,12 @@ mod tests {
             entries(&dir),
             vec!["disp.png".to_string(), "disp.svg".to_string()]
         );
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn log_log_and_nan_series_plot() {
-        let dir = temp_dir("loglog");
+        let tmp = tempfile::TempDir::new().unwrap();
+        let dir = tmp.path().to_path_buf();
         let plot = LinePlot {
             title: "Pareto front".into(),
             x_label: "wall time (s)".into(),
@@ -1864,12 +1839,12 @@ mod tests {
             },
         )
         .unwrap();
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn color_map_png_and_svg() {
-        let dir = temp_dir("map");
+        let tmp = tempfile::TempDir::new().unwrap();
+        let dir = tmp.path().to_path_buf();
         let map = field_map();
         let t = std::time::Instant::now();
         color_map(&dir.join("field.png"), &map).unwrap();
@@ -1895,12 +1870,12 @@ mod tests {
         color_map(&dir.join("log.png"), &log).unwrap();
         assert_png(&dir.join("log.png"));
         assert_eq!(entries(&dir), vec!["field.png", "field.svg", "log.png"]);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn bad_extension_and_bad_input_error() {
-        let dir = temp_dir("bad");
+        let tmp = tempfile::TempDir::new().unwrap();
+        let dir = tmp.path().to_path_buf();
         let e = line_plot(&dir.join("plot.jpg"), &dispersion_plot()).unwrap_err();
         assert!(matches!(e, PlotError::UnsupportedFormat { .. }));
         assert!(e.to_string().contains("plot.jpg"), "{e}");
@@ -1930,12 +1905,12 @@ mod tests {
             Err(PlotError::InvalidInput { .. })
         ));
         assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn extreme_sizes_and_upper_case_extension() {
-        let dir = temp_dir("sizes");
+        let tmp = tempfile::TempDir::new().unwrap();
+        let dir = tmp.path().to_path_buf();
         for (i, size) in [(200, 150), (3000, 150), (200, 2000)]
             .into_iter()
             .enumerate()
@@ -1969,7 +1944,6 @@ mod tests {
             ),
             Err(PlotError::InvalidInput { .. })
         ));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -10,77 +10,133 @@
 //! | `spectrum-NAME.png` | the spectrum with the ridge peaks |
 //! | `fft.json` | all of the above as one JSON summary |
 //!
-//! CSV columns and JSON keys are a stable interface ([`DEVIATION_COLUMNS`], [`POINT_COLUMNS`],
-//! [`RIDGE_COLUMNS`]).
+//! CSV columns and JSON keys are a stable interface: the columns are the fields of
+//! [`DeviationRow`], [`PointRow`] and [`RidgeRow`], in order.
 
 use crate::ReportError;
 use continuumnize_analysis::StripAnalysis;
-use continuumnize_formats::output::{Csv, CsvValue, write_atomic, write_atomic_with};
+use continuumnize_formats::output::{CsvRows, write_atomic, write_atomic_with};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-/// Columns of `deviations.csv`.
-pub const DEVIATION_COLUMNS: [&str; 26] = [
-    "strip",
-    "direction",
-    "a_name",
-    "model",
-    "branch",
-    "image",
-    "columns",
-    "points",
-    "resolved_from_xia",
-    "max_dev_low",
-    "max_dev_all",
-    "max_counted_low",
-    "max_counted_all",
-    "first_xia",
-    "last_xia",
-    "agree_to_xia",
-    "first_disagree_xia",
-    "disagreeing_points",
-    "isolated_points",
-    "agrees_whole_range",
-    "label_mismatches",
-    "d_omega",
-    "d_xia",
-    "xia_max",
-    "low_range",
-    "tolerance",
-];
+/// One line of `deviations.csv`: one strip, model and branch (ξa normalised by `a_name`).
+#[derive(Debug, Default, Serialize)]
+pub struct DeviationRow<'a> {
+    /// Strip name.
+    pub strip: &'a str,
+    /// Strip direction (`horizontal` or `vertical`).
+    pub direction: &'a str,
+    /// The length parameter of ξa.
+    pub a_name: &'a str,
+    /// Model name.
+    pub model: &'a str,
+    /// Branch name.
+    pub branch: &'a str,
+    /// Folded image index (0 = the branch itself).
+    pub image: u32,
+    /// Spectrum columns the branch crosses.
+    pub columns: usize,
+    /// Ridge points assigned to the branch.
+    pub points: usize,
+    /// ξa from which the branch is resolved.
+    pub resolved_from_xia: Option<f64>,
+    /// Largest relative deviation over ξa ≤ `low_range`.
+    pub max_dev_low: Option<f64>,
+    /// Largest relative deviation over the whole range.
+    pub max_dev_all: Option<f64>,
+    /// Largest deviation beyond resolution over ξa ≤ `low_range`.
+    pub max_counted_low: Option<f64>,
+    /// Largest deviation beyond resolution over the whole range.
+    pub max_counted_all: Option<f64>,
+    /// First ξa with a ridge point.
+    pub first_xia: Option<f64>,
+    /// Last ξa with a ridge point.
+    pub last_xia: Option<f64>,
+    /// ξa up to which the branch agrees.
+    pub agree_to_xia: Option<f64>,
+    /// First ξa where the branch disagrees.
+    pub first_disagree_xia: Option<f64>,
+    /// Number of disagreeing ridge points.
+    pub disagreeing_points: usize,
+    /// Number of isolated disagreeing ridge points.
+    pub isolated_points: usize,
+    /// `yes` when ridge points exist and none disagrees, else `no`.
+    pub agrees_whole_range: &'a str,
+    /// Ridge points whose label differs from the branch's.
+    pub label_mismatches: usize,
+    /// Frequency resolution Δω, rad/s.
+    pub d_omega: f64,
+    /// Wave-number resolution Δξa.
+    pub d_xia: f64,
+    /// Upper end of the analysed ξa range.
+    pub xia_max: f64,
+    /// Upper end of the low range of ξa.
+    pub low_range: f64,
+    /// Relative deviation above which a ridge point disagrees.
+    pub tolerance: f64,
+}
 
-/// Columns of `points.csv`.
-pub const POINT_COLUMNS: [&str; 14] = [
-    "strip",
-    "model",
-    "branch",
-    "image",
-    "xi",
-    "xia",
-    "omega",
-    "omega_model",
-    "deviation",
-    "allowance",
-    "counted",
-    "ridge_point",
-    "peak_label",
-    "model_label",
-];
+/// One line of `points.csv`: one peak assigned to one branch of one model.
+#[derive(Debug, Default, Serialize)]
+pub struct PointRow<'a> {
+    /// Strip name.
+    pub strip: &'a str,
+    /// Model name.
+    pub model: &'a str,
+    /// Branch name.
+    pub branch: &'a str,
+    /// Folded image index (0 = the branch itself).
+    pub image: u32,
+    /// Wave number ξ, rad/m.
+    pub xi: f64,
+    /// Normalised wave number ξa.
+    pub xia: f64,
+    /// The peak's ω, rad/s.
+    pub omega: f64,
+    /// The model's ω, rad/s.
+    pub omega_model: f64,
+    /// Relative deviation (ω − ω_model)/ω_model.
+    pub deviation: f64,
+    /// Resolution allowance, relative.
+    pub allowance: f64,
+    /// Deviation beyond the resolution cell, relative.
+    pub counted: f64,
+    /// 1 when the peak is the branch's ridge point in its column.
+    pub ridge_point: u8,
+    /// The peak's polarisation label.
+    pub peak_label: &'a str,
+    /// The model branch's label in the peak's column.
+    pub model_label: &'a str,
+}
 
-/// Columns of `ridges-NAME.csv`.
-pub const RIDGE_COLUMNS: [&str; 12] = [
-    "strip",
-    "direction",
-    "xi",
-    "xia",
-    "omega",
-    "amplitude",
-    "floor",
-    "label",
-    "share_p",
-    "share_s",
-    "share_r",
-    "share_other",
-];
+/// One line of `ridges-NAME.csv`: one spectral peak with its polarisation shares.
+#[derive(Debug, Default, Serialize)]
+pub struct RidgeRow<'a> {
+    /// Strip name.
+    pub strip: &'a str,
+    /// Strip direction.
+    pub direction: &'a str,
+    /// Wave number ξ, rad/m.
+    pub xi: f64,
+    /// Normalised wave number ξa.
+    pub xia: f64,
+    /// ω, rad/s.
+    pub omega: f64,
+    /// Spectral amplitude, √kg·m.
+    pub amplitude: f64,
+    /// The peak threshold of its column.
+    pub floor: f64,
+    /// Polarisation label.
+    pub label: &'a str,
+    /// Share of the p component.
+    pub share_p: f64,
+    /// Share of the s component.
+    pub share_s: f64,
+    /// Share of the rotation.
+    pub share_r: f64,
+    /// Share of the remaining components.
+    pub share_other: f64,
+}
 
 /// A model name usable in a file name (`order:4` → `order4`, others kept to `[a-z0-9_-]`).
 pub fn file_token(name: &str) -> String {
@@ -104,8 +160,9 @@ pub fn file_token(name: &str) -> String {
     s.trim_matches('-').to_string()
 }
 
-fn opt(v: Option<f64>) -> CsvValue {
-    v.map_or(CsvValue::Empty, CsvValue::finite_or_empty)
+/// An empty cell for a missing or non-finite value.
+fn opt(v: Option<f64>) -> Option<f64> {
+    v.filter(|x| x.is_finite())
 }
 
 /// Writes the spectrum of `a` as `spectrum-NAME.json` and `spectrum-NAME.f64` into `dir`.
@@ -168,71 +225,65 @@ pub fn write_spectrum(dir: &Path, a: &StripAnalysis) -> Result<Vec<PathBuf>, Rep
 
 /// Writes `ridges-NAME.csv` into `dir`.
 pub fn write_ridges(dir: &Path, a: &StripAnalysis) -> Result<PathBuf, ReportError> {
-    let mut t = Csv::new(&RIDGE_COLUMNS);
-    for p in &a.peaks {
-        t.push_row(&[
-            CsvValue::Text(a.spectrum.name.clone()),
-            CsvValue::Text(a.spectrum.direction.name().into()),
-            p.xi.into(),
-            p.xia.into(),
-            p.omega.into(),
-            p.amplitude.into(),
-            p.floor.into(),
-            CsvValue::Text(p.label.name().into()),
-            p.shares[0].into(),
-            p.shares[1].into(),
-            p.shares[3].into(),
-            (p.shares[2] + p.shares[4]).into(),
-        ])?;
-    }
+    let t = CsvRows::from_rows(a.peaks.iter().map(|p| RidgeRow {
+        strip: &a.spectrum.name,
+        direction: a.spectrum.direction.name(),
+        xi: p.xi,
+        xia: p.xia,
+        omega: p.omega,
+        amplitude: p.amplitude,
+        floor: p.floor,
+        label: p.label.name(),
+        share_p: p.shares[0],
+        share_s: p.shares[1],
+        share_r: p.shares[3],
+        share_other: p.shares[2] + p.shares[4],
+    }))?;
     let path = dir.join(format!("ridges-{}.csv", a.spectrum.name));
     t.write(&path)?;
     Ok(path)
 }
 
 /// The table of deviations of every strip, model and branch.
-pub fn deviations_csv(all: &[StripAnalysis]) -> Result<Csv, ReportError> {
-    let mut t = Csv::new(&DEVIATION_COLUMNS);
+pub fn deviations_csv(all: &[StripAnalysis]) -> Result<CsvRows<DeviationRow<'_>>, ReportError> {
+    let mut t = CsvRows::new();
     for a in all {
         let res = a.spectrum.resolution;
         for m in &a.models {
             let c = &m.comparison;
             for b in &c.branches {
-                t.push_row(&[
-                    CsvValue::Text(a.spectrum.name.clone()),
-                    CsvValue::Text(a.spectrum.direction.name().into()),
-                    CsvValue::Text(a.spectrum.a_name.clone()),
-                    CsvValue::Text(c.model.clone()),
-                    CsvValue::Text(b.branch.clone()),
-                    (b.image as usize).into(),
-                    b.columns.into(),
-                    b.points.into(),
-                    opt(b.resolved_from),
-                    opt(b.max_dev_low),
-                    opt(b.max_dev_all),
-                    opt(b.max_counted_low),
-                    opt(b.max_counted_all),
-                    opt(b.first_xia),
-                    opt(b.last_xia),
-                    opt(b.agree_to),
-                    opt(b.first_disagree),
-                    b.disagreeing.into(),
-                    b.isolated.into(),
-                    CsvValue::Text(
-                        if b.points > 0 && b.first_disagree.is_none() {
-                            "yes"
-                        } else {
-                            "no"
-                        }
-                        .into(),
-                    ),
-                    b.label_mismatches.into(),
-                    res.d_omega.into(),
-                    res.d_xia.into(),
-                    a.xia_max.into(),
-                    c.low_range.into(),
-                    c.tolerance.into(),
-                ])?;
+                t.push(&DeviationRow {
+                    strip: &a.spectrum.name,
+                    direction: a.spectrum.direction.name(),
+                    a_name: &a.spectrum.a_name,
+                    model: &c.model,
+                    branch: &b.branch,
+                    image: b.image,
+                    columns: b.columns,
+                    points: b.points,
+                    resolved_from_xia: opt(b.resolved_from),
+                    max_dev_low: opt(b.max_dev_low),
+                    max_dev_all: opt(b.max_dev_all),
+                    max_counted_low: opt(b.max_counted_low),
+                    max_counted_all: opt(b.max_counted_all),
+                    first_xia: opt(b.first_xia),
+                    last_xia: opt(b.last_xia),
+                    agree_to_xia: opt(b.agree_to),
+                    first_disagree_xia: opt(b.first_disagree),
+                    disagreeing_points: b.disagreeing,
+                    isolated_points: b.isolated,
+                    agrees_whole_range: if b.points > 0 && b.first_disagree.is_none() {
+                        "yes"
+                    } else {
+                        "no"
+                    },
+                    label_mismatches: b.label_mismatches,
+                    d_omega: res.d_omega,
+                    d_xia: res.d_xia,
+                    xia_max: a.xia_max,
+                    low_range: c.low_range,
+                    tolerance: c.tolerance,
+                })?;
             }
         }
     }
@@ -240,29 +291,29 @@ pub fn deviations_csv(all: &[StripAnalysis]) -> Result<Csv, ReportError> {
 }
 
 /// The table of every assigned peak of every strip and model.
-pub fn points_csv(all: &[StripAnalysis]) -> Result<Csv, ReportError> {
-    let mut t = Csv::new(&POINT_COLUMNS);
+pub fn points_csv(all: &[StripAnalysis]) -> Result<CsvRows<PointRow<'_>>, ReportError> {
+    let mut t = CsvRows::new();
     for a in all {
         for m in &a.models {
             for s in &m.comparison.assignments {
                 let p = &a.peaks[s.peak];
                 let b = &m.curves.branches[s.branch];
-                t.push_row(&[
-                    CsvValue::Text(a.spectrum.name.clone()),
-                    CsvValue::Text(m.comparison.model.clone()),
-                    CsvValue::Text(b.name.clone()),
-                    (b.image as usize).into(),
-                    p.xi.into(),
-                    p.xia.into(),
-                    p.omega.into(),
-                    s.model_omega.into(),
-                    s.deviation.into(),
-                    s.allowance.into(),
-                    s.counted.into(),
-                    (s.ridge_point as usize).into(),
-                    CsvValue::Text(p.label.name().into()),
-                    CsvValue::Text(b.labels[p.column].name().into()),
-                ])?;
+                t.push(&PointRow {
+                    strip: &a.spectrum.name,
+                    model: &m.comparison.model,
+                    branch: &b.name,
+                    image: b.image,
+                    xi: p.xi,
+                    xia: p.xia,
+                    omega: p.omega,
+                    omega_model: s.model_omega,
+                    deviation: s.deviation,
+                    allowance: s.allowance,
+                    counted: s.counted,
+                    ridge_point: u8::from(s.ridge_point),
+                    peak_label: p.label.name(),
+                    model_label: b.labels[p.column].name(),
+                })?;
             }
         }
     }
@@ -430,4 +481,31 @@ pub fn write_all(dir: &Path, all: &[StripAnalysis]) -> Result<Vec<PathBuf>, Repo
             .as_bytes(),
     )?;
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The columns are a stable interface: a renamed or reordered field must fail here.
+    #[test]
+    fn csv_headers_are_the_documented_columns() {
+        assert_eq!(
+            CsvRows::<DeviationRow>::new().as_str(),
+            "strip,direction,a_name,model,branch,image,columns,points,resolved_from_xia,\
+             max_dev_low,max_dev_all,max_counted_low,max_counted_all,first_xia,last_xia,\
+             agree_to_xia,first_disagree_xia,disagreeing_points,isolated_points,\
+             agrees_whole_range,label_mismatches,d_omega,d_xia,xia_max,low_range,tolerance\n"
+        );
+        assert_eq!(
+            CsvRows::<PointRow>::new().as_str(),
+            "strip,model,branch,image,xi,xia,omega,omega_model,deviation,allowance,counted,\
+             ridge_point,peak_label,model_label\n"
+        );
+        assert_eq!(
+            CsvRows::<RidgeRow>::new().as_str(),
+            "strip,direction,xi,xia,omega,amplitude,floor,label,share_p,share_s,share_r,\
+             share_other\n"
+        );
+    }
 }

@@ -132,6 +132,14 @@ fn lines(expected: &[&str]) -> Vec<String> {
     expected.iter().map(|l| format!("{FILE}: {l}")).collect()
 }
 
+/// `line L, column C` (1-based, columns in characters) of byte offset `at` in `text`.
+fn place(text: &str, at: usize) -> String {
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().unwrap().chars().count() + 1;
+    format!("line {line}, column {col}")
+}
+
 /// The byte offset of the only occurrence of `what` in `text`.
 fn at(text: &str, what: &str) -> usize {
     assert_eq!(
@@ -788,7 +796,7 @@ fn several_problems_are_reported_at_once() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// TOML-level problems: reported by the deserializer with the byte offset of the culprit.
+// TOML-level problems: reported with the line and column of the culprit; every unknown key at once.
 
 #[test]
 fn unknown_keys() {
@@ -796,26 +804,49 @@ fn unknown_keys() {
     assert_eq!(
         rejected(&text),
         lines(&[&format!(
-            "invalid TOML at byte {}: unknown field `shape`, expected one of `name`, `dim`, `open`, `params`, `block`, `contact`, `orders`",
-            at(&text, "shape")
+            "invalid TOML at {}: unknown field `shape`, expected one of `name`, `dim`, `open`, `params`, `block`, `contact`, `orders`",
+            place(&text, at(&text, "shape"))
         )])
     );
     let text = edit(BOND, r#"name = "head""#, "name = \"head\"\ncolour = 1");
     assert_eq!(
         rejected(&text),
         lines(&[&format!(
-            "invalid TOML at byte {}: unknown field `colour`, expected one of `name`, `r`, `n`, `t`, `half`",
-            at(&text, "colour")
+            "invalid TOML at {}: unknown field `colour`, expected one of `name`, `r`, `n`, `t`, `half`",
+            place(&text, at(&text, "colour"))
         )])
     );
     let text = edit(BOND, "[block]", "[block]\nsphere = 1");
     assert_eq!(
         rejected(&text),
         lines(&[&format!(
-            "invalid TOML at byte {}: unknown field `sphere`, expected `cuboid`",
-            at(&text, "sphere")
+            "invalid TOML at {}: unknown field `sphere`, expected `cuboid`",
+            place(&text, at(&text, "sphere"))
         )])
     );
+    // Every unknown key at once, in document order, each at its line and column.
+    let text = edit(BOND, "dim = 2", "dim = 2\nshape = \"brick\"");
+    let text = edit(&text, "[block]", "[block]\n  sphere = 1");
+    let text = edit(&text, r#"name = "head""#, "name = \"head\"\ncolour = 1");
+    let got = rejected(&text);
+    assert_eq!(
+        got,
+        lines(&[
+            &format!(
+                "invalid TOML at {}: unknown field `shape`, expected one of `name`, `dim`, `open`, `params`, `block`, `contact`, `orders`",
+                place(&text, at(&text, "shape"))
+            ),
+            &format!(
+                "invalid TOML at {}: unknown field `sphere`, expected `cuboid`",
+                place(&text, at(&text, "sphere"))
+            ),
+            &format!(
+                "invalid TOML at {}: unknown field `colour`, expected one of `name`, `r`, `n`, `t`, `half`",
+                place(&text, at(&text, "colour"))
+            ),
+        ])
+    );
+    assert!(got[1].contains("column 3"), "{got:?}");
     // `contacts` (the macro's spelling) is not the TOML key `contact`.
     let text = BOND.replace("[[contact]]", "[[contacts]]");
     let got = rejected(&text);
@@ -827,7 +858,7 @@ fn unknown_keys() {
 fn missing_keys() {
     assert_eq!(
         rejected(&edit(BOND, "name = \"running-bond\"\n", "")),
-        lines(&["invalid TOML at byte 0: missing field `name`"])
+        lines(&["invalid TOML at line 1, column 1: missing field `name`"])
     );
     assert_eq!(
         rejected(&edit(
@@ -835,19 +866,19 @@ fn missing_keys() {
             "[block]\ncuboid = [\"a1\", \"a2\", \"b\"]\n",
             ""
         )),
-        lines(&["invalid TOML at byte 0: missing field `block`"])
+        lines(&["invalid TOML at line 1, column 1: missing field `block`"])
     );
     let text = edit_contact(BOND, "bed_right", "half = [\"a1/2\", \"b\"]\n", "");
     let got = rejected(&text);
     assert_eq!(got.len(), 1);
     assert!(
-        got[0].starts_with(&format!("{FILE}: invalid TOML at byte ")),
+        got[0].starts_with(&format!("{FILE}: invalid TOML at line ")),
         "{got:?}"
     );
     assert!(got[0].ends_with(": missing field `half`"), "{got:?}");
     assert_eq!(
         rejected(BOND.split("[[contact]]").next().unwrap()),
-        lines(&["invalid TOML at byte 0: missing field `contact`"])
+        lines(&["invalid TOML at line 1, column 1: missing field `contact`"])
     );
 }
 
@@ -897,8 +928,9 @@ fn wrong_value_types() {
             "invalid type: string \"a1, a2, b\", expected a sequence",
         ),
         (
-            "[params]",
-            "params = 1\n[unused]",
+            // The whole table, so no key is left over to be reported as unknown instead.
+            "[params]\na1 = 0.03\na2 = 0.015\nb = 0.02",
+            "params = 1",
             "1",
             "invalid type: integer `1`, expected a map",
         ),
@@ -915,7 +947,10 @@ fn wrong_value_types() {
         let offset = at(&text, to) + to.find(culprit).unwrap();
         assert_eq!(
             got,
-            lines(&[&format!("invalid TOML at byte {offset}: {message}")]),
+            lines(&[&format!(
+                "invalid TOML at {}: {message}",
+                place(&text, offset)
+            )]),
             "{to}"
         );
     }
@@ -968,7 +1003,10 @@ fn toml_syntax_errors() {
         let offset = at(&text, to) + to.find(culprit).unwrap();
         assert_eq!(
             got,
-            lines(&[&format!("invalid TOML at byte {offset}: {message}")]),
+            lines(&[&format!(
+                "invalid TOML at {}: {message}",
+                place(&text, offset)
+            )]),
             "{to}"
         );
     }
@@ -1104,8 +1142,8 @@ fn non_finite_toml_floats() {
     assert_eq!(
         rejected(&text),
         lines(&[&format!(
-            "invalid TOML at byte {}: floating-point number overflowed",
-            at(&text, "1e400")
+            "invalid TOML at {}: floating-point number overflowed",
+            place(&text, at(&text, "1e400"))
         )])
     );
 }

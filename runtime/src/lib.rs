@@ -9,6 +9,7 @@ pub mod label;
 pub mod packing;
 pub mod packing_file;
 pub mod tensors;
+pub mod toml_schema;
 pub mod velocities;
 
 pub use characteristic::{Assembly, Model, Specialised};

@@ -2,6 +2,7 @@
 //! interpreted by the generic path.
 
 use crate::packing::Interpreted;
+use crate::toml_schema;
 use continuumnize_spec as spec;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -86,7 +87,25 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawPacking, PackingF
         file: source.to_path_buf(),
         problems: vec![m],
     };
-    let file: File = toml::from_str(text).map_err(|e| err(toml_message(&e)))?;
+    let root = toml::de::DeTable::parse(text).map_err(|e| err(toml_message(text, &e)))?;
+    // serde stops at the first unknown key; the schema walk finds them all, each at its place.
+    let unknown = toml_schema::unknown_keys(&toml_schema::fields_of::<File>(), root.get_ref());
+    if !unknown.is_empty() {
+        return Err(PackingFileError {
+            file: source.to_path_buf(),
+            problems: unknown
+                .iter()
+                .map(|u| {
+                    format!(
+                        "invalid TOML at {}: {}",
+                        place(text, u.span.start),
+                        u.message()
+                    )
+                })
+                .collect(),
+        });
+    }
+    let file: File = toml::from_str(text).map_err(|e| err(toml_message(text, &e)))?;
     let mut params = Vec::new();
     let mut problems = Vec::new();
     for (name, value) in &file.params {
@@ -142,11 +161,17 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawPacking, PackingF
     })
 }
 
-fn toml_message(e: &toml::de::Error) -> String {
-    // toml's message carries the line and column and the offending key; keep it on one line.
+/// `line L, column C` of byte offset `at`.
+fn place(text: &str, at: usize) -> String {
+    let (line, col) = toml_schema::line_col(text, at);
+    format!("line {line}, column {col}")
+}
+
+fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    // One line per problem: toml's message may span several.
     let msg = e.message().replace('\n', " ");
     match e.span() {
-        Some(span) => format!("invalid TOML at byte {}: {msg}", span.start),
+        Some(span) => format!("invalid TOML at {}: {msg}", place(text, span.start)),
         None => format!("invalid TOML: {msg}"),
     }
 }
@@ -225,9 +250,12 @@ half = ["a1/2", "b"]
             vec!["bond.toml: contact `head`, field `r` component 1: unknown parameter `a9`"]
         );
         let p = problems(&RUNNING.replacen("name = \"head\"", "name = \"head\"\ncolour = 1", 1));
-        assert!(
-            p[0].starts_with("bond.toml: invalid TOML") && p[0].contains("colour"),
-            "{p:?}"
+        assert_eq!(
+            p,
+            [
+                "bond.toml: invalid TOML at line 12, column 1: unknown field `colour`, \
+              expected one of `name`, `r`, `n`, `t`, `half`"
+            ]
         );
         let p = problems(&RUNNING.replacen("n = [1, 0]", "n = [2, 0]", 1));
         assert!(
@@ -238,5 +266,35 @@ half = ["a1/2", "b"]
         assert!(p[0].contains("invalid TOML"), "{p:?}");
         let p = problems(&RUNNING.replacen("b = \"1/50\"", "b = [1]", 1));
         assert!(p[0].contains("field `params.b`"), "{p:?}");
+    }
+
+    #[test]
+    fn every_unknown_key_at_once_with_line_and_column() {
+        let text = RUNNING
+            .replacen("dim = 2", "dim = 2\nshape = 1", 1)
+            .replacen("[block]", "[block]\n  sphere = 1", 1)
+            .replacen("name = \"bed_left\"", "name = \"bed_left\"\ncolour = 1", 1);
+        assert_eq!(
+            problems(&text),
+            [
+                "bond.toml: invalid TOML at line 4, column 1: unknown field `shape`, expected one \
+                 of `name`, `dim`, `open`, `params`, `block`, `contact`, `orders`",
+                "bond.toml: invalid TOML at line 10, column 3: unknown field `sphere`, expected \
+                 `cuboid`",
+                "bond.toml: invalid TOML at line 26, column 1: unknown field `colour`, expected \
+                 one of `name`, `r`, `n`, `t`, `half`",
+            ]
+        );
+    }
+
+    #[test]
+    fn type_errors_name_line_and_column() {
+        let p = problems(&RUNNING.replacen("dim = 2", "dim = \"2\"", 1));
+        assert_eq!(
+            p,
+            [
+                "bond.toml: invalid TOML at line 3, column 7: invalid type: string \"2\", expected i64"
+            ]
+        );
     }
 }

@@ -10,6 +10,7 @@ pub mod packing;
 pub mod packing_file;
 pub mod tensors;
 pub mod toml_schema;
+pub mod validity;
 pub mod velocities;
 
 pub use characteristic::{Assembly, Model, Specialised};

@@ -6,6 +6,9 @@ extern crate continuumnize_runtime as continuumnize;
 use continuumnize_macros::packing;
 use continuumnize_runtime::Packing;
 
+mod resolve;
+pub use resolve::{ResolveError, resolve, resolve_for_scene};
+
 packing! {
     /// Running (stretcher) bond of the paper's Fig. 2: bricks 2a1 × 2a2 × 2b, each course
     /// shifted by half a brick. Defaults: the paper's 60 × 30 × 40 mm bricks.

@@ -1,0 +1,106 @@
+//! Resolving what a user names — a built-in packing or a packing TOML file — to a packing.
+
+use continuumnize_runtime::Packing;
+use continuumnize_runtime::packing_file::{self, PackingFileError};
+use std::path::{Path, PathBuf};
+
+/// Why a name does not resolve to a packing.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ResolveError {
+    /// Neither a built-in name nor a `.toml` file or an existing path.
+    #[error(
+        "unknown packing `{name}` (built-in: {}; or give a .toml file)",
+        crate::names().join(", ")
+    )]
+    Unknown {
+        /// The name as given.
+        name: String,
+    },
+    /// The packing file cannot be read or is invalid (one line per problem).
+    #[error(transparent)]
+    File(#[from] PackingFileError),
+}
+
+/// A built-in packing by `name`, else the packing TOML file `name` (relative to `base_dir`
+/// unless absolute; `Path::new("")` leaves it as given, i.e. relative to the working directory).
+///
+/// A name is taken as a file when it ends in `.toml` or names an existing path.
+pub fn resolve(name: &str, base_dir: &Path) -> Result<Box<dyn Packing>, ResolveError> {
+    if let Some(p) = crate::builtin(name) {
+        return Ok(p);
+    }
+    let path = if Path::new(name).is_absolute() {
+        PathBuf::from(name)
+    } else {
+        base_dir.join(name)
+    };
+    if name.ends_with(".toml") || path.exists() {
+        return Ok(Box::new(packing_file::load(&path)?));
+    }
+    Err(ResolveError::Unknown {
+        name: name.to_string(),
+    })
+}
+
+/// [`resolve`] in the shape of the simulator's scene resolver (`rbsm::check::Resolver`): files
+/// are relative to the scene's directory, and the problems are one line joined by `; `.
+pub fn resolve_for_scene(name: &str, scene_dir: &Path) -> Result<Box<dyn Packing>, String> {
+    resolve(name, scene_dir).map_err(|e| match e {
+        ResolveError::Unknown { name } => format!(
+            "unknown packing `{name}` (built-in: {}; or a packing .toml file relative to the scene)",
+            crate::names().join(", ")
+        ),
+        ResolveError::File(f) => f.to_string().replace('\n', "; "),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_in_names_then_files() {
+        let p = resolve("stack-bond", Path::new("/nowhere")).unwrap();
+        assert_eq!(p.description().name, "stack-bond");
+
+        let dir = tempfile::TempDir::new().unwrap();
+        let twin = crate::TOML_TWINS[0].1;
+        std::fs::write(dir.path().join("mine.toml"), twin).unwrap();
+        let p = resolve("mine.toml", dir.path()).unwrap();
+        assert_eq!(p.description().name, "running-bond");
+        let abs = dir.path().join("mine.toml");
+        let p = resolve(abs.to_str().unwrap(), Path::new("/elsewhere")).unwrap();
+        assert_eq!(p.description().name, "running-bond");
+        // A path without the extension is a file when it exists.
+        std::fs::write(dir.path().join("bond"), twin).unwrap();
+        assert!(resolve("bond", dir.path()).is_ok());
+    }
+
+    #[test]
+    fn errors_name_the_packing_or_the_file() {
+        let e = resolve("nope", Path::new("")).err().unwrap();
+        assert_eq!(
+            e.to_string(),
+            "unknown packing `nope` (built-in: running-bond, stack-bond, running-bond-wall, \
+             multi-leaf-wall; or give a .toml file)"
+        );
+        let e = resolve("nope.toml", Path::new("")).err().unwrap();
+        assert!(matches!(e, ResolveError::File(_)));
+        assert!(e.to_string().starts_with("nope.toml: cannot read: "), "{e}");
+
+        let dir = tempfile::TempDir::new().unwrap();
+        std::fs::write(dir.path().join("bad.toml"), "name = 3\n").unwrap();
+        let e = resolve_for_scene("bad.toml", dir.path()).err().unwrap();
+        assert!(
+            e.contains("bad.toml: invalid TOML at line 1, column 8"),
+            "{e}"
+        );
+        let e = resolve_for_scene("nope", dir.path()).err().unwrap();
+        assert!(
+            e.ends_with("or a packing .toml file relative to the scene)"),
+            "{e}"
+        );
+        // The adapter has the simulator's resolver type.
+        let _: &dyn Fn(&str, &Path) -> Result<Box<dyn Packing>, String> = &resolve_for_scene;
+    }
+}

@@ -24,6 +24,7 @@ use plotters::style::FontStyle;
 use thiserror::Error;
 
 use continuumnize_formats::output::{self, OutputError};
+use continuumnize_runtime::label::Label;
 
 /// The bundled font (DejaVu Sans 2.37; licence in `runtime/assets/DejaVuSans-LICENSE.txt`).
 const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -413,6 +414,17 @@ fn render_to(
             let svg = render_svg(size, painter).map_err(render_err)?;
             Ok(output::write_atomic(path, svg.as_bytes())?)
         }
+    }
+}
+
+/// The colour of a label: p red, s green, r yellow (gold), f blue, t purple.
+pub fn label_color(l: Label) -> (u8, u8, u8) {
+    match l {
+        Label::P => P_COLOR,
+        Label::S => S_COLOR,
+        Label::R => R_COLOR,
+        Label::F => BLUE,
+        Label::T => PURPLE,
     }
 }
 

@@ -1,7 +1,8 @@
 //! Options shared by the subcommands: which packing, its parameters, the material; and the
 //! input error that exits with status 2.
 
-use continuumnize::{Material, Packing, Params, packing_file, packings};
+use continuumnize::packings::{self, ResolveError};
+use continuumnize::{Material, Packing, Params};
 use std::fmt;
 use std::path::Path;
 
@@ -54,21 +55,12 @@ pub struct Resolved {
     pub material: Material,
 }
 
-/// Finds a packing by built-in name or file path.
+/// Finds a packing by built-in name or file path (relative to the working directory).
 pub fn load_packing(spec: &str) -> Result<Box<dyn Packing>, InputError> {
-    if let Some(p) = packings::builtin(spec) {
-        return Ok(p);
-    }
-    let path = Path::new(spec);
-    if spec.ends_with(".toml") || path.exists() {
-        return packing_file::load(path)
-            .map(|p| Box::new(p) as Box<dyn Packing>)
-            .map_err(|e| InputError(e.to_string().lines().map(String::from).collect()));
-    }
-    Err(InputError::one(format!(
-        "--packing: unknown packing `{spec}` (built-in: {}; or give a .toml file)",
-        packings::names().join(", ")
-    )))
+    packings::resolve(spec, Path::new("")).map_err(|e| match e {
+        ResolveError::Unknown { .. } => InputError::one(format!("--packing: {e}")),
+        ResolveError::File(f) => InputError(f.to_string().lines().map(String::from).collect()),
+    })
 }
 
 impl PackingArgs {
@@ -121,17 +113,27 @@ impl PackingArgs {
     }
 }
 
-/// Parses a comma-separated list of angles in degrees.
-pub fn parse_degrees(list: &str, what: &str) -> Result<Vec<f64>, InputError> {
-    list.split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| InputError::one(format!("{what}: `{s}` is not an angle in degrees")))
-        })
-        .collect()
+/// One angle in degrees of a comma-separated list (clap splits the list).
+pub fn degrees(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| format!("`{s}` is not an angle in degrees"))
+}
+
+/// One finite number of a comma-separated list.
+pub fn number(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| format!("`{s}` is not a number"))
+}
+
+/// One model name of a comma-separated list: isc, soc, oc, order:N.
+pub fn model(s: &str) -> Result<continuumnize::Model, String> {
+    s.parse::<continuumnize::Model>().map_err(|e| e.to_string())
 }
 
 /// Output format.

@@ -3,11 +3,12 @@
 //! runs, with the spread) and the error against ISC; also the closed-form long-wave velocities.
 //! Writes a Markdown table, CSV and a Pareto figure (error against time, log–log).
 
-use super::common::{InputError, PackingArgs, Resolved, parse_degrees};
-use continuumnize::formats::output::{Csv, CsvValue, write_atomic};
+use super::common::{self, InputError, PackingArgs, Resolved};
+use continuumnize::formats::output::{CsvRows, write_atomic};
 use continuumnize::report::plot::{self, LinePlot, LineStyle, Series};
+use continuumnize::validity;
 use continuumnize::velocities::long_waves;
-use continuumnize::{AssemblyPath, Dispersion, Model, Point};
+use continuumnize::{AssemblyPath, Dispersion, Model};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -17,8 +18,8 @@ pub struct Args {
     #[command(flatten)]
     pub packing: PackingArgs,
     /// Directions, degrees (comma-separated).
-    #[arg(long, default_value = "0,90")]
-    pub theta: String,
+    #[arg(long, default_value = "0,90", value_delimiter = ',', value_parser = common::degrees)]
+    pub theta: Vec<f64>,
     /// Timing rounds per model and path (the median and spread are over rounds).
     #[arg(long, default_value_t = 15)]
     pub rounds: usize,
@@ -62,6 +63,27 @@ pub struct Row {
     pub error_15: f64,
 }
 
+/// One line of `cost.csv` (an infinite error, where a model turns unstable, is an empty cell).
+#[derive(Debug, Default, serde::Serialize)]
+pub struct CsvRow<'a> {
+    /// Model name.
+    pub model: &'a str,
+    /// `specialised`, `generic`, `closed form` or the scene.
+    pub path: &'a str,
+    /// Median time per point, ns.
+    pub median_ns: f64,
+    /// 10th percentile over rounds, ns.
+    pub p10_ns: f64,
+    /// 90th percentile over rounds, ns.
+    pub p90_ns: f64,
+    /// Max relative error against ISC, ξa ∈ (0, 0.5].
+    #[serde(rename = "error_0.5")]
+    pub error_05: Option<f64>,
+    /// Max relative error against ISC, ξa ∈ (0, 1.5].
+    #[serde(rename = "error_1.5")]
+    pub error_15: Option<f64>,
+}
+
 fn percentile(sorted: &[f64], q: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * q).round() as usize]
 }
@@ -82,24 +104,6 @@ fn time_per_point(rounds: usize, points: usize, mut f: impl FnMut()) -> (f64, f6
         percentile(&t, 0.1),
         percentile(&t, 0.9),
     )
-}
-
-/// Max relative error of `pts` against `isc` by tracked branch, over ξa ≤ limit.
-fn max_error(pts: &[Point], isc: &[Point], length: f64, limit: f64) -> f64 {
-    let mut worst: f64 = 0.0;
-    for (p, q) in pts.iter().zip(isc) {
-        if p.xi == 0.0 || p.xi * length > limit + 1e-12 {
-            continue;
-        }
-        for (b, c) in p.branches.iter().zip(&q.branches) {
-            let e = match (b.omega(), c.omega()) {
-                (Some(w), Some(wi)) if wi > 0.0 => ((w - wi) / wi).abs(),
-                _ => f64::INFINITY,
-            };
-            worst = worst.max(e);
-        }
-    }
-    worst
 }
 
 fn fmt_err(e: f64) -> String {
@@ -140,8 +144,8 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
         let (mut e05, mut e15) = (0.0f64, 0.0f64);
         for (t, len, xis, isc) in &rays {
             let pts = slow.sweep(model, t.to_radians(), xis).map_err(e)?;
-            e05 = e05.max(max_error(&pts, isc, *len, 0.5));
-            e15 = e15.max(max_error(&pts, isc, *len, 1.5));
+            e05 = e05.max(validity::max_deviation(&pts, isc, *len, 0.5));
+            e15 = e15.max(validity::max_deviation(&pts, isc, *len, 1.5));
         }
         for (name, solver) in paths {
             let n: usize = rays.iter().map(|r| r.2.len()).sum();
@@ -213,9 +217,7 @@ const FFT_SCENE: &str = include_str!(concat!(
 pub fn simulator_row(rounds: usize) -> Result<(Row, f64), InputError> {
     use continuumnize::analysis::{self, ModelSpec, Options};
     use continuumnize::rbsm::{check, run};
-    let resolve = |name: &str, _: &std::path::Path| {
-        continuumnize::packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-    };
+    let resolve = continuumnize::packings::resolve_for_scene;
     let e = |x: &dyn std::fmt::Display| InputError::one(format!("cost (simulator row): {x}"));
     let plan = check::from_str(
         FFT_SCENE,
@@ -280,12 +282,12 @@ pub fn simulator_row(rounds: usize) -> Result<(Row, f64), InputError> {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
-    let thetas = parse_degrees(&args.theta, "--theta")?;
+    let thetas = &args.theta;
     if args.rounds == 0 {
         return Err(InputError::one("--rounds: must be at least 1"));
     }
     let r = args.packing.resolve()?;
-    let mut rows = measure(&r, &thetas, args.rounds)?;
+    let mut rows = measure(&r, thetas, args.rounds)?;
     let sim = if r.packing.description().name == "running-bond" && args.simulator {
         let (row, agree) = simulator_row(args.rounds)?;
         rows.push(row);
@@ -297,18 +299,14 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     let mut md = format!(
         "# What accuracy costs: `{}`, θ = {}°\n\nTime per dispersion point (every branch with mode, label and group velocity; one core; median over {} rounds, 10–90 % spread) and the maximum relative error of ω against ISC over every branch, ξa ∈ (0, 0.5] and (0, 1.5] (`unstable`: the model loses positive definiteness there).\n\n| model | path | ns / point | spread | error ξa ≤ 0.5 | error ξa ≤ 1.5 |\n|---|---|---|---|---|---|\n",
         r.packing.description().name,
-        args.theta,
+        thetas
+            .iter()
+            .map(f64::to_string)
+            .collect::<Vec<_>>()
+            .join(","),
         args.rounds
     );
-    let mut csv = Csv::new(&[
-        "model",
-        "path",
-        "median_ns",
-        "p10_ns",
-        "p90_ns",
-        "error_0.5",
-        "error_1.5",
-    ]);
+    let mut csv = CsvRows::<CsvRow>::new();
     for row in &rows {
         md += &format!(
             "| {} | {} | {:.0} | {:.0}–{:.0} | {} | {} |\n",
@@ -320,15 +318,15 @@ pub fn run(args: &Args) -> Result<(), InputError> {
             fmt_err(row.error_05),
             fmt_err(row.error_15)
         );
-        csv.push_row(&[
-            CsvValue::Text(row.model.clone()),
-            CsvValue::Text(row.path.clone()),
-            row.median_ns.into(),
-            row.spread_ns.0.into(),
-            row.spread_ns.1.into(),
-            CsvValue::finite_or_empty(row.error_05),
-            CsvValue::finite_or_empty(row.error_15),
-        ])
+        csv.push(&CsvRow {
+            model: &row.model,
+            path: &row.path,
+            median_ns: row.median_ns,
+            p10_ns: row.spread_ns.0,
+            p90_ns: row.spread_ns.1,
+            error_05: Some(row.error_05).filter(|e| e.is_finite()),
+            error_15: Some(row.error_15).filter(|e| e.is_finite()),
+        })
         .map_err(io)?;
     }
     let speedups: Vec<String> = rows

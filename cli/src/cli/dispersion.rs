@@ -2,9 +2,10 @@
 //! optional figure (ω against ξa; p red, s green, r yellow; unstable parts dotted) and an
 //! optional polar figure of the long-wave velocities.
 
-use super::common::{Format, InputError, PackingArgs, Resolved, parse_degrees};
-use continuumnize::formats::output::{Csv, CsvValue};
-use continuumnize::report::plot::{self, LinePlot, LineStyle, Series};
+use super::common::{self, Format, InputError, PackingArgs, Resolved};
+use continuumnize::formats::output::CsvRows;
+use continuumnize::report::plot::{self, LinePlot, LineStyle, Series, label_color};
+use continuumnize::validity;
 use continuumnize::velocities::long_waves;
 use continuumnize::{Dispersion, Label, Model, Point, Status};
 use std::path::{Path, PathBuf};
@@ -15,17 +16,17 @@ pub struct Args {
     #[command(flatten)]
     pub packing: PackingArgs,
     /// Models, comma-separated: isc, soc, oc, order:N.
-    #[arg(long, default_value = "isc")]
-    pub model: String,
+    #[arg(long, default_value = "isc", value_delimiter = ',', value_parser = common::model)]
+    pub model: Vec<Model>,
     /// Directions of propagation, degrees from x (comma-separated).
-    #[arg(long, default_value = "0")]
-    pub theta: String,
+    #[arg(long, default_value = "0", value_delimiter = ',', value_parser = common::degrees)]
+    pub theta: Vec<f64>,
     /// Wave numbers ξ, rad/m: comma-separated values or START:STOP:COUNT.
-    #[arg(long, conflicts_with = "xia")]
-    pub xi: Option<String>,
+    #[arg(long, conflicts_with = "xia", value_delimiter = ',', value_parser = list_item)]
+    pub xi: Option<Vec<ListItem>>,
     /// Normalised wave numbers ξa (comma-separated or START:STOP:COUNT); a = --length.
-    #[arg(long)]
-    pub xia: Option<String>,
+    #[arg(long, value_delimiter = ',', value_parser = list_item)]
+    pub xia: Option<Vec<ListItem>>,
     /// The length parameter of ξa (default: a1 at 0°, a2 at 90°, a1 otherwise).
     #[arg(long)]
     pub length: Option<String>,
@@ -40,60 +41,77 @@ pub struct Args {
     pub polar: Option<PathBuf>,
 }
 
-/// Parses a LIST: comma-separated values or START:STOP:COUNT.
-pub fn parse_list(s: &str, what: &str) -> Result<Vec<f64>, InputError> {
-    let bad = |m: String| InputError::one(format!("{what}: {m}"));
-    if s.contains(':') {
-        let parts: Vec<&str> = s.split(':').collect();
-        if parts.len() != 3 {
-            return Err(bad(format!("`{s}` is not START:STOP:COUNT")));
-        }
-        let start: f64 = parts[0]
-            .trim()
-            .parse()
-            .map_err(|_| bad(format!("`{}` is not a number", parts[0])))?;
-        let stop: f64 = parts[1]
-            .trim()
-            .parse()
-            .map_err(|_| bad(format!("`{}` is not a number", parts[1])))?;
-        let count: usize = parts[2]
-            .trim()
-            .parse()
-            .map_err(|_| bad(format!("`{}` is not a count", parts[2])))?;
-        if !(start.is_finite() && stop.is_finite()) || count == 0 || count > 1_000_000 {
-            return Err(bad(format!(
-                "`{s}`: need finite START, STOP and 1 ≤ COUNT ≤ 1e6"
-            )));
-        }
-        return Ok((0..count)
-            .map(|i| {
-                if count == 1 {
-                    start
-                } else {
-                    start + (stop - start) * i as f64 / (count - 1) as f64
-                }
-            })
-            .collect());
-    }
-    s.split(',')
-        .map(|v| {
-            v.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| bad(format!("`{v}` is not a number")))
-        })
-        .collect()
+/// One item of a LIST (clap splits it at commas): a value, or the whole list as START:STOP:COUNT.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ListItem {
+    /// One value.
+    Value(f64),
+    /// COUNT evenly spaced values from START to STOP (inclusive).
+    Range {
+        /// First value.
+        start: f64,
+        /// Last value.
+        stop: f64,
+        /// Number of values, 1 … 1e6.
+        count: usize,
+    },
 }
 
-/// Parses a comma-separated model list.
-pub fn parse_models(s: &str) -> Result<Vec<Model>, InputError> {
-    s.split(',')
-        .map(|m| {
-            m.parse::<Model>()
-                .map_err(|e| InputError::one(format!("--model: {e}")))
-        })
-        .collect()
+/// Parses one item of a LIST: a finite number or START:STOP:COUNT.
+pub fn list_item(s: &str) -> Result<ListItem, String> {
+    if !s.contains(':') {
+        return common::number(s).map(ListItem::Value);
+    }
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() != 3 {
+        return Err(format!("`{s}` is not START:STOP:COUNT"));
+    }
+    let start: f64 = parts[0]
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{}` is not a number", parts[0]))?;
+    let stop: f64 = parts[1]
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{}` is not a number", parts[1]))?;
+    let count: usize = parts[2]
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{}` is not a count", parts[2]))?;
+    if !(start.is_finite() && stop.is_finite()) || count == 0 || count > 1_000_000 {
+        return Err(format!(
+            "`{s}`: need finite START, STOP and 1 ≤ COUNT ≤ 1e6"
+        ));
+    }
+    Ok(ListItem::Range { start, stop, count })
+}
+
+/// The values of a LIST: its values, or the points of its one START:STOP:COUNT.
+pub fn expand(items: &[ListItem], what: &str) -> Result<Vec<f64>, InputError> {
+    match items {
+        [ListItem::Range { start, stop, count }] => {
+            let (start, stop, count) = (*start, *stop, *count);
+            Ok((0..count)
+                .map(|i| {
+                    if count == 1 {
+                        start
+                    } else {
+                        start + (stop - start) * i as f64 / (count - 1) as f64
+                    }
+                })
+                .collect())
+        }
+        _ => items
+            .iter()
+            .map(|item| match item {
+                ListItem::Value(v) => Ok(*v),
+                // As before the split: a range is the whole list, never one item of several.
+                ListItem::Range { .. } => Err(InputError::one(format!(
+                    "{what}: START:STOP:COUNT is a whole list, not one of several values"
+                ))),
+            })
+            .collect(),
+    }
 }
 
 /// The length parameter used for ξa in direction θ (degrees), and its value, m.
@@ -170,43 +188,55 @@ pub fn sweep(
     Ok(rays)
 }
 
-/// CSV columns (a stable interface).
-pub const COLUMNS: [&str; 10] = [
-    "model",
-    "theta_deg",
-    "xi",
-    "xia",
-    "branch",
-    "label",
-    "omega2",
-    "omega",
-    "group_velocity",
-    "status",
-];
+/// One CSV line: one branch at one wave number of one ray (the columns are a stable interface).
+#[derive(Debug, Default, serde::Serialize)]
+pub struct CsvRow {
+    /// Model name.
+    pub model: String,
+    /// Direction θ, degrees from x.
+    pub theta_deg: f64,
+    /// Wave number ξ, rad/m.
+    pub xi: f64,
+    /// Normalised wave number ξa (a = the ray's length parameter).
+    pub xia: f64,
+    /// Tracked branch index.
+    pub branch: usize,
+    /// p, s, r (also f, t in 3D).
+    pub label: &'static str,
+    /// ω², rad²/s² (negative when unstable).
+    pub omega2: f64,
+    /// ω, rad/s; empty when unstable.
+    pub omega: Option<f64>,
+    /// Group velocity along the ray, m/s; empty where undefined.
+    pub group_velocity: Option<f64>,
+    /// `stable` or `unstable`.
+    pub status: &'static str,
+}
 
 /// The CSV table of rays.
-pub fn csv(rays: &[Ray]) -> Result<Csv, InputError> {
-    let mut t = Csv::new(&COLUMNS);
+pub fn csv(rays: &[Ray]) -> Result<CsvRows<CsvRow>, InputError> {
+    let mut t = CsvRows::new();
     let e = |e: continuumnize::formats::output::OutputError| InputError::one(e.to_string());
     for ray in rays {
         let dir = continuumnize::velocities::direction(ray.theta_deg.to_radians());
+        let model = ray.model.to_string();
         for p in &ray.points {
             for b in &p.branches {
                 let vg = b
                     .group_velocity
                     .map(|v| v[0] * dir.x + v[1] * dir.y + v[2] * dir.z);
-                t.push_row(&[
-                    CsvValue::Text(ray.model.to_string()),
-                    ray.theta_deg.into(),
-                    p.xi.into(),
-                    (p.xi * ray.length.1).into(),
-                    b.index.into(),
-                    CsvValue::Text(b.label.name().into()),
-                    b.omega2.into(),
-                    b.omega().map_or(CsvValue::Empty, CsvValue::Number),
-                    vg.map_or(CsvValue::Empty, CsvValue::finite_or_empty),
-                    CsvValue::Text(b.status.name().into()),
-                ])
+                t.push(&CsvRow {
+                    model: model.clone(),
+                    theta_deg: ray.theta_deg,
+                    xi: p.xi,
+                    xia: p.xi * ray.length.1,
+                    branch: b.index,
+                    label: b.label.name(),
+                    omega2: b.omega2,
+                    omega: b.omega(),
+                    group_velocity: vg.filter(|v| v.is_finite()),
+                    status: b.status.name(),
+                })
                 .map_err(e)?;
             }
         }
@@ -241,16 +271,6 @@ pub fn json(rays: &[Ray]) -> serde_json::Value {
             })
             .collect(),
     )
-}
-
-fn label_color(l: Label) -> (u8, u8, u8) {
-    match l {
-        Label::P => plot::P_COLOR,
-        Label::S => plot::S_COLOR,
-        Label::R => plot::R_COLOR,
-        Label::F => plot::BLUE,
-        Label::T => plot::PURPLE,
-    }
 }
 
 const MODEL_STYLES: [LineStyle; 3] = [LineStyle::Solid, LineStyle::Dashed, LineStyle::Points];
@@ -387,17 +407,13 @@ pub fn draw_polar(path: &Path, r: &Resolved) -> Result<(), InputError> {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
-    let models = parse_models(&args.model)?;
-    let thetas = parse_degrees(&args.theta, "--theta")?;
-    let xi = args
-        .xi
-        .as_deref()
-        .map(|s| parse_list(s, "--xi"))
-        .transpose()?;
+    let models = &args.model;
+    let thetas = &args.theta;
+    let xi = args.xi.as_deref().map(|s| expand(s, "--xi")).transpose()?;
     let xia = args
         .xia
         .as_deref()
-        .map(|s| parse_list(s, "--xia"))
+        .map(|s| expand(s, "--xia"))
         .transpose()?;
     if args.format == Format::Text {
         return Err(InputError::one("--format: dispersion prints csv or json"));
@@ -409,7 +425,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         ));
     }
     if xia.is_some() && args.length.is_none() {
-        for &t in &thetas {
+        for &t in thetas {
             let t180 = t.rem_euclid(180.0);
             if t180.abs() > 1e-9 && (t180 - 90.0).abs() > 1e-9 {
                 let (name, _) = length_for(&r, t, None)?;
@@ -419,8 +435,8 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     }
     let rays = sweep(
         &r,
-        &models,
-        &thetas,
+        models,
+        thetas,
         xi.as_deref(),
         xia.as_deref(),
         args.length.as_deref(),
@@ -541,31 +557,16 @@ pub struct Validity {
     pub five_percent: Option<f64>,
 }
 
-/// Compares branches by sorted ω² order at each ξ (the truncated models keep the ISC order at
-/// long waves; a branch that turns unstable has left).
+/// Where each branch of `ray` first leaves ISC by 1 % and 5 % (branches by tracked index; the
+/// truncated models keep the ISC order at long waves; a branch that turns unstable has left).
 pub fn validity_rows(ray: &Ray, isc: &Ray) -> Vec<Validity> {
     let nb = isc.points[0].branches.len();
     (0..nb)
         .map(|bi| {
-            let mut first = [None, None];
-            for (p, q) in ray.points.iter().zip(&isc.points) {
-                let (Some(b), Some(c)) = (
-                    p.branches.iter().find(|b| b.index == bi),
-                    q.branches.iter().find(|b| b.index == bi),
-                ) else {
-                    continue;
-                };
-                let dev = match (b.omega(), c.omega()) {
-                    (Some(w), Some(wi)) if wi > 0.0 => ((w - wi) / wi).abs(),
-                    (Some(_), Some(_)) => 0.0,
-                    _ => f64::INFINITY,
-                };
-                for (k, tol) in [0.01, 0.05].iter().enumerate() {
-                    if first[k].is_none() && dev > *tol {
-                        first[k] = Some(p.xi * ray.length.1);
-                    }
-                }
-            }
+            let at = |tol| {
+                validity::first_departure(&ray.points, &isc.points, bi, tol)
+                    .map(|xi| xi * ray.length.1)
+            };
             let label = isc
                 .points
                 .get(1)
@@ -576,9 +577,77 @@ pub fn validity_rows(ray: &Ray, isc: &Ray) -> Vec<Validity> {
                 model: ray.model.to_string(),
                 theta_deg: ray.theta_deg,
                 label,
-                one_percent: first[0],
-                five_percent: first[1],
+                one_percent: at(0.01),
+                five_percent: at(0.05),
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    fn parse(args: &[&str]) -> Result<Args, clap::Error> {
+        #[derive(clap::Parser)]
+        struct One {
+            #[command(flatten)]
+            args: Args,
+        }
+        One::try_parse_from(std::iter::once("dispersion").chain(args.iter().copied()))
+            .map(|o| o.args)
+    }
+
+    #[test]
+    fn lists_split_at_commas_with_ranges_whole() {
+        let a = parse(&[
+            "--model",
+            "oc,order:4",
+            "--theta",
+            "0, 90",
+            "--xia",
+            "0:1:5",
+        ])
+        .unwrap();
+        assert_eq!(a.model, [Model::Oc, Model::Order(4)]);
+        assert_eq!(a.theta, [0.0, 90.0]);
+        let xia = expand(a.xia.as_deref().unwrap(), "--xia").unwrap();
+        assert_eq!(xia, [0.0, 0.25, 0.5, 0.75, 1.0]);
+        let a = parse(&["--xi", " 1,2.5"]).unwrap();
+        assert_eq!(
+            expand(a.xi.as_deref().unwrap(), "--xi").unwrap(),
+            [1.0, 2.5]
+        );
+        // Defaults go through the same parsers.
+        let a = parse(&[]).unwrap();
+        assert_eq!((a.model, a.theta), (vec![Model::Isc], vec![0.0]));
+    }
+
+    #[test]
+    fn bad_items_are_usage_errors_naming_the_item() {
+        for (args, says) in [
+            (&["--theta", "0,x"][..], "`x` is not an angle in degrees"),
+            (&["--xia", "1,,2"], "`` is not a number"),
+            (&["--xia", "0:1"], "`0:1` is not START:STOP:COUNT"),
+            (
+                &["--xia", "0:1:0"],
+                "need finite START, STOP and 1 ≤ COUNT ≤ 1e6",
+            ),
+            (&["--model", "oc,foo"], "unknown model `foo`"),
+        ] {
+            let e = parse(args).err().unwrap();
+            assert_eq!(
+                e.kind(),
+                clap::error::ErrorKind::ValueValidation,
+                "{args:?}"
+            );
+            // clap exits with status 2 on usage errors, as the input errors do.
+            assert_eq!(e.exit_code(), 2);
+            assert!(e.to_string().contains(says), "{args:?}: {e}");
+        }
+        let a = parse(&["--xia", "0.1,0:1:3"]).unwrap();
+        let e = expand(a.xia.as_deref().unwrap(), "--xia").err().unwrap();
+        assert!(e.0[0].starts_with("--xia: START:STOP:COUNT"), "{e}");
+    }
 }

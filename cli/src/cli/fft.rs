@@ -4,11 +4,10 @@
 //! strip, its ridges, and the deviation of each model's branches from them: spectra, ridges,
 //! images like Figs. 8–10, and the deviation table as Markdown and CSV.
 
-use super::common::{InputError, load_packing};
-use super::dispersion::parse_models;
+use super::common::InputError;
 use continuumnize::analysis::{self, ModelSpec, Options, StripAnalysis};
 use continuumnize::formats::strips;
-use continuumnize::{Packing, rbsm};
+use continuumnize::{Model, Packing, rbsm};
 use std::path::{Path, PathBuf};
 
 /// Options of `fft`.
@@ -22,15 +21,15 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub from: Option<PathBuf>,
     /// Models to compare with, comma-separated: isc, soc, oc, order:N.
-    #[arg(long, default_value = "oc,soc,isc")]
-    pub models: String,
+    #[arg(long, default_value = "oc,soc,isc", value_delimiter = ',', value_parser = super::common::model)]
+    pub models: Vec<Model>,
     /// Output directory, also where a scene's run is written (default: the --from directory, or
     /// out/simulate/SCENE-STEM for a scene, as `simulate` uses).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Only these strips (comma-separated names; default: all).
-    #[arg(long)]
-    pub strips: Option<String>,
+    #[arg(long, value_delimiter = ',', value_parser = strip_name)]
+    pub strips: Option<Vec<String>>,
     /// Upper end of the analysed range of ξa (a = a1 horizontally, a2 vertically).
     #[arg(long, default_value_t = 1.5)]
     pub xia_max: f64,
@@ -57,24 +56,22 @@ pub struct Args {
     pub rerun: bool,
 }
 
+/// One strip name of a comma-separated list.
+fn strip_name(s: &str) -> Result<String, String> {
+    Ok(s.trim().to_string())
+}
+
 fn err(e: impl std::fmt::Display) -> InputError {
     InputError(e.to_string().lines().map(String::from).collect())
 }
 
 /// The packing a strip header names: a built-in name, else a TOML file relative to the header.
 fn strip_packing(header_path: &Path, name: &str) -> Result<Box<dyn Packing>, InputError> {
-    if let Some(p) = continuumnize::packings::builtin(name) {
-        return Ok(p);
-    }
-    let path = Path::new(name);
-    let path = if path.is_relative() {
-        header_path.parent().unwrap_or(Path::new("")).join(path)
-    } else {
-        path.to_path_buf()
-    };
-    load_packing(&path.to_string_lossy()).map_err(|e| {
+    let dir = header_path.parent().unwrap_or(Path::new(""));
+    continuumnize::packings::resolve(name, dir).map_err(|e| {
         InputError(
-            e.0.into_iter()
+            e.to_string()
+                .lines()
                 .map(|l| format!("{}: packing: {l}", header_path.display()))
                 .collect(),
         )
@@ -84,14 +81,8 @@ fn strip_packing(header_path: &Path, name: &str) -> Result<Box<dyn Packing>, Inp
 /// Runs the scene at `scene`, writing its outputs and its strips (`strip-NAME.json` + `.f64`)
 /// into `out`.
 fn run_scene(scene: &Path, out: &Path) -> Result<(), InputError> {
-    let resolve = |name: &str, dir: &Path| -> Result<Box<dyn Packing>, String> {
-        if let Some(p) = continuumnize::packings::builtin(name) {
-            return Ok(p);
-        }
-        let path = dir.join(name);
-        load_packing(&path.to_string_lossy()).map_err(|e| e.0.join("; "))
-    };
-    let plan = rbsm::check::load(scene, &resolve, None).map_err(err)?;
+    let plan =
+        rbsm::check::load(scene, &continuumnize::packings::resolve_for_scene, None).map_err(err)?;
     if plan.strips.is_empty() {
         return Err(InputError::one(format!(
             "{}: the scene records no strips (add [[output.strip]] sections)",
@@ -152,11 +143,8 @@ fn recorded(dir: &Path, names: &[String], scene: &Path) -> bool {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
-    let models = parse_models(&args.models)?;
-    let wanted: Option<Vec<String>> = args
-        .strips
-        .as_deref()
-        .map(|s| s.split(',').map(|n| n.trim().to_string()).collect());
+    let models = args.models.clone();
+    let wanted: Option<Vec<String>> = args.strips.clone();
     let (dir, out) = match (&args.scene, &args.from) {
         (Some(scene), _) => {
             let stem = scene

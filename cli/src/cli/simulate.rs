@@ -5,8 +5,6 @@
 //! [`continuumnize::rbsm::sweep`]; with one ζ, damping.csv/.md in DIR).
 
 use super::common::InputError;
-use continuumnize::Packing;
-use continuumnize::packing_file;
 use continuumnize::packings;
 use continuumnize::rbsm::run::{Progress, RunOptions, RunResult, run_plan};
 use continuumnize::rbsm::sweep;
@@ -24,42 +22,18 @@ pub struct Args {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Damping ratios ζ to run, comma-separated (overrides `damping.zeta`; one subfolder each).
-    #[arg(long, value_name = "LIST")]
-    pub zeta: Option<String>,
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = zeta)]
+    pub zeta: Option<Vec<f64>>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
 }
 
-/// Finds a scene's packing: a built-in name, or a packing TOML file relative to the scene.
-pub fn resolve(name: &str, dir: &Path) -> Result<Box<dyn Packing>, String> {
-    if let Some(p) = packings::builtin(name) {
-        return Ok(p);
-    }
-    let path = if Path::new(name).is_absolute() {
-        PathBuf::from(name)
-    } else {
-        dir.join(name)
-    };
-    if name.ends_with(".toml") || path.exists() {
-        return packing_file::load(&path)
-            .map(|p| Box::new(p) as Box<dyn Packing>)
-            .map_err(|e| e.to_string().replace('\n', "; "));
-    }
-    Err(format!(
-        "unknown packing `{name}` (built-in: {}; or a packing .toml file relative to the scene)",
-        packings::names().join(", ")
-    ))
-}
-
-fn parse_zetas(list: &str) -> Result<Vec<f64>, InputError> {
-    list.split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .map_err(|_| InputError::one(format!("--zeta: `{s}` is not a number")))
-        })
-        .collect()
+/// One damping ratio of a comma-separated list.
+fn zeta(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|_| format!("`{s}` is not a number"))
 }
 
 fn bar(steps: usize) -> ProgressBar {
@@ -164,8 +138,8 @@ fn write_sweep(plan: &Plan, runs: &[(f64, &RunResult)], dir: &Path) -> Result<()
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
-    let zetas = args.zeta.as_deref().map(parse_zetas).transpose()?;
-    let plan = check::load(&args.scene, &resolve, zetas)
+    let zetas = args.zeta.clone();
+    let plan = check::load(&args.scene, &packings::resolve_for_scene, zetas)
         .map_err(|e| InputError(e.to_string().lines().map(String::from).collect()))?;
     let stem = args
         .scene

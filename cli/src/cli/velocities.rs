@@ -1,7 +1,7 @@
 //! `continuumnize velocities`: long-wave p and s velocities with mode shapes, and the spin
 //! frequency.
 
-use super::common::{Format, InputError, PackingArgs, Resolved, parse_degrees};
+use super::common::{self, Format, InputError, PackingArgs, Resolved};
 use continuumnize::velocities::{Wave, long_waves, spin_frequencies, spin_frequency};
 
 /// Options of `velocities`.
@@ -10,8 +10,8 @@ pub struct Args {
     #[command(flatten)]
     pub packing: PackingArgs,
     /// Directions of propagation, degrees from x (comma-separated).
-    #[arg(long, default_value = "0,90")]
-    pub theta: String,
+    #[arg(long, default_value = "0,90", value_delimiter = ',', value_parser = common::degrees)]
+    pub theta: Vec<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -72,7 +72,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     if args.format == Format::Csv {
         return Err(InputError::one("--format: velocities prints text or json"));
     }
-    let thetas = parse_degrees(&args.theta, "--theta")?;
+    let thetas = args.theta.clone();
     let r = args.packing.resolve()?;
     let (spin, spins, dirs) = compute(&r, &thetas)?;
     match args.format {

@@ -3,22 +3,11 @@
 //! green, r yellow (solid), their folded images dashed — one PNG per model and strip; and the
 //! spectrum with the extracted ridge points alone.
 
-use crate::plot::{self, ColorMap, LineStyle, PlotError, Series};
+use crate::plot::{self, ColorMap, LineStyle, PlotError, Series, label_color};
 use continuumnize_analysis::StripAnalysis;
 use continuumnize_analysis::curves::Curves;
 use continuumnize_runtime::label::Label;
 use std::path::Path;
-
-/// The colour of a label: p red, s green, r yellow (gold), f blue, t purple.
-pub fn label_color(l: Label) -> (u8, u8, u8) {
-    match l {
-        Label::P => plot::P_COLOR,
-        Label::S => plot::S_COLOR,
-        Label::R => plot::R_COLOR,
-        Label::F => plot::BLUE,
-        Label::T => plot::PURPLE,
-    }
-}
 
 /// The highest ω shown, rad/s: 15 % above the highest ridge point or primary model curve in
 /// range, at most the Nyquist frequency.

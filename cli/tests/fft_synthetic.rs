@@ -12,15 +12,16 @@ use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
-/// A small deterministic generator (xorshift64*), uniform in [0, 1).
-struct Rng(u64);
+/// Seeded random numbers: uniform in [0, 1) and standard normal.
+struct Rng(fastrand::Rng);
 
 impl Rng {
+    fn new(seed: u64) -> Self {
+        Rng(fastrand::Rng::with_seed(seed))
+    }
+
     fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.f64()
     }
 
     fn normal(&mut self) -> f64 {
@@ -87,7 +88,7 @@ fn synthetic(l: Layout, noise: f64, seed: u64) -> Strip {
     let points = solver
         .sweep(Model::Isc, l.direction.theta(), &xis)
         .expect("sweep");
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     // waves: (ξ signed, ω, complex mode per component × amplitude with phase)
     let mut waves: Vec<Wave> = Vec::new();
     let labels: Vec<_> = points[1].branches.iter().map(|b| b.label).collect();
@@ -224,11 +225,12 @@ fn show(a: &StripAnalysis) {
     }
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fft-synthetic-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh directory, removed when the guard drops.
+fn temp_dir(tag: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("fft-synthetic-{tag}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn wrong_k() -> ModelSpec {
@@ -339,7 +341,8 @@ fn images_and_files_are_written() {
     .unwrap();
     assert_eq!(a.fold, 2, "a row of the running bond folds twice");
     assert!(a.models[0].curves.branches.iter().any(|b| b.image > 0));
-    let dir = temp_dir("files");
+    let guard = temp_dir("files");
+    let dir = guard.path().to_path_buf();
     let files = continuumnize::report::fft::files::write_all(&dir, &[a]).expect("written");
     for name in [
         "deviations.csv",
@@ -363,10 +366,8 @@ fn images_and_files_are_written() {
     >::new();
     assert!(csv.starts_with(header.as_str()));
     assert!(csv.starts_with("strip,direction,a_name,model,branch,image,columns,points,"));
-    if std::env::var_os("FFT_KEEP").is_none() {
-        let _ = std::fs::remove_dir_all(&dir);
-    } else {
-        eprintln!("kept {}", dir.display());
+    if std::env::var_os("FFT_KEEP").is_some() {
+        eprintln!("kept {}", guard.keep().display());
     }
 }
 
@@ -449,7 +450,8 @@ fn small() -> Strip {
 
 #[test]
 fn strip_files_round_trip() {
-    let dir = temp_dir("roundtrip");
+    let guard = temp_dir("roundtrip");
+    let dir = guard.path().to_path_buf();
     let mut s = small();
     s.header.source = Some(serde_json::json!({"component": "theta3", "omega": 2.11e5}));
     let path = strips::write(&dir, "h1", &s).expect("written");
@@ -473,12 +475,12 @@ fn strip_files_round_trip() {
         (16 * 40 * 3 * 8) as u64
     );
     assert_eq!(strips::list(&dir).unwrap(), vec![path]);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Writes `s` as `strip-NAME` in a fresh directory, lets `edit` spoil the header JSON, and reads.
 fn spoiled(tag: &str, edit: impl FnOnce(&mut serde_json::Value)) -> (PathBuf, StripError) {
-    let dir = temp_dir(tag);
+    let guard = temp_dir(tag);
+    let dir = guard.path().to_path_buf();
     let path = strips::write(&dir, "x", &small()).unwrap();
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
@@ -500,7 +502,6 @@ fn malformed_strips_are_rejected_naming_file_and_field() {
         for n in needles {
             assert!(msg.contains(n), "{tag}: `{n}` not in `{msg}`");
         }
-        let _ = std::fs::remove_dir_all(path.parent().unwrap());
     };
     check(
         "typo",
@@ -576,7 +577,8 @@ fn malformed_strips_are_rejected_naming_file_and_field() {
     );
 
     // The data file: missing, truncated, non-finite.
-    let dir = temp_dir("data");
+    let guard = temp_dir("data");
+    let dir = guard.path().to_path_buf();
     let path = strips::write(&dir, "x", &small()).unwrap();
     let data = dir.join("strip-x.f64");
     let bytes = std::fs::read(&data).unwrap();
@@ -623,12 +625,12 @@ fn malformed_strips_are_rejected_naming_file_and_field() {
         strips::write(&dir, "bad name", &small()),
         Err(StripError::Field { .. })
     ));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn cli_analyses_strips_from_a_directory() {
-    let dir = temp_dir("cli");
+    let guard = temp_dir("cli");
+    let dir = guard.path().to_path_buf();
     strips::write(&dir, "horizontal", &synthetic(HORIZONTAL, 1e-3, 21)).unwrap();
     let out = dir.join("out");
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_continuumnize"))
@@ -669,14 +671,14 @@ fn cli_analyses_strips_from_a_directory() {
         .expect("runs");
     assert_eq!(run.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&run.stderr).contains("Nyquist"));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The small rotational-input scene recommended for tests (4 m × 3 m, 1 ms), run by the
 /// simulator and analysed: ISC's s and r ridges agree, ISC with k × 1.2 does not.
 #[test]
 fn small_scene_end_to_end() {
-    let dir = temp_dir("scene");
+    let guard = temp_dir("scene");
+    let dir = guard.path().to_path_buf();
     let scene = dir.join("rotation-test.toml");
     std::fs::write(
         &scene,
@@ -747,5 +749,4 @@ every = 2
             r.agree_to
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -4,14 +4,12 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "continuumnize-rbsm-cli-{tag}-{}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh directory, removed when the guard drops.
+fn temp_dir(tag: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("continuumnize-rbsm-cli-{tag}-"))
+        .tempdir()
+        .unwrap()
 }
 
 const GOOD: &str = r#"
@@ -39,9 +37,15 @@ direction = "horizontal"
 every = 4
 "#;
 
-/// Runs `simulate` on `scene` (written to a file) and returns (status, stderr, out dir).
-fn simulate(tag: &str, scene: &str, extra: &[&str]) -> (Option<i32>, String, PathBuf) {
-    let dir = temp_dir(tag);
+/// Runs `simulate` on `scene` (written to a file) and returns (status, stderr, out dir, and the
+/// directory's guard).
+fn simulate(
+    tag: &str,
+    scene: &str,
+    extra: &[&str],
+) -> (Option<i32>, String, PathBuf, tempfile::TempDir) {
+    let guard = temp_dir(tag);
+    let dir = guard.path();
     let file = dir.join("scene.toml");
     std::fs::write(&file, scene).unwrap();
     let out = dir.join("out");
@@ -58,6 +62,7 @@ fn simulate(tag: &str, scene: &str, extra: &[&str]) -> (Option<i32>, String, Pat
         o.status.code(),
         String::from_utf8_lossy(&o.stderr).into_owned(),
         out,
+        guard,
     )
 }
 
@@ -66,7 +71,7 @@ fn empty_or_missing(d: &Path) -> bool {
 }
 
 fn bad(tag: &str, scene: &str, extra: &[&str], fields: &[&str]) {
-    let (code, err, out) = simulate(tag, scene, extra);
+    let (code, err, out, _dir) = simulate(tag, scene, extra);
     assert_eq!(code, Some(2), "{tag}: exit status; stderr:\n{err}");
     for f in fields {
         assert!(err.contains(f), "{tag}: stderr does not name `{f}`:\n{err}");
@@ -109,7 +114,7 @@ fn a_missing_or_unknown_packing_is_named() {
 #[test]
 fn a_time_step_above_the_stability_limit_is_refused_with_both_numbers() {
     let scene = GOOD.replace("dt = 1.0e-6", "dt = 1.0e-5");
-    let (code, err, out) = simulate("dt", &scene, &[]);
+    let (code, err, out, _dir) = simulate("dt", &scene, &[]);
     assert_eq!(code, Some(2), "{err}");
     assert!(
         err.contains("time.dt") && err.contains("0.00001 s") && err.contains("stability limit"),
@@ -156,7 +161,7 @@ fn several_bad_values_are_all_reported() {
 
 #[test]
 fn a_good_scene_writes_its_outputs_atomically() {
-    let (code, err, out) = simulate("good", GOOD, &[]);
+    let (code, err, out, _dir) = simulate("good", GOOD, &[]);
     assert_eq!(code, Some(0), "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
@@ -194,7 +199,7 @@ fn a_good_scene_writes_its_outputs_atomically() {
         assert!(!name.starts_with('.'), "left behind: {name}");
     }
     // Several ζ: one subfolder each.
-    let (code, err, out) = simulate("sweep", GOOD, &["--zeta", "0,0.1"]);
+    let (code, err, out, _dir) = simulate("sweep", GOOD, &["--zeta", "0,0.1"]);
     assert_eq!(code, Some(0), "{err}");
     for z in ["zeta-0", "zeta-0.1"] {
         assert!(out.join(z).join("summary.json").exists(), "{z}");

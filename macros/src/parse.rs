@@ -1,7 +1,7 @@
 //! Parse stage: `packing!` tokens → the shared raw description, plus where each place was
 //! written, so that validation problems point at the user's tokens.
 
-use continuumnize_spec::{FieldName as Field, Place, RawContact, RawDescription};
+use continuumnize_spec::{FieldName, Place, RawContact, RawDescription};
 use proc_macro2::{Span, TokenStream, TokenTree};
 use quote::ToTokens;
 use syn::parse::{Parse, ParseStream};
@@ -50,7 +50,7 @@ impl SpanTable {
             self.entries.iter().find(|(p, _)| {
                 place.contact.is_some()
                     && p.contact == place.contact
-                    && p.field == Field::ContactName
+                    && p.field == FieldName::ContactName
             })
         };
         exact
@@ -179,12 +179,12 @@ impl Parse for Input {
                 "name" => {
                     let s: LitStr = body.parse()?;
                     raw.name = s.value();
-                    spans.add(Place::top(Field::Name), s.to_token_stream());
+                    spans.add(Place::top(FieldName::Name), s.to_token_stream());
                 }
                 "dim" => {
                     let d: LitInt = body.parse()?;
                     raw.dim = d.base10_parse()?;
-                    spans.add(Place::top(Field::Dim), d.to_token_stream());
+                    spans.add(Place::top(FieldName::Dim), d.to_token_stream());
                 }
                 "open" => {
                     let b: LitBool = body.parse()?;
@@ -204,12 +204,12 @@ impl Parse for Input {
                     } else {
                         list.to_token_stream()
                     };
-                    spans.add(Place::top(Field::Orders), t);
+                    spans.add(Place::top(FieldName::Orders), t);
                 }
                 "params" => {
                     let content;
                     braced!(content in body);
-                    spans.add(Place::top(Field::Param(None)), key.to_token_stream());
+                    spans.add(Place::top(FieldName::Param(None)), key.to_token_stream());
                     while !content.is_empty() {
                         let name: Ident = content.parse()?;
                         content.parse::<Token![=]>()?;
@@ -227,7 +227,7 @@ impl Parse for Input {
                         let mut place_tokens = name.to_token_stream();
                         place_tokens.extend(value.clone());
                         spans.add(
-                            Place::top(Field::Param(Some(name.to_string()))),
+                            Place::top(FieldName::Param(Some(name.to_string()))),
                             place_tokens,
                         );
                         raw.params.push((name.to_string(), value.to_string()));
@@ -247,12 +247,12 @@ impl Parse for Input {
                         ));
                     }
                     let (comps, whole) = expr_list(&body, false)?;
-                    spans.add(Place::top(Field::Block), whole);
+                    spans.add(Place::top(FieldName::Block), whole);
                     for (i, (_, t)) in comps.iter().enumerate() {
                         spans.add(
                             Place {
                                 component: Some(i),
-                                ..Place::top(Field::Block)
+                                ..Place::top(FieldName::Block)
                             },
                             t.clone(),
                         );
@@ -260,7 +260,7 @@ impl Parse for Input {
                     raw.block = comps.into_iter().map(|(s, _)| s).collect();
                 }
                 "contacts" => {
-                    spans.add(Place::top(Field::Contacts), key.to_token_stream());
+                    spans.add(Place::top(FieldName::Contacts), key.to_token_stream());
                     let content;
                     braced!(content in body);
                     while !content.is_empty() {
@@ -273,12 +273,12 @@ impl Parse for Input {
                             name: cname.to_string(),
                             ..RawContact::default()
                         };
-                        let at = |field: Field, component: Option<usize>| Place {
+                        let at = |field: FieldName, component: Option<usize>| Place {
                             contact: Some((ci, cname.to_string())),
                             field,
                             component,
                         };
-                        spans.add(at(Field::ContactName, None), cname.to_token_stream());
+                        spans.add(at(FieldName::ContactName, None), cname.to_token_stream());
                         let mut fseen: Vec<String> = Vec::new();
                         while !fields.is_empty() {
                             let fkey: Ident = fields.parse()?;
@@ -292,10 +292,10 @@ impl Parse for Input {
                             fseen.push(fk.clone());
                             fields.parse::<Token![:]>()?;
                             let (field, slot) = match fk.as_str() {
-                                "r" => (Field::R, &mut c.r),
-                                "n" => (Field::N, &mut c.n),
-                                "t" => (Field::T, &mut c.t),
-                                "half" => (Field::Half, &mut c.half),
+                                "r" => (FieldName::R, &mut c.r),
+                                "n" => (FieldName::N, &mut c.n),
+                                "t" => (FieldName::T, &mut c.t),
+                                "half" => (FieldName::Half, &mut c.half),
                                 _ => {
                                     return Err(syn::Error::new(
                                         fkey.span(),

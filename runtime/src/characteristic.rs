@@ -19,7 +19,8 @@
 
 use crate::packing::{ContactBlocks, Discrete, dof_map};
 use continuumnize_spec::ir::{
-    BlockKind, MATRIX_TERMS, MatrixTerm, Phase, TaylorSum, Truncation, Weight, taylor_term,
+    BlockKind, MATRIX_TERMS, MatrixTerm, Phase, TaylorSum, Truncation, Weight, axis, is_rotation,
+    taylor_term,
 };
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
@@ -223,7 +224,8 @@ fn block_of(c: &ContactBlocks, kind: BlockKind) -> &Matrix3<f64> {
     }
 }
 
-/// Adds `w · block` of one matrix term, restricted to the kept DOFs, into `out`.
+/// Adds `w · m` restricted to the kept DOFs into the term's quadrant of `out` (`m` already
+/// transposed if the term says so).
 #[inline]
 fn add_term<const N: usize>(
     out: &mut SMatrix<f64, N, N>,
@@ -233,10 +235,14 @@ fn add_term<const N: usize>(
     m: &Matrix3<f64>,
 ) {
     for (i, &gi) in map.iter().enumerate() {
+        if is_rotation(gi) != term.rows_rotation {
+            continue;
+        }
         for (j, &gj) in map.iter().enumerate() {
-            if term.applies(gi, gj) {
-                out[(i, j)] += w * m[term.block_index(gi, gj)];
+            if is_rotation(gj) != term.cols_rotation {
+                continue;
             }
+            out[(i, j)] += w * m[(axis(gi), axis(gj))];
         }
     }
 }
@@ -258,8 +264,13 @@ pub fn assemble<const N: usize>(
     for c in &d.contacts {
         let f = factors(model, xi.dot(&c.r));
         for term in &MATRIX_TERMS {
-            let m = block_of(c, term.block);
-            add_term(&mut out.r, map, term, term.sign * f.weight(term.weight), m);
+            let block = block_of(c, term.block);
+            let m = if term.transpose {
+                block.transpose()
+            } else {
+                *block
+            };
+            add_term(&mut out.r, map, term, term.sign * f.weight(term.weight), &m);
             if grad {
                 for k in 0..3 {
                     let rk = c.r[k];
@@ -267,7 +278,7 @@ pub fn assemble<const N: usize>(
                         continue;
                     }
                     let w = term.sign * f.derivative(term.weight) * rk;
-                    add_term(&mut out.grad[k], map, term, w, m);
+                    add_term(&mut out.grad[k], map, term, w, &m);
                 }
             }
         }

@@ -82,11 +82,6 @@ pub fn contact_terms(c: &Contact) -> ContactTerms {
     }
 }
 
-/// The stiffness blocks of one contact.
-pub fn contact_blocks(c: &Contact) -> SymbolicBlocks {
-    contact_terms(c).blocks
-}
-
 /// Block volume V_b = 8 h_x h_y h_z, m³.
 pub fn volume(p: &Description) -> Poly {
     Poly::int(8)

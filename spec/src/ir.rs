@@ -226,7 +226,7 @@ pub struct TaylorTerm {
 pub fn taylor_term(m: u32) -> TaylorTerm {
     TaylorTerm {
         degree: m,
-        sum: if m % 2 == 0 {
+        sum: if m.is_multiple_of(2) {
             TaylorSum::OneMinusCos
         } else {
             TaylorSum::Sin

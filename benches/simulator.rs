@@ -10,7 +10,6 @@
 //!   the front holds thousands of subnormal numbers, with flush-to-zero (the default) and
 //!   without; compare with `step::plain` (a smooth bump, no subnormals).
 
-use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::active::ActiveRegion;
 use continuumnize::rbsm::effects::{Fx, RunFx};
@@ -20,22 +19,18 @@ use continuumnize::rbsm::run::{RunOptions, run_plan};
 use continuumnize::rbsm::{Dofs, Plan, Simulation, check};
 use divan::Bencher;
 use divan::counter::ItemsCount;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
 fn main() {
     divan::main();
 }
 
-fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
-    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-}
-
 fn plan() -> &'static Plan {
     static PLAN: OnceLock<Plan> = OnceLock::new();
     PLAN.get_or_init(|| {
         let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/vertical.toml");
-        check::load(&file, &resolve, None).unwrap_or_else(|e| panic!("{e}"))
+        check::load(&file, &packings::resolve_for_scene, None).unwrap_or_else(|e| panic!("{e}"))
     })
 }
 

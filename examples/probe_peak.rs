@@ -4,11 +4,10 @@
 //! `cargo run --release --example probe_peak [-- SCENE.toml [PROBE]]` (default: the small
 //! vertical-input wall and its probe `above`, 2 m above the source).
 
-use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::observe::{Observer, ObserverError, ProbeSample, RunStart};
 use continuumnize::rbsm::{RunOptions, check, run_observed};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The displacement (u1, u2, θ3) of one probe against time, kept in memory.
 struct ProbeTrace {
@@ -36,10 +35,6 @@ impl Observer for ProbeTrace {
     }
 }
 
-fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
-    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let scene = args.next().map_or_else(
@@ -47,7 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         PathBuf::from,
     );
     let name = args.next().unwrap_or_else(|| "above".to_string());
-    let plan = check::load(&scene, &resolve, None)?;
+    let plan = check::load(&scene, &packings::resolve_for_scene, None)?;
     let mut trace = ProbeTrace {
         name,
         index: None,

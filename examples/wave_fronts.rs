@@ -6,18 +6,13 @@
 //! `cargo run --release --example wave_fronts [-- SCENE.toml ...]` (default: scenes/vertical.toml
 //! and scenes/horizontal.toml).
 
-use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::Collector;
 use continuumnize::rbsm::check;
 use continuumnize::rbsm::run::{RunOptions, run_observed};
 use continuumnize::report::plot::{LinePlot, LineStyle, P_COLOR, Series, line_plot};
 use continuumnize::report::recorders::RunFiles;
-use std::path::{Path, PathBuf};
-
-fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
-    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-}
+use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
@@ -29,7 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ];
     }
     for scene in &scenes {
-        let plan = check::load(scene, &resolve, None)?;
+        let plan = check::load(scene, &packings::resolve_for_scene, None)?;
         let stem = scene
             .file_stem()
             .map_or("scene".into(), |s| s.to_string_lossy().into_owned());

@@ -1,16 +1,11 @@
 //! The active region (only blocks the fastest wave can have reached are updated) gives the same
 //! result as updating the whole domain, to 1e-12.
 
-use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::Dofs;
 use continuumnize::rbsm::check;
 use continuumnize::rbsm::run::{RunOptions, RunResult, run_plan};
 use std::path::Path;
-
-fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
-    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-}
 
 fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
@@ -23,8 +18,13 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn compare(text: &str, zeta: f64) -> (RunResult, RunResult) {
-    let plan = check::from_str(text, Path::new("active.toml"), &resolve, None)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let plan = check::from_str(
+        text,
+        Path::new("active.toml"),
+        &packings::resolve_for_scene,
+        None,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let run = |active| {
         run_plan(
             &plan,

@@ -2,18 +2,19 @@
 //! has stopped and equals the work the source did; with dampers the energy balance closes with
 //! the dissipated energy; the static state under a load is an equilibrium.
 
-use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::run::{RunOptions, run_plan};
 use continuumnize::rbsm::{EnergyRow, Plan, check};
 use std::path::Path;
 
-fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
-    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-}
-
 fn plan(text: &str) -> Plan {
-    check::from_str(text, Path::new("test.toml"), &resolve, None).unwrap_or_else(|e| panic!("{e}"))
+    check::from_str(
+        text,
+        Path::new("test.toml"),
+        &packings::resolve_for_scene,
+        None,
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn scene(component: &str, amplitude: f64, omega: f64, extra: &str) -> String {

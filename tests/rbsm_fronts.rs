@@ -3,21 +3,17 @@
 //! (Tables 1–2: c_p(90°) = 2881 m/s, c_p(0°) = 4495 m/s, c_s = 1709 m/s) within 2 %.
 //! The scenes are the shipped `scenes/*-small.toml`.
 
-use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::check;
 use continuumnize::rbsm::run::{RunOptions, run_plan};
-use std::path::{Path, PathBuf};
-
-fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
-    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-}
+use std::path::PathBuf;
 
 fn fronts_of(scene: &str, expect: &[(&str, f64, f64)]) {
     let file = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("scenes")
         .join(scene);
-    let plan = check::load(&file, &resolve, None).unwrap_or_else(|e| panic!("{e}"));
+    let plan =
+        check::load(&file, &packings::resolve_for_scene, None).unwrap_or_else(|e| panic!("{e}"));
     let r = run_plan(
         &plan,
         RunOptions {

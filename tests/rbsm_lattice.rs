@@ -26,15 +26,10 @@ fn rect(w: f64, h: f64, boundary: Boundary) -> Extent {
     }
 }
 
-/// A deterministic pseudo-random field (xorshift), translations ~1e-3 m, rotations ~1e-2 rad.
+/// A deterministic pseudo-random field (seeded), translations ~1e-3 m, rotations ~1e-2 rad.
 fn random_field(n: usize, seed: u64) -> Dofs {
-    let mut s = seed;
-    let mut next = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let mut next = || rng.f64() - 0.5;
     let mut u = Dofs::zeros(n);
     for k in 0..n {
         u.u1[k] = 1e-3 * next();

@@ -2,16 +2,11 @@
 //! refuses a time step above 2/ω_max, stays bounded just below it, and never panics on a
 //! mutated or random scene file — every rejection says why.
 
-use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::check;
 use continuumnize::rbsm::run::{RunOptions, run_plan};
 use proptest::prelude::*;
 use std::path::Path;
-
-fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
-    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-}
 
 fn scene(dt: f64, steps: usize) -> String {
     format!(
@@ -40,7 +35,13 @@ energy_every = 10
 /// The stability limit of the default bricks, s.
 fn limit() -> f64 {
     // Probe with a safe step, then read the limit the plan computed.
-    let plan = check::from_str(&scene(1e-7, 10), Path::new("s.toml"), &resolve, None).unwrap();
+    let plan = check::from_str(
+        &scene(1e-7, 10),
+        Path::new("s.toml"),
+        &packings::resolve_for_scene,
+        None,
+    )
+    .unwrap();
     2.0 / plan.limits.omega_max
 }
 
@@ -48,7 +49,12 @@ fn limit() -> f64 {
 fn refuses_a_step_above_the_limit_and_stays_bounded_just_below() {
     let lim = limit();
     // Above: refused, naming the field and both numbers.
-    let err = match check::from_str(&scene(1.01 * lim, 100), Path::new("s.toml"), &resolve, None) {
+    let err = match check::from_str(
+        &scene(1.01 * lim, 100),
+        Path::new("s.toml"),
+        &packings::resolve_for_scene,
+        None,
+    ) {
         Ok(_) => panic!("a step above 2/ω_max must be refused"),
         Err(e) => e.to_string(),
     };
@@ -58,7 +64,7 @@ fn refuses_a_step_above_the_limit_and_stays_bounded_just_below() {
     let plan = check::from_str(
         &scene(0.98 * lim, 3000),
         Path::new("s.toml"),
-        &resolve,
+        &packings::resolve_for_scene,
         None,
     )
     .unwrap();
@@ -110,7 +116,13 @@ direction = "horizontal"
 
 #[test]
 fn the_valid_scene_is_accepted() {
-    check::from_str(VALID, Path::new("fuzz.toml"), &resolve, None).unwrap();
+    check::from_str(
+        VALID,
+        Path::new("fuzz.toml"),
+        &packings::resolve_for_scene,
+        None,
+    )
+    .unwrap();
 }
 
 proptest! {
@@ -140,7 +152,7 @@ proptest! {
             if lines.is_empty() { break; }
         }
         let text = lines.join("\n");
-        if let Err(e) = check::from_str(&text, Path::new("fuzz.toml"), &resolve, None) {
+        if let Err(e) = check::from_str(&text, Path::new("fuzz.toml"), &packings::resolve_for_scene, None) {
             let msg = e.to_string();
             prop_assert!(!msg.trim().is_empty());
             prop_assert!(msg.lines().all(|l| !l.trim().is_empty()), "{msg}");
@@ -149,7 +161,7 @@ proptest! {
 
     #[test]
     fn random_text_is_rejected_with_a_message(text in "\\PC{0,300}") {
-        match check::from_str(&text, Path::new("fuzz.toml"), &resolve, None) {
+        match check::from_str(&text, Path::new("fuzz.toml"), &packings::resolve_for_scene, None) {
             Ok(_) => {}
             Err(e) => prop_assert!(!e.to_string().trim().is_empty()),
         }

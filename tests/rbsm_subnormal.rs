@@ -3,17 +3,12 @@
 //! stepped with and without flushing, agrees at every step to 1e-300 absolute in every
 //! displacement, and to 1e-300 ω_max in every velocity.
 
-use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::active::ActiveRegion;
 use continuumnize::rbsm::effects::Fx;
 use continuumnize::rbsm::kernel::StepCoef;
 use continuumnize::rbsm::{Dofs, Plan, Simulation, check};
 use std::path::Path;
-
-fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
-    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-}
 
 /// The paper's vertical input on a 12 m × 10 m wall, 400 steps of 1 µs (the precursor is
 /// subnormal from 0.12 ms to 0.33 ms).
@@ -34,8 +29,13 @@ component = "u2"
 amplitude = 0.002
 omega = 1.57e4
 "#;
-    check::from_str(text, Path::new("subnormal.toml"), &resolve, None)
-        .unwrap_or_else(|e| panic!("{e}"))
+    check::from_str(
+        text,
+        Path::new("subnormal.toml"),
+        &packings::resolve_for_scene,
+        None,
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn simulation(plan: &Plan, flush: bool) -> Simulation<'_> {

@@ -209,7 +209,7 @@ fn a_good_scene_writes_its_outputs_atomically() {
 #[test]
 fn the_schema_is_read_from_the_serde_types() {
     use continuumnize::rbsm::scene::SceneFile;
-    use continuumnize::rbsm::schema::fields_of;
+    use continuumnize::toml_schema::fields_of;
     let schema = fields_of::<SceneFile>();
     for (path, field) in [
         ("", "packing"),

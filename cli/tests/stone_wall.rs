@@ -13,7 +13,6 @@
 //!   matches a shear + bending cantilever estimate with the equivalent continuum's moduli (20 %);
 //! - the CLI writes the sweep's files.
 
-use continuumnize::Packing;
 use continuumnize::packings;
 use continuumnize::rbsm::run::{RunOptions, RunResult, run_plan};
 use continuumnize::rbsm::{Plan, check};
@@ -21,10 +20,6 @@ use continuumnize::report::studies::zeta_sweep::{self as sweep, Mode, ZetaRow};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
-
-fn resolve(name: &str, _: &Path) -> Result<Box<dyn Packing>, String> {
-    packings::builtin(name).ok_or_else(|| format!("unknown packing {name}"))
-}
 
 fn scene() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/stone-wall-small.toml")
@@ -41,7 +36,8 @@ struct Sweep {
 fn sweep() -> &'static Sweep {
     static S: OnceLock<Sweep> = OnceLock::new();
     S.get_or_init(|| {
-        let plan = check::load(&scene(), &resolve, None).unwrap_or_else(|e| panic!("{e}"));
+        let plan = check::load(&scene(), &packings::resolve_for_scene, None)
+            .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(plan.zetas, [0.0, 0.01, 0.05, 0.1]);
         let results: Vec<RunResult> = plan
             .zetas

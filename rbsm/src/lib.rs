@@ -5,7 +5,7 @@
 //!
 //! Stages, one module each:
 //!
-//! 1. [`scene`] parses a scene (serde, unknown fields denied; [`schema`] reads the field names
+//! 1. [`scene`] parses a scene (serde, unknown fields denied; `continuumnize_runtime::toml_schema` reads the field names
 //!    from the serde types so every unknown field is reported at once);
 //! 2. [`check`] checks every value (every problem collected, each naming its field), then
 //!    builds the model — packing, [`lattice`] and [`limits`] (stability limit and fastest group
@@ -44,7 +44,6 @@ pub mod probes;
 pub mod reference;
 pub mod run;
 pub mod scene;
-pub mod schema;
 pub mod source;
 pub mod static_solve;
 pub mod stiffness;

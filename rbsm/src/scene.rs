@@ -1,5 +1,5 @@
 //! Scenes: what to simulate, as TOML. The serde types below are the schema (every table denies
-//! unknown fields); [`parse`] reports every unknown field at once (see [`super::schema`]), then
+//! unknown fields); [`parse`] reports every unknown field at once (see [`continuumnize_runtime::toml_schema`]), then
 //! any type error or missing field with its line; [`super::check`] then checks every value and
 //! builds the run's [`super::check::Plan`].
 //!
@@ -9,6 +9,7 @@
 use super::error::{Problem, SceneError};
 use super::lattice::{Edge, EdgeKind};
 use super::source::Component;
+use continuumnize_runtime::toml_schema::{self, line_col};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -304,13 +305,6 @@ pub struct OutputSection {
     pub strip: Vec<StripSection>,
 }
 
-fn line_col(text: &str, at: usize) -> (usize, usize) {
-    let before = &text[..at.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
-}
-
 /// The table a byte offset is in, as a field path (`source[1]`, `domain`, or `` at the root).
 fn table_at(text: &str, at: usize) -> String {
     let before = &text[..at.min(text.len())];
@@ -336,23 +330,23 @@ pub fn parse(text: &str, file: &Path) -> Result<SceneFile, SceneError> {
         file: file.to_path_buf(),
         problems,
     };
-    let table: toml::Table = toml::from_str(text).map_err(|e| {
+    let root = toml::de::DeTable::parse(text).map_err(|e| {
         let (line, col) = e.span().map_or((0, 0), |s| line_col(text, s.start));
         fail(vec![Problem::new(
             format!("line {line}, column {col}"),
             format!("not valid TOML: {}", e.message()),
         )])
     })?;
-    let schema = super::schema::fields_of::<SceneFile>();
-    let unknown = super::schema::unknown_keys(&schema, &table);
+    let schema = toml_schema::fields_of::<SceneFile>();
+    let unknown = toml_schema::unknown_keys(&schema, root.get_ref());
     if !unknown.is_empty() {
         return Err(fail(
             unknown
                 .into_iter()
-                .map(|(path, expected)| {
+                .map(|u| {
                     Problem::new(
-                        path,
-                        format!("unknown field (expected one of: {})", expected.join(", ")),
+                        u.path,
+                        format!("unknown field (expected one of: {})", u.expected.join(", ")),
                     )
                 })
                 .collect(),

@@ -9,43 +9,14 @@
 //! - `dissipated`: energy removed by the rotational dampers up to t (J);
 //! - `px`, `py` linear momentum (N·s), `lz` angular momentum about the domain origin (kg·m²/s).
 
-use continuumnize_formats::output::{Csv, OutputError};
+use continuumnize_formats::output::{CsvRows, OutputError};
 use continuumnize_rbsm::EnergyRow;
 use continuumnize_rbsm::observe::{Observer, ObserverError, RunEnd, RunStart};
 use std::path::{Path, PathBuf};
 
-/// The column names of energy.csv.
-pub const HEADER: [&str; 10] = [
-    "t",
-    "kinetic",
-    "potential",
-    "total",
-    "work",
-    "modified_total",
-    "dissipated",
-    "px",
-    "py",
-    "lz",
-];
-
-/// The rows as a CSV table.
-pub fn table(rows: &[EnergyRow]) -> Result<Csv, OutputError> {
-    let mut csv = Csv::new(&HEADER);
-    for r in rows {
-        csv.push([
-            r.t,
-            r.kinetic,
-            r.potential,
-            r.total,
-            r.work,
-            r.modified_total,
-            r.dissipated,
-            r.px,
-            r.py,
-            r.lz,
-        ])?;
-    }
-    Ok(csv)
+/// The rows as a CSV table (the columns are [`EnergyRow`]'s fields).
+pub fn table(rows: &[EnergyRow]) -> Result<CsvRows<EnergyRow>, OutputError> {
+    CsvRows::from_rows(rows.iter().copied())
 }
 
 /// Writes `energy.csv` atomically.

@@ -41,7 +41,7 @@
 use crate::ReportError;
 use crate::plot::{LinePlot, LineStyle, PALETTE, Series, line_plot};
 use continuumnize_analysis::damping::{self, DampingEstimate};
-use continuumnize_formats::output::{Csv, CsvValue, OutputError, write_atomic};
+use continuumnize_formats::output::{Csv, CsvRows, CsvValue, OutputError, write_atomic};
 use continuumnize_rbsm::EnergyRow;
 use continuumnize_rbsm::probes::ProbeSeries;
 use continuumnize_rbsm::run::RunResult;
@@ -254,84 +254,122 @@ pub fn fundamental(
     damping::estimate(&t[..end], &y[..end], skip.max(t[0] + period))
 }
 
-fn opt(v: Option<f64>) -> CsvValue {
-    v.map_or(CsvValue::Empty, CsvValue::finite_or_empty)
+/// A finite number, else an empty cell.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
-/// The columns of `damping.csv`.
-pub const DAMPING_HEADER: [&str; 29] = [
-    "zeta",
-    "frequency_hz",
-    "log_decrement",
-    "damping_ratio",
-    "peaks",
-    "raw_frequency_hz",
-    "raw_damping_ratio",
-    "modal_frequency_hz",
-    "modal_damping_ratio",
-    "energy_damping_ratio",
-    "signal",
-    "probe_x",
-    "probe_y",
-    "skip_s",
-    "e0_J",
-    "t_end_s",
-    "e_end_J",
-    "e_end_over_e0",
-    "total_change",
-    "total_spread",
-    "modified_change",
-    "modified_spread",
-    "balance_spread",
-    "energy_samples",
-    "total_rises",
-    "largest_total_rise",
-    "monotone",
-    "static_residual",
-    "u1_static_A_m",
-];
+/// One line of `damping.csv`: one ζ's damping estimates and energy record.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct DampingRow {
+    /// ζ of the rotational dampers.
+    pub zeta: f64,
+    /// Fundamental frequency from the low-passed response, Hz.
+    pub frequency_hz: Option<f64>,
+    /// Its logarithmic decrement.
+    pub log_decrement: Option<f64>,
+    /// Its damping ratio.
+    pub damping_ratio: Option<f64>,
+    /// Peaks the fit used.
+    pub peaks: Option<usize>,
+    /// Frequency from the raw (not low-passed) response, Hz.
+    pub raw_frequency_hz: Option<f64>,
+    /// Damping ratio from the raw response.
+    pub raw_damping_ratio: Option<f64>,
+    /// The lattice's lowest mode, Hz.
+    pub modal_frequency_hz: Option<f64>,
+    /// The modal damping ratio φᵀC̄φ/(2ω₁φᵀMφ).
+    pub modal_damping_ratio: Option<f64>,
+    /// Damping ratio from the energy decay.
+    pub energy_damping_ratio: Option<f64>,
+    /// What signal the estimate used.
+    pub signal: Option<String>,
+    /// The probe's x, m.
+    pub probe_x: Option<f64>,
+    /// The probe's y, m.
+    pub probe_y: Option<f64>,
+    /// Time skipped before fitting, s.
+    pub skip_s: f64,
+    /// Energy at t = 0, J.
+    #[serde(rename = "e0_J")]
+    pub e0_j: Option<f64>,
+    /// End of the run, s.
+    pub t_end_s: f64,
+    /// Energy at the end, J.
+    #[serde(rename = "e_end_J")]
+    pub e_end_j: Option<f64>,
+    /// E(end)/E₀.
+    pub e_end_over_e0: Option<f64>,
+    /// Relative change of T + U over the run.
+    pub total_change: Option<f64>,
+    /// Spread of T + U.
+    pub total_spread: Option<f64>,
+    /// Relative change of the modified energy.
+    pub modified_change: Option<f64>,
+    /// Spread of the modified energy.
+    pub modified_spread: Option<f64>,
+    /// Spread of modified energy + dissipated.
+    pub balance_spread: Option<f64>,
+    /// Energy samples.
+    pub energy_samples: usize,
+    /// Samples where T + U rose.
+    pub total_rises: Option<usize>,
+    /// The largest such rise, J.
+    pub largest_total_rise: Option<f64>,
+    /// Whether the energy decreased monotonically (`yes`/`no`).
+    pub monotone: Option<&'static str>,
+    /// Relative residual of the static solve.
+    pub static_residual: Option<f64>,
+    /// u1 at A in the static state, m.
+    #[serde(rename = "u1_static_A_m")]
+    pub u1_static_a_m: Option<f64>,
+}
+
+impl DampingRow {
+    /// The row of one run.
+    pub fn of(r: &ZetaRow) -> Self {
+        let opt = |v: Option<f64>| v.and_then(finite);
+        let e = r.estimate.as_ref();
+        DampingRow {
+            zeta: r.zeta,
+            frequency_hz: opt(e.map(|e| e.frequency_hz)),
+            log_decrement: opt(e.map(|e| e.log_decrement)),
+            damping_ratio: opt(e.map(|e| e.damping_ratio)),
+            peaks: e.map(|e| e.peaks),
+            raw_frequency_hz: opt(r.raw_estimate.map(|e| e.frequency_hz)),
+            raw_damping_ratio: opt(r.raw_estimate.map(|e| e.damping_ratio)),
+            modal_frequency_hz: opt(r.modal_frequency_hz),
+            modal_damping_ratio: opt(r.modal_damping_ratio),
+            energy_damping_ratio: opt(r.energy_damping_ratio),
+            signal: r
+                .probe
+                .as_ref()
+                .map(|p| format!("u1 at probe {p} low-passed by 3 moving averages over T1/2")),
+            probe_x: opt(r.probe_at.map(|a| a[0])),
+            probe_y: opt(r.probe_at.map(|a| a[1])),
+            skip_s: r.skip,
+            e0_j: finite(r.e0),
+            t_end_s: r.t_end,
+            e_end_j: finite(r.e_end),
+            e_end_over_e0: finite(r.e_end / r.e0),
+            total_change: finite(r.total_change),
+            total_spread: opt(r.total_spread),
+            modified_change: opt(r.modified_change),
+            modified_spread: opt(r.modified_spread),
+            balance_spread: opt(r.balance_spread),
+            energy_samples: r.samples,
+            total_rises: r.total_rises,
+            largest_total_rise: opt(r.largest_total_rise),
+            monotone: r.monotone().map(|m| if m { "yes" } else { "no" }),
+            static_residual: opt(r.static_solve.map(|s| s.1)),
+            u1_static_a_m: opt(r.u1_at_a_initial),
+        }
+    }
+}
 
 /// `damping.csv` as a table.
-pub fn damping_table(rows: &[ZetaRow]) -> Result<Csv, OutputError> {
-    let mut csv = Csv::new(&DAMPING_HEADER);
-    for r in rows {
-        let e = r.estimate.as_ref();
-        csv.push_row(&[
-            r.zeta.into(),
-            opt(e.map(|e| e.frequency_hz)),
-            opt(e.map(|e| e.log_decrement)),
-            opt(e.map(|e| e.damping_ratio)),
-            e.map(|e| e.peaks).into(),
-            opt(r.raw_estimate.map(|e| e.frequency_hz)),
-            opt(r.raw_estimate.map(|e| e.damping_ratio)),
-            opt(r.modal_frequency_hz),
-            opt(r.modal_damping_ratio),
-            opt(r.energy_damping_ratio),
-            r.probe
-                .as_ref()
-                .map(|p| format!("u1 at probe {p} low-passed by 3 moving averages over T1/2"))
-                .into(),
-            opt(r.probe_at.map(|a| a[0])),
-            opt(r.probe_at.map(|a| a[1])),
-            r.skip.into(),
-            CsvValue::finite_or_empty(r.e0),
-            r.t_end.into(),
-            CsvValue::finite_or_empty(r.e_end),
-            CsvValue::finite_or_empty(r.e_end / r.e0),
-            CsvValue::finite_or_empty(r.total_change),
-            opt(r.total_spread),
-            opt(r.modified_change),
-            opt(r.modified_spread),
-            opt(r.balance_spread),
-            r.samples.into(),
-            r.total_rises.into(),
-            opt(r.largest_total_rise),
-            r.monotone().map(|m| if m { "yes" } else { "no" }).into(),
-            opt(r.static_solve.map(|s| s.1)),
-            opt(r.u1_at_a_initial),
-        ])?;
-    }
-    Ok(csv)
+pub fn damping_table(rows: &[ZetaRow]) -> Result<CsvRows<DampingRow>, OutputError> {
+    CsvRows::from_rows(rows.iter().map(DampingRow::of))
 }
 
 fn sci(v: f64) -> String {
@@ -511,7 +549,11 @@ fn merged(
     let times = runs.first().map_or(Vec::new(), |(_, r)| t(r));
     for (i, &ti) in times.iter().enumerate() {
         let mut row = vec![CsvValue::Number(ti)];
-        row.extend(cols.iter().map(|c| opt(c.get(i).copied())));
+        row.extend(cols.iter().map(|c| {
+            c.get(i)
+                .copied()
+                .map_or(CsvValue::Empty, CsvValue::finite_or_empty)
+        }));
         csv.push_row(&row)?;
     }
     Ok(csv)

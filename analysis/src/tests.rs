@@ -1,5 +1,5 @@
 //! Unit tests of the analysis on small hand-made strips (the end-to-end tests against the
-//! dispersion engine are in `tests/fft_synthetic.rs`).
+//! dispersion engine are in `cli/tests/cli/fft.rs`).
 
 use super::curves::{across_period, fold_count};
 use super::ridge::{self, RidgeOptions};

@@ -478,12 +478,12 @@ mod tests {
         let msg = err.to_string();
         assert!(msg.contains("out.csv") && msg.contains("boom"), "{msg}");
         assert_eq!(fs::read(&path).unwrap(), b"old");
-        assert_eq!(entries(&dir), vec!["out.csv".to_string()]);
+        assert_eq!(entries(dir), vec!["out.csv".to_string()]);
 
         // Same for a fresh target: nothing at all is left.
         let fresh = dir.join("fresh.csv");
         assert!(write_atomic_with(&fresh, |_| Err(io::Error::other("nope"))).is_err());
-        assert_eq!(entries(&dir), vec!["out.csv".to_string()]);
+        assert_eq!(entries(dir), vec!["out.csv".to_string()]);
     }
 
     #[test]

@@ -100,7 +100,8 @@ mod tests {
             e.ends_with("or a packing .toml file relative to the scene)"),
             "{e}"
         );
-        // The adapter has the simulator's resolver type.
-        let _: &dyn Fn(&str, &Path) -> Result<Box<dyn Packing>, String> = &resolve_for_scene;
+        // The adapter has the simulator's resolver type (`rbsm::check::Resolver`).
+        type SceneResolver<'a> = &'a dyn Fn(&str, &Path) -> Result<Box<dyn Packing>, String>;
+        let _: SceneResolver<'_> = &resolve_for_scene;
     }
 }

@@ -41,7 +41,7 @@ pub fn build(
 ) -> Result<Model, Vec<Problem>> {
     let d = &scene.domain;
     let t = &scene.time;
-    let packing = match resolve(&scene.packing.name, &dir) {
+    let packing = match resolve(&scene.packing.name, dir) {
         Ok(pk) => Some(pk),
         Err(e) => {
             p.push(Problem::new("packing.name", e));

@@ -78,16 +78,7 @@ impl Collector {
 impl Observer for Collector {
     fn start(&mut self, run: &RunStart<'_>) -> Result<(), ObserverError> {
         let plan = run.plan;
-        let lat = &plan.lattice;
-        self.probes = plan
-            .probes
-            .iter()
-            .map(|p| ProbeSeries {
-                name: p.name.clone(),
-                at: [lat.x[p.block], lat.y[p.block]],
-                ..Default::default()
-            })
-            .collect();
+        self.probes = ProbeSeries::empty_for(plan);
         if !self.skip_strips {
             self.strips = plan.strips.iter().map(|s| strips::start(plan, s)).collect();
         }

@@ -24,6 +24,19 @@ pub struct ProbeSeries {
 }
 
 impl ProbeSeries {
+    /// An empty series for every probe of `plan`, named and placed at its block's centroid.
+    pub fn empty_for(plan: &crate::Plan) -> Vec<ProbeSeries> {
+        let lat = &plan.lattice;
+        plan.probes
+            .iter()
+            .map(|p| ProbeSeries {
+                name: p.name.clone(),
+                at: [lat.x[p.block], lat.y[p.block]],
+                ..Default::default()
+            })
+            .collect()
+    }
+
     /// Appends one sample.
     pub fn push(&mut self, s: &ProbeSample<'_>) {
         self.t.push(s.t);

@@ -11,7 +11,7 @@
 //! # What changes
 //! With flushing, a subnormal result becomes ±0 (FTZ) and a subnormal operand is read as ±0
 //! (DAZ). Only quantities below 2.2e-308 in magnitude change; every value the simulator reports
-//! changes by less than 1e-300 absolute (tested in `tests/rbsm_subnormal.rs`). Normal numbers,
+//! changes by less than 1e-300 absolute (tested in `tests/simulator/subnormal.rs`). Normal numbers,
 //! and so every physically meaningful result, are computed exactly as before.
 //!
 //! # How

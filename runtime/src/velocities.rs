@@ -39,18 +39,9 @@ pub enum VelocityError {
     SingularD,
 }
 
-fn translational(dim: Dim) -> &'static [usize] {
-    match dim {
-        Dim::Two => &[0, 1],
-        Dim::Three => &[0, 1, 2],
-    }
-}
-
-fn rotational(dim: Dim) -> &'static [usize] {
-    match dim {
-        Dim::Two => &[2],
-        Dim::Three => &[0, 1, 2],
-    }
+/// The kept translation axes and rotation axes of a dimension (from the one DOF map, in spec).
+fn axes(dim: Dim) -> (Vec<usize>, Vec<usize>) {
+    (dim.translations().collect(), dim.rotations().collect())
 }
 
 /// Unit direction of angle θ (radians) from x in the x–y plane.
@@ -65,8 +56,8 @@ pub fn acoustic_tensor(
     dim: Dim,
     e: &Vector3<f64>,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), VelocityError> {
-    let (tr, rot) = (translational(dim), rotational(dim));
-    let space = translational(dim);
+    let (tr, rot) = axes(dim);
+    let space = &tr;
     let mut cee = DMatrix::zeros(tr.len(), tr.len());
     let mut qe = DMatrix::zeros(tr.len(), rot.len());
     let mut d = DMatrix::zeros(rot.len(), rot.len());
@@ -100,7 +91,7 @@ pub fn acoustic_tensor_exact(
     m: &Discrete,
     e: &Vector3<f64>,
 ) -> Result<DMatrix<f64>, VelocityError> {
-    let (tr, rot) = (translational(m.dim), rotational(m.dim));
+    let (tr, rot) = axes(m.dim);
     let q = rot.len();
     // Spring rows: weight, translational part (ê·r) m, rotational part r × m.
     let mut rows: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
@@ -221,7 +212,7 @@ pub fn long_waves(m: &Discrete, theta: f64) -> Result<Vec<Wave>, VelocityError> 
 /// of Eq. 8.
 pub fn spin_frequencies(m: &Discrete) -> Vec<f64> {
     let t = Tensors::of(m);
-    let rot = rotational(m.dim);
+    let (_, rot) = axes(m.dim);
     let n = rot.len();
     let mut a = DMatrix::zeros(n, n);
     for (i, &p) in rot.iter().enumerate() {

@@ -247,10 +247,16 @@ mod tests {
     use crate::expr::Expr;
     use crate::model::{RawContact, RawDescription};
 
-    fn raw(
-        name: &str,
-        contacts: &[(&str, [&str; 2], [&str; 2], [&str; 2], [&str; 2])],
-    ) -> RawDescription {
+    /// A contact as (name, r, n, t, half) component strings.
+    type ContactStrings<'a> = (
+        &'a str,
+        [&'a str; 2],
+        [&'a str; 2],
+        [&'a str; 2],
+        [&'a str; 2],
+    );
+
+    fn raw(name: &str, contacts: &[ContactStrings<'_>]) -> RawDescription {
         let v = |xs: &[&str]| xs.iter().map(|s| s.to_string()).collect::<Vec<_>>();
         RawDescription {
             name: name.into(),

@@ -81,17 +81,7 @@ impl ProbeRecorder {
 
 impl Observer for ProbeRecorder {
     fn start(&mut self, run: &RunStart<'_>) -> Result<(), ObserverError> {
-        let lat = &run.plan.lattice;
-        self.series = run
-            .plan
-            .probes
-            .iter()
-            .map(|p| ProbeSeries {
-                name: p.name.clone(),
-                at: [lat.x[p.block], lat.y[p.block]],
-                ..Default::default()
-            })
-            .collect();
+        self.series = ProbeSeries::empty_for(run.plan);
         Ok(())
     }
 

@@ -1,6 +1,9 @@
 //! Tests of the Jacobi eigen-solver: accuracy against nalgebra and exact cases, relative
 //! accuracy on graded matrices, and properties over random inputs.
 
+// Index loops read as the matrix formulas they check.
+#![allow(clippy::needless_range_loop)]
+
 use super::*;
 use nalgebra::{DMatrix, SymmetricEigen};
 use proptest::prelude::*;

@@ -1161,7 +1161,7 @@ fn parameters_keep_their_declaration_order() {
 #[test]
 fn load_names_the_file() {
     let path = Path::new("tests/no-such-packing.toml");
-    let e = packing_file::load(path).err().expect("no such file");
+    let e = packing_file::load(path).expect_err("no such file");
     assert_eq!(e.file, path);
     assert_eq!(e.problems.len(), 1);
     assert!(

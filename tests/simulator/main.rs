@@ -1,0 +1,10 @@
+//! The RBSM simulator, as one test binary: lattice and forces against independent assemblies,
+//! the active region, energy and momentum, fronts, robustness of the scene parser, and
+//! flush-to-zero.
+
+mod active;
+mod energy;
+mod fronts;
+mod lattice;
+mod robustness;
+mod subnormal;

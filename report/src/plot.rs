@@ -9,6 +9,19 @@
 //!   are clipped exactly at the frame.
 //! * [`color_map`]: a field snapshot or a spectrum on a regular grid, viridis colours, a colour
 //!   bar, and overlay curves (predicted wave fronts, model dispersion curves).
+//! * [`line_panels`]: several line plots side by side in one figure.
+//!
+//! On PNG, curves and markers are rasterised anti-aliased by [`raster`] (plotters' bitmap backend
+//! draws thick lines as runs of dots); a series denser than the pixel columns it spans is drawn
+//! as its per-column min–max envelope. Legends go in an empty spot of the frame found from the
+//! curves' pixels, or outside it (colour maps: always outside). With `equal_aspect` both axes
+//! get the same pixels per unit.
+
+mod raster;
+#[cfg(test)]
+mod tests;
+
+pub use raster::Marker;
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -21,6 +34,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::element::{DashedPathElement, DottedPathElement};
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use thiserror::Error;
 
 use continuumnize_formats::output::{self, OutputError};
@@ -114,6 +128,10 @@ pub enum LineStyle {
     Dotted,
     /// Markers only, no line.
     Points,
+    /// Long dashes and dots alternating.
+    DashDot,
+    /// Long dashes with short gaps.
+    LongDash,
 }
 
 /// One curve (or point set) of a plot.
@@ -127,6 +145,12 @@ pub struct Series {
     pub style: LineStyle,
     /// Data points `(x, y)`; non-finite points break the line.
     pub points: Vec<(f64, f64)>,
+    /// Line width relative to the default stroke (1 = default; ISC reference lines are thinner).
+    pub width: f64,
+    /// Marker shape: at every point for [`LineStyle::Points`], else at `marker_points`.
+    pub marker: Option<Marker>,
+    /// Where markers go on a line series (data coordinates); also drawn in the legend sample.
+    pub marker_points: Vec<(f64, f64)>,
 }
 
 impl Series {
@@ -142,8 +166,39 @@ impl Series {
             color,
             style,
             points,
+            width: 1.0,
+            marker: None,
+            marker_points: Vec::new(),
         }
     }
+
+    /// The same series with a line width relative to the default.
+    pub fn with_width(mut self, width: f64) -> Self {
+        self.width = width;
+        self
+    }
+
+    /// The same series with markers of `shape` at `at` (for [`LineStyle::Points`]: the shape of
+    /// its point markers; `at` may then be empty).
+    pub fn with_markers(mut self, shape: Marker, at: Vec<(f64, f64)>) -> Self {
+        self.marker = Some(shape);
+        self.marker_points = at;
+        self
+    }
+
+    /// A legend-only entry: a sample of this style, no data.
+    pub fn legend_only(label: impl Into<String>, color: (u8, u8, u8), style: LineStyle) -> Self {
+        Series::new(label, color, style, Vec::new())
+    }
+}
+
+/// A text label at a data point, placed beside it where it overlaps no other label.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Annotation {
+    /// The point labelled (data coordinates).
+    pub at: (f64, f64),
+    /// The text.
+    pub text: String,
 }
 
 /// A 2-D line plot (several series, optional log axes).
@@ -165,6 +220,10 @@ pub struct LinePlot {
     pub log_x: bool,
     /// Logarithmic vertical axis.
     pub log_y: bool,
+    /// Same pixels per unit on both axes (both axes lengths, or both velocities).
+    pub equal_aspect: bool,
+    /// Text labels beside data points.
+    pub annotations: Vec<Annotation>,
     /// Image size in pixels (width, height).
     pub size: (u32, u32),
 }
@@ -181,6 +240,8 @@ impl Default for LinePlot {
             y_range: None,
             log_x: false,
             log_y: false,
+            equal_aspect: false,
+            annotations: Vec::new(),
             size: (1000, 650),
         }
     }
@@ -213,6 +274,8 @@ pub struct ColorMap {
     pub colorbar_label: String,
     /// Curves drawn over the map (clipped to the axes).
     pub overlays: Vec<Series>,
+    /// Same pixels per unit on both axes (a field over a domain: not stretched).
+    pub equal_aspect: bool,
     /// Image size in pixels (width, height).
     pub size: (u32, u32),
 }
@@ -233,6 +296,7 @@ impl Default for ColorMap {
             log_scale: false,
             colorbar_label: String::new(),
             overlays: Vec::new(),
+            equal_aspect: false,
             size: (1000, 650),
         }
     }
@@ -452,8 +516,8 @@ impl Metrics {
     fn legend(&self) -> TextStyle<'static> {
         self.font(16.0)
     }
-    fn stroke(&self) -> u32 {
-        self.px(2.2) as u32
+    fn annotation(&self) -> TextStyle<'static> {
+        self.font(14.0)
     }
 }
 
@@ -503,7 +567,7 @@ impl Axis {
     /// A tick-label formatter suited to this axis with at most `n` labels.
     fn formatter(&self, n: usize) -> TickFormat {
         match *self {
-            Axis::Log(..) => TickFormat::Significant,
+            Axis::Log(..) => TickFormat::Log,
             Axis::Lin(a, b) => {
                 let kp = self.key_points(n);
                 let step = kp
@@ -516,16 +580,18 @@ impl Axis {
                     (b - a).abs().max(f64::MIN_POSITIVE)
                 };
                 let max_abs = a.abs().max(b.abs());
-                if max_abs >= 1e5 || (max_abs < 1e-3 && max_abs > 0.0) {
-                    let e = max_abs.log10().floor() as i32;
-                    let m = step / 10f64.powi(e);
-                    TickFormat::Scientific {
-                        exp: e,
-                        decimals: decimals_for(m),
+                if max_abs >= 1e7 || (max_abs < 1e-3 && max_abs > 0.0) {
+                    // Each label m×10ⁿ with 1 ≤ m < 10, as many digits as the step needs.
+                    let e = max_abs.log10().floor();
+                    let digits = (e - step.log10().floor()).clamp(0.0, 12.0) as usize;
+                    TickFormat::Power {
+                        digits,
+                        zero: 1e-6 * step,
                     }
                 } else {
                     TickFormat::Fixed {
                         decimals: decimals_for(step),
+                        group: max_abs >= 1e4,
                     }
                 }
             }
@@ -549,34 +615,116 @@ fn decimals_for(step: f64) -> usize {
     }
 }
 
-/// How tick labels are printed.
+/// How tick labels are printed: plain decimals (digits grouped in threes by a narrow space
+/// when the axis reaches 10 000), m×10ⁿ for very large or small magnitudes, and on log axes
+/// plain numbers between 0.001 and 10 000 and 10ⁿ / m×10ⁿ beyond — never "0.5e5".
 #[derive(Clone, Copy, Debug)]
 enum TickFormat {
-    Fixed { decimals: usize },
-    Scientific { exp: i32, decimals: usize },
-    Significant,
+    Fixed {
+        decimals: usize,
+        group: bool,
+    },
+    /// `zero`: magnitudes below it are round-off on a tick at 0.
+    Power {
+        digits: usize,
+        zero: f64,
+    },
+    Log,
 }
+
+/// The minus sign of tick labels (U+2212, not a hyphen).
+const MINUS: char = '\u{2212}';
 
 impl TickFormat {
     fn format(&self, v: f64) -> String {
         let s = match *self {
-            TickFormat::Fixed { decimals } => format!("{v:.decimals$}"),
-            TickFormat::Scientific { exp, decimals } => {
-                let m = v / 10f64.powi(exp);
-                if m.abs() < 0.5 * 10f64.powi(-(decimals as i32)) {
-                    "0".to_string()
+            TickFormat::Fixed { decimals, group } => {
+                let s = format!("{v:.decimals$}");
+                if group { group_digits(&s) } else { s }
+            }
+            // On a linear axis "1×10ⁿ" keeps the column of labels aligned.
+            TickFormat::Power { zero, .. } if v.abs() < zero => "0".to_string(),
+            TickFormat::Power { digits, .. } => power_of_ten(v, digits, false),
+            TickFormat::Log => {
+                let a = v.abs();
+                if (1e-3..1e4).contains(&a) {
+                    format_significant(v, 3)
+                } else if (1e4..1e5).contains(&a) {
+                    group_digits(&format_significant(v, 3))
                 } else {
-                    format!("{m:.decimals$}e{exp}")
+                    power_of_ten(v, 2, true)
                 }
             }
-            TickFormat::Significant => format_significant(v, 3),
         };
         // "-0", "-0.00" → "0…"
-        if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        let s = if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
             s[1..].to_string()
         } else {
             s
+        };
+        s.replace('-', &MINUS.to_string())
+    }
+}
+
+/// Groups the integer digits of a plain decimal in threes with a narrow no-break space.
+fn group_digits(s: &str) -> String {
+    let (sign, rest) = s.strip_prefix('-').map_or(("", s), |r| ("-", r));
+    let (int, frac) = rest
+        .split_once('.')
+        .map_or((rest, None), |(i, f)| (i, Some(f)));
+    if int.len() <= 3 || !int.bytes().all(|b| b.is_ascii_digit()) {
+        return s.to_string();
+    }
+    let mut out = String::from(sign);
+    for (i, c) in int.chars().enumerate() {
+        if i > 0 && (int.len() - i) % 3 == 0 {
+            out.push('\u{202F}');
         }
+        out.push(c);
+    }
+    if let Some(f) = frac {
+        out.push('.');
+        out.push_str(f);
+    }
+    out
+}
+
+/// Superscript digits and minus for exponents.
+fn superscript(n: i32) -> String {
+    n.to_string()
+        .chars()
+        .map(|c| match c {
+            '-' => '\u{207B}',
+            '0' => '\u{2070}',
+            '1' => '\u{00B9}',
+            '2' => '\u{00B2}',
+            '3' => '\u{00B3}',
+            d => char::from_u32(0x2070 + d.to_digit(10).unwrap_or(0)).unwrap_or(d),
+        })
+        .collect()
+}
+
+/// `v` as m×10ⁿ with 1 ≤ |m| < 10 and at most `digits` decimals (trailing zeros dropped);
+/// 10ⁿ alone when m = 1 and `bare_one`.
+fn power_of_ten(v: f64, digits: usize, bare_one: bool) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { format!("{v}") };
+    }
+    let mut e = v.abs().log10().floor() as i32;
+    let mut m = v / 10f64.powi(e);
+    let mut ms = format!("{m:.digits$}");
+    if ms.trim_start_matches('-').starts_with("10") {
+        e += 1;
+        m = v / 10f64.powi(e);
+        ms = format!("{m:.digits$}");
+    }
+    if ms.contains('.') {
+        ms = ms.trim_end_matches('0').trim_end_matches('.').to_string();
+    }
+    match ms.as_str() {
+        "1" if bare_one => format!("10{}", superscript(e)),
+        "-1" if bare_one => format!("-10{}", superscript(e)),
+        _ => format!("{ms}×10{}", superscript(e)),
     }
 }
 
@@ -823,159 +971,434 @@ fn prepare(
     out
 }
 
-/// The legend corner least covered by data (samples normalised to the unit square).
-fn legend_corner(samples: &[(f64, f64)], legend_w: f64, legend_h: f64) -> SeriesLabelPosition {
-    let (w, h) = (
-        legend_w.clamp(0.1, 0.9) + 0.02,
-        legend_h.clamp(0.05, 0.9) + 0.02,
-    );
-    let corners = [
-        (SeriesLabelPosition::UpperRight, 1.0 - w, 1.0, 1.0 - h, 1.0),
-        (SeriesLabelPosition::UpperLeft, 0.0, w, 1.0 - h, 1.0),
-        (SeriesLabelPosition::LowerRight, 1.0 - w, 1.0, 0.0, h),
-        (SeriesLabelPosition::LowerLeft, 0.0, w, 0.0, h),
-    ];
-    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
-    for (pos, x0, x1, y0, y1) in corners {
-        let n = samples
-            .iter()
-            .filter(|p| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1)
-            .count();
-        if n < best.0 {
-            best = (n, pos);
-        }
-    }
-    best.1
+/// Where a chart's axes land, in pixels of the area being painted.
+#[derive(Clone, Copy, Debug)]
+struct PxMap {
+    xa: Axis,
+    ya: Axis,
+    /// Pixel x of the x axis's ends, pixel y of the y axis's bottom and top.
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    /// The plotting area `(x0, y0, x1, y1)`, exclusive ends.
+    rect: (i64, i64, i64, i64),
 }
 
-/// Draws prepared series (and their legend entries) onto a chart.
-fn draw_series<'a, DB: DrawingBackend + 'a, X, Y>(
+impl PxMap {
+    fn of<DB: DrawingBackend, X, Y>(
+        chart: &ChartContext<'_, DB, Cartesian2d<X, Y>>,
+        base: (i32, i32),
+        xa: Axis,
+        ya: Axis,
+    ) -> Self
+    where
+        X: Ranged<ValueType = f64>,
+        Y: Ranged<ValueType = f64>,
+    {
+        let (bx0, bx1) = xa.bounds();
+        let (by0, by1) = ya.bounds();
+        let lo = chart.backend_coord(&(bx0, by0));
+        let hi = chart.backend_coord(&(bx1, by1));
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        PxMap {
+            xa,
+            ya,
+            x0: f64::from(lo.0 - base.0),
+            x1: f64::from(hi.0 - base.0),
+            y0: f64::from(lo.1 - base.1),
+            y1: f64::from(hi.1 - base.1),
+            rect: (
+                i64::from(px.start - base.0),
+                i64::from(py.start - base.1),
+                i64::from(px.end - base.0),
+                i64::from(py.end - base.1),
+            ),
+        }
+    }
+
+    /// A data point in continuous pixels (pixel centres at +0.5), `None` if the axis cannot show it.
+    fn px(&self, p: (f64, f64)) -> Option<(f64, f64)> {
+        let (tx0, tx1) = self.xa.t_bounds();
+        let (ty0, ty1) = self.ya.t_bounds();
+        let (tx, ty) = (self.xa.fwd(p.0)?, self.ya.fwd(p.1)?);
+        Some((
+            self.x0 + (tx - tx0) / (tx1 - tx0) * (self.x1 - self.x0) + 0.5,
+            self.y0 + (ty - ty0) / (ty1 - ty0) * (self.y1 - self.y0) + 0.5,
+        ))
+    }
+
+    /// Pixels per unit along x and y (in each axis's linear space).
+    fn px_per_unit(&self) -> (f64, f64) {
+        let (tx0, tx1) = self.xa.t_bounds();
+        let (ty0, ty1) = self.ya.t_bounds();
+        (
+            (self.x1 - self.x0).abs() / (tx1 - tx0),
+            (self.y1 - self.y0).abs() / (ty1 - ty0),
+        )
+    }
+
+    /// Extra margins (left, right, top, bottom) that give both axes the same pixels per unit.
+    fn equalising_margins(&self) -> (i32, i32, i32, i32) {
+        let (sx, sy) = self.px_per_unit();
+        let (w, h) = ((self.x1 - self.x0).abs(), (self.y1 - self.y0).abs());
+        if !(sx > 0.0 && sy > 0.0) {
+            return (0, 0, 0, 0);
+        }
+        if sx > sy {
+            let cut = (w - w * sy / sx).round() as i32;
+            (cut / 2, cut - cut / 2, 0, 0)
+        } else {
+            let cut = (h - h * sx / sy).round() as i32;
+            (0, 0, cut / 2, cut - cut / 2)
+        }
+    }
+}
+
+/// Width and dash pattern (px) of a line style; `None` for markers only.
+fn pen(s: &Series, m: Metrics) -> Option<(f64, Vec<f64>)> {
+    let k = m.scale;
+    let w = 2.2 * k * s.width;
+    Some(match s.style {
+        LineStyle::Solid => (w, Vec::new()),
+        LineStyle::Dashed => (w, vec![9.0 * k, 6.0 * k]),
+        LineStyle::LongDash => (w, vec![20.0 * k, 5.0 * k]),
+        LineStyle::DashDot => (w, vec![11.0 * k, 4.5 * k, 0.0, 4.5 * k]),
+        LineStyle::Dotted => (1.35 * w, vec![0.0, 6.5 * k]),
+        LineStyle::Points => return None,
+    })
+}
+
+/// Radius (px) of a point marker and of a line's marker.
+fn marker_radius(s: &Series, m: Metrics) -> f64 {
+    if s.style == LineStyle::Points {
+        3.5 * m.scale * s.width.max(0.5)
+    } else {
+        4.2 * m.scale
+    }
+}
+
+/// Rasterises one prepared series into `canvas` (coverage of this series only).
+fn rasterise(canvas: &mut raster::Canvas, s: &Series, p: &Prepared, map: &PxMap, m: Metrics) {
+    let r = marker_radius(s, m);
+    match pen(s, m) {
+        Some((width, dash)) => {
+            for line in &p.lines {
+                let px: Vec<(f64, f64)> = line.iter().filter_map(|&q| map.px(q)).collect();
+                canvas.polyline(&raster::column_envelope(&px), width, &dash);
+            }
+            for q in p.points.iter().filter_map(|&q| map.px(q)) {
+                canvas.marker(q, Marker::Circle, 0.6 * width + 0.6);
+            }
+            if let Some(shape) = s.marker {
+                for q in s.marker_points.iter().filter_map(|&q| map.px(q)) {
+                    canvas.marker(q, shape, r);
+                }
+            }
+        }
+        None => {
+            let shape = s.marker.unwrap_or(Marker::Circle);
+            for q in p.points.iter().filter_map(|&q| map.px(q)) {
+                canvas.marker(q, shape, r);
+            }
+        }
+    }
+}
+
+/// Paints the canvas's current shape onto `area` in `color`.
+fn paint_coverage<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    canvas: &mut raster::Canvas,
+    color: (u8, u8, u8),
+) -> Result<(), RenderErr> {
+    let c = RGBColor(color.0, color.1, color.2);
+    let mut err = None;
+    canvas.drain(|x, y, cov| {
+        if err.is_none()
+            && let Err(e) = area.draw_pixel((x, y), &c.mix(f64::from(cov)))
+        {
+            err = Some(RenderErr(e.to_string()));
+        }
+    });
+    err.map_or(Ok(()), Err)
+}
+
+/// Draws prepared series as vectors (SVG), where anti-aliasing is the viewer's job.
+fn draw_series_vector<'a, DB: DrawingBackend + 'a, X, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
     series: &[Series],
     prepared: &[Prepared],
     m: Metrics,
-) -> Result<bool, RenderErr>
-where
-    X: Ranged<ValueType = f64>,
-    Y: Ranged<ValueType = f64>,
-{
-    let mut any_label = false;
-    for (s, p) in series.iter().zip(prepared) {
-        let color = RGBColor(s.color.0, s.color.1, s.color.2);
-        let line = color.stroke_width(m.stroke());
-        let dot_r = m.px(2.0);
-        let marker_r = m.px(3.5);
-        let dash = (m.px(9.0), m.px(6.0));
-        let dot_spacing = m.px(7.0);
-
-        let anno = match s.style {
-            LineStyle::Solid => chart.draw_series(
-                p.lines
-                    .iter()
-                    .map(|seg| PathElement::new(seg.clone(), line)),
-            )?,
-            LineStyle::Dashed => chart.draw_series(
-                p.lines
-                    .iter()
-                    .map(|seg| DashedPathElement::new(seg.clone(), dash.0, dash.1, line)),
-            )?,
-            LineStyle::Dotted => chart.draw_series(p.lines.iter().map(|seg| {
-                DottedPathElement::new(seg.clone(), 0, dot_spacing, move |c| {
-                    Circle::new(c, dot_r, color.filled())
-                })
-            }))?,
-            LineStyle::Points => chart.draw_series(
-                p.points
-                    .iter()
-                    .map(|&q| Circle::new(q, marker_r, color.filled())),
-            )?,
-        };
-        if !s.label.is_empty() {
-            any_label = true;
-            let len = m.px(28.0);
-            let style = s.style;
-            anno.label(s.label.clone())
-                .legend(move |(x, y)| match style {
-                    LineStyle::Solid => {
-                        PathElement::new(vec![(x, y), (x + len, y)], line).into_dyn()
-                    }
-                    LineStyle::Dashed => {
-                        DashedPathElement::new(vec![(x, y), (x + len, y)], dash.0, dash.1, line)
-                            .into_dyn()
-                    }
-                    LineStyle::Dotted => {
-                        DottedPathElement::new(vec![(x, y), (x + len, y)], 0, len / 3, move |c| {
-                            Circle::new(c, dot_r, color.filled())
-                        })
-                        .into_dyn()
-                    }
-                    LineStyle::Points => {
-                        Circle::new((x + len / 2, y), marker_r, color.filled()).into_dyn()
-                    }
-                });
-        }
-        // Isolated points of a line series (neighbours missing) as small dots.
-        if s.style != LineStyle::Points && !p.points.is_empty() {
-            chart.draw_series(
-                p.points
-                    .iter()
-                    .map(|&q| Circle::new(q, dot_r + 1, color.filled())),
-            )?;
-        }
-    }
-    Ok(any_label)
-}
-
-/// Draws the legend of a chart at `pos`.
-fn draw_legend<'a, DB: DrawingBackend + 'a, X, Y>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
-    pos: SeriesLabelPosition,
-    m: Metrics,
-    dark: bool,
 ) -> Result<(), RenderErr>
 where
     X: Ranged<ValueType = f64>,
     Y: Ranged<ValueType = f64>,
 {
-    chart
-        .configure_series_labels()
-        .position(pos)
-        .margin(m.px(12.0))
-        .legend_area_size(m.px(36.0))
-        .label_font(if dark {
-            m.legend().color(&WHITE)
-        } else {
-            m.legend()
-        })
-        .background_style(if dark {
-            RGBColor(80, 80, 80).mix(0.82)
-        } else {
-            WHITE.mix(0.88)
-        })
-        .border_style(if dark {
-            RGBColor(30, 30, 30)
-        } else {
-            RGBColor(90, 90, 90)
-        })
-        .draw()?;
+    for (s, p) in series.iter().zip(prepared) {
+        let color = RGBColor(s.color.0, s.color.1, s.color.2);
+        let line = color.stroke_width(((2.2 * m.scale * s.width).round() as u32).max(1));
+        let r = marker_radius(s, m).round() as i32;
+        match pen(s, m) {
+            None => {
+                chart.draw_series(p.points.iter().map(|&q| Circle::new(q, r, color.filled())))?;
+            }
+            Some((_, dash)) if dash.is_empty() => {
+                chart.draw_series(p.lines.iter().map(|l| PathElement::new(l.clone(), line)))?;
+            }
+            Some((_, dash)) if dash[0] == 0.0 => {
+                let gap = dash[1].round() as i32;
+                chart.draw_series(p.lines.iter().map(|l| {
+                    DottedPathElement::new(l.clone(), 0, gap, move |c| {
+                        Circle::new(c, m.px(2.0), color.filled())
+                    })
+                }))?;
+            }
+            Some((_, dash)) => {
+                let (on, off) = (dash[0].round() as u32, dash[1].round() as u32);
+                chart.draw_series(
+                    p.lines
+                        .iter()
+                        .map(|l| DashedPathElement::new(l.clone(), on, off, line)),
+                )?;
+            }
+        }
+        if s.style != LineStyle::Points {
+            chart.draw_series(
+                s.marker_points
+                    .iter()
+                    .filter(|_| s.marker.is_some())
+                    .map(|&q| Circle::new(q, r, color.filled())),
+            )?;
+        }
+    }
     Ok(())
 }
 
-/// Rough legend box size as fractions of the plot area (for corner selection).
-fn legend_fraction<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
+/// The legend's size and rows: one row per labelled series, in order.
+struct LegendBox {
+    w: i64,
+    h: i64,
+    row_h: i64,
+    pad: i64,
+    sample: i64,
+    rows: Vec<usize>,
+}
+
+/// The legend of `series` (`None` when nothing is labelled).
+fn legend_box<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
     series: &[Series],
     m: Metrics,
-    plot_px: (f64, f64),
-) -> Result<(f64, f64), RenderErr> {
-    let labelled: Vec<&Series> = series.iter().filter(|s| !s.label.is_empty()).collect();
-    let mut w = 0u32;
-    for s in &labelled {
-        w = w.max(root.estimate_text_size(&s.label, &m.legend())?.0);
+) -> Result<Option<LegendBox>, RenderErr> {
+    let rows: Vec<usize> = (0..series.len())
+        .filter(|&i| !series[i].label.is_empty())
+        .collect();
+    if rows.is_empty() {
+        return Ok(None);
     }
-    let width = f64::from(w) + f64::from(m.px(36.0 + 12.0 + 10.0));
-    let height = labelled.len() as f64 * 1.25 * 16.0 * m.scale + f64::from(m.px(12.0));
-    Ok((width / plot_px.0.max(1.0), height / plot_px.1.max(1.0)))
+    let mut tw = 0;
+    for &i in &rows {
+        tw = tw.max(area.estimate_text_size(&series[i].label, &m.legend())?.0);
+    }
+    let (pad, sample) = (i64::from(m.px(8.0)), i64::from(m.px(34.0)));
+    let row_h = (16.0 * m.scale * 1.35).round() as i64;
+    Ok(Some(LegendBox {
+        w: 2 * pad + sample + pad + i64::from(tw),
+        h: 2 * pad + row_h * rows.len() as i64,
+        row_h,
+        pad,
+        sample,
+        rows,
+    }))
+}
+
+/// The first spot inside `rect` where the legend covers no curve pixel: the corners first,
+/// then the middles of the edges; `None` if there is none.
+fn legend_spot(
+    canvas: &raster::Canvas,
+    rect: (i64, i64, i64, i64),
+    lb: &LegendBox,
+    gap: i64,
+) -> Option<(i64, i64)> {
+    let (x0, y0, x1, y1) = rect;
+    let (left, right) = (x0 + gap, x1 - gap - lb.w);
+    let (top, bottom) = (y0 + gap, y1 - gap - lb.h);
+    if right < left || bottom < top {
+        return None;
+    }
+    let (cx, cy) = ((left + right) / 2, (top + bottom) / 2);
+    [
+        (right, top),
+        (left, top),
+        (right, bottom),
+        (left, bottom),
+        (cx, top),
+        (cx, bottom),
+        (right, cy),
+        (left, cy),
+    ]
+    .into_iter()
+    .find(|&(x, y)| !canvas.any_occupied((x - 3, y - 3, x + lb.w + 3, y + lb.h + 3)))
+}
+
+/// Draws the legend with its top-left corner at `pos` (pixels of `area`).
+#[allow(clippy::too_many_arguments)]
+fn draw_legend_box<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    series: &[Series],
+    lb: &LegendBox,
+    pos: (i64, i64),
+    m: Metrics,
+    dark: bool,
+    svg: bool,
+) -> Result<(), RenderErr> {
+    let (x, y) = (pos.0 as i32, pos.1 as i32);
+    let (bg, border, text) = if dark {
+        (
+            RGBColor(70, 70, 70),
+            RGBColor(30, 30, 30),
+            m.legend().color(&WHITE),
+        )
+    } else {
+        (WHITE, RGBColor(110, 110, 110), m.legend())
+    };
+    area.draw(&Rectangle::new(
+        [(x, y), (x + lb.w as i32 - 1, y + lb.h as i32 - 1)],
+        bg.filled(),
+    ))?;
+    area.draw(&Rectangle::new(
+        [(x, y), (x + lb.w as i32 - 1, y + lb.h as i32 - 1)],
+        border.stroke_width(1),
+    ))?;
+    let (w, h) = area.dim_in_pixel();
+    let mut canvas = raster::Canvas::new(
+        w as usize,
+        h as usize,
+        (pos.0, pos.1, pos.0 + lb.w, pos.1 + lb.h),
+    );
+    for (k, &i) in lb.rows.iter().enumerate() {
+        let s = &series[i];
+        let cy = pos.1 + lb.pad + lb.row_h * k as i64 + lb.row_h / 2;
+        let (sx0, sx1) = ((pos.0 + lb.pad) as f64, (pos.0 + lb.pad + lb.sample) as f64);
+        let yc = cy as f64 + 0.5;
+        let mid = (0.5 * (sx0 + sx1), yc);
+        if svg {
+            let color = RGBColor(s.color.0, s.color.1, s.color.2);
+            let style = color.stroke_width(((2.2 * m.scale * s.width).round() as u32).max(1));
+            let (a, b) = ((sx0 as i32, cy as i32), (sx1 as i32, cy as i32));
+            match s.style {
+                LineStyle::Points => area.draw(&Circle::new(
+                    (mid.0 as i32, cy as i32),
+                    m.px(3.5),
+                    color.filled(),
+                ))?,
+                LineStyle::Solid => area.draw(&PathElement::new(vec![a, b], style))?,
+                _ => area.draw(&DashedPathElement::new(
+                    vec![a, b],
+                    m.px(7.0) as u32,
+                    m.px(4.0) as u32,
+                    style,
+                ))?,
+            }
+        } else {
+            match pen(s, m) {
+                Some((width, dash)) => canvas.polyline(&[(sx0, yc), (sx1, yc)], width, &dash),
+                None => canvas.marker(mid, s.marker.unwrap_or(Marker::Circle), marker_radius(s, m)),
+            }
+            if let (Some(shape), true) = (s.marker, s.style != LineStyle::Points) {
+                canvas.marker(mid, shape, marker_radius(s, m));
+            }
+            paint_coverage(area, &mut canvas, s.color)?;
+        }
+        area.draw(&Text::new(
+            s.label.clone(),
+            ((pos.0 + 2 * lb.pad + lb.sample) as i32, cy as i32),
+            text.clone().pos(Pos::new(HPos::Left, VPos::Center)),
+        ))?;
+    }
+    Ok(())
+}
+
+/// Places annotations beside their points (right, left, above, below, …), avoiding each other
+/// and, where possible, curve pixels; marks their boxes occupied. Returns top-left corners.
+fn place_annotations<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    annotations: &[Annotation],
+    map: &PxMap,
+    canvas: &mut raster::Canvas,
+    m: Metrics,
+) -> Result<Vec<Option<(i32, i32)>>, RenderErr> {
+    let mut placed: Vec<(i64, i64, i64, i64)> = Vec::new();
+    let mut out = Vec::new();
+    let off = f64::from(m.px(7.0));
+    for a in annotations {
+        let Some((px, py)) = map.px(a.at) else {
+            out.push(None);
+            continue;
+        };
+        let (tw, th) = area.estimate_text_size(&a.text, &m.annotation())?;
+        let (tw, th) = (f64::from(tw), f64::from(th));
+        let cands = [
+            (px + off, py - th / 2.0),
+            (px - off - tw, py - th / 2.0),
+            (px - tw / 2.0, py - off - th),
+            (px - tw / 2.0, py + off),
+            (px + off, py - off - th),
+            (px + off, py + off),
+            (px - off - tw, py - off - th),
+            (px - off - tw, py + off),
+        ];
+        let r = map.rect;
+        let boxes: Vec<(i64, i64, i64, i64)> = cands
+            .iter()
+            .map(|&(x, y)| {
+                let (x, y) = (x.round() as i64, y.round() as i64);
+                (x, y, x + tw as i64, y + th as i64)
+            })
+            .collect();
+        let inside =
+            |b: &(i64, i64, i64, i64)| b.0 >= r.0 && b.1 >= r.1 && b.2 <= r.2 && b.3 <= r.3;
+        let clear = |b: &(i64, i64, i64, i64)| {
+            !placed
+                .iter()
+                .any(|p| b.0 < p.2 && p.0 < b.2 && b.1 < p.3 && p.1 < b.3)
+        };
+        let pick = boxes
+            .iter()
+            .find(|b| inside(b) && clear(b) && !canvas.any_occupied(**b))
+            .or_else(|| boxes.iter().find(|b| inside(b) && clear(b)))
+            .or_else(|| boxes.iter().find(|b| inside(b)))
+            .unwrap_or(&boxes[0]);
+        placed.push(*pick);
+        canvas.occupy(*pick);
+        out.push(Some((pick.0 as i32, pick.1 as i32)));
+    }
+    Ok(out)
+}
+
+/// What a test wants to switch off: curves (with their markers) or the legend.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Layers {
+    curves: bool,
+    legend: bool,
+}
+
+impl Default for Layers {
+    fn default() -> Self {
+        Layers {
+            curves: true,
+            legend: true,
+        }
+    }
+}
+
+/// Where things landed in a rendered figure, in image pixels (exclusive ends).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(not(test), allow(dead_code))]
+struct Placed {
+    plot: (i64, i64, i64, i64),
+    legend: Option<(i64, i64, i64, i64)>,
+    px_per_unit: (f64, f64),
 }
 
 /// Width of the widest tick label of `axis` in the tick font.
@@ -1066,34 +1489,78 @@ pub fn line_plot(path: &Path, plot: &LinePlot) -> Result<(), PlotError> {
     let format = format_of(path)?;
     check_size(path, plot.size)?;
     ensure_font(path)?;
-    let xs = plot
-        .series
+    let painter = LinePainter::new(path, plot, Metrics::new(plot.size), Layers::default())?;
+    render_to(path, format, plot.size, &painter)
+}
+
+/// Draws several line plots side by side into one figure of `size` px at `path`, atomically;
+/// panel `i` gets a share of the width proportional to `widths[i]`. Each panel keeps its own
+/// axes, title, legend and annotations (their own `size` is ignored).
+pub fn line_panels(
+    path: &Path,
+    size: (u32, u32),
+    panels: &[LinePlot],
+    widths: &[f64],
+) -> Result<(), PlotError> {
+    let format = format_of(path)?;
+    check_size(path, size)?;
+    ensure_font(path)?;
+    if panels.is_empty() || widths.len() != panels.len() || widths.iter().any(|w| !(*w > 0.0)) {
+        return Err(invalid(
+            path,
+            format!(
+                "{} panels need as many positive widths (got {})",
+                panels.len(),
+                widths.len()
+            ),
+        ));
+    }
+    let m = Metrics::new(size);
+    let painters = panels
         .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.0));
-    let xa = make_axis(
+        .map(|p| LinePainter::new(path, p, m, Layers::default()))
+        .collect::<Result<Vec<_>, _>>()?;
+    render_to(
         path,
-        "x",
-        plot.x_range,
-        data_range(xs, plot.log_x),
-        plot.log_x,
-        false,
-    )?;
-    // The automatic y range only looks at points inside the x range.
-    let (tx0, tx1) = xa.t_bounds();
-    let in_x = |x: f64| xa.fwd(x).is_some_and(|t| t >= tx0 && t <= tx1);
-    let ys = plot
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().filter(|p| in_x(p.0)).map(|p| p.1));
-    let ya = make_axis(
-        path,
-        "y",
-        plot.y_range,
-        data_range(ys, plot.log_y),
-        plot.log_y,
-        true,
-    )?;
-    render_to(path, format, plot.size, &LinePainter { plot, xa, ya })
+        format,
+        size,
+        &PanelPainter {
+            painters,
+            widths: widths.to_vec(),
+        },
+    )
+}
+
+/// Paints line plots side by side.
+struct PanelPainter<'p> {
+    painters: Vec<LinePainter<'p>>,
+    widths: Vec<f64>,
+}
+
+impl Painter for PanelPainter<'_> {
+    fn paint<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        svg: bool,
+    ) -> Result<(), RenderErr> {
+        root.fill(&WHITE)?;
+        let total: f64 = self.widths.iter().sum();
+        let w = f64::from(root.dim_in_pixel().0);
+        let mut rest = root.clone();
+        let mut acc = 0.0;
+        for (i, p) in self.painters.iter().enumerate() {
+            if i + 1 == self.painters.len() {
+                p.paint(&rest, svg)?;
+            } else {
+                acc += self.widths[i];
+                let cut = (w * acc / total).round() as i32 - rest.get_base_pixel().0;
+                let (left, right) = rest.split_horizontally(cut);
+                p.paint(&left, svg)?;
+                rest = right;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Paints a [`LinePlot`].
@@ -1101,23 +1568,71 @@ struct LinePainter<'p> {
     plot: &'p LinePlot,
     xa: Axis,
     ya: Axis,
+    m: Metrics,
+    layers: Layers,
+    placed: std::cell::RefCell<Vec<Placed>>,
+}
+
+impl<'p> LinePainter<'p> {
+    /// The axes of `plot` (from its ranges or its data).
+    fn new(path: &Path, plot: &'p LinePlot, m: Metrics, layers: Layers) -> Result<Self, PlotError> {
+        let xs = plot
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0));
+        let xa = make_axis(
+            path,
+            "x",
+            plot.x_range,
+            data_range(xs, plot.log_x),
+            plot.log_x,
+            false,
+        )?;
+        // The automatic y range only looks at points inside the x range.
+        let (tx0, tx1) = xa.t_bounds();
+        let in_x = |x: f64| xa.fwd(x).is_some_and(|t| t >= tx0 && t <= tx1);
+        let ys = plot
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().filter(|p| in_x(p.0)).map(|p| p.1));
+        let ya = make_axis(
+            path,
+            "y",
+            plot.y_range,
+            data_range(ys, plot.log_y),
+            plot.log_y,
+            true,
+        )?;
+        Ok(LinePainter {
+            plot,
+            xa,
+            ya,
+            m,
+            layers,
+            placed: Default::default(),
+        })
+    }
 }
 
 impl Painter for LinePainter<'_> {
     fn paint<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
-        _svg: bool,
+        svg: bool,
     ) -> Result<(), RenderErr> {
         let (xa, ya) = (self.xa, self.ya);
         let (x0, x1) = xa.bounds();
         let (y0, y1) = ya.bounds();
         match (xa, ya) {
-            (Axis::Lin(..), Axis::Lin(..)) => self.paint_with(root, x0..x1, y0..y1),
-            (Axis::Log(..), Axis::Lin(..)) => self.paint_with(root, log_coord(x0, x1), y0..y1),
-            (Axis::Lin(..), Axis::Log(..)) => self.paint_with(root, x0..x1, log_coord(y0, y1)),
+            (Axis::Lin(..), Axis::Lin(..)) => self.paint_with(root, || x0..x1, || y0..y1, svg),
+            (Axis::Log(..), Axis::Lin(..)) => {
+                self.paint_with(root, || log_coord(x0, x1), || y0..y1, svg)
+            }
+            (Axis::Lin(..), Axis::Log(..)) => {
+                self.paint_with(root, || x0..x1, || log_coord(y0, y1), svg)
+            }
             (Axis::Log(..), Axis::Log(..)) => {
-                self.paint_with(root, log_coord(x0, x1), log_coord(y0, y1))
+                self.paint_with(root, || log_coord(x0, x1), || log_coord(y0, y1), svg)
             }
         }
     }
@@ -1126,9 +1641,10 @@ impl Painter for LinePainter<'_> {
 impl LinePainter<'_> {
     fn paint_with<DB, XS, YS>(
         &self,
-        root: &DrawingArea<DB, Shift>,
-        xs: XS,
-        ys: YS,
+        area: &DrawingArea<DB, Shift>,
+        xs: impl Fn() -> XS,
+        ys: impl Fn() -> YS,
+        svg: bool,
     ) -> Result<(), RenderErr>
     where
         DB: DrawingBackend,
@@ -1138,13 +1654,15 @@ impl LinePainter<'_> {
         YS::CoordDescType: ValueFormatter<f64>,
     {
         let plot = self.plot;
-        let m = Metrics::new(plot.size);
-        root.fill(&WHITE)?;
+        let m = self.m;
+        area.fill(&WHITE)?;
         let root = if plot.title.is_empty() {
-            root.clone()
+            area.clone()
         } else {
-            root.titled(&plot.title, m.title())?
+            area.titled(&plot.title, m.title())?
         };
+        let base = area.get_base_pixel();
+        let (aw, ah) = area.dim_in_pixel();
         let (w, h) = root.dim_in_pixel();
         let f = frame(
             &root,
@@ -1155,14 +1673,60 @@ impl LinePainter<'_> {
             (!plot.x_label.is_empty(), !plot.y_label.is_empty()),
             m,
         )?;
-        let mut chart = ChartBuilder::on(&root)
-            .margin_top(f.top)
-            .margin_right(f.right)
-            .margin_left(m.px(8.0))
-            .margin_bottom(m.px(6.0))
-            .x_label_area_size(f.bottom)
-            .y_label_area_size(f.left)
-            .build_cartesian_2d(xs, ys)?;
+        let build = |right: i32, (dl, dr, dt, db): (i32, i32, i32, i32)| {
+            ChartBuilder::on(&root)
+                .margin_top(f.top + dt)
+                .margin_right(f.right + right + dr)
+                .margin_left(m.px(8.0) + dl)
+                .margin_bottom(m.px(6.0) + db)
+                .x_label_area_size(f.bottom)
+                .y_label_area_size(f.left)
+                .build_cartesian_2d(xs(), ys())
+        };
+        let mut samples = Vec::new();
+        let prepared: Vec<Prepared> = plot
+            .series
+            .iter()
+            .map(|s| {
+                prepare(
+                    &s.points,
+                    self.xa,
+                    self.ya,
+                    s.style == LineStyle::Points,
+                    &mut samples,
+                )
+            })
+            .collect();
+        let lb = legend_box(area, &plot.series, m)?;
+        let gap = i64::from(m.px(10.0));
+        // Lay out: try the legend inside the frame; if every spot covers a curve, make room
+        // for it on the right and lay out again.
+        let mut right = 0;
+        let (mut chart, map, notes, legend_at) = loop {
+            let mut chart = build(right, (0, 0, 0, 0))?;
+            let mut map = PxMap::of(&chart, base, self.xa, self.ya);
+            if plot.equal_aspect {
+                chart = build(right, map.equalising_margins())?;
+                map = PxMap::of(&chart, base, self.xa, self.ya);
+            }
+            let mut canvas = raster::Canvas::new(aw as usize, ah as usize, map.rect);
+            for (s, p) in plot.series.iter().zip(&prepared) {
+                rasterise(&mut canvas, s, p, &map, m);
+                canvas.drain(|_, _, _| {});
+            }
+            let notes = place_annotations(area, &plot.annotations, &map, &mut canvas, m)?;
+            let Some(lb) = &lb else {
+                break (chart, map, notes, None);
+            };
+            if let Some(at) = legend_spot(&canvas, map.rect, lb, gap) {
+                break (chart, map, notes, Some(at));
+            }
+            if right == 0 {
+                right = (lb.w + gap) as i32;
+                continue;
+            }
+            break (chart, map, notes, Some((map.rect.2 + gap, map.rect.1)));
+        };
         let x_fmt = |v: &f64| f.x_fmt.format(*v);
         let y_fmt = |v: &f64| f.y_fmt.format(*v);
         chart
@@ -1181,45 +1745,44 @@ impl LinePainter<'_> {
             .axis_style(BLACK.stroke_width(m.px(1.2) as u32))
             .set_all_tick_mark_size(m.px(5.0))
             .draw()?;
-
-        let mut samples = Vec::new();
-        let prepared: Vec<Prepared> = plot
-            .series
-            .iter()
-            .map(|s| {
-                prepare(
-                    &s.points,
-                    self.xa,
-                    self.ya,
-                    s.style == LineStyle::Points,
-                    &mut samples,
-                )
-            })
-            .collect();
-        let any_label = draw_series(&mut chart, &plot.series, &prepared, m)?;
+        if self.layers.curves {
+            if svg {
+                draw_series_vector(&mut chart, &plot.series, &prepared, m)?;
+            } else {
+                let mut canvas = raster::Canvas::new(aw as usize, ah as usize, map.rect);
+                for (s, p) in plot.series.iter().zip(&prepared) {
+                    rasterise(&mut canvas, s, p, &map, m);
+                    paint_coverage(area, &mut canvas, s.color)?;
+                }
+            }
+        }
         // Redraw the frame on top so clipped curves do not cover it.
-        let (px, py) = chart.plotting_area().get_pixel_range();
-        root.draw(&Rectangle::new(
-            [
-                (px.start, py.start - root.get_base_pixel().1),
-                (px.end - 1, py.end - 1 - root.get_base_pixel().1),
-            ],
+        let r = map.rect;
+        area.draw(&Rectangle::new(
+            [(r.0 as i32, r.1 as i32), (r.2 as i32 - 1, r.3 as i32 - 1)],
             BLACK.stroke_width(m.px(1.2) as u32),
         ))?;
-        if any_label {
-            let frac = legend_fraction(
-                &root,
-                &plot.series,
-                m,
-                (f64::from(px.end - px.start), f64::from(py.end - py.start)),
-            )?;
-            draw_legend(
-                &mut chart,
-                legend_corner(&samples, frac.0, frac.1),
-                m,
-                false,
-            )?;
+        for (a, at) in plot.annotations.iter().zip(&notes) {
+            if let Some(at) = at {
+                area.draw(&Text::new(a.text.clone(), *at, m.annotation()))?;
+            }
         }
+        let mut legend = None;
+        if let (Some(lb), Some(at)) = (&lb, legend_at) {
+            if self.layers.legend {
+                draw_legend_box(area, &plot.series, lb, at, m, false, svg)?;
+            }
+            legend = Some((at.0, at.1, at.0 + lb.w, at.1 + lb.h));
+        }
+        let shift = |(x0, y0, x1, y1): (i64, i64, i64, i64)| {
+            let (bx, by) = (i64::from(base.0), i64::from(base.1));
+            (x0 + bx, y0 + by, x1 + bx, y1 + by)
+        };
+        self.placed.borrow_mut().push(Placed {
+            plot: shift(map.rect),
+            legend: legend.map(shift),
+            px_per_unit: map.px_per_unit(),
+        });
         Ok(())
     }
 }
@@ -1241,62 +1804,7 @@ pub const AUTO_LOG_DECADES_FLOOR: f64 = 1e-6;
 /// image of `nx`×`ny` pixels, scaled without smoothing, so the file stays small.
 pub fn color_map(path: &Path, map: &ColorMap) -> Result<(), PlotError> {
     let format = format_of(path)?;
-    check_size(path, map.size)?;
-    if map.nx == 0 || map.ny == 0 {
-        return Err(invalid(path, format!("empty grid ({}×{})", map.nx, map.ny)));
-    }
-    if map.nx > 16384 || map.ny > 16384 {
-        return Err(invalid(
-            path,
-            format!(
-                "grid {}×{} is too large (max 16384 per side)",
-                map.nx, map.ny
-            ),
-        ));
-    }
-    if map.values.len() != map.nx * map.ny {
-        return Err(invalid(
-            path,
-            format!(
-                "{} values for a {}×{} grid (expected {})",
-                map.values.len(),
-                map.nx,
-                map.ny,
-                map.nx * map.ny
-            ),
-        ));
-    }
-    ensure_font(path)?;
-    let xa = make_axis(path, "x", Some(map.x_range), None, false, false)?;
-    let ya = make_axis(path, "y", Some(map.y_range), None, false, false)?;
-    let va = match map.value_range {
-        Some(r) => make_axis(path, "value", Some(r), None, map.log_scale, false)?,
-        None => {
-            let d = data_range(map.values.iter().copied(), map.log_scale);
-            if map.log_scale {
-                match d {
-                    Some((a, b)) if a < b => Axis::Log(a.max(b * AUTO_LOG_DECADES_FLOOR), b),
-                    Some((a, _)) => Axis::Log(a / 10.0, a * 10.0),
-                    None => Axis::Log(1.0, 10.0),
-                }
-            } else {
-                make_axis(path, "value", None, d, false, false)?
-            }
-        }
-    };
-    let (lo, hi) = va.bounds();
-    let colors: Vec<(u8, u8, u8)> = map
-        .values
-        .iter()
-        .map(|&v| value_color(v, lo, hi, map.log_scale))
-        .collect();
-    let painter = MapPainter {
-        map,
-        xa,
-        ya,
-        va,
-        colors: &colors,
-    };
+    let painter = MapPainter::new(path, map, Layers::default())?;
     match format {
         Format::Png => render_to(path, format, map.size, &painter),
         Format::Svg => {
@@ -1305,11 +1813,79 @@ pub fn color_map(path: &Path, map: &ColorMap) -> Result<(), PlotError> {
                 message: e.0,
             };
             let svg = render_svg(map.size, &painter).map_err(render_err)?;
-            let raster =
-                encode_png_via_temp(path, map.nx as u32, map.ny as u32, &grid_rgb(map, &colors))?;
+            let raster = encode_png_via_temp(
+                path,
+                map.nx as u32,
+                map.ny as u32,
+                &grid_rgb(map, &painter.colors),
+            )?;
             let svg = embed_raster(path, svg, &raster)?;
             Ok(output::write_atomic(path, svg.as_bytes())?)
         }
+    }
+}
+
+impl<'p> MapPainter<'p> {
+    /// Checks `map` and computes its axes and cell colours.
+    fn new(path: &Path, map: &'p ColorMap, layers: Layers) -> Result<Self, PlotError> {
+        check_size(path, map.size)?;
+        if map.nx == 0 || map.ny == 0 {
+            return Err(invalid(path, format!("empty grid ({}×{})", map.nx, map.ny)));
+        }
+        if map.nx > 16384 || map.ny > 16384 {
+            return Err(invalid(
+                path,
+                format!(
+                    "grid {}×{} is too large (max 16384 per side)",
+                    map.nx, map.ny
+                ),
+            ));
+        }
+        if map.values.len() != map.nx * map.ny {
+            return Err(invalid(
+                path,
+                format!(
+                    "{} values for a {}×{} grid (expected {})",
+                    map.values.len(),
+                    map.nx,
+                    map.ny,
+                    map.nx * map.ny
+                ),
+            ));
+        }
+        ensure_font(path)?;
+        let xa = make_axis(path, "x", Some(map.x_range), None, false, false)?;
+        let ya = make_axis(path, "y", Some(map.y_range), None, false, false)?;
+        let va = match map.value_range {
+            Some(r) => make_axis(path, "value", Some(r), None, map.log_scale, false)?,
+            None => {
+                let d = data_range(map.values.iter().copied(), map.log_scale);
+                if map.log_scale {
+                    match d {
+                        Some((a, b)) if a < b => Axis::Log(a.max(b * AUTO_LOG_DECADES_FLOOR), b),
+                        Some((a, _)) => Axis::Log(a / 10.0, a * 10.0),
+                        None => Axis::Log(1.0, 10.0),
+                    }
+                } else {
+                    make_axis(path, "value", None, d, false, false)?
+                }
+            }
+        };
+        let (lo, hi) = va.bounds();
+        let colors: Vec<(u8, u8, u8)> = map
+            .values
+            .iter()
+            .map(|&v| value_color(v, lo, hi, map.log_scale))
+            .collect();
+        Ok(MapPainter {
+            map,
+            xa,
+            ya,
+            va,
+            colors,
+            layers,
+            placed: Default::default(),
+        })
     }
 }
 
@@ -1438,24 +2014,28 @@ struct MapPainter<'p> {
     xa: Axis,
     ya: Axis,
     va: Axis,
-    colors: &'p [(u8, u8, u8)],
+    colors: Vec<(u8, u8, u8)>,
+    layers: Layers,
+    placed: std::cell::RefCell<Vec<Placed>>,
 }
 
 impl Painter for MapPainter<'_> {
     fn paint<DB: DrawingBackend>(
         &self,
-        root: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
         svg: bool,
     ) -> Result<(), RenderErr> {
         let map = self.map;
         let m = Metrics::new(map.size);
-        root.fill(&WHITE)?;
+        area.fill(&WHITE)?;
         let root = if map.title.is_empty() {
-            root.clone()
+            area.clone()
         } else {
-            root.titled(&map.title, m.title())?
+            area.titled(&map.title, m.title())?
         };
+        let base = area.get_base_pixel();
         let base_y = root.get_base_pixel().1;
+        let (aw, ah) = area.dim_in_pixel();
         let (w, h) = root.dim_in_pixel();
 
         // Colour-bar column: gap + bar + ticks + labels + rotated caption.
@@ -1481,23 +2061,35 @@ impl Painter for MapPainter<'_> {
             (!map.x_label.is_empty(), !map.y_label.is_empty()),
             m,
         )?;
+        // The map is data everywhere: a legend always goes outside, right of the frame.
+        let lb = legend_box(area, &map.overlays, m)?;
+        let gap = i64::from(m.px(10.0));
+        let right = lb.as_ref().map_or(0, |lb| (lb.w + gap) as i32);
         let (x0, x1) = self.xa.bounds();
         let (y0, y1) = self.ya.bounds();
-        let mut chart = ChartBuilder::on(&main)
-            .margin_top(f.top)
-            .margin_right(f.right)
-            .margin_left(m.px(8.0))
-            .margin_bottom(m.px(6.0))
-            .x_label_area_size(f.bottom)
-            .y_label_area_size(f.left)
-            .build_cartesian_2d(x0..x1, y0..y1)?;
+        let build = |(dl, dr, dt, db): (i32, i32, i32, i32)| {
+            ChartBuilder::on(&main)
+                .margin_top(f.top + dt)
+                .margin_right(f.right + right + dr)
+                .margin_left(m.px(8.0) + dl)
+                .margin_bottom(m.px(6.0) + db)
+                .x_label_area_size(f.bottom)
+                .y_label_area_size(f.left)
+                .build_cartesian_2d(x0..x1, y0..y1)
+        };
+        let mut chart = build((0, 0, 0, 0))?;
+        let mut pmap = PxMap::of(&chart, base, self.xa, self.ya);
+        if map.equal_aspect {
+            chart = build(pmap.equalising_margins())?;
+            pmap = PxMap::of(&chart, base, self.xa, self.ya);
+        }
         let (px, py) = chart.plotting_area().get_pixel_range();
         let (pw, ph) = (
             (px.end - px.start).max(1) as usize,
             (py.end - py.start).max(1) as usize,
         );
         // Pixel rectangle relative to `main` (whose origin is the root's after the title).
-        let (rx, ry) = (px.start, py.start - base_y);
+        let (rx, ry) = (px.start - main.get_base_pixel().0, py.start - base_y);
         if svg {
             main.draw(&Rectangle::new(
                 [(rx, ry), (rx + pw as i32, ry + ph as i32)],
@@ -1553,15 +2145,38 @@ impl Painter for MapPainter<'_> {
                 )
             })
             .collect();
-        let any_label = draw_series(&mut chart, &map.overlays, &prepared, m)?;
+        if self.layers.curves {
+            if svg {
+                draw_series_vector(&mut chart, &map.overlays, &prepared, m)?;
+            } else {
+                let mut canvas = raster::Canvas::new(aw as usize, ah as usize, pmap.rect);
+                for (s, p) in map.overlays.iter().zip(&prepared) {
+                    rasterise(&mut canvas, s, p, &pmap, m);
+                    paint_coverage(area, &mut canvas, s.color)?;
+                }
+            }
+        }
         main.draw(&Rectangle::new(
             [(rx, ry), (rx + pw as i32 - 1, ry + ph as i32 - 1)],
             BLACK.stroke_width(m.px(1.2) as u32),
         ))?;
-        if any_label {
-            let frac = legend_fraction(&main, &map.overlays, m, (pw as f64, ph as f64))?;
-            draw_legend(&mut chart, legend_corner(&samples, frac.0, frac.1), m, true)?;
+        let mut legend = None;
+        if let Some(lb) = &lb {
+            let at = (pmap.rect.2 + gap, pmap.rect.1);
+            if self.layers.legend {
+                draw_legend_box(area, &map.overlays, lb, at, m, true, svg)?;
+            }
+            legend = Some((at.0, at.1, at.0 + lb.w, at.1 + lb.h));
         }
+        let shift = |(x0, y0, x1, y1): (i64, i64, i64, i64)| {
+            let (bx, by) = (i64::from(base.0), i64::from(base.1));
+            (x0 + bx, y0 + by, x1 + bx, y1 + by)
+        };
+        self.placed.borrow_mut().push(Placed {
+            plot: shift(pmap.rect),
+            legend: legend.map(shift),
+            px_per_unit: pmap.px_per_unit(),
+        });
 
         // Colour bar aligned with the plotting area.
         let bar_h = bar.dim_in_pixel().1 as i32;
@@ -1651,408 +2266,5 @@ impl MapPainter<'_> {
             BLACK.stroke_width(1),
         )))?;
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::f64::consts::PI;
-
-    /// A fresh empty directory under the system temp dir.
-    fn temp_dir(tag: &str) -> PathBuf {
-        static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-        let n = N.fetch_add(1, Ordering::Relaxed);
-        let dir = std::env::temp_dir().join(format!(
-            "continuumnize-plot-{tag}-{}-{n}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
-    }
-
-    fn entries(dir: &Path) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
-
-    fn dispersion_plot() -> LinePlot {
-        let k: Vec<f64> = (0..=200).map(|i| PI * i as f64 / 200.0).collect();
-        let branch = |c: f64, gap: f64| -> Vec<(f64, f64)> {
-            k.iter()
-                .map(|&x| (x, (gap * gap + (c * 2.0 * (x / 2.0).sin()).powi(2)).sqrt()))
-                .collect()
-        };
-        let mut r = branch(0.4, 2.2);
-        // An unstable stretch: NaN must break the line, not be drawn.
-        for p in &mut r[60..80] {
-            p.1 = f64::NAN;
-        }
-        LinePlot {
-            title: "Dispersion of the running-bond packing".into(),
-            x_label: "ξa".into(),
-            y_label: "ω (rad/s)".into(),
-            series: vec![
-                Series::new("p (RBSM)", P_COLOR, LineStyle::Solid, branch(1.8, 0.0)),
-                Series::new("s (RBSM)", S_COLOR, LineStyle::Solid, branch(1.0, 0.0)),
-                Series::new("r (RBSM)", R_COLOR, LineStyle::Solid, r),
-                Series::new(
-                    "p (Cosserat)",
-                    P_COLOR,
-                    LineStyle::Dashed,
-                    k.iter().map(|&x| (x, 1.8 * x)).collect(),
-                ),
-                Series::new(
-                    "s (Cosserat)",
-                    S_COLOR,
-                    LineStyle::Dotted,
-                    k.iter().map(|&x| (x, 1.0 * x)).collect(),
-                ),
-                Series::new(
-                    "measured",
-                    BLUE,
-                    LineStyle::Points,
-                    (0..12)
-                        .map(|i| (0.25 * i as f64, 1.8 * 2.0 * (0.125 * i as f64).sin() + 0.05))
-                        .collect(),
-                ),
-            ],
-            y_range: Some((0.0, 4.0)),
-            ..LinePlot::default()
-        }
-    }
-
-    fn field_map() -> ColorMap {
-        let (nx, ny) = (1000usize, 600usize);
-        let (lx, ly) = (2.0, 1.2);
-        let mut values = Vec::with_capacity(nx * ny);
-        for j in 0..ny {
-            for i in 0..nx {
-                let x = (i as f64 + 0.5) / nx as f64 * lx - 1.0;
-                let y = (j as f64 + 0.5) / ny as f64 * ly - 0.6;
-                let r = (x * x + y * y).sqrt();
-                let v = (-(r - 0.45).powi(2) / 0.004).exp()
-                    + 0.4 * (-(r - 0.25).powi(2) / 0.002).exp() * (y.atan2(x) * 2.0).cos();
-                values.push(if (x + 0.8).abs() < 0.05 && (y - 0.4).abs() < 0.05 {
-                    f64::NAN
-                } else {
-                    v
-                });
-            }
-        }
-        let circle = |rad: f64| -> Vec<(f64, f64)> {
-            (0..=256)
-                .map(|k| 2.0 * PI * k as f64 / 256.0)
-                .map(|t| (rad * t.cos(), rad * t.sin()))
-                .collect()
-        };
-        ColorMap {
-            title: "Velocity magnitude at t = 1.2 ms".into(),
-            x_label: "x (m)".into(),
-            y_label: "y (m)".into(),
-            nx,
-            ny,
-            values,
-            x_range: (-1.0, 1.0),
-            y_range: (-0.6, 0.6),
-            value_range: None,
-            log_scale: false,
-            colorbar_label: "|v| (m/s)".into(),
-            overlays: vec![
-                Series::new("p front", P_COLOR, LineStyle::Dashed, circle(0.45)),
-                Series::new("s front", WHITE_COLOR, LineStyle::Dotted, circle(0.25)),
-                Series::new("", R_COLOR, LineStyle::Solid, circle(0.75)),
-            ],
-            size: (1100, 620),
-        }
-    }
-
-    fn assert_png(path: &Path) {
-        let bytes = std::fs::read(path).unwrap();
-        assert!(
-            bytes.len() > 5000,
-            "{} is only {} bytes",
-            path.display(),
-            bytes.len()
-        );
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
-    }
-
-    fn assert_svg(path: &Path) {
-        let text = std::fs::read_to_string(path).unwrap();
-        assert!(
-            text.len() > 3000,
-            "{} is only {} bytes",
-            path.display(),
-            text.len()
-        );
-        assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
-        assert!(!text.contains("NaN"), "NaN leaked into the SVG");
-    }
-
-    #[test]
-    fn line_plot_png_and_svg() {
-        let dir = temp_dir("line");
-        let plot = dispersion_plot();
-        line_plot(&dir.join("disp.png"), &plot).unwrap();
-        line_plot(&dir.join("disp.svg"), &plot).unwrap();
-        assert_png(&dir.join("disp.png"));
-        assert_svg(&dir.join("disp.svg"));
-        let svg = std::fs::read_to_string(dir.join("disp.svg")).unwrap();
-        assert!(svg.contains("p (Cosserat)") && svg.contains("ξa"));
-        assert_eq!(
-            entries(&dir),
-            vec!["disp.png".to_string(), "disp.svg".to_string()]
-        );
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn log_log_and_nan_series_plot() {
-        let dir = temp_dir("loglog");
-        let plot = LinePlot {
-            title: "Pareto front".into(),
-            x_label: "wall time (s)".into(),
-            y_label: "relative error".into(),
-            series: vec![
-                Series::new(
-                    "RBSM",
-                    BLUE,
-                    LineStyle::Solid,
-                    vec![
-                        (0.01, 0.3),
-                        (0.1, 0.05),
-                        (f64::NAN, 1.0),
-                        (1.0, 0.004),
-                        (10.0, 0.0),
-                        (100.0, 2e-5),
-                        (1000.0, 1e-6),
-                    ],
-                ),
-                Series::new(
-                    "model",
-                    PURPLE,
-                    LineStyle::Points,
-                    vec![(0.02, 0.1), (0.5, 0.01), (-1.0, 1.0), (5.0, f64::INFINITY)],
-                ),
-                Series::new(
-                    "no valid points",
-                    GREY,
-                    LineStyle::Dashed,
-                    vec![(f64::NAN, f64::NAN); 3],
-                ),
-            ],
-            log_x: true,
-            log_y: true,
-            ..LinePlot::default()
-        };
-        line_plot(&dir.join("pareto.png"), &plot).unwrap();
-        line_plot(&dir.join("pareto.svg"), &plot).unwrap();
-        assert_png(&dir.join("pareto.png"));
-        assert_svg(&dir.join("pareto.svg"));
-        // Empty and all-NaN plots still render.
-        line_plot(
-            &dir.join("empty.png"),
-            &LinePlot {
-                series: vec![plot.series[2].clone()],
-                ..LinePlot::default()
-            },
-        )
-        .unwrap();
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn color_map_png_and_svg() {
-        let dir = temp_dir("map");
-        let map = field_map();
-        let t = std::time::Instant::now();
-        color_map(&dir.join("field.png"), &map).unwrap();
-        color_map(&dir.join("field.svg"), &map).unwrap();
-        eprintln!("two 1000×600 colour maps in {:?}", t.elapsed());
-        assert_png(&dir.join("field.png"));
-        assert_svg(&dir.join("field.svg"));
-        let svg = std::fs::read_to_string(dir.join("field.svg")).unwrap();
-        assert!(
-            svg.contains("data:image/png;base64,iVBORw0KGgo"),
-            "raster not embedded"
-        );
-        assert!(
-            svg.len() < 3_000_000,
-            "SVG unexpectedly large: {}",
-            svg.len()
-        );
-        let log = ColorMap {
-            log_scale: true,
-            value_range: Some((1e-3, 1.0)),
-            ..map.clone()
-        };
-        color_map(&dir.join("log.png"), &log).unwrap();
-        assert_png(&dir.join("log.png"));
-        assert_eq!(entries(&dir), vec!["field.png", "field.svg", "log.png"]);
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn bad_extension_and_bad_input_error() {
-        let dir = temp_dir("bad");
-        let e = line_plot(&dir.join("plot.jpg"), &dispersion_plot()).unwrap_err();
-        assert!(matches!(e, PlotError::UnsupportedFormat { .. }));
-        assert!(e.to_string().contains("plot.jpg"), "{e}");
-        assert!(matches!(
-            line_plot(&dir.join("plot"), &dispersion_plot()),
-            Err(PlotError::UnsupportedFormat { .. })
-        ));
-        let e = color_map(&dir.join("m.pdf"), &field_map()).unwrap_err();
-        assert!(e.to_string().contains("m.pdf"), "{e}");
-        let short = ColorMap {
-            values: vec![1.0; 3],
-            nx: 2,
-            ny: 2,
-            ..ColorMap::default()
-        };
-        assert!(matches!(
-            color_map(&dir.join("m.png"), &short),
-            Err(PlotError::InvalidInput { .. })
-        ));
-        let neg = LinePlot {
-            x_range: Some((0.0, 1.0)),
-            log_x: true,
-            ..LinePlot::default()
-        };
-        assert!(matches!(
-            line_plot(&dir.join("l.png"), &neg),
-            Err(PlotError::InvalidInput { .. })
-        ));
-        assert!(entries(&dir).is_empty(), "{:?}", entries(&dir));
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn extreme_sizes_and_upper_case_extension() {
-        let dir = temp_dir("sizes");
-        for (i, size) in [(200, 150), (3000, 150), (200, 2000)]
-            .into_iter()
-            .enumerate()
-        {
-            line_plot(
-                &dir.join(format!("l{i}.PNG")),
-                &LinePlot {
-                    size,
-                    ..dispersion_plot()
-                },
-            )
-            .unwrap();
-            assert_png(&dir.join(format!("l{i}.PNG")));
-            let map = ColorMap {
-                size,
-                nx: 3,
-                ny: 2,
-                values: vec![0.0, 1.0, 2.0, f64::NAN, -1.0, 5.0],
-                ..field_map()
-            };
-            color_map(&dir.join(format!("m{i}.Svg")), &map).unwrap();
-            color_map(&dir.join(format!("m{i}.png")), &map).unwrap();
-        }
-        assert!(matches!(
-            line_plot(
-                &dir.join("tiny.png"),
-                &LinePlot {
-                    size: (50, 50),
-                    ..LinePlot::default()
-                }
-            ),
-            Err(PlotError::InvalidInput { .. })
-        ));
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn colour_scale_and_helpers() {
-        assert_eq!(viridis(0.0), (68, 1, 84));
-        assert_eq!(viridis(1.0), (253, 231, 37));
-        assert_eq!(viridis(-3.0), viridis(0.0));
-        assert_eq!(viridis(7.0), viridis(1.0));
-        assert_eq!(value_color(f64::NAN, 0.0, 1.0, false), NAN_COLOR);
-        assert_eq!(value_color(-5.0, 1e-3, 1.0, true), viridis(0.0));
-        assert_eq!(value_color(10.0, 0.0, 1.0, false), viridis(1.0));
-        assert_eq!(format_significant(1e-6, 3), "1e-6");
-        assert_eq!(format_significant(0.02, 3), "0.02");
-        assert_eq!(format_significant(150.0, 3), "150");
-        assert_eq!(format_significant(2.5e8, 3), "2.5e8");
-        assert_eq!(
-            TickFormat::Fixed { decimals: 1 }.format(0.30000000000000004),
-            "0.3"
-        );
-        assert_eq!(TickFormat::Fixed { decimals: 1 }.format(-0.0), "0.0");
-        assert_eq!(base64(b"Man"), "TWFu");
-        assert_eq!(base64(b"Ma"), "TWE=");
-        assert_eq!(base64(b"M"), "TQ==");
-        let c = clip((-1.0, 0.5), (2.0, 0.5), [0.0, 1.0, 0.0, 1.0]).unwrap();
-        assert_eq!(c, ((0.0, 0.5), (1.0, 0.5)));
-        assert!(clip((-1.0, 2.0), (2.0, 2.0), [0.0, 1.0, 0.0, 1.0]).is_none());
-    }
-
-    /// Renders the demo pictures to /tmp for a visual check (run with `--ignored`).
-    #[test]
-    #[ignore]
-    fn demo_pictures() {
-        line_plot(Path::new("/tmp/plot-demo-line.png"), &dispersion_plot()).unwrap();
-        line_plot(Path::new("/tmp/plot-demo-line.svg"), &dispersion_plot()).unwrap();
-        color_map(Path::new("/tmp/plot-demo-map.png"), &field_map()).unwrap();
-        color_map(Path::new("/tmp/plot-demo-map.svg"), &field_map()).unwrap();
-        let spectrum = ColorMap {
-            title: "Double-FFT spectrum".into(),
-            x_label: "ξa".into(),
-            y_label: "ω (rad/s)".into(),
-            log_scale: true,
-            value_range: None,
-            values: field_map()
-                .values
-                .iter()
-                .map(|v| v.abs().powi(2) * 1e-3)
-                .collect(),
-            colorbar_label: "power".into(),
-            x_range: (0.0, PI),
-            y_range: (0.0, 4.0),
-            overlays: dispersion_plot().series[..3].to_vec(),
-            ..field_map()
-        };
-        color_map(Path::new("/tmp/plot-demo-spectrum.png"), &spectrum).unwrap();
-        let pareto = LinePlot {
-            title: "Pareto front".into(),
-            x_label: "wall time (s)".into(),
-            y_label: "relative error".into(),
-            series: vec![
-                Series::new(
-                    "RBSM",
-                    BLUE,
-                    LineStyle::Solid,
-                    vec![
-                        (0.01, 0.3),
-                        (0.1, 0.05),
-                        (1.0, 0.004),
-                        (100.0, 2e-5),
-                        (1000.0, 1e-6),
-                    ],
-                ),
-                Series::new(
-                    "Cosserat",
-                    PURPLE,
-                    LineStyle::Points,
-                    vec![(0.02, 0.1), (0.5, 0.01), (3.0, 0.002)],
-                ),
-            ],
-            log_x: true,
-            log_y: true,
-            size: (800, 600),
-            ..LinePlot::default()
-        };
-        line_plot(Path::new("/tmp/plot-demo-pareto.png"), &pareto).unwrap();
     }
 }

@@ -3,6 +3,7 @@
 //! several runs (the ζ sweep).
 
 pub mod fft;
+pub mod figures;
 pub mod plot;
 pub mod recorders;
 pub mod studies;

@@ -5,7 +5,7 @@
 
 use super::common::{InputError, PackingArgs, Resolved, parse_degrees};
 use continuumnize::formats::output::{Csv, CsvValue, write_atomic};
-use continuumnize::report::plot::{self, LinePlot, LineStyle, Series};
+use continuumnize::report::figures::{self, CostPoint};
 use continuumnize::velocities::long_waves;
 use continuumnize::{AssemblyPath, Dispersion, Model, Point};
 use std::path::PathBuf;
@@ -350,51 +350,29 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     print!("{md}");
     write_atomic(&args.out.join("cost.md"), md.as_bytes()).map_err(io)?;
     csv.write(&args.out.join("cost.csv")).map_err(io)?;
-    // Pareto figure: error (floored at 1e-17 for exact models) against time.
-    let mut series = Vec::new();
-    let paths = [
-        ("specialised", plot::P_COLOR, plot::PINK),
-        ("generic", plot::BLUE, plot::CYAN),
-        ("closed form", plot::S_COLOR, plot::GREY),
-        ("rotation-small scene", plot::BROWN, plot::BLACK_COLOR),
-    ];
-    for (path, c05, c15) in paths {
-        for (limit, color, tag) in [(0.5, c05, "ξa ≤ 0.5"), (1.5, c15, "ξa ≤ 1.5")] {
-            let pts: Vec<(f64, f64)> = rows
-                .iter()
-                .filter(|r| r.path == path)
-                .map(|r| {
-                    (
-                        r.median_ns,
-                        if limit == 0.5 { r.error_05 } else { r.error_15 }.max(1e-17),
-                    )
-                })
-                .filter(|p| p.1.is_finite())
-                .collect();
-            if !pts.is_empty() {
-                series.push(Series::new(
-                    format!("{path}, {tag}"),
-                    color,
-                    LineStyle::Points,
-                    pts,
-                ));
-            }
-        }
-    }
-    let fig = LinePlot {
-        title: format!(
-            "Error against ISC vs time per point: {}",
-            r.packing.description().name
-        ),
-        x_label: "time per dispersion point (ns)".into(),
-        y_label: "max relative error of ω (exact: 1e-17)".into(),
-        series,
-        log_x: true,
-        log_y: true,
-        ..LinePlot::default()
-    };
-    plot::line_plot(&args.out.join("cost-pareto.png"), &fig)
-        .map_err(|e| InputError::one(e.to_string()))?;
+    // Pareto figure: per ξa range, error against time per point (exact results on a marked
+    // floor); the simulator's scene in a panel of its own.
+    let points: Vec<CostPoint<'_>> = rows
+        .iter()
+        .filter(|r| r.path != "rotation-small scene")
+        .map(|r| CostPoint {
+            model: &r.model,
+            path: &r.path,
+            ns: r.median_ns,
+            errors: [r.error_05, r.error_15],
+        })
+        .collect();
+    let scene = rows
+        .iter()
+        .find(|r| r.path == "rotation-small scene")
+        .map(|r| ("rotation-small", r.median_ns * 1e-9, r.error_15));
+    figures::cost_pareto(
+        &args.out.join("cost-pareto.png"),
+        &points,
+        scene,
+        &r.packing.description().name,
+    )
+    .map_err(|e| InputError::one(e.to_string()))?;
     eprintln!(
         "wrote {}/cost.md, cost.csv, cost-pareto.png",
         args.out.display()

@@ -4,9 +4,10 @@
 
 use super::common::{Format, InputError, PackingArgs, Resolved, parse_degrees};
 use continuumnize::formats::output::{Csv, CsvValue};
-use continuumnize::report::plot::{self, LinePlot, LineStyle, Series};
+use continuumnize::report::figures::{self, DispersionRay};
+use continuumnize::report::plot;
 use continuumnize::velocities::long_waves;
-use continuumnize::{Dispersion, Label, Model, Point, Status};
+use continuumnize::{Dispersion, Model, Point};
 use std::path::{Path, PathBuf};
 
 /// Options of `dispersion`.
@@ -243,146 +244,34 @@ pub fn json(rays: &[Ray]) -> serde_json::Value {
     )
 }
 
-fn label_color(l: Label) -> (u8, u8, u8) {
-    match l {
-        Label::P => plot::P_COLOR,
-        Label::S => plot::S_COLOR,
-        Label::R => plot::R_COLOR,
-        Label::F => plot::BLUE,
-        Label::T => plot::PURPLE,
-    }
-}
-
-const MODEL_STYLES: [LineStyle; 3] = [LineStyle::Solid, LineStyle::Dashed, LineStyle::Points];
-
-/// Draws ω against ξa: colour by label (segments split where the label changes), line style by
-/// model, unstable parts (ω = √|ω²|) dotted.
+/// Draws ω against ξa (styles in [`continuumnize::report::figures`]: colour by tracked branch,
+/// line style by model, markers and shade by θ, unstable parts dotted at √|ω²|).
 pub fn draw(path: &Path, rays: &[Ray], title: &str) -> Result<(), InputError> {
-    let mut series = Vec::new();
-    let mut seen_legend = std::collections::HashSet::new();
-    let models: Vec<Model> = {
-        let mut m: Vec<Model> = rays.iter().map(|r| r.model).collect();
-        m.dedup();
-        m
-    };
-    let mut x_max: f64 = 0.0;
-    for ray in rays {
-        let style_i = models.iter().position(|m| *m == ray.model).unwrap_or(0);
-        let style = MODEL_STYLES[style_i % MODEL_STYLES.len()];
-        let nb = ray.points.first().map_or(0, |p| p.branches.len());
-        for bi in 0..nb {
-            let mut run: Vec<(f64, f64)> = Vec::new();
-            let mut run_key: Option<(Label, Status)> = None;
-            let mut flush = |run: &mut Vec<(f64, f64)>,
-                             key: Option<(Label, Status)>,
-                             series: &mut Vec<Series>| {
-                if let Some((label, status)) = key
-                    && run.len() > 1
-                {
-                    let legend = format!(
-                        "{} {}{}",
-                        ray.model,
-                        label,
-                        if status == Status::Unstable {
-                            " (unstable, √|ω²|)"
-                        } else {
-                            ""
-                        }
-                    );
-                    let shown = if seen_legend.insert(legend.clone()) {
-                        legend
-                    } else {
-                        String::new()
-                    };
-                    let st = if status == Status::Unstable {
-                        LineStyle::Dotted
-                    } else {
-                        style
-                    };
-                    series.push(Series::new(
-                        shown,
-                        label_color(label),
-                        st,
-                        std::mem::take(run),
-                    ));
-                }
-                run.clear();
-            };
-            for p in &ray.points {
-                let b = &p.branches[bi];
-                let key = Some((b.label, b.status));
-                let pt = (p.xi * ray.length.1, b.omega2.abs().sqrt());
-                x_max = x_max.max(pt.0);
-                if key != run_key {
-                    // Keep the curve joined across a label change.
-                    let last = run.last().copied();
-                    flush(&mut run, run_key, &mut series);
-                    if let Some(l) = last {
-                        run.push(l);
-                    }
-                    run_key = key;
-                }
-                run.push(pt);
-            }
-            flush(&mut run, run_key, &mut series);
-        }
-    }
-    let lengths: Vec<String> = {
-        let mut l: Vec<String> = rays
-            .iter()
-            .map(|r| format!("{}° → ξ·{}", r.theta_deg, r.length.0))
-            .collect();
-        l.dedup();
-        l
-    };
-    let plot = LinePlot {
-        title: title.to_string(),
-        x_label: format!("ξa ({})", lengths.join(", ")),
-        y_label: "ω (rad/s)".into(),
-        series,
-        x_range: Some((0.0, x_max.max(1e-12))),
-        ..LinePlot::default()
-    };
-    plot::line_plot(path, &plot).map_err(|e| InputError::one(e.to_string()))
+    let drawn: Vec<DispersionRay<'_>> = rays
+        .iter()
+        .map(|r| DispersionRay {
+            model: r.model,
+            theta_deg: r.theta_deg,
+            length_name: &r.length.0,
+            length: r.length.1,
+            points: &r.points,
+        })
+        .collect();
+    plot::line_plot(path, &figures::dispersion_plot(&drawn, title))
+        .map_err(|e| InputError::one(e.to_string()))
 }
 
 /// Draws the long-wave p and s velocities against direction as a polar figure.
 pub fn draw_polar(path: &Path, r: &Resolved) -> Result<(), InputError> {
     let d = r.packing.discrete(&r.params, &r.material);
-    let mut by_label: std::collections::BTreeMap<Label, Vec<(f64, f64)>> = Default::default();
+    let mut waves = Vec::with_capacity(361);
     for i in 0..=360 {
         let t = (i as f64).to_radians();
-        for w in long_waves(&d, t).map_err(|e| InputError::one(e.to_string()))? {
-            let (s, c) = t.sin_cos();
-            by_label
-                .entry(w.label)
-                .or_default()
-                .push((w.velocity * c, w.velocity * s));
-        }
+        let ws = long_waves(&d, t).map_err(|e| InputError::one(e.to_string()))?;
+        waves.push(ws.iter().map(|w| (w.label, w.velocity)).collect::<Vec<_>>());
     }
-    let series = by_label
-        .into_iter()
-        .map(|(l, pts)| {
-            Series::new(
-                format!("{l} velocity (m/s)"),
-                label_color(l),
-                LineStyle::Points,
-                pts,
-            )
-        })
-        .collect();
-    let plot = LinePlot {
-        title: format!(
-            "Long-wave velocities of {} against direction",
-            r.packing.description().name
-        ),
-        x_label: "v cos θ (m/s)".into(),
-        y_label: "v sin θ (m/s)".into(),
-        series,
-        size: (800, 800),
-        ..LinePlot::default()
-    };
-    plot::line_plot(path, &plot).map_err(|e| InputError::one(e.to_string()))
+    let fig = figures::polar_plot(&waves, &r.packing.description().name);
+    plot::line_plot(path, &fig).map_err(|e| InputError::one(e.to_string()))
 }
 
 /// Runs the subcommand.
@@ -492,7 +381,11 @@ pub fn report_section(r: &Resolved, out: &Path) -> Result<Section, InputError> {
             draw(
                 &png,
                 &subset,
-                &format!("{} at θ = {theta}° (ISC for reference)", m),
+                &if *m == Model::Isc {
+                    format!("ISC at θ = {theta}°")
+                } else {
+                    format!("{m} against ISC at θ = {theta}°")
+                },
             )?;
             files.push(png.display().to_string());
         }

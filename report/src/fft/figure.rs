@@ -65,69 +65,99 @@ fn base_map(a: &StripAnalysis, top: f64, title: String) -> ColorMap {
         y_range: (-0.5 * dw, (nrows as f64 - 0.5) * dw),
         value_range: None,
         log_scale: true,
-        colorbar_label: "amplitude √(Σ m_c |S_c|²) (√kg·m)".into(),
+        // Displacement records (m, rad) weighted by √m, √I and added in power.
+        colorbar_label: "displacement amplitude √(Σ m_c|S_c|²) (m·√kg)".into(),
         overlays: Vec::new(),
-        size: (1100, 720),
+        equal_aspect: false,
+        size: (1300, 720),
     }
 }
 
-/// The branches of `curves` as overlay series: coloured by label at each column (a curve is split
-/// where its label changes), solid for primary branches, dashed for images.
+/// The branches of `curves` as overlay series: coloured by the label each branch starts with
+/// (a branch keeps its colour; a white diamond marks where its label changes), solid for
+/// primary branches, dashed for their folded images.
 pub fn curve_series(curves: &Curves, a: f64) -> Vec<Series> {
     let mut out = Vec::new();
     let mut seen = std::collections::HashSet::new();
+    let mut changes = Vec::new();
     for b in &curves.branches {
         let style = if b.image == 0 {
             LineStyle::Solid
         } else {
             LineStyle::Dashed
         };
-        let mut run: Vec<(f64, f64)> = Vec::new();
-        let mut key: Option<Label> = None;
-        let mut flush = |run: &mut Vec<(f64, f64)>, key: Option<Label>, out: &mut Vec<Series>| {
-            if let Some(l) = key
-                && run.len() > 1
-            {
-                let legend = if b.image == 0 {
-                    format!("{} {l}", curves.name)
-                } else {
-                    format!("{} {l} (folded image)", curves.name)
-                };
-                let shown = if seen.insert(legend.clone()) {
-                    legend
-                } else {
-                    String::new()
-                };
-                out.push(Series::new(
-                    shown,
-                    label_color(l),
-                    style,
-                    std::mem::take(run),
-                ));
-            }
-            run.clear();
+        let Some(start) = b
+            .omega
+            .iter()
+            .zip(&b.labels)
+            .find_map(|(w, l)| w.map(|_| *l))
+        else {
+            continue;
         };
+        let legend = if b.image == 0 {
+            format!("{} {start} branch", curves.name)
+        } else {
+            format!("{} {start} (folded image)", curves.name)
+        };
+        let mut legend = if seen.insert(legend.clone()) {
+            legend
+        } else {
+            String::new()
+        };
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        let mut last: Option<Label> = None;
         for (k, w) in b.omega.iter().enumerate() {
             let Some(w) = w else {
-                flush(&mut run, key, &mut out);
-                key = None;
+                if run.len() > 1 {
+                    out.push(Series::new(
+                        std::mem::take(&mut legend),
+                        label_color(start),
+                        style,
+                        std::mem::take(&mut run),
+                    ));
+                }
+                run.clear();
                 continue;
             };
-            let l = b.labels[k];
             let pt = (curves.xi[k] * a, *w);
-            if Some(l) != key {
-                let last = run.last().copied();
-                flush(&mut run, key, &mut out);
-                if let Some(p) = last {
-                    run.push(p);
-                }
-                key = Some(l);
+            let l = b.labels[k];
+            if last.is_some_and(|x| x != l) && b.image == 0 {
+                changes.push(pt);
             }
+            last = Some(l);
             run.push(pt);
         }
-        flush(&mut run, key, &mut out);
+        if run.len() > 1 {
+            out.push(Series::new(legend, label_color(start), style, run));
+        }
+    }
+    if !changes.is_empty() {
+        out.push(
+            Series::new(
+                "label changes along a branch",
+                plot::WHITE_COLOR,
+                LineStyle::Points,
+                changes,
+            )
+            .with_markers(plot::Marker::Diamond, Vec::new())
+            .with_width(1.1),
+        );
     }
     out
+}
+
+/// "Strip NAME (DIRECTION)", without repeating a name that already says the direction.
+fn strip_name(a: &StripAnalysis) -> String {
+    let s = &a.spectrum;
+    if s.name.eq_ignore_ascii_case(&s.direction.to_string()) {
+        let mut name = s.name.clone();
+        if let Some(c) = name.get(0..1) {
+            name.replace_range(0..1, &c.to_uppercase());
+        }
+        format!("{name} strip")
+    } else {
+        format!("Strip {} ({})", s.name, s.direction)
+    }
 }
 
 /// Draws the spectrum of `a` with the branches of its model number `model` to `path` (PNG/SVG).
@@ -138,8 +168,9 @@ pub fn model_figure(path: &Path, a: &StripAnalysis, model: usize) -> Result<(), 
         a,
         top,
         format!(
-            "Strip {} ({}): double-FFT spectrum and {} branches",
-            a.spectrum.name, a.spectrum.direction, r.spec.name
+            "{}: double-FFT spectrum and {} branches",
+            strip_name(a),
+            r.spec.name
         ),
     );
     map.overlays = curve_series(&r.curves, a.spectrum.a);
@@ -153,10 +184,7 @@ pub fn ridge_figure(path: &Path, a: &StripAnalysis) -> Result<(), PlotError> {
     let mut map = base_map(
         a,
         top,
-        format!(
-            "Strip {} ({}): double-FFT spectrum and its ridge peaks",
-            a.spectrum.name, a.spectrum.direction
-        ),
+        format!("{}: double-FFT spectrum and its ridge peaks", strip_name(a)),
     );
     map.overlays = vec![Series::new(
         "ridge peaks",

@@ -93,7 +93,14 @@ pub fn write_png(
     let values = raster.values(u, field, f64::NAN);
     let aspect = size[1] / size[0];
     let width = 1100u32;
-    let height = ((width as f64 - 220.0) * aspect + 140.0).clamp(300.0, 2400.0) as u32;
+    // The frame's share of the width: less the colour bar and an outside legend.
+    let frame_w = width as f64
+        - if overlays.iter().any(|o| !o.label.is_empty()) {
+            400.0
+        } else {
+            250.0
+        };
+    let height = (frame_w * aspect + 150.0).clamp(300.0, 2400.0) as u32;
     let map = ColorMap {
         title: title.to_string(),
         x_label: "x (m)".into(),
@@ -107,6 +114,7 @@ pub fn write_png(
         log_scale: false,
         colorbar_label: field_label(field).into(),
         overlays,
+        equal_aspect: true,
         size: (width, height),
     };
     color_map(path, &map)

@@ -39,7 +39,7 @@
 //! monotonically" means no rise at all between consecutive `energy.csv` samples.
 
 use crate::ReportError;
-use crate::plot::{LinePlot, LineStyle, PALETTE, Series, line_plot};
+use crate::plot::{LinePlot, LineStyle, Series, line_plot};
 use continuumnize_analysis::damping::{self, DampingEstimate};
 use continuumnize_formats::output::{Csv, CsvValue, OutputError, write_atomic};
 use continuumnize_rbsm::EnergyRow;
@@ -536,7 +536,13 @@ pub fn write_sweep(
     let first = runs.first().map(|(_, r)| &r.summary);
     let title = first.and_then(|s| s.title.as_deref());
     let duration = first.map_or(0.0, |s| s.duration);
-    let color = |i: usize| PALETTE[i % PALETTE.len()];
+    // A sequential map in ζ order (viridis without its pale yellow end), whatever the run order.
+    let color = |i: usize| {
+        let z = runs[i].0;
+        let rank = runs.iter().filter(|(x, _)| *x < z).count();
+        let n = runs.len().max(2) - 1;
+        crate::plot::viridis(0.85 * rank as f64 / n as f64)
+    };
     if runs.iter().any(|(_, r)| !r.energy.is_empty()) {
         merged(
             runs,
@@ -589,15 +595,15 @@ pub fn write_sweep(
         let peak = all.iter().flatten().fold(0.0f64, |m, p| m.max(p.1.abs()));
         let name = a(runs[0].1).name;
         let panel = |i: usize, z: f64| LinePlot {
-            title: format!("Horizontal acceleration at point A (probe {name}), ζ = {z}"),
+            title: if name == "A" {
+                format!("Horizontal acceleration at point A, ζ = {z}")
+            } else {
+                format!("Horizontal acceleration at point A (probe {name}), ζ = {z}")
+            },
             x_label: "t (s)".into(),
             y_label: "a1 (m/s²)".into(),
-            series: vec![Series::new(
-                label(z),
-                color(i),
-                LineStyle::Solid,
-                all[i].clone(),
-            )],
+            // The title names ζ; a one-entry legend would only repeat it.
+            series: vec![Series::new("", color(i), LineStyle::Solid, all[i].clone())],
             y_range: (peak > 0.0).then_some((-1.05 * peak, 1.05 * peak)),
             ..LinePlot::default()
         };

@@ -153,7 +153,7 @@ impl fmt::Display for Rejection {
 
 /// Every reason `strip` cannot be analysed up to `xia_max` (empty = it can); `solver` is the
 /// lattice's own dispersion (ISC is evaluated), `a` the length normalising ξ (m).
-pub fn check(
+pub fn rejections(
     strip: &Strip,
     solver: &Dispersion<'_>,
     a: (&str, f64),

@@ -270,7 +270,7 @@ pub fn analyse(
         },
     })?;
     let a = xi_length(h, &params);
-    let reasons = checks::check(strip, &lattice, (&a.0, a.1), opts.xia_max, opts.min_periods)
+    let reasons = checks::rejections(strip, &lattice, (&a.0, a.1), opts.xia_max, opts.min_periods)
         .map_err(|source| AnalysisError::Dispersion {
             strip: name.clone(),
             model: "isc".into(),

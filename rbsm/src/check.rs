@@ -453,8 +453,9 @@ fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
     }
 }
 
-/// Checks a parsed scene; `zetas` overrides `damping.zeta` (the `--zeta` option).
-pub fn check(
+/// The plan of a parsed scene: its values checked, the model built, sources, loads and outputs
+/// placed; `zetas` overrides `damping.zeta` (the `--zeta` option).
+pub fn plan(
     scene: SceneFile,
     file: &Path,
     resolve: Resolver<'_>,
@@ -533,7 +534,7 @@ pub fn load(
         problems: vec![Problem::new("(file)", format!("cannot read: {e}"))],
     })?;
     let scene = super::scene::parse(&text, file)?;
-    check(scene, file, resolve, zetas)
+    plan(scene, file, resolve, zetas)
 }
 
 impl Plan {
@@ -559,5 +560,5 @@ pub fn from_str(
     zetas: Option<Vec<f64>>,
 ) -> Result<Plan, SceneError> {
     let scene = super::scene::parse(text, file)?;
-    check(scene, file, resolve, zetas)
+    plan(scene, file, resolve, zetas)
 }

@@ -106,15 +106,22 @@ impl Limits {
                 .map(|g| g[0].hypot(g[1]))
                 .fold(0.0, f64::max))
         };
-        let mut w_samples = Vec::with_capacity(GRID * GRID);
-        let mut g_samples = Vec::with_capacity(GRID * GRID);
-        for a in 0..GRID {
-            for b in 0..GRID {
-                let s = [a as f64 / GRID as f64, b as f64 / GRID as f64];
-                w_samples.push((omega2(s)?, s));
-                g_samples.push((group(s)?, s));
-            }
-        }
+        // The grid in parallel over points (rayon), collected in grid order, so the samples and
+        // hence the refined limits are those of the sequential loop.
+        use rayon::prelude::*;
+        // (ω², point) and (group speed, point) at one grid point.
+        type Sample = ((f64, [f64; 2]), (f64, [f64; 2]));
+        let samples: Vec<Sample> = (0..GRID * GRID)
+            .into_par_iter()
+            .map(|i| {
+                let s = [
+                    (i / GRID) as f64 / GRID as f64,
+                    (i % GRID) as f64 / GRID as f64,
+                ];
+                Ok(((omega2(s)?, s), (group(s)?, s)))
+            })
+            .collect::<Result<_, DispersionError>>()?;
+        let (mut w_samples, mut g_samples): (Vec<_>, Vec<_>) = samples.into_iter().unzip();
         let w2 = refine(&top_starts(&mut w_samples), &omega2)?;
         // Away from ξ = 0 (the long-wave point, where the solver's branches are replaced by the
         // long-wave modes), group velocities are those of the Hermitian solve.

@@ -79,7 +79,7 @@ fn model_style(model: Model, orders_before: usize, alone: bool) -> (LineStyle, f
         Model::Oc => (LineStyle::Solid, 1.0),
         m if m == Model::SOC => (LineStyle::Dashed, 1.0),
         _ => (
-            if orders_before % 2 == 0 {
+            if orders_before.is_multiple_of(2) {
                 LineStyle::DashDot
             } else {
                 LineStyle::LongDash
@@ -479,7 +479,7 @@ pub fn cost_pareto(
             title: if li == 0 {
                 format!("{packing}: error against time, {limit}")
             } else {
-                format!("{limit}")
+                limit.to_string()
             },
             x_label: "time per dispersion point (ns)".into(),
             y_label: if li == 0 {

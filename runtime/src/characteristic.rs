@@ -17,7 +17,7 @@
 //! terms) are data in `continuumnize_spec::ir`; this module interprets them numerically, and
 //! `packing!` prints the same data as specialised code.
 
-use crate::packing::{ContactBlocks, Discrete, dof_map};
+use crate::discrete::{ContactBlocks, Discrete, dof_map};
 use continuumnize_spec::ir::{
     BlockKind, MATRIX_TERMS, MatrixTerm, Phase, TaylorSum, Truncation, Weight, axis, is_rotation,
     taylor_term,

@@ -2,7 +2,7 @@
 //! and to test against. A packing that has them returns them from `Packing::closed_forms`; the
 //! built-in running and stack bonds do (`continuumnize-packings`).
 
-use crate::packing::{Material, Params};
+use crate::discrete::{Material, Params};
 
 /// One closed-form quantity.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]

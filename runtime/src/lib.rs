@@ -3,6 +3,7 @@
 
 pub mod characteristic;
 pub mod closed_forms;
+pub mod discrete;
 pub mod dispersion;
 pub mod eigen;
 pub mod label;

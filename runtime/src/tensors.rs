@@ -2,7 +2,7 @@
 //! discrete model by the one definition of each component, `continuumnize_spec::expand::
 //! tensor_term` (the same that gives the exact formulas).
 
-use crate::packing::{ContactBlocks, Discrete};
+use crate::discrete::{ContactBlocks, Discrete};
 use continuumnize_spec as spec;
 pub use spec::Tensor;
 use spec::expand::tensor_term;

@@ -14,8 +14,8 @@
 //! products of minors of the geometry. [`acoustic_tensor`] is the plain formula, kept as the
 //! reference it is tested against.
 
+use crate::discrete::{Dim, Discrete};
 use crate::label::Label;
-use crate::packing::{Dim, Discrete};
 use crate::tensors::Tensors;
 use nalgebra::{DMatrix, DVector, Vector3};
 

@@ -6,7 +6,6 @@
 //! Symbols: the description's parameters, and `k`, `h` for the normal and tangential stiffness.
 
 use crate::algebra::{Poly, Scalar};
-use crate::ir::{BlockKind, ContactTerms};
 use crate::model::{Contact, Description, Dim};
 use crate::validate::cross;
 
@@ -239,6 +238,51 @@ pub fn tensors_of(dim: Dim, contacts: &[ContactTerms], volume: &Poly) -> Vec<Ten
 pub fn tensors(p: &Description) -> Vec<TensorFormula> {
     let contacts: Vec<ContactTerms> = p.contacts.iter().map(contact_terms).collect();
     tensors_of(p.dim, &contacts, &volume(p))
+}
+
+// Contact terms: what the IR (`crate::ir`) assembles into every model's matrix.
+
+/// One of the four stiffness blocks of a contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BlockKind {
+    /// K, N/m.
+    K,
+    /// K̂, N.
+    KHat,
+    /// K̄, N·m.
+    KBar,
+    /// K̿, N·m.
+    KBbar,
+}
+
+/// One contact's terms: geometry, springs and symbolic stiffness blocks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactTerms {
+    /// The contact's name.
+    pub name: String,
+    /// Half-vector r to the face centroid, m.
+    pub r: [Poly; 3],
+    /// The face frame n, t, s.
+    pub frame: [[Poly; 3]; 3],
+    /// Spring stiffness per unit area along n and along t, s (today the material's k, h),
+    /// N/m³.
+    pub stiffness: [Poly; 2],
+    /// Spring stiffness of the face along n, t, s: 4 b_t b_s (k_n, k_t, k_t), N/m.
+    pub springs: [Poly; 3],
+    /// K, K̂, K̄, K̿.
+    pub blocks: SymbolicBlocks,
+}
+
+impl ContactTerms {
+    /// One block as exact polynomials.
+    pub fn block(&self, kind: BlockKind) -> &Mat3 {
+        match kind {
+            BlockKind::K => &self.blocks.k,
+            BlockKind::KHat => &self.blocks.k_hat,
+            BlockKind::KBar => &self.blocks.k_bar,
+            BlockKind::KBbar => &self.blocks.k_bbar,
+        }
+    }
 }
 
 #[cfg(test)]

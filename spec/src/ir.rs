@@ -24,22 +24,15 @@
 //! gain a pair of blocks and the phase e^{±iξ·d} as a further [`Phase`].
 
 use crate::algebra::Poly;
-use crate::expand::{self, SymbolicBlocks, TensorFormula};
+use crate::expand::{self, TensorFormula};
+pub use crate::expand::{BlockKind, ContactTerms};
+pub use crate::model::dof_map;
 use crate::model::{Description, Dim};
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::One;
 use std::fmt;
 use std::str::FromStr;
-
-/// The global DOF indices kept in a dimension (0..3 translations u1..u3, 3..6 rotations
-/// θ1..θ3): (u1, u2, θ3) in 2D, all six in 3D.
-pub fn dof_map(dim: Dim) -> &'static [usize] {
-    match dim {
-        Dim::Two => &[0, 1, 5],
-        Dim::Three => &[0, 1, 2, 3, 4, 5],
-    }
-}
 
 /// Whether a global DOF index is a rotation.
 pub fn is_rotation(global: usize) -> bool {
@@ -260,19 +253,6 @@ pub fn taylor_coefficients(n: u32) -> Vec<(TaylorTerm, BigRational)> {
 // ------------------------------------------------------------------------------------------
 // Contact terms of the characteristic matrix.
 
-/// One of the four stiffness blocks of a contact.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum BlockKind {
-    /// K, N/m.
-    K,
-    /// K̂, N.
-    KHat,
-    /// K̄, N·m.
-    KBar,
-    /// K̿, N·m.
-    KBbar,
-}
-
 /// One contact term of the real symmetric characteristic matrix R = Pᴴ H P (P = diag(1, i·1)):
 /// `sign · weight(ξ·r) · block` (or its transpose) in one quadrant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -363,36 +343,6 @@ pub struct BlockTerms {
     pub volume: Poly,
     /// Principal moments of inertia per density about x, y, z through the centroid, m⁵.
     pub inertia_per_density: [Poly; 3],
-}
-
-/// One contact's terms: geometry, springs and symbolic stiffness blocks.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ContactTerms {
-    /// The contact's name.
-    pub name: String,
-    /// Half-vector r to the face centroid, m.
-    pub r: [Poly; 3],
-    /// The face frame n, t, s.
-    pub frame: [[Poly; 3]; 3],
-    /// Spring stiffness per unit area along n and along t, s (today the material's k, h),
-    /// N/m³.
-    pub stiffness: [Poly; 2],
-    /// Spring stiffness of the face along n, t, s: 4 b_t b_s (k_n, k_t, k_t), N/m.
-    pub springs: [Poly; 3],
-    /// K, K̂, K̄, K̿.
-    pub blocks: SymbolicBlocks,
-}
-
-impl ContactTerms {
-    /// One block as exact polynomials.
-    pub fn block(&self, kind: BlockKind) -> &expand::Mat3 {
-        match kind {
-            BlockKind::K => &self.blocks.k,
-            BlockKind::KHat => &self.blocks.k_hat,
-            BlockKind::KBar => &self.blocks.k_bar,
-            BlockKind::KBbar => &self.blocks.k_bbar,
-        }
-    }
 }
 
 /// One structurally non-zero contribution to an entry of R(ξ).

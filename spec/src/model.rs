@@ -61,20 +61,26 @@ impl Dim {
 
     /// Number of degrees of freedom per block.
     pub fn dofs(self) -> usize {
-        crate::ir::dof_map(self).len()
+        dof_map(self).len()
     }
 
     /// The translation axes (0-based x, y, z) this dimension keeps.
     pub fn translations(self) -> impl Iterator<Item = usize> + Clone {
-        crate::ir::dof_map(self).iter().copied().filter(|&g| g < 3)
+        dof_map(self).iter().copied().filter(|&g| g < 3)
     }
 
     /// The rotation axes (0-based x, y, z) this dimension keeps.
     pub fn rotations(self) -> impl Iterator<Item = usize> + Clone {
-        crate::ir::dof_map(self)
-            .iter()
-            .filter(|&&g| g >= 3)
-            .map(|g| g - 3)
+        dof_map(self).iter().filter(|&&g| g >= 3).map(|g| g - 3)
+    }
+}
+
+/// The global DOF indices kept in a dimension (0..3 translations u1..u3, 3..6 rotations
+/// θ1..θ3): (u1, u2, θ3) in 2D, all six in 3D. The one place the DOF map is written.
+pub fn dof_map(dim: Dim) -> &'static [usize] {
+    match dim {
+        Dim::Two => &[0, 1, 5],
+        Dim::Three => &[0, 1, 2, 3, 4, 5],
     }
 }
 

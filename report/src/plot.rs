@@ -1531,7 +1531,10 @@ pub fn line_panels(
     let format = format_of(path)?;
     check_size(path, size)?;
     ensure_font(path)?;
-    if panels.is_empty() || widths.len() != panels.len() || widths.iter().any(|w| w.is_nan() || *w <= 0.0) {
+    if panels.is_empty()
+        || widths.len() != panels.len()
+        || widths.iter().any(|w| w.is_nan() || *w <= 0.0)
+    {
         return Err(invalid(
             path,
             format!(

@@ -920,6 +920,19 @@ fn clip(a: (f64, f64), b: (f64, f64), r: [f64; 4]) -> Option<((f64, f64), (f64, 
     Some((at(t0), at(t1)))
 }
 
+/// [`prepare`] for every series, collecting all their sample positions into `samples`.
+fn prepare_all(
+    series: &[Series],
+    xa: Axis,
+    ya: Axis,
+    samples: &mut Vec<(f64, f64)>,
+) -> Vec<Prepared> {
+    series
+        .iter()
+        .map(|s| prepare(&s.points, xa, ya, s.style == LineStyle::Points, samples))
+        .collect()
+}
+
 /// Splits `points` at invalid values and clips to the axes; output in data coordinates.
 /// Also returns normalised (0…1) sample positions for legend placement.
 fn prepare(
@@ -1713,19 +1726,7 @@ impl LinePainter<'_> {
                 .build_cartesian_2d(xs(), ys())
         };
         let mut samples = Vec::new();
-        let prepared: Vec<Prepared> = plot
-            .series
-            .iter()
-            .map(|s| {
-                prepare(
-                    &s.points,
-                    self.xa,
-                    self.ya,
-                    s.style == LineStyle::Points,
-                    &mut samples,
-                )
-            })
-            .collect();
+        let prepared = prepare_all(&plot.series, self.xa, self.ya, &mut samples);
         let lb = legend_box(area, &plot.series, m)?;
         let gap = i64::from(m.px(10.0));
         // Lay out: try the legend inside the frame; if every spot covers a curve, make room
@@ -2134,19 +2135,7 @@ impl Painter for MapPainter<'_> {
             .draw()?;
 
         let mut samples = Vec::new();
-        let prepared: Vec<Prepared> = map
-            .overlays
-            .iter()
-            .map(|s| {
-                prepare(
-                    &s.points,
-                    self.xa,
-                    self.ya,
-                    s.style == LineStyle::Points,
-                    &mut samples,
-                )
-            })
-            .collect();
+        let prepared = prepare_all(&map.overlays, self.xa, self.ya, &mut samples);
         if self.layers.curves {
             if svg {
                 draw_series_vector(&mut chart, &map.overlays, &prepared, m)?;

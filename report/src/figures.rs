@@ -498,9 +498,10 @@ pub fn cost_pareto(
     }
     let mut widths = vec![1.0, 1.0];
     if let Some((name, seconds, err)) = scene {
+        // Whole decades with the point well inside (never on the frame).
         let x_range = (
-            10f64.powf(seconds.log10().floor()),
-            10f64.powf(seconds.log10().floor() + 1.0),
+            10f64.powf((seconds / 3.0).log10().floor()),
+            10f64.powf((seconds * 3.0).log10().ceil()),
         );
         panels.push(LinePlot {
             title: "simulator + double FFT".into(),
@@ -516,16 +517,12 @@ pub fn cost_pareto(
                 )
                 .with_markers(Marker::Triangle, Vec::new()),
             ],
-            annotations: vec![
-                Annotation {
-                    at: (seconds, err.max(floor)),
-                    text: name.to_string(),
-                },
-                Annotation {
-                    at: (x_range.0 * 1.05, floor),
-                    text: "exact (0)".into(),
-                },
-            ],
+            // The legend names the scene; the floor says what 0 means here: the ridges'
+            // deviation beyond the FFT's resolution.
+            annotations: vec![Annotation {
+                at: (x_range.0 * 1.05, floor),
+                text: "0: within resolution".into(),
+            }],
             x_range: Some(x_range),
             y_range: Some((y_lo, y_hi)),
             log_x: true,

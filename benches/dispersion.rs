@@ -5,15 +5,15 @@
 
 use continuumnize::nalgebra::{Matrix3, Matrix6, Vector3};
 use continuumnize::packings::{MultiLeafWall, RunningBond};
-use continuumnize::{AssemblyPath, Dispersion, Material, Model, Packing, eigen};
+use continuumnize::{AssemblyPath, Direction, Dispersion, Material, Model, Packing, eigen};
 use divan::black_box;
 use std::time::Instant;
 
 const MODELS: [Model; 5] = [
     Model::Oc,
     Model::SOC,
-    Model::Order(8),
-    Model::Order(16),
+    Model::order_const(8),
+    Model::order_const(16),
     Model::Isc,
 ];
 
@@ -70,8 +70,12 @@ fn eigen_3d(b: divan::Bencher) {
 fn isc_point_2d_with_labels(b: divan::Bencher, path: AssemblyPath) {
     let s = solver(&RunningBond, path);
     b.bench(|| {
-        s.solve(Model::Isc, black_box(0.6), black_box(25.0))
-            .unwrap()
+        s.solve(
+            Model::Isc,
+            Direction::radians(black_box(0.6)),
+            black_box(25.0),
+        )
+        .unwrap()
     });
 }
 
@@ -79,8 +83,12 @@ fn isc_point_2d_with_labels(b: divan::Bencher, path: AssemblyPath) {
 fn isc_omega2_2d(b: divan::Bencher, path: AssemblyPath) {
     let s = solver(&RunningBond, path);
     b.bench(|| {
-        s.omega2(Model::Isc, black_box(0.6), black_box(25.0))
-            .unwrap()
+        s.omega2(
+            Model::Isc,
+            Direction::radians(black_box(0.6)),
+            black_box(25.0),
+        )
+        .unwrap()
     });
 }
 
@@ -88,8 +96,12 @@ fn isc_omega2_2d(b: divan::Bencher, path: AssemblyPath) {
 fn isc_point_3d_with_labels(b: divan::Bencher) {
     let s = solver(&MultiLeafWall, AssemblyPath::Auto);
     b.bench(|| {
-        s.solve(Model::Isc, black_box(0.6), black_box(25.0))
-            .unwrap()
+        s.solve(
+            Model::Isc,
+            Direction::radians(black_box(0.6)),
+            black_box(25.0),
+        )
+        .unwrap()
     });
 }
 
@@ -97,7 +109,7 @@ fn isc_point_3d_with_labels(b: divan::Bencher) {
 fn sweep_301_points_isc(b: divan::Bencher) {
     let s = solver(&RunningBond, AssemblyPath::Auto);
     let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
-    b.bench(|| s.sweep(Model::Isc, 0.0, black_box(&xis)).unwrap());
+    b.bench(|| s.sweep(Model::Isc, Direction::X, black_box(&xis)).unwrap());
 }
 
 /// Median time per call, ns, over `rounds` rounds of `n` calls.
@@ -153,14 +165,20 @@ fn main() {
     }
     let p = median_ns(
         || {
-            black_box(fast.solve(Model::Isc, 0.6, black_box(25.0)).unwrap());
+            black_box(
+                fast.solve(Model::Isc, Direction::radians(0.6), black_box(25.0))
+                    .unwrap(),
+            );
         },
         20000,
         15,
     );
     let q = median_ns(
         || {
-            black_box(slow.solve(Model::Isc, 0.6, black_box(25.0)).unwrap());
+            black_box(
+                slow.solve(Model::Isc, Direction::radians(0.6), black_box(25.0))
+                    .unwrap(),
+            );
         },
         20000,
         15,

@@ -15,6 +15,7 @@
 
 use super::spectrum::Resolution;
 use continuumnize_formats::strips::Strip;
+use continuumnize_runtime::Direction;
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
 use std::f64::consts::PI;
@@ -197,7 +198,7 @@ pub fn rejections(
     let mut omega_max: f64 = 0.0;
     for i in 0..=64 {
         let xi = xi_max * i as f64 / 64.0;
-        for w2 in solver.omega2(Model::Isc, theta, xi)? {
+        for w2 in solver.omega2(Model::Isc, Direction::radians(theta), xi)? {
             omega_max = omega_max.max(w2.max(0.0).sqrt());
         }
     }
@@ -208,7 +209,7 @@ pub fn rejections(
             omega_max,
         });
     }
-    let top = solver.solve(Model::Isc, theta, xi_max)?;
+    let top = solver.solve(Model::Isc, Direction::radians(theta), xi_max)?;
     if let Some(slow) = top
         .branches
         .iter()

@@ -77,7 +77,7 @@ fn tracked(
     image: u32,
     names: &mut Vec<String>,
 ) -> Result<Vec<CurveBranch>, DispersionError> {
-    let points = solver.sweep(model, theta, xis)?;
+    let points = solver.sweep(model, continuumnize_runtime::Direction::radians(theta), xis)?;
     let e = direction(theta);
     let nb = points.first().map_or(0, |p| p.branches.len());
     let probe = points

@@ -153,7 +153,21 @@ fn model_code(m: Model, krate: &syn::Path) -> TokenStream {
     match m {
         Model::Isc => quote!(#krate::Model::Isc),
         Model::Oc => quote!(#krate::Model::Oc),
-        Model::Order(n) => quote!(#krate::Model::Order(#n)),
+        Model::Order(n) => {
+            let n = n.get();
+            quote!(#krate::Model::order_const(#n))
+        }
+    }
+}
+
+/// A match pattern for one model (the order's field is private: matched by a guard).
+fn model_pattern(m: Model, krate: &syn::Path) -> TokenStream {
+    match m {
+        Model::Order(n) => {
+            let n = n.get();
+            quote!(#krate::Model::Order(__order) if __order.get() == #n)
+        }
+        _ => model_code(m, krate),
     }
 }
 
@@ -161,7 +175,7 @@ fn factor_fn_name(m: Model) -> syn::Ident {
     match m {
         Model::Isc => format_ident!("__factors_isc"),
         Model::Oc => format_ident!("__factors_oc"),
-        Model::Order(n) => format_ident!("__factors_order_{}", n),
+        Model::Order(n) => format_ident!("__factors_order_{}", n.get()),
     }
 }
 
@@ -420,7 +434,7 @@ pub fn expand(input: &crate::parse::Input, p: &Description) -> TokenStream {
         .iter()
         .map(|&m| {
             let f = factor_fn_name(m);
-            let pattern = model_code(m, krate);
+            let pattern = model_pattern(m, krate);
             quote!(#pattern => Self::__accumulate(d, xi, grad, Self::#f))
         })
         .collect();

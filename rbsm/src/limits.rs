@@ -16,6 +16,7 @@
 //! (free edges), so by interlacing its highest frequency is at most the band maximum.
 
 use super::lattice::Lattice;
+use continuumnize_runtime::Direction;
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
 
@@ -92,14 +93,14 @@ impl Limits {
         let omega2 = |s: [f64; 2]| -> Result<f64, DispersionError> {
             let (theta, xi) = polar(at(&rec, s));
             Ok(disp
-                .omega2(Model::Isc, theta, xi)?
+                .omega2(Model::Isc, Direction::radians(theta), xi)?
                 .iter()
                 .copied()
                 .fold(0.0, f64::max))
         };
         let group = |s: [f64; 2]| -> Result<f64, DispersionError> {
             let (theta, xi) = polar(at(&rec, s));
-            let p = disp.solve(Model::Isc, theta, xi)?;
+            let p = disp.solve(Model::Isc, Direction::radians(theta), xi)?;
             Ok(p.branches
                 .iter()
                 .filter_map(|b| b.group_velocity)

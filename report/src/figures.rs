@@ -116,7 +116,7 @@ pub fn dispersion_plot(rays: &[DispersionRay<'_>], title: &str) -> LinePlot {
         models
             .iter()
             .take_while(|x| **x != m)
-            .filter(|x| matches!(x, Model::Order(n) if *n != 2))
+            .filter(|x| matches!(x, Model::Order(n) if n.get() != 2))
             .count()
     };
     let x_max = rays

@@ -24,7 +24,7 @@ use continuumnize_spec::ir::{
 };
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
-pub use continuumnize_spec::ir::{MAX_ORDER, Model, ModelError};
+pub use continuumnize_spec::ir::{EvenOrder, MAX_ORDER, Model, ModelError};
 
 /// The phase functions of y = 2ξ·r under one truncation (see [`Phase`]), each to full
 /// relative accuracy.
@@ -361,7 +361,7 @@ mod tests {
         assert!(close(soc.bbar, 4.0 * x * x));
         assert!(close(oc.bar, 4.0) && close(oc.bbar, soc.bbar) && close(oc.uu, soc.uu));
         // Derivatives by central differences.
-        for m in [Model::Isc, Model::SOC, Model::Order(8), Model::Oc] {
+        for m in [Model::Isc, Model::SOC, Model::order_const(8), Model::Oc] {
             let (h, f) = (1e-6, factors(m, x));
             let (p, q) = (factors(m, x + h), factors(m, x - h));
             let fd = |a: f64, b: f64| (a - b) / (2.0 * h);

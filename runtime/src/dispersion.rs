@@ -8,6 +8,7 @@
 //! by recurrence) and Jacobi does not mix the scales.
 
 use crate::characteristic::{Assembly, Model, assemble};
+use crate::direction::Direction;
 use crate::eigen::{EigenError, sym_eigen};
 use crate::label::{Label, dominant, shares};
 use crate::packing::{Dim, Discrete, Material, Packing, PackingError, Params, dof_map};
@@ -248,12 +249,19 @@ impl<'a> Dispersion<'a> {
         Ok(())
     }
 
-    /// Every branch at ξ (rad/m) in direction θ (radians), ascending ω².
-    pub fn solve(&self, model: Model, theta: f64, xi: f64) -> Result<Point, DispersionError> {
+    /// Every branch at ξ (rad/m) in direction θ, ascending ω². An error if ξ or θ is not
+    /// finite.
+    pub fn solve(
+        &self,
+        model: Model,
+        direction: Direction,
+        xi: f64,
+    ) -> Result<Point, DispersionError> {
+        let theta = direction.as_radians();
         if !(xi.is_finite() && theta.is_finite()) {
             return Err(DispersionError::NotFinite { xi, theta });
         }
-        let e = direction(theta);
+        let e = direction.unit();
         let k = e * xi;
         let branches = match self.discrete.dim {
             Dim::Two => {
@@ -272,9 +280,19 @@ impl<'a> Dispersion<'a> {
         })
     }
 
-    /// ω² only, ascending, without modes, labels or group velocities (the cheapest solve).
-    pub fn omega2(&self, model: Model, theta: f64, xi: f64) -> Result<Vec<f64>, DispersionError> {
-        let k = direction(theta) * xi;
+    /// ω² only, ascending, without modes, labels or group velocities (the cheapest solve). An
+    /// error if ξ or θ is not finite, as for [`Dispersion::solve`].
+    pub fn omega2(
+        &self,
+        model: Model,
+        direction: Direction,
+        xi: f64,
+    ) -> Result<Vec<f64>, DispersionError> {
+        let theta = direction.as_radians();
+        if !(xi.is_finite() && theta.is_finite()) {
+            return Err(DispersionError::NotFinite { xi, theta });
+        }
+        let k = direction.unit() * xi;
         Ok(match self.discrete.dim {
             Dim::Two => {
                 let a = self.assemble2(model, &k, false)?;
@@ -441,12 +459,12 @@ impl<'a> Dispersion<'a> {
     pub fn sweep(
         &self,
         model: Model,
-        theta: f64,
+        direction: Direction,
         xis: &[f64],
     ) -> Result<Vec<Point>, DispersionError> {
         let mut out: Vec<Point> = Vec::with_capacity(xis.len());
         for &xi in xis {
-            let mut p = self.solve(model, theta, xi)?;
+            let mut p = self.solve(model, direction, xi)?;
             match out.last() {
                 None => p
                     .branches
@@ -503,5 +521,50 @@ fn permute(p: &mut Vec<usize>, k: usize, f: &mut dyn FnMut(&[usize])) {
         p.swap(k, i);
         permute(p, k + 1, f);
         p.swap(k, i);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::packing_file;
+    use std::path::Path;
+
+    fn running_bond() -> crate::Interpreted {
+        let text = include_str!("../../packings/toml/running-bond.toml");
+        packing_file::from_str(text, Path::new("running-bond.toml")).unwrap()
+    }
+
+    #[test]
+    fn directions_in_degrees_and_radians_give_the_same_point() {
+        let p = running_bond();
+        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+        let a = d.solve(Model::Isc, Direction::degrees(30.0), 20.0).unwrap();
+        let b = d
+            .solve(Model::Isc, Direction::radians(30f64.to_radians()), 20.0)
+            .unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.theta, 30f64.to_radians());
+        let w: Vec<f64> = a.branches.iter().map(|b| b.omega2).collect();
+        let mut w2 = d
+            .omega2(Model::Isc, Direction::degrees(30.0), 20.0)
+            .unwrap();
+        w2.sort_by(f64::total_cmp);
+        let mut w = w;
+        w.sort_by(f64::total_cmp);
+        assert_eq!(w, w2);
+    }
+
+    #[test]
+    fn omega2_checks_finiteness_as_solve_does() {
+        let p = running_bond();
+        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+        for (theta, xi) in [(0.0, f64::NAN), (0.0, f64::INFINITY), (f64::NAN, 1.0)] {
+            let dir = Direction::radians(theta);
+            let e = d.omega2(Model::Isc, dir, xi).unwrap_err();
+            assert!(matches!(e, DispersionError::NotFinite { .. }), "{e}");
+            let s = d.solve(Model::Isc, dir, xi).unwrap_err();
+            assert_eq!(e.to_string(), s.to_string());
+        }
     }
 }

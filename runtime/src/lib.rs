@@ -3,6 +3,7 @@
 
 pub mod characteristic;
 pub mod closed_forms;
+pub mod direction;
 pub mod discrete;
 pub mod dispersion;
 pub mod eigen;
@@ -14,8 +15,9 @@ pub mod toml_schema;
 pub mod validity;
 pub mod velocities;
 
-pub use characteristic::{Assembly, Model, Specialised};
+pub use characteristic::{Assembly, EvenOrder, Model, ModelError, Specialised};
 pub use continuumnize_spec as spec;
+pub use direction::Direction;
 pub use dispersion::{AssemblyPath, Branch, Dispersion, DispersionError, Point, Status};
 pub use label::Label;
 pub use nalgebra;

@@ -57,7 +57,7 @@ pub fn max_deviation(model: &[Point], isc: &[Point], length: f64, xia_max: f64) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Dispersion, Label, Material, Model, Packing, packing_file};
+    use crate::{Direction, Dispersion, Label, Material, Model, Packing, packing_file};
     use std::path::Path;
 
     /// The README's validity table (ξa to 3 decimals; ξa on a 0.005 grid up to 1.5).
@@ -74,10 +74,10 @@ mod tests {
             (Model::Oc, 0.0, "a1", Label::S, Some(0.530), None),
             (Model::Oc, 0.0, "a1", Label::R, Some(0.195), Some(0.440)),
             (Model::SOC, 0.0, "a1", Label::S, Some(0.095), Some(0.205)),
-            (Model::Order(8), 0.0, "a1", Label::P, None, None),
+            (Model::order_const(8), 0.0, "a1", Label::P, None, None),
             (Model::Oc, 90.0, "a2", Label::P, Some(0.245), Some(0.540)),
             (
-                Model::Order(4),
+                Model::order_const(4),
                 90.0,
                 "a2",
                 Label::S,
@@ -88,7 +88,7 @@ mod tests {
         for (model, theta, length, label, one, five) in cases {
             let a = params.get(length).unwrap();
             let xis: Vec<f64> = xia.iter().map(|x| x / a).collect();
-            let t = f64::to_radians(theta);
+            let t = Direction::degrees(theta);
             let isc = d.sweep(Model::Isc, t, &xis).unwrap();
             let pts = d.sweep(model, t, &xis).unwrap();
             let index = isc[1]
@@ -104,11 +104,11 @@ mod tests {
         }
         // ISC against itself: exact everywhere.
         let xis: Vec<f64> = xia.iter().map(|x| x / 0.03).collect();
-        let isc = d.sweep(Model::Isc, 0.0, &xis).unwrap();
+        let isc = d.sweep(Model::Isc, Direction::X, &xis).unwrap();
         assert_eq!(max_deviation(&isc, &isc, 0.03, 1.5), 0.0);
         assert_eq!(first_departure(&isc, &isc, 0, 0.0), None);
         // The largest deviation grows with the range and includes the first departure.
-        let oc = d.sweep(Model::Oc, 0.0, &xis).unwrap();
+        let oc = d.sweep(Model::Oc, Direction::X, &xis).unwrap();
         let (low, all) = (
             max_deviation(&oc, &isc, 0.03, 0.5),
             max_deviation(&oc, &isc, 0.03, 1.5),
@@ -123,7 +123,7 @@ mod tests {
         let text = include_str!("../../packings/toml/running-bond.toml");
         let p = packing_file::from_str(text, Path::new("running-bond.toml")).unwrap();
         let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
-        let template = d.sweep(Model::Isc, 0.0, &[10.0]).unwrap()[0].branches[0].clone();
+        let template = d.sweep(Model::Isc, Direction::X, &[10.0]).unwrap()[0].branches[0].clone();
         let b = |omega2: f64, status| Branch {
             omega2,
             status,

@@ -52,8 +52,10 @@ pub fn axis(global: usize) -> usize {
 pub enum Model {
     /// Original continuumnization (Hori et al.): SOC with θ⁺ + 2θ + θ⁻ taken as 4θ.
     Oc,
-    /// Taylor order N (even); SOC is order 2.
-    Order(u32),
+    /// Taylor order N (even, ≤ [`MAX_ORDER`]); SOC is order 2 (and is displayed as `soc`).
+    /// Built with [`Model::order`] (checked) or [`Model::order_const`] (checked at compile time
+    /// in a `const`); match it as `Model::Order(n)` and read `n.get()`.
+    Order(EvenOrder),
     /// Infinite series: the exact Bloch symbol of the lattice.
     Isc,
 }
@@ -61,9 +63,91 @@ pub enum Model {
 /// The highest Taylor order accepted.
 pub const MAX_ORDER: u32 = 400;
 
+/// A Taylor order N that is even and at most [`MAX_ORDER`]; only the checked constructors
+/// make one, so every [`Model::Order`] is valid. Its field is private:
+///
+/// ```compile_fail
+/// use continuumnize_spec::ir::{EvenOrder, Model};
+/// let bad = Model::Order(EvenOrder(3));
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct EvenOrder(u32);
+
+impl EvenOrder {
+    /// `n` if it is even and ≤ [`MAX_ORDER`].
+    pub fn new(n: u32) -> Result<EvenOrder, ModelError> {
+        if n % 2 == 0 && n <= MAX_ORDER {
+            Ok(EvenOrder(n))
+        } else {
+            Err(ModelError(format!("order:{n}")))
+        }
+    }
+
+    /// `n`, panicking unless it is even and ≤ [`MAX_ORDER`]; in a `const` the check runs at
+    /// compile time.
+    pub const fn new_const(n: u32) -> EvenOrder {
+        assert!(
+            n % 2 == 0 && n <= MAX_ORDER,
+            "a Taylor order must be even and at most 400"
+        );
+        EvenOrder(n)
+    }
+
+    /// The order N.
+    pub const fn get(self) -> u32 {
+        self.0
+    }
+}
+
+impl fmt::Display for EvenOrder {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.0)
+    }
+}
+
+impl PartialEq<u32> for EvenOrder {
+    fn eq(&self, other: &u32) -> bool {
+        self.0 == *other
+    }
+}
+
 impl Model {
-    /// Second-order continuumnization.
-    pub const SOC: Model = Model::Order(2);
+    /// Second-order continuumnization (order 2).
+    pub const SOC: Model = Model::Order(EvenOrder(2));
+
+    /// Taylor order `n`: an error unless `n` is even and ≤ [`MAX_ORDER`]. Order 2 is
+    /// [`Model::SOC`].
+    ///
+    /// ```
+    /// use continuumnize_spec::ir::Model;
+    /// assert_eq!(Model::order(8).unwrap().to_string(), "order:8");
+    /// assert_eq!(Model::order(2).unwrap(), Model::SOC);
+    /// assert!(Model::order(3).is_err());
+    /// assert!(Model::order(402).is_err());
+    /// ```
+    pub fn order(n: u32) -> Result<Model, ModelError> {
+        EvenOrder::new(n).map(Model::Order)
+    }
+
+    /// Taylor order `n` for constants: panics unless `n` is even and ≤ [`MAX_ORDER`] (in a
+    /// `const` that is a compile error).
+    ///
+    /// ```
+    /// use continuumnize_spec::ir::Model;
+    /// const MODELS: [Model; 2] = [Model::order_const(4), Model::order_const(8)];
+    /// assert_eq!(MODELS[1], Model::order(8).unwrap());
+    /// ```
+    pub const fn order_const(n: u32) -> Model {
+        Model::Order(EvenOrder::new_const(n))
+    }
+
+    /// The Taylor order of an order-N model (SOC: 2), `None` for OC and ISC.
+    pub fn taylor_order(self) -> Option<u32> {
+        match self {
+            Model::Order(n) => Some(n.get()),
+            _ => None,
+        }
+    }
 
     /// Whether the model is positive semi-definite by construction (ISC and OC: sums of
     /// squares per contact).
@@ -77,7 +161,7 @@ impl Model {
     pub fn truncation(self, weight: Weight) -> Truncation {
         match (self, weight) {
             (Model::Isc, _) => Truncation::Exact,
-            (Model::Order(n), _) => Truncation::Degree(n),
+            (Model::Order(n), _) => Truncation::Degree(n.get()),
             (Model::Oc, Weight::Bar) => Truncation::Degree(0),
             (Model::Oc, _) => Truncation::Degree(2),
         }
@@ -88,7 +172,7 @@ impl fmt::Display for Model {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Model::Oc => write!(f, "oc"),
-            Model::Order(2) => write!(f, "soc"),
+            Model::Order(n) if n.get() == 2 => write!(f, "soc"),
             Model::Order(n) => write!(f, "order:{n}"),
             Model::Isc => write!(f, "isc"),
         }
@@ -108,14 +192,11 @@ impl FromStr for Model {
             "isc" => Ok(Model::Isc),
             "soc" => Ok(Model::SOC),
             "oc" => Ok(Model::Oc),
-            _ => {
-                let n = t
-                    .strip_prefix("order:")
-                    .and_then(|n| n.parse::<u32>().ok())
-                    .filter(|n| n % 2 == 0 && *n <= MAX_ORDER)
-                    .ok_or_else(|| ModelError(s.to_string()))?;
-                Ok(Model::Order(n))
-            }
+            _ => t
+                .strip_prefix("order:")
+                .and_then(|n| n.parse::<u32>().ok())
+                .and_then(|n| Model::order(n).ok())
+                .ok_or_else(|| ModelError(s.to_string())),
         }
     }
 }
@@ -431,7 +512,7 @@ impl Ir {
         let matrix = entries(None);
         let gradient = [entries(Some(0)), entries(Some(1)), entries(Some(2))];
         let mut models = vec![Model::Isc, Model::Oc];
-        models.extend(desc.orders.iter().map(|&n| Model::Order(n)));
+        models.extend(desc.orders.iter().filter_map(|&n| Model::order(n).ok()));
         Ir {
             dim: desc.dim,
             dofs,
@@ -452,6 +533,24 @@ impl Ir {
 mod tests {
     use super::*;
     use crate::algebra::rational_to_f64;
+
+    #[test]
+    fn orders_are_checked_when_built() {
+        for n in [0, 2, 4, 200, MAX_ORDER] {
+            let m = Model::order(n).unwrap();
+            assert_eq!(m.taylor_order(), Some(n));
+            assert_eq!(m.to_string().parse::<Model>().unwrap(), m);
+        }
+        for n in [1, 3, 401, MAX_ORDER + 2, u32::MAX] {
+            let e = Model::order(n).unwrap_err();
+            assert!(e.to_string().contains(&format!("order:{n}")), "{e}");
+        }
+        assert_eq!(Model::order(2).unwrap(), Model::SOC);
+        assert_eq!(Model::order_const(8), Model::order(8).unwrap());
+        assert!(std::panic::catch_unwind(|| Model::order_const(7)).is_err());
+        assert_eq!("order:3".parse::<Model>().unwrap_err().0, "order:3");
+        assert_eq!(Model::Isc.taylor_order(), None);
+    }
 
     #[test]
     fn taylor_coefficients_are_those_of_the_phases() {

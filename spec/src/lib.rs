@@ -12,7 +12,7 @@ pub mod validate;
 pub use algebra::{Atom, Poly, Scalar};
 pub use expand::{SymbolicBlocks, Tensor, TensorFormula};
 pub use expr::{Expr, ExprError};
-pub use ir::{Ir, Model, ModelError, dof_map};
+pub use ir::{EvenOrder, Ir, Model, ModelError, dof_map};
 pub use model::{
     Contact, Description, Dim, FieldName, Param, Place, RawContact, RawDescription, Violation,
     Violations,

@@ -4,7 +4,7 @@
 
 use continuumnize::nalgebra::{DMatrix, Matrix3, Vector3};
 use continuumnize::packings::{MultiLeafWall, RunningBond, StackBond};
-use continuumnize::{Discrete, Dispersion, Material, Model, Packing, dof_map};
+use continuumnize::{Direction, Discrete, Dispersion, Material, Model, Packing, dof_map};
 
 /// Integer lattice coordinates of each contact's neighbour (2r) in a basis of 2r vectors.
 fn lattice(d: &Discrete) -> (Vec<Vector3<f64>>, Vec<Vec<i64>>) {
@@ -141,7 +141,9 @@ fn compare_model(p: &dyn Packing, n: usize, model: Model) -> f64 {
             let mm = DMatrix::from_fn(nd, nd, |i, j| r[(i, j)] * s[i] * s[j]);
             mm.symmetric_eigen().eigenvalues.iter().copied().collect()
         } else {
-            solver.omega2(model, theta, norm).unwrap()
+            solver
+                .omega2(model, Direction::radians(theta), norm)
+                .unwrap()
         };
         isc.extend(w2);
     }

@@ -4,7 +4,9 @@
 
 use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall};
 use continuumnize::velocities::{long_waves, spin_frequency};
-use continuumnize::{Dispersion, Label, Material, Model, Packing, Params, Status, packing_file};
+use continuumnize::{
+    Direction, Dispersion, Label, Material, Model, Packing, Params, Status, packing_file,
+};
 use proptest::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
@@ -13,8 +15,8 @@ const MODELS: [Model; 5] = [
     Model::Isc,
     Model::Oc,
     Model::SOC,
-    Model::Order(8),
-    Model::Order(40),
+    Model::order_const(8),
+    Model::order_const(40),
 ];
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -49,7 +51,7 @@ fn check_long_wave_limit(p: &dyn Packing, params: &Params, m: &Material, tol: f6
         for xia in [1e-12, 1e-10, 1e-8, 1e-6] {
             let xi = xia / a;
             for model in MODELS {
-                let pt = solver.solve(model, theta, xi).unwrap();
+                let pt = solver.solve(model, Direction::radians(theta), xi).unwrap();
                 let mut acoustic: Vec<f64> =
                     pt.branches.iter().map(|b| b.omega2 / (xi * xi)).collect();
                 acoustic.sort_by(f64::total_cmp);
@@ -105,7 +107,7 @@ fn xi_zero_gives_exact_zeros_and_the_spin() {
     ] {
         let solver = Dispersion::new(p, &p.default_params(), &Material::PAPER).unwrap();
         for model in MODELS {
-            let pt = solver.solve(model, 0.4, 0.0).unwrap();
+            let pt = solver.solve(model, Direction::radians(0.4), 0.0).unwrap();
             let zeros = pt.branches.iter().filter(|b| b.omega2 == 0.0).count();
             assert_eq!(
                 zeros,
@@ -141,7 +143,9 @@ fn exact_p_branch_at_extreme_ratios() {
                 for (theta, a) in [(0.0, a1), (FRAC_PI_2, a2)] {
                     for xia in [1e-8, 1e-3, 0.5, 1.5, FRAC_PI_2] {
                         let xi = xia / a;
-                        let pt = solver.solve(Model::Isc, theta, xi).unwrap();
+                        let pt = solver
+                            .solve(Model::Isc, Direction::radians(theta), xi)
+                            .unwrap();
                         let exact = running_p_exact(a1, a2, &m, theta, xi);
                         let p = pt
                             .branches
@@ -168,7 +172,7 @@ fn exact_p_branch_at_extreme_ratios() {
                     let d = solver.discrete().clone();
                     let cs = long_waves(&d, 0.0).unwrap()[0].velocity;
                     let xi = 1e-9 / a1.max(a2);
-                    let w = solver.solve(Model::Isc, 0.0, xi).unwrap();
+                    let w = solver.solve(Model::Isc, Direction::X, xi).unwrap();
                     let s = w
                         .branches
                         .iter()
@@ -196,12 +200,12 @@ fn isc_is_periodic_in_the_reciprocal_lattice_and_finite_beyond_the_zone() {
     let g = [(PI / a1, -PI / (2.0 * a2)), (0.0, PI / a2)];
     for &(x, y) in &[(3.0, 1.0), (10.0, -20.0), (40.0, 55.0)] {
         let base = solver
-            .omega2(Model::Isc, f64::atan2(y, x), f64::hypot(x, y))
+            .omega2(Model::Isc, Direction::of_vector(x, y), f64::hypot(x, y))
             .unwrap();
         for (gx, gy) in g {
             let (x2, y2) = (x + gx, y + gy);
             let shifted = solver
-                .omega2(Model::Isc, f64::atan2(y2, x2), f64::hypot(x2, y2))
+                .omega2(Model::Isc, Direction::of_vector(x2, y2), f64::hypot(x2, y2))
                 .unwrap();
             for (a, b) in base.iter().zip(&shifted) {
                 assert!(
@@ -213,9 +217,11 @@ fn isc_is_periodic_in_the_reciprocal_lattice_and_finite_beyond_the_zone() {
     }
     // Far beyond the zone: ISC stays bounded; a high order is reported, finite or as an error.
     for xia in [5.0, 50.0, 500.0] {
-        let w = solver.omega2(Model::Isc, 0.2, xia / a1).unwrap();
+        let w = solver
+            .omega2(Model::Isc, Direction::radians(0.2), xia / a1)
+            .unwrap();
         assert!(w.iter().all(|v| v.is_finite() && *v >= 0.0));
-        match solver.solve(Model::Order(200), 0.2, xia / a1) {
+        match solver.solve(Model::order_const(200), Direction::radians(0.2), xia / a1) {
             Ok(pt) => assert!(pt.branches.iter().all(|b| b.omega2.is_finite())),
             Err(e) => assert!(e.to_string().contains("not finite"), "{e}"),
         }
@@ -229,9 +235,13 @@ fn order_n_converges_to_isc() {
     let solver = Dispersion::new(&RunningBond, &params, &Material::PAPER).unwrap();
     for (theta, a) in [(0.0, 0.03), (FRAC_PI_2, 0.015), (0.7, 0.03)] {
         let xi = 1.5 / a;
-        let isc = solver.omega2(Model::Isc, theta, xi).unwrap();
+        let isc = solver
+            .omega2(Model::Isc, Direction::radians(theta), xi)
+            .unwrap();
         let err = |n: u32| -> f64 {
-            let w = solver.omega2(Model::Order(n), theta, xi).unwrap();
+            let w = solver
+                .omega2(Model::order(n).unwrap(), Direction::radians(theta), xi)
+                .unwrap();
             w.iter()
                 .zip(&isc)
                 .map(|(a, b)| rel(*a, *b))
@@ -257,7 +267,7 @@ fn soc_loses_positive_definiteness_and_says_so() {
     )
     .unwrap();
     let xis: Vec<f64> = (1..=300).map(|i| i as f64 * 0.005 / 0.03).collect();
-    let pts = solver.sweep(Model::SOC, 0.0, &xis).unwrap();
+    let pts = solver.sweep(Model::SOC, Direction::X, &xis).unwrap();
     let first = pts
         .iter()
         .find(|p| p.branches.iter().any(|b| b.status == Status::Unstable))
@@ -279,7 +289,7 @@ fn soc_loses_positive_definiteness_and_says_so() {
     }
     // ISC and OC never do.
     for model in [Model::Isc, Model::Oc] {
-        for p in solver.sweep(model, 0.0, &xis).unwrap() {
+        for p in solver.sweep(model, Direction::X, &xis).unwrap() {
             assert!(p.branches.iter().all(|b| b.status == Status::Stable));
         }
     }
@@ -287,7 +297,7 @@ fn soc_loses_positive_definiteness_and_says_so() {
 
 /// The label sequence of each tracked branch along a sweep.
 fn labels(solver: &Dispersion, model: Model, theta: f64, xis: &[f64]) -> Vec<Vec<Label>> {
-    let pts = solver.sweep(model, theta, xis).unwrap();
+    let pts = solver.sweep(model, Direction::radians(theta), xis).unwrap();
     let n = pts[0].branches.len();
     (0..n)
         .map(|i| pts.iter().map(|p| p.branches[i].label).collect())
@@ -312,11 +322,11 @@ fn branches_are_tracked_through_crossings() {
     let p_near = near.iter().find(|b| b[0] == Label::P).unwrap();
     assert!(p_near.iter().all(|l| *l == Label::P), "{p_near:?}");
     // Tracking returns the same branch set as sorting, only permuted.
-    let pts = solver.sweep(Model::Isc, 0.0, &xis).unwrap();
+    let pts = solver.sweep(Model::Isc, Direction::X, &xis).unwrap();
     for (p, &xi) in pts.iter().zip(&xis) {
         let mut a: Vec<f64> = p.branches.iter().map(|b| b.omega2).collect();
         a.sort_by(f64::total_cmp);
-        assert_eq!(a, solver.omega2(Model::Isc, 0.0, xi).unwrap());
+        assert_eq!(a, solver.omega2(Model::Isc, Direction::X, xi).unwrap());
     }
 }
 
@@ -370,13 +380,13 @@ proptest! {
         let params = running(0.03, 0.03 * gamma);
         let solver = Dispersion::new(&RunningBond, &params, &m).unwrap();
         let xi = xia / 0.03;
-        for model in [Model::Isc, Model::Oc, Model::SOC, Model::Order(6)] {
+        for model in [Model::Isc, Model::Oc, Model::SOC, Model::order_const(6)] {
             let a = solver.assemble2(model, &(continuumnize::velocities::direction(theta) * xi), false).unwrap().r;
             // R (hence H = P R Pᴴ) is symmetric (Hermitian) exactly.
             prop_assert_eq!(a, a.transpose());
-            let w = solver.omega2(model, theta, xi).unwrap();
+            let w = solver.omega2(model, Direction::radians(theta), xi).unwrap();
             // ω(ξ) = ω(−ξ).
-            let back = solver.omega2(model, theta + PI, xi).unwrap();
+            let back = solver.omega2(model, Direction::radians(theta + PI), xi).unwrap();
             for (x, y) in w.iter().zip(&back) {
                 prop_assert!((x - y).abs() <= 1e-10 * w[2].abs().max(1.0), "{} vs {}", x, y);
             }
@@ -387,11 +397,11 @@ proptest! {
         }
         // Scaling every length by λ (joints too, so k, h per unit area scale by 1/λ) scales ω by
         // 1/λ at fixed ξa; lengths alone (k, h fixed) scale ω² by 1/λ.
-        let w = solver.omega2(Model::Isc, theta, xi).unwrap();
+        let w = solver.omega2(Model::Isc, Direction::radians(theta), xi).unwrap();
         let joints = Material { rho: m.rho, k: m.k / lambda, h: m.h / lambda };
         for (mat, power) in [(joints, 2.0), (m, 1.0)] {
             let scaled = Dispersion::new(&RunningBond, &params.scaled(lambda), &mat).unwrap();
-            let ws = scaled.omega2(Model::Isc, theta, xi / lambda).unwrap();
+            let ws = scaled.omega2(Model::Isc, Direction::radians(theta), xi / lambda).unwrap();
             for (x, y) in w.iter().zip(&ws) {
                 prop_assert!((y * lambda.powf(power) - x).abs() <= 1e-10 * w[2], "{} vs {}", y * lambda.powf(power), x);
             }
@@ -400,8 +410,8 @@ proptest! {
         let rotated = rotated_running_bond(phi);
         let base = Dispersion::new(&RunningBond, &RunningBond.default_params(), &Material::PAPER).unwrap();
         let turned = Dispersion::new(&rotated, &rotated.default_params(), &Material::PAPER).unwrap();
-        let w0 = base.omega2(Model::Isc, theta, xi).unwrap();
-        let w1 = turned.omega2(Model::Isc, theta + phi, xi).unwrap();
+        let w0 = base.omega2(Model::Isc, Direction::radians(theta), xi).unwrap();
+        let w1 = turned.omega2(Model::Isc, Direction::radians(theta + phi), xi).unwrap();
         for (x, y) in w0.iter().zip(&w1) {
             prop_assert!((x - y).abs() <= 1e-9 * w0[2], "{} vs {}", x, y);
         }

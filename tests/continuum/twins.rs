@@ -101,7 +101,7 @@ fn matrices_agree(
             .unwrap()
             .orders()
             .iter()
-            .map(|&n| Model::Order(n)),
+            .map(|&n| Model::order(n).unwrap()),
     );
     for model in models {
         let (a, b) = match gen_.description().dim {

@@ -9,7 +9,7 @@ use continuumnize::rbsm::kernel::{forces, potential_energy};
 use continuumnize::rbsm::lattice::{Boundary, EdgeKind, Extent, Lattice, Target};
 use continuumnize::rbsm::limits::Limits;
 use continuumnize::rbsm::reference::{dense_stiffness, stiffness_csr};
-use continuumnize::{Dispersion, Material, Model, Packing};
+use continuumnize::{Direction, Dispersion, Material, Model, Packing};
 
 fn lattice(p: &dyn Packing, extent: Extent) -> Lattice {
     let params = p.default_params();
@@ -213,8 +213,12 @@ fn periodic_spectrum_matches_isc(p: &dyn Packing, n1: usize, n2: usize) {
                 s1 * rec[0][1] + s2 * rec[1][1],
             ];
             isc.extend(
-                disp.omega2(Model::Isc, xi[1].atan2(xi[0]), xi[0].hypot(xi[1]))
-                    .unwrap(),
+                disp.omega2(
+                    Model::Isc,
+                    Direction::of_vector(xi[0], xi[1]),
+                    xi[0].hypot(xi[1]),
+                )
+                .unwrap(),
             );
         }
     }
@@ -260,7 +264,11 @@ fn the_stability_limit_is_the_isc_maximum() {
                 s1 * rec[0][1] + s2 * rec[1][1],
             ];
             let w = disp
-                .omega2(Model::Isc, xi[1].atan2(xi[0]), xi[0].hypot(xi[1]))
+                .omega2(
+                    Model::Isc,
+                    Direction::of_vector(xi[0], xi[1]),
+                    xi[0].hypot(xi[1]),
+                )
                 .unwrap();
             best = best.max(w.iter().copied().fold(0.0, f64::max));
         }

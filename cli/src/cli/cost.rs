@@ -8,7 +8,7 @@ use continuumnize::formats::output::{CsvRows, write_atomic};
 use continuumnize::report::figures::{self, CostPoint};
 use continuumnize::validity;
 use continuumnize::velocities::long_waves;
-use continuumnize::{AssemblyPath, Dispersion, Model};
+use continuumnize::{AssemblyPath, Direction, Dispersion, Model};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -35,14 +35,14 @@ pub struct Args {
 pub const MODELS: [Model; 11] = [
     Model::Oc,
     Model::SOC,
-    Model::Order(4),
-    Model::Order(6),
-    Model::Order(8),
-    Model::Order(12),
-    Model::Order(16),
-    Model::Order(24),
-    Model::Order(32),
-    Model::Order(64),
+    Model::order_const(4),
+    Model::order_const(6),
+    Model::order_const(8),
+    Model::order_const(12),
+    Model::order_const(16),
+    Model::order_const(24),
+    Model::order_const(32),
+    Model::order_const(64),
     Model::Isc,
 ];
 
@@ -127,7 +127,9 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
     for &t in thetas {
         let len = super::dispersion::length_for(r, t, None)?.1;
         let xis: Vec<f64> = grid.iter().map(|x| x / len).collect();
-        let isc = fast.sweep(Model::Isc, t.to_radians(), &xis).map_err(e)?;
+        let isc = fast
+            .sweep(Model::Isc, Direction::degrees(t), &xis)
+            .map_err(e)?;
         rays.push((t, len, xis, isc));
     }
     let mut rows = Vec::new();
@@ -135,7 +137,7 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
         let has_fast = match (model, &specialised) {
             (_, None) => false,
             (Model::Isc | Model::Oc, Some(_)) => true,
-            (Model::Order(n), Some(o)) => o.contains(&n),
+            (Model::Order(n), Some(o)) => o.contains(&n.get()),
         };
         let mut paths = vec![("generic", &slow)];
         if has_fast {
@@ -143,7 +145,7 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
         }
         let (mut e05, mut e15) = (0.0f64, 0.0f64);
         for (t, len, xis, isc) in &rays {
-            let pts = slow.sweep(model, t.to_radians(), xis).map_err(e)?;
+            let pts = slow.sweep(model, Direction::degrees(*t), xis).map_err(e)?;
             e05 = e05.max(validity::max_deviation(&pts, isc, *len, 0.5));
             e15 = e15.max(validity::max_deviation(&pts, isc, *len, 1.5));
         }
@@ -152,7 +154,7 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
             let (med, lo, hi) = time_per_point(rounds, n, || {
                 for (t, _, xis, _) in &rays {
                     for &xi in xis {
-                        std::hint::black_box(solver.solve(model, t.to_radians(), xi).ok());
+                        std::hint::black_box(solver.solve(model, Direction::degrees(*t), xi).ok());
                     }
                 }
             });

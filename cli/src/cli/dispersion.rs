@@ -8,7 +8,7 @@ use continuumnize::report::figures::{self, DispersionRay};
 use continuumnize::report::plot;
 use continuumnize::validity;
 use continuumnize::velocities::long_waves;
-use continuumnize::{Dispersion, Model, Point};
+use continuumnize::{Direction, Dispersion, Model, Point};
 use std::path::{Path, PathBuf};
 
 /// Options of `dispersion`.
@@ -176,7 +176,7 @@ pub fn sweep(
         };
         for &model in models {
             let points = solver
-                .sweep(model, theta_deg.to_radians(), &xis)
+                .sweep(model, Direction::degrees(theta_deg), &xis)
                 .map_err(|e| InputError::one(format!("{model} at θ = {theta_deg}°: {e}")))?;
             rays.push(Ray {
                 model,
@@ -374,8 +374,8 @@ pub fn report_section(r: &Resolved, out: &Path) -> Result<Section, InputError> {
     let models = [
         Model::Oc,
         Model::SOC,
-        Model::Order(4),
-        Model::Order(8),
+        Model::order_const(4),
+        Model::order_const(8),
         Model::Isc,
     ];
     let xia: Vec<f64> = (0..=300).map(|i| 1.5 * i as f64 / 300.0).collect();
@@ -513,7 +513,7 @@ mod tests {
             "0:1:5",
         ])
         .unwrap();
-        assert_eq!(a.model, [Model::Oc, Model::Order(4)]);
+        assert_eq!(a.model, [Model::Oc, Model::order_const(4)]);
         assert_eq!(a.theta, [0.0, 90.0]);
         let xia = expand(a.xia.as_deref().unwrap(), "--xia").unwrap();
         assert_eq!(xia, [0.0, 0.25, 0.5, 0.75, 1.0]);

@@ -86,7 +86,11 @@ fn synthetic(l: Layout, noise: f64, seed: u64) -> Strip {
         .take_while(|x| *x <= xi_top)
         .collect();
     let points = solver
-        .sweep(Model::Isc, l.direction.theta(), &xis)
+        .sweep(
+            Model::Isc,
+            continuumnize::Direction::radians(l.direction.theta()),
+            &xis,
+        )
         .expect("sweep");
     let mut rng = Rng::new(seed);
     // waves: (ξ signed, ω, complex mode per component × amplitude with phase)

@@ -112,6 +112,10 @@ pub struct Plan {
     /// The damping ratios to run (one run each; `[0.0]` without dampers). A run takes its ζ
     /// from [`super::run::RunOptions::zeta`], not from here.
     pub zetas: Vec<f64>,
+    /// Whether this is a damping study: the scene has a `[damping]` table or ζ values were
+    /// given (`--zeta`), even a single one or 0. Without it `zetas` is `[0.0]` and there is
+    /// nothing to compare.
+    pub damped: bool,
     /// Energy cadence, steps.
     pub energy_every: Option<usize>,
     /// Snapshots.
@@ -467,6 +471,7 @@ pub fn plan(
     };
     let dir = file.parent().unwrap_or(Path::new(".")).to_path_buf();
     let mut p: Vec<Problem> = Vec::new();
+    let damped = zetas.is_some() || scene.damping.is_some();
     let values = check_values(&scene, zetas.as_deref(), &mut p);
     let Model {
         packing,
@@ -506,6 +511,7 @@ pub fn plan(
         sources,
         loads,
         zetas: values.zetas,
+        damped,
         snapshots,
         probes,
         strips,

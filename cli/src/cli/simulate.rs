@@ -1,8 +1,13 @@
 //! `continuumnize simulate SCENE.toml [--out DIR] [--zeta LIST]`: runs an RBSM scene and writes
 //! summary.json, energy.csv, probes, strips, snapshots and fronts into DIR (default
-//! `out/simulate/<scene name>`; with several ζ, one subfolder `zeta-<ζ>` each, and the sweep's
-//! energy-vs-zeta, acceleration-A and damping files beside them, see
-//! [`continuumnize::report::studies::zeta_sweep`]; with one ζ, damping.csv/.md in DIR).
+//! `out/simulate/<scene name>`). A damping study — a scene with a `[damping]` table, or
+//! `--zeta` with one value or several — runs once per ζ into `DIR/zeta-<ζ>/` and writes the
+//! sweep's energy-vs-zeta, acceleration-A and damping files beside them (see
+//! [`continuumnize::report::studies::zeta_sweep`]); a scene without dampers writes no damping
+//! files.
+//!
+//! DIR keeps a list of the files the run wrote ([`Manifest`]); the next run into DIR removes
+//! exactly those first, and says so, so two runs never mix.
 //!
 //! The simulator writes nothing itself: each run is observed by the report's recorders
 //! ([`RunFiles`]) for the files, a [`Collector`] for the sweep's energy and probes, and a
@@ -14,6 +19,7 @@ use continuumnize::rbsm::observe::OnProgress;
 use continuumnize::rbsm::run::{Progress, RunOptions, RunResult, run_observed};
 use continuumnize::rbsm::{Collector, Plan, check};
 use continuumnize::report::recorders::RunFiles;
+use continuumnize::report::recorders::manifest::{MANIFEST, Manifest};
 use continuumnize::report::studies::zeta_sweep as sweep;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -55,6 +61,9 @@ fn bar(steps: usize) -> ProgressBar {
 }
 
 fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<RunResult, InputError> {
+    if plan.damped {
+        println!("ζ = {zeta}:");
+    }
     let pb = (!quiet).then(|| bar(plan.steps));
     let mut warned = false;
     let mut progress = |p: &Progress| {
@@ -89,31 +98,18 @@ fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<RunResult,
         pb.finish_and_clear();
     }
     let r = collector.into_result(result.map_err(|e| InputError::one(e.to_string()))?);
-    if plan.zetas.len() > 1 {
-        println!("ζ = {zeta}:");
-    }
     print!("{}", r.summary.text());
     println!("wrote {}", dir.display());
     Ok(r)
 }
 
-/// The damping table (and, for several ζ, the sweep's figures) in `dir`.
+/// The damping table and the sweep's figures in `dir`.
 fn write_sweep(plan: &Plan, runs: &[(f64, &RunResult)], dir: &Path) -> Result<(), InputError> {
     let skip = sweep::SKIP_FRACTION * plan.steps as f64 * plan.dt;
     let fail = |e: String| InputError::one(e);
     let mode = sweep::fundamental_mode(plan);
-    let rows = if runs.len() > 1 {
-        sweep::write_sweep(dir, runs, skip, mode.as_ref()).map_err(|e| fail(e.to_string()))?
-    } else {
-        let rows: Vec<_> = runs
-            .iter()
-            .map(|(z, r)| sweep::analyse(*z, r, skip, mode.as_ref()))
-            .collect();
-        let s = &runs[0].1.summary;
-        sweep::write_damping(dir, &rows, s.title.as_deref(), s.duration)
-            .map_err(|e| fail(e.to_string()))?;
-        rows
-    };
+    let rows =
+        sweep::write_sweep(dir, runs, skip, mode.as_ref()).map_err(|e| fail(e.to_string()))?;
     if let Some(m) = &mode {
         println!(
             "lowest mode of the lattice: f₁ = {:.3} Hz, modal damping ζ₁ = {:.5} ζ",
@@ -155,20 +151,35 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/simulate").join(stem));
-    let results = if plan.zetas.len() == 1 {
-        vec![run_one(&plan, plan.zetas[0], &out, args.quiet)?]
-    } else {
-        let mut v = Vec::new();
-        for &z in &plan.zetas {
-            v.push(run_one(
-                &plan,
-                z,
-                &out.join(format!("zeta-{z}")),
-                args.quiet,
-            )?);
-        }
-        v
-    };
+    let manifest =
+        Manifest::begin(&out).map_err(|e| InputError::one(format!("{}: {e}", out.display())))?;
+    if manifest.removed > 0 {
+        println!(
+            "replacing the previous run in {}: removed the {} files it wrote (listed in {MANIFEST})",
+            out.display(),
+            manifest.removed
+        );
+    }
+    let result = run_all(&plan, &out, args.quiet);
+    // The list of what was written, also when a run failed half-way.
+    let listed = manifest
+        .finish()
+        .map_err(|e| InputError::one(e.to_string()));
+    result?;
+    listed?;
+    Ok(())
+}
+
+/// One run, or one per ζ of a damping study and the sweep's files.
+fn run_all(plan: &Plan, out: &Path, quiet: bool) -> Result<(), InputError> {
+    if !plan.damped {
+        run_one(plan, plan.zetas[0], out, quiet)?;
+        return Ok(());
+    }
+    let mut results = Vec::new();
+    for &z in &plan.zetas {
+        results.push(run_one(plan, z, &out.join(format!("zeta-{z}")), quiet)?);
+    }
     let runs: Vec<(f64, &RunResult)> = plan.zetas.iter().copied().zip(&results).collect();
-    write_sweep(&plan, &runs, &out)
+    write_sweep(plan, &runs, out)
 }

@@ -237,3 +237,102 @@ fn the_schema_is_read_from_the_serde_types() {
         "in the order of the file"
     );
 }
+
+/// Runs `simulate` on the scene at `file` into `out` and returns its stdout (it must succeed).
+fn simulate_ok(file: &Path, out: &Path, extra: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_continuumnize"))
+        .arg("simulate")
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .args(extra)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{extra:?}: {stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    stdout
+}
+
+#[test]
+fn damping_output_only_for_dampers_and_a_rerun_replaces_the_previous_run() {
+    let guard = temp_dir("rerun");
+    let file = guard.path().join("scene.toml");
+    std::fs::write(&file, GOOD).unwrap();
+    let out = guard.path().join("out");
+    let manifest = out.join("written-files.txt");
+
+    // A sweep of two ζ: one folder each, the sweep's files beside them, all listed.
+    let first = simulate_ok(&file, &out, &["--zeta", "0,0.1"]);
+    assert!(!first.contains("replacing"), "{first}");
+    for f in [
+        "zeta-0/summary.json",
+        "zeta-0.1/energy.csv",
+        "damping.md",
+        "energy-vs-zeta.csv",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let listed = std::fs::read_to_string(&manifest).unwrap();
+    assert!(
+        listed.contains("zeta-0.1/energy.csv\n") && listed.contains("damping.md\n"),
+        "{listed}"
+    );
+    // The damped run names its energy loss for what it is.
+    assert!(
+        first.contains("energy change after the sources") && first.contains("dissipated"),
+        "{first}"
+    );
+    // A file of the user's own is never touched.
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+
+    // The wave scene without dampers: no damping study, and nothing left of the sweep.
+    let second = simulate_ok(&file, &out, &[]);
+    assert!(second.contains("replacing the previous run"), "{second}");
+    assert!(
+        !second.contains("damping") && !second.contains("ζ ="),
+        "{second}"
+    );
+    assert!(
+        second.contains("energy drift after the sources"),
+        "{second}"
+    );
+    for f in [
+        "zeta-0",
+        "zeta-0.1",
+        "damping.md",
+        "damping.csv",
+        "energy-vs-zeta.csv",
+        "acceleration-A.csv",
+    ] {
+        assert!(!out.join(f).exists(), "{f} left from the previous run");
+    }
+    assert!(out.join("summary.json").is_file() && out.join("probe-A.csv").is_file());
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+
+    // A single --zeta is a sweep of one, as the README says.
+    let third = simulate_ok(&file, &out, &["--zeta", "0.05"]);
+    assert!(third.contains("replacing the previous run"), "{third}");
+    for f in [
+        "zeta-0.05/summary.json",
+        "damping.md",
+        "damping.csv",
+        "energy-vs-zeta.csv",
+        "energy-vs-zeta.png",
+        "acceleration-A-zeta-0.05.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    assert!(
+        !out.join("summary.json").exists(),
+        "the unsampled run's summary is stale"
+    );
+    assert!(out.join("notes.txt").is_file());
+}

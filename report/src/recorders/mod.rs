@@ -5,6 +5,7 @@
 //! `continuumnize simulate` writes them.
 
 pub mod energy;
+pub mod manifest;
 pub mod probes;
 pub mod profiles;
 pub mod snapshot;

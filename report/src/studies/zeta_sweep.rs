@@ -14,8 +14,9 @@
 //!   the ζ nearest 0.05 alone (Fig. 13); `acceleration-A-zeta-<ζ>.png`: each ζ, on the same
 //!   scale (the plots draw the minimum and maximum of each of 2000 time bins; the CSV has every
 //!   sample).
-//! - `damping.csv` and `damping.md`: one row per ζ (see [`ZetaRow`]). With a single ζ only these
-//!   two are written, into that run's directory.
+//! - `damping.csv` and `damping.md`: one row per ζ (see [`ZetaRow`]). A single ζ is a sweep of
+//!   one: its run in `zeta-<ζ>/` and these files beside it. `continuumnize simulate` writes
+//!   none of them for a scene without dampers.
 //!
 //! # Method
 //! The damping ratio is that of the fundamental mode, from [`continuumnize_analysis::damping::estimate`] on `u1`

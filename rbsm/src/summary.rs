@@ -88,10 +88,27 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// The energy line of [`Summary::text`]: without dampers the relative change of the energy
+    /// after the sources is the integrator's drift; with dampers it is mostly the energy they
+    /// dissipated, and is named so (the `energy_drift` key is the same number either way).
+    pub fn energy_line(&self) -> String {
+        if self.zeta > 0.0 {
+            format!(
+                "energy change after the sources: {:.3e} (T + U), {:.3e} (modified energy): with dampers (ζ = {}) this is mostly the energy they dissipated, not integration drift\n",
+                self.energy_drift, self.modified_energy_drift, self.zeta
+            )
+        } else {
+            format!(
+                "energy drift after the sources: {:.3e} (T + U), {:.3e} (modified energy)\n",
+                self.energy_drift, self.modified_energy_drift
+            )
+        }
+    }
+
     /// A few lines for the terminal.
     pub fn text(&self) -> String {
         let mut s = format!(
-            "{} blocks, {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\nenergy drift after the sources: {:.3e} (T + U), {:.3e} (modified energy)\n",
+            "{} blocks, {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\n",
             self.blocks,
             self.steps,
             self.dt,
@@ -101,9 +118,8 @@ impl Summary {
             self.block_steps_per_second,
             self.stepping_block_steps_per_second,
             self.threads,
-            self.energy_drift,
-            self.modified_energy_drift
         );
+        s += &self.energy_line();
         if let Some(st) = &self.static_solve {
             s += &format!(
                 "static solve: {} CG iterations, relative residual {:.3e}\n",

@@ -16,13 +16,15 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     #[command(flatten)]
     pub packing: PackingArgs,
-    /// Models, comma-separated: isc, soc, oc, order:N.
+    /// Models, comma-separated: isc, soc, oc, order:N (N even, 0…400; order:2 is soc and is
+    /// printed as `soc`).
     #[arg(long, default_value = "isc", value_delimiter = ',', value_parser = common::model)]
     pub model: Vec<Model>,
     /// Directions of propagation, degrees from x (comma-separated).
     #[arg(long, default_value = "0", value_delimiter = ',', value_parser = common::degrees)]
     pub theta: Vec<f64>,
-    /// Wave numbers ξ, rad/m: comma-separated values or START:STOP:COUNT.
+    /// Wave numbers ξ, rad/m: comma-separated values or START:STOP:COUNT (needed unless only
+    /// --polar is drawn).
     #[arg(long, conflicts_with = "xia", value_delimiter = ',', value_parser = list_item)]
     pub xi: Option<Vec<ListItem>>,
     /// Normalised wave numbers ξa (comma-separated or START:STOP:COUNT); a = --length.
@@ -208,7 +210,8 @@ pub struct CsvRow {
     pub omega2: f64,
     /// ω, rad/s; empty when unstable.
     pub omega: Option<f64>,
-    /// Group velocity along the ray, m/s; empty where undefined.
+    /// Group velocity along the ray, m/s; empty where undefined, and for unstable rows (ω² < 0:
+    /// no real frequency, so no group velocity).
     pub group_velocity: Option<f64>,
     /// `stable` or `unstable`.
     pub status: &'static str,
@@ -319,8 +322,16 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     }
     let r = args.packing.resolve()?;
     if xi.is_none() && xia.is_none() {
+        // The polar figure is of the long-wave velocities: it needs no wave numbers.
+        if let Some(p) = &args.polar
+            && args.plot.is_none()
+        {
+            draw_polar(p, &r)?;
+            eprintln!("wrote {}", p.display());
+            return Ok(());
+        }
         return Err(InputError::one(
-            "give --xi LIST (rad/m) or --xia LIST (normalised)",
+            "give --xi LIST (rad/m) or --xia LIST (normalised) (--polar alone needs neither)",
         ));
     }
     if xia.is_some() && args.length.is_none() {

@@ -124,6 +124,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         "directions": dirs,
         "closed_form_checks": checks,
         "max_relative_difference": worst,
+        "closed_forms_checked": checks.len(),
         "dispersion": disp.json,
     });
     let io = |e: continuumnize::formats::output::OutputError| InputError::one(e.to_string());
@@ -135,9 +136,17 @@ pub fn run(args: &Args) -> Result<(), InputError> {
             .as_bytes(),
     )
     .map_err(io)?;
-    eprintln!(
-        "wrote {}/report.md and report.json (max relative difference {worst:.2e})",
-        args.out.display()
-    );
+    if checks.is_empty() {
+        eprintln!(
+            "wrote {}/report.md and report.json (no closed forms exist for `{name}`: nothing was compared)",
+            args.out.display()
+        );
+    } else {
+        eprintln!(
+            "wrote {}/report.md and report.json ({} closed forms checked, max relative difference {worst:.2e})",
+            args.out.display(),
+            checks.len()
+        );
+    }
     Ok(())
 }

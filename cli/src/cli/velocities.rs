@@ -46,8 +46,18 @@ pub fn compute(
 /// Text form of one direction.
 pub fn text(dir: &Direction, dofs: &[&str]) -> String {
     let mut s = format!("θ = {}°\n", dir.theta_deg);
+    let fastest = dir.waves.iter().map(|w| w.velocity).fold(0.0, f64::max);
     for w in &dir.waves {
         let mode: Vec<String> = w.mode.iter().map(|v| format!("{v:.12}")).collect();
+        if flexural_without_speed(w, fastest) {
+            s += &format!(
+                "  {}: no long-wave speed: the flexural wave is dispersive (ω ∝ ξ², so ω/ξ → 0)   mode {{{}}} = {{{}}}\n",
+                w.label,
+                dofs.join(", "),
+                mode.join(", ")
+            );
+            continue;
+        }
         s += &format!(
             "  {}: {:>14.8} m/s   mode {{{}}} = {{{}}}\n",
             w.label,
@@ -57,6 +67,12 @@ pub fn text(dir: &Direction, dofs: &[&str]) -> String {
         );
     }
     s
+}
+
+/// Whether `w` is an out-of-plane (f) wave whose long-wave speed vanishes: the bending wave of
+/// a single leaf, ω ∝ ξ² (its JSON `velocity` is that 0).
+pub fn flexural_without_speed(w: &Wave, fastest: f64) -> bool {
+    w.label == continuumnize::Label::F && w.velocity.abs() <= 1e-9 * fastest
 }
 
 /// DOF names of the mode vector.

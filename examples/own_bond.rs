@@ -34,7 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{} with w = 0.0125 m:", Soldier.description().name);
     println!("spin frequency ω_spin = {:.6e} rad/s", spin_frequency(&d));
     for theta in [0.0, 45.0, 90.0] {
-        let waves = long_waves(&d, Direction::degrees(theta).as_radians())?;
+        let waves = long_waves(&d, Direction::degrees(theta))?;
         let list: Vec<String> = waves
             .iter()
             .map(|w| format!("{} {:.2} m/s", w.label, w.velocity))

@@ -31,7 +31,7 @@
 //! let params = Stack.default_params();
 //! // `checked_discrete` refuses bad parameters and materials (`discrete` does not check).
 //! let d = Stack.checked_discrete(&params, &Material::PAPER)?;
-//! let waves = long_waves(&d, Direction::degrees(0.0).as_radians())?;
+//! let waves = long_waves(&d, Direction::degrees(0.0))?;
 //! for w in &waves {
 //!     println!("{}: {:.1} m/s", w.label, w.velocity);
 //! }

@@ -521,7 +521,11 @@ pub fn plan(
 /// The long-wave p and s velocities of a 2D packing in direction θ (radians), m/s: the faster
 /// and the slower of the two in-plane long waves (0 if the rotations cannot be condensed).
 pub fn long_wave(discrete: &Discrete, theta: f64) -> (f64, f64) {
-    let w = continuumnize_runtime::velocities::long_waves(discrete, theta).unwrap_or_default();
+    let w = continuumnize_runtime::velocities::long_waves(
+        discrete,
+        continuumnize_runtime::Direction::radians(theta),
+    )
+    .unwrap_or_default();
     let v: Vec<f64> = w.iter().map(|x| x.velocity).collect();
     (
         v.last().copied().unwrap_or(0.0),

@@ -427,11 +427,11 @@ impl<'a> Dispersion<'a> {
         slots: &[usize],
         theta: f64,
     ) -> Result<(), DispersionError> {
-        let waves = long_waves(&self.discrete, theta)?;
+        let waves = long_waves(&self.discrete, Direction::radians(theta))?;
         let map = dof_map(self.discrete.dim);
         let h = 1e-5;
-        let plus = long_waves(&self.discrete, theta + h)?;
-        let minus = long_waves(&self.discrete, theta - h)?;
+        let plus = long_waves(&self.discrete, Direction::radians(theta + h))?;
+        let minus = long_waves(&self.discrete, Direction::radians(theta - h))?;
         let e = direction(theta);
         let across = Vector3::new(-e.y, e.x, 0.0);
         let m = self.discrete.mass;

@@ -168,10 +168,10 @@ fn for_subsets(n: usize, k: usize, cur: &mut Vec<usize>, f: &mut dyn FnMut(&[usi
     }
 }
 
-/// The long-wave branches in direction θ (radians), slowest first.
-pub fn long_waves(m: &Discrete, theta: f64) -> Result<Vec<Wave>, VelocityError> {
+/// The long-wave branches in direction θ, slowest first.
+pub fn long_waves(m: &Discrete, direction: crate::Direction) -> Result<Vec<Wave>, VelocityError> {
     let t = Tensors::of(m);
-    let e = direction(theta);
+    let e = direction.unit();
     let (_, beta) = acoustic_tensor(&t, m.dim, &e)?;
     let gamma = acoustic_tensor_exact(m, &e)?;
     let rho = m.mass / m.volume;

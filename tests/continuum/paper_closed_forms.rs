@@ -3,7 +3,7 @@
 
 use continuumnize::packings::{RunningBond, StackBond};
 use continuumnize::velocities::{long_waves, spin_frequency};
-use continuumnize::{Label, Material, Packing, Params};
+use continuumnize::{Direction, Label, Material, Packing, Params};
 use proptest::prelude::*;
 
 /// Closed forms of DERIVATION.md §6 for the running bond: (c_p 0°, c_p 90°, c_s, ω_spin, α).
@@ -40,7 +40,7 @@ fn check_running(packing: &dyn Packing, a1: f64, a2: f64, b: f64, m: &Material) 
     let (cp0, cp90, cs, spin, alpha) = running_closed(a1, a2, m);
     let mut worst: f64 = rel(spin_frequency(&d), spin);
     for (theta, cp) in [(0.0, cp0), (std::f64::consts::FRAC_PI_2, cp90)] {
-        let waves = long_waves(&d, theta).unwrap();
+        let waves = long_waves(&d, Direction::radians(theta)).unwrap();
         let p = waves.iter().find(|w| w.label == Label::P).unwrap();
         let s = waves.iter().find(|w| w.label == Label::S).unwrap();
         worst = worst.max(rel(p.velocity, cp)).max(rel(s.velocity, cs));
@@ -105,7 +105,7 @@ proptest! {
         let spin = (6.0 * h * (a1 + a2) / (rho * (a1 * a1 + a2 * a2))).sqrt();
         prop_assert!(rel(spin_frequency(&d), spin) <= 1e-12);
         for (theta, cp) in [(0.0, (2.0 * k * a1 / rho).sqrt()), (std::f64::consts::FRAC_PI_2, (2.0 * k * a2 / rho).sqrt())] {
-            let w = long_waves(&d, theta).unwrap();
+            let w = long_waves(&d, Direction::radians(theta)).unwrap();
             let p = w.iter().find(|w| w.label == Label::P).unwrap();
             let s = w.iter().find(|w| w.label == Label::S).unwrap();
             prop_assert!(rel(p.velocity, cp) <= 1e-12, "p {} vs {cp}", p.velocity);

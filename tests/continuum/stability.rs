@@ -47,7 +47,7 @@ fn check_long_wave_limit(p: &dyn Packing, params: &Params, m: &Material, tol: f6
     let d = solver.discrete().clone();
     let a = d.max_r();
     for theta in [0.0, 0.3, FRAC_PI_2] {
-        let waves = long_waves(&d, theta).unwrap();
+        let waves = long_waves(&d, Direction::radians(theta)).unwrap();
         for xia in [1e-12, 1e-10, 1e-8, 1e-6] {
             let xi = xia / a;
             for model in MODELS {
@@ -170,7 +170,7 @@ fn exact_p_branch_at_extreme_ratios() {
                 // that works from the matrix; we test up to a factor 1e6 (at 1e-9).
                 if 4.0 * eta * gamma * gamma >= 1e-6 {
                     let d = solver.discrete().clone();
-                    let cs = long_waves(&d, 0.0).unwrap()[0].velocity;
+                    let cs = long_waves(&d, Direction::X).unwrap()[0].velocity;
                     let xi = 1e-9 / a1.max(a2);
                     let w = solver.solve(Model::Isc, Direction::X, xi).unwrap();
                     let s = w

@@ -173,7 +173,8 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
     let d = r.packing.discrete(&r.params, &r.material);
     let (mut e05, mut e15) = (0.0f64, 0.0f64);
     for (t, len, xis, isc) in &rays {
-        let waves = long_waves(&d, t.to_radians()).map_err(|x| InputError::one(x.to_string()))?;
+        let waves =
+            long_waves(&d, Direction::degrees(*t)).map_err(|x| InputError::one(x.to_string()))?;
         for (p, &xi) in isc.iter().zip(xis) {
             if xi == 0.0 {
                 continue;
@@ -193,7 +194,7 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
     }
     let (med, lo, hi) = time_per_point(rounds, thetas.len(), || {
         for &t in thetas {
-            std::hint::black_box(long_waves(&d, t.to_radians()).ok());
+            std::hint::black_box(long_waves(&d, Direction::degrees(t)).ok());
         }
     });
     rows.push(Row {

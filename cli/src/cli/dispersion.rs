@@ -300,7 +300,8 @@ pub fn draw_polar(path: &Path, r: &Resolved) -> Result<(), InputError> {
     let mut waves = Vec::with_capacity(361);
     for i in 0..=360 {
         let t = (i as f64).to_radians();
-        let ws = long_waves(&d, t).map_err(|e| InputError::one(e.to_string()))?;
+        let ws =
+            long_waves(&d, Direction::radians(t)).map_err(|e| InputError::one(e.to_string()))?;
         waves.push(ws.iter().map(|w| (w.label, w.velocity)).collect::<Vec<_>>());
     }
     let fig = figures::polar_plot(&waves, &r.packing.description().name);

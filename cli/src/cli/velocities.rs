@@ -34,7 +34,8 @@ pub fn compute(
     let d = r.packing.discrete(&r.params, &r.material);
     let mut out = Vec::new();
     for &t in thetas {
-        let waves = long_waves(&d, t.to_radians()).map_err(|e| InputError::one(e.to_string()))?;
+        let waves = long_waves(&d, continuumnize::Direction::degrees(t))
+            .map_err(|e| InputError::one(e.to_string()))?;
         out.push(Direction {
             theta_deg: t,
             waves,

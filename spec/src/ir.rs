@@ -76,7 +76,7 @@ pub struct EvenOrder(u32);
 impl EvenOrder {
     /// `n` if it is even and ≤ [`MAX_ORDER`].
     pub fn new(n: u32) -> Result<EvenOrder, ModelError> {
-        if n % 2 == 0 && n <= MAX_ORDER {
+        if n.is_multiple_of(2) && n <= MAX_ORDER {
             Ok(EvenOrder(n))
         } else {
             Err(ModelError(format!("order:{n}")))
@@ -87,7 +87,7 @@ impl EvenOrder {
     /// compile time.
     pub const fn new_const(n: u32) -> EvenOrder {
         assert!(
-            n % 2 == 0 && n <= MAX_ORDER,
+            n.is_multiple_of(2) && n <= MAX_ORDER,
             "a Taylor order must be even and at most 400"
         );
         EvenOrder(n)

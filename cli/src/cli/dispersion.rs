@@ -8,7 +8,7 @@ use continuumnize::report::figures::{self, DispersionRay};
 use continuumnize::report::plot;
 use continuumnize::validity;
 use continuumnize::velocities::long_waves;
-use continuumnize::{Dispersion, Model, Point};
+use continuumnize::{Direction, Dispersion, Model, Point};
 use std::path::{Path, PathBuf};
 
 /// Options of `dispersion`.
@@ -16,13 +16,15 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     #[command(flatten)]
     pub packing: PackingArgs,
-    /// Models, comma-separated: isc, soc, oc, order:N.
+    /// Models, comma-separated: isc, soc, oc, order:N (N even, 0…400; order:2 is soc and is
+    /// printed as `soc`).
     #[arg(long, default_value = "isc", value_delimiter = ',', value_parser = common::model)]
     pub model: Vec<Model>,
     /// Directions of propagation, degrees from x (comma-separated).
     #[arg(long, default_value = "0", value_delimiter = ',', value_parser = common::degrees)]
     pub theta: Vec<f64>,
-    /// Wave numbers ξ, rad/m: comma-separated values or START:STOP:COUNT.
+    /// Wave numbers ξ, rad/m: comma-separated values or START:STOP:COUNT (needed unless only
+    /// --polar is drawn).
     #[arg(long, conflicts_with = "xia", value_delimiter = ',', value_parser = list_item)]
     pub xi: Option<Vec<ListItem>>,
     /// Normalised wave numbers ξa (comma-separated or START:STOP:COUNT); a = --length.
@@ -176,7 +178,7 @@ pub fn sweep(
         };
         for &model in models {
             let points = solver
-                .sweep(model, theta_deg.to_radians(), &xis)
+                .sweep(model, Direction::degrees(theta_deg), &xis)
                 .map_err(|e| InputError::one(format!("{model} at θ = {theta_deg}°: {e}")))?;
             rays.push(Ray {
                 model,
@@ -208,7 +210,8 @@ pub struct CsvRow {
     pub omega2: f64,
     /// ω, rad/s; empty when unstable.
     pub omega: Option<f64>,
-    /// Group velocity along the ray, m/s; empty where undefined.
+    /// Group velocity along the ray, m/s; empty where undefined, and for unstable rows (ω² < 0:
+    /// no real frequency, so no group velocity).
     pub group_velocity: Option<f64>,
     /// `stable` or `unstable`.
     pub status: &'static str,
@@ -297,7 +300,8 @@ pub fn draw_polar(path: &Path, r: &Resolved) -> Result<(), InputError> {
     let mut waves = Vec::with_capacity(361);
     for i in 0..=360 {
         let t = (i as f64).to_radians();
-        let ws = long_waves(&d, t).map_err(|e| InputError::one(e.to_string()))?;
+        let ws =
+            long_waves(&d, Direction::radians(t)).map_err(|e| InputError::one(e.to_string()))?;
         waves.push(ws.iter().map(|w| (w.label, w.velocity)).collect::<Vec<_>>());
     }
     let fig = figures::polar_plot(&waves, &r.packing.description().name);
@@ -319,8 +323,16 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     }
     let r = args.packing.resolve()?;
     if xi.is_none() && xia.is_none() {
+        // The polar figure is of the long-wave velocities: it needs no wave numbers.
+        if let Some(p) = &args.polar
+            && args.plot.is_none()
+        {
+            draw_polar(p, &r)?;
+            eprintln!("wrote {}", p.display());
+            return Ok(());
+        }
         return Err(InputError::one(
-            "give --xi LIST (rad/m) or --xia LIST (normalised)",
+            "give --xi LIST (rad/m) or --xia LIST (normalised) (--polar alone needs neither)",
         ));
     }
     if xia.is_some() && args.length.is_none() {
@@ -374,8 +386,8 @@ pub fn report_section(r: &Resolved, out: &Path) -> Result<Section, InputError> {
     let models = [
         Model::Oc,
         Model::SOC,
-        Model::Order(4),
-        Model::Order(8),
+        Model::order_const(4),
+        Model::order_const(8),
         Model::Isc,
     ];
     let xia: Vec<f64> = (0..=300).map(|i| 1.5 * i as f64 / 300.0).collect();
@@ -513,7 +525,7 @@ mod tests {
             "0:1:5",
         ])
         .unwrap();
-        assert_eq!(a.model, [Model::Oc, Model::Order(4)]);
+        assert_eq!(a.model, [Model::Oc, Model::order_const(4)]);
         assert_eq!(a.theta, [0.0, 90.0]);
         let xia = expand(a.xia.as_deref().unwrap(), "--xia").unwrap();
         assert_eq!(xia, [0.0, 0.25, 0.5, 0.75, 1.0]);

@@ -97,6 +97,51 @@ fn create_parent(path: &Path) -> Result<&Path, OutputError> {
     }
 }
 
+/// Checks, without writing anything, that [`write_atomic`] could write `path`: it names a file
+/// that is not a directory, and its nearest existing ancestor is a directory in which a file can
+/// be created (the missing directories in between would be created). Meant for checking every
+/// output of a command before computing it.
+pub fn check_writable(path: &Path) -> Result<(), OutputError> {
+    if path.file_name().is_none() || path.is_dir() {
+        return Err(OutputError::NotAFile {
+            path: path.to_path_buf(),
+        });
+    }
+    let mut dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    while !dir.exists() {
+        match dir.parent() {
+            Some(d) if !d.as_os_str().is_empty() => dir = d,
+            _ => {
+                dir = Path::new(".");
+                break;
+            }
+        }
+    }
+    if !dir.is_dir() {
+        return Err(OutputError::io(
+            path,
+            io::Error::other(format!("{} is not a directory", dir.display())),
+        ));
+    }
+    // A probe file, removed when dropped: the one reliable test of write permission.
+    tempfile::Builder::new()
+        .prefix(".continuumnize-probe-")
+        .tempfile_in(dir)
+        .map(drop)
+        .map_err(|e| {
+            OutputError::io(
+                path,
+                io::Error::new(
+                    e.kind(),
+                    format!("cannot create a file in {}", dir.display()),
+                ),
+            )
+        })
+}
+
 /// Flushes the directory entry of `path` to disk (best effort; not all platforms allow it).
 fn sync_dir(dir: &Path) {
     #[cfg(unix)]

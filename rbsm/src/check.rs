@@ -282,7 +282,7 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
                     if !(v[0].is_finite() && v[1].is_finite() && v[0] <= v[1]) {
                         p.push(Problem::new(
                             format!("{f}.region.{name}"),
-                            format!("must be [low, high] with low ≤ high, got {v:?}"),
+                            format!("must be [low, high] with low ≤ high, got {}", list(&v)),
                         ));
                     }
                 }
@@ -290,8 +290,9 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
                     p.push(Problem::new(
                         format!("{f}.region"),
                         format!(
-                            "rectangle x {:?}, y {:?} m is not inside the domain {dom}",
-                            r.x, r.y
+                            "rectangle x {}, y {} m is not inside the domain {dom}",
+                            list(&r.x),
+                            list(&r.y)
                         ),
                     ));
                 }
@@ -321,7 +322,7 @@ fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
         if !l.force.iter().all(|v| v.is_finite()) {
             p.push(Problem::new(
                 format!("{f}.force"),
-                format!("must be finite numbers (N), got {:?}", l.force),
+                format!("must be finite numbers (N), got {}", list(&l.force)),
             ));
         }
         let wants_static = l.mode == LoadMode::Released || l.start_static.unwrap_or(true);
@@ -403,7 +404,10 @@ fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
         {
             p.push(Problem::new(
                 format!("{f}.cells"),
-                format!("must be between 2 and 8192 each way, got {c:?}"),
+                format!(
+                    "must be between 2 and 8192 each way, got [{}, {}]",
+                    c[0], c[1]
+                ),
             ));
         }
     }
@@ -561,4 +565,10 @@ pub fn from_str(
 ) -> Result<Plan, SceneError> {
     let scene = super::scene::parse(text, file)?;
     plan(scene, file, resolve, zetas)
+}
+
+/// A list of numbers as written in a scene file: `[1, 2.5]`.
+fn list(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+    format!("[{}]", items.join(", "))
 }

@@ -407,12 +407,32 @@ fn format_of(path: &Path) -> Result<Format, PlotError> {
     }
 }
 
+/// Checks, before anything is computed, that a figure can be written to `path`: a known
+/// extension (`.png` or `.svg`) and a writable place (see
+/// [`continuumnize_formats::output::check_writable`]).
+pub fn check_path(path: &Path) -> Result<(), PlotError> {
+    format_of(path)?;
+    output::check_writable(path)?;
+    Ok(())
+}
+
 /// A drawing failure, carried as text out of the backend-generic code.
 struct RenderErr(String);
 
 impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for RenderErr {
+    /// Our own words for plotters' errors: their `Display` forms print Rust `Debug` text (the
+    /// bitmap backend's error is shown as `ImageError(IoError(Os { … }))`), which no message
+    /// of ours may show. Files are written by us, not by plotters, so these are drawing faults.
     fn from(e: DrawingAreaErrorKind<E>) -> Self {
-        RenderErr(e.to_string())
+        use plotters::drawing::DrawingAreaErrorKind as K;
+        RenderErr(
+            match e {
+                K::BackendError(_) => "the drawing backend failed (pixels or text)",
+                K::SharingError => "the drawing area was in use",
+                K::LayoutError => "the figure's layout is invalid",
+            }
+            .to_string(),
+        )
     }
 }
 
@@ -1143,7 +1163,7 @@ fn paint_coverage<DB: DrawingBackend>(
         if err.is_none()
             && let Err(e) = area.draw_pixel((x, y), &c.mix(f64::from(cov)))
         {
-            err = Some(RenderErr(e.to_string()));
+            err = Some(RenderErr::from(e));
         }
     });
     err.map_or(Ok(()), Err)

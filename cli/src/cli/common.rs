@@ -35,13 +35,13 @@ pub struct PackingArgs {
     #[arg(long = "param", value_name = "NAME=VALUE")]
     pub params: Vec<String>,
     /// Block density, kg/m³.
-    #[arg(long, default_value_t = Material::PAPER.rho)]
+    #[arg(long, default_value_t = Material::PAPER.rho, allow_negative_numbers = true)]
     pub rho: f64,
     /// Normal spring stiffness per unit area, N/m³.
-    #[arg(long, default_value_t = Material::PAPER.k)]
+    #[arg(long, default_value_t = Material::PAPER.k, allow_negative_numbers = true)]
     pub k: f64,
     /// Tangential spring stiffness per unit area, N/m³.
-    #[arg(long, default_value_t = Material::PAPER.h)]
+    #[arg(long, default_value_t = Material::PAPER.h, allow_negative_numbers = true)]
     pub h: f64,
 }
 
@@ -113,6 +113,19 @@ impl PackingArgs {
     }
 }
 
+/// Checks, before anything is computed, that files can be written into the output directory
+/// `dir` (created if missing): `what` names the option in the message.
+pub fn check_out_dir(what: &str, dir: &Path) -> Result<(), InputError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(InputError::one(format!(
+            "{what} {}: exists and is not a directory",
+            dir.display()
+        )));
+    }
+    continuumnize::formats::output::check_writable(&dir.join("report.md"))
+        .map_err(|e| InputError::one(format!("{what} {}: {e}", dir.display())))
+}
+
 /// One angle in degrees of a comma-separated list (clap splits the list).
 pub fn degrees(s: &str) -> Result<f64, String> {
     s.trim()
@@ -136,7 +149,7 @@ pub fn model(s: &str) -> Result<continuumnize::Model, String> {
     s.parse::<continuumnize::Model>().map_err(|e| e.to_string())
 }
 
-/// Output format.
+/// Output format of `tensors` and `velocities`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Format {
     /// Human-readable text.
@@ -144,6 +157,14 @@ pub enum Format {
     Text,
     /// JSON.
     Json,
-    /// CSV.
+}
+
+/// Output format of `dispersion`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TableFormat {
+    /// CSV, one line per branch and wave number.
+    #[default]
     Csv,
+    /// JSON, with group-velocity vectors, energy shares and mode shapes.
+    Json,
 }

@@ -286,6 +286,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     if args.rounds == 0 {
         return Err(InputError::one("--rounds: must be at least 1"));
     }
+    super::common::check_out_dir("--out", &args.out)?;
     let r = args.packing.resolve()?;
     let mut rows = measure(&r, thetas, args.rounds)?;
     let sim = if r.packing.description().name == "running-bond" && args.simulator {

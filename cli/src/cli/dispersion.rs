@@ -2,7 +2,7 @@
 //! optional figure (ω against ξa; p red, s green, r yellow; unstable parts dotted) and an
 //! optional polar figure of the long-wave velocities.
 
-use super::common::{self, Format, InputError, PackingArgs, Resolved};
+use super::common::{self, InputError, PackingArgs, Resolved, TableFormat};
 use continuumnize::formats::output::CsvRows;
 use continuumnize::report::figures::{self, DispersionRay};
 use continuumnize::report::plot;
@@ -20,20 +20,22 @@ pub struct Args {
     #[arg(long, default_value = "isc", value_delimiter = ',', value_parser = common::model)]
     pub model: Vec<Model>,
     /// Directions of propagation, degrees from x (comma-separated).
-    #[arg(long, default_value = "0", value_delimiter = ',', value_parser = common::degrees)]
+    #[arg(long, default_value = "0", value_delimiter = ',', value_parser = common::degrees,
+          allow_hyphen_values = true)]
     pub theta: Vec<f64>,
     /// Wave numbers ξ, rad/m: comma-separated values or START:STOP:COUNT.
-    #[arg(long, conflicts_with = "xia", value_delimiter = ',', value_parser = list_item)]
+    #[arg(long, conflicts_with = "xia", value_delimiter = ',', value_parser = list_item,
+          allow_hyphen_values = true)]
     pub xi: Option<Vec<ListItem>>,
     /// Normalised wave numbers ξa (comma-separated or START:STOP:COUNT); a = --length.
-    #[arg(long, value_delimiter = ',', value_parser = list_item)]
+    #[arg(long, value_delimiter = ',', value_parser = list_item, allow_hyphen_values = true)]
     pub xia: Option<Vec<ListItem>>,
     /// The length parameter of ξa (default: a1 at 0°, a2 at 90°, a1 otherwise).
     #[arg(long)]
     pub length: Option<String>,
     /// Output format on stdout.
-    #[arg(long, value_enum, default_value_t = Format::Csv)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+    pub format: TableFormat,
     /// Also draw ω against ξa into this PNG or SVG file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -314,8 +316,9 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         .as_deref()
         .map(|s| expand(s, "--xia"))
         .transpose()?;
-    if args.format == Format::Text {
-        return Err(InputError::one("--format: dispersion prints csv or json"));
+    // Every output is checked before anything is computed.
+    for p in args.plot.iter().chain(&args.polar) {
+        plot::check_path(p).map_err(|e| InputError::one(e.to_string()))?;
     }
     let r = args.packing.resolve()?;
     if xi.is_none() && xia.is_none() {
@@ -341,11 +344,11 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         args.length.as_deref(),
     )?;
     match args.format {
-        Format::Json => println!(
+        TableFormat::Json => println!(
             "{}",
             serde_json::to_string_pretty(&json(&rays)).expect("serialisable")
         ),
-        _ => print!("{}", csv(&rays)?.as_str()),
+        TableFormat::Csv => print!("{}", csv(&rays)?.as_str()),
     }
     if let Some(p) = &args.plot {
         draw(

@@ -156,6 +156,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from("out/simulate").join(stem));
+            super::common::check_out_dir("--out", &out)?;
             let names = scene_strips(scene)?;
             if names.is_empty() {
                 return Err(InputError::one(format!(

@@ -30,6 +30,7 @@ struct Check {
 
 /// Runs the main job.
 pub fn run(args: &Args) -> Result<(), InputError> {
+    super::common::check_out_dir("--out", &args.out)?;
     let r = args.packing.resolve()?;
     let name = r.packing.description().name.clone();
     let tensor_rows = tensors::rows(&r);

@@ -28,7 +28,7 @@ pub struct Args {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Damping ratios ζ to run, comma-separated (overrides `damping.zeta`; one subfolder each).
-    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = zeta)]
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = zeta, allow_hyphen_values = true)]
     pub zeta: Option<Vec<f64>>,
     /// No progress bar.
     #[arg(long)]
@@ -155,6 +155,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/simulate").join(stem));
+    super::common::check_out_dir("--out", &out)?;
     let results = if plan.zetas.len() == 1 {
         vec![run_one(&plan, plan.zetas[0], &out, args.quiet)?]
     } else {

@@ -54,9 +54,6 @@ pub fn text(rows: &[Row]) -> String {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
-    if args.format == Format::Csv {
-        return Err(InputError::one("--format: tensors prints text or json"));
-    }
     let r = args.packing.resolve()?;
     let rows = rows(&r);
     match args.format {

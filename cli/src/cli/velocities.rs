@@ -10,7 +10,8 @@ pub struct Args {
     #[command(flatten)]
     pub packing: PackingArgs,
     /// Directions of propagation, degrees from x (comma-separated).
-    #[arg(long, default_value = "0,90", value_delimiter = ',', value_parser = common::degrees)]
+    #[arg(long, default_value = "0,90", value_delimiter = ',', value_parser = common::degrees,
+          allow_hyphen_values = true)]
     pub theta: Vec<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
@@ -69,9 +70,6 @@ pub fn mode_names(r: &Resolved) -> Vec<&'static str> {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
-    if args.format == Format::Csv {
-        return Err(InputError::one("--format: velocities prints text or json"));
-    }
     let thetas = args.theta.clone();
     let r = args.packing.resolve()?;
     let (spin, spins, dirs) = compute(&r, &thetas)?;

@@ -3,6 +3,7 @@
 //! velocity from ISC), and the time step against that limit.
 
 use super::error::{LatticeError, Problem};
+use super::estimate::{Estimate, available_memory};
 use super::lattice::{Boundary, Extent, Lattice};
 use super::limits::Limits;
 use super::scene::SceneFile;
@@ -78,6 +79,24 @@ pub fn build(
         top: scene.boundary.top,
     };
     let anchor = d.anchor.unwrap_or([0.5 * d.width, 0.5 * d.height]);
+    // Before allocating anything per block: will the run fit in memory?
+    let est = area_estimate(scene, packing.as_ref(), &params);
+    if let Some(avail) = available_memory()
+        && est.bytes > avail
+    {
+        return Err(vec![Problem::new(
+            "domain",
+            format!(
+                "{} m × {} m holds about {:.3e} blocks, which need about {} of memory; {} is available ({}). Use a smaller domain or larger blocks",
+                d.width,
+                d.height,
+                est.blocks,
+                super::estimate::bytes(est.bytes),
+                super::estimate::bytes(avail),
+                "MemAvailable in /proc/meminfo"
+            ),
+        )]);
+    }
     let lattice = match Lattice::new(
         packing.as_ref(),
         &params,
@@ -128,4 +147,28 @@ pub fn build(
         dt,
         steps,
     })
+}
+
+/// Whether a scene solves a static state first (a released load, or one that starts static).
+pub fn solves_static(scene: &SceneFile) -> bool {
+    scene
+        .load
+        .iter()
+        .any(|l| l.mode == super::scene::LoadMode::Released || l.start_static.unwrap_or(true))
+}
+
+/// The cost of a scene estimated from its domain's area and the block size (blocks ≈ area ÷
+/// block area), before the lattice exists.
+pub fn area_estimate(scene: &SceneFile, packing: &dyn Packing, params: &Params) -> Estimate {
+    let desc = packing.description();
+    let value = |n: &str| params.get(n).unwrap_or(f64::NAN);
+    let block = 4.0 * desc.block[0].eval(&value) * desc.block[1].eval(&value);
+    let d = &scene.domain;
+    let blocks = if block > 0.0 {
+        d.width * d.height / block
+    } else {
+        0.0
+    };
+    let steps = (scene.time.duration / scene.time.dt).round() as usize;
+    Estimate::new(blocks, steps, solves_static(scene), 0.0)
 }

@@ -542,6 +542,24 @@ pub fn load(
 }
 
 impl Plan {
+    /// The run's estimated cost from the built lattice: memory and time of one run (one ζ).
+    pub fn estimate(&self) -> super::estimate::Estimate {
+        let probe_samples: f64 = self
+            .probes
+            .iter()
+            .map(|p| 8.0 * (self.steps / p.every.max(1)) as f64)
+            .sum();
+        let energy_samples = self
+            .energy_every
+            .map_or(0.0, |e| 8.0 * (self.steps / e.max(1)) as f64);
+        super::estimate::Estimate::new(
+            self.lattice.len() as f64,
+            self.steps,
+            super::build::solves_static(&self.scene),
+            probe_samples + energy_samples,
+        )
+    }
+
     /// The predicted long-wave p and s velocities in direction θ (radians), m/s.
     pub fn long_wave(&self, theta: f64) -> (f64, f64) {
         long_wave(&self.discrete, theta)

@@ -31,6 +31,7 @@ pub mod check;
 pub mod collect;
 pub mod effects;
 pub mod error;
+pub mod estimate;
 pub mod fields;
 pub mod fronts;
 pub mod integrator;

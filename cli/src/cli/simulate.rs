@@ -10,12 +10,14 @@
 
 use super::common::InputError;
 use continuumnize::packings;
+use continuumnize::rbsm::estimate::duration;
 use continuumnize::rbsm::observe::OnProgress;
 use continuumnize::rbsm::run::{Progress, RunOptions, RunResult, run_observed};
 use continuumnize::rbsm::{Collector, Plan, check};
 use continuumnize::report::recorders::RunFiles;
 use continuumnize::report::studies::zeta_sweep as sweep;
 use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -42,36 +44,83 @@ fn zeta(s: &str) -> Result<f64, String> {
         .map_err(|_| format!("`{s}` is not a number"))
 }
 
-fn bar(steps: usize) -> ProgressBar {
+/// Seconds left: from the measured mean rate once a quarter second has passed and a step is done,
+/// from the up-front estimate (`estimate` seconds for the whole run) before. The bar, the
+/// progress lines and the printed forecast all use this one formula.
+fn eta(elapsed: f64, step: usize, steps: usize, estimate: f64) -> f64 {
+    if step == 0 || elapsed < 0.25 {
+        (estimate - elapsed).max(0.0)
+    } else {
+        elapsed * steps.saturating_sub(step) as f64 / step as f64
+    }
+}
+
+fn bar(steps: usize, estimate: f64) -> ProgressBar {
     let pb = ProgressBar::new(steps as u64);
     pb.set_style(
         ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps, {per_sec}, eta {eta}",
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps, {per_sec}, eta {left}",
         )
-        .expect("a valid template"),
+        .expect("a valid template")
+        .with_key(
+            "left",
+            move |st: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let left = eta(
+                    st.elapsed().as_secs_f64(),
+                    st.pos() as usize,
+                    st.len().unwrap_or(0) as usize,
+                    estimate,
+                );
+                let _ = write!(w, "{}", duration(left));
+            },
+        ),
     );
     pb.enable_steady_tick(Duration::from_millis(250));
     pb
 }
 
 fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<RunResult, InputError> {
-    let pb = (!quiet).then(|| bar(plan.steps));
-    let mut warned = false;
+    let estimate = plan.estimate().seconds;
+    let terminal = std::io::stderr().is_terminal();
+    let pb = (!quiet && terminal).then(|| bar(plan.steps, estimate));
+    let mut forecast = false;
+    // Without a terminal: a line every 10 % of the steps or every minute, whichever is first.
+    let (mut next_step, mut next_time) = (plan.steps / 10, 60.0);
     let mut progress = |p: &Progress| {
+        if quiet {
+            return;
+        }
+        let left = eta(p.elapsed, p.step, p.steps, estimate);
         if let Some(pb) = &pb {
             pb.set_position(p.step as u64);
-            // A long run says how long it expects to take, once it has a fair estimate.
-            if !warned && p.step > 0 && (p.elapsed > 2.0 || p.step * 50 > p.steps) {
-                let expect = p.elapsed * p.steps as f64 / p.step as f64;
-                if expect > 60.0 {
-                    pb.println(format!(
-                        "this run will take about {:.0} s ({:.1} min)",
-                        expect,
-                        expect / 60.0
-                    ));
+        } else if p.step > 0 && (p.step >= next_step || p.elapsed >= next_time) && p.step < p.steps
+        {
+            eprintln!(
+                "step {}/{} ({:.0} %), {} elapsed, about {} left",
+                p.step,
+                p.steps,
+                100.0 * p.step as f64 / p.steps.max(1) as f64,
+                duration(p.elapsed),
+                duration(left)
+            );
+            next_step = p.step + plan.steps.div_ceil(10).max(1);
+            next_time = p.elapsed + 60.0;
+        }
+        // A long run says how long it expects to take, once the measured rate is fair.
+        if !forecast && p.step > 0 && p.elapsed > 2.0 {
+            let total = p.elapsed + left;
+            if total > 60.0 {
+                let line = format!(
+                    "measured {:.2e} block-steps/s: this run will take about {} in all",
+                    plan.lattice.len() as f64 * p.step as f64 / p.elapsed,
+                    duration(total)
+                );
+                match &pb {
+                    Some(pb) => pb.println(line),
+                    None => eprintln!("{line}"),
                 }
-                warned = true;
             }
+            forecast = true;
         }
     };
     // The sweep needs the energy and probes only; the strips go straight to their files.
@@ -156,6 +205,15 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/simulate").join(stem));
     super::common::check_out_dir("--out", &out)?;
+    eprintln!(
+        "{}{}",
+        plan.estimate().text(),
+        if plan.zetas.len() > 1 {
+            format!(", {} runs (one per ζ)", plan.zetas.len())
+        } else {
+            String::new()
+        }
+    );
     let results = if plan.zetas.len() == 1 {
         vec![run_one(&plan, plan.zetas[0], &out, args.quiet)?]
     } else {

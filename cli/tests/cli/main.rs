@@ -2,6 +2,7 @@
 //! exit statuses), `fft` on synthetic and simulated strips, and the stone-wall damping study.
 
 mod args;
+mod big;
 mod fft;
 mod simulate;
 mod stone_wall;

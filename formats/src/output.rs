@@ -266,10 +266,23 @@ fn csv_line<S: AsRef<[u8]>>(fields: impl IntoIterator<Item = S>) -> String {
     String::from_utf8(bytes).expect("CSV of UTF-8 fields is UTF-8")
 }
 
+/// The one number format of every output file: the shortest text that reads back as exactly
+/// `v`, positional for 1e-5 ≤ |v| < 1e16 (and 0), with an exponent otherwise (`8.338e-16`,
+/// `1.5e20`): the rule of the JSON files (serde_json's shortest round-trip), so a number reads
+/// alike in both. Non-finite values are written as Rust spells them.
+pub fn number(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-5..1e16).contains(&a) || !v.is_finite() {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// The text of one cell, or the error naming `column` and `row` for a non-finite number.
 fn cell_text(cell: &CsvValue, column: &str, row: usize) -> Result<String, OutputError> {
     match cell {
-        CsvValue::Number(v) if v.is_finite() => Ok(v.to_string()),
+        CsvValue::Number(v) if v.is_finite() => Ok(number(*v)),
         CsvValue::Number(v) => Err(NonFiniteCell {
             column: column.to_string(),
             row,
@@ -557,7 +570,7 @@ mod tests {
                         p,0.1,\n\
                         \"say \"\"hi\"\", twice\",0.3333333333333333,\"line\nbreak\"\n\
                         plain,3,\n\
-                        0.0000001,-250000000000000000000,0\n";
+                        1e-7,-2.5e20,0\n";
         assert_eq!(csv.as_str(), expected);
         assert_eq!(csv.len(), 4);
         // Round trip of the printed numbers.
@@ -651,7 +664,7 @@ mod tests {
             rows.as_str(),
             "name,\"omega, rad/s\",note,count,maybe\n\
              \"say \"\"hi\"\", twice\",0.3333333333333333,\"line\nbreak\",3,\n\
-             p,0.0000001,,0,-250000000000000000000\n"
+             p,1e-7,,0,-2.5e20\n"
         );
         assert_eq!(rows.len(), 2);
         assert_eq!(
@@ -733,5 +746,38 @@ mod tests {
             fs::metadata(&probe).unwrap().permissions().mode() & 0o040 != 0
         };
         assert_eq!(mode & 0o040 != 0, umask_allows_group_read, "{mode:o}");
+    }
+}
+
+#[cfg(test)]
+mod number_tests {
+    use super::number;
+
+    #[test]
+    fn shortest_round_trip_with_an_exponent_outside_1e_5_to_1e16() {
+        for (v, text) in [
+            (8.338e-16, "8.338e-16"),
+            (1e-20, "1e-20"),
+            (-2.5e-6, "-2.5e-6"),
+            (2.5e-5, "0.000025"),
+            (1e-5, "0.00001"),
+            (0.0, "0"),
+            (1.0, "1"),
+            (4494.458186438029, "4494.458186438029"),
+            (9.999e15, "9999000000000000"),
+            (1e16, "1e16"),
+            (1.5e308, "1.5e308"),
+            (f64::MIN_POSITIVE, "2.2250738585072014e-308"),
+        ] {
+            assert_eq!(number(v), text);
+            assert_eq!(number(v).parse::<f64>().unwrap().to_bits(), v.to_bits());
+        }
+        // JSON (serde_json) makes the same choice of exponent or not.
+        for v in [
+            8.338e-16, 1e-20, 1e-4, 1e-5, 9.9e-6, 3.5, 1e16, 9.9e15, 1.5e308, 2.5e-5,
+        ] {
+            let json = serde_json::to_string(&v).unwrap();
+            assert_eq!(json.contains('e'), number(v).contains('e'), "{v}: {json}");
+        }
     }
 }

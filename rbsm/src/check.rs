@@ -304,6 +304,14 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
                 format!("{f}.amplitude"),
                 format!("must be a finite number (m or rad), got {}", s.amplitude),
             ));
+        } else if s.amplitude.abs() > MAX_AMPLITUDE {
+            p.push(Problem::new(
+                format!("{f}.amplitude"),
+                format!(
+                    "{:e} is out of range: at most {MAX_AMPLITUDE} m (or rad) in magnitude (the model is linear and small-strain; larger amplitudes describe nothing it models and overflow its energies)",
+                    s.amplitude
+                ),
+            ));
         }
         finite_pos(p, &format!("{f}.omega"), s.omega, "rad/s");
     }
@@ -341,16 +349,31 @@ fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
     }
 }
 
+/// Largest source amplitude, m or rad.
+pub const MAX_AMPLITUDE: f64 = 1.0;
+/// Largest damping ratio ζ (ζ = 1 damps the spin critically).
+pub const MAX_ZETA: f64 = 10.0;
+
+/// What is wrong with one damping ratio, if anything.
+fn zeta_problem(z: f64) -> Option<String> {
+    if !(z.is_finite() && z >= 0.0) {
+        Some(format!("damping ratio must be a number ≥ 0, got {z}"))
+    } else if z > MAX_ZETA {
+        Some(format!(
+            "damping ratio ζ = {z:e} is out of range: at most {MAX_ZETA} (ζ = 1 damps the spin critically; far beyond, the explicit dampers need ever smaller time steps)"
+        ))
+    } else {
+        None
+    }
+}
+
 /// Checks the damping ratios (`zetas` from `--zeta` overrides `damping.zeta`).
 fn check_damping(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>) -> Vec<f64> {
     match (zetas, &scene.damping) {
         (Some(z), _) => {
             for v in z {
-                if !(v.is_finite() && *v >= 0.0) {
-                    p.push(Problem::new(
-                        "--zeta",
-                        format!("damping ratio must be a number ≥ 0, got {v}"),
-                    ));
+                if let Some(why) = zeta_problem(*v) {
+                    p.push(Problem::new("--zeta", why));
                 }
             }
             z.to_vec()
@@ -364,11 +387,8 @@ fn check_damping(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>)
                 ));
             }
             for z in &v {
-                if !(z.is_finite() && *z >= 0.0) {
-                    p.push(Problem::new(
-                        "damping.zeta",
-                        format!("damping ratio must be a number ≥ 0, got {z}"),
-                    ));
+                if let Some(why) = zeta_problem(*z) {
+                    p.push(Problem::new("damping.zeta", why));
                 }
             }
             v

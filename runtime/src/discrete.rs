@@ -27,11 +27,29 @@ impl Material {
         h: 2.22e11,
     };
 
-    /// Checks that every constant is positive and finite.
+    /// The accepted range of each constant: ρ in kg/m³ (aerogel to twice osmium), k and h in
+    /// N/m³ (wide around real mortars and joints, 1e6 … 1e14). Outside it the numbers of the
+    /// models overflow or underflow in f64 long before anything physical is described.
+    pub const RANGES: [(&'static str, f64, f64, &'static str); 3] = [
+        ("rho", 1e-3, 1e5, "kg/m³"),
+        ("k", 1e-3, 1e20, "N/m³"),
+        ("h", 1e-3, 1e20, "N/m³"),
+    ];
+
+    /// Checks that every constant is positive, finite and within [`Material::RANGES`].
     pub fn check(&self) -> Result<(), PackingError> {
-        for (name, v) in [("rho", self.rho), ("k", self.k), ("h", self.h)] {
+        for ((name, lo, hi, unit), v) in Self::RANGES.into_iter().zip([self.rho, self.k, self.h]) {
             if !(v.is_finite() && v > 0.0) {
                 return Err(PackingError::Material { name, value: v });
+            }
+            if !(lo..=hi).contains(&v) {
+                return Err(PackingError::MaterialRange {
+                    name,
+                    value: v,
+                    low: lo,
+                    high: hi,
+                    unit,
+                });
             }
         }
         Ok(())
@@ -48,6 +66,22 @@ pub enum PackingError {
         name: &'static str,
         /// The value given.
         value: f64,
+    },
+    /// A material constant outside the range the models can evaluate.
+    #[error(
+        "material constant `{name}` = {value:e} {unit} is out of range: it must lie between {low:e} and {high:e} {unit} (beyond, the models' numbers overflow or underflow)"
+    )]
+    MaterialRange {
+        /// `rho`, `k` or `h`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// Smallest accepted value.
+        low: f64,
+        /// Largest accepted value.
+        high: f64,
+        /// Its unit.
+        unit: &'static str,
     },
     /// A parameter name the packing does not declare.
     #[error("packing `{packing}` has no parameter `{name}` (it has: {known})")]
@@ -67,6 +101,18 @@ pub enum PackingError {
         /// The value.
         value: f64,
     },
+    /// A parameter value too small or too large to describe a block.
+    #[error(
+        "parameter `{name}` = {value:e} m is out of range: a length must be 0 or between {:e} m and {:e} m in magnitude (the geometry checks cannot tell neighbours apart beyond)",
+        Params::RANGE.0,
+        Params::RANGE.1
+    )]
+    ParameterRange {
+        /// The name.
+        name: String,
+        /// The value.
+        value: f64,
+    },
     /// The geometry is invalid at these parameter values.
     #[error("{0}")]
     Geometry(spec::Violations),
@@ -81,6 +127,9 @@ pub struct Params {
 }
 
 impl Params {
+    /// Accepted magnitudes of a non-zero parameter, m: a micrometre to a kilometre.
+    pub const RANGE: (f64, f64) = (1e-6, 1e3);
+
     /// The declared defaults.
     pub fn defaults(desc: &spec::Description) -> Self {
         Params {
@@ -101,6 +150,12 @@ impl Params {
         };
         if !value.is_finite() {
             return Err(PackingError::BadParameter {
+                name: name.to_string(),
+                value,
+            });
+        }
+        if value != 0.0 && !(Self::RANGE.0..=Self::RANGE.1).contains(&value.abs()) {
+            return Err(PackingError::ParameterRange {
                 name: name.to_string(),
                 value,
             });

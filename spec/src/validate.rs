@@ -305,6 +305,38 @@ pub fn check_geometry(p: &Description, values: &[(String, f64)]) -> Vec<Violatio
     let mut tessellation = 0.0;
     for (ci, c) in p.contacts.iter().enumerate() {
         let (r, n, t) = (ev3(&c.r), ev3(&c.n), ev3(&c.t));
+        // A field that does not evaluate to finite numbers (a square root of a negative value,
+        // a division by zero) is named as such; the rules below would only see its NaN.
+        let half_v = [ev(&c.half[0]), ev(&c.half[1]), 1.0];
+        let mut non_finite = false;
+        for (field, name, v) in [
+            (FieldName::R, "r", r),
+            (FieldName::N, "n", n),
+            (FieldName::T, "t", t),
+            (FieldName::Half, "half", half_v),
+        ] {
+            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                problems.push(Violation {
+                    place: Place {
+                        component: Some(k),
+                        ..at(ci, field)
+                    },
+                    message: format!(
+                        "{name} evaluates to {} at these parameter values ({}): a square root of a negative number, a division by zero or an overflow in its expression",
+                        v[k],
+                        values
+                            .iter()
+                            .map(|(k, v)| format!("{k} = {v}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                });
+                non_finite = true;
+            }
+        }
+        if non_finite {
+            continue;
+        }
         let nn = d3(n, n).sqrt();
         let tt = d3(t, t).sqrt();
         if !((nn - 1.0).abs() <= TOLERANCE) {

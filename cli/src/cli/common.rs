@@ -88,9 +88,18 @@ impl PackingArgs {
             k: self.k,
             h: self.h,
         };
-        for (name, v) in [("--rho", self.rho), ("--k", self.k), ("--h", self.h)] {
+        for ((name, v), (_, lo, hi, unit)) in
+            [("--rho", self.rho), ("--k", self.k), ("--h", self.h)]
+                .into_iter()
+                .zip(Material::RANGES)
+        {
             if !(v.is_finite() && v > 0.0) {
                 problems.push(format!("{name}: must be a positive number, got {v}"));
+            } else if !(lo..=hi).contains(&v) {
+                problems.push(format!(
+                    "{name}: {} {unit} is out of range (must lie between {lo:e} and {hi:e} {unit})",
+                    continuumnize::formats::output::number(v)
+                ));
             }
         }
         if problems.is_empty()
@@ -126,13 +135,21 @@ pub fn check_out_dir(what: &str, dir: &Path) -> Result<(), InputError> {
         .map_err(|e| InputError::one(format!("{what} {}: {e}", dir.display())))
 }
 
-/// One angle in degrees of a comma-separated list (clap splits the list).
+/// One angle in degrees of a comma-separated list (clap splits the list), −360 … 360.
 pub fn degrees(s: &str) -> Result<f64, String> {
-    s.trim()
+    let v = s
+        .trim()
         .parse::<f64>()
         .ok()
         .filter(|v| v.is_finite())
-        .ok_or_else(|| format!("`{s}` is not an angle in degrees"))
+        .ok_or_else(|| format!("`{s}` is not an angle in degrees"))?;
+    if v.abs() > 360.0 {
+        return Err(format!(
+            "{}° is out of range: give a direction between -360° and 360°",
+            continuumnize::formats::output::number(v)
+        ));
+    }
+    Ok(v)
 }
 
 /// One finite number of a comma-separated list.

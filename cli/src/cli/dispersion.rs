@@ -145,6 +145,9 @@ pub fn length_for(
     Ok((name, v))
 }
 
+/// Largest |ξa| accepted (about 300 Brillouin zones).
+pub const MAX_XIA: f64 = 1000.0;
+
 /// One swept ray of one model.
 pub struct Ray {
     /// The model.
@@ -176,6 +179,33 @@ pub fn sweep(
             (None, Some(x)) => x.iter().map(|v| v / len.1).collect(),
             (None, None) => return Err(InputError::one("give --xi LIST or --xia LIST")),
         };
+        // ξa beyond a few Brillouin zones (ξa ≈ π at the zone edge) describes nothing the
+        // models resolve, and overflows their polynomials long before f64 does.
+        let n = continuumnize::formats::output::number;
+        let bad = match (xi, xia) {
+            (Some(x), _) => x
+                .iter()
+                .find(|&&v| !((v * len.1).abs() <= MAX_XIA))
+                .map(|&v| {
+                    format!(
+                        "--xi: ξ = {} rad/m gives ξa = {} (a = {} = {} m)",
+                        n(v),
+                        n(v * len.1),
+                        len.0,
+                        n(len.1)
+                    )
+                }),
+            (None, Some(x)) => x
+                .iter()
+                .find(|&&v| !(v.abs() <= MAX_XIA))
+                .map(|&v| format!("--xia: ξa = {}", n(v))),
+            _ => None,
+        };
+        if let Some(given) = bad {
+            return Err(InputError::one(format!(
+                "{given}, out of range: |ξa| must be at most {MAX_XIA} (the Brillouin zone ends near ξa = π)"
+            )));
+        }
         for &model in models {
             let points = solver
                 .sweep(model, theta_deg.to_radians(), &xis)

@@ -108,3 +108,106 @@ fn output_paths_are_checked_before_computing() {
     let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert_eq!(left.len(), 2, "{left:?}");
 }
+
+#[test]
+fn out_of_range_values_name_the_value_and_the_range() {
+    refused(
+        &["tensors", "--param", "a1=1e308"],
+        "parameter `a1` = 1e308 m is out of range: a length must be 0 or between 1e-6 m and 1e3 m",
+    );
+    refused(
+        &["tensors", "--param", "a1=1e-300"],
+        "`a1` = 1e-300 m is out of range",
+    );
+    refused(
+        &["tensors", "--rho", "1e-308"],
+        "--rho: 1e-308 kg/m³ is out of range (must lie between 1e-3 and 1e5 kg/m³)",
+    );
+    refused(
+        &["dispersion", "--xia", "1e308"],
+        "--xia: ξa = 1e308, out of range: |ξa| must be at most 1000",
+    );
+    refused(
+        &["dispersion", "--xi", "1e308"],
+        "--xi: ξ = 1e308 rad/m gives ξa = 3e306 (a = a1 = 0.03 m), out of range",
+    );
+    refused(
+        &["dispersion", "--xi", "1", "--theta", "1e308"],
+        "1e308° is out of range: give a direction between -360° and 360°",
+    );
+    // A packing whose expression has no value at its parameters says so.
+    let dir = tempfile::TempDir::new().unwrap();
+    let file = dir.path().join("neg.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../packings/toml/running-bond.toml"
+    ))
+    .unwrap()
+    .replacen("r = [\"a1\", \"0\"]", "r = [\"sqrt(-a1)\", \"0\"]", 1);
+    std::fs::write(&file, text).unwrap();
+    refused(
+        &["tensors", "--packing", file.to_str().unwrap()],
+        "r evaluates to NaN at these parameter values (a1 = 0.03, a2 = 0.015, b = 0.02): a square root of a negative number",
+    );
+}
+
+#[test]
+fn scene_amplitude_and_zeta_out_of_range_are_named() {
+    let dir = tempfile::TempDir::new().unwrap();
+    let scene = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenes/horizontal-small.toml"
+    ))
+    .unwrap();
+    let file = dir.path().join("amp.toml");
+    std::fs::write(
+        &file,
+        scene.replace("amplitude = 0.002", "amplitude = 1e300"),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let (f, o) = (file.to_str().unwrap(), out.to_str().unwrap());
+    refused(
+        &["simulate", f, "--out", o, "--quiet"],
+        "`source[0].amplitude`: 1e300 is out of range: at most 1 m (or rad) in magnitude",
+    );
+    let file = dir.path().join("ok.toml");
+    std::fs::write(&file, &scene).unwrap();
+    refused(
+        &[
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            o,
+            "--quiet",
+            "--zeta",
+            "1e308",
+        ],
+        "`--zeta`: damping ratio ζ = 1e308 is out of range: at most 10",
+    );
+    refused(
+        &[
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            o,
+            "--quiet",
+            "--zeta",
+            "-1",
+        ],
+        "damping ratio must be a number ≥ 0, got -1",
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn csv_numbers_use_an_exponent_when_very_small_or_large() {
+    let o = run(&["dispersion", "--xi", "1e-20"]);
+    assert!(o.status.success());
+    let csv = text(&o.stdout);
+    assert!(
+        csv.contains("isc,0,1e-20,3e-22,0,s,2.92156196943973e-34,"),
+        "{csv}"
+    );
+    assert!(!csv.contains("0.0000000"), "{csv}");
+}

@@ -9,10 +9,11 @@ pub const BYTES_PER_BLOCK: f64 = 100.0;
 /// Extra memory per block when the static state is solved first (conjugate gradient on the
 /// stiffness matrix): about 200 B/block in total measured on a 0.33 M-block wall.
 pub const STATIC_BYTES_PER_BLOCK: f64 = 150.0;
-/// Assumed speed of the time loop, block-steps per second: a conservative figure (the stone
-/// wall, 165 blocks × 300 000 steps, runs at about 5e7 block-steps/s on 2 cores; large lattices
-/// that do not fit in cache are slower).
-pub const ASSUMED_RATE: f64 = 2.0e7;
+/// Assumed speed of the time loop, block-steps per second: a conservative figure, a fifth of
+/// the benchmarked whole-wall rate (241 M block-steps/s on 146 137 blocks, README "Speed") and
+/// about the rate of the 165-block stone wall, where per-step overheads dominate. The run's
+/// measured rate replaces it as soon as the run has stepped for a quarter second.
+pub const ASSUMED_RATE: f64 = 5.0e7;
 
 /// A run's estimated cost.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +103,6 @@ mod tests {
         assert_eq!(duration(176_930.0), "2.0 days");
         assert_eq!(duration(30.0), "30 s");
         let e = Estimate::new(1e6, 1000, false, 0.0);
-        assert_eq!((e.bytes, e.seconds), (1e8, 50.0));
+        assert_eq!((e.bytes, e.seconds), (1e8, 20.0));
     }
 }

@@ -183,21 +183,18 @@ pub fn sweep(
         // models resolve, and overflows their polynomials long before f64 does.
         let n = continuumnize::formats::output::number;
         let bad = match (xi, xia) {
-            (Some(x), _) => x
-                .iter()
-                .find(|&&v| !((v * len.1).abs() <= MAX_XIA))
-                .map(|&v| {
-                    format!(
-                        "--xi: ξ = {} rad/m gives ξa = {} (a = {} = {} m)",
-                        n(v),
-                        n(v * len.1),
-                        len.0,
-                        n(len.1)
-                    )
-                }),
+            (Some(x), _) => x.iter().find(|&&v| (v * len.1).abs() > MAX_XIA).map(|&v| {
+                format!(
+                    "--xi: ξ = {} rad/m gives ξa = {} (a = {} = {} m)",
+                    n(v),
+                    n(v * len.1),
+                    len.0,
+                    n(len.1)
+                )
+            }),
             (None, Some(x)) => x
                 .iter()
-                .find(|&&v| !(v.abs() <= MAX_XIA))
+                .find(|&&v| v.abs() > MAX_XIA)
                 .map(|&v| format!("--xia: ξa = {}", n(v))),
             _ => None,
         };

@@ -286,7 +286,7 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
                     if !(v[0].is_finite() && v[1].is_finite() && v[0] <= v[1]) {
                         p.push(Problem::new(
                             format!("{f}.region.{name}"),
-                            format!("must be [low, high] with low ≤ high, got {v:?}"),
+                            format!("must be [low, high] with low ≤ high, got {}", list(&v)),
                         ));
                     }
                 }
@@ -294,8 +294,9 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
                     p.push(Problem::new(
                         format!("{f}.region"),
                         format!(
-                            "rectangle x {:?}, y {:?} m is not inside the domain {dom}",
-                            r.x, r.y
+                            "rectangle x {}, y {} m is not inside the domain {dom}",
+                            list(&r.x),
+                            list(&r.y)
                         ),
                     ));
                 }
@@ -306,6 +307,14 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
             p.push(Problem::new(
                 format!("{f}.amplitude"),
                 format!("must be a finite number (m or rad), got {}", s.amplitude),
+            ));
+        } else if s.amplitude.abs() > MAX_AMPLITUDE {
+            p.push(Problem::new(
+                format!("{f}.amplitude"),
+                format!(
+                    "{:e} is out of range: at most {MAX_AMPLITUDE} m (or rad) in magnitude (the model is linear and small-strain; larger amplitudes describe nothing it models and overflow its energies)",
+                    s.amplitude
+                ),
             ));
         }
         finite_pos(p, &format!("{f}.omega"), s.omega, "rad/s");
@@ -325,7 +334,7 @@ fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
         if !l.force.iter().all(|v| v.is_finite()) {
             p.push(Problem::new(
                 format!("{f}.force"),
-                format!("must be finite numbers (N), got {:?}", l.force),
+                format!("must be finite numbers (N), got {}", list(&l.force)),
             ));
         }
         let wants_static = l.mode == LoadMode::Released || l.start_static.unwrap_or(true);
@@ -344,16 +353,31 @@ fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
     }
 }
 
+/// Largest source amplitude, m or rad.
+pub const MAX_AMPLITUDE: f64 = 1.0;
+/// Largest damping ratio ζ (ζ = 1 damps the spin critically).
+pub const MAX_ZETA: f64 = 10.0;
+
+/// What is wrong with one damping ratio, if anything.
+fn zeta_problem(z: f64) -> Option<String> {
+    if !(z.is_finite() && z >= 0.0) {
+        Some(format!("damping ratio must be a number ≥ 0, got {z}"))
+    } else if z > MAX_ZETA {
+        Some(format!(
+            "damping ratio ζ = {z:e} is out of range: at most {MAX_ZETA} (ζ = 1 damps the spin critically; far beyond, the explicit dampers need ever smaller time steps)"
+        ))
+    } else {
+        None
+    }
+}
+
 /// Checks the damping ratios (`zetas` from `--zeta` overrides `damping.zeta`).
 fn check_damping(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>) -> Vec<f64> {
     match (zetas, &scene.damping) {
         (Some(z), _) => {
             for v in z {
-                if !(v.is_finite() && *v >= 0.0) {
-                    p.push(Problem::new(
-                        "--zeta",
-                        format!("damping ratio must be a number ≥ 0, got {v}"),
-                    ));
+                if let Some(why) = zeta_problem(*v) {
+                    p.push(Problem::new("--zeta", why));
                 }
             }
             z.to_vec()
@@ -367,11 +391,8 @@ fn check_damping(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>)
                 ));
             }
             for z in &v {
-                if !(z.is_finite() && *z >= 0.0) {
-                    p.push(Problem::new(
-                        "damping.zeta",
-                        format!("damping ratio must be a number ≥ 0, got {z}"),
-                    ));
+                if let Some(why) = zeta_problem(*z) {
+                    p.push(Problem::new("damping.zeta", why));
                 }
             }
             v
@@ -407,7 +428,10 @@ fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
         {
             p.push(Problem::new(
                 format!("{f}.cells"),
-                format!("must be between 2 and 8192 each way, got {c:?}"),
+                format!(
+                    "must be between 2 and 8192 each way, got [{}, {}]",
+                    c[0], c[1]
+                ),
             ));
         }
     }
@@ -548,6 +572,24 @@ pub fn load(
 }
 
 impl Plan {
+    /// The run's estimated cost from the built lattice: memory and time of one run (one ζ).
+    pub fn estimate(&self) -> super::estimate::Estimate {
+        let probe_samples: f64 = self
+            .probes
+            .iter()
+            .map(|p| 8.0 * (self.steps / p.every.max(1)) as f64)
+            .sum();
+        let energy_samples = self
+            .energy_every
+            .map_or(0.0, |e| 8.0 * (self.steps / e.max(1)) as f64);
+        super::estimate::Estimate::new(
+            self.lattice.len() as f64,
+            self.steps,
+            super::build::solves_static(&self.scene),
+            probe_samples + energy_samples,
+        )
+    }
+
     /// The predicted long-wave p and s velocities in direction θ (radians), m/s.
     pub fn long_wave(&self, theta: f64) -> (f64, f64) {
         long_wave(&self.discrete, theta)
@@ -571,4 +613,10 @@ pub fn from_str(
 ) -> Result<Plan, SceneError> {
     let scene = super::scene::parse(text, file)?;
     plan(scene, file, resolve, zetas)
+}
+
+/// A list of numbers as written in a scene file: `[1, 2.5]`.
+fn list(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+    format!("[{}]", items.join(", "))
 }

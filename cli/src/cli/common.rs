@@ -35,13 +35,13 @@ pub struct PackingArgs {
     #[arg(long = "param", value_name = "NAME=VALUE")]
     pub params: Vec<String>,
     /// Block density, kg/m³.
-    #[arg(long, default_value_t = Material::PAPER.rho)]
+    #[arg(long, default_value_t = Material::PAPER.rho, allow_negative_numbers = true)]
     pub rho: f64,
     /// Normal spring stiffness per unit area, N/m³.
-    #[arg(long, default_value_t = Material::PAPER.k)]
+    #[arg(long, default_value_t = Material::PAPER.k, allow_negative_numbers = true)]
     pub k: f64,
     /// Tangential spring stiffness per unit area, N/m³.
-    #[arg(long, default_value_t = Material::PAPER.h)]
+    #[arg(long, default_value_t = Material::PAPER.h, allow_negative_numbers = true)]
     pub h: f64,
 }
 
@@ -88,9 +88,18 @@ impl PackingArgs {
             k: self.k,
             h: self.h,
         };
-        for (name, v) in [("--rho", self.rho), ("--k", self.k), ("--h", self.h)] {
+        for ((name, v), (_, lo, hi, unit)) in
+            [("--rho", self.rho), ("--k", self.k), ("--h", self.h)]
+                .into_iter()
+                .zip(Material::RANGES)
+        {
             if !(v.is_finite() && v > 0.0) {
                 problems.push(format!("{name}: must be a positive number, got {v}"));
+            } else if !(lo..=hi).contains(&v) {
+                problems.push(format!(
+                    "{name}: {} {unit} is out of range (must lie between {lo:e} and {hi:e} {unit})",
+                    continuumnize::formats::output::number(v)
+                ));
             }
         }
         if problems.is_empty()
@@ -113,13 +122,34 @@ impl PackingArgs {
     }
 }
 
-/// One angle in degrees of a comma-separated list (clap splits the list).
+/// Checks, before anything is computed, that files can be written into the output directory
+/// `dir` (created if missing): `what` names the option in the message.
+pub fn check_out_dir(what: &str, dir: &Path) -> Result<(), InputError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(InputError::one(format!(
+            "{what} {}: exists and is not a directory",
+            dir.display()
+        )));
+    }
+    continuumnize::formats::output::check_writable(&dir.join("report.md"))
+        .map_err(|e| InputError::one(format!("{what} {}: {e}", dir.display())))
+}
+
+/// One angle in degrees of a comma-separated list (clap splits the list), −360 … 360.
 pub fn degrees(s: &str) -> Result<f64, String> {
-    s.trim()
+    let v = s
+        .trim()
         .parse::<f64>()
         .ok()
         .filter(|v| v.is_finite())
-        .ok_or_else(|| format!("`{s}` is not an angle in degrees"))
+        .ok_or_else(|| format!("`{s}` is not an angle in degrees"))?;
+    if v.abs() > 360.0 {
+        return Err(format!(
+            "{}° is out of range: give a direction between -360° and 360°",
+            continuumnize::formats::output::number(v)
+        ));
+    }
+    Ok(v)
 }
 
 /// One finite number of a comma-separated list.
@@ -136,7 +166,7 @@ pub fn model(s: &str) -> Result<continuumnize::Model, String> {
     s.parse::<continuumnize::Model>().map_err(|e| e.to_string())
 }
 
-/// Output format.
+/// Output format of `tensors` and `velocities`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Format {
     /// Human-readable text.
@@ -144,6 +174,14 @@ pub enum Format {
     Text,
     /// JSON.
     Json,
-    /// CSV.
+}
+
+/// Output format of `dispersion`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TableFormat {
+    /// CSV, one line per branch and wave number.
+    #[default]
     Csv,
+    /// JSON, with group-velocity vectors, energy shares and mode shapes.
+    Json,
 }

@@ -9,8 +9,8 @@ pub const BYTES_PER_BLOCK: f64 = 100.0;
 /// Extra memory per block when the static state is solved first (conjugate gradient on the
 /// stiffness matrix): about 200 B/block in total measured on a 0.33 M-block wall.
 pub const STATIC_BYTES_PER_BLOCK: f64 = 150.0;
-/// Assumed speed of the time loop, block-steps per second: a conservative figure, a fifth of
-/// the benchmarked whole-wall rate (241 M block-steps/s on 146 137 blocks, README "Speed") and
+/// Assumed speed of the time loop, block-steps per second: a conservative figure, a quarter of
+/// the benchmarked whole-wall rate (208 M block-steps/s on 146 137 blocks, README "Speed") and
 /// about the rate of the 165-block stone wall, where per-step overheads dominate. The run's
 /// measured rate replaces it as soon as the run has stepped for a quarter second.
 pub const ASSUMED_RATE: f64 = 5.0e7;

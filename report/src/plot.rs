@@ -1460,6 +1460,24 @@ struct Placed {
     px_per_unit: (f64, f64),
 }
 
+impl Placed {
+    /// A plot area and its legend box drawn at `base` in the whole image.
+    fn at(
+        base: (i32, i32),
+        plot: (i64, i64, i64, i64),
+        legend: Option<(i64, i64, i64, i64)>,
+        px_per_unit: (f64, f64),
+    ) -> Self {
+        let (bx, by) = (i64::from(base.0), i64::from(base.1));
+        let shift = |(x0, y0, x1, y1): (i64, i64, i64, i64)| (x0 + bx, y0 + by, x1 + bx, y1 + by);
+        Placed {
+            plot: shift(plot),
+            legend: legend.map(shift),
+            px_per_unit,
+        }
+    }
+}
+
 /// Width of the widest tick label of `axis` in the tick font.
 fn max_label_width<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -1824,15 +1842,9 @@ impl LinePainter<'_> {
             }
             legend = Some((at.0, at.1, at.0 + lb.w, at.1 + lb.h));
         }
-        let shift = |(x0, y0, x1, y1): (i64, i64, i64, i64)| {
-            let (bx, by) = (i64::from(base.0), i64::from(base.1));
-            (x0 + bx, y0 + by, x1 + bx, y1 + by)
-        };
-        self.placed.borrow_mut().push(Placed {
-            plot: shift(map.rect),
-            legend: legend.map(shift),
-            px_per_unit: map.px_per_unit(),
-        });
+        self.placed
+            .borrow_mut()
+            .push(Placed::at(base, map.rect, legend, map.px_per_unit()));
         Ok(())
     }
 }
@@ -2179,15 +2191,9 @@ impl Painter for MapPainter<'_> {
             }
             legend = Some((at.0, at.1, at.0 + lb.w, at.1 + lb.h));
         }
-        let shift = |(x0, y0, x1, y1): (i64, i64, i64, i64)| {
-            let (bx, by) = (i64::from(base.0), i64::from(base.1));
-            (x0 + bx, y0 + by, x1 + bx, y1 + by)
-        };
-        self.placed.borrow_mut().push(Placed {
-            plot: shift(pmap.rect),
-            legend: legend.map(shift),
-            px_per_unit: pmap.px_per_unit(),
-        });
+        self.placed
+            .borrow_mut()
+            .push(Placed::at(base, pmap.rect, legend, pmap.px_per_unit()));
 
         // Colour bar aligned with the plotting area.
         let bar_h = bar.dim_in_pixel().1 as i32;

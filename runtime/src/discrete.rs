@@ -132,10 +132,15 @@ impl Params {
 
     /// The declared defaults.
     pub fn defaults(desc: &spec::Description) -> Self {
+        Self::of(&desc.name, &desc.params)
+    }
+
+    /// The defaults of `params`, the parameters of packing `packing`.
+    pub fn of(packing: &str, params: &[spec::Param]) -> Self {
         Params {
-            names: desc.params.iter().map(|p| p.name.clone()).collect(),
-            values: desc.params.iter().map(|p| p.default).collect(),
-            packing: desc.name.clone(),
+            names: params.iter().map(|p| p.name.clone()).collect(),
+            values: params.iter().map(|p| p.default).collect(),
+            packing: packing.to_string(),
         }
     }
 

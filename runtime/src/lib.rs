@@ -1,6 +1,7 @@
 //! The continuum core: numeric packings, continuum tensors, characteristic matrices and their
 //! Hermitian solve, dispersion, long-wave velocities and labels. No files, no figures.
 
+pub mod cell_packing;
 pub mod characteristic;
 pub mod closed_forms;
 pub mod direction;
@@ -15,6 +16,7 @@ pub mod toml_schema;
 pub mod validity;
 pub mod velocities;
 
+pub use cell_packing::{AnyPacking, CellPacking};
 pub use characteristic::{Assembly, EvenOrder, Model, ModelError, Specialised};
 pub use continuumnize_spec as spec;
 pub use direction::Direction;

@@ -1,6 +1,7 @@
 //! Packings from TOML files: parsed with serde, validated by the same rules as `packing!`,
 //! interpreted by the generic path.
 
+use crate::cell_packing::AnyPacking;
 use crate::packing::Interpreted;
 use crate::toml_schema;
 use continuumnize_spec as spec;
@@ -44,14 +45,44 @@ struct FileBlock {
     cuboid: Vec<ExprText>,
 }
 
+/// One block of `[[blocks]]`: a cuboid (with its centre `at`) or a polygon (with `half_z`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileCellBlock {
+    name: String,
+    #[serde(default)]
+    cuboid: Option<Vec<ExprText>>,
+    #[serde(default)]
+    polygon: Option<Vec<Vec<ExprText>>>,
+    #[serde(default)]
+    half_z: Option<ExprText>,
+    #[serde(default)]
+    at: Option<Vec<ExprText>>,
+    #[serde(default)]
+    rho: Option<ExprText>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FileContact {
     name: String,
+    #[serde(default)]
     r: Vec<ExprText>,
+    #[serde(default)]
+    from: Option<String>,
+    #[serde(default)]
+    to: Option<String>,
+    #[serde(default)]
+    cell: Option<Vec<i64>>,
+    #[serde(default)]
+    d: Option<Vec<ExprText>>,
+    #[serde(default)]
+    at: Option<Vec<ExprText>>,
     n: Vec<ExprText>,
     t: Vec<ExprText>,
     half: Vec<ExprText>,
+    #[serde(default)]
+    stiffness: Option<Vec<ExprText>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -62,7 +93,12 @@ struct File {
     #[serde(default)]
     open: bool,
     params: toml::Table,
-    block: FileBlock,
+    #[serde(default)]
+    block: Option<FileBlock>,
+    #[serde(default)]
+    blocks: Vec<FileCellBlock>,
+    #[serde(default)]
+    lattice: Option<Vec<Vec<ExprText>>>,
     contact: Vec<FileContact>,
     #[serde(default)]
     orders: Option<Vec<i64>>,
@@ -129,7 +165,67 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawDescription, Pack
         };
         params.push((name.clone(), text));
     }
-    let block = texts(&file.block.cuboid, "field `block`", &mut problems);
+    let block = match &file.block {
+        Some(b) => texts(&b.cuboid, "field `block`", &mut problems),
+        None => Vec::new(),
+    };
+    if file.block.is_none() && file.blocks.is_empty() {
+        problems.push(
+            "field `block`: declare the block (`[block] cuboid = [...]`) or the cell's `[[blocks]]`"
+                .into(),
+        );
+    }
+    let mut blocks = Vec::new();
+    for b in &file.blocks {
+        let at = |f: &str| format!("block `{}`, field `{f}`", b.name);
+        let shape = match (&b.cuboid, &b.polygon) {
+            (Some(c), None) => {
+                if b.half_z.is_some() {
+                    problems.push(format!("{}: `half_z` is for polygons; a cuboid's third half-size is its half-thickness", at("half_z")));
+                }
+                spec::RawShape::Cuboid(texts(c, &at("cuboid"), &mut problems))
+            }
+            (None, Some(p)) => spec::RawShape::Polygon {
+                vertices: p
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| texts(v, &format!("{} vertex {}", at("polygon"), i + 1), &mut problems))
+                    .collect(),
+                half_z: match &b.half_z {
+                    Some(h) => texts(std::slice::from_ref(h), &at("half_z"), &mut problems)
+                        .pop()
+                        .unwrap_or_default(),
+                    None => {
+                        problems.push(format!("{}: a polygon needs its half-thickness `half_z`", at("polygon")));
+                        String::new()
+                    }
+                },
+            },
+            _ => {
+                problems.push(format!(
+                    "block `{}`: give exactly one shape, `cuboid = [hx, hy, hz]` or `polygon = [[x, y], …]`",
+                    b.name
+                ));
+                spec::RawShape::Cuboid(Vec::new())
+            }
+        };
+        blocks.push(spec::RawBlock {
+            name: b.name.clone(),
+            shape,
+            at: b.at.as_ref().map(|v| texts(v, &at("at"), &mut problems)),
+            rho: b.rho.as_ref().map(|r| {
+                texts(std::slice::from_ref(r), &at("rho"), &mut problems)
+                    .pop()
+                    .unwrap_or_default()
+            }),
+        });
+    }
+    let lattice = file.lattice.as_ref().map(|vs| {
+        vs.iter()
+            .enumerate()
+            .map(|(i, v)| texts(v, &format!("field `lattice` vector {}", i + 1), &mut problems))
+            .collect()
+    });
     let contacts = file
         .contact
         .iter()
@@ -138,9 +234,15 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawDescription, Pack
             spec::RawContact {
                 name: c.name.clone(),
                 r: texts(&c.r, &at("r"), &mut problems),
+                from: c.from.clone(),
+                to: c.to.clone(),
+                cell: c.cell.as_ref().map(|v| v.iter().map(|i| i.to_string()).collect()),
+                d: c.d.as_ref().map(|v| texts(v, &at("d"), &mut problems)),
+                at: c.at.as_ref().map(|v| texts(v, &at("at"), &mut problems)),
                 n: texts(&c.n, &at("n"), &mut problems),
                 t: texts(&c.t, &at("t"), &mut problems),
                 half: texts(&c.half, &at("half"), &mut problems),
+                stiffness: c.stiffness.as_ref().map(|v| texts(v, &at("stiffness"), &mut problems)),
             }
         })
         .collect();
@@ -156,6 +258,8 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawDescription, Pack
         open: file.open,
         params,
         block,
+        blocks,
+        lattice,
         contacts,
         orders: file.orders,
     })
@@ -176,23 +280,50 @@ fn toml_message(text: &str, e: &toml::de::Error) -> String {
     }
 }
 
-/// Parses and validates TOML text.
+/// Parses and validates TOML text of a one-block packing.
 pub fn from_str(text: &str, source: &Path) -> Result<Interpreted, PackingFileError> {
     let raw = parse_raw(text, source)?;
-    let desc = spec::validate(&raw).map_err(|spec::Violations(ps)| PackingFileError {
-        file: source.to_path_buf(),
-        problems: ps.iter().map(|p| p.to_string()).collect(),
-    })?;
-    Ok(Interpreted::new(desc))
+    match spec::validate_any(&raw).map_err(|v| problems_of(v, source))? {
+        spec::Validated::Block(d) => Ok(Interpreted::new(d)),
+        spec::Validated::Cell(_) => Err(PackingFileError {
+            file: source.to_path_buf(),
+            problems: vec![
+                "this packing has several blocks per cell (or faces away from the midpoint); the one-block engine cannot take it".into(),
+            ],
+        }),
+    }
 }
 
-/// Reads, parses and validates a packing file.
-pub fn load(path: &Path) -> Result<Interpreted, PackingFileError> {
-    let text = std::fs::read_to_string(path).map_err(|e| PackingFileError {
+/// Parses and validates TOML text of a packing of either kind.
+pub fn from_str_any(text: &str, source: &Path) -> Result<AnyPacking, PackingFileError> {
+    let raw = parse_raw(text, source)?;
+    spec::validate_any(&raw)
+        .map(AnyPacking::from_validated)
+        .map_err(|v| problems_of(v, source))
+}
+
+fn problems_of(v: spec::Violations, source: &Path) -> PackingFileError {
+    PackingFileError {
+        file: source.to_path_buf(),
+        problems: v.0.iter().map(|p| p.to_string()).collect(),
+    }
+}
+
+fn read(path: &Path) -> Result<String, PackingFileError> {
+    std::fs::read_to_string(path).map_err(|e| PackingFileError {
         file: path.to_path_buf(),
         problems: vec![format!("cannot read: {e}")],
-    })?;
-    from_str(&text, path)
+    })
+}
+
+/// Reads, parses and validates a one-block packing file.
+pub fn load(path: &Path) -> Result<Interpreted, PackingFileError> {
+    from_str(&read(path)?, path)
+}
+
+/// Reads, parses and validates a packing file of either kind.
+pub fn load_any(path: &Path) -> Result<AnyPacking, PackingFileError> {
+    from_str_any(&read(path)?, path)
 }
 
 #[cfg(test)]

@@ -42,9 +42,10 @@ fn sum_outer(terms: [(&[Poly; 3], &[Poly; 3], &Poly); 3]) -> Mat3 {
     out
 }
 
-/// The terms of one contact: frame, stiffness (the material's k, h), springs and blocks.
+/// The terms of one contact: frame, stiffness (the joint's own k_n, k_t; by default the
+/// material's k, h), springs and blocks.
 pub fn contact_terms(c: &Contact) -> ContactTerms {
-    let stiffness = [Poly::sym("k"), Poly::sym("h")];
+    let stiffness = c.stiffness.clone();
     let (bt, bs) = (&c.half[0], &c.half[1]);
     let area4 = Poly::int(4).mul(bt).mul(bs);
     let springs = [
@@ -312,6 +313,8 @@ mod tests {
                 ("b".into(), "0.02".into()),
             ],
             block: v(&["a1", "a2", "b"]),
+            blocks: vec![],
+            lattice: None,
             contacts: contacts
                 .iter()
                 .map(|(n, r, nn, t, h)| RawContact {
@@ -320,6 +323,7 @@ mod tests {
                     n: v(nn),
                     t: v(t),
                     half: v(h),
+                    ..Default::default()
                 })
                 .collect(),
             orders: None,

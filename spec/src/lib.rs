@@ -3,6 +3,7 @@
 //! a valid packing is and for every formula of its physics.
 
 pub mod algebra;
+pub mod cell;
 pub mod expand;
 pub mod expr;
 pub mod ir;
@@ -13,8 +14,9 @@ pub use algebra::{Atom, Poly, Scalar};
 pub use expand::{SymbolicBlocks, Tensor, TensorFormula};
 pub use expr::{Expr, ExprError};
 pub use ir::{EvenOrder, Ir, Model, ModelError, dof_map};
+pub use cell::CellDescription;
 pub use model::{
-    Contact, Description, Dim, FieldName, Param, Place, RawContact, RawDescription, Violation,
-    Violations,
+    Contact, Description, Dim, FieldName, Param, Place, RawBlock, RawContact, RawDescription,
+    RawShape, Violation, Violations,
 };
-pub use validate::{check_geometry, validate};
+pub use validate::{Validated, check_cell, check_geometry, validate, validate_any};

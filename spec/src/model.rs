@@ -18,12 +18,52 @@ pub struct RawDescription {
     pub open: bool,
     /// Geometric parameters and their default values (expressions of numbers), metres.
     pub params: Vec<(String, String)>,
-    /// Block half-sizes along x, y, z (expressions), metres.
+    /// Block half-sizes along x, y, z (expressions), metres: the one-block form (empty when
+    /// `blocks` is given).
     pub block: Vec<String>,
+    /// The named blocks of the cell (empty: the one-block form with `block`).
+    pub blocks: Vec<RawBlock>,
+    /// The lattice vectors (expressions per component), metres; `None`: derived from the
+    /// contacts (one block only).
+    pub lattice: Option<Vec<Vec<String>>>,
     /// One entry per neighbour pair γ.
     pub contacts: Vec<RawContact>,
     /// Taylor orders to specialise at compile time (`None`: the default set).
     pub orders: Option<Vec<i64>>,
+}
+
+/// One block of the cell as written.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RawBlock {
+    /// The block's name.
+    pub name: String,
+    /// Its shape.
+    pub shape: RawShape,
+    /// A cuboid's centre in the cell frame (`None`: the origin), metres.
+    pub at: Option<Vec<String>>,
+    /// Its density as an expression in the parameters and the material's `rho` (`None`: rho).
+    pub rho: Option<String>,
+}
+
+/// A block's shape as written.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RawShape {
+    /// An axis-aligned cuboid: half-sizes along x, y, z.
+    Cuboid(Vec<String>),
+    /// A convex polygon (2D), counter-clockwise vertices [x, y] in the cell frame, extruded over
+    /// ±`half_z`.
+    Polygon {
+        /// The vertices.
+        vertices: Vec<Vec<String>>,
+        /// Half the thickness.
+        half_z: String,
+    },
+}
+
+impl Default for RawShape {
+    fn default() -> Self {
+        RawShape::Cuboid(Vec::new())
+    }
 }
 
 /// One neighbour pair γ as written.
@@ -31,8 +71,22 @@ pub struct RawDescription {
 pub struct RawContact {
     /// The contact's name.
     pub name: String,
-    /// Half-vector r from the block centroid to the contact face centroid.
+    /// Half-vector r from the block centroid to the contact face centroid (the one-block form;
+    /// empty when `from`/`to` are given).
     pub r: Vec<String>,
+    /// The block the contact leaves (several-block form).
+    pub from: Option<String>,
+    /// The block it reaches.
+    pub to: Option<String>,
+    /// The integer lattice offset of `to`'s cell.
+    pub cell: Option<Vec<String>>,
+    /// Or the vector from `from`'s centroid to `to`'s, metres.
+    pub d: Option<Vec<String>>,
+    /// The face centre in the cell frame (`None`: midway between the centroids), metres.
+    pub at: Option<Vec<String>>,
+    /// The joint's own stiffness [k_n, k_t] per unit area, expressions in the parameters and
+    /// k, h (`None`: [k, h]), N/m³.
+    pub stiffness: Option<Vec<String>>,
     /// Face normal n (unit).
     pub n: Vec<String>,
     /// Face tangent t (unit, ⟂ n); s = n × t.
@@ -130,6 +184,9 @@ pub struct Contact {
     pub s: [Poly; 3],
     /// Half-sizes b_t, b_s, metres.
     pub half: [Poly; 2],
+    /// The joint's normal and tangential stiffness per unit area (k_n, k_t), polynomials in
+    /// the parameters and the material's k, h, N/m³.
+    pub stiffness: [Poly; 2],
 }
 
 /// A field of the description, for error messages.
@@ -157,6 +214,26 @@ pub enum FieldName {
     Half,
     /// `orders`
     Orders,
+    /// `blocks` as a whole, or one block's name.
+    Blocks,
+    /// A block's `cuboid` or `polygon`.
+    Shape,
+    /// A block's `at` or a contact's face centre `at`.
+    At,
+    /// A block's `rho`.
+    Rho,
+    /// `lattice`
+    Lattice,
+    /// A contact's `from`.
+    From,
+    /// A contact's `to`.
+    To,
+    /// A contact's `cell`.
+    Cell,
+    /// A contact's `d`.
+    D,
+    /// A contact's `stiffness`.
+    Stiffness,
 }
 
 impl fmt::Display for FieldName {
@@ -174,6 +251,16 @@ impl fmt::Display for FieldName {
             FieldName::T => "t",
             FieldName::Half => "half",
             FieldName::Orders => "orders",
+            FieldName::Blocks => "blocks",
+            FieldName::Shape => "shape",
+            FieldName::At => "at",
+            FieldName::Rho => "rho",
+            FieldName::Lattice => "lattice",
+            FieldName::From => "from",
+            FieldName::To => "to",
+            FieldName::Cell => "cell",
+            FieldName::D => "d",
+            FieldName::Stiffness => "stiffness",
         };
         write!(f, "{s}")
     }
@@ -182,6 +269,8 @@ impl fmt::Display for FieldName {
 /// Where in the description a problem is.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Place {
+    /// The block, by index and name, if the problem is in one.
+    pub block: Option<(usize, String)>,
     /// The contact, by index and name, if the problem is in one.
     pub contact: Option<(usize, String)>,
     /// The field.
@@ -194,6 +283,7 @@ impl Place {
     /// A top-level field.
     pub fn top(field: FieldName) -> Self {
         Place {
+            block: None,
             contact: None,
             field,
             component: None,
@@ -203,6 +293,9 @@ impl Place {
 
 impl fmt::Display for Place {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some((_, name)) = &self.block {
+            write!(f, "block `{name}`, ")?;
+        }
         if let Some((_, name)) = &self.contact {
             write!(f, "contact `{name}`, ")?;
         }

@@ -2,18 +2,186 @@
 //! at once. Used by `packing!` at compile time and by the TOML loader at run time.
 
 use crate::algebra::Poly;
+use crate::cell::CellDescription;
 use crate::expr::{Expr, ExprError};
 use crate::model::*;
+
+mod cell;
+pub use cell::check_cell;
 
 /// Relative tolerance of the numeric checks (unit length, orthogonality, tessellation).
 pub const TOLERANCE: f64 = 1e-9;
 
-/// Validates a raw description; on failure returns every problem found.
+/// A validated packing: one block per cell (the one-block engine), or several.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Validated {
+    /// One block, every face midway between the centroids.
+    Block(Description),
+    /// Several blocks per cell, or faces elsewhere.
+    Cell(CellDescription),
+}
+
+/// Validates a raw description in either form; on failure returns every problem found. A
+/// several-block declaration that has one cuboid block with every face midway between the
+/// centroids is lowered to the one-block form.
+pub fn validate_any(raw: &RawDescription) -> Result<Validated, Violations> {
+    if raw.blocks.is_empty() {
+        return validate(raw).map(Validated::Block);
+    }
+    cell::validate_cell(raw)
+}
+
+/// Validates a one-block description (`block` and `r`); on failure returns every problem
+/// found. A description with `blocks` is the several-block form: see [`validate_any`].
 pub fn validate(raw: &RawDescription) -> Result<Description, Violations> {
+    if !raw.blocks.is_empty() {
+        return match validate_any(raw)? {
+            Validated::Block(d) => Ok(d),
+            Validated::Cell(_) => Err(Violations(vec![Violation {
+                place: Place::top(FieldName::Blocks),
+                message: "this packing has several blocks per cell (or faces away from the midpoint): it needs the several-block engine".into(),
+            }])),
+        };
+    }
     let problems = std::cell::RefCell::new(Vec::new());
     let push =
         |place: Place, message: String| problems.borrow_mut().push(Violation { place, message });
 
+    let (dim, params) = header(raw, &push);
+    let is_param = |n: &str| raw.params.iter().any(|(p, _)| p == n);
+
+    let lower_vec = |exprs: &[String], want: usize, place: Place, what: &str| {
+        lower_exprs(exprs, want, place, what, &is_param, &push)
+    };
+
+    let block = lower_vec(
+        &raw.block,
+        3,
+        Place::top(FieldName::Block),
+        "block (cuboid half-sizes x, y, z)",
+    );
+
+    let ncomp = dim.components();
+    let mut contacts = Vec::new();
+    for (ci, c) in raw.contacts.iter().enumerate() {
+        let at = |field: FieldName| Place {
+            block: None,
+            contact: Some((ci, c.name.clone())),
+            field,
+            component: None,
+        };
+        if !is_identifier(&c.name) {
+            push(
+                at(FieldName::ContactName),
+                format!("`{}` is not a valid contact name", c.name),
+            );
+        }
+        if raw.contacts[..ci].iter().any(|o| o.name == c.name) {
+            push(
+                at(FieldName::ContactName),
+                format!("contact name `{}` is used twice", c.name),
+            );
+        }
+        let dims = if ncomp == 2 {
+            "2 (in-plane; s = e3)"
+        } else {
+            "3"
+        };
+        let r = lower_vec(
+            &c.r,
+            ncomp,
+            at(FieldName::R),
+            &format!("r (dim {})", raw.dim),
+        );
+        let n = lower_vec(
+            &c.n,
+            ncomp,
+            at(FieldName::N),
+            &format!("n (dim {})", raw.dim),
+        );
+        let t = lower_vec(
+            &c.t,
+            ncomp,
+            at(FieldName::T),
+            &format!("t (dim {})", raw.dim),
+        );
+        let _ = dims;
+        let half = lower_vec(&c.half, 2, at(FieldName::Half), "half (b_t, b_s)");
+        for (present, field, name) in [
+            (c.from.is_some(), FieldName::From, "from"),
+            (c.to.is_some(), FieldName::To, "to"),
+            (c.cell.is_some(), FieldName::Cell, "cell"),
+            (c.d.is_some(), FieldName::D, "d"),
+            (c.at.is_some(), FieldName::At, "at"),
+        ] {
+            if present {
+                push(
+                    at(field),
+                    format!(
+                        "`{name}` belongs to the several-block form: declare the cell's `blocks` (and `lattice`), or give only r, n, t, half here"
+                    ),
+                );
+            }
+        }
+        let stiffness = lower_stiffness(c.stiffness.as_deref(), &is_param, at(FieldName::Stiffness), &push);
+        if let (Some(r), Some(n), Some(t), Some(half), Some(stiffness)) = (r, n, t, half, stiffness) {
+            let pad = |v: Vec<Poly>| -> [Poly; 3] {
+                let mut it = v.into_iter();
+                [
+                    it.next().unwrap_or_default(),
+                    it.next().unwrap_or_default(),
+                    it.next().unwrap_or_default(),
+                ]
+            };
+            let (r, n, t) = (pad(r), pad(n), pad(t));
+            let s = cross(&n, &t);
+            contacts.push(Contact {
+                name: c.name.clone(),
+                r,
+                n,
+                t,
+                s,
+                half: [half[0].clone(), half[1].clone()],
+                stiffness,
+            });
+        }
+    }
+    if raw.contacts.is_empty() {
+        push(
+            Place::top(FieldName::Contacts),
+            "declare at least one contact (neighbour pair)".into(),
+        );
+    }
+
+    let orders = orders(raw, &push);
+
+    let problems = problems.into_inner();
+    if !problems.is_empty() {
+        return Err(Violations(problems));
+    }
+    let packing = Description {
+        name: raw.name.clone(),
+        dim,
+        open: raw.open,
+        params,
+        block: block
+            .expect("block validated")
+            .try_into()
+            .expect("three components"),
+        contacts,
+        orders,
+    };
+    let defaults = packing.defaults();
+    let geometry = check_geometry(&packing, &defaults);
+    if geometry.is_empty() {
+        Ok(packing)
+    } else {
+        Err(Violations(geometry))
+    }
+}
+
+/// The name, dimension and parameters of either form, with their problems pushed.
+pub(crate) fn header(raw: &RawDescription, push: &dyn Fn(Place, String)) -> (Dim, Vec<Param>) {
     if raw.name.trim().is_empty() {
         push(
             Place::top(FieldName::Name),
@@ -81,116 +249,12 @@ pub fn validate(raw: &RawDescription) -> Result<Description, Violations> {
             "declare at least one geometric parameter".into(),
         );
     }
-    let is_param = |n: &str| raw.params.iter().any(|(p, _)| p == n);
+    (dim, params)
+}
 
-    let lower_vec =
-        |exprs: &[String], want: usize, place: Place, what: &str| -> Option<Vec<Poly>> {
-            if exprs.len() != want {
-                push(
-                    place.clone(),
-                    format!("{what} needs {want} components here, found {}", exprs.len()),
-                );
-                return None;
-            }
-            let mut out = Vec::new();
-            let mut ok = true;
-            for (i, text) in exprs.iter().enumerate() {
-                let component_place = Place {
-                    component: Some(i),
-                    ..place.clone()
-                };
-                match Expr::parse(text).and_then(|e| e.lower(&is_param)) {
-                    Ok(p) => out.push(p),
-                    Err(e) => {
-                        ok = false;
-                        push(component_place, expr_message(&e));
-                    }
-                }
-            }
-            ok.then_some(out)
-        };
-
-    let block = lower_vec(
-        &raw.block,
-        3,
-        Place::top(FieldName::Block),
-        "block (cuboid half-sizes x, y, z)",
-    );
-
-    let ncomp = dim.components();
-    let mut contacts = Vec::new();
-    for (ci, c) in raw.contacts.iter().enumerate() {
-        let at = |field: FieldName| Place {
-            contact: Some((ci, c.name.clone())),
-            field,
-            component: None,
-        };
-        if !is_identifier(&c.name) {
-            push(
-                at(FieldName::ContactName),
-                format!("`{}` is not a valid contact name", c.name),
-            );
-        }
-        if raw.contacts[..ci].iter().any(|o| o.name == c.name) {
-            push(
-                at(FieldName::ContactName),
-                format!("contact name `{}` is used twice", c.name),
-            );
-        }
-        let dims = if ncomp == 2 {
-            "2 (in-plane; s = e3)"
-        } else {
-            "3"
-        };
-        let r = lower_vec(
-            &c.r,
-            ncomp,
-            at(FieldName::R),
-            &format!("r (dim {})", raw.dim),
-        );
-        let n = lower_vec(
-            &c.n,
-            ncomp,
-            at(FieldName::N),
-            &format!("n (dim {})", raw.dim),
-        );
-        let t = lower_vec(
-            &c.t,
-            ncomp,
-            at(FieldName::T),
-            &format!("t (dim {})", raw.dim),
-        );
-        let _ = dims;
-        let half = lower_vec(&c.half, 2, at(FieldName::Half), "half (b_t, b_s)");
-        if let (Some(r), Some(n), Some(t), Some(half)) = (r, n, t, half) {
-            let pad = |v: Vec<Poly>| -> [Poly; 3] {
-                let mut it = v.into_iter();
-                [
-                    it.next().unwrap_or_default(),
-                    it.next().unwrap_or_default(),
-                    it.next().unwrap_or_default(),
-                ]
-            };
-            let (r, n, t) = (pad(r), pad(n), pad(t));
-            let s = cross(&n, &t);
-            contacts.push(Contact {
-                name: c.name.clone(),
-                r,
-                n,
-                t,
-                s,
-                half: [half[0].clone(), half[1].clone()],
-            });
-        }
-    }
-    if raw.contacts.is_empty() {
-        push(
-            Place::top(FieldName::Contacts),
-            "declare at least one contact (neighbour pair)".into(),
-        );
-    }
-
-    let orders = match &raw.orders {
+/// The Taylor orders to specialise, with their problems pushed.
+pub(crate) fn orders(raw: &RawDescription, push: &dyn Fn(Place, String)) -> Vec<u32> {
+    match &raw.orders {
         None => DEFAULT_ORDERS.to_vec(),
         Some(list) => {
             let mut out = Vec::new();
@@ -206,34 +270,112 @@ pub fn validate(raw: &RawDescription) -> Result<Description, Violations> {
             }
             out
         }
-    };
-
-    let problems = problems.into_inner();
-    if !problems.is_empty() {
-        return Err(Violations(problems));
-    }
-    let packing = Description {
-        name: raw.name.clone(),
-        dim,
-        open: raw.open,
-        params,
-        block: block
-            .expect("block validated")
-            .try_into()
-            .expect("three components"),
-        contacts,
-        orders,
-    };
-    let defaults = packing.defaults();
-    let geometry = check_geometry(&packing, &defaults);
-    if geometry.is_empty() {
-        Ok(packing)
-    } else {
-        Err(Violations(geometry))
     }
 }
 
-fn expr_message(e: &ExprError) -> String {
+/// Lowers `want` expressions in the names `is_name` accepts; problems are pushed at `place`
+/// (per component) and give `None`.
+pub(crate) fn lower_exprs(
+    exprs: &[String],
+    want: usize,
+    place: Place,
+    what: &str,
+    is_name: &dyn Fn(&str) -> bool,
+    push: &dyn Fn(Place, String),
+) -> Option<Vec<Poly>> {
+    if exprs.len() != want {
+        push(
+            place.clone(),
+            format!("{what} needs {want} components here, found {}", exprs.len()),
+        );
+        return None;
+    }
+    let mut out = Vec::new();
+    let mut ok = true;
+    for (i, text) in exprs.iter().enumerate() {
+        let component_place = Place {
+            component: Some(i),
+            ..place.clone()
+        };
+        match Expr::parse(text).and_then(|e| e.lower(is_name)) {
+            Ok(p) => out.push(p),
+            Err(e) => {
+                ok = false;
+                push(component_place, expr_message(&e));
+            }
+        }
+    }
+    ok.then_some(out)
+}
+
+/// Lowers a contact's `stiffness = [k_n, k_t]` (expressions in the parameters and k, h); `None`
+/// gives the material's [k, h]. A problem is pushed at `place`.
+pub(crate) fn lower_stiffness(
+    exprs: Option<&[String]>,
+    is_param: &dyn Fn(&str) -> bool,
+    place: Place,
+    push: &dyn Fn(Place, String),
+) -> Option<[Poly; 2]> {
+    let Some(exprs) = exprs else {
+        return Some([Poly::sym("k"), Poly::sym("h")]);
+    };
+    if exprs.len() != 2 {
+        push(
+            place,
+            format!(
+                "stiffness needs 2 components [k_n, k_t], found {}",
+                exprs.len()
+            ),
+        );
+        return None;
+    }
+    let material = |n: &str| is_param(n) || n == "k" || n == "h";
+    let mut out = Vec::new();
+    for (i, text) in exprs.iter().enumerate() {
+        match Expr::parse(text).and_then(|e| e.lower(&material)) {
+            Ok(p) => out.push(p),
+            Err(e) => push(
+                Place {
+                    component: Some(i),
+                    ..place.clone()
+                },
+                match e {
+                    ExprError::UnknownParameter(n) => format!(
+                        "unknown name `{n}` (a stiffness is an expression in the parameters and the material's k, h)"
+                    ),
+                    other => expr_message(&other),
+                },
+            ),
+        }
+    }
+    (out.len() == 2).then(|| [out[0].clone(), out[1].clone()])
+}
+
+/// Why a joint stiffness is not positive at these values (k, h default to 1 where the values
+/// do not give the material), if it is not.
+pub(crate) fn stiffness_problem(stiffness: &[Poly; 2], values: &[(String, f64)]) -> Option<String> {
+    let value = |n: &str| {
+        values
+            .iter()
+            .find(|(k, _)| k == n)
+            .map(|(_, v)| *v)
+            .unwrap_or(if n == "k" || n == "h" { 1.0 } else { f64::NAN })
+    };
+    let v = [stiffness[0].eval(&value), stiffness[1].eval(&value)];
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let bad = v.iter().any(|x| !(x.is_finite() && *x > 0.0));
+    bad.then(|| {
+        format!(
+            "the joint stiffness [k_n, k_t] must be positive; it is [{}, {}] here (k = {}, h = {})",
+            v[0],
+            v[1],
+            value("k"),
+            value("h")
+        )
+    })
+}
+
+pub(crate) fn expr_message(e: &ExprError) -> String {
     match e {
         ExprError::UnknownParameter(n) => format!("unknown parameter `{n}`"),
         ExprError::Algebra(crate::algebra::AlgebraError::DivisionByZero) => {
@@ -243,7 +385,7 @@ fn expr_message(e: &ExprError) -> String {
     }
 }
 
-fn is_identifier(s: &str) -> bool {
+pub(crate) fn is_identifier(s: &str) -> bool {
     let mut chars = s.chars();
     chars.next().is_some_and(|c| c.is_alphabetic() || c == '_')
         && chars.all(|c| c.is_alphanumeric() || c == '_')
@@ -281,6 +423,7 @@ pub fn check_geometry(p: &Description, values: &[(String, f64)]) -> Vec<Violatio
     let ev3 = |v: &[Poly; 3]| [ev(&v[0]), ev(&v[1]), ev(&v[2])];
     let d3 = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let at = |ci: usize, field: FieldName| Place {
+        block: None,
         contact: Some((ci, p.contacts[ci].name.clone())),
         field,
         component: None,
@@ -382,6 +525,12 @@ pub fn check_geometry(p: &Description, values: &[(String, f64)]) -> Vec<Violatio
                 });
             }
         }
+        if let Some(problem) = stiffness_problem(&c.stiffness, values) {
+            problems.push(Violation {
+                place: at(ci, FieldName::Stiffness),
+                message: problem,
+            });
+        }
         let scale = d3(r, r).sqrt();
         for (oi, o) in rs.iter().enumerate() {
             let same = (0..3).map(|k| (r[k] - o[k]).abs()).fold(0.0, f64::max) <= TOLERANCE * scale;
@@ -441,6 +590,8 @@ mod tests {
                 ("b".into(), "0.02".into()),
             ],
             block: v(&["a1", "a2", "b"]),
+            blocks: vec![],
+            lattice: None,
             contacts: vec![
                 RawContact {
                     name: "head".into(),
@@ -448,6 +599,7 @@ mod tests {
                     n: v(&["1", "0"]),
                     t: v(&["0", "1"]),
                     half: v(&["a2", "b"]),
+                    ..Default::default()
                 },
                 RawContact {
                     name: "bed_right".into(),
@@ -455,6 +607,7 @@ mod tests {
                     n: v(&["0", "1"]),
                     t: v(&["-1", "0"]),
                     half: v(&["a1/2", "b"]),
+                    ..Default::default()
                 },
                 RawContact {
                     name: "bed_left".into(),
@@ -462,6 +615,7 @@ mod tests {
                     n: v(&["0", "1"]),
                     t: v(&["-1", "0"]),
                     half: v(&["a1/2", "b"]),
+                    ..Default::default()
                 },
             ],
             orders: None,

@@ -1,0 +1,124 @@
+//! Packings with several blocks per cell (or faces away from the midpoint, DERIVATION.md §8):
+//! the validated [`spec::CellDescription`], checked at the parameters and material a user sets
+//! and evaluated into the numeric [`Cell`] that the general Bloch engine ([`crate::bond`])
+//! solves. Every one-block packing keeps the one-block engine ([`crate::Packing`]); a name
+//! resolves to either through [`AnyPacking`].
+
+use crate::discrete::{Material, PackingError, Params};
+use crate::packing::{Interpreted, Packing};
+use continuumnize_spec as spec;
+use continuumnize_spec::expand::Mat3;
+use std::sync::Arc;
+
+/// A several-block packing, interpreted from its validated description.
+#[derive(Clone, Debug)]
+pub struct CellPacking {
+    desc: Arc<spec::CellDescription>,
+    /// Per contact, K and K̿ as exact polynomials (they depend on the face only).
+    faces: Arc<Vec<(Mat3, Mat3)>>,
+}
+
+impl CellPacking {
+    /// Wraps a validated description, expanding each face's stiffness once.
+    pub fn new(desc: spec::CellDescription) -> Self {
+        let faces = desc.contacts.iter().map(|c| c.face_blocks()).collect();
+        CellPacking {
+            desc: Arc::new(desc),
+            faces: Arc::new(faces),
+        }
+    }
+
+    /// Validates a raw description that must be of the several-block kind.
+    pub fn from_raw(raw: &spec::RawDescription) -> Result<Self, spec::Violations> {
+        match spec::validate_any(raw)? {
+            spec::Validated::Cell(c) => Ok(CellPacking::new(c)),
+            spec::Validated::Block(_) => Err(spec::Violations(vec![spec::Violation {
+                place: spec::Place::top(spec::FieldName::Blocks),
+                message: "this is a one-block packing (one cuboid, every face midway): use the one-block engine".into(),
+            }])),
+        }
+    }
+
+    /// The validated description.
+    pub fn description(&self) -> &spec::CellDescription {
+        &self.desc
+    }
+
+    /// The declared defaults.
+    pub fn default_params(&self) -> Params {
+        Params::of(&self.desc.name, &self.desc.params)
+    }
+
+    /// The symbolic face stiffness blocks (K, K̿) of every contact.
+    pub fn faces(&self) -> &[(Mat3, Mat3)] {
+        &self.faces
+    }
+
+    /// Checks the material and the geometry at these parameters (every rule of the
+    /// several-block form, as at validation).
+    pub fn check(&self, params: &Params, material: &Material) -> Result<(), PackingError> {
+        material.check()?;
+        let mut values = params.pairs();
+        values.extend([
+            ("rho".to_string(), material.rho),
+            ("k".to_string(), material.k),
+            ("h".to_string(), material.h),
+        ]);
+        let problems = spec::check_cell(&self.desc, &values);
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(PackingError::Geometry(spec::Violations(problems)))
+        }
+    }
+}
+
+/// A packing of either kind: one block per cell (specialised or interpreted), or several.
+pub enum AnyPacking {
+    /// One block per cell.
+    Block(Box<dyn Packing>),
+    /// Several blocks per cell.
+    Cell(CellPacking),
+}
+
+impl AnyPacking {
+    /// From a validated description of either kind.
+    pub fn from_validated(v: spec::Validated) -> Self {
+        match v {
+            spec::Validated::Block(d) => AnyPacking::Block(Box::new(Interpreted::new(d))),
+            spec::Validated::Cell(c) => AnyPacking::Cell(CellPacking::new(c)),
+        }
+    }
+
+    /// The packing's name.
+    pub fn name(&self) -> &str {
+        match self {
+            AnyPacking::Block(p) => &p.description().name,
+            AnyPacking::Cell(c) => &c.description().name,
+        }
+    }
+
+    /// 2D or 3D.
+    pub fn dim(&self) -> spec::Dim {
+        match self {
+            AnyPacking::Block(p) => p.description().dim,
+            AnyPacking::Cell(c) => c.description().dim,
+        }
+    }
+
+    /// The declared defaults.
+    pub fn default_params(&self) -> Params {
+        match self {
+            AnyPacking::Block(p) => p.default_params(),
+            AnyPacking::Cell(c) => c.default_params(),
+        }
+    }
+
+    /// Checks parameters and material.
+    pub fn check(&self, params: &Params, material: &Material) -> Result<(), PackingError> {
+        match self {
+            AnyPacking::Block(p) => p.checked_discrete(params, material).map(|_| ()),
+            AnyPacking::Cell(c) => c.check(params, material),
+        }
+    }
+}

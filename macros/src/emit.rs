@@ -76,7 +76,7 @@ fn raw_code(raw: &RawDescription, krate: &syn::Path) -> TokenStream {
         .iter()
         .map(|c| {
             let (n, r, nn, t, h) = (&c.name, exprs(&c.r), exprs(&c.n), exprs(&c.t), exprs(&c.half));
-            quote!(#krate::spec::RawContact { name: ::std::string::String::from(#n), r: #r, n: #nn, t: #t, half: #h })
+            quote!(#krate::spec::RawContact { name: ::std::string::String::from(#n), r: #r, n: #nn, t: #t, half: #h, ..::std::default::Default::default() })
         })
         .collect();
     let orders = match &raw.orders {
@@ -92,6 +92,7 @@ fn raw_code(raw: &RawDescription, krate: &syn::Path) -> TokenStream {
             block: #block,
             contacts: ::std::vec![#(#contacts),*],
             orders: #orders,
+            ..::std::default::Default::default()
         }
     }
 }

@@ -274,6 +274,7 @@ impl Parse for Input {
                             ..RawContact::default()
                         };
                         let at = |field: FieldName, component: Option<usize>| Place {
+                            block: None,
                             contact: Some((ci, cname.to_string())),
                             field,
                             component,

@@ -189,14 +189,23 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawDescription, Pack
                 vertices: p
                     .iter()
                     .enumerate()
-                    .map(|(i, v)| texts(v, &format!("{} vertex {}", at("polygon"), i + 1), &mut problems))
+                    .map(|(i, v)| {
+                        texts(
+                            v,
+                            &format!("{} vertex {}", at("polygon"), i + 1),
+                            &mut problems,
+                        )
+                    })
                     .collect(),
                 half_z: match &b.half_z {
                     Some(h) => texts(std::slice::from_ref(h), &at("half_z"), &mut problems)
                         .pop()
                         .unwrap_or_default(),
                     None => {
-                        problems.push(format!("{}: a polygon needs its half-thickness `half_z`", at("polygon")));
+                        problems.push(format!(
+                            "{}: a polygon needs its half-thickness `half_z`",
+                            at("polygon")
+                        ));
                         String::new()
                     }
                 },
@@ -223,7 +232,13 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawDescription, Pack
     let lattice = file.lattice.as_ref().map(|vs| {
         vs.iter()
             .enumerate()
-            .map(|(i, v)| texts(v, &format!("field `lattice` vector {}", i + 1), &mut problems))
+            .map(|(i, v)| {
+                texts(
+                    v,
+                    &format!("field `lattice` vector {}", i + 1),
+                    &mut problems,
+                )
+            })
             .collect()
     });
     let contacts = file
@@ -236,13 +251,19 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawDescription, Pack
                 r: texts(&c.r, &at("r"), &mut problems),
                 from: c.from.clone(),
                 to: c.to.clone(),
-                cell: c.cell.as_ref().map(|v| v.iter().map(|i| i.to_string()).collect()),
+                cell: c
+                    .cell
+                    .as_ref()
+                    .map(|v| v.iter().map(|i| i.to_string()).collect()),
                 d: c.d.as_ref().map(|v| texts(v, &at("d"), &mut problems)),
                 at: c.at.as_ref().map(|v| texts(v, &at("at"), &mut problems)),
                 n: texts(&c.n, &at("n"), &mut problems),
                 t: texts(&c.t, &at("t"), &mut problems),
                 half: texts(&c.half, &at("half"), &mut problems),
-                stiffness: c.stiffness.as_ref().map(|v| texts(v, &at("stiffness"), &mut problems)),
+                stiffness: c
+                    .stiffness
+                    .as_ref()
+                    .map(|v| texts(v, &at("stiffness"), &mut problems)),
             }
         })
         .collect();
@@ -385,7 +406,7 @@ half = ["a1/2", "b"]
             p,
             [
                 "bond.toml: invalid TOML at line 12, column 1: unknown field `colour`, \
-              expected one of `name`, `r`, `n`, `t`, `half`"
+              expected one of `name`, `r`, `from`, `to`, `cell`, `d`, `at`, `n`, `t`, `half`, `stiffness`"
             ]
         );
         let p = problems(&RUNNING.replacen("n = [1, 0]", "n = [2, 0]", 1));
@@ -409,11 +430,11 @@ half = ["a1/2", "b"]
             problems(&text),
             [
                 "bond.toml: invalid TOML at line 4, column 1: unknown field `shape`, expected one \
-                 of `name`, `dim`, `open`, `params`, `block`, `contact`, `orders`",
+                 of `name`, `dim`, `open`, `params`, `block`, `blocks`, `lattice`, `contact`, `orders`",
                 "bond.toml: invalid TOML at line 10, column 3: unknown field `sphere`, expected \
                  `cuboid`",
                 "bond.toml: invalid TOML at line 26, column 1: unknown field `colour`, expected \
-                 one of `name`, `r`, `n`, `t`, `half`",
+                 one of `name`, `r`, `from`, `to`, `cell`, `d`, `at`, `n`, `t`, `half`, `stiffness`",
             ]
         );
     }

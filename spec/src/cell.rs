@@ -322,11 +322,7 @@ impl CellDescription {
                     p: sub(at, xi),
                     at,
                     shift,
-                    frame: [
-                        eval3(&c.n, value),
-                        eval3(&c.t, value),
-                        eval3(&c.s, value),
-                    ],
+                    frame: [eval3(&c.n, value), eval3(&c.t, value), eval3(&c.s, value)],
                     half: [c.half[0].eval(value), c.half[1].eval(value)],
                 }
             })
@@ -346,7 +342,12 @@ mod tests {
 
     #[test]
     fn polygon_properties_of_a_unit_square_far_from_the_origin() {
-        let v = [[1e3, 1e3], [1e3 + 2.0, 1e3], [1e3 + 2.0, 1e3 + 1.0], [1e3, 1e3 + 1.0]];
+        let v = [
+            [1e3, 1e3],
+            [1e3 + 2.0, 1e3],
+            [1e3 + 2.0, 1e3 + 1.0],
+            [1e3, 1e3 + 1.0],
+        ];
         let (a, g, j) = polygon_properties(&v);
         assert_eq!(a, 2.0);
         assert!((g[0] - (1e3 + 1.0)).abs() < 1e-12 && (g[1] - (1e3 + 0.5)).abs() < 1e-12);

@@ -11,10 +11,10 @@ pub mod model;
 pub mod validate;
 
 pub use algebra::{Atom, Poly, Scalar};
+pub use cell::CellDescription;
 pub use expand::{SymbolicBlocks, Tensor, TensorFormula};
 pub use expr::{Expr, ExprError};
 pub use ir::{EvenOrder, Ir, Model, ModelError, dof_map};
-pub use cell::CellDescription;
 pub use model::{
     Contact, Description, Dim, FieldName, Param, Place, RawBlock, RawContact, RawDescription,
     RawShape, Violation, Violations,

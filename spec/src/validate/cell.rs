@@ -7,8 +7,7 @@
 use super::{Validated, expr_message, header, is_identifier, lower_exprs, lower_stiffness, orders};
 use crate::algebra::Poly;
 use crate::cell::{
-    Block, CellContact, CellDescription, CellGeometry, Shape, V3, add, cross, dot, norm, scale,
-    sub,
+    Block, CellContact, CellDescription, CellGeometry, Shape, V3, add, cross, dot, norm, scale, sub,
 };
 use crate::expr::Expr;
 use crate::model::*;
@@ -103,7 +102,10 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
                 if vertices.len() < 3 {
                     push(
                         at(FieldName::Shape),
-                        format!("a polygon needs at least 3 vertices, found {}", vertices.len()),
+                        format!(
+                            "a polygon needs at least 3 vertices, found {}",
+                            vertices.len()
+                        ),
                     );
                 }
                 let mut out = Vec::new();
@@ -232,7 +234,10 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
         }
         let end = |name: &Option<String>, field: FieldName, what: &str| match name {
             None => {
-                push(at(field), format!("`{what}` is missing: name a block of `blocks`"));
+                push(
+                    at(field),
+                    format!("`{what}` is missing: name a block of `blocks`"),
+                );
                 None
             }
             Some(n) => {
@@ -287,7 +292,9 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
                                         component: Some(k),
                                         ..at(FieldName::Cell)
                                     },
-                                    format!("`{text}` is not an integer lattice offset (|n| ≤ 1000)"),
+                                    format!(
+                                        "`{text}` is not an integer lattice offset (|n| ≤ 1000)"
+                                    ),
                                 );
                             }
                         }
@@ -328,17 +335,46 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
             )
             .map(|v| Some(pad(v))),
         };
-        let n = lower_exprs(&c.n, ncomp, at(FieldName::N), &format!("n (dim {})", raw.dim), &is_param, &push);
-        let t = lower_exprs(&c.t, ncomp, at(FieldName::T), &format!("t (dim {})", raw.dim), &is_param, &push);
-        let half = lower_exprs(&c.half, 2, at(FieldName::Half), "half (b_t, b_s)", &is_param, &push);
+        let n = lower_exprs(
+            &c.n,
+            ncomp,
+            at(FieldName::N),
+            &format!("n (dim {})", raw.dim),
+            &is_param,
+            &push,
+        );
+        let t = lower_exprs(
+            &c.t,
+            ncomp,
+            at(FieldName::T),
+            &format!("t (dim {})", raw.dim),
+            &is_param,
+            &push,
+        );
+        let half = lower_exprs(
+            &c.half,
+            2,
+            at(FieldName::Half),
+            "half (b_t, b_s)",
+            &is_param,
+            &push,
+        );
         let stiffness = lower_stiffness(
             c.stiffness.as_deref(),
             &is_param,
             at(FieldName::Stiffness),
             &push,
         );
-        if let (Some(from), Some(to), Some(cell), Some(face), Some(n), Some(t), Some(half), Some(stiffness)) =
-            (from, to, cell, face, n, t, half, stiffness)
+        if let (
+            Some(from),
+            Some(to),
+            Some(cell),
+            Some(face),
+            Some(n),
+            Some(t),
+            Some(half),
+            Some(stiffness),
+        ) = (from, to, cell, face, n, t, half, stiffness)
         {
             let (n, t) = (pad(n), pad(t));
             contacts.push(CellContact {
@@ -421,11 +457,13 @@ fn one_block(
     contacts: &[CellContact],
     by_d: &[(usize, [Poly; 3])],
 ) -> Option<([Poly; 3], Vec<Contact>)> {
-    let [Block {
-        shape: Shape::Cuboid { centre, half },
-        rho,
-        ..
-    }] = blocks
+    let [
+        Block {
+            shape: Shape::Cuboid { centre, half },
+            rho,
+            ..
+        },
+    ] = blocks
     else {
         return None;
     };
@@ -733,6 +771,9 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
         return problems;
     }
 
+    // Overlaps first: a block placed wrongly also breaks its contacts, but this is the cause.
+    problems.extend(overlaps(desc, &g));
+
     // Contacts.
     let mut tessellation = vec![0.0; desc.blocks.len()];
     for (ci, (c, cg)) in desc.contacts.iter().zip(&g.contacts).enumerate() {
@@ -741,19 +782,29 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
         if !(fin(n) && fin(t) && fin(cg.at) && cg.half.iter().all(|x| x.is_finite())) {
             problems.push(Violation {
                 place: at(FieldName::At),
-                message: "the face does not evaluate to finite numbers at these parameter values".into(),
+                message: "the face does not evaluate to finite numbers at these parameter values"
+                    .into(),
             });
             continue;
         }
         let mut local = Vec::new();
         if !((norm(n) - 1.0).abs() <= TOLERANCE) {
-            local.push((FieldName::N, format!("n must be a unit vector; |n| = {:.6} here", norm(n))));
+            local.push((
+                FieldName::N,
+                format!("n must be a unit vector; |n| = {:.6} here", norm(n)),
+            ));
         }
         if !((norm(t) - 1.0).abs() <= TOLERANCE) {
-            local.push((FieldName::T, format!("t must be a unit vector; |t| = {:.6} here", norm(t))));
+            local.push((
+                FieldName::T,
+                format!("t must be a unit vector; |t| = {:.6} here", norm(t)),
+            ));
         }
         if !(dot(n, t).abs() <= TOLERANCE) {
-            local.push((FieldName::T, format!("t must be orthogonal to n; n·t = {:.6} here", dot(n, t))));
+            local.push((
+                FieldName::T,
+                format!("t must be orthogonal to n; n·t = {:.6} here", dot(n, t)),
+            ));
         }
         for (i, b) in cg.half.iter().enumerate() {
             if !(*b > 0.0) {
@@ -871,7 +922,6 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
         return problems;
     }
 
-    problems.extend(overlaps(desc, &g));
     if !desc.open && problems.is_empty() {
         let factor = match desc.dim {
             Dim::Two => 2.0,
@@ -973,10 +1023,11 @@ fn overlap(
             let axis = [q[1] - p[1], p[0] - q[0]];
             let len = (axis[0] * axis[0] + axis[1] * axis[1]).sqrt();
             let proj = |v: &Vec<[f64; 2]>| {
-                v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                    let d = (x[0] * axis[0] + x[1] * axis[1]) / len;
-                    (lo.min(d), hi.max(d))
-                })
+                v.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                        let d = (x[0] * axis[0] + x[1] * axis[1]) / len;
+                        (lo.min(d), hi.max(d))
+                    })
             };
             let (alo, ahi) = proj(&a.outline);
             let (blo, bhi) = proj(&pb);

@@ -33,7 +33,7 @@ pub struct DispersionRay<'a> {
     pub points: &'a [Point],
 }
 
-/// The colour of a label: p red, s green, r gold, f blue, t purple.
+/// The colour of a label: p red, s green, r gold, f blue, t purple, o brown.
 pub fn label_color(l: Label) -> (u8, u8, u8) {
     match l {
         Label::P => plot::P_COLOR,
@@ -41,6 +41,7 @@ pub fn label_color(l: Label) -> (u8, u8, u8) {
         Label::R => plot::R_COLOR,
         Label::F => plot::BLUE,
         Label::T => plot::PURPLE,
+        Label::O => plot::BROWN,
     }
 }
 

@@ -501,7 +501,7 @@ fn render_to(
     }
 }
 
-/// The colour of a label: p red, s green, r yellow (gold), f blue, t purple.
+/// The colour of a label: p red, s green, r yellow (gold), f blue, t purple, o brown.
 pub fn label_color(l: Label) -> (u8, u8, u8) {
     match l {
         Label::P => P_COLOR,
@@ -509,6 +509,7 @@ pub fn label_color(l: Label) -> (u8, u8, u8) {
         Label::R => R_COLOR,
         Label::F => BLUE,
         Label::T => PURPLE,
+        Label::O => BROWN,
     }
 }
 

@@ -1,6 +1,7 @@
 //! Branch labels from the polarisation: the share of kinetic energy along ξ (p), across ξ in
 //! the plane (s), out of the plane (f, 3D), in rotation about z (r), in rotation about the
-//! in-plane axes (t, 3D).
+//! in-plane axes (t, 3D), and, for cells of several blocks, in relative translation of the
+//! blocks (o, optical).
 
 use nalgebra::Vector3;
 use std::fmt;
@@ -18,6 +19,8 @@ pub enum Label {
     R,
     /// Rotation about an in-plane axis: twist and tilt (3D).
     T,
+    /// Relative translation of the blocks of a cell (an optical branch; several blocks only).
+    O,
 }
 
 impl Label {
@@ -29,11 +32,20 @@ impl Label {
             Label::F => "f",
             Label::R => "r",
             Label::T => "t",
+            Label::O => "o",
         }
     }
 
-    /// Every label, in share order.
-    pub const ALL: [Label; 5] = [Label::P, Label::S, Label::F, Label::R, Label::T];
+    /// Every label, in share order (p, s, f, r, t, o). The one-block engine's shares are the
+    /// first five; [`Label::O`] is last so that their indices are unchanged.
+    pub const ALL: [Label; 6] = [
+        Label::P,
+        Label::S,
+        Label::F,
+        Label::R,
+        Label::T,
+        Label::O,
+    ];
 }
 
 impl fmt::Display for Label {
@@ -64,10 +76,11 @@ pub fn shares(u: &Vector3<f64>, w: &Vector3<f64>, along: &Vector3<f64>) -> [f64;
     [p / total, s / total, f / total, r / total, t / total]
 }
 
-/// The label with the largest share.
-pub fn dominant(shares: &[f64; 5]) -> Label {
+/// The label with the largest share, for shares in the order of [`Label::ALL`] (five for one
+/// block, six with o; at most six are read).
+pub fn dominant(shares: &[f64]) -> Label {
     let mut best = 0;
-    for i in 1..5 {
+    for i in 1..shares.len().min(Label::ALL.len()) {
         if shares[i] > shares[best] {
             best = i;
         }

@@ -38,14 +38,7 @@ impl Label {
 
     /// Every label, in share order (p, s, f, r, t, o). The one-block engine's shares are the
     /// first five; [`Label::O`] is last so that their indices are unchanged.
-    pub const ALL: [Label; 6] = [
-        Label::P,
-        Label::S,
-        Label::F,
-        Label::R,
-        Label::T,
-        Label::O,
-    ];
+    pub const ALL: [Label; 6] = [Label::P, Label::S, Label::F, Label::R, Label::T, Label::O];
 }
 
 impl fmt::Display for Label {

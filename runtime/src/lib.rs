@@ -1,6 +1,7 @@
 //! The continuum core: numeric packings, continuum tensors, characteristic matrices and their
 //! Hermitian solve, dispersion, long-wave velocities and labels. No files, no figures.
 
+pub mod bond;
 pub mod characteristic;
 pub mod closed_forms;
 pub mod direction;

@@ -1,0 +1,191 @@
+//! Long waves of a cell (DERIVATION.md §8 "Long waves"): the acoustic tensor with every
+//! internal DOF condensed out, the acoustic velocities and modes, the optical frequencies at
+//! ξ = 0, and the pair tensors (the Taylor coefficients of H(ξ) at ξ = 0).
+//!
+//! With the ISC phases expanded at ξ = 0, H = H0 + H1 + H2 + …, H1 = iξ G (G real,
+//! antisymmetric: Σ_γ (ê·d)(k^{ij} at (i, j) − k^{ji} at (j, i))) and H2 = ξ² H2' (H2' =
+//! −½ Σ_γ (ê·d)² (k^{ij} at (i, j) + k^{ji} at (j, i))). With T the rigid translation (u_b = U
+//! on every block, unnormalised) and Q the M-orthonormal complement of [`super::bloch`]:
+//!
+//! ```text
+//! Γ/ξ² = Tᵀ H2' T − F (QᵀH0Q)⁻¹ Fᵀ,   F = Tᵀ G Q,   ω² (Σ m_b) U = Γ U
+//! ```
+//!
+//! Tᵀ H2' T = Σ_γ (ê·d)² K is formed per contact (no cancellation). The internal DOFs ride
+//! along as x = T U + iξ β, β = Q (QᵀH0Q)⁻¹ Fᵀ U (for one block β is the rotation amplitude
+//! of [`crate::velocities`], θ = iξβ).
+
+use super::BondError;
+use super::bloch::Bloch;
+use super::cell::Cell;
+use super::hermitian::{C64, hermitian_eigen};
+use super::solve::shares;
+use crate::direction::Direction;
+use crate::discrete::Dim;
+use crate::label::{Label, dominant};
+use crate::velocities::Wave;
+use nalgebra::{DMatrix, DVector, Vector3};
+
+/// The acoustic tensor Γ(ξ)/ξ² in direction ê over the kept translations, N·m (the cell
+/// volume times the one-block Γ of [`crate::velocities::acoustic_tensor`], N/m²).
+pub fn acoustic_tensor(cell: &Cell, direction: Direction) -> Result<DMatrix<f64>, BondError> {
+    let bloch = Bloch::new(cell)?;
+    Ok(condensed(&bloch, &direction.unit())?.0)
+}
+
+/// Γ/ξ² (N·m) and the map U ↦ β (n_dof × nt, m).
+fn condensed(bloch: &Bloch, e: &Vector3<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), BondError> {
+    let n = bloch.masses.len();
+    let (nt, dofs) = (bloch.nt, bloch.dofs);
+    let mut g = DMatrix::<f64>::zeros(n, n);
+    let mut tt = DMatrix::<f64>::zeros(nt, nt);
+    for c in &bloch.contacts {
+        let ed = e.dot(&c.d);
+        let k_ij = &c.k_ij_rest + &c.k_ij_lever;
+        for r in 0..dofs {
+            for s in 0..dofs {
+                g[(c.from * dofs + r, c.to * dofs + s)] += ed * k_ij[(r, s)];
+                g[(c.to * dofs + s, c.from * dofs + r)] -= ed * k_ij[(r, s)];
+            }
+        }
+        tt += &c.k_tt * (ed * ed);
+    }
+    let t = DMatrix::from_fn(n, nt, |i, a| f64::from(u8::from(i % dofs == a)));
+    let q = bloch.w.columns(nt, n - nt).into_owned();
+    let q0 = bloch.a0.view((nt, nt), (n - nt, n - nt)).into_owned();
+    let f = t.transpose() * &g * &q;
+    let chol = q0.cholesky().ok_or(BondError::Mechanism)?;
+    let z = chol.solve(&f.transpose()); // (QᵀH0Q)⁻¹ Fᵀ
+    let gamma = &tt - &f * &z;
+    let gamma = (&gamma + gamma.transpose()) * 0.5;
+    Ok((gamma, &q * z))
+}
+
+/// Effective density Σ m_b / cell volume, kg/m³.
+pub fn rho_eff(cell: &Cell) -> f64 {
+    cell.total_mass() / cell.volume
+}
+
+/// The acoustic branches in direction θ, slowest first: velocity c = √(λ(Γ/ξ²)/Σm_b) m/s,
+/// label p, s (3D: f), and mode = the unit translation U (nt values, largest component
+/// positive) followed by β over every DOF of the cell, block after block (n_dof values, m;
+/// x = T U + iξ β: the relative translations and rotations that ride along). For one block
+/// the translation entries of β are zero and its rotation entries equal
+/// [`crate::velocities::long_waves`]'s β.
+pub fn long_waves(cell: &Cell, direction: Direction) -> Result<Vec<Wave>, BondError> {
+    let bloch = Bloch::new(cell)?;
+    let e = direction.unit();
+    let (gamma, beta) = condensed(&bloch, &e)?;
+    let eig = gamma.clone().symmetric_eigen();
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let mut waves = Vec::with_capacity(order.len());
+    for i in order {
+        let mut u: DVector<f64> = eig.eigenvectors.column(i).into_owned();
+        let big = u
+            .iter()
+            .copied()
+            .fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
+        if big < 0.0 {
+            u = -u;
+        }
+        // Rayleigh quotient: the eigenvalue to the accuracy of Γ's entries.
+        let lambda = (u.transpose() * &gamma * &u)[(0, 0)].max(0.0);
+        let b = &beta * &u;
+        let along: f64 = (0..u.len()).map(|k| u[k] * e[k]).sum::<f64>().abs();
+        let label = if cell.dim == Dim::Three && u[2].abs() > 0.5_f64.sqrt() {
+            Label::F
+        } else if along * along > 0.5 {
+            Label::P
+        } else {
+            Label::S
+        };
+        waves.push(Wave {
+            label,
+            velocity: (lambda / bloch.total_mass).sqrt(),
+            mode: u.iter().chain(b.iter()).map(|v| v + 0.0).collect(),
+        });
+    }
+    Ok(waves)
+}
+
+/// The optical branches at ξ = 0, ascending: ω (rad/s) from the eigenvalues of
+/// (QᵀH0Q, QᵀMQ), labelled r, t or o by the dominant kinetic-energy share. For one block these
+/// are [`crate::velocities::spin_frequencies`] (Eq. 8).
+pub fn optical_frequencies(cell: &Cell) -> Result<Vec<(f64, Label)>, BondError> {
+    let bloch = Bloch::new(cell)?;
+    let n = bloch.masses.len();
+    let nt = bloch.nt;
+    let q0 = bloch
+        .a0
+        .view((nt, nt), (n - nt, n - nt))
+        .map(|v| C64::new(v, 0.0));
+    let eig = hermitian_eigen(&q0, true)?;
+    let q = bloch.w.columns(nt, n - nt);
+    Ok(eig
+        .values
+        .iter()
+        .enumerate()
+        .map(|(k, &l)| {
+            let x: Vec<C64> = (0..n)
+                .map(|i| (0..n - nt).map(|j| eig.vectors[(j, k)] * q[(i, j)]).sum())
+                .collect();
+            let label = dominant(&shares(cell, &x, &Vector3::x()));
+            (l.max(0.0).sqrt(), label)
+        })
+        .collect())
+}
+
+/// The Taylor coefficients of one block pair's part of H(ξ) at ξ = 0 (ISC):
+/// H_ab(ξ) = h0 + i Σ_k ξ_k h1[k] + Σ_kl ξ_k ξ_l h2[k][l] + O(ξ³), each dofs × dofs over the
+/// kept DOFs of a (rows) and b (columns); units N/m (translation–translation), N
+/// (translation–rotation), N·m (rotation–rotation), times m for h1 and m² for h2. For one
+/// block h0, h1, h2 are V d, V q, V (c, v) of DERIVATION.md §5 in matrix form.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairTensor {
+    /// Block a (rows).
+    pub from: usize,
+    /// Block b (columns).
+    pub to: usize,
+    /// 0th order.
+    pub h0: DMatrix<f64>,
+    /// 1st order, the coefficient of i ξ_k.
+    pub h1: [DMatrix<f64>; 3],
+    /// 2nd order, the coefficient of ξ_k ξ_l (symmetric in k, l).
+    pub h2: [[DMatrix<f64>; 3]; 3],
+}
+
+/// The pair tensors of every ordered block pair (a, b), a-major.
+pub fn pair_tensors(cell: &Cell) -> Result<Vec<PairTensor>, BondError> {
+    let bloch = Bloch::new(cell)?;
+    let nb = cell.blocks.len();
+    let dofs = bloch.dofs;
+    let zero = || DMatrix::<f64>::zeros(dofs, dofs);
+    let mut out: Vec<PairTensor> = (0..nb * nb)
+        .map(|ab| PairTensor {
+            from: ab / nb,
+            to: ab % nb,
+            h0: bloch
+                .h0
+                .view(((ab / nb) * dofs, (ab % nb) * dofs), (dofs, dofs))
+                .into_owned(),
+            h1: std::array::from_fn(|_| zero()),
+            h2: std::array::from_fn(|_| std::array::from_fn(|_| zero())),
+        })
+        .collect();
+    for c in &bloch.contacts {
+        let k_ij = &c.k_ij_rest + &c.k_ij_lever;
+        let k_ji = k_ij.transpose();
+        let (ij, ji) = (c.from * nb + c.to, c.to * nb + c.from);
+        for k in 0..3 {
+            out[ij].h1[k] += &k_ij * c.d[k];
+            out[ji].h1[k] -= &k_ji * c.d[k];
+            for l in 0..3 {
+                let s = -0.5 * c.d[k] * c.d[l];
+                out[ij].h2[k][l] += &k_ij * s;
+                out[ji].h2[k][l] += &k_ji * s;
+            }
+        }
+    }
+    Ok(out)
+}

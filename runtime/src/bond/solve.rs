@@ -1,0 +1,349 @@
+//! Dispersion of a cell of several blocks: every branch with ω², mode, kinetic-energy shares,
+//! label, group velocity and stability, and branch tracking along a ray.
+
+use super::BondError;
+use super::bloch::{Bloch, Graded};
+use super::cell::Cell;
+use super::hermitian::{C64, hermitian_eigen};
+use super::long_wave::long_waves;
+use crate::characteristic::Model;
+use crate::direction::Direction;
+use crate::dispersion::Status;
+use crate::label::{Label, dominant};
+use nalgebra::{DMatrix, Vector3};
+
+/// One branch at one wave vector.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BondBranch {
+    /// Tracked branch index (ascending ω² at the first point of a sweep).
+    pub index: usize,
+    /// ω², rad²/s²; negative = unstable.
+    pub omega2: f64,
+    /// The label of the largest share.
+    pub label: Label,
+    /// Kinetic-energy shares p, s, f, r, t, o (summing to one).
+    pub shares: [f64; 6],
+    /// Mode (re, im) per DOF, block after block, mass-normalised XᴴMX = 1, kg^-1/2 (the
+    /// largest mass-weighted component real and positive).
+    pub mode: Vec<(f64, f64)>,
+    /// Group velocity ∇_ξ ω, m/s; `None` when ω² ≤ 0 away from ξ = 0.
+    pub group_velocity: Option<[f64; 3]>,
+    /// Stable or unstable.
+    pub status: Status,
+}
+
+impl BondBranch {
+    /// ω, rad/s, if stable.
+    pub fn omega(&self) -> Option<f64> {
+        (self.status == Status::Stable).then(|| self.omega2.max(0.0).sqrt())
+    }
+}
+
+/// All branches at one wave vector ξ (cos θ, sin θ).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BondPoint {
+    /// Wave number ξ, rad/m.
+    pub xi: f64,
+    /// Direction θ, radians from x.
+    pub theta: f64,
+    /// Branches, ascending ω² (by tracked index after a sweep).
+    pub branches: Vec<BondBranch>,
+}
+
+/// A dispersion solver for one cell.
+///
+/// # Accuracy
+/// Every ω² to high relative accuracy, including the acoustic ones at ξa = 1e-8 (see
+/// [`super::bloch`]); the 3D flexural branch (ω² ∝ ξ⁴) loses digits below ξa ≈ 1e-3, as in the
+/// one-block engine.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BondDispersion {
+    cell: Cell,
+    bloch: Bloch,
+}
+
+impl BondDispersion {
+    /// Checks the cell and precomputes its Bloch operator.
+    pub fn new(cell: Cell) -> Result<Self, BondError> {
+        let bloch = Bloch::new(&cell)?;
+        Ok(BondDispersion { cell, bloch })
+    }
+
+    /// The cell.
+    pub fn cell(&self) -> &Cell {
+        &self.cell
+    }
+
+    /// The Bloch operator.
+    pub fn bloch(&self) -> &Bloch {
+        &self.bloch
+    }
+
+    /// Every branch at ξ (rad/m) in direction θ, ascending ω².
+    pub fn solve(
+        &self,
+        model: Model,
+        direction: Direction,
+        xi: f64,
+    ) -> Result<BondPoint, BondError> {
+        let theta = direction.as_radians();
+        check_wave(xi, theta)?;
+        self.point(model, direction.unit(), theta, xi)
+    }
+
+    /// Every branch at the wave vector ξ (rad/m, any direction; shares are taken along
+    /// ξ/|ξ|, along x at ξ = 0), ascending ω²; `xi` and `theta` of the point are |ξ| and the
+    /// in-plane angle of ξ.
+    pub fn solve_at(&self, model: Model, xi_vec: Vector3<f64>) -> Result<BondPoint, BondError> {
+        if !xi_vec.iter().all(|v| v.is_finite()) {
+            return Err(BondError::NotFiniteWave {
+                xi: xi_vec.norm(),
+                theta: f64::NAN,
+            });
+        }
+        let xi = xi_vec.norm();
+        let e = if xi > 0.0 { xi_vec / xi } else { Vector3::x() };
+        self.point(model, e, xi_vec.y.atan2(xi_vec.x), xi)
+    }
+
+    /// ω² only, ascending (no modes, labels or group velocities).
+    pub fn omega2(
+        &self,
+        model: Model,
+        direction: Direction,
+        xi: f64,
+    ) -> Result<Vec<f64>, BondError> {
+        check_wave(xi, direction.as_radians())?;
+        let g = self.bloch.graded(model, &(direction.unit() * xi), false)?;
+        Ok(hermitian_eigen(&g.a, false)?.values)
+    }
+
+    /// Tracked dispersion along a ray over the wave numbers `xis` (rad/m): indices follow the
+    /// mode by continuity (greedy assignment on the overlap |x_aᴴ M x_b|).
+    pub fn sweep(
+        &self,
+        model: Model,
+        direction: Direction,
+        xis: &[f64],
+    ) -> Result<Vec<BondPoint>, BondError> {
+        let mut out: Vec<BondPoint> = Vec::with_capacity(xis.len());
+        for &xi in xis {
+            let mut p = self.solve(model, direction, xi)?;
+            if let Some(prev) = out.last() {
+                track(&prev.branches, &mut p.branches, &self.bloch.masses);
+                p.branches.sort_by_key(|b| b.index);
+            }
+            out.push(p);
+        }
+        Ok(out)
+    }
+
+    fn point(
+        &self,
+        model: Model,
+        e: Vector3<f64>,
+        theta: f64,
+        xi: f64,
+    ) -> Result<BondPoint, BondError> {
+        let g = self.bloch.graded(model, &(e * xi), true)?;
+        let eig = hermitian_eigen(&g.a, true)?;
+        let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut branches = Vec::with_capacity(eig.values.len());
+        let mut acoustic_at_zero = Vec::new();
+        for (col, &value) in eig.values.iter().enumerate() {
+            let mut lambda = value;
+            // A PSD model is negative only by rounding of an exact zero.
+            if model.is_psd() && lambda < 0.0 && -lambda <= 64.0 * f64::EPSILON * largest {
+                lambda = 0.0;
+            }
+            if xi == 0.0 && lambda == 0.0 {
+                acoustic_at_zero.push(col);
+            }
+            let y: Vec<C64> = eig.vectors.column(col).iter().copied().collect();
+            branches.push(self.branch(col, lambda, y, &g, &e, xi));
+        }
+        if !acoustic_at_zero.is_empty() {
+            self.long_wave_slots(&mut branches, &acoustic_at_zero, theta)?;
+        }
+        Ok(BondPoint {
+            xi,
+            theta,
+            branches,
+        })
+    }
+
+    fn branch(
+        &self,
+        index: usize,
+        lambda: f64,
+        mut y: Vec<C64>,
+        g: &Graded,
+        e: &Vector3<f64>,
+        xi: f64,
+    ) -> BondBranch {
+        let m = &self.bloch.masses;
+        let w = &self.bloch.w;
+        let mut x: Vec<C64> = (0..w.nrows())
+            .map(|i| (0..w.ncols()).map(|j| y[j] * w[(i, j)]).sum())
+            .collect();
+        // Phase: the largest mass-weighted component real and positive.
+        let big = (0..x.len())
+            .max_by(|&a, &b| (x[a].norm_sqr() * m[a]).total_cmp(&(x[b].norm_sqr() * m[b])))
+            .map_or(C64::new(1.0, 0.0), |i| x[i]);
+        if big.norm() > 0.0 {
+            let ph = big.conj() / big.norm();
+            x.iter_mut().for_each(|v| *v *= ph);
+            y.iter_mut().for_each(|v| *v *= ph);
+        }
+        let shares = shares(&self.cell, &x, e);
+        let status = if lambda < 0.0 {
+            Status::Unstable
+        } else {
+            Status::Stable
+        };
+        let group_velocity = (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
+            let omega = lambda.sqrt();
+            std::array::from_fn(|k| {
+                if omega > 0.0 {
+                    quadratic(&g.grad[k], &y) / (2.0 * omega)
+                } else {
+                    0.0
+                }
+            })
+        });
+        BondBranch {
+            index,
+            omega2: lambda,
+            label: dominant(&shares),
+            shares,
+            mode: x.iter().map(|z| (z.re + 0.0, z.im + 0.0)).collect(),
+            group_velocity,
+            status,
+        }
+    }
+
+    /// At ξ = 0 the acoustic modes are any basis of the translations: use the long-wave modes
+    /// of the direction, with group velocity c ê + (dc/dθ) ê⊥.
+    fn long_wave_slots(
+        &self,
+        out: &mut [BondBranch],
+        slots: &[usize],
+        theta: f64,
+    ) -> Result<(), BondError> {
+        let waves = long_waves(&self.cell, Direction::radians(theta))?;
+        let h = 1e-5;
+        let plus = long_waves(&self.cell, Direction::radians(theta + h))?;
+        let minus = long_waves(&self.cell, Direction::radians(theta - h))?;
+        let e = Direction::radians(theta).unit();
+        let across = Vector3::new(-e.y, e.x, 0.0);
+        let nt = self.bloch.nt;
+        let dofs = self.bloch.dofs;
+        let scale = 1.0 / self.bloch.total_mass.sqrt();
+        for (slot, (k, w)) in slots.iter().zip(waves.iter().enumerate()) {
+            let b = &mut out[*slot];
+            let x: Vec<C64> = (0..self.bloch.masses.len())
+                .map(|i| {
+                    let l = i % dofs;
+                    C64::new(if l < nt { w.mode[l] * scale } else { 0.0 }, 0.0)
+                })
+                .collect();
+            b.shares = shares(&self.cell, &x, &e);
+            b.label = w.label;
+            b.mode = x.iter().map(|z| (z.re, z.im)).collect();
+            let dc = (plus[k].velocity - minus[k].velocity) / (2.0 * h);
+            let v = w.velocity * e + dc * across;
+            b.group_velocity = Some([v.x, v.y, v.z]);
+        }
+        Ok(())
+    }
+}
+
+fn check_wave(xi: f64, theta: f64) -> Result<(), BondError> {
+    if xi.is_finite() && theta.is_finite() {
+        Ok(())
+    } else {
+        Err(BondError::NotFiniteWave { xi, theta })
+    }
+}
+
+/// Re(yᴴ A y).
+fn quadratic(a: &DMatrix<C64>, y: &[C64]) -> f64 {
+    let mut s = 0.0;
+    for i in 0..y.len() {
+        let mut row = C64::new(0.0, 0.0);
+        for j in 0..y.len() {
+            row += a[(i, j)] * y[j];
+        }
+        s += (y[i].conj() * row).re;
+    }
+    s
+}
+
+/// Kinetic-energy shares (p, s, f, r, t, o) of a mode x (original DOFs): the common
+/// (mass-weighted mean) translation Ū gives p (along ê), s (across ê in the plane), f (z); the
+/// remainder Σ m_b |u_b − Ū|² gives o; rotations about z give r, about x and y give t.
+pub fn shares(cell: &Cell, x: &[C64], e: &Vector3<f64>) -> [f64; 6] {
+    let map = crate::discrete::dof_map(cell.dim);
+    let dofs = map.len();
+    let across = Vector3::new(-e.y, e.x, 0.0);
+    let total_mass = cell.total_mass();
+    let mut mean = [C64::new(0.0, 0.0); 3];
+    let trans = |b: usize| -> [C64; 3] {
+        let mut u = [C64::new(0.0, 0.0); 3];
+        for (l, &g) in map.iter().enumerate() {
+            if g < 3 {
+                u[g] = x[b * dofs + l];
+            }
+        }
+        u
+    };
+    for (b, block) in cell.blocks.iter().enumerate() {
+        let u = trans(b);
+        (0..3).for_each(|a| mean[a] += u[a] * (block.mass / total_mass));
+    }
+    let proj = |v: &Vector3<f64>| mean[0] * v.x + mean[1] * v.y + mean[2] * v.z;
+    let p = total_mass * proj(e).norm_sqr();
+    let s = total_mass * proj(&across).norm_sqr();
+    let f = total_mass * mean[2].norm_sqr();
+    let (mut r, mut t, mut o) = (0.0, 0.0, 0.0);
+    for (b, block) in cell.blocks.iter().enumerate() {
+        let u = trans(b);
+        o += block.mass * (0..3).map(|a| (u[a] - mean[a]).norm_sqr()).sum::<f64>();
+        for (l, &g) in map.iter().enumerate() {
+            if g >= 3 {
+                let en = block.inertia[g - 3] * x[b * dofs + l].norm_sqr();
+                if g == 5 { r += en } else { t += en }
+            }
+        }
+    }
+    let total = p + s + f + r + t + o;
+    if total == 0.0 {
+        return [0.0; 6];
+    }
+    [p, s, f, r, t, o].map(|v| v / total)
+}
+
+/// Assigns to `next` the indices of `prev` by greedy maximal overlap |x_aᴴ M x_b| (pairs
+/// taken in descending overlap, each branch once).
+pub fn track(prev: &[BondBranch], next: &mut [BondBranch], masses: &[f64]) {
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::with_capacity(prev.len() * next.len());
+    for (i, p) in prev.iter().enumerate() {
+        for (j, q) in next.iter().enumerate() {
+            let mut o = C64::new(0.0, 0.0);
+            for ((a, b), m) in p.mode.iter().zip(&q.mode).zip(masses) {
+                o += C64::new(a.0, -a.1) * C64::new(b.0, b.1) * *m;
+            }
+            pairs.push((o.norm(), i, j));
+        }
+    }
+    pairs.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut used_prev = vec![false; prev.len()];
+    let mut used_next = vec![false; next.len()];
+    for (_, i, j) in pairs {
+        if !used_prev[i] && !used_next[j] {
+            used_prev[i] = true;
+            used_next[j] = true;
+            next[j].index = prev[i].index;
+        }
+    }
+}

@@ -9,6 +9,7 @@ use crate::dispersion::Dispersion;
 use crate::packing::{Interpreted, Packing};
 use crate::packing_file;
 use nalgebra::Vector3;
+use proptest::prelude::*;
 use std::path::Path;
 
 const A1: f64 = 0.03;
@@ -114,4 +115,308 @@ fn one_block_spectra_equal_the_one_block_engine() {
         "worst relative ω² error: 2D {:e}, 3D {:e}",
         worst[0], worst[1]
     );
+}
+
+#[test]
+fn one_block_long_waves_and_optical_frequencies_equal_the_one_block_engine() {
+    let mut worst = 0.0f64;
+    for name in PACKINGS {
+        let (p, cell) = one_block(name);
+        let d = discrete(&p);
+        let nt = cell.dim.translations().count();
+        let rot: Vec<usize> = (nt..cell.dofs()).collect();
+        for deg in [0.0, 30.0, 60.0, 90.0, 137.0] {
+            let dir = Direction::degrees(deg);
+            let want = crate::velocities::long_waves(&d, dir).unwrap();
+            let got = long_waves(&cell, dir).unwrap();
+            assert_eq!(want.len(), got.len());
+            let fastest = want.iter().fold(0.0f64, |m, w| m.max(w.velocity));
+            for (w, g) in want.iter().zip(&got) {
+                // The open wall's flexural wave has c = 0 (ω ∝ ξ²), which both engines give only
+                // to rounding of Γ: there the floor is on c², relative to the fastest c².
+                let e = if w.velocity <= 1e-6 * fastest {
+                    (g.velocity.powi(2) - w.velocity.powi(2)).abs() / fastest.powi(2)
+                } else {
+                    rel(g.velocity, w.velocity)
+                };
+                worst = worst.max(e);
+                assert!(
+                    e <= 1e-12,
+                    "{name} {deg}°: c {} vs {}",
+                    g.velocity,
+                    w.velocity
+                );
+                assert_eq!(g.label, w.label, "{name} {deg}°");
+                let scale = w.mode.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for a in 0..nt {
+                    assert!((g.mode[a] - w.mode[a]).abs() <= 1e-12, "{name} {deg}° U");
+                    assert_eq!(g.mode[nt + a], 0.0, "{name}: one block has no relative β");
+                }
+                for (r, &l) in rot.iter().enumerate() {
+                    let (a, b) = (g.mode[nt + l], w.mode[nt + r]);
+                    assert!((a - b).abs() <= 1e-12 * scale, "{name} {deg}° β {a} vs {b}");
+                }
+            }
+        }
+        let spin = crate::velocities::spin_frequencies(&d);
+        let optical = optical_frequencies(&cell).unwrap();
+        assert_eq!(spin.len(), optical.len());
+        for (s, (o, label)) in spin.iter().zip(&optical) {
+            assert!(rel(*o, *s) <= 1e-12, "{name}: optical {o} vs spin {s}");
+            assert!(matches!(label, crate::Label::R | crate::Label::T), "{name}");
+        }
+        let gamma = acoustic_tensor(&cell, Direction::degrees(30.0)).unwrap();
+        let exact =
+            crate::velocities::acoustic_tensor_exact(&d, &Direction::degrees(30.0).unit()).unwrap();
+        let err = (&gamma / cell.volume - &exact).norm() / exact.norm();
+        assert!(err <= 1e-12, "{name}: Γ/(ξ² V) vs the one-block Γ: {err:e}");
+        assert!(rel(rho_eff(&cell), d.mass / d.volume) <= 1e-15);
+    }
+    eprintln!("worst relative long-wave velocity error {worst:e}");
+}
+
+/// A supercell of a one-block 2D cell: a copy of the block at each of `positions` (one-block
+/// lattice points), each one-block contact of each copy mapped to the copy it reaches and the
+/// supercell offset of that copy.
+fn supercell(one: &Cell, lattice: [Vector3<f64>; 2], positions: &[Vector3<f64>]) -> Cell {
+    let basis = nalgebra::Matrix2::new(lattice[0].x, lattice[1].x, lattice[0].y, lattice[1].y);
+    let inv = basis.try_inverse().unwrap();
+    let integral = |v: Vector3<f64>| {
+        let c = inv * nalgebra::Vector2::new(v.x, v.y);
+        (c.x - c.x.round()).abs() < 1e-9 && (c.y - c.y.round()).abs() < 1e-9 && v.z.abs() < 1e-12
+    };
+    let mut contacts = Vec::new();
+    for (b, x) in positions.iter().enumerate() {
+        for c in &one.contacts {
+            let target = x + c.d;
+            let to = (0..positions.len())
+                .find(|&t| integral(target - positions[t]))
+                .expect("the supercell holds every block the contact reaches");
+            contacts.push(CellContact {
+                name: format!("{}@{b}", c.name),
+                from: b,
+                to,
+                ..c.clone()
+            });
+        }
+    }
+    Cell {
+        name: format!("{}x{}", one.name, positions.len()),
+        dim: one.dim,
+        lattice: lattice.to_vec(),
+        volume: one.volume * positions.len() as f64,
+        blocks: positions
+            .iter()
+            .enumerate()
+            .map(|(b, x)| CellBlock {
+                name: format!("block{b}"),
+                centroid: *x,
+                ..one.blocks[0].clone()
+            })
+            .collect(),
+        contacts,
+    }
+}
+
+/// Reciprocal vectors B_i (B_i·L_j = 2π δ_ij) of a 2D lattice.
+fn reciprocal(l: &[Vector3<f64>]) -> [Vector3<f64>; 2] {
+    let m = nalgebra::Matrix2::new(l[0].x, l[0].y, l[1].x, l[1].y); // rows L_j
+    let inv = m.try_inverse().unwrap() * (2.0 * std::f64::consts::PI);
+    [
+        Vector3::new(inv[(0, 0)], inv[(1, 0)], 0.0),
+        Vector3::new(inv[(0, 1)], inv[(1, 1)], 0.0),
+    ]
+}
+
+/// The supercell reciprocal vectors that are distinct modulo the one-block reciprocal lattice.
+fn folding_vectors(one: &Cell, sup: &Cell) -> Vec<Vector3<f64>> {
+    let b = reciprocal(&sup.lattice);
+    let in_one = |g: Vector3<f64>| {
+        one.lattice.iter().all(|l| {
+            let t = g.dot(l) / (2.0 * std::f64::consts::PI);
+            (t - t.round()).abs() < 1e-9
+        })
+    };
+    // Shortest representatives first (G = 0 for the acoustic class: the one-block solve at
+    // ξ + G keeps its relative accuracy only for small ξ + G).
+    let mut candidates: Vec<Vector3<f64>> = (-3i32..=3)
+        .flat_map(|m1| (-3i32..=3).map(move |m2| b[0] * f64::from(m1) + b[1] * f64::from(m2)))
+        .collect();
+    candidates.sort_by(|g, h| g.norm().total_cmp(&h.norm()));
+    let mut out: Vec<Vector3<f64>> = Vec::new();
+    for g in candidates {
+        if out.iter().all(|h| !in_one(g - h)) {
+            out.push(g);
+        }
+    }
+    assert_eq!(out.len(), sup.blocks.len());
+    out
+}
+
+fn running_bond_supercells() -> (Cell, Cell, Cell) {
+    let (_, one) = one_block("running-bond");
+    let a2 = 0.015;
+    let v = |x: f64, y: f64| Vector3::new(x, y, 0.0);
+    let two = supercell(
+        &one,
+        [v(2.0 * A1, 0.0), v(0.0, 4.0 * a2)],
+        &[v(0.0, 0.0), v(A1, 2.0 * a2)],
+    );
+    let four = supercell(
+        &one,
+        [v(4.0 * A1, 0.0), v(0.0, 4.0 * a2)],
+        &[
+            v(0.0, 0.0),
+            v(2.0 * A1, 0.0),
+            v(A1, 2.0 * a2),
+            v(3.0 * A1, 2.0 * a2),
+        ],
+    );
+    (one, two, four)
+}
+
+fn sorted_omega2(d: &BondDispersion, model: Model, xi: Vector3<f64>) -> Vec<f64> {
+    let mut w: Vec<f64> = d
+        .solve_at(model, xi)
+        .unwrap()
+        .branches
+        .iter()
+        .map(|b| b.omega2)
+        .collect();
+    w.sort_by(f64::total_cmp);
+    w
+}
+
+#[test]
+fn supercells_fold_the_one_block_spectrum() {
+    let (one, two, four) = running_bond_supercells();
+    let one_d = BondDispersion::new(one.clone()).unwrap();
+    let mut worst = 0.0f64;
+    for sup in [two, four] {
+        let gs = folding_vectors(&one, &sup);
+        let sup_d = BondDispersion::new(sup.clone()).unwrap();
+        let dir = |deg: f64, xa: f64| Direction::degrees(deg).unit() * (xa / A1);
+        for xi in [
+            dir(20.0, 1e-6),
+            dir(0.0, 0.3),
+            dir(90.0, 1.0),
+            dir(37.0, 0.7),
+            dir(-115.0, 2.2),
+        ] {
+            let got = sorted_omega2(&sup_d, Model::Isc, xi);
+            let mut want: Vec<f64> = gs
+                .iter()
+                .flat_map(|g| sorted_omega2(&one_d, Model::Isc, xi + g))
+                .collect();
+            want.sort_by(f64::total_cmp);
+            assert_eq!(got.len(), want.len());
+            for (g, w) in got.iter().zip(&want) {
+                let e = rel(*g, *w);
+                worst = worst.max(e);
+                assert!(e <= 1e-10, "{}: {xi:?}: {g} vs {w} ({e:e})", sup.name);
+            }
+        }
+        // Long waves.
+        for deg in [0.0, 30.0, 90.0] {
+            let a = long_waves(&one, Direction::degrees(deg)).unwrap();
+            let b = long_waves(&sup, Direction::degrees(deg)).unwrap();
+            for (x, y) in a.iter().zip(&b) {
+                assert!(rel(y.velocity, x.velocity) <= 1e-12, "{} {deg}°", sup.name);
+                assert_eq!(x.label, y.label);
+            }
+            // Acoustic ω² at ξa = 1e-8.
+            let xi = 1e-8 / A1;
+            let w1 = one_d
+                .omega2(Model::Isc, Direction::degrees(deg), xi)
+                .unwrap();
+            let w2 = sup_d
+                .omega2(Model::Isc, Direction::degrees(deg), xi)
+                .unwrap();
+            for k in 0..2 {
+                let e = rel(w2[k], w1[k]);
+                worst = worst.max(e);
+                assert!(
+                    e <= 1e-10,
+                    "{} {deg}° acoustic {k}: {} vs {} ({e:e})",
+                    sup.name,
+                    w2[k],
+                    w1[k]
+                );
+            }
+        }
+        // The folded branches are optical: labelled o somewhere.
+        let p = sup_d
+            .solve(Model::Isc, Direction::degrees(30.0), 0.5 / A1)
+            .unwrap();
+        assert!(
+            p.branches.iter().any(|b| b.label == crate::Label::O),
+            "{}",
+            sup.name
+        );
+        let optical = optical_frequencies(&sup).unwrap();
+        assert_eq!(optical.len(), sup.n_dof() - 2);
+    }
+    eprintln!("worst relative folding error {worst:e}");
+}
+
+#[test]
+fn sweep_tracks_branches_and_zero_uses_long_waves() {
+    let (_, two, _) = running_bond_supercells();
+    let d = BondDispersion::new(two.clone()).unwrap();
+    let xis: Vec<f64> = (0..40).map(|i| f64::from(i) * 0.05 / A1).collect();
+    let pts = d.sweep(Model::Isc, Direction::degrees(30.0), &xis).unwrap();
+    assert_eq!(pts.len(), xis.len());
+    for p in &pts {
+        let mut idx: Vec<usize> = p.branches.iter().map(|b| b.index).collect();
+        idx.sort_unstable();
+        assert_eq!(idx, (0..two.n_dof()).collect::<Vec<_>>());
+    }
+    // ξ = 0: the acoustic branches are the long waves (labels, velocities).
+    let waves = long_waves(&two, Direction::degrees(30.0)).unwrap();
+    let zero = &pts[0].branches;
+    for (b, w) in zero.iter().zip(&waves) {
+        assert_eq!(b.omega2, 0.0);
+        assert_eq!(b.label, w.label);
+        let g = b.group_velocity.unwrap();
+        let e = Direction::degrees(30.0).unit();
+        assert!(rel(g[0] * e.x + g[1] * e.y, w.velocity) <= 1e-9);
+    }
+    // The acoustic branches stay acoustic along the first steps of the ray.
+    for p in &pts[1..5] {
+        for b in &p.branches[..2] {
+            assert!(b.omega2 < pts[1].branches[2].omega2, "{}", b.index);
+        }
+    }
+}
+
+#[test]
+fn pair_tensors_are_the_taylor_coefficients_of_h() {
+    let (_, two, _) = running_bond_supercells();
+    let bloch = Bloch::new(&two).unwrap();
+    let pairs = pair_tensors(&two).unwrap();
+    let dofs = two.dofs();
+    let residual = |xa: f64| {
+        let xi = Direction::degrees(25.0).unit() * (xa / A1);
+        let h = bloch.matrix(Model::Isc, &xi);
+        let mut worst = 0.0f64;
+        for pt in &pairs {
+            for r in 0..dofs {
+                for c in 0..dofs {
+                    let mut re = pt.h0[(r, c)];
+                    let mut im = 0.0;
+                    for k in 0..3 {
+                        im += xi[k] * pt.h1[k][(r, c)];
+                        for l in 0..3 {
+                            re += xi[k] * xi[l] * pt.h2[k][l][(r, c)];
+                        }
+                    }
+                    let z = h[(pt.from * dofs + r, pt.to * dofs + c)];
+                    worst = worst.max((z.re - re).abs() + (z.im - im).abs());
+                }
+            }
+        }
+        worst / bloch.h0.norm()
+    };
+    let (a, b) = (residual(1e-2), residual(2e-2));
+    assert!(a < 1e-5 && (b / a - 8.0).abs() < 0.5, "O(ξ³): {a:e} {b:e}");
 }

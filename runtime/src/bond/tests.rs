@@ -420,3 +420,152 @@ fn pair_tensors_are_the_taylor_coefficients_of_h() {
     let (a, b) = (residual(1e-2), residual(2e-2));
     assert!(a < 1e-5 && (b / a - 8.0).abs() < 0.5, "O(ξ³): {a:e} {b:e}");
 }
+
+fn spectra_close(a: &[f64], b: &[f64], rel_tol: f64) -> Result<(), String> {
+    let max = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (x, y) in a.iter().zip(b) {
+        if (x - y).abs() > rel_tol * y.abs() + 1e-12 * max {
+            return Err(format!("{x} vs {y}"));
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    #[test]
+    fn bloch_invariants(
+        xa in -3.0f64..3.0,
+        ya in -3.0f64..3.0,
+        m1 in -2i32..=2,
+        m2 in -2i32..=2,
+        which in 0usize..3,
+    ) {
+        let (one, two, four) = running_bond_supercells();
+        let cell = vec![one, two, four].swap_remove(which);
+        let d = BondDispersion::new(cell.clone()).unwrap();
+        let xi = Vector3::new(xa, ya, 0.0) / A1;
+        for model in models() {
+            let h = d.bloch().matrix(model, &xi);
+            let skew = (&h - h.adjoint()).norm();
+            prop_assert!(skew <= 1e-15 * h.norm(), "{model}: H not Hermitian ({skew:e})");
+        }
+        let w = sorted_omega2(&d, Model::Isc, xi);
+        let max = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        prop_assert!(w[0] >= -1e-12 * max, "ISC not PSD: {}", w[0]);
+        for model in models() {
+            let plus = sorted_omega2(&d, model, xi);
+            let minus = sorted_omega2(&d, model, -xi);
+            prop_assert!(spectra_close(&plus, &minus, 1e-10).is_ok(), "{model}: ω(ξ) ≠ ω(−ξ)");
+        }
+        let b = reciprocal(&cell.lattice);
+        let g = b[0] * f64::from(m1) + b[1] * f64::from(m2);
+        let shifted = sorted_omega2(&d, Model::Isc, xi + g);
+        let r = spectra_close(&shifted, &w, 1e-9);
+        prop_assert!(r.is_ok(), "ω(ξ + G) ≠ ω(ξ): {:?}", r);
+    }
+
+    #[test]
+    fn taylor_orders_converge_to_isc(theta in 0.0f64..360.0, which in 0usize..2) {
+        let (one, two, _) = running_bond_supercells();
+        let cell = vec![one, two].swap_remove(which);
+        let d = BondDispersion::new(cell).unwrap();
+        let dir = Direction::degrees(theta);
+        let xi = 0.5 / A1;
+        let isc = d.omega2(Model::Isc, dir, xi).unwrap();
+        let err = |n: u32| {
+            let w = d.omega2(Model::order(n).unwrap(), dir, xi).unwrap();
+            w.iter().zip(&isc).map(|(a, b)| rel(*a, *b)).fold(0.0f64, f64::max)
+        };
+        let e: Vec<f64> = [2, 4, 8, 16, 24].into_iter().map(err).collect();
+        for k in 1..e.len() {
+            prop_assert!(e[k] <= e[k - 1] + 1e-14, "errors not decreasing: {e:?}");
+        }
+        prop_assert!(e[0] > 1e-6 && e[4] < 1e-12, "{e:?}");
+    }
+}
+
+#[test]
+fn bad_cells_are_errors() {
+    let (_, good) = one_block("running-bond");
+    let bad = |f: &dyn Fn(&mut Cell)| {
+        let mut c = good.clone();
+        f(&mut c);
+        let e = BondDispersion::new(c.clone()).unwrap_err();
+        assert!(!e.to_string().is_empty());
+        let same = |other: BondError| assert_eq!(other.to_string(), e.to_string());
+        same(long_waves(&c, Direction::X).unwrap_err());
+        same(optical_frequencies(&c).unwrap_err());
+        same(pair_tensors(&c).unwrap_err());
+        e
+    };
+    assert!(matches!(
+        bad(&|c| c.contacts[1].to = 3),
+        BondError::BlockIndex { index: 3, .. }
+    ));
+    assert!(matches!(
+        bad(&|c| c.contacts[0].from = 1),
+        BondError::BlockIndex { .. }
+    ));
+    assert!(matches!(
+        bad(&|c| c.blocks[0].mass = 0.0),
+        BondError::Mass { .. }
+    ));
+    assert!(matches!(
+        bad(&|c| c.blocks[0].mass = f64::NAN),
+        BondError::Mass { .. }
+    ));
+    assert!(matches!(
+        bad(&|c| c.blocks[0].inertia.z = 0.0),
+        BondError::Inertia { axis: 2, .. }
+    ));
+    assert!(matches!(
+        bad(&|c| c.contacts[2].k[(0, 1)] = f64::NAN),
+        BondError::NotFinite(_)
+    ));
+    assert!(matches!(
+        bad(&|c| c.contacts[0].p.x = f64::INFINITY),
+        BondError::NotFinite(_)
+    ));
+    assert!(matches!(
+        bad(&|c| c.blocks[0].centroid.y = f64::NAN),
+        BondError::NotFinite(_)
+    ));
+    assert!(matches!(bad(&|c| c.blocks.clear()), BondError::NoBlocks));
+    assert!(matches!(bad(&|c| c.volume = -1.0), BondError::Volume(_)));
+    assert!(matches!(
+        bad(&|c| c.lattice.truncate(1)),
+        BondError::Lattice { got: 1 }
+    ));
+    assert!(matches!(
+        bad(&|c| c.contacts[0].d = Vector3::zeros()),
+        BondError::SelfContact(_)
+    ));
+    // A cell with no contacts is a mechanism.
+    let mut loose = good.clone();
+    loose.contacts.clear();
+    assert_eq!(
+        long_waves(&loose, Direction::X).unwrap_err(),
+        BondError::Mechanism
+    );
+    // Non-finite waves.
+    let d = BondDispersion::new(good).unwrap();
+    for (theta, xi) in [(0.0, f64::NAN), (f64::INFINITY, 1.0)] {
+        let dir = Direction::radians(theta);
+        let e = d.solve(Model::Isc, dir, xi).unwrap_err();
+        assert!(matches!(e, BondError::NotFiniteWave { .. }));
+        assert_eq!(
+            d.omega2(Model::Isc, dir, xi).unwrap_err().to_string(),
+            e.to_string()
+        );
+    }
+    let v = Vector3::new(f64::NAN, 0.0, 0.0);
+    assert!(matches!(
+        d.solve_at(Model::Isc, v),
+        Err(BondError::NotFiniteWave { .. })
+    ));
+    // A Taylor polynomial that overflows is an error, not a panic.
+    let huge = d.omega2(Model::order_const(400), Direction::X, 1e6 / A1);
+    assert!(matches!(huge, Err(BondError::Overflow { .. })), "{huge:?}");
+}

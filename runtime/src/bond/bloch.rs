@@ -36,6 +36,9 @@ use crate::discrete::dof_map;
 use continuumnize_spec::ir::{Truncation, Weight};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
+/// A complex matrix as its real and imaginary parts.
+type ReIm = (DMatrix<f64>, DMatrix<f64>);
+
 /// The cross-product matrix [ℓ]×: [ℓ]× v = ℓ × v.
 fn cross(l: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -l.z, l.y, l.z, 0.0, -l.x, -l.y, l.x, 0.0)
@@ -249,16 +252,7 @@ impl Bloch {
     }
 
     /// H_ψ(ξ) = H(ξ) − H(0) in the original DOFs as (re, im), and ∂H/∂ξ_k if `grad`.
-    fn psi_parts(
-        &self,
-        model: Model,
-        xi: &Vector3<f64>,
-        grad: bool,
-    ) -> (
-        DMatrix<f64>,
-        DMatrix<f64>,
-        Vec<(DMatrix<f64>, DMatrix<f64>)>,
-    ) {
+    fn psi_parts(&self, model: Model, xi: &Vector3<f64>, grad: bool) -> (ReIm, Vec<ReIm>) {
         let n = self.masses.len();
         let (main, lever) = truncations(model);
         let mut re = DMatrix::zeros(n, n);
@@ -281,13 +275,13 @@ impl Bloch {
                 }
             }
         }
-        (re, im, g)
+        ((re, im), g)
     }
 
     /// The Bloch matrix H(ξ) = H(0) + H_ψ(ξ) in the original DOFs (block after block), N/m,
     /// N, N·m.
     pub fn matrix(&self, model: Model, xi: &Vector3<f64>) -> DMatrix<C64> {
-        let (re, im, _) = self.psi_parts(model, xi, false);
+        let ((re, im), _) = self.psi_parts(model, xi, false);
         DMatrix::from_fn(re.nrows(), re.ncols(), |i, j| {
             C64::new(self.h0[(i, j)] + re[(i, j)], im[(i, j)])
         })
@@ -295,7 +289,7 @@ impl Bloch {
 
     /// ∂H/∂ξ_k, k = x, y, z, in the original DOFs, N, N·m, N·m².
     pub fn gradient(&self, model: Model, xi: &Vector3<f64>) -> [DMatrix<C64>; 3] {
-        let (_, _, g) = self.psi_parts(model, xi, true);
+        let (_, g) = self.psi_parts(model, xi, true);
         std::array::from_fn(|k| {
             let (r, i) = &g[k];
             DMatrix::from_fn(r.nrows(), r.ncols(), |a, b| C64::new(r[(a, b)], i[(a, b)]))
@@ -305,7 +299,7 @@ impl Bloch {
     /// The graded matrix A = Wᴴ H W (and ∂A/∂ξ_k if `grad`), built without cancellation (see
     /// the module doc). An error if it is not finite (a Taylor polynomial overflowing).
     pub fn graded(&self, model: Model, xi: &Vector3<f64>, grad: bool) -> Result<Graded, BondError> {
-        let (re, im, g) = self.psi_parts(model, xi, grad);
+        let ((re, im), g) = self.psi_parts(model, xi, grad);
         let (main, _) = truncations(model);
         let wt = self.w.transpose();
         let nt = self.nt;

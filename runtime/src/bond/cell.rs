@@ -166,7 +166,7 @@ impl Cell {
                 return Err(BondError::NotFinite(format!("block `{}`", b.name)));
             }
             for &a in &rotations {
-                if !(b.inertia[a] > 0.0) {
+                if b.inertia[a] <= 0.0 {
                     return Err(BondError::Inertia {
                         block: b.name.clone(),
                         axis: a,

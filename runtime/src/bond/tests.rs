@@ -84,7 +84,7 @@ fn one_block_spectra_equal_the_one_block_engine() {
                         let ctx = format!("{name} {model} {deg}° ξa={xa}");
                         for v in [g.omega2, *o] {
                             let e = if w.omega2 == 0.0 {
-                                (v.abs() / max <= 1e-12).then_some(0.0).unwrap_or(1.0)
+                                if v.abs() / max <= 1e-12 { 0.0 } else { 1.0 }
                             } else {
                                 rel(v, w.omega2)
                             };
@@ -97,7 +97,7 @@ fn one_block_spectra_equal_the_one_block_engine() {
                             g.shares, w.shares
                         );
                         assert_eq!(g.status, w.status, "{ctx}");
-                        assert_eq!(g.shares[5] < 1e-20, true, "{ctx}: o share {}", g.shares[5]);
+                        assert!(g.shares[5] < 1e-20, "{ctx}: o share {}", g.shares[5]);
                         match (&g.group_velocity, &w.group_velocity) {
                             (Some(a), Some(b)) if w.omega2 > 0.0 => {
                                 let d = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();

@@ -30,7 +30,7 @@ pub mod solve;
 #[cfg(test)]
 mod tests;
 
-pub use bloch::{Bloch, ContactStiffness, Graded, Phase};
+pub use bloch::{Bloch, BlochPhase, ContactStiffness, Graded};
 pub use cell::{Cell, CellBlock, CellContact};
 pub use hermitian::{HermitianEigen, hermitian_eigen};
 pub use long_wave::{

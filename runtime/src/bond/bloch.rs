@@ -121,21 +121,21 @@ impl ContactStiffness {
 /// ψ = φ − 1 and φ' = dφ/dy of one truncation at y, as (re, im) pairs, each part without
 /// cancellation.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Phase {
+pub struct BlochPhase {
     /// ψ(y) = φ(y) − 1.
     pub psi: C64,
     /// dφ/dy.
     pub dphi: C64,
 }
 
-impl Phase {
+impl BlochPhase {
     /// The phase of `truncation` at y (rad).
-    pub fn at(y: f64, truncation: Truncation) -> Phase {
+    pub fn at(y: f64, truncation: Truncation) -> BlochPhase {
         match truncation {
             Truncation::Exact => {
                 let (s, c) = (0.5 * y).sin_cos();
                 let (sy, cy) = y.sin_cos();
-                Phase {
+                BlochPhase {
                     psi: C64::new(-2.0 * s * s, 2.0 * s * c),
                     dphi: C64::new(-sy, cy),
                 }
@@ -149,7 +149,7 @@ impl Phase {
                     let lower = taylor_psi(y, n - 1);
                     C64::new(-lower.im, 1.0 + lower.re)
                 };
-                Phase { psi, dphi }
+                BlochPhase { psi, dphi }
             }
         }
     }
@@ -260,11 +260,11 @@ impl Bloch {
         let mut g = vec![(DMatrix::zeros(n, n), DMatrix::zeros(n, n)); if grad { 3 } else { 0 }];
         for c in &self.contacts {
             let y = xi.dot(&c.d);
-            let pm = Phase::at(y, main);
+            let pm = BlochPhase::at(y, main);
             let pl = if lever == main {
                 pm
             } else {
-                Phase::at(y, lever)
+                BlochPhase::at(y, lever)
             };
             for (m, ph) in [(&c.k_ij_rest, pm), (&c.k_ij_lever, pl)] {
                 add_phased(&mut re, &mut im, c, self.dofs, m, ph.psi);
@@ -307,7 +307,7 @@ impl Bloch {
         let mut tt = DMatrix::<f64>::zeros(nt, nt);
         let mut tt_grad = vec![DMatrix::<f64>::zeros(nt, nt); g.len()];
         for c in &self.contacts {
-            let ph = Phase::at(xi.dot(&c.d), main);
+            let ph = BlochPhase::at(xi.dot(&c.d), main);
             tt += &c.k_tt * (-2.0 * ph.psi.re / self.total_mass);
             for (k, t) in tt_grad.iter_mut().enumerate() {
                 *t += &c.k_tt * (-2.0 * c.d[k] * ph.dphi.re / self.total_mass);

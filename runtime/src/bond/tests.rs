@@ -569,3 +569,42 @@ fn bad_cells_are_errors() {
     let huge = d.omega2(Model::order_const(400), Direction::X, 1e6 / A1);
     assert!(matches!(huge, Err(BondError::Overflow { .. })), "{huge:?}");
 }
+
+#[test]
+fn group_velocities_are_the_gradient_of_omega() {
+    let (_, two, four) = running_bond_supercells();
+    for cell in [two, four] {
+        let d = BondDispersion::new(cell.clone()).unwrap();
+        for model in [Model::Isc, Model::Oc, Model::order_const(4)] {
+            let xi = Vector3::new(0.37, -0.81, 0.0) / A1;
+            let p = d.solve_at(model, xi).unwrap();
+            let h = 1e-6 / A1;
+            let omega = |v: Vector3<f64>| -> Vec<f64> {
+                sorted_omega2(&d, model, v)
+                    .iter()
+                    .map(|w| w.max(0.0).sqrt())
+                    .collect()
+            };
+            let w = omega(xi);
+            for (i, b) in p.branches.iter().enumerate() {
+                let gap = |j: usize| j < w.len() && (w[j] - w[i]).abs() < 1e-3 * w[i];
+                if b.omega2 <= 0.0 || (i > 0 && gap(i - 1)) || gap(i + 1) {
+                    continue; // unstable or degenerate: no gradient of a sorted branch
+                }
+                let g = b.group_velocity.unwrap();
+                for k in 0..2 {
+                    let mut e = Vector3::zeros();
+                    e[k] = h;
+                    let fd = (omega(xi + e)[i] - omega(xi - e)[i]) / (2.0 * h);
+                    let scale = g[0].hypot(g[1]).max(1e-3 * w[i] * A1);
+                    assert!(
+                        (fd - g[k]).abs() <= 1e-5 * scale,
+                        "{} {model} branch {i}: ∂ω/∂ξ_{k} {} vs {fd}",
+                        cell.name,
+                        g[k]
+                    );
+                }
+            }
+        }
+    }
+}

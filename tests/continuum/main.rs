@@ -4,6 +4,7 @@
 //! compile-time diagnostics of `packing!` (trybuild).
 
 mod bloch;
+mod joints;
 mod compile_fail;
 mod paper_closed_forms;
 mod stability;

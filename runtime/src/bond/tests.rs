@@ -175,15 +175,32 @@ fn one_block_long_waves_and_optical_frequencies_equal_the_one_block_engine() {
     eprintln!("worst relative long-wave velocity error {worst:e}");
 }
 
+/// The lattice as the columns of a 3 × 3 matrix (a lattice of two vectors completed by e_z).
+fn lattice_matrix(l: &[Vector3<f64>]) -> nalgebra::Matrix3<f64> {
+    let third = l.get(2).copied().unwrap_or_else(Vector3::z);
+    nalgebra::Matrix3::from_columns(&[l[0], l[1], third])
+}
+
 /// A supercell of a one-block 2D cell: a copy of the block at each of `positions` (one-block
 /// lattice points), each one-block contact of each copy mapped to the copy it reaches and the
 /// supercell offset of that copy.
 fn supercell(one: &Cell, lattice: [Vector3<f64>; 2], positions: &[Vector3<f64>]) -> Cell {
-    let basis = nalgebra::Matrix2::new(lattice[0].x, lattice[1].x, lattice[0].y, lattice[1].y);
-    let inv = basis.try_inverse().unwrap();
+    supercell_of(one, &lattice, positions)
+}
+
+/// [`supercell`] for any lattice of 2 or 3 vectors (3D too).
+fn supercell_of(one: &Cell, lattice: &[Vector3<f64>], positions: &[Vector3<f64>]) -> Cell {
+    let inv = lattice_matrix(lattice).try_inverse().unwrap();
     let integral = |v: Vector3<f64>| {
-        let c = inv * nalgebra::Vector2::new(v.x, v.y);
-        (c.x - c.x.round()).abs() < 1e-9 && (c.y - c.y.round()).abs() < 1e-9 && v.z.abs() < 1e-12
+        let c = inv * v;
+        let near = |t: f64| (t - t.round()).abs() < 1e-9;
+        near(c.x)
+            && near(c.y)
+            && if lattice.len() == 3 {
+                near(c.z)
+            } else {
+                c.z.abs() < 1e-9
+            }
     };
     let mut contacts = Vec::new();
     for (b, x) in positions.iter().enumerate() {
@@ -218,14 +235,10 @@ fn supercell(one: &Cell, lattice: [Vector3<f64>; 2], positions: &[Vector3<f64>])
     }
 }
 
-/// Reciprocal vectors B_i (B_i·L_j = 2π δ_ij) of a 2D lattice.
-fn reciprocal(l: &[Vector3<f64>]) -> [Vector3<f64>; 2] {
-    let m = nalgebra::Matrix2::new(l[0].x, l[0].y, l[1].x, l[1].y); // rows L_j
-    let inv = m.try_inverse().unwrap() * (2.0 * std::f64::consts::PI);
-    [
-        Vector3::new(inv[(0, 0)], inv[(1, 0)], 0.0),
-        Vector3::new(inv[(0, 1)], inv[(1, 1)], 0.0),
-    ]
+/// Reciprocal vectors B_i (B_i·L_j = 2π δ_ij) of a lattice of 2 (in-plane) or 3 vectors.
+fn reciprocal(l: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+    let inv = lattice_matrix(l).try_inverse().unwrap() * (2.0 * std::f64::consts::PI);
+    (0..l.len()).map(|i| inv.row(i).transpose()).collect()
 }
 
 /// The supercell reciprocal vectors that are distinct modulo the one-block reciprocal lattice.
@@ -239,9 +252,16 @@ fn folding_vectors(one: &Cell, sup: &Cell) -> Vec<Vector3<f64>> {
     };
     // Shortest representatives first (G = 0 for the acoustic class: the one-block solve at
     // ξ + G keeps its relative accuracy only for small ξ + G).
-    let mut candidates: Vec<Vector3<f64>> = (-3i32..=3)
-        .flat_map(|m1| (-3i32..=3).map(move |m2| b[0] * f64::from(m1) + b[1] * f64::from(m2)))
-        .collect();
+    let m3 = if b.len() == 3 { -3i32..=3 } else { 0..=0 };
+    let mut candidates: Vec<Vector3<f64>> = Vec::new();
+    for m1 in -3i32..=3 {
+        for m2 in -3i32..=3 {
+            for k in m3.clone() {
+                let third = b.get(2).map_or(Vector3::zeros(), |v| v * f64::from(k));
+                candidates.push(b[0] * f64::from(m1) + b[1] * f64::from(m2) + third);
+            }
+        }
+    }
     candidates.sort_by(|g, h| g.norm().total_cmp(&h.norm()));
     let mut out: Vec<Vector3<f64>> = Vec::new();
     for g in candidates {
@@ -607,4 +627,122 @@ fn group_velocities_are_the_gradient_of_omega() {
             }
         }
     }
+}
+
+#[test]
+fn three_d_supercells_fold_the_one_block_spectrum() {
+    let (b, a2) = (0.02, 0.015);
+    let v = Vector3::new;
+    // Two leaves of the multi-leaf wall per cell (doubled through the thickness), and the
+    // open running-bond wall doubled along x.
+    let (_, leaf) = one_block("multi-leaf-wall");
+    let leaves = supercell_of(
+        &leaf,
+        &[
+            v(2.0 * A1, 0.0, 0.0),
+            v(A1, 2.0 * a2, 0.0),
+            v(0.0, 0.0, 4.0 * b),
+        ],
+        &[v(0.0, 0.0, 0.0), v(0.0, 0.0, 2.0 * b)],
+    );
+    let (_, wall) = one_block("running-bond-wall");
+    let walls = supercell_of(
+        &wall,
+        &[v(2.0 * A1, 0.0, 0.0), v(0.0, 4.0 * a2, 0.0)],
+        &[v(0.0, 0.0, 0.0), v(A1, 2.0 * a2, 0.0)],
+    );
+    let mut worst = 0.0f64;
+    for (one, sup) in [(leaf, leaves), (wall, walls)] {
+        let gs = folding_vectors(&one, &sup);
+        let (one_d, sup_d) = (
+            BondDispersion::new(one.clone()).unwrap(),
+            BondDispersion::new(sup.clone()).unwrap(),
+        );
+        for xi in [
+            v(0.3, 0.0, 0.0),
+            v(0.4, -0.9, 0.0),
+            v(0.2, 0.5, 0.7),
+            v(1.3, 2.1, -0.4),
+        ] {
+            let xi = xi / A1;
+            let got = sorted_omega2(&sup_d, Model::Isc, xi);
+            let mut want: Vec<f64> = gs
+                .iter()
+                .flat_map(|g| sorted_omega2(&one_d, Model::Isc, xi + g))
+                .collect();
+            want.sort_by(f64::total_cmp);
+            for (g, w) in got.iter().zip(&want) {
+                let e = rel(*g, *w);
+                worst = worst.max(e);
+                assert!(e <= 1e-9, "{}: {xi:?}: {g} vs {w} ({e:e})", sup.name);
+            }
+        }
+        for deg in [0.0, 30.0, 90.0] {
+            let a = long_waves(&one, Direction::degrees(deg)).unwrap();
+            let c = long_waves(&sup, Direction::degrees(deg)).unwrap();
+            let fastest = a.iter().fold(0.0f64, |m, w| m.max(w.velocity));
+            for (x, y) in a.iter().zip(&c) {
+                let e = (y.velocity.powi(2) - x.velocity.powi(2)).abs() / fastest.powi(2);
+                assert!(
+                    e <= 1e-12,
+                    "{} {deg}°: {} vs {}",
+                    sup.name,
+                    y.velocity,
+                    x.velocity
+                );
+            }
+        }
+    }
+    eprintln!("worst relative 3D folding error {worst:e}");
+}
+
+#[test]
+fn hermitian_jacobi_agrees_with_nalgebra_and_keeps_exact_zeros() {
+    use super::hermitian::C64;
+    use nalgebra::DMatrix;
+    let mut rng = fastrand::Rng::with_seed(7);
+    for n in [2usize, 3, 6, 11, 24] {
+        for _ in 0..5 {
+            let mut a = DMatrix::from_fn(n, n, |_, _| C64::new(rng.f64() - 0.5, rng.f64() - 0.5));
+            a = &a + a.adjoint();
+            // An exactly zero row and column.
+            a.row_mut(n - 1).fill(C64::new(0.0, 0.0));
+            a.column_mut(n - 1).fill(C64::new(0.0, 0.0));
+            let e = hermitian_eigen(&a, true).unwrap();
+            let mut want: Vec<f64> = a
+                .clone()
+                .symmetric_eigen()
+                .eigenvalues
+                .iter()
+                .copied()
+                .collect();
+            want.sort_by(f64::total_cmp);
+            let norm = a.norm();
+            for (x, y) in e.values.iter().zip(&want) {
+                assert!((x - y).abs() <= 1e-13 * norm, "n = {n}: {x} vs {y}");
+            }
+            assert!(
+                e.values.contains(&0.0),
+                "n = {n}: the zero row keeps an exact 0"
+            );
+            let lambda = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+                n,
+                e.values.iter().map(|v| C64::new(*v, 0.0)),
+            ));
+            let v = &e.vectors;
+            assert!(
+                (&a * v - v * lambda).norm() <= 1e-13 * norm,
+                "n = {n}: AV ≠ VΛ"
+            );
+            let eye = DMatrix::<C64>::identity(n, n);
+            assert!(
+                (v.adjoint() * v - eye).norm() <= 1e-13,
+                "n = {n}: V not unitary"
+            );
+            let values = hermitian_eigen(&a, false).unwrap().values;
+            assert_eq!(values, e.values);
+        }
+    }
+    let nan = DMatrix::from_element(2, 2, C64::new(f64::NAN, 0.0));
+    assert!(hermitian_eigen(&nan, false).is_err());
 }

@@ -19,7 +19,8 @@
 //! grading — the property the Bloch solve needs at small ξ, where the acoustic rows are O(ξ).
 //!
 //! # Performance
-//! O(n³) per sweep, about 6–10 sweeps for n ≤ 24; a few hundred µs at n = 24.
+//! O(n³) per sweep, heap-allocated, no trigonometric calls; the whole Bloch solve it serves
+//! takes about 14 µs at n = 3 and 100 µs at n = 12 (see [`super::BondDispersion`]).
 
 use crate::eigen::EigenError;
 use nalgebra::{Complex, DMatrix};

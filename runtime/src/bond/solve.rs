@@ -56,6 +56,12 @@ pub struct BondPoint {
 /// Every ω² to high relative accuracy, including the acoustic ones at ξa = 1e-8 (see
 /// [`super::bloch`]); the 3D flexural branch (ω² ∝ ξ⁴) loses digits below ξa ≈ 1e-3, as in the
 /// one-block engine.
+///
+/// # Performance
+/// Dense, allocating, O(n_dof³) per point. Measured (release, shared 2-core machine, ISC,
+/// running bond): [`BondDispersion::solve`] 14 µs / 33 µs / 101 µs and
+/// [`BondDispersion::omega2`] 6 µs / 15 µs / 50 µs for 1, 2, 4 blocks (n_dof 3, 6, 12); the
+/// specialised one-block engine is far faster for one block.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BondDispersion {
     cell: Cell,

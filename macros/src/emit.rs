@@ -8,7 +8,9 @@ use continuumnize_spec::expand::Mat3;
 use continuumnize_spec::ir::{
     BlockKind, Entry, Ir, MATRIX_TERMS, Model, TaylorSum, Truncation, Weight, taylor_coefficients,
 };
-use continuumnize_spec::{Description, Dim, Poly, RawDescription};
+use continuumnize_spec::{
+    Description, Dim, Poly, RawBlock, RawContact, RawDescription, RawShape,
+};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
@@ -63,26 +65,98 @@ fn exprs(v: &[String]) -> TokenStream {
     quote!(::std::vec![#(::std::string::String::from(#v)),*])
 }
 
-/// Code that rebuilds the raw description at run time (for names and the interpreter).
+fn opt<T>(v: &Option<T>, f: impl Fn(&T) -> TokenStream) -> TokenStream {
+    match v {
+        None => quote!(::std::option::Option::None),
+        Some(x) => {
+            let x = f(x);
+            quote!(::std::option::Option::Some(#x))
+        }
+    }
+}
+
+fn string(s: &String) -> TokenStream {
+    quote!(::std::string::String::from(#s))
+}
+
+fn vec_of_exprs(v: &[Vec<String>]) -> TokenStream {
+    let items: Vec<TokenStream> = v.iter().map(|x| exprs(x)).collect();
+    quote!(::std::vec![#(#items),*])
+}
+
+/// Code that rebuilds the raw description at run time (for names and the interpreter): every
+/// field, as written.
 fn raw_code(raw: &RawDescription, krate: &syn::Path) -> TokenStream {
-    let name = &raw.name;
-    let dim = raw.dim;
-    let open = raw.open;
-    let pnames: Vec<&String> = raw.params.iter().map(|(n, _)| n).collect();
-    let pvals: Vec<&String> = raw.params.iter().map(|(_, v)| v).collect();
-    let block = exprs(&raw.block);
-    let contacts: Vec<TokenStream> = raw
-        .contacts
+    let RawDescription {
+        name,
+        dim,
+        open,
+        params,
+        block,
+        blocks,
+        lattice,
+        contacts,
+        orders,
+    } = raw;
+    let pnames: Vec<&String> = params.iter().map(|(n, _)| n).collect();
+    let pvals: Vec<&String> = params.iter().map(|(_, v)| v).collect();
+    let block = exprs(block);
+    let blocks: Vec<TokenStream> = blocks
         .iter()
-        .map(|c| {
-            let (n, r, nn, t, h) = (&c.name, exprs(&c.r), exprs(&c.n), exprs(&c.t), exprs(&c.half));
-            quote!(#krate::spec::RawContact { name: ::std::string::String::from(#n), r: #r, n: #nn, t: #t, half: #h, ..::std::default::Default::default() })
+        .map(|b| {
+            let RawBlock {
+                name,
+                shape,
+                at,
+                rho,
+            } = b;
+            let shape = match shape {
+                RawShape::Cuboid(h) => {
+                    let h = exprs(h);
+                    quote!(#krate::spec::RawShape::Cuboid(#h))
+                }
+                RawShape::Polygon { vertices, half_z } => {
+                    let v = vec_of_exprs(vertices);
+                    quote!(#krate::spec::RawShape::Polygon { vertices: #v, half_z: ::std::string::String::from(#half_z) })
+                }
+            };
+            let at = opt(at, |v| exprs(v));
+            let rho = opt(rho, string);
+            quote!(#krate::spec::RawBlock { name: ::std::string::String::from(#name), shape: #shape, at: #at, rho: #rho })
         })
         .collect();
-    let orders = match &raw.orders {
-        None => quote!(::std::option::Option::None),
-        Some(o) => quote!(::std::option::Option::Some(::std::vec![#(#o),*])),
-    };
+    let lattice = opt(lattice, |l| vec_of_exprs(l));
+    let contacts: Vec<TokenStream> = contacts
+        .iter()
+        .map(|c| {
+            let RawContact {
+                name,
+                r,
+                from,
+                to,
+                cell,
+                d,
+                at,
+                stiffness,
+                n,
+                t,
+                half,
+            } = c;
+            let (r, n, t, half) = (exprs(r), exprs(n), exprs(t), exprs(half));
+            let (from, to) = (opt(from, string), opt(to, string));
+            let (cell, d, at, stiffness) = (
+                opt(cell, |v| exprs(v)),
+                opt(d, |v| exprs(v)),
+                opt(at, |v| exprs(v)),
+                opt(stiffness, |v| exprs(v)),
+            );
+            quote!(#krate::spec::RawContact {
+                name: ::std::string::String::from(#name), r: #r, from: #from, to: #to, cell: #cell,
+                d: #d, at: #at, stiffness: #stiffness, n: #n, t: #t, half: #half,
+            })
+        })
+        .collect();
+    let orders = opt(orders, |o| quote!(::std::vec![#(#o),*]));
     quote! {
         #krate::spec::RawDescription {
             name: ::std::string::String::from(#name),
@@ -90,9 +164,37 @@ fn raw_code(raw: &RawDescription, krate: &syn::Path) -> TokenStream {
             open: #open,
             params: ::std::vec![#((::std::string::String::from(#pnames), ::std::string::String::from(#pvals))),*],
             block: #block,
+            blocks: ::std::vec![#(#blocks),*],
+            lattice: #lattice,
             contacts: ::std::vec![#(#contacts),*],
             orders: #orders,
-            ..::std::default::Default::default()
+        }
+    }
+}
+
+/// The expansion of a several-block packing: a unit type with its raw description and the
+/// interpreted `CellPacking` (the general Bloch engine; no specialised code yet).
+pub fn expand_cell(input: &crate::parse::Input) -> TokenStream {
+    let krate = &input.options.krate;
+    let attrs = &input.attrs;
+    let vis = &input.vis;
+    let ident = &input.ident;
+    let raw = raw_code(&input.raw, krate);
+    quote! {
+        #(#attrs)*
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        #vis struct #ident;
+
+        impl #ident {
+            /// The description as written.
+            pub fn raw() -> #krate::spec::RawDescription {
+                #raw
+            }
+
+            /// The packing, interpreted (validated at compile time).
+            pub fn packing() -> #krate::CellPacking {
+                #krate::CellPacking::from_raw(&Self::raw()).expect("validated by packing!")
+            }
         }
     }
 }

@@ -31,8 +31,18 @@ use proc_macro::TokenStream;
 #[proc_macro]
 pub fn packing(input: TokenStream) -> TokenStream {
     let input = syn::parse_macro_input!(input as parse::Input);
-    match continuumnize_spec::validate(&input.raw) {
-        Ok(p) => emit::expand(&input, &p).into(),
+    match continuumnize_spec::validate_any(&input.raw) {
+        Ok(continuumnize_spec::Validated::Block(p)) => emit::expand(&input, &p).into(),
+        Ok(continuumnize_spec::Validated::Cell(_)) => match &input.options.closed_forms {
+            Some(e) => declare_with(
+                &input,
+                syn::Error::new_spanned(
+                    e,
+                    "`closed_forms` is not supported on a several-block packing yet (only on a one-block packing)",
+                ),
+            ),
+            None => emit::expand_cell(&input).into(),
+        },
         Err(continuumnize_spec::Violations(problems)) => {
             let mut errors = problems.iter().map(|pr| {
                 let tokens = input.spans.tokens(&pr.place);
@@ -42,12 +52,16 @@ pub fn packing(input: TokenStream) -> TokenStream {
             for e in errors {
                 all.combine(e);
             }
-            // Still declare the type, so that one mistake does not cascade into others.
-            let attrs = &input.attrs;
-            let vis = &input.vis;
-            let ident = &input.ident;
-            let err = all.to_compile_error();
-            quote::quote!(#err #(#attrs)* #vis struct #ident;).into()
+            declare_with(&input, all)
         }
     }
+}
+
+/// The errors, and the type still declared so that one mistake does not cascade into others.
+fn declare_with(input: &parse::Input, errors: syn::Error) -> TokenStream {
+    let attrs = &input.attrs;
+    let vis = &input.vis;
+    let ident = &input.ident;
+    let err = errors.to_compile_error();
+    quote::quote!(#err #(#attrs)* #vis struct #ident;).into()
 }

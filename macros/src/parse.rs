@@ -1,7 +1,7 @@
 //! Parse stage: `packing!` tokens → the shared raw description, plus where each place was
 //! written, so that validation problems point at the user's tokens.
 
-use continuumnize_spec::{FieldName, Place, RawContact, RawDescription};
+use continuumnize_spec::{FieldName, Place, RawBlock, RawContact, RawDescription, RawShape};
 use proc_macro2::{Span, TokenStream, TokenTree};
 use quote::ToTokens;
 use syn::parse::{Parse, ParseStream};
@@ -38,12 +38,16 @@ impl SpanTable {
         self.entries.push((place, tokens));
     }
 
-    /// The tokens best matching a place: exact, else the same field, else the contact, else body.
+    /// The tokens best matching a place: exact, else the same field without component, else
+    /// the contact's name, else the block's name, else the body.
     pub fn tokens(&self, place: &Place) -> TokenStream {
         let exact = self.entries.iter().find(|(p, _)| p == place);
         let field = || {
             self.entries.iter().find(|(p, _)| {
-                p.contact == place.contact && p.field == place.field && p.component.is_none()
+                p.block == place.block
+                    && p.contact == place.contact
+                    && p.field == place.field
+                    && p.component.is_none()
             })
         };
         let contact = || {
@@ -53,12 +57,36 @@ impl SpanTable {
                     && p.field == FieldName::ContactName
             })
         };
+        let block = || {
+            self.entries.iter().find(|(p, _)| {
+                place.block.is_some()
+                    && p.block == place.block
+                    && p.contact.is_none()
+                    && p.field == FieldName::Blocks
+                    && p.component.is_none()
+            })
+        };
         exact
             .or_else(field)
             .or_else(contact)
+            .or_else(block)
             .map(|(_, t)| t.clone())
             .or_else(|| self.body.clone())
             .unwrap_or_default()
+    }
+
+    /// Records a field's whole tokens and each component's.
+    fn add_list(&mut self, place: Place, whole: TokenStream, comps: &[(String, TokenStream)]) {
+        for (i, (_, t)) in comps.iter().enumerate() {
+            self.add(
+                Place {
+                    component: Some(i),
+                    ..place.clone()
+                },
+                t.clone(),
+            );
+        }
+        self.add(place, whole);
     }
 }
 
@@ -147,6 +175,361 @@ impl Options {
     }
 }
 
+/// The tokens up to the next top-level comma (an expression written bare: a parameter's
+/// default, a block's `rho`).
+fn bare_expr(input: ParseStream) -> syn::Result<TokenStream> {
+    let mut value = TokenStream::new();
+    while !input.is_empty() && !input.peek(Token![,]) {
+        let tt: TokenTree = input.parse()?;
+        value.extend([tt]);
+    }
+    Ok(value)
+}
+
+/// Refuses a field given twice in one braced list.
+fn once(seen: &mut Vec<String>, key: &Ident) -> syn::Result<String> {
+    let k = key.to_string();
+    if seen.contains(&k) {
+        return Err(syn::Error::new(
+            key.span(),
+            format!("field `{k}` is given twice"),
+        ));
+    }
+    seen.push(k.clone());
+    Ok(k)
+}
+
+/// Integer lattice offsets, `[1, -1]`: (text, tokens) per component.
+fn integer_list(input: ParseStream) -> syn::Result<(Vec<(String, TokenStream)>, TokenStream)> {
+    let content;
+    let b = bracketed!(content in input);
+    let mut out = Vec::new();
+    let mut whole = TokenStream::new();
+    while !content.is_empty() {
+        let mut tokens = TokenStream::new();
+        let mut text = String::new();
+        if content.peek(Token![-]) {
+            let minus: Token![-] = content.parse()?;
+            minus.to_tokens(&mut tokens);
+            text.push('-');
+        }
+        let lit: LitInt = content.parse().map_err(|e| {
+            syn::Error::new(
+                e.span(),
+                "a cell offset is an integer literal (the lattice offset of `to`'s cell)",
+            )
+        })?;
+        if !lit.suffix().is_empty() {
+            return Err(syn::Error::new(
+                lit.span(),
+                "a cell offset is an integer literal without a suffix",
+            ));
+        }
+        text.push_str(lit.base10_digits());
+        lit.to_tokens(&mut tokens);
+        whole.extend(tokens.clone());
+        out.push((text, tokens));
+        if !content.is_empty() {
+            let comma: Token![,] = content.parse()?;
+            comma.to_tokens(&mut whole);
+        }
+    }
+    if whole.is_empty() {
+        whole = quote::quote_spanned!(b.span.join()=> []);
+    }
+    Ok((out, whole))
+}
+
+/// A block's shape: `cuboid(hx, hy, hz)` or `polygon([[x, y], …], half_z)`. Records the
+/// spans: the whole shape; a cuboid's half-sizes as components 0..3; a polygon's vertices as
+/// components 0..n and its half_z as component n.
+fn shape(input: ParseStream, place: &Place, spans: &mut SpanTable) -> syn::Result<RawShape> {
+    let kind: Ident = input.parse()?;
+    let mut whole = kind.to_token_stream();
+    match kind.to_string().as_str() {
+        "cuboid" => {
+            let group: proc_macro2::Group = input
+                .fork()
+                .parse()
+                .map_err(|e| syn::Error::new(e.span(), "expected `cuboid(hx, hy, hz)`"))?;
+            let (comps, _) = expr_list(input, false)?;
+            whole.extend([TokenTree::Group(group)]);
+            spans.add_list(place.clone(), whole, &comps);
+            Ok(RawShape::Cuboid(
+                comps.into_iter().map(|(s, _)| s).collect(),
+            ))
+        }
+        "polygon" => {
+            let group: proc_macro2::Group = input.fork().parse().map_err(|e| {
+                syn::Error::new(e.span(), "expected `polygon([[x, y], …], half_z)`")
+            })?;
+            let args;
+            let paren = parenthesized!(args in input);
+            let vlist;
+            let vb = bracketed!(vlist in args);
+            let mut vertices = Vec::new();
+            while !vlist.is_empty() {
+                let group: proc_macro2::Group = vlist.fork().parse()?;
+                let (comps, _) = expr_list(&vlist, true)?;
+                spans.add(
+                    Place {
+                        component: Some(vertices.len()),
+                        ..place.clone()
+                    },
+                    group.to_token_stream(),
+                );
+                vertices.push(comps.into_iter().map(|(s, _)| s).collect());
+                if !vlist.is_empty() {
+                    vlist.parse::<Token![,]>()?;
+                }
+            }
+            if args.is_empty() {
+                return Err(syn::Error::new(
+                    vb.span.join(),
+                    "`polygon([[x, y], …], half_z)`: the half-thickness half_z follows the vertices",
+                ));
+            }
+            args.parse::<Token![,]>()?;
+            let half_z = bare_expr(&args)?;
+            if !args.is_empty() {
+                args.parse::<Token![,]>()?;
+            }
+            if half_z.is_empty() || !args.is_empty() {
+                return Err(syn::Error::new(
+                    paren.span.join(),
+                    "`polygon([[x, y], …], half_z)` takes the vertices and one half-thickness",
+                ));
+            }
+            spans.add(
+                Place {
+                    component: Some(vertices.len()),
+                    ..place.clone()
+                },
+                half_z.clone(),
+            );
+            whole.extend([TokenTree::Group(group)]);
+            spans.add(place.clone(), whole);
+            Ok(RawShape::Polygon {
+                vertices,
+                half_z: half_z.to_string(),
+            })
+        }
+        other => Err(syn::Error::new(
+            kind.span(),
+            format!(
+                "unknown block shape `{other}`: use `cuboid(hx, hy, hz)` with half-sizes or `polygon([[x, y], …], half_z)` (2D, counter-clockwise)"
+            ),
+        )),
+    }
+}
+
+/// `blocks: { name: { shape: …, at: [...], rho: expr }, … }`.
+fn blocks(input: ParseStream, spans: &mut SpanTable) -> syn::Result<Vec<RawBlock>> {
+    let content;
+    let br = braced!(content in input);
+    let mut out = Vec::new();
+    while !content.is_empty() {
+        let bi = out.len();
+        let bname: Ident = content.parse()?;
+        content.parse::<Token![:]>()?;
+        let fields;
+        braced!(fields in content);
+        let at = |field: FieldName| Place {
+            block: Some((bi, bname.to_string())),
+            ..Place::top(field)
+        };
+        spans.add(at(FieldName::Blocks), bname.to_token_stream());
+        let mut b = RawBlock {
+            name: bname.to_string(),
+            ..RawBlock::default()
+        };
+        let mut seen = Vec::new();
+        while !fields.is_empty() {
+            let key: Ident = fields.parse()?;
+            let k = once(&mut seen, &key)?;
+            fields.parse::<Token![:]>()?;
+            match k.as_str() {
+                "shape" => b.shape = shape(&fields, &at(FieldName::Shape), spans)?,
+                "at" => {
+                    let (comps, whole) = expr_list(&fields, true)?;
+                    spans.add_list(at(FieldName::At), whole, &comps);
+                    b.at = Some(comps.into_iter().map(|(s, _)| s).collect());
+                }
+                "rho" => {
+                    let value = bare_expr(&fields)?;
+                    if value.is_empty() {
+                        return Err(syn::Error::new(
+                            key.span(),
+                            "`rho` needs an expression (in the parameters and the material's rho)",
+                        ));
+                    }
+                    spans.add(at(FieldName::Rho), value.clone());
+                    b.rho = Some(value.to_string());
+                }
+                _ => {
+                    return Err(syn::Error::new(
+                        key.span(),
+                        format!("unknown block field `{k}`: expected shape, at or rho"),
+                    ));
+                }
+            }
+            if !fields.is_empty() {
+                fields.parse::<Token![,]>()?;
+            }
+        }
+        if !seen.iter().any(|f| f == "shape") {
+            return Err(syn::Error::new(
+                bname.span(),
+                format!(
+                    "block `{bname}` is missing field `shape`: `cuboid(hx, hy, hz)` or `polygon([[x, y], …], half_z)`"
+                ),
+            ));
+        }
+        out.push(b);
+        if !content.is_empty() {
+            content.parse::<Token![,]>()?;
+        }
+    }
+    if out.is_empty() {
+        return Err(syn::Error::new(
+            br.span.join(),
+            "declare at least one block: `name: { shape: cuboid(hx, hy, hz), at: [x, y] }`",
+        ));
+    }
+    Ok(out)
+}
+
+/// `lattice: [[x, y], [x, y]]`: vector i is component i of the field.
+fn lattice(input: ParseStream, spans: &mut SpanTable) -> syn::Result<Vec<Vec<String>>> {
+    let content;
+    let br = bracketed!(content in input);
+    let mut out = Vec::new();
+    let mut whole = TokenStream::new();
+    while !content.is_empty() {
+        let group: proc_macro2::Group = content.fork().parse()?;
+        let (comps, _) = expr_list(&content, true)?;
+        spans.add(
+            Place {
+                component: Some(out.len()),
+                ..Place::top(FieldName::Lattice)
+            },
+            group.to_token_stream(),
+        );
+        whole.extend(group.to_token_stream());
+        out.push(comps.into_iter().map(|(s, _)| s).collect());
+        if !content.is_empty() {
+            let comma: Token![,] = content.parse()?;
+            comma.to_tokens(&mut whole);
+        }
+    }
+    if whole.is_empty() {
+        whole = quote::quote_spanned!(br.span.join()=> []);
+    }
+    spans.add(Place::top(FieldName::Lattice), whole);
+    Ok(out)
+}
+
+/// `contacts: { name: { r | from, to, cell | d, at, n, t, half, stiffness }, … }`.
+fn contacts(input: ParseStream, spans: &mut SpanTable) -> syn::Result<Vec<RawContact>> {
+    let content;
+    braced!(content in input);
+    let mut out = Vec::new();
+    while !content.is_empty() {
+        let ci = out.len();
+        let cname: Ident = content.parse()?;
+        content.parse::<Token![:]>()?;
+        let fields;
+        braced!(fields in content);
+        let mut c = RawContact {
+            name: cname.to_string(),
+            ..RawContact::default()
+        };
+        let at = |field: FieldName| Place {
+            block: None,
+            contact: Some((ci, cname.to_string())),
+            field,
+            component: None,
+        };
+        spans.add(at(FieldName::ContactName), cname.to_token_stream());
+        let mut fseen: Vec<String> = Vec::new();
+        while !fields.is_empty() {
+            let fkey: Ident = fields.parse()?;
+            let fk = once(&mut fseen, &fkey)?;
+            fields.parse::<Token![:]>()?;
+            let block_name = |field: FieldName, spans: &mut SpanTable| -> syn::Result<String> {
+                let name: Ident = fields.parse()?;
+                spans.add(at(field), name.to_token_stream());
+                Ok(name.to_string())
+            };
+            match fk.as_str() {
+                "from" => c.from = Some(block_name(FieldName::From, spans)?),
+                "to" => c.to = Some(block_name(FieldName::To, spans)?),
+                "cell" => {
+                    let (comps, whole) = integer_list(&fields)?;
+                    spans.add_list(at(FieldName::Cell), whole, &comps);
+                    c.cell = Some(comps.into_iter().map(|(s, _)| s).collect());
+                }
+                "r" | "n" | "t" | "half" | "d" | "at" | "stiffness" => {
+                    let field = match fk.as_str() {
+                        "r" => FieldName::R,
+                        "n" => FieldName::N,
+                        "t" => FieldName::T,
+                        "half" => FieldName::Half,
+                        "d" => FieldName::D,
+                        "at" => FieldName::At,
+                        _ => FieldName::Stiffness,
+                    };
+                    let (comps, whole) = expr_list(&fields, true)?;
+                    spans.add_list(at(field.clone()), whole, &comps);
+                    let v: Vec<String> = comps.into_iter().map(|(s, _)| s).collect();
+                    match field {
+                        FieldName::R => c.r = v,
+                        FieldName::N => c.n = v,
+                        FieldName::T => c.t = v,
+                        FieldName::Half => c.half = v,
+                        FieldName::D => c.d = Some(v),
+                        FieldName::At => c.at = Some(v),
+                        _ => c.stiffness = Some(v),
+                    }
+                }
+                _ => {
+                    return Err(syn::Error::new(
+                        fkey.span(),
+                        format!(
+                            "unknown contact field `{fk}`: expected r, from, to, cell, d, at, n, t, half or stiffness"
+                        ),
+                    ));
+                }
+            }
+            if !fields.is_empty() {
+                fields.parse::<Token![,]>()?;
+            }
+        }
+        let has = |f: &str| fseen.iter().any(|s| s == f);
+        if !has("r") && !has("from") && !has("to") {
+            return Err(syn::Error::new(
+                cname.span(),
+                format!(
+                    "contact `{cname}` is missing field `r` (one block per cell) or `from` and `to` (with `blocks`)"
+                ),
+            ));
+        }
+        for need in ["n", "t", "half"] {
+            if !has(need) {
+                return Err(syn::Error::new(
+                    cname.span(),
+                    format!("contact `{cname}` is missing field `{need}`"),
+                ));
+            }
+        }
+        out.push(c);
+        if !content.is_empty() {
+            content.parse::<Token![,]>()?;
+        }
+    }
+    Ok(out)
+}
+
 impl Parse for Input {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let mut attrs = input.call(Attribute::parse_outer)?;
@@ -166,14 +549,7 @@ impl Parse for Input {
         let mut seen: Vec<String> = Vec::new();
         while !body.is_empty() {
             let key: Ident = body.parse()?;
-            let key_s = key.to_string();
-            if seen.contains(&key_s) {
-                return Err(syn::Error::new(
-                    key.span(),
-                    format!("field `{key_s}` is given twice"),
-                ));
-            }
-            seen.push(key_s.clone());
+            let key_s = once(&mut seen, &key)?;
             body.parse::<Token![:]>()?;
             match key_s.as_str() {
                 "name" => {
@@ -213,11 +589,7 @@ impl Parse for Input {
                     while !content.is_empty() {
                         let name: Ident = content.parse()?;
                         content.parse::<Token![=]>()?;
-                        let mut value = TokenStream::new();
-                        while !content.is_empty() && !content.peek(Token![,]) {
-                            let tt: TokenTree = content.parse()?;
-                            value.extend([tt]);
-                        }
+                        let value = bare_expr(&content)?;
                         if value.is_empty() {
                             return Err(syn::Error::new(
                                 name.span(),
@@ -242,99 +614,28 @@ impl Parse for Input {
                         return Err(syn::Error::new(
                             shape.span(),
                             format!(
-                                "unknown block shape `{shape}`: use `cuboid(hx, hy, hz)` with half-sizes"
+                                "unknown block shape `{shape}`: use `cuboid(hx, hy, hz)` with half-sizes (a polygon is declared in `blocks`)"
                             ),
                         ));
                     }
                     let (comps, whole) = expr_list(&body, false)?;
-                    spans.add(Place::top(FieldName::Block), whole);
-                    for (i, (_, t)) in comps.iter().enumerate() {
-                        spans.add(
-                            Place {
-                                component: Some(i),
-                                ..Place::top(FieldName::Block)
-                            },
-                            t.clone(),
-                        );
-                    }
+                    spans.add_list(Place::top(FieldName::Block), whole, &comps);
                     raw.block = comps.into_iter().map(|(s, _)| s).collect();
                 }
+                "blocks" => {
+                    spans.add(Place::top(FieldName::Blocks), key.to_token_stream());
+                    raw.blocks = blocks(&body, &mut spans)?;
+                }
+                "lattice" => raw.lattice = Some(lattice(&body, &mut spans)?),
                 "contacts" => {
                     spans.add(Place::top(FieldName::Contacts), key.to_token_stream());
-                    let content;
-                    braced!(content in body);
-                    while !content.is_empty() {
-                        let ci = raw.contacts.len();
-                        let cname: Ident = content.parse()?;
-                        content.parse::<Token![:]>()?;
-                        let fields;
-                        braced!(fields in content);
-                        let mut c = RawContact {
-                            name: cname.to_string(),
-                            ..RawContact::default()
-                        };
-                        let at = |field: FieldName, component: Option<usize>| Place {
-                            block: None,
-                            contact: Some((ci, cname.to_string())),
-                            field,
-                            component,
-                        };
-                        spans.add(at(FieldName::ContactName, None), cname.to_token_stream());
-                        let mut fseen: Vec<String> = Vec::new();
-                        while !fields.is_empty() {
-                            let fkey: Ident = fields.parse()?;
-                            let fk = fkey.to_string();
-                            if fseen.contains(&fk) {
-                                return Err(syn::Error::new(
-                                    fkey.span(),
-                                    format!("field `{fk}` is given twice"),
-                                ));
-                            }
-                            fseen.push(fk.clone());
-                            fields.parse::<Token![:]>()?;
-                            let (field, slot) = match fk.as_str() {
-                                "r" => (FieldName::R, &mut c.r),
-                                "n" => (FieldName::N, &mut c.n),
-                                "t" => (FieldName::T, &mut c.t),
-                                "half" => (FieldName::Half, &mut c.half),
-                                _ => {
-                                    return Err(syn::Error::new(
-                                        fkey.span(),
-                                        format!(
-                                            "unknown contact field `{fk}`: expected r, n, t or half"
-                                        ),
-                                    ));
-                                }
-                            };
-                            let (comps, whole) = expr_list(&fields, true)?;
-                            spans.add(at(field.clone(), None), whole);
-                            for (i, (_, t)) in comps.iter().enumerate() {
-                                spans.add(at(field.clone(), Some(i)), t.clone());
-                            }
-                            *slot = comps.into_iter().map(|(s, _)| s).collect();
-                            if !fields.is_empty() {
-                                fields.parse::<Token![,]>()?;
-                            }
-                        }
-                        for need in ["r", "n", "t", "half"] {
-                            if !fseen.iter().any(|f| f == need) {
-                                return Err(syn::Error::new(
-                                    cname.span(),
-                                    format!("contact `{cname}` is missing field `{need}`"),
-                                ));
-                            }
-                        }
-                        raw.contacts.push(c);
-                        if !content.is_empty() {
-                            content.parse::<Token![,]>()?;
-                        }
-                    }
+                    raw.contacts = contacts(&body, &mut spans)?;
                 }
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
                         format!(
-                            "unknown field `{other}`: expected name, dim, open, params, block, contacts or orders"
+                            "unknown field `{other}`: expected name, dim, open, params, block, blocks, lattice, contacts or orders"
                         ),
                     ));
                 }
@@ -343,13 +644,21 @@ impl Parse for Input {
                 body.parse::<Token![,]>()?;
             }
         }
-        for need in ["dim", "params", "block", "contacts"] {
+        for need in ["dim", "params", "contacts"] {
             if !seen.iter().any(|s| s == need) {
                 return Err(syn::Error::new(
                     ident.span(),
                     format!("packing `{ident}` is missing field `{need}`"),
                 ));
             }
+        }
+        if !seen.iter().any(|s| s == "block" || s == "blocks") {
+            return Err(syn::Error::new(
+                ident.span(),
+                format!(
+                    "packing `{ident}` is missing field `block` (one block per cell) or `blocks` (several)"
+                ),
+            ));
         }
         Ok(Input {
             attrs,

@@ -106,9 +106,10 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
                         format!("a polygon needs at least 3 vertices, found {}", vertices.len()),
                     );
                 }
+                // The shape's components: vertex i is component i, half_z follows them.
                 let mut out = Vec::new();
                 for (vi, v) in vertices.iter().enumerate() {
-                    if let Some(p) = lower_exprs(
+                    if let Some(p) = lower_item(
                         v,
                         2,
                         Place {
@@ -122,10 +123,13 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
                         out.push([p[0].clone(), p[1].clone()]);
                     }
                 }
-                let hz = lower_exprs(
+                let hz = lower_item(
                     std::slice::from_ref(half_z),
                     1,
-                    at(FieldName::Shape),
+                    Place {
+                        component: Some(vertices.len()),
+                        ..at(FieldName::Shape)
+                    },
                     "half_z",
                     &is_param,
                     &push,
@@ -184,7 +188,7 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
         vs.iter()
             .enumerate()
             .filter_map(|(li, v)| {
-                lower_exprs(
+                lower_item(
                     v,
                     ncomp,
                     Place {
@@ -411,6 +415,38 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
     } else {
         Err(Violations(problems))
     }
+}
+
+/// Lowers one item of a list field (a polygon vertex, a lattice vector), whose place is the
+/// item's (`component` is the item's index): a problem in one of its components names it in
+/// the message, so that the place still points at the item.
+fn lower_item(
+    exprs: &[String],
+    want: usize,
+    place: Place,
+    what: &str,
+    is_name: &dyn Fn(&str) -> bool,
+    push: &dyn Fn(Place, String),
+) -> Option<Vec<Poly>> {
+    if exprs.len() != want {
+        push(
+            place,
+            format!("{what} needs {want} components here, found {}", exprs.len()),
+        );
+        return None;
+    }
+    let mut out = Vec::new();
+    for (i, text) in exprs.iter().enumerate() {
+        match Expr::parse(text).and_then(|e| e.lower(is_name)) {
+            Ok(p) => out.push(p),
+            Err(e) if want == 1 => push(place.clone(), format!("{what}: {}", expr_message(&e))),
+            Err(e) => push(
+                place.clone(),
+                format!("{what}, component {}: {}", i + 1, expr_message(&e)),
+            ),
+        }
+    }
+    (out.len() == want).then_some(out)
 }
 
 /// The one-block form of a cell, if it is one: a single cuboid block and every face midway

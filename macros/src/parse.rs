@@ -248,11 +248,9 @@ fn shape(input: ParseStream, place: &Place, spans: &mut SpanTable) -> syn::Resul
     let mut whole = kind.to_token_stream();
     match kind.to_string().as_str() {
         "cuboid" => {
-            let group: proc_macro2::Group = input
-                .fork()
-                .parse()
-                .map_err(|e| syn::Error::new(e.span(), "expected `cuboid(hx, hy, hz)`"))?;
+            let fork = input.fork();
             let (comps, _) = expr_list(input, false)?;
+            let group: proc_macro2::Group = fork.parse()?;
             whole.extend([TokenTree::Group(group)]);
             spans.add_list(place.clone(), whole, &comps);
             Ok(RawShape::Cuboid(
@@ -260,17 +258,16 @@ fn shape(input: ParseStream, place: &Place, spans: &mut SpanTable) -> syn::Resul
             ))
         }
         "polygon" => {
-            let group: proc_macro2::Group = input.fork().parse().map_err(|e| {
-                syn::Error::new(e.span(), "expected `polygon([[x, y], …], half_z)`")
-            })?;
+            let fork = input.fork();
             let args;
             let paren = parenthesized!(args in input);
             let vlist;
             let vb = bracketed!(vlist in args);
             let mut vertices = Vec::new();
             while !vlist.is_empty() {
-                let group: proc_macro2::Group = vlist.fork().parse()?;
+                let fork = vlist.fork();
                 let (comps, _) = expr_list(&vlist, true)?;
+                let group: proc_macro2::Group = fork.parse()?;
                 spans.add(
                     Place {
                         component: Some(vertices.len()),
@@ -307,6 +304,7 @@ fn shape(input: ParseStream, place: &Place, spans: &mut SpanTable) -> syn::Resul
                 },
                 half_z.clone(),
             );
+            let group: proc_macro2::Group = fork.parse()?;
             whole.extend([TokenTree::Group(group)]);
             spans.add(place.clone(), whole);
             Ok(RawShape::Polygon {
@@ -406,8 +404,9 @@ fn lattice(input: ParseStream, spans: &mut SpanTable) -> syn::Result<Vec<Vec<Str
     let mut out = Vec::new();
     let mut whole = TokenStream::new();
     while !content.is_empty() {
-        let group: proc_macro2::Group = content.fork().parse()?;
+        let fork = content.fork();
         let (comps, _) = expr_list(&content, true)?;
+        let group: proc_macro2::Group = fork.parse()?;
         spans.add(
             Place {
                 component: Some(out.len()),
@@ -618,7 +617,12 @@ impl Parse for Input {
                             ),
                         ));
                     }
-                    let (comps, whole) = expr_list(&body, false)?;
+                    // The whole field is `cuboid(…)`, as a block's shape.
+                    let fork = body.fork();
+                    let (comps, _) = expr_list(&body, false)?;
+                    let group: proc_macro2::Group = fork.parse()?;
+                    let mut whole = shape.to_token_stream();
+                    whole.extend([TokenTree::Group(group)]);
                     spans.add_list(Place::top(FieldName::Block), whole, &comps);
                     raw.block = comps.into_iter().map(|(s, _)| s).collect();
                 }

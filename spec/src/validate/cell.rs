@@ -514,6 +514,13 @@ fn offsets_from_d(
     let value = lookup(values);
     let g = desc.geometry(&value);
     let mut problems = Vec::new();
+    // No offset is found in a degenerate lattice: that is the problem to report.
+    if !by_d.is_empty()
+        && let Some(p) = degenerate_lattice(&g.lattice)
+    {
+        problems.push(p);
+        return problems;
+    }
     for (ci, d) in by_d {
         let c = &desc.contacts[*ci];
         let d = crate::cell::eval3(d, &value);
@@ -712,7 +719,19 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
                         break;
                     }
                 }
-                if let Some(k) = turn_bad {
+                // Twice the signed area (shoelace): negative for clockwise vertices.
+                let area2: f64 = (0..n)
+                    .map(|k| {
+                        let (a, b) = (v[k], v[(k + 1) % n]);
+                        a[0] * b[1] - a[1] * b[0]
+                    })
+                    .sum();
+                if turn_bad.is_some() && area2 < 0.0 {
+                    bad(
+                        "the polygon's vertices go clockwise: list them counter-clockwise (the outward normals are to the right of each edge)"
+                            .into(),
+                    );
+                } else if let Some(k) = turn_bad {
                     bad(format!(
                         "the polygon must be convex with its vertices counter-clockwise; it does not turn left at vertex {}",
                         if k == 0 { n } else { k }
@@ -754,18 +773,8 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
     }
 
     // Lattice.
-    let size: f64 = g.lattice.iter().map(|l| norm(*l)).product();
-    let measure = match g.lattice.len() {
-        3 => dot(g.lattice[0], cross(g.lattice[1], g.lattice[2])).abs(),
-        _ => norm(cross(g.lattice[0], g.lattice[1])),
-    };
-    if !(measure > TOLERANCE * size) {
-        problems.push(Violation {
-            place: Place::top(FieldName::Lattice),
-            message: format!(
-                "the lattice vectors are degenerate (parallel or zero): they span {measure:e} here"
-            ),
-        });
+    if let Some(p) = degenerate_lattice(&g.lattice) {
+        problems.push(p);
         return problems;
     }
 
@@ -821,6 +830,8 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
         }
         let (bi, bj) = (&g.blocks[c.from], &g.blocks[c.to]);
         let names = (&desc.blocks[c.from].name, &desc.blocks[c.to].name);
+        // A wrong n is reported once, at `from`'s face; `to`'s face is then not compared with it.
+        let mut from_normal_bad = false;
         match face_at(bi, cg.at, t, s, cg.half, desc.dim) {
             None => problems.push(Violation {
                 place: at(FieldName::At),
@@ -832,6 +843,7 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
             }),
             Some(f) => {
                 if norm(sub(f.normal, n)) > TOLERANCE.sqrt() {
+                    from_normal_bad = true;
                     problems.push(Violation {
                         place: at(FieldName::N),
                         message: format!(
@@ -862,6 +874,7 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
                     names.1
                 ),
             }),
+            Some(_) if from_normal_bad => {}
             Some(f) => {
                 if norm(add(f.normal, n)) > TOLERANCE.sqrt() {
                     problems.push(Violation {
@@ -929,6 +942,22 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
         }
     }
     problems
+}
+
+/// The problem with lattice vectors that are parallel or zero, if they are.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
+fn degenerate_lattice(lattice: &[V3]) -> Option<Violation> {
+    let size: f64 = lattice.iter().map(|l| norm(*l)).product();
+    let measure = match lattice.len() {
+        3 => dot(lattice[0], cross(lattice[1], lattice[2])).abs(),
+        _ => norm(cross(lattice[0], lattice[1])),
+    };
+    (!(measure > TOLERANCE * size)).then(|| Violation {
+        place: Place::top(FieldName::Lattice),
+        message: format!(
+            "the lattice vectors are degenerate (parallel or zero): they span {measure:e} here"
+        ),
+    })
 }
 
 /// Blocks that overlap (with positive area or volume) any block of the cell or of a
@@ -1022,4 +1051,140 @@ fn overlap(
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::validate_any;
+
+    fn v(xs: &[&str]) -> Vec<String> {
+        xs.iter().map(|s| s.to_string()).collect()
+    }
+
+    fn contact(name: &str, from: &str, to: &str, n: &[&str], t: &[&str]) -> RawContact {
+        RawContact {
+            name: name.into(),
+            from: Some(from.into()),
+            to: Some(to.into()),
+            n: v(n),
+            t: v(t),
+            half: v(&["a", "b"]),
+            ..Default::default()
+        }
+    }
+
+    /// Two squares stacked in a cell of 2a × 4a.
+    fn squares() -> RawDescription {
+        let cuboid = |name: &str, at: &[&str]| RawBlock {
+            name: name.into(),
+            shape: RawShape::Cuboid(v(&["a", "a", "b"])),
+            at: Some(v(at)),
+            rho: None,
+        };
+        RawDescription {
+            name: "squares".into(),
+            dim: 2,
+            params: vec![("a".into(), "0.05".into()), ("b".into(), "0.02".into())],
+            blocks: vec![cuboid("lower", &["0", "0"]), cuboid("upper", &["0", "2*a"])],
+            lattice: Some(vec![v(&["2*a", "0"]), v(&["0", "4*a"])]),
+            contacts: vec![
+                contact("bed", "lower", "upper", &["0", "1"], &["-1", "0"]),
+                RawContact {
+                    cell: Some(v(&["0", "1"])),
+                    ..contact("bed_up", "upper", "lower", &["0", "1"], &["-1", "0"])
+                },
+                RawContact {
+                    cell: Some(v(&["1", "0"])),
+                    ..contact("head_lo", "lower", "lower", &["1", "0"], &["0", "1"])
+                },
+                RawContact {
+                    d: Some(v(&["2*a", "0"])),
+                    ..contact("head_up", "upper", "upper", &["1", "0"], &["0", "1"])
+                },
+            ],
+            ..Default::default()
+        }
+    }
+
+    fn problems(raw: &RawDescription) -> Vec<Violation> {
+        match validate_any(raw) {
+            Ok(_) => vec![],
+            Err(Violations(ps)) => ps,
+        }
+    }
+
+    #[test]
+    fn the_squares_are_a_cell() {
+        assert!(matches!(validate_any(&squares()), Ok(Validated::Cell(_))));
+    }
+
+    #[test]
+    fn a_wrong_normal_is_reported_once_at_n() {
+        let mut raw = squares();
+        raw.contacts[0].n = v(&["0", "-1"]);
+        raw.contacts[0].t = v(&["1", "0"]);
+        let ps = problems(&raw);
+        assert_eq!(ps.len(), 1, "{ps:?}");
+        assert_eq!(ps[0].place.field, FieldName::N);
+        assert!(ps[0].message.contains("outward normal of the face of `lower`"));
+    }
+
+    #[test]
+    fn a_degenerate_lattice_is_named_even_with_d() {
+        let mut raw = squares();
+        raw.lattice = Some(vec![v(&["2*a", "0"]), v(&["4*a", "0"])]);
+        let ps = problems(&raw);
+        assert_eq!(ps.len(), 1, "{ps:?}");
+        assert_eq!(ps[0].place, Place::top(FieldName::Lattice));
+        assert!(ps[0].message.contains("degenerate"));
+    }
+
+    fn triangle(vertices: &[[&str; 2]], half_z: &str) -> RawDescription {
+        RawDescription {
+            blocks: vec![RawBlock {
+                name: "tri".into(),
+                shape: RawShape::Polygon {
+                    vertices: vertices.iter().map(|p| v(p)).collect(),
+                    half_z: half_z.into(),
+                },
+                at: None,
+                rho: None,
+            }],
+            lattice: Some(vec![v(&["4*a", "0"]), v(&["0", "4*a"])]),
+            contacts: vec![RawContact {
+                cell: Some(v(&["1", "0"])),
+                ..contact("x", "tri", "tri", &["1", "0"], &["0", "1"])
+            }],
+            ..squares()
+        }
+    }
+
+    #[test]
+    fn a_clockwise_polygon_is_named_so() {
+        let ps = problems(&triangle(&[["0", "0"], ["0", "2*a"], ["2*a", "0"]], "b"));
+        assert_eq!(ps.len(), 1, "{ps:?}");
+        assert!(ps[0].message.contains("clockwise"), "{ps:?}");
+        let ps = problems(&triangle(
+            &[["0", "0"], ["2*a", "0"], ["a", "a/2"], ["a", "2*a"]],
+            "b",
+        ));
+        assert!(ps[0].message.contains("does not turn left at vertex 3"), "{ps:?}");
+    }
+
+    #[test]
+    fn a_vertex_or_half_z_problem_keeps_its_place() {
+        let ps = problems(&triangle(&[["0", "0"], ["2*a", "q"], ["2*a", "2*a"]], "b"));
+        assert_eq!(ps.len(), 1, "{ps:?}");
+        assert_eq!(ps[0].place.component, Some(1));
+        assert_eq!(ps[0].message, "vertex 2, component 2: unknown parameter `q`");
+        let ps = problems(&triangle(&[["0", "0"], ["2*a", "0"], ["2*a", "2*a"]], "w"));
+        assert_eq!(ps[0].place.component, Some(3));
+        assert_eq!(ps[0].message, "half_z: unknown parameter `w`");
+        let mut raw = squares();
+        raw.lattice = Some(vec![v(&["2*a", "0"]), v(&["0", "q"])]);
+        let ps = problems(&raw);
+        assert_eq!(ps[0].place.component, Some(1));
+        assert_eq!(ps[0].message, "lattice vector 2, component 2: unknown parameter `q`");
+    }
 }

@@ -3,10 +3,10 @@
 
 use continuumnize_macros::packing;
 use continuumnize_runtime::closed_forms::{Closed, ClosedForms};
-use continuumnize_runtime::{Material, Packing, Params};
+use continuumnize_runtime::{AnyPacking, Material, Packing, Params};
 
 mod resolve;
-pub use resolve::{ResolveError, resolve, resolve_for_scene};
+pub use resolve::{ResolveError, resolve, resolve_any, resolve_for_scene, resolve_one};
 
 packing! {
     /// Running (stretcher) bond of the paper's Fig. 2: bricks 2a1 × 2a2 × 2b, each course
@@ -75,6 +75,153 @@ packing! {
             bed_right: { r: [a1/2, a2, 0],  n: [0, 1, 0], t: [-1, 0, 0], half: [a1/2, b] },
             bed_left:  { r: [-a1/2, a2, 0], n: [0, 1, 0], t: [-1, 0, 0], half: [a1/2, b] },
             collar:    { r: [0, 0, b],      n: [0, 0, 1], t: [1, 0, 0],  half: [a1, a2] },
+        },
+    }
+}
+
+packing! {
+    /// The running bond of Fig. 2 with weak head joints (unfilled perpends): the head joints'
+    /// springs are 0.2 k and 0.2 h, the bed joints keep the material's.
+    #[packing(crate = ::continuumnize_runtime)]
+    pub RunningBondWeakHead {
+        name: "running-bond-weak-head",
+        dim: 2,
+        params: { a1 = 0.03, a2 = 0.015, b = 0.02 },
+        block: cuboid(a1, a2, b),
+        contacts: {
+            head:      { r: [a1, 0],     n: [1, 0], t: [0, 1],  half: [a2, b], stiffness: [0.2*k, 0.2*h] },
+            bed_right: { r: [a1/2, a2],  n: [0, 1], t: [-1, 0], half: [a1/2, b] },
+            bed_left:  { r: [-a1/2, a2], n: [0, 1], t: [-1, 0], half: [a1/2, b] },
+        },
+    }
+}
+
+packing! {
+    /// Flemish bond (a wall face): every course alternates a stretcher and a header, each
+    /// header centred over the stretcher below. Blocks are the bricks (215 × 65 mm stretcher
+    /// face, 102.5 × 65 mm header face) with half the 10 mm joint all round, the RBSM convention
+    /// of joints of zero thickness: 225 × 75 and 112.5 × 75 mm; a one-brick wall (2b = 215 mm).
+    #[packing(crate = ::continuumnize_runtime)]
+    pub FlemishBond {
+        name: "flemish-bond",
+        dim: 2,
+        params: { a1 = 0.1125, a3 = 0.05625, a2 = 0.0375, b = 0.1075 },
+        blocks: {
+            stretcher: { shape: cuboid(a1, a2, b), at: [0, 0] },
+            header: { shape: cuboid(a3, a2, b), at: [a1 + a3, 0] },
+        },
+        lattice: [[2*a1 + 2*a3, 0], [a1 + a3, 2*a2]],
+        contacts: {
+            head_sh: { from: stretcher, to: header, cell: [0, 0], at: [a1, 0], n: [1, 0], t: [0, 1], half: [a2, b] },
+            head_hs: { from: header, to: stretcher, cell: [1, 0], at: [a1 + 2*a3, 0], n: [1, 0], t: [0, 1], half: [a2, b] },
+            bed_sh: { from: stretcher, to: header, cell: [-1, 1], n: [0, 1], t: [-1, 0], half: [a3, b] },
+            bed_ss_right: { from: stretcher, to: stretcher, cell: [0, 1], n: [0, 1], t: [-1, 0], half: [(a1 - a3)/2, b] },
+            bed_ss_left: { from: stretcher, to: stretcher, cell: [-1, 1], n: [0, 1], t: [-1, 0], half: [(a1 - a3)/2, b] },
+            bed_hs: { from: header, to: stretcher, cell: [0, 1], n: [0, 1], t: [-1, 0], half: [a3, b] },
+        },
+    }
+}
+
+packing! {
+    /// English bond (a wall face): alternate courses of stretchers and headers, the stretcher
+    /// courses aligned; blocks are the bricks with half the 10 mm joint all round (225 × 75 mm
+    /// stretchers, 112.5 × 75 mm headers).
+    #[packing(crate = ::continuumnize_runtime)]
+    pub EnglishBond {
+        name: "english-bond",
+        dim: 2,
+        params: { a1 = 0.1125, a2 = 0.0375, b = 0.1075 },
+        blocks: {
+            stretcher: { shape: cuboid(a1, a2, b), at: [0, 0] },
+            header1: { shape: cuboid(a1/2, a2, b), at: [0, 2*a2] },
+            header2: { shape: cuboid(a1/2, a2, b), at: [a1, 2*a2] },
+        },
+        lattice: [[2*a1, 0], [0, 4*a2]],
+        contacts: {
+            head_s: { from: stretcher, to: stretcher, cell: [1, 0], n: [1, 0], t: [0, 1], half: [a2, b] },
+            head_h12: { from: header1, to: header2, cell: [0, 0], n: [1, 0], t: [0, 1], half: [a2, b] },
+            head_h21: { from: header2, to: header1, cell: [1, 0], n: [1, 0], t: [0, 1], half: [a2, b] },
+            bed_s_h1: { from: stretcher, to: header1, cell: [0, 0], n: [0, 1], t: [-1, 0], half: [a1/2, b] },
+            bed_s_h2: { from: stretcher, to: header2, cell: [0, 0], at: [3*a1/4, a2], n: [0, 1], t: [-1, 0], half: [a1/4, b] },
+            bed_s_h2_left: { from: stretcher, to: header2, cell: [-1, 0], at: [-3*a1/4, a2], n: [0, 1], t: [-1, 0], half: [a1/4, b] },
+            bed_h1_s: { from: header1, to: stretcher, cell: [0, 1], n: [0, 1], t: [-1, 0], half: [a1/2, b] },
+            bed_h2_s: { from: header2, to: stretcher, cell: [0, 1], at: [3*a1/4, 3*a2], n: [0, 1], t: [-1, 0], half: [a1/4, b] },
+            bed_h2_s_right: { from: header2, to: stretcher, cell: [1, 1], at: [5*a1/4, 3*a2], n: [0, 1], t: [-1, 0], half: [a1/4, b] },
+        },
+    }
+}
+
+packing! {
+    /// Basket weave (a pavement seen from above): squares of two bricks 2w × w side by side,
+    /// alternating between horizontal and vertical pairs like a chessboard; four blocks per
+    /// cell.
+    #[packing(crate = ::continuumnize_runtime)]
+    pub BasketWeave {
+        name: "basket-weave",
+        dim: 2,
+        params: { w = 0.1, b = 0.04 },
+        blocks: {
+            h1: { shape: cuboid(w, w/2, b), at: [0, -w/2] },
+            h2: { shape: cuboid(w, w/2, b), at: [0, w/2] },
+            v1: { shape: cuboid(w/2, w, b), at: [3*w/2, 0] },
+            v2: { shape: cuboid(w/2, w, b), at: [5*w/2, 0] },
+        },
+        lattice: [[2*w, 2*w], [2*w, -2*w]],
+        contacts: {
+            h1_h2: { from: h1, to: h2, cell: [0, 0], n: [0, 1], t: [-1, 0], half: [w, b] },
+            v1_v2: { from: v1, to: v2, cell: [0, 0], n: [1, 0], t: [0, 1], half: [w, b] },
+            h1_v1: { from: h1, to: v1, cell: [0, 0], at: [w, -w/2], n: [1, 0], t: [0, 1], half: [w/2, b] },
+            h2_v1: { from: h2, to: v1, cell: [0, 0], at: [w, w/2], n: [1, 0], t: [0, 1], half: [w/2, b] },
+            h1_v2_west: { from: h1, to: v2, cell: [-1, -1], at: [-w, -w/2], n: [-1, 0], t: [0, -1], half: [w/2, b] },
+            h2_v2_west: { from: h2, to: v2, cell: [-1, -1], at: [-w, w/2], n: [-1, 0], t: [0, -1], half: [w/2, b] },
+            h2_v1_north: { from: h2, to: v1, cell: [0, -1], at: [-w/2, w], n: [0, 1], t: [-1, 0], half: [w/2, b] },
+            h2_v2_north: { from: h2, to: v2, cell: [0, -1], at: [w/2, w], n: [0, 1], t: [-1, 0], half: [w/2, b] },
+            h1_v1_south: { from: h1, to: v1, cell: [-1, 0], at: [-w/2, -w], n: [0, -1], t: [1, 0], half: [w/2, b] },
+            h1_v2_south: { from: h1, to: v2, cell: [-1, 0], at: [w/2, -w], n: [0, -1], t: [1, 0], half: [w/2, b] },
+        },
+    }
+}
+
+packing! {
+    /// Regular hexagonal blocks of side s (Bacigalupo & Gambarotta 2017's blocky material): one
+    /// polygon per cell, six faces, neighbours at 30°, 90° and 150°.
+    #[packing(crate = ::continuumnize_runtime)]
+    pub Hexagonal {
+        name: "hexagonal",
+        dim: 2,
+        params: { s = 0.05, b = 0.05 },
+        blocks: {
+            hex: { shape: polygon([[s, 0], [s/2, sqrt(3)*s/2], [-s/2, sqrt(3)*s/2], [-s, 0], [-s/2, -sqrt(3)*s/2], [s/2, -sqrt(3)*s/2]], b) },
+        },
+        lattice: [[3*s/2, sqrt(3)*s/2], [0, sqrt(3)*s]],
+        contacts: {
+            right: { from: hex, to: hex, cell: [1, 0], n: [sqrt(3)/2, 1/2], t: [-1/2, sqrt(3)/2], half: [s/2, b] },
+            up: { from: hex, to: hex, cell: [0, 1], n: [0, 1], t: [-1, 0], half: [s/2, b] },
+            left: { from: hex, to: hex, cell: [-1, 1], n: [-sqrt(3)/2, 1/2], t: [-1/2, -sqrt(3)/2], half: [s/2, b] },
+        },
+    }
+}
+
+packing! {
+    /// Herringbone pavement: bricks 2w × w at ±45°, two per cell (the 90° herringbone of
+    /// axis-aligned bricks rotated by 45°, so the blocks are polygons).
+    #[packing(crate = ::continuumnize_runtime)]
+    pub Herringbone {
+        name: "herringbone",
+        dim: 2,
+        params: { w = 0.1, b = 0.04 },
+        blocks: {
+            h: { shape: polygon([[0, 0], [sqrt(2)*w, sqrt(2)*w], [sqrt(2)*w/2, sqrt(2)*3*w/2], [-sqrt(2)*w/2, sqrt(2)*w/2]], b) },
+            v: { shape: polygon([[-sqrt(2)*w/2, sqrt(2)*w/2], [0, sqrt(2)*w], [-sqrt(2)*w, sqrt(2)*2*w], [-sqrt(2)*3*w/2, sqrt(2)*3*w/2]], b) },
+        },
+        lattice: [[0, sqrt(2)*w], [2*sqrt(2)*w, 0]],
+        contacts: {
+            h_h0: { from: h, to: h, cell: [-1, 0], at: [sqrt(2)*w/4, sqrt(2)*w/4], n: [sqrt(2)/2, -sqrt(2)/2], t: [sqrt(2)/2, sqrt(2)/2], half: [w/2, b] },
+            h_v1: { from: h, to: v, cell: [-1, 0], at: [-sqrt(2)*w/4, sqrt(2)*w/4], n: [-sqrt(2)/2, -sqrt(2)/2], t: [sqrt(2)/2, -sqrt(2)/2], half: [w/2, b] },
+            h_v2: { from: h, to: v, cell: [-1, 1], at: [sqrt(2)*3*w/4, sqrt(2)*3*w/4], n: [sqrt(2)/2, -sqrt(2)/2], t: [sqrt(2)/2, sqrt(2)/2], half: [w/2, b] },
+            h_v3: { from: h, to: v, cell: [0, 0], at: [-sqrt(2)*w/4, sqrt(2)*3*w/4], n: [-sqrt(2)/2, sqrt(2)/2], t: [-sqrt(2)/2, -sqrt(2)/2], half: [w/2, b] },
+            h_v4: { from: h, to: v, cell: [0, 1], at: [sqrt(2)*3*w/4, sqrt(2)*5*w/4], n: [sqrt(2)/2, sqrt(2)/2], t: [-sqrt(2)/2, sqrt(2)/2], half: [w/2, b] },
+            v_v5: { from: v, to: v, cell: [-1, 0], at: [-sqrt(2)*3*w/4, sqrt(2)*3*w/4], n: [-sqrt(2)/2, -sqrt(2)/2], t: [sqrt(2)/2, -sqrt(2)/2], half: [w/2, b] },
         },
     }
 }
@@ -152,6 +299,15 @@ pub const TOML_TWINS: &[(&str, &str)] = &[
         "multi-leaf-wall",
         include_str!("../toml/multi-leaf-wall.toml"),
     ),
+    (
+        "running-bond-weak-head",
+        include_str!("../toml/running-bond-weak-head.toml"),
+    ),
+    ("flemish-bond", include_str!("../toml/flemish-bond.toml")),
+    ("english-bond", include_str!("../toml/english-bond.toml")),
+    ("basket-weave", include_str!("../toml/basket-weave.toml")),
+    ("hexagonal", include_str!("../toml/hexagonal.toml")),
+    ("herringbone", include_str!("../toml/herringbone.toml")),
 ];
 
 /// Names of the built-in packings.
@@ -159,13 +315,28 @@ pub fn names() -> Vec<&'static str> {
     TOML_TWINS.iter().map(|(n, _)| *n).collect()
 }
 
-/// A built-in packing by name.
+/// A built-in one-block packing by name (`None` for an unknown name or a several-block bond).
 pub fn builtin(name: &str) -> Option<Box<dyn Packing>> {
-    match name {
-        "running-bond" => Some(Box::new(RunningBond)),
-        "stack-bond" => Some(Box::new(StackBond)),
-        "running-bond-wall" => Some(Box::new(RunningBondWall)),
-        "multi-leaf-wall" => Some(Box::new(MultiLeafWall)),
-        _ => None,
+    match builtin_any(name)? {
+        AnyPacking::Block(p) => Some(p),
+        AnyPacking::Cell(_) => None,
     }
+}
+
+/// A built-in packing of either kind by name.
+pub fn builtin_any(name: &str) -> Option<AnyPacking> {
+    let one: Box<dyn Packing> = match name {
+        "running-bond" => Box::new(RunningBond),
+        "stack-bond" => Box::new(StackBond),
+        "running-bond-wall" => Box::new(RunningBondWall),
+        "multi-leaf-wall" => Box::new(MultiLeafWall),
+        "running-bond-weak-head" => Box::new(RunningBondWeakHead),
+        "flemish-bond" => return Some(AnyPacking::Cell(FlemishBond::packing())),
+        "english-bond" => return Some(AnyPacking::Cell(EnglishBond::packing())),
+        "basket-weave" => return Some(AnyPacking::Cell(BasketWeave::packing())),
+        "hexagonal" => return Some(AnyPacking::Cell(Hexagonal::packing())),
+        "herringbone" => return Some(AnyPacking::Cell(Herringbone::packing())),
+        _ => return None,
+    };
+    Some(AnyPacking::Block(one))
 }

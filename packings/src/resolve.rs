@@ -1,7 +1,7 @@
 //! Resolving what a user names — a built-in packing or a packing TOML file — to a packing.
 
-use continuumnize_runtime::Packing;
 use continuumnize_runtime::packing_file::{self, PackingFileError};
+use continuumnize_runtime::{AnyPacking, Packing};
 use std::path::{Path, PathBuf};
 
 /// Why a name does not resolve to a packing.
@@ -19,14 +19,25 @@ pub enum ResolveError {
     /// The packing file cannot be read or is invalid (one line per problem).
     #[error(transparent)]
     File(#[from] PackingFileError),
+    /// A several-block packing where only one-block packings are taken.
+    #[error(
+        "packing `{name}` has several blocks per cell (or faces away from the midpoint between centroids); {what} takes one-block packings only so far"
+    )]
+    SeveralBlocks {
+        /// The packing.
+        name: String,
+        /// What cannot take it.
+        what: String,
+    },
 }
 
-/// A built-in packing by `name`, else the packing TOML file `name` (relative to `base_dir`
-/// unless absolute; `Path::new("")` leaves it as given, i.e. relative to the working directory).
+/// A built-in packing of either kind by `name`, else the packing TOML file `name` (relative to
+/// `base_dir` unless absolute; `Path::new("")` leaves it as given, i.e. relative to the working
+/// directory).
 ///
 /// A name is taken as a file when it ends in `.toml` or names an existing path.
-pub fn resolve(name: &str, base_dir: &Path) -> Result<Box<dyn Packing>, ResolveError> {
-    if let Some(p) = crate::builtin(name) {
+pub fn resolve_any(name: &str, base_dir: &Path) -> Result<AnyPacking, ResolveError> {
+    if let Some(p) = crate::builtin_any(name) {
         return Ok(p);
     }
     let path = if Path::new(name).is_absolute() {
@@ -35,22 +46,44 @@ pub fn resolve(name: &str, base_dir: &Path) -> Result<Box<dyn Packing>, ResolveE
         base_dir.join(name)
     };
     if name.ends_with(".toml") || path.exists() {
-        return Ok(Box::new(packing_file::load(&path)?));
+        return Ok(packing_file::load_any(&path)?);
     }
     Err(ResolveError::Unknown {
         name: name.to_string(),
     })
 }
 
+/// [`resolve_any`] for one-block packings only: a several-block packing is an error naming
+/// `what` cannot take it.
+pub fn resolve_one(
+    name: &str,
+    base_dir: &Path,
+    what: &str,
+) -> Result<Box<dyn Packing>, ResolveError> {
+    match resolve_any(name, base_dir)? {
+        AnyPacking::Block(p) => Ok(p),
+        AnyPacking::Cell(c) => Err(ResolveError::SeveralBlocks {
+            name: c.description().name.clone(),
+            what: what.to_string(),
+        }),
+    }
+}
+
+/// A one-block packing by built-in name or file (see [`resolve_any`]).
+pub fn resolve(name: &str, base_dir: &Path) -> Result<Box<dyn Packing>, ResolveError> {
+    resolve_one(name, base_dir, "this use")
+}
+
 /// [`resolve`] in the shape of the simulator's scene resolver (`rbsm::check::Resolver`): files
 /// are relative to the scene's directory, and the problems are one line joined by `; `.
 pub fn resolve_for_scene(name: &str, scene_dir: &Path) -> Result<Box<dyn Packing>, String> {
-    resolve(name, scene_dir).map_err(|e| match e {
+    resolve_one(name, scene_dir, "the simulator").map_err(|e| match e {
         ResolveError::Unknown { name } => format!(
             "unknown packing `{name}` (built-in: {}; or a packing .toml file relative to the scene)",
             crate::names().join(", ")
         ),
         ResolveError::File(f) => f.to_string().replace('\n', "; "),
+        other => other.to_string(),
     })
 }
 

@@ -4,10 +4,12 @@
 //! solves. Every one-block packing keeps the one-block engine ([`crate::Packing`]); a name
 //! resolves to either through [`AnyPacking`].
 
+use crate::bond::{Cell, CellBlock, CellContact};
 use crate::discrete::{Material, PackingError, Params};
 use crate::packing::{Interpreted, Packing};
 use continuumnize_spec as spec;
 use continuumnize_spec::expand::Mat3;
+use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
 
 /// A several-block packing, interpreted from its validated description.
@@ -70,6 +72,64 @@ impl CellPacking {
         } else {
             Err(PackingError::Geometry(spec::Violations(problems)))
         }
+    }
+}
+
+fn v3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+impl CellPacking {
+    /// The numeric cell at these parameters and material, after [`CellPacking::check`].
+    pub fn cell(&self, params: &Params, material: &Material) -> Result<Cell, PackingError> {
+        self.check(params, material)?;
+        let value = |n: &str| match n {
+            "k" => material.k,
+            "h" => material.h,
+            "rho" => material.rho,
+            _ => params.get(n).unwrap_or(f64::NAN),
+        };
+        let g = self.desc.geometry(&value);
+        let blocks = self
+            .desc
+            .blocks
+            .iter()
+            .zip(&g.blocks)
+            .map(|(b, bg)| {
+                let rho = b.rho.eval(&value);
+                CellBlock {
+                    name: b.name.clone(),
+                    centroid: v3(bg.centroid),
+                    mass: rho * bg.volume,
+                    inertia: v3(bg.inertia_per_density) * rho,
+                }
+            })
+            .collect();
+        let eval33 = |m: &Mat3| Matrix3::from_fn(|i, j| m[i][j].eval(&value));
+        let contacts = self
+            .desc
+            .contacts
+            .iter()
+            .zip(&g.contacts)
+            .zip(self.faces.iter())
+            .map(|((c, cg), (k, k_bbar))| CellContact {
+                name: c.name.clone(),
+                from: c.from,
+                to: c.to,
+                d: v3(cg.d),
+                p: v3(cg.p),
+                k: eval33(k),
+                k_bbar: eval33(k_bbar),
+            })
+            .collect();
+        Ok(Cell {
+            name: self.desc.name.clone(),
+            dim: self.desc.dim,
+            lattice: g.lattice.iter().map(|l| v3(*l)).collect(),
+            volume: g.volume,
+            blocks,
+            contacts,
+        })
     }
 }
 

@@ -34,10 +34,16 @@ fn stack_bond_with_weak_head_joints_has_the_closed_form_velocities() {
         let (a1, a2) = (0.03, 0.015);
         let p0 = long_waves(&d, Direction::X).unwrap();
         let cp0 = p0.iter().find(|w| w.label == Label::P).unwrap().velocity;
-        assert!(rel(cp0, (2.0 * f * m.k * a1 / m.rho).sqrt()) < 1e-12, "f = {f}: {cp0}");
+        assert!(
+            rel(cp0, (2.0 * f * m.k * a1 / m.rho).sqrt()) < 1e-12,
+            "f = {f}: {cp0}"
+        );
         let p90 = long_waves(&d, Direction::Y).unwrap();
         let cp90 = p90.iter().find(|w| w.label == Label::P).unwrap().velocity;
-        assert!(rel(cp90, (2.0 * m.k * a2 / m.rho).sqrt()) < 1e-12, "f = {f}: {cp90}");
+        assert!(
+            rel(cp90, (2.0 * m.k * a2 / m.rho).sqrt()) < 1e-12,
+            "f = {f}: {cp90}"
+        );
     }
 }
 
@@ -46,14 +52,15 @@ fn stack_bond_with_weak_head_joints_has_the_closed_form_velocities() {
 #[test]
 fn scaling_every_joint_is_scaling_the_material() {
     let f = 0.2;
-    let all_weak = RUNNING.replace(
-        "half = [",
-        "stiffness = [\"k/5\", \"h/5\"]\nhalf = [",
-    );
+    let all_weak = RUNNING.replace("half = [", "stiffness = [\"k/5\", \"h/5\"]\nhalf = [");
     let weak = load(&all_weak);
     let base = load(RUNNING);
     let m = Material::PAPER;
-    let scaled = Material { k: f * m.k, h: f * m.h, ..m };
+    let scaled = Material {
+        k: f * m.k,
+        h: f * m.h,
+        ..m
+    };
     let dw = Dispersion::new(&weak, &weak.default_params(), &m).unwrap();
     let db = Dispersion::new(&base, &base.default_params(), &scaled).unwrap();
     for model in [Model::Isc, Model::Oc, Model::SOC, Model::order(8).unwrap()] {
@@ -67,7 +74,8 @@ fn scaling_every_joint_is_scaling_the_material() {
     }
     let (dw, db) = (
         weak.checked_discrete(&weak.default_params(), &m).unwrap(),
-        base.checked_discrete(&base.default_params(), &scaled).unwrap(),
+        base.checked_discrete(&base.default_params(), &scaled)
+            .unwrap(),
     );
     assert!(rel(spin_frequency(&dw), spin_frequency(&db)) < 1e-13);
 }

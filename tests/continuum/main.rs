@@ -4,8 +4,8 @@
 //! compile-time diagnostics of `packing!` (trybuild).
 
 mod bloch;
-mod joints;
 mod compile_fail;
+mod joints;
 mod paper_closed_forms;
 mod stability;
 mod toml_rules;

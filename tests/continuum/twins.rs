@@ -3,7 +3,10 @@
 
 use continuumnize::Dim;
 use continuumnize::nalgebra::Vector3;
-use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall, StackBond, TOML_TWINS};
+use continuumnize::packings::{
+    BasketWeave, EnglishBond, FlemishBond, Herringbone, Hexagonal, MultiLeafWall, RunningBond,
+    RunningBondWall, RunningBondWeakHead, StackBond, TOML_TWINS,
+};
 use continuumnize::{
     AssemblyPath, Dispersion, Interpreted, Material, Model, Packing, Params, packing_file,
 };
@@ -114,13 +117,19 @@ fn matrices_agree(
                 flatten(&slow.assemble3(model, &xi, true).unwrap()),
             ),
         };
+        // A derivative's own entries can vanish by cancellation (a truncated phase's derivative
+        // has roots: 4(y − y³/6) at y ≈ 2.45 for order 4), so its rounding is measured against
+        // the scale it is made of, |R| · max |r|, as well as against itself.
+        let biggest = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let r_scale = a.first().map_or(0.0, |r| biggest(r)) * gen_.discrete(params, m).max_r();
         let pairs = a
             .into_iter()
             .zip(b)
             .zip(["R", "dR/dξx", "dR/dξy", "dR/dξz"])
             .map(|((x, y), w)| (x, y, w));
         for (x, y, what) in pairs {
-            let s = x.iter().chain(&y).fold(0.0f64, |m, v| m.max(v.abs()));
+            let own = biggest(&x).max(biggest(&y));
+            let s = if what == "R" { own } else { own.max(r_scale) };
             for (p, q) in x.iter().zip(&y) {
                 if (p - q).abs() > 1e-12 * s {
                     return Err(format!("{model} {what} at ξ = {xi:?}: {x:?} vs {y:?}"));
@@ -131,12 +140,13 @@ fn matrices_agree(
     Ok(())
 }
 
-fn all() -> [(&'static str, &'static dyn Packing); 4] {
+fn all() -> [(&'static str, &'static dyn Packing); 5] {
     [
         ("running-bond", &RunningBond),
         ("stack-bond", &StackBond),
         ("running-bond-wall", &RunningBondWall),
         ("multi-leaf-wall", &MultiLeafWall),
+        ("running-bond-weak-head", &RunningBondWeakHead),
     ]
 }
 
@@ -168,6 +178,33 @@ fn toml_twins_give_identical_results() {
     }
 }
 
+/// The several-block built-ins: `packing!` and the TOML twin validate to the same description,
+/// and so to the same numeric cell.
+#[test]
+fn several_block_twins_are_the_same_cell() {
+    for (name, generated) in [
+        ("flemish-bond", FlemishBond::packing()),
+        ("english-bond", EnglishBond::packing()),
+        ("basket-weave", BasketWeave::packing()),
+        ("hexagonal", Hexagonal::packing()),
+        ("herringbone", Herringbone::packing()),
+    ] {
+        let text = TOML_TWINS.iter().find(|(n, _)| *n == name).unwrap().1;
+        let Ok(continuumnize::AnyPacking::Cell(t)) =
+            packing_file::from_str_any(text, Path::new(name))
+        else {
+            panic!("{name}: the twin is not a several-block packing");
+        };
+        assert_eq!(t.description(), generated.description(), "{name}");
+        let params = generated.default_params();
+        assert_eq!(
+            t.cell(&params, &Material::PAPER).unwrap(),
+            generated.cell(&params, &Material::PAPER).unwrap(),
+            "{name}"
+        );
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
 
@@ -184,7 +221,8 @@ proptest! {
             agree(gen_, &t, &params, &m).map_err(TestCaseError::fail)?;
             let za = if gen_.description().dim == Dim::Three { xa * ya } else { 0.0 };
             let xi = Vector3::new(xa / a1, ya / (a1 * gamma), za / b);
-            matrices_agree(gen_, &params, &m, xi).map_err(TestCaseError::fail)?;
+            matrices_agree(gen_, &params, &m, xi)
+                .map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
         }
     }
 }

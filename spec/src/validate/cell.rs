@@ -1178,7 +1178,11 @@ mod tests {
         let ps = problems(&raw);
         assert_eq!(ps.len(), 1, "{ps:?}");
         assert_eq!(ps[0].place.field, FieldName::N);
-        assert!(ps[0].message.contains("outward normal of the face of `lower`"));
+        assert!(
+            ps[0]
+                .message
+                .contains("outward normal of the face of `lower`")
+        );
     }
 
     #[test]
@@ -1220,7 +1224,10 @@ mod tests {
             &[["0", "0"], ["2*a", "0"], ["a", "a/2"], ["a", "2*a"]],
             "b",
         ));
-        assert!(ps[0].message.contains("does not turn left at vertex 3"), "{ps:?}");
+        assert!(
+            ps[0].message.contains("does not turn left at vertex 3"),
+            "{ps:?}"
+        );
     }
 
     #[test]
@@ -1228,7 +1235,10 @@ mod tests {
         let ps = problems(&triangle(&[["0", "0"], ["2*a", "q"], ["2*a", "2*a"]], "b"));
         assert_eq!(ps.len(), 1, "{ps:?}");
         assert_eq!(ps[0].place.component, Some(1));
-        assert_eq!(ps[0].message, "vertex 2, component 2: unknown parameter `q`");
+        assert_eq!(
+            ps[0].message,
+            "vertex 2, component 2: unknown parameter `q`"
+        );
         let ps = problems(&triangle(&[["0", "0"], ["2*a", "0"], ["2*a", "2*a"]], "w"));
         assert_eq!(ps[0].place.component, Some(3));
         assert_eq!(ps[0].message, "half_z: unknown parameter `w`");
@@ -1236,6 +1246,9 @@ mod tests {
         raw.lattice = Some(vec![v(&["2*a", "0"]), v(&["0", "q"])]);
         let ps = problems(&raw);
         assert_eq!(ps[0].place.component, Some(1));
-        assert_eq!(ps[0].message, "lattice vector 2, component 2: unknown parameter `q`");
+        assert_eq!(
+            ps[0].message,
+            "lattice vector 2, component 2: unknown parameter `q`"
+        );
     }
 }

@@ -188,3 +188,104 @@ proptest! {
         }
     }
 }
+
+continuumnize::packing! {
+    /// The running bond with soft bed joints (their own stiffness, one in the parameters).
+    SoftBedRunningBond {
+        name: "soft-bed-running-bond",
+        dim: 2,
+        params: { a1 = 0.03, a2 = 0.015, b = 0.02 },
+        block: cuboid(a1, a2, b),
+        contacts: {
+            head:      { r: [a1, 0],     n: [1, 0], t: [0, 1],  half: [a2, b] },
+            bed_right: { r: [a1/2, a2],  n: [0, 1], t: [-1, 0], half: [a1/2, b], stiffness: [0.2*k, 0.2*h] },
+            bed_left:  { r: [-a1/2, a2], n: [0, 1], t: [-1, 0], half: [a1/2, b], stiffness: [k*a2/a1, 0.2*h] },
+        },
+        orders: [2, 4],
+    }
+}
+
+/// `SoftBedRunningBond` as a packing file.
+const SOFT_BED_TOML: &str = r#"
+name = "soft-bed-running-bond"
+dim = 2
+orders = [2, 4]
+[params]
+a1 = 0.03
+a2 = 0.015
+b = 0.02
+[block]
+cuboid = ["a1", "a2", "b"]
+[[contact]]
+name = "head"
+r = ["a1", "0"]
+n = ["1", "0"]
+t = ["0", "1"]
+half = ["a2", "b"]
+[[contact]]
+name = "bed_right"
+r = ["a1/2", "a2"]
+n = ["0", "1"]
+t = ["-1", "0"]
+half = ["a1/2", "b"]
+stiffness = ["0.2*k", "0.2*h"]
+[[contact]]
+name = "bed_left"
+r = ["-a1/2", "a2"]
+n = ["0", "1"]
+t = ["-1", "0"]
+half = ["a1/2", "b"]
+stiffness = ["k*a2/a1", "0.2*h"]
+"#;
+
+continuumnize::packing! {
+    /// The running bond declared in the several-block form: one cuboid, every face midway, so
+    /// it is lowered to the one-block form and gets the specialised code.
+    RunningBondAsCell {
+        name: "running-bond",
+        dim: 2,
+        params: { a1 = 0.03, a2 = 0.015, b = 0.02 },
+        blocks: { brick: { shape: cuboid(a1, a2, b) } },
+        lattice: [[2*a1, 0], [a1, 2*a2]],
+        contacts: {
+            head:      { from: brick, to: brick, cell: [1, 0],  n: [1, 0], t: [0, 1],  half: [a2, b] },
+            bed_right: { from: brick, to: brick, cell: [0, 1],  n: [0, 1], t: [-1, 0], half: [a1/2, b] },
+            bed_left:  { from: brick, to: brick, d: [-a1, 2*a2], n: [0, 1], t: [-1, 0], half: [a1/2, b] },
+        },
+    }
+}
+
+#[test]
+fn a_joint_stiffness_gives_the_same_blocks_as_its_toml_twin() {
+    let gen_ = SoftBedRunningBond;
+    let t = packing_file::from_str(SOFT_BED_TOML, Path::new("soft-bed.toml")).unwrap();
+    assert_eq!(t.description(), gen_.description());
+    let params = gen_.default_params();
+    let m = Material::PAPER;
+    agree(&gen_, &t, &params, &m).unwrap();
+    let via_gen = Interpreted::new(gen_.description().clone());
+    assert_eq!(t.discrete(&params, &m), via_gen.discrete(&params, &m));
+    matrices_agree(&gen_, &params, &m, Vector3::new(20.0, -35.0, 0.0)).unwrap();
+    // The joint stiffness is in the generated blocks: 0.2 k on bed_right, k a2/a1 = k/2 on
+    // bed_left, against the material's k on the running bond's bed joints.
+    let (soft, stiff) = (
+        gen_.discrete(&params, &m),
+        RunningBond.discrete(&RunningBond.default_params(), &m),
+    );
+    assert_eq!(soft.contacts[0].k, stiff.contacts[0].k);
+    for (c, f) in [(1, 0.2), (2, 0.5)] {
+        let ratio = soft.contacts[c].k[(1, 1)] / stiff.contacts[c].k[(1, 1)];
+        assert!((ratio - f).abs() < 1e-12, "{}: {ratio}", soft.contacts[c].name);
+    }
+}
+
+#[test]
+fn a_one_block_cell_declaration_is_the_one_block_packing() {
+    let (a, b) = (RunningBondAsCell, RunningBond);
+    assert_eq!(RunningBondAsCell::raw().blocks.len(), 1);
+    assert_eq!(a.description().contacts, b.description().contacts);
+    assert!(a.specialised().is_some());
+    let params = a.default_params();
+    agree(&a, &b, &params, &Material::PAPER).unwrap();
+    matrices_agree(&a, &params, &Material::PAPER, Vector3::new(20.0, -35.0, 0.0)).unwrap();
+}

@@ -8,9 +8,7 @@ use continuumnize_spec::expand::Mat3;
 use continuumnize_spec::ir::{
     BlockKind, Entry, Ir, MATRIX_TERMS, Model, TaylorSum, Truncation, Weight, taylor_coefficients,
 };
-use continuumnize_spec::{
-    Description, Dim, Poly, RawBlock, RawContact, RawDescription, RawShape,
-};
+use continuumnize_spec::{Description, Dim, Poly, RawBlock, RawContact, RawDescription, RawShape};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 

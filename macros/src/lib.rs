@@ -12,6 +12,38 @@ use proc_macro::TokenStream;
 
 /// Declares a packing type; see the crate documentation of `continuumnize` for the syntax.
 ///
+/// One block per cell: `block: cuboid(hx, hy, hz)` and contacts `{ r, n, t, half }`. Several
+/// blocks per cell (DERIVATION.md §8; the fields of a packing file's `[[blocks]]`, `lattice`
+/// and `[[contact]]`):
+///
+/// ```ignore
+/// continuumnize_macros::packing! {
+///     pub Stack2 {
+///         dim: 2,
+///         params: { a = 0.05, b = 0.02 },
+///         blocks: {
+///             lower: { shape: cuboid(a, a, b), at: [0, 0] },           // centre `at`
+///             upper: { shape: cuboid(a, a, b), at: [0, 2*a], rho: 2*rho },
+///             // tri: { shape: polygon([[0, 0], [a, 0], [0, a]], b) }, // vertices, half_z
+///         },
+///         lattice: [[2*a, 0], [0, 4*a]],
+///         contacts: {
+///             // `to` in this cell, face midway between the centroids:
+///             bed:  { from: lower, to: upper, n: [0, 1], t: [-1, 0], half: [a, b] },
+///             // `to` in the cell at a lattice offset, the face centre `at` given:
+///             up:   { from: upper, to: lower, cell: [0, 1], at: [0, 3*a], n: [0, 1], t: [-1, 0], half: [a, b] },
+///             // or `d`, from `from`'s centroid to `to`'s; a joint's own [k_n, k_t]:
+///             head: { from: lower, to: lower, d: [2*a, 0], n: [1, 0], t: [0, 1], half: [a, b], stiffness: [0.5*k, 0.5*h] },
+///             // …
+///         },
+///     }
+/// }
+/// ```
+///
+/// A several-block packing expands to a unit type with `raw()` and `packing()` (a
+/// `CellPacking`, interpreted); one cuboid with every face midway is the one-block form and
+/// gets the specialised code. `stiffness` is allowed in both forms.
+///
 /// Options go in an attribute on the type, `#[packing(...)]`, as serde's `#[serde(crate = …)]`:
 ///
 /// - `crate = path`: the path that names the runtime in the emitted code (default

@@ -123,8 +123,14 @@ pub fn validate(raw: &RawDescription) -> Result<Description, Violations> {
                 );
             }
         }
-        let stiffness = lower_stiffness(c.stiffness.as_deref(), &is_param, at(FieldName::Stiffness), &push);
-        if let (Some(r), Some(n), Some(t), Some(half), Some(stiffness)) = (r, n, t, half, stiffness) {
+        let stiffness = lower_stiffness(
+            c.stiffness.as_deref(),
+            &is_param,
+            at(FieldName::Stiffness),
+            &push,
+        );
+        if let (Some(r), Some(n), Some(t), Some(half), Some(stiffness)) = (r, n, t, half, stiffness)
+        {
             let pad = |v: Vec<Poly>| -> [Poly; 3] {
                 let mut it = v.into_iter();
                 [

@@ -7,8 +7,7 @@
 use super::{Validated, expr_message, header, is_identifier, lower_exprs, lower_stiffness, orders};
 use crate::algebra::Poly;
 use crate::cell::{
-    Block, CellContact, CellDescription, CellGeometry, Shape, V3, add, cross, dot, norm, scale,
-    sub,
+    Block, CellContact, CellDescription, CellGeometry, Shape, V3, add, cross, dot, norm, scale, sub,
 };
 use crate::expr::Expr;
 use crate::model::*;
@@ -103,7 +102,10 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
                 if vertices.len() < 3 {
                     push(
                         at(FieldName::Shape),
-                        format!("a polygon needs at least 3 vertices, found {}", vertices.len()),
+                        format!(
+                            "a polygon needs at least 3 vertices, found {}",
+                            vertices.len()
+                        ),
                     );
                 }
                 // The shape's components: vertex i is component i, half_z follows them.
@@ -236,7 +238,10 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
         }
         let end = |name: &Option<String>, field: FieldName, what: &str| match name {
             None => {
-                push(at(field), format!("`{what}` is missing: name a block of `blocks`"));
+                push(
+                    at(field),
+                    format!("`{what}` is missing: name a block of `blocks`"),
+                );
                 None
             }
             Some(n) => {
@@ -291,7 +296,9 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
                                         component: Some(k),
                                         ..at(FieldName::Cell)
                                     },
-                                    format!("`{text}` is not an integer lattice offset (|n| ≤ 1000)"),
+                                    format!(
+                                        "`{text}` is not an integer lattice offset (|n| ≤ 1000)"
+                                    ),
                                 );
                             }
                         }
@@ -332,17 +339,46 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
             )
             .map(|v| Some(pad(v))),
         };
-        let n = lower_exprs(&c.n, ncomp, at(FieldName::N), &format!("n (dim {})", raw.dim), &is_param, &push);
-        let t = lower_exprs(&c.t, ncomp, at(FieldName::T), &format!("t (dim {})", raw.dim), &is_param, &push);
-        let half = lower_exprs(&c.half, 2, at(FieldName::Half), "half (b_t, b_s)", &is_param, &push);
+        let n = lower_exprs(
+            &c.n,
+            ncomp,
+            at(FieldName::N),
+            &format!("n (dim {})", raw.dim),
+            &is_param,
+            &push,
+        );
+        let t = lower_exprs(
+            &c.t,
+            ncomp,
+            at(FieldName::T),
+            &format!("t (dim {})", raw.dim),
+            &is_param,
+            &push,
+        );
+        let half = lower_exprs(
+            &c.half,
+            2,
+            at(FieldName::Half),
+            "half (b_t, b_s)",
+            &is_param,
+            &push,
+        );
         let stiffness = lower_stiffness(
             c.stiffness.as_deref(),
             &is_param,
             at(FieldName::Stiffness),
             &push,
         );
-        if let (Some(from), Some(to), Some(cell), Some(face), Some(n), Some(t), Some(half), Some(stiffness)) =
-            (from, to, cell, face, n, t, half, stiffness)
+        if let (
+            Some(from),
+            Some(to),
+            Some(cell),
+            Some(face),
+            Some(n),
+            Some(t),
+            Some(half),
+            Some(stiffness),
+        ) = (from, to, cell, face, n, t, half, stiffness)
         {
             let (n, t) = (pad(n), pad(t));
             contacts.push(CellContact {
@@ -457,11 +493,13 @@ fn one_block(
     contacts: &[CellContact],
     by_d: &[(usize, [Poly; 3])],
 ) -> Option<([Poly; 3], Vec<Contact>)> {
-    let [Block {
-        shape: Shape::Cuboid { centre, half },
-        rho,
-        ..
-    }] = blocks
+    let [
+        Block {
+            shape: Shape::Cuboid { centre, half },
+            rho,
+            ..
+        },
+    ] = blocks
     else {
         return None;
     };
@@ -541,6 +579,8 @@ fn offsets_from_d(
 }
 
 /// The integer n with Σ n_k L_k = v, if there is one (to the tolerance of the checks).
+// A NaN determinant (a bad parameter value) must give no offset: the negated comparison.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn integer_offset(lattice: &[V3], v: V3) -> Option<[i64; 3]> {
     // Solve the normal equations G n = Lᵀ v (G = Lᵀ L, 2×2 or 3×3) by Cramer's rule.
     let m = lattice.len();
@@ -786,19 +826,29 @@ pub fn check_cell(desc: &CellDescription, values: &[(String, f64)]) -> Vec<Viola
         if !(fin(n) && fin(t) && fin(cg.at) && cg.half.iter().all(|x| x.is_finite())) {
             problems.push(Violation {
                 place: at(FieldName::At),
-                message: "the face does not evaluate to finite numbers at these parameter values".into(),
+                message: "the face does not evaluate to finite numbers at these parameter values"
+                    .into(),
             });
             continue;
         }
         let mut local = Vec::new();
         if !((norm(n) - 1.0).abs() <= TOLERANCE) {
-            local.push((FieldName::N, format!("n must be a unit vector; |n| = {:.6} here", norm(n))));
+            local.push((
+                FieldName::N,
+                format!("n must be a unit vector; |n| = {:.6} here", norm(n)),
+            ));
         }
         if !((norm(t) - 1.0).abs() <= TOLERANCE) {
-            local.push((FieldName::T, format!("t must be a unit vector; |t| = {:.6} here", norm(t))));
+            local.push((
+                FieldName::T,
+                format!("t must be a unit vector; |t| = {:.6} here", norm(t)),
+            ));
         }
         if !(dot(n, t).abs() <= TOLERANCE) {
-            local.push((FieldName::T, format!("t must be orthogonal to n; n·t = {:.6} here", dot(n, t))));
+            local.push((
+                FieldName::T,
+                format!("t must be orthogonal to n; n·t = {:.6} here", dot(n, t)),
+            ));
         }
         for (i, b) in cg.half.iter().enumerate() {
             if !(*b > 0.0) {
@@ -1038,10 +1088,11 @@ fn overlap(
             let axis = [q[1] - p[1], p[0] - q[0]];
             let len = (axis[0] * axis[0] + axis[1] * axis[1]).sqrt();
             let proj = |v: &Vec<[f64; 2]>| {
-                v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                    let d = (x[0] * axis[0] + x[1] * axis[1]) / len;
-                    (lo.min(d), hi.max(d))
-                })
+                v.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                        let d = (x[0] * axis[0] + x[1] * axis[1]) / len;
+                        (lo.min(d), hi.max(d))
+                    })
             };
             let (alo, ahi) = proj(&a.outline);
             let (blo, bhi) = proj(&pb);
@@ -1127,7 +1178,11 @@ mod tests {
         let ps = problems(&raw);
         assert_eq!(ps.len(), 1, "{ps:?}");
         assert_eq!(ps[0].place.field, FieldName::N);
-        assert!(ps[0].message.contains("outward normal of the face of `lower`"));
+        assert!(
+            ps[0]
+                .message
+                .contains("outward normal of the face of `lower`")
+        );
     }
 
     #[test]
@@ -1169,7 +1224,10 @@ mod tests {
             &[["0", "0"], ["2*a", "0"], ["a", "a/2"], ["a", "2*a"]],
             "b",
         ));
-        assert!(ps[0].message.contains("does not turn left at vertex 3"), "{ps:?}");
+        assert!(
+            ps[0].message.contains("does not turn left at vertex 3"),
+            "{ps:?}"
+        );
     }
 
     #[test]
@@ -1177,7 +1235,10 @@ mod tests {
         let ps = problems(&triangle(&[["0", "0"], ["2*a", "q"], ["2*a", "2*a"]], "b"));
         assert_eq!(ps.len(), 1, "{ps:?}");
         assert_eq!(ps[0].place.component, Some(1));
-        assert_eq!(ps[0].message, "vertex 2, component 2: unknown parameter `q`");
+        assert_eq!(
+            ps[0].message,
+            "vertex 2, component 2: unknown parameter `q`"
+        );
         let ps = problems(&triangle(&[["0", "0"], ["2*a", "0"], ["2*a", "2*a"]], "w"));
         assert_eq!(ps[0].place.component, Some(3));
         assert_eq!(ps[0].message, "half_z: unknown parameter `w`");
@@ -1185,6 +1246,9 @@ mod tests {
         raw.lattice = Some(vec![v(&["2*a", "0"]), v(&["0", "q"])]);
         let ps = problems(&raw);
         assert_eq!(ps[0].place.component, Some(1));
-        assert_eq!(ps[0].message, "lattice vector 2, component 2: unknown parameter `q`");
+        assert_eq!(
+            ps[0].message,
+            "lattice vector 2, component 2: unknown parameter `q`"
+        );
     }
 }

@@ -579,6 +579,8 @@ fn offsets_from_d(
 }
 
 /// The integer n with Σ n_k L_k = v, if there is one (to the tolerance of the checks).
+// A NaN determinant (a bad parameter value) must give no offset: the negated comparison.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn integer_offset(lattice: &[V3], v: V3) -> Option<[i64; 3]> {
     // Solve the normal equations G n = Lᵀ v (G = Lᵀ L, 2×2 or 3×3) by Cramer's rule.
     let m = lattice.len();

@@ -60,6 +60,7 @@ pub fn load_packing(spec: &str) -> Result<Box<dyn Packing>, InputError> {
     packings::resolve(spec, Path::new("")).map_err(|e| match e {
         ResolveError::Unknown { .. } => InputError::one(format!("--packing: {e}")),
         ResolveError::File(f) => InputError(f.to_string().lines().map(String::from).collect()),
+        other => InputError::one(format!("--packing: {other}")),
     })
 }
 

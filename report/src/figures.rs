@@ -14,7 +14,7 @@
 //! The legend is factorised: one entry per branch colour, per model and per θ.
 
 use crate::plot::{
-    self, Annotation, LinePlot, LineStyle, Marker, PALETTE, PlotError, Series, format_significant,
+    self, Annotation, LinePlot, LineStyle, Marker, PlotError, Series, format_significant,
 };
 use continuumnize_runtime::{Label, Model, Point, Status};
 use std::path::Path;
@@ -100,6 +100,32 @@ fn model_name(m: Model) -> String {
     }
 }
 
+/// Colours of a second, third, … branch that starts with the same label (several blocks per
+/// cell), distinct from the label colours, the grey of the model samples and the black markers.
+const EXTRA: [(u8, u8, u8); 8] = [
+    (31, 119, 180),
+    (148, 103, 189),
+    (23, 190, 207),
+    (227, 119, 194),
+    (255, 127, 14),
+    (128, 128, 0),
+    (0, 128, 128),
+    (128, 0, 0),
+];
+
+/// A label's place in the legend.
+fn label_rank(l: Label) -> usize {
+    Label::ALL.iter().position(|x| *x == l).unwrap_or(0)
+}
+
+/// `n` in subscript digits (o₂).
+fn subscript(n: usize) -> String {
+    n.to_string()
+        .chars()
+        .map(|c| char::from_u32(0x2080 + c.to_digit(10).unwrap_or(0)).unwrap_or(c))
+        .collect()
+}
+
 /// ω against ξa for every ray (see the module for the styles).
 pub fn dispersion_plot(rays: &[DispersionRay<'_>], title: &str) -> LinePlot {
     let mut models: Vec<Model> = Vec::new();
@@ -128,7 +154,9 @@ pub fn dispersion_plot(rays: &[DispersionRay<'_>], title: &str) -> LinePlot {
     let mut series = Vec::new();
     let mut changes: Vec<(f64, f64)> = Vec::new();
     // Per starting label: the labels its branches turn into.
-    let mut families: Vec<(Label, Vec<Label>)> = Vec::new();
+    // Per starting label and ordinal among the branches that start with it (a cell with several
+    // blocks has several o and r branches): its colour and the labels it turns into.
+    let mut families: Vec<((Label, usize), (u8, u8, u8), Vec<Label>)> = Vec::new();
     let mut any_unstable = false;
     // ISC last, thin, on top: a reference that hides nothing.
     let mut order: Vec<&DispersionRay<'_>> = rays.iter().collect();
@@ -158,19 +186,23 @@ pub fn dispersion_plot(rays: &[DispersionRay<'_>], title: &str) -> LinePlot {
                         .is_some_and(|p| p.branches[j].label == start)
                 })
                 .count();
-            let base = if same_before == 0 {
-                label_color(start)
-            } else {
-                PALETTE[(same_before + 4) % PALETTE.len()]
-            };
-            let color = shade(base, f);
-            let fam = match families.iter_mut().find(|(l, _)| *l == start) {
-                Some(x) => x,
+            let key = (start, same_before);
+            let fam = match families.iter_mut().position(|(k, _, _)| *k == key) {
+                Some(i) => &mut families[i],
                 None => {
-                    families.push((start, Vec::new()));
+                    // The first branch of a label takes the label's colour; further ones the
+                    // next unused extra colour.
+                    let base = if same_before == 0 {
+                        label_color(start)
+                    } else {
+                        let used = families.iter().filter(|((_, j), _, _)| *j > 0).count();
+                        EXTRA[used % EXTRA.len()]
+                    };
+                    families.push((key, base, Vec::new()));
                     families.last_mut().expect("just pushed")
                 }
             };
+            let color = shade(fam.1, f);
             // Runs of equal status; a label change only adds a marker.
             let mut run: Vec<(f64, f64)> = Vec::new();
             let mut run_status: Option<Status> = None;
@@ -222,8 +254,8 @@ pub fn dispersion_plot(rays: &[DispersionRay<'_>], title: &str) -> LinePlot {
                     && p.xi > 0.0
                 {
                     changes.push(pt);
-                    if !fam.1.contains(&b.label) && b.label != start {
-                        fam.1.push(b.label);
+                    if !fam.2.contains(&b.label) && b.label != start {
+                        fam.2.push(b.label);
                     }
                 }
                 if p.xi > 0.0 {
@@ -242,18 +274,21 @@ pub fn dispersion_plot(rays: &[DispersionRay<'_>], title: &str) -> LinePlot {
         );
     }
     // The factorised legend.
-    for (l, into) in &families {
+    families.sort_by_key(|((l, k), _, _)| (label_rank(*l), *k));
+    for ((l, k), colour, into) in &families {
         let note = if into.is_empty() {
             String::new()
         } else {
             let names: Vec<String> = into.iter().map(|x| x.to_string()).collect();
             format!(" (→ {} at ◆)", names.join(", "))
         };
-        series.push(Series::legend_only(
-            format!("{l} branch{note}"),
-            label_color(*l),
-            LineStyle::Solid,
-        ));
+        let several = families.iter().any(|((m, j), _, _)| m == l && *j > 0);
+        let name = if several {
+            format!("{l}{} branch{note}", subscript(k + 1))
+        } else {
+            format!("{l} branch{note}")
+        };
+        series.push(Series::legend_only(name, *colour, LineStyle::Solid));
     }
     if models.len() > 1 || any_unstable {
         for m in &models {

@@ -313,7 +313,11 @@ fn a_joint_stiffness_gives_the_same_blocks_as_its_toml_twin() {
     assert_eq!(soft.contacts[0].k, stiff.contacts[0].k);
     for (c, f) in [(1, 0.2), (2, 0.5)] {
         let ratio = soft.contacts[c].k[(1, 1)] / stiff.contacts[c].k[(1, 1)];
-        assert!((ratio - f).abs() < 1e-12, "{}: {ratio}", soft.contacts[c].name);
+        assert!(
+            (ratio - f).abs() < 1e-12,
+            "{}: {ratio}",
+            soft.contacts[c].name
+        );
     }
 }
 
@@ -325,5 +329,11 @@ fn a_one_block_cell_declaration_is_the_one_block_packing() {
     assert!(a.specialised().is_some());
     let params = a.default_params();
     agree(&a, &b, &params, &Material::PAPER).unwrap();
-    matrices_agree(&a, &params, &Material::PAPER, Vector3::new(20.0, -35.0, 0.0)).unwrap();
+    matrices_agree(
+        &a,
+        &params,
+        &Material::PAPER,
+        Vector3::new(20.0, -35.0, 0.0),
+    )
+    .unwrap();
 }

@@ -1,8 +1,9 @@
 //! Options shared by the subcommands: which packing, its parameters, the material; and the
 //! input error that exits with status 2.
 
+use continuumnize::bond::Cell;
 use continuumnize::packings::{self, ResolveError};
-use continuumnize::{Material, Packing, Params};
+use continuumnize::{AnyPacking, CellPacking, Material, Packing, Params};
 use std::fmt;
 use std::path::Path;
 
@@ -55,19 +56,90 @@ pub struct Resolved {
     pub material: Material,
 }
 
-/// Finds a packing by built-in name or file path (relative to the working directory).
-pub fn load_packing(spec: &str) -> Result<Box<dyn Packing>, InputError> {
-    packings::resolve(spec, Path::new("")).map_err(|e| match e {
-        ResolveError::Unknown { .. } => InputError::one(format!("--packing: {e}")),
+/// A several-block packing ready to evaluate, with its numeric cell.
+pub struct CellResolved {
+    /// The packing.
+    pub packing: CellPacking,
+    /// Its parameter values.
+    pub params: Params,
+    /// Its material.
+    pub material: Material,
+    /// The numeric cell at these values.
+    pub cell: Cell,
+}
+
+/// A resolved packing of either kind.
+pub enum Target {
+    /// One block per cell: the one-block engine.
+    One(Resolved),
+    /// Several blocks per cell: the general Bloch engine.
+    Cell(CellResolved),
+}
+
+impl Target {
+    /// The packing's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Target::One(r) => &r.packing.description().name,
+            Target::Cell(c) => &c.packing.description().name,
+        }
+    }
+
+    /// Its parameter values.
+    pub fn params(&self) -> &Params {
+        match self {
+            Target::One(r) => &r.params,
+            Target::Cell(c) => &c.params,
+        }
+    }
+
+    /// Its material.
+    pub fn material(&self) -> &Material {
+        match self {
+            Target::One(r) => &r.material,
+            Target::Cell(c) => &c.material,
+        }
+    }
+}
+
+/// Finds a packing of either kind by built-in name or file path (relative to the working
+/// directory).
+pub fn load_any(spec: &str) -> Result<AnyPacking, InputError> {
+    packings::resolve_any(spec, Path::new("")).map_err(resolve_error)
+}
+
+/// Finds a one-block packing by built-in name or file path; `what` names the command that
+/// needs one block per cell.
+pub fn load_packing(spec: &str, what: &str) -> Result<Box<dyn Packing>, InputError> {
+    packings::resolve_one(spec, Path::new(""), what).map_err(resolve_error)
+}
+
+fn resolve_error(e: ResolveError) -> InputError {
+    match e {
         ResolveError::File(f) => InputError(f.to_string().lines().map(String::from).collect()),
         other => InputError::one(format!("--packing: {other}")),
-    })
+    }
 }
 
 impl PackingArgs {
-    /// Loads the packing and checks parameters and material.
-    pub fn resolve(&self) -> Result<Resolved, InputError> {
-        let packing = load_packing(&self.packing)?;
+    /// Loads a one-block packing and checks parameters and material; `what` names the command
+    /// in the error for a several-block packing.
+    pub fn resolve(&self, what: &str) -> Result<Resolved, InputError> {
+        match self.resolve_any_of(AnyPacking::Block(load_packing(&self.packing, what)?))? {
+            Target::One(r) => Ok(r),
+            Target::Cell(c) => Err(InputError::one(format!(
+                "--packing: `{}` has several blocks per cell; {what} takes one-block packings only so far",
+                c.packing.description().name
+            ))),
+        }
+    }
+
+    /// Loads a packing of either kind and checks parameters and material.
+    pub fn resolve_any(&self) -> Result<Target, InputError> {
+        self.resolve_any_of(load_any(&self.packing)?)
+    }
+
+    fn resolve_any_of(&self, packing: AnyPacking) -> Result<Target, InputError> {
         let mut params = packing.default_params();
         let mut problems = Vec::new();
         for p in &self.params {
@@ -103,23 +175,52 @@ impl PackingArgs {
                 ));
             }
         }
-        if problems.is_empty()
-            && let Err(e) = packing.checked_discrete(&params, &material)
-        {
-            problems.extend(
-                e.to_string()
-                    .lines()
-                    .map(|l| format!("{}: {l}", self.packing)),
-            );
-        }
+        let geometry = |e: continuumnize::PackingError| {
+            e.to_string()
+                .lines()
+                .map(|l| format!("{}: {l}", self.packing))
+                .collect::<Vec<_>>()
+        };
+        let target = match packing {
+            AnyPacking::Block(packing) => {
+                if problems.is_empty()
+                    && let Err(e) = packing.checked_discrete(&params, &material)
+                {
+                    problems.extend(geometry(e));
+                }
+                Target::One(Resolved {
+                    packing,
+                    params,
+                    material,
+                })
+            }
+            AnyPacking::Cell(packing) => {
+                let cell = if problems.is_empty() {
+                    match packing.cell(&params, &material) {
+                        Ok(c) => Some(c),
+                        Err(e) => {
+                            problems.extend(geometry(e));
+                            None
+                        }
+                    }
+                } else {
+                    None
+                };
+                match cell {
+                    Some(cell) => Target::Cell(CellResolved {
+                        packing,
+                        params,
+                        material,
+                        cell,
+                    }),
+                    None => return Err(InputError(problems)),
+                }
+            }
+        };
         if !problems.is_empty() {
             return Err(InputError(problems));
         }
-        Ok(Resolved {
-            packing,
-            params,
-            material,
-        })
+        Ok(target)
     }
 }
 

@@ -125,7 +125,7 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
     let grid: Vec<f64> = (0..=150).map(|i| 1.5 * i as f64 / 150.0).collect();
     let mut rays = Vec::new();
     for &t in thetas {
-        let len = super::dispersion::length_for(r, t, None)?.1;
+        let len = super::dispersion::length_for(&r.params, t, None)?.1;
         let xis: Vec<f64> = grid.iter().map(|x| x / len).collect();
         let isc = fast
             .sweep(Model::Isc, Direction::degrees(t), &xis)
@@ -290,7 +290,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         return Err(InputError::one("--rounds: must be at least 1"));
     }
     super::common::check_out_dir("--out", &args.out)?;
-    let r = args.packing.resolve()?;
+    let r = args.packing.resolve("`cost`")?;
     let mut rows = measure(&r, thetas, args.rounds)?;
     let sim = if r.packing.description().name == "running-bond" && args.simulator {
         let (row, agree) = simulator_row(args.rounds)?;

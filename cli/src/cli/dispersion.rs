@@ -2,13 +2,14 @@
 //! optional figure (ω against ξa; p red, s green, r yellow; unstable parts dotted) and an
 //! optional polar figure of the long-wave velocities.
 
-use super::common::{self, InputError, PackingArgs, Resolved, TableFormat};
+use super::common::{self, InputError, PackingArgs, TableFormat, Target};
+use continuumnize::bond::{self, BondDispersion, BondPoint};
 use continuumnize::formats::output::CsvRows;
 use continuumnize::report::figures::{self, DispersionRay};
 use continuumnize::report::plot;
 use continuumnize::validity;
 use continuumnize::velocities::long_waves;
-use continuumnize::{Direction, Dispersion, Model, Point};
+use continuumnize::{Direction, Dispersion, Model, Params, Point};
 use std::path::{Path, PathBuf};
 
 /// Options of `dispersion`.
@@ -121,7 +122,7 @@ pub fn expand(items: &[ListItem], what: &str) -> Result<Vec<f64>, InputError> {
 
 /// The length parameter used for ξa in direction θ (degrees), and its value, m.
 pub fn length_for(
-    r: &Resolved,
+    params: &Params,
     theta_deg: f64,
     explicit: Option<&str>,
 ) -> Result<(String, f64), InputError> {
@@ -129,19 +130,19 @@ pub fn length_for(
         Some(n) => n.to_string(),
         None => {
             let t = theta_deg.rem_euclid(180.0);
-            if (t - 90.0).abs() < 1e-9 && r.params.get("a2").is_some() {
+            if (t - 90.0).abs() < 1e-9 && params.get("a2").is_some() {
                 "a2".to_string()
-            } else if r.params.get("a1").is_some() {
+            } else if params.get("a1").is_some() {
                 "a1".to_string()
             } else {
-                r.params.names()[0].clone()
+                params.names()[0].clone()
             }
         }
     };
-    let v = r.params.get(&name).ok_or_else(|| {
+    let v = params.get(&name).ok_or_else(|| {
         InputError::one(format!(
             "--length: packing has no parameter `{name}` (it has: {})",
-            r.params.names().join(", ")
+            params.names().join(", ")
         ))
     })?;
     Ok((name, v))
@@ -160,22 +161,70 @@ pub struct Ray {
     pub length: (String, f64),
     /// Tracked points.
     pub points: Vec<Point>,
+    /// For a several-block packing, the same points with every block's mode and the o share.
+    pub cell_points: Option<Vec<BondPoint>>,
+}
+
+/// The dispersion solver of either kind of packing.
+pub enum Solver<'a> {
+    /// One block per cell.
+    One(Dispersion<'a>),
+    /// Several blocks per cell.
+    Cell(BondDispersion),
+}
+
+impl<'a> Solver<'a> {
+    /// The solver of a resolved packing.
+    pub fn new(t: &'a Target) -> Result<Self, InputError> {
+        Ok(match t {
+            Target::One(r) => Solver::One(
+                Dispersion::new(r.packing.as_ref(), &r.params, &r.material)
+                    .map_err(|e| InputError::one(e.to_string()))?,
+            ),
+            Target::Cell(c) => Solver::Cell(
+                BondDispersion::new(c.cell.clone()).map_err(|e| InputError::one(e.to_string()))?,
+            ),
+        })
+    }
+
+    /// A tracked sweep along a ray: the points in the one-block form, and for a cell also its
+    /// own points.
+    #[allow(clippy::type_complexity)]
+    pub fn sweep(
+        &self,
+        model: Model,
+        direction: Direction,
+        xis: &[f64],
+    ) -> Result<(Vec<Point>, Option<Vec<BondPoint>>), String> {
+        match self {
+            Solver::One(d) => d
+                .sweep(model, direction, xis)
+                .map(|p| (p, None))
+                .map_err(|e| e.to_string()),
+            Solver::Cell(d) => {
+                let points = d.sweep(model, direction, xis).map_err(|e| e.to_string())?;
+                Ok((
+                    points.iter().map(BondPoint::to_point).collect(),
+                    Some(points),
+                ))
+            }
+        }
+    }
 }
 
 /// Computes every (model, θ) ray over the wave numbers.
 pub fn sweep(
-    r: &Resolved,
+    r: &Target,
     models: &[Model],
     thetas: &[f64],
     xi: Option<&[f64]>,
     xia: Option<&[f64]>,
     length: Option<&str>,
 ) -> Result<Vec<Ray>, InputError> {
-    let solver = Dispersion::new(r.packing.as_ref(), &r.params, &r.material)
-        .map_err(|e| InputError::one(e.to_string()))?;
+    let solver = Solver::new(r)?;
     let mut rays = Vec::new();
     for &theta_deg in thetas {
-        let len = length_for(r, theta_deg, length)?;
+        let len = length_for(r.params(), theta_deg, length)?;
         let xis: Vec<f64> = match (xi, xia) {
             (Some(x), _) => x.to_vec(),
             (None, Some(x)) => x.iter().map(|v| v / len.1).collect(),
@@ -206,7 +255,7 @@ pub fn sweep(
             )));
         }
         for &model in models {
-            let points = solver
+            let (points, cell_points) = solver
                 .sweep(model, Direction::degrees(theta_deg), &xis)
                 .map_err(|e| InputError::one(format!("{model} at θ = {theta_deg}°: {e}")))?;
             rays.push(Ray {
@@ -214,6 +263,7 @@ pub fn sweep(
                 theta_deg,
                 length: len.clone(),
                 points,
+                cell_points,
             });
         }
     }
@@ -277,29 +327,58 @@ pub fn csv(rays: &[Ray]) -> Result<CsvRows<CsvRow>, InputError> {
     Ok(t)
 }
 
-/// The JSON form of rays.
+/// The JSON form of rays (a several-block packing's modes have every block's DOFs, and its
+/// shares include o, the relative translation of the blocks).
 pub fn json(rays: &[Ray]) -> serde_json::Value {
     serde_json::Value::Array(
         rays.iter()
             .map(|ray| {
+                let points: Vec<serde_json::Value> = match &ray.cell_points {
+                    None => ray
+                        .points
+                        .iter()
+                        .map(|p| {
+                            serde_json::json!({
+                                "xi": p.xi,
+                                "xia": p.xi * ray.length.1,
+                                "branches": p.branches.iter().map(|b| serde_json::json!({
+                                    "branch": b.index,
+                                    "label": b.label,
+                                    "omega2": b.omega2,
+                                    "omega": b.omega(),
+                                    "group_velocity": b.group_velocity,
+                                    "status": b.status,
+                                    "shares": b.shares,
+                                    "mode": b.mode,
+                                })).collect::<Vec<_>>(),
+                            })
+                        })
+                        .collect(),
+                    Some(cell) => cell
+                        .iter()
+                        .map(|p| {
+                            serde_json::json!({
+                                "xi": p.xi,
+                                "xia": p.xi * ray.length.1,
+                                "branches": p.branches.iter().map(|b| serde_json::json!({
+                                    "branch": b.index,
+                                    "label": b.label,
+                                    "omega2": b.omega2,
+                                    "omega": b.omega(),
+                                    "group_velocity": b.group_velocity,
+                                    "status": b.status,
+                                    "shares": b.shares,
+                                    "mode": b.mode,
+                                })).collect::<Vec<_>>(),
+                            })
+                        })
+                        .collect(),
+                };
                 serde_json::json!({
                     "model": ray.model.to_string(),
                     "theta_deg": ray.theta_deg,
                     "length": {"name": ray.length.0, "value": ray.length.1},
-                    "points": ray.points.iter().map(|p| serde_json::json!({
-                        "xi": p.xi,
-                        "xia": p.xi * ray.length.1,
-                        "branches": p.branches.iter().map(|b| serde_json::json!({
-                            "branch": b.index,
-                            "label": b.label,
-                            "omega2": b.omega2,
-                            "omega": b.omega(),
-                            "group_velocity": b.group_velocity,
-                            "status": b.status,
-                            "shares": b.shares,
-                            "mode": b.mode,
-                        })).collect::<Vec<_>>(),
-                    })).collect::<Vec<_>>(),
+                    "points": points,
                 })
             })
             .collect(),
@@ -324,16 +403,21 @@ pub fn draw(path: &Path, rays: &[Ray], title: &str) -> Result<(), InputError> {
 }
 
 /// Draws the long-wave p and s velocities against direction as a polar figure.
-pub fn draw_polar(path: &Path, r: &Resolved) -> Result<(), InputError> {
-    let d = r.packing.discrete(&r.params, &r.material);
+pub fn draw_polar(path: &Path, r: &Target) -> Result<(), InputError> {
+    type Waves = Vec<continuumnize::velocities::Wave>;
+    let along: Box<dyn Fn(Direction) -> Result<Waves, String> + '_> = match r {
+        Target::One(r) => {
+            let d = r.packing.discrete(&r.params, &r.material);
+            Box::new(move |t| long_waves(&d, t).map_err(|e| e.to_string()))
+        }
+        Target::Cell(c) => Box::new(|t| bond::long_waves(&c.cell, t).map_err(|e| e.to_string())),
+    };
     let mut waves = Vec::with_capacity(361);
     for i in 0..=360 {
-        let t = (i as f64).to_radians();
-        let ws =
-            long_waves(&d, Direction::radians(t)).map_err(|e| InputError::one(e.to_string()))?;
+        let ws = along(Direction::radians((i as f64).to_radians())).map_err(InputError::one)?;
         waves.push(ws.iter().map(|w| (w.label, w.velocity)).collect::<Vec<_>>());
     }
-    let fig = figures::polar_plot(&waves, &r.packing.description().name);
+    let fig = figures::polar_plot(&waves, r.name());
     plot::line_plot(path, &fig).map_err(|e| InputError::one(e.to_string()))
 }
 
@@ -351,7 +435,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     for p in args.plot.iter().chain(&args.polar) {
         plot::check_path(p).map_err(|e| InputError::one(e.to_string()))?;
     }
-    let r = args.packing.resolve()?;
+    let r = args.packing.resolve_any()?;
     if xi.is_none() && xia.is_none() {
         // The polar figure is of the long-wave velocities: it needs no wave numbers.
         if let Some(p) = &args.polar
@@ -369,7 +453,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         for &t in thetas {
             let t180 = t.rem_euclid(180.0);
             if t180.abs() > 1e-9 && (t180 - 90.0).abs() > 1e-9 {
-                let (name, _) = length_for(&r, t, None)?;
+                let (name, _) = length_for(r.params(), t, None)?;
                 eprintln!("note: at θ = {t}°, ξa uses a = {name} (set --length to choose)");
             }
         }
@@ -390,11 +474,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         TableFormat::Csv => print!("{}", csv(&rays)?.as_str()),
     }
     if let Some(p) = &args.plot {
-        draw(
-            p,
-            &rays,
-            &format!("Dispersion of {}", r.packing.description().name),
-        )?;
+        draw(p, &rays, &format!("Dispersion of {}", r.name()))?;
     }
     if let Some(p) = &args.polar {
         draw_polar(p, &r)?;
@@ -412,7 +492,7 @@ pub struct Section {
 
 /// The main job's dispersion: OC, SOC, order 4, order 8 and ISC at 0° and 90° for ξa up to 1.5,
 /// as CSV and figures under `out`, and the validity ranges of each model against ISC.
-pub fn report_section(r: &Resolved, out: &Path) -> Result<Section, InputError> {
+pub fn report_section(r: &Target, out: &Path) -> Result<Section, InputError> {
     let models = [
         Model::Oc,
         Model::SOC,
@@ -440,6 +520,7 @@ pub fn report_section(r: &Resolved, out: &Path) -> Result<Section, InputError> {
                     theta_deg: x.theta_deg,
                     length: x.length.clone(),
                     points: x.points.clone(),
+                    cell_points: None,
                 })
                 .collect();
             let png = out.join(format!(

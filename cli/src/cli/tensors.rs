@@ -1,6 +1,7 @@
 //! `continuumnize tensors`: the non-zero components of c, q, d, v as formulas and values.
 
-use super::common::{Format, InputError, PackingArgs};
+use super::common::{CellResolved, Format, InputError, PackingArgs, Target};
+use continuumnize::bond;
 use continuumnize::spec;
 
 /// Options of `tensors`.
@@ -52,9 +53,147 @@ pub fn text(rows: &[Row]) -> String {
         .collect()
 }
 
+/// One coefficient of a several-block cell's Bloch matrix H_ab(ξ) = h0 + i Σ ξ_k h1_k +
+/// Σ ξ_k ξ_l h2_kl + …: the multi-field tensors of DERIVATION.md §8 (for one block: V d, V q,
+/// V c and V v).
+#[derive(serde::Serialize)]
+pub struct PairRow {
+    /// `h1x[stretcher,header](u1,θ3)` style label.
+    pub component: String,
+    /// Its value (N/m, N or N·m; times m for h1 and m² for h2).
+    pub value: f64,
+}
+
+/// The non-zero pair-tensor coefficients of a cell (relative to the largest of each order,
+/// entries below 1e-13 are rounding of an exact zero and are left out).
+pub fn cell_rows(c: &CellResolved) -> Result<Vec<PairRow>, InputError> {
+    let pairs = bond::pair_tensors(&c.cell).map_err(|e| InputError::one(e.to_string()))?;
+    let dofs: &[&str] = match c.cell.dim {
+        continuumnize::Dim::Two => &["u1", "u2", "θ3"],
+        continuumnize::Dim::Three => &["u1", "u2", "u3", "θ1", "θ2", "θ3"],
+    };
+    let axes = ["x", "y", "z"];
+    let name = |i: usize| &c.cell.blocks[i].name;
+    let mut orders: Vec<(
+        String,
+        Vec<(usize, usize, &continuumnize::nalgebra::DMatrix<f64>)>,
+    )> = vec![(
+        "h0".into(),
+        pairs.iter().map(|p| (p.from, p.to, &p.h0)).collect(),
+    )];
+    for (k, ax) in axes.iter().enumerate() {
+        orders.push((
+            format!("h1{ax}"),
+            pairs.iter().map(|p| (p.from, p.to, &p.h1[k])).collect(),
+        ));
+    }
+    for (k, ak) in axes.iter().enumerate() {
+        for (l, al) in axes.iter().enumerate().skip(k) {
+            orders.push((
+                format!("h2{ak}{al}"),
+                pairs.iter().map(|p| (p.from, p.to, &p.h2[k][l])).collect(),
+            ));
+        }
+    }
+    let mut rows = Vec::new();
+    for (label, mats) in &orders {
+        let big = mats.iter().map(|(_, _, m)| m.amax()).fold(0.0, f64::max);
+        for (a, b, m) in mats {
+            for i in 0..m.nrows() {
+                for j in 0..m.ncols() {
+                    let v = m[(i, j)];
+                    if v.abs() > 1e-13 * big {
+                        rows.push(PairRow {
+                            component: format!(
+                                "{label}[{},{}]({},{})",
+                                name(*a),
+                                name(*b),
+                                dofs[i],
+                                dofs[j]
+                            ),
+                            value: v,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// The effective continuum of a cell: ρ_eff and the acoustic tensor Γ(θ)/(ξ² V) (N/m²) at
+/// θ = 0° and 90°, row-major over the translations.
+pub fn effective(c: &CellResolved) -> Result<serde_json::Value, InputError> {
+    let gamma = |deg: f64| {
+        bond::acoustic_tensor(&c.cell, continuumnize::Direction::degrees(deg))
+            .map(|g| {
+                let g = g / c.cell.volume;
+                (0..g.nrows())
+                    .map(|i| (0..g.ncols()).map(|j| g[(i, j)]).collect::<Vec<_>>())
+                    .collect::<Vec<_>>()
+            })
+            .map_err(|e| InputError::one(e.to_string()))
+    };
+    Ok(serde_json::json!({
+        "rho_eff": bond::rho_eff(&c.cell),
+        "acoustic_tensor_0deg": gamma(0.0)?,
+        "acoustic_tensor_90deg": gamma(90.0)?,
+    }))
+}
+
+/// Text of a cell's tensors.
+pub fn cell_text(rows: &[PairRow], eff: &serde_json::Value) -> String {
+    let mut s = format!(
+        "  ρ_eff = {:.10e} kg/m³\n",
+        eff["rho_eff"].as_f64().unwrap_or(f64::NAN)
+    );
+    for (theta, key) in [
+        ("0°", "acoustic_tensor_0deg"),
+        ("90°", "acoustic_tensor_90deg"),
+    ] {
+        s += &format!("  Γ/(ξ²V) at θ = {theta}, N/m²: {}\n", eff[key]);
+    }
+    let w = rows
+        .iter()
+        .map(|r| r.component.chars().count())
+        .max()
+        .unwrap_or(0);
+    for r in rows {
+        s += &format!("  {:<w$} = {:>14.6e}\n", r.component, r.value);
+    }
+    s
+}
+
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
-    let r = args.packing.resolve()?;
+    let r = match args.packing.resolve_any()? {
+        Target::One(r) => r,
+        Target::Cell(c) => {
+            let rows = cell_rows(&c)?;
+            let eff = effective(&c)?;
+            let name = &c.packing.description().name;
+            match args.format {
+                Format::Json => println!(
+                    "{}",
+                    serde_json::to_string_pretty(&serde_json::json!({
+                        "packing": name,
+                        "blocks": c.cell.blocks.iter().map(|b| &b.name).collect::<Vec<_>>(),
+                        "effective": eff,
+                        "pair_tensors": rows,
+                    }))
+                    .expect("serialisable")
+                ),
+                _ => {
+                    println!(
+                        "Multi-field tensors of `{name}` ({} blocks per cell): the coefficients of H_ab(ξ) = h0 + i Σ ξ_k h1_k + Σ ξ_k ξ_l h2_kl (numeric; h0 in N/m, N, N·m; h1 × m; h2 × m²), and the effective continuum:",
+                        c.cell.blocks.len()
+                    );
+                    print!("{}", cell_text(&rows, &eff));
+                }
+            }
+            return Ok(());
+        }
+    };
     let rows = rows(&r);
     match args.format {
         Format::Json => println!(

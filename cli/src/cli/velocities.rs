@@ -1,7 +1,8 @@
 //! `continuumnize velocities`: long-wave p and s velocities with mode shapes, and the spin
 //! frequency.
 
-use super::common::{self, Format, InputError, PackingArgs, Resolved};
+use super::common::{self, CellResolved, Format, InputError, PackingArgs, Resolved, Target};
+use continuumnize::bond;
 use continuumnize::velocities::{Wave, long_waves, spin_frequencies, spin_frequency};
 
 /// Options of `velocities`.
@@ -50,7 +51,13 @@ pub fn text(dir: &Direction, dofs: &[&str]) -> String {
     let mut s = format!("θ = {}°\n", dir.theta_deg);
     let fastest = dir.waves.iter().map(|w| w.velocity).fold(0.0, f64::max);
     for w in &dir.waves {
-        let mode: Vec<String> = w.mode.iter().map(|v| format!("{v:.12}")).collect();
+        // Below the printed digits a component is a rounded zero: print it without its sign.
+        let mode: Vec<String> = w
+            .mode
+            .iter()
+            .map(|v| if v.abs() < 5e-13 { 0.0 } else { *v })
+            .map(|v| format!("{v:.12}"))
+            .collect();
         if flexural_without_speed(w, fastest) {
             s += &format!(
                 "  {}: no long-wave speed: the flexural wave is dispersive (ω ∝ ξ², so ω/ξ → 0)   mode {{{}}} = {{{}}}\n",
@@ -78,18 +85,99 @@ pub fn flexural_without_speed(w: &Wave, fastest: f64) -> bool {
 }
 
 /// DOF names of the mode vector.
-pub fn mode_names(r: &Resolved) -> Vec<&'static str> {
+pub fn mode_names(r: &Resolved) -> Vec<String> {
     match r.packing.description().dim {
-        continuumnize::Dim::Two => vec!["u1", "u2", "θ3/(iξ)"],
-        continuumnize::Dim::Three => vec!["u1", "u2", "u3", "θ1/(iξ)", "θ2/(iξ)", "θ3/(iξ)"],
+        continuumnize::Dim::Two => ["u1", "u2", "θ3/(iξ)"].map(String::from).to_vec(),
+        continuumnize::Dim::Three => ["u1", "u2", "u3", "θ1/(iξ)", "θ2/(iξ)", "θ3/(iξ)"]
+            .map(String::from)
+            .to_vec(),
     }
+}
+
+/// The DOF names of a cell's long-wave mode: the common translation U, then every block's
+/// internal amplitudes β (the cell's motion is T U + iξ β).
+pub fn cell_mode_names(c: &CellResolved) -> Vec<String> {
+    let (trans, dofs): (&[&str], &[&str]) = match c.cell.dim {
+        continuumnize::Dim::Two => (&["u1", "u2"], &["u1", "u2", "θ3"]),
+        continuumnize::Dim::Three => (&["u1", "u2", "u3"], &["u1", "u2", "u3", "θ1", "θ2", "θ3"]),
+    };
+    let mut out: Vec<String> = trans.iter().map(|s| s.to_string()).collect();
+    for b in &c.cell.blocks {
+        out.extend(dofs.iter().map(|d| format!("{d}[{}]/(iξ)", b.name)));
+    }
+    out
+}
+
+/// Long-wave properties of a several-block packing: the optical frequencies at ξ = 0 (ω, rad/s,
+/// with their labels) and the long-wave branches per direction.
+pub fn compute_cell(
+    c: &CellResolved,
+    thetas: &[f64],
+) -> Result<(Vec<(f64, continuumnize::Label)>, Vec<Direction>), InputError> {
+    let e = |e: bond::BondError| InputError::one(e.to_string());
+    let mut out = Vec::new();
+    for &t in thetas {
+        let waves = bond::long_waves(&c.cell, continuumnize::Direction::degrees(t)).map_err(e)?;
+        out.push(Direction {
+            theta_deg: t,
+            waves,
+        });
+    }
+    Ok((bond::optical_frequencies(&c.cell).map_err(e)?, out))
+}
+
+/// Text lines of the optical frequencies.
+pub fn optical_text(optical: &[(f64, continuumnize::Label)]) -> String {
+    optical
+        .iter()
+        .map(|(w, l)| format!("optical ({l}) ω(ξ = 0) = {w:.8e} rad/s\n"))
+        .collect()
 }
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
     let thetas = args.theta.clone();
-    let r = args.packing.resolve()?;
-    let (spin, spins, dirs) = compute(&r, &thetas)?;
+    match args.packing.resolve_any()? {
+        Target::One(r) => run_one(args, &r, &thetas),
+        Target::Cell(c) => {
+            let (optical, dirs) = compute_cell(&c, &thetas)?;
+            let name = &c.packing.description().name;
+            match args.format {
+                Format::Json => println!(
+                    "{}",
+                    serde_json::to_string_pretty(&serde_json::json!({
+                        "packing": name,
+                        "blocks": c.cell.blocks.iter().map(|b| &b.name).collect::<Vec<_>>(),
+                        "rho_eff": bond::rho_eff(&c.cell),
+                        "optical_frequencies": optical
+                            .iter()
+                            .map(|(w, l)| serde_json::json!({"omega": w, "label": l}))
+                            .collect::<Vec<_>>(),
+                        "directions": dirs,
+                    }))
+                    .expect("serialisable")
+                ),
+                _ => {
+                    println!(
+                        "Long-wave properties of `{name}` ({} blocks per cell, ρ_eff = {:.6} kg/m³):",
+                        c.cell.blocks.len(),
+                        bond::rho_eff(&c.cell)
+                    );
+                    print!("{}", optical_text(&optical));
+                    let names = cell_mode_names(&c);
+                    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+                    for d in &dirs {
+                        print!("{}", text(d, &names));
+                    }
+                }
+            }
+            Ok(())
+        }
+    }
+}
+
+fn run_one(args: &Args, r: &Resolved, thetas: &[f64]) -> Result<(), InputError> {
+    let (spin, spins, dirs) = compute(r, thetas)?;
     match args.format {
         Format::Json => println!(
             "{}",
@@ -107,7 +195,8 @@ pub fn run(args: &Args) -> Result<(), InputError> {
                 r.packing.description().name
             );
             println!("spin frequency ω_spin = {spin:.8e} rad/s");
-            let names = mode_names(&r);
+            let names = mode_names(r);
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
             for d in &dirs {
                 print!("{}", text(d, &names));
             }

@@ -32,6 +32,32 @@ pub struct BondBranch {
     pub status: Status,
 }
 
+impl BondPoint {
+    /// The point in the one-block form that tables, figures and validity ranges read (index,
+    /// ω², label, the shares p…t, group velocity, status); the modes and the o share stay here.
+    pub fn to_point(&self) -> crate::dispersion::Point {
+        use crate::dispersion::{Branch, DofVec};
+        crate::dispersion::Point {
+            xi: self.xi,
+            theta: self.theta,
+            branches: self
+                .branches
+                .iter()
+                .map(|b| Branch {
+                    index: b.index,
+                    omega2: b.omega2,
+                    label: b.label,
+                    shares: std::array::from_fn(|i| b.shares[i]),
+                    mode: DofVec::from_fn(0, |_| (0.0, 0.0)),
+                    group_velocity: b.group_velocity,
+                    status: b.status,
+                    y: DofVec::from_fn(0, |_| 0.0),
+                })
+                .collect(),
+        }
+    }
+}
+
 impl BondBranch {
     /// ω, rad/s, if stable.
     pub fn omega(&self) -> Option<f64> {

@@ -4,6 +4,7 @@
 //! compile-time diagnostics of `packing!` (trybuild).
 
 mod bloch;
+mod bond_lattice;
 mod compile_fail;
 mod joints;
 mod paper_closed_forms;

@@ -47,7 +47,7 @@ struct Declared {
 }
 
 /// A packing's geometry, its declared joints, and the engine's cell.
-struct Layout {
+pub(super) struct Layout {
     name: String,
     lattice: [V2; 2],
     half_z: f64,
@@ -111,7 +111,7 @@ fn one_block(p: &dyn Packing) -> Layout {
 
 /// A several-block packing: outlines and lattice from `geometry()`, densities from the blocks'
 /// declared ρ, the engine's cell `CellPacking::cell`.
-fn several(p: &CellPacking) -> Layout {
+pub(super) fn several(p: &CellPacking) -> Layout {
     let m = Material::PAPER;
     let params = p.default_params();
     let desc = p.description();
@@ -419,7 +419,7 @@ fn isc_spectrum(l: &Layout, model: Model, nn: [usize; 2]) -> Vec<f64> {
 /// The largest differences between the torus's and the engine's sorted ω²: (relative, each
 /// against its own magnitude; rigid translations — exactly zero in the engine — against the
 /// largest ω²).
-fn compare(l: &Layout, model: Model, nn: [usize; 2]) -> (f64, f64) {
+pub(super) fn compare(l: &Layout, model: Model, nn: [usize; 2]) -> (f64, f64) {
     let faces = find_faces(l);
     assert_eq!(
         faces.len(),

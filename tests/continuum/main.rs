@@ -9,5 +9,6 @@ mod compile_fail;
 mod joints;
 mod paper_closed_forms;
 mod stability;
+mod supercells;
 mod toml_rules;
 mod twins;

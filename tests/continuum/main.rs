@@ -4,9 +4,11 @@
 //! compile-time diagnostics of `packing!` (trybuild).
 
 mod bloch;
+mod bond_lattice;
 mod compile_fail;
 mod joints;
 mod paper_closed_forms;
 mod stability;
+mod supercells;
 mod toml_rules;
 mod twins;

@@ -113,6 +113,10 @@ const EXTRA: [(u8, u8, u8); 8] = [
     (128, 0, 0),
 ];
 
+/// A legend family: (starting label, ordinal among the branches starting with it), its colour,
+/// and the labels it turns into.
+type Family = ((Label, usize), (u8, u8, u8), Vec<Label>);
+
 /// A label's place in the legend.
 fn label_rank(l: Label) -> usize {
     Label::ALL.iter().position(|x| *x == l).unwrap_or(0)
@@ -156,7 +160,7 @@ pub fn dispersion_plot(rays: &[DispersionRay<'_>], title: &str) -> LinePlot {
     // Per starting label: the labels its branches turn into.
     // Per starting label and ordinal among the branches that start with it (a cell with several
     // blocks has several o and r branches): its colour and the labels it turns into.
-    let mut families: Vec<((Label, usize), (u8, u8, u8), Vec<Label>)> = Vec::new();
+    let mut families: Vec<Family> = Vec::new();
     let mut any_unstable = false;
     // ISC last, thin, on top: a reference that hides nothing.
     let mut order: Vec<&DispersionRay<'_>> = rays.iter().collect();

@@ -174,7 +174,21 @@ pub fn long_waves(m: &Discrete, direction: crate::Direction) -> Result<Vec<Wave>
     let e = direction.unit();
     let (_, beta) = acoustic_tensor(&t, m.dim, &e)?;
     let gamma = acoustic_tensor_exact(m, &e)?;
-    let rho = m.mass / m.volume;
+    Ok(waves_of(&gamma, &beta, &e, m.dim, m.mass / m.volume))
+}
+
+/// The long-wave branches of an acoustic tensor Γ (translations × translations) with the
+/// amplitudes β = B U that ride along, slowest first: velocity √(λ/`inertia`) (ρ for Γ in N/m²;
+/// the cell's mass for Γ/ξ² of a cell), the label p, s or f by polarisation, and the mode U
+/// (a unit vector, largest component positive) followed by β. λ is the Rayleigh quotient of the
+/// eigenvector, to the accuracy of Γ's entries.
+pub fn waves_of(
+    gamma: &DMatrix<f64>,
+    beta: &DMatrix<f64>,
+    e: &Vector3<f64>,
+    dim: Dim,
+    inertia: f64,
+) -> Vec<Wave> {
     let eig = gamma.clone().symmetric_eigen();
     let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
@@ -188,11 +202,10 @@ pub fn long_waves(m: &Discrete, direction: crate::Direction) -> Result<Vec<Wave>
         if big < 0.0 {
             u = -u;
         }
-        // Rayleigh quotient: the eigenvalue to the accuracy of the entries of Γ.
-        let lambda = (u.transpose() * &gamma * &u)[(0, 0)].max(0.0);
-        let b = &beta * &u;
+        let lambda = (u.transpose() * gamma * &u)[(0, 0)].max(0.0);
+        let b = beta * &u;
         let along: f64 = (0..u.len()).map(|k| u[k] * e[k]).sum::<f64>().abs();
-        let label = if m.dim == Dim::Three && u[2].abs() > 0.5_f64.sqrt() {
+        let label = if dim == Dim::Three && u[2].abs() > 0.5_f64.sqrt() {
             Label::F
         } else if along * along > 0.5 {
             Label::P
@@ -201,11 +214,11 @@ pub fn long_waves(m: &Discrete, direction: crate::Direction) -> Result<Vec<Wave>
         };
         waves.push(Wave {
             label,
-            velocity: (lambda / rho).sqrt(),
+            velocity: (lambda / inertia).sqrt(),
             mode: u.iter().chain(b.iter()).map(|v| v + 0.0).collect(),
         });
     }
-    Ok(waves)
+    waves
 }
 
 /// Spin frequencies, rad/s: the rotational branches at ξ = 0, ω² = eig(V d, I); in 2D the one

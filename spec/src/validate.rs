@@ -64,24 +64,8 @@ pub fn validate(raw: &RawDescription) -> Result<Description, Violations> {
     let ncomp = dim.components();
     let mut contacts = Vec::new();
     for (ci, c) in raw.contacts.iter().enumerate() {
-        let at = |field: FieldName| Place {
-            block: None,
-            contact: Some((ci, c.name.clone())),
-            field,
-            component: None,
-        };
-        if !is_identifier(&c.name) {
-            push(
-                at(FieldName::ContactName),
-                format!("`{}` is not a valid contact name", c.name),
-            );
-        }
-        if raw.contacts[..ci].iter().any(|o| o.name == c.name) {
-            push(
-                at(FieldName::ContactName),
-                format!("contact name `{}` is used twice", c.name),
-            );
-        }
+        let at = |field: FieldName| contact_place(ci, &c.name, field);
+        check_contact_name(raw, ci, &push);
         let dims = if ncomp == 2 {
             "2 (in-plane; s = e3)"
         } else {
@@ -279,6 +263,28 @@ pub(crate) fn orders(raw: &RawDescription, push: &dyn Fn(Place, String)) -> Vec<
     }
 }
 
+/// The place of a field of contact `ci`.
+pub(crate) fn contact_place(ci: usize, name: &str, field: FieldName) -> Place {
+    Place {
+        block: None,
+        contact: Some((ci, name.to_string())),
+        field,
+        component: None,
+    }
+}
+
+/// A contact's name must be an identifier and used once (either form).
+pub(crate) fn check_contact_name(raw: &RawDescription, ci: usize, push: &dyn Fn(Place, String)) {
+    let name = &raw.contacts[ci].name;
+    let at = || contact_place(ci, name, FieldName::ContactName);
+    if !is_identifier(name) {
+        push(at(), format!("`{name}` is not a valid contact name"));
+    }
+    if raw.contacts[..ci].iter().any(|o| &o.name == name) {
+        push(at(), format!("contact name `{name}` is used twice"));
+    }
+}
+
 /// Lowers `want` expressions in the names `is_name` accepts; problems are pushed at `place`
 /// (per component) and give `None`.
 pub(crate) fn lower_exprs(
@@ -289,6 +295,28 @@ pub(crate) fn lower_exprs(
     is_name: &dyn Fn(&str) -> bool,
     push: &dyn Fn(Place, String),
 ) -> Option<Vec<Poly>> {
+    lower_each(exprs, want, &place, what, is_name, push, &|i, e| {
+        (
+            Place {
+                component: Some(i),
+                ..place.clone()
+            },
+            expr_message(e),
+        )
+    })
+}
+
+/// Lowers `want` expressions; a wrong count is pushed at `place`, and the problem of component
+/// i is placed and worded by `problem`.
+pub(crate) fn lower_each(
+    exprs: &[String],
+    want: usize,
+    place: &Place,
+    what: &str,
+    is_name: &dyn Fn(&str) -> bool,
+    push: &dyn Fn(Place, String),
+    problem: &dyn Fn(usize, &ExprError) -> (Place, String),
+) -> Option<Vec<Poly>> {
     if exprs.len() != want {
         push(
             place.clone(),
@@ -297,21 +325,16 @@ pub(crate) fn lower_exprs(
         return None;
     }
     let mut out = Vec::new();
-    let mut ok = true;
     for (i, text) in exprs.iter().enumerate() {
-        let component_place = Place {
-            component: Some(i),
-            ..place.clone()
-        };
         match Expr::parse(text).and_then(|e| e.lower(is_name)) {
             Ok(p) => out.push(p),
             Err(e) => {
-                ok = false;
-                push(component_place, expr_message(&e));
+                let (at, message) = problem(i, &e);
+                push(at, message);
             }
         }
     }
-    ok.then_some(out)
+    (out.len() == want).then_some(out)
 }
 
 /// Lowers a contact's `stiffness = [k_n, k_t]` (expressions in the parameters and k, h); `None`

@@ -333,45 +333,18 @@ pub fn json(rays: &[Ray]) -> serde_json::Value {
     serde_json::Value::Array(
         rays.iter()
             .map(|ray| {
+                let point = |xi: f64, branches: Vec<serde_json::Value>| {
+                    serde_json::json!({"xi": xi, "xia": xi * ray.length.1, "branches": branches})
+                };
                 let points: Vec<serde_json::Value> = match &ray.cell_points {
                     None => ray
                         .points
                         .iter()
-                        .map(|p| {
-                            serde_json::json!({
-                                "xi": p.xi,
-                                "xia": p.xi * ray.length.1,
-                                "branches": p.branches.iter().map(|b| serde_json::json!({
-                                    "branch": b.index,
-                                    "label": b.label,
-                                    "omega2": b.omega2,
-                                    "omega": b.omega(),
-                                    "group_velocity": b.group_velocity,
-                                    "status": b.status,
-                                    "shares": b.shares,
-                                    "mode": b.mode,
-                                })).collect::<Vec<_>>(),
-                            })
-                        })
+                        .map(|p| point(p.xi, p.branches.iter().map(|b| branch_json(b, b.omega())).collect()))
                         .collect(),
                     Some(cell) => cell
                         .iter()
-                        .map(|p| {
-                            serde_json::json!({
-                                "xi": p.xi,
-                                "xia": p.xi * ray.length.1,
-                                "branches": p.branches.iter().map(|b| serde_json::json!({
-                                    "branch": b.index,
-                                    "label": b.label,
-                                    "omega2": b.omega2,
-                                    "omega": b.omega(),
-                                    "group_velocity": b.group_velocity,
-                                    "status": b.status,
-                                    "shares": b.shares,
-                                    "mode": b.mode,
-                                })).collect::<Vec<_>>(),
-                            })
-                        })
+                        .map(|p| point(p.xi, p.branches.iter().map(|b| branch_json(b, b.omega())).collect()))
                         .collect(),
                 };
                 serde_json::json!({
@@ -383,6 +356,19 @@ pub fn json(rays: &[Ray]) -> serde_json::Value {
             })
             .collect(),
     )
+}
+
+/// One branch in the JSON form, the same keys for a one-block packing and a cell (whose shares
+/// have o too and whose modes have every block's DOFs): its fields, `index` named `branch`, and ω.
+fn branch_json<B: serde::Serialize>(b: &B, omega: Option<f64>) -> serde_json::Value {
+    let mut v = serde_json::to_value(b).expect("serialisable");
+    if let Some(o) = v.as_object_mut() {
+        if let Some(i) = o.remove("index") {
+            o.insert("branch".into(), i);
+        }
+        o.insert("omega".into(), serde_json::json!(omega));
+    }
+    v
 }
 
 /// Draws ω against ξa (styles in [`continuumnize::report::figures`]: colour by tracked branch,

@@ -64,6 +64,9 @@ pub struct PairRow {
     pub value: f64,
 }
 
+/// One order's coefficient matrix of one block pair (a, b).
+type PairCoefficient<'a> = (usize, usize, &'a continuumnize::nalgebra::DMatrix<f64>);
+
 /// The non-zero pair-tensor coefficients of a cell (relative to the largest of each order,
 /// entries below 1e-13 are rounding of an exact zero and are left out).
 pub fn cell_rows(c: &CellResolved) -> Result<Vec<PairRow>, InputError> {
@@ -74,10 +77,7 @@ pub fn cell_rows(c: &CellResolved) -> Result<Vec<PairRow>, InputError> {
     };
     let axes = ["x", "y", "z"];
     let name = |i: usize| &c.cell.blocks[i].name;
-    let mut orders: Vec<(
-        String,
-        Vec<(usize, usize, &continuumnize::nalgebra::DMatrix<f64>)>,
-    )> = vec![(
+    let mut orders: Vec<(String, Vec<PairCoefficient<'_>>)> = vec![(
         "h0".into(),
         pairs.iter().map(|p| (p.from, p.to, &p.h0)).collect(),
     )];

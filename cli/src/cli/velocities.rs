@@ -108,12 +108,15 @@ pub fn cell_mode_names(c: &CellResolved) -> Vec<String> {
     out
 }
 
+/// The optical frequencies at ξ = 0, rad/s, with their labels.
+pub type Optical = Vec<(f64, continuumnize::Label)>;
+
 /// Long-wave properties of a several-block packing: the optical frequencies at ξ = 0 (ω, rad/s,
 /// with their labels) and the long-wave branches per direction.
 pub fn compute_cell(
     c: &CellResolved,
     thetas: &[f64],
-) -> Result<(Vec<(f64, continuumnize::Label)>, Vec<Direction>), InputError> {
+) -> Result<(Optical, Vec<Direction>), InputError> {
     let e = |e: bond::BondError| InputError::one(e.to_string());
     let mut out = Vec::new();
     for &t in thetas {

@@ -21,10 +21,9 @@ use super::cell::Cell;
 use super::hermitian::{C64, hermitian_eigen};
 use super::solve::shares;
 use crate::direction::Direction;
-use crate::discrete::Dim;
 use crate::label::{Label, dominant};
 use crate::velocities::Wave;
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, Vector3};
 
 /// The acoustic tensor Γ(ξ)/ξ² in direction ê over the kept translations, N·m (the cell
 /// volume times the one-block Γ of [`crate::velocities::acoustic_tensor`], N/m²).
@@ -76,37 +75,13 @@ pub fn long_waves(cell: &Cell, direction: Direction) -> Result<Vec<Wave>, BondEr
     let bloch = Bloch::new(cell)?;
     let e = direction.unit();
     let (gamma, beta) = condensed(&bloch, &e)?;
-    let eig = gamma.clone().symmetric_eigen();
-    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let mut waves = Vec::with_capacity(order.len());
-    for i in order {
-        let mut u: DVector<f64> = eig.eigenvectors.column(i).into_owned();
-        let big = u
-            .iter()
-            .copied()
-            .fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
-        if big < 0.0 {
-            u = -u;
-        }
-        // Rayleigh quotient: the eigenvalue to the accuracy of Γ's entries.
-        let lambda = (u.transpose() * &gamma * &u)[(0, 0)].max(0.0);
-        let b = &beta * &u;
-        let along: f64 = (0..u.len()).map(|k| u[k] * e[k]).sum::<f64>().abs();
-        let label = if cell.dim == Dim::Three && u[2].abs() > 0.5_f64.sqrt() {
-            Label::F
-        } else if along * along > 0.5 {
-            Label::P
-        } else {
-            Label::S
-        };
-        waves.push(Wave {
-            label,
-            velocity: (lambda / bloch.total_mass).sqrt(),
-            mode: u.iter().chain(b.iter()).map(|v| v + 0.0).collect(),
-        });
-    }
-    Ok(waves)
+    Ok(crate::velocities::waves_of(
+        &gamma,
+        &beta,
+        &e,
+        cell.dim,
+        bloch.total_mass,
+    ))
 }
 
 /// The optical branches at ξ = 0, ascending: ω (rad/s) from the eigenvalues of

@@ -212,24 +212,8 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
     // Contacts given by `d` keep it until the lattice offset is known at the defaults.
     let mut by_d: Vec<(usize, [Poly; 3])> = Vec::new();
     for (ci, c) in raw.contacts.iter().enumerate() {
-        let at = |field: FieldName| Place {
-            block: None,
-            contact: Some((ci, c.name.clone())),
-            field,
-            component: None,
-        };
-        if !is_identifier(&c.name) {
-            push(
-                at(FieldName::ContactName),
-                format!("`{}` is not a valid contact name", c.name),
-            );
-        }
-        if raw.contacts[..ci].iter().any(|o| o.name == c.name) {
-            push(
-                at(FieldName::ContactName),
-                format!("contact name `{}` is used twice", c.name),
-            );
-        }
+        let at = |field: FieldName| super::contact_place(ci, &c.name, field);
+        super::check_contact_name(raw, ci, &push);
         if !c.r.is_empty() {
             push(
                 at(FieldName::R),
@@ -464,25 +448,14 @@ fn lower_item(
     is_name: &dyn Fn(&str) -> bool,
     push: &dyn Fn(Place, String),
 ) -> Option<Vec<Poly>> {
-    if exprs.len() != want {
-        push(
-            place,
-            format!("{what} needs {want} components here, found {}", exprs.len()),
-        );
-        return None;
-    }
-    let mut out = Vec::new();
-    for (i, text) in exprs.iter().enumerate() {
-        match Expr::parse(text).and_then(|e| e.lower(is_name)) {
-            Ok(p) => out.push(p),
-            Err(e) if want == 1 => push(place.clone(), format!("{what}: {}", expr_message(&e))),
-            Err(e) => push(
-                place.clone(),
-                format!("{what}, component {}: {}", i + 1, expr_message(&e)),
-            ),
-        }
-    }
-    (out.len() == want).then_some(out)
+    super::lower_each(exprs, want, &place, what, is_name, push, &|i, e| {
+        let message = if want == 1 {
+            format!("{what}: {}", expr_message(e))
+        } else {
+            format!("{what}, component {}: {}", i + 1, expr_message(e))
+        };
+        (place.clone(), message)
+    })
 }
 
 /// The one-block form of a cell, if it is one: a single cuboid block and every face midway

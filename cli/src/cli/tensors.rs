@@ -3,6 +3,7 @@
 use super::common::{CellResolved, Format, InputError, PackingArgs, Target};
 use continuumnize::bond;
 use continuumnize::spec;
+use continuumnize::spec::cell_tensors::{PairOrder, pair_formulas};
 
 /// Options of `tensors`.
 #[derive(clap::Args, Debug)]
@@ -60,6 +61,10 @@ pub fn text(rows: &[Row]) -> String {
 pub struct PairRow {
     /// `h1x[stretcher,header](u1,θ3)` style label.
     pub component: String,
+    /// Its formula in the parameters and k, h (cells of cuboids; a polygon's centroid is not a
+    /// polynomial, so polygon cells have numbers only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub formula: Option<String>,
     /// Its value (N/m, N or N·m; times m for h1 and m² for h2).
     pub value: f64,
 }
@@ -67,36 +72,61 @@ pub struct PairRow {
 /// One order's coefficient matrix of one block pair (a, b).
 type PairCoefficient<'a> = (usize, usize, &'a continuumnize::nalgebra::DMatrix<f64>);
 
-/// The non-zero pair-tensor coefficients of a cell (relative to the largest of each order,
-/// entries below 1e-13 are rounding of an exact zero and are left out).
+/// The non-zero pair-tensor coefficients of a cell: its formulas with their values where every
+/// block is a cuboid, else the numbers (entries below 1e-13 of the largest of their order are
+/// rounding of an exact zero and are left out).
 pub fn cell_rows(c: &CellResolved) -> Result<Vec<PairRow>, InputError> {
-    let pairs = bond::pair_tensors(&c.cell).map_err(|e| InputError::one(e.to_string()))?;
     let dofs: &[&str] = match c.cell.dim {
         continuumnize::Dim::Two => &["u1", "u2", "θ3"],
         continuumnize::Dim::Three => &["u1", "u2", "u3", "θ1", "θ2", "θ3"],
     };
     let axes = ["x", "y", "z"];
     let name = |i: usize| &c.cell.blocks[i].name;
-    let mut orders: Vec<(String, Vec<PairCoefficient<'_>>)> = vec![(
-        "h0".into(),
+    let label = |order: PairOrder, a: usize, b: usize, i: usize, j: usize| {
+        let o = match order {
+            PairOrder::Zero => "h0".to_string(),
+            PairOrder::One(k) => format!("h1{}", axes[k]),
+            PairOrder::Two(k, l) => format!("h2{}{}", axes[k], axes[l]),
+        };
+        format!("{o}[{},{}]({},{})", name(a), name(b), dofs[i], dofs[j])
+    };
+    if let Some(formulas) = pair_formulas(c.packing.description()) {
+        let value = |n: &str| match n {
+            "k" => c.material.k,
+            "h" => c.material.h,
+            "rho" => c.material.rho,
+            _ => c.params.get(n).unwrap_or(f64::NAN),
+        };
+        return Ok(formulas
+            .iter()
+            .map(|f| PairRow {
+                component: label(f.order, f.from, f.to, f.row, f.col),
+                formula: Some(f.formula.to_string()),
+                value: f.formula.eval(&value),
+            })
+            .collect());
+    }
+    let pairs = bond::pair_tensors(&c.cell).map_err(|e| InputError::one(e.to_string()))?;
+    let mut orders: Vec<(PairOrder, Vec<PairCoefficient<'_>>)> = vec![(
+        PairOrder::Zero,
         pairs.iter().map(|p| (p.from, p.to, &p.h0)).collect(),
     )];
-    for (k, ax) in axes.iter().enumerate() {
+    for k in 0..3 {
         orders.push((
-            format!("h1{ax}"),
+            PairOrder::One(k),
             pairs.iter().map(|p| (p.from, p.to, &p.h1[k])).collect(),
         ));
     }
-    for (k, ak) in axes.iter().enumerate() {
-        for (l, al) in axes.iter().enumerate().skip(k) {
+    for k in 0..3 {
+        for l in k..3 {
             orders.push((
-                format!("h2{ak}{al}"),
+                PairOrder::Two(k, l),
                 pairs.iter().map(|p| (p.from, p.to, &p.h2[k][l])).collect(),
             ));
         }
     }
     let mut rows = Vec::new();
-    for (label, mats) in &orders {
+    for (order, mats) in &orders {
         let big = mats.iter().map(|(_, _, m)| m.amax()).fold(0.0, f64::max);
         for (a, b, m) in mats {
             for i in 0..m.nrows() {
@@ -104,13 +134,8 @@ pub fn cell_rows(c: &CellResolved) -> Result<Vec<PairRow>, InputError> {
                     let v = m[(i, j)];
                     if v.abs() > 1e-13 * big {
                         rows.push(PairRow {
-                            component: format!(
-                                "{label}[{},{}]({},{})",
-                                name(*a),
-                                name(*b),
-                                dofs[i],
-                                dofs[j]
-                            ),
+                            component: label(*order, *a, *b, i, j),
+                            formula: None,
                             value: v,
                         });
                     }
@@ -128,6 +153,8 @@ pub fn effective(c: &CellResolved) -> Result<serde_json::Value, InputError> {
         bond::acoustic_tensor(&c.cell, continuumnize::Direction::degrees(deg))
             .map(|g| {
                 let g = g / c.cell.volume;
+                // Entries below 1e-13 of the largest are the rounding of an exact zero.
+                let g = g.map(|x| if x.abs() < 1e-13 * g.amax() { 0.0 } else { x });
                 (0..g.nrows())
                     .map(|i| (0..g.ncols()).map(|j| g[(i, j)]).collect::<Vec<_>>())
                     .collect::<Vec<_>>()
@@ -159,7 +186,10 @@ pub fn cell_text(rows: &[PairRow], eff: &serde_json::Value) -> String {
         .max()
         .unwrap_or(0);
     for r in rows {
-        s += &format!("  {:<w$} = {:>14.6e}\n", r.component, r.value);
+        match &r.formula {
+            Some(f) => s += &format!("  {:<w$} = {f} = {:>14.6e}\n", r.component, r.value),
+            None => s += &format!("  {:<w$} = {:>14.6e}\n", r.component, r.value),
+        }
     }
     s
 }
@@ -185,7 +215,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
                 ),
                 _ => {
                     println!(
-                        "Multi-field tensors of `{name}` ({} blocks per cell): the coefficients of H_ab(ξ) = h0 + i Σ ξ_k h1_k + Σ ξ_k ξ_l h2_kl (numeric; h0 in N/m, N, N·m; h1 × m; h2 × m²), and the effective continuum:",
+                        "Multi-field tensors of `{name}` ({} blocks per cell): the coefficients of H_ab(ξ) = h0 + i Σ ξ_k h1_k + Σ ξ_k ξ_l h2_kl (h0 in N/m, N, N·m; h1 × m; h2 × m²; formulas where every block is a cuboid), and the effective continuum:",
                         c.cell.blocks.len()
                     );
                     print!("{}", cell_text(&rows, &eff));

@@ -1,0 +1,199 @@
+//! The multi-field tensors of a several-block cell as exact formulas (DERIVATION.md §8): the
+//! coefficients of the Taylor expansion of the Bloch matrix per block pair,
+//! H_ab(ξ) = h0 + i Σ_k ξ_k h1_k + Σ_kl ξ_k ξ_l h2_kl + O(ξ³). For one block they are V d,
+//! V q and V (c, v) of §5 in matrix form.
+//!
+//! Per contact γ from block i (cell 0) to block j (cell R), with d = x_j + R − x_i, lever arms
+//! ℓ_i = p and ℓ_j = p − d, B_i = [−1, [ℓ_i]×], B_j = [1, −[ℓ_j]×] and the contact blocks
+//! k^{ab} = B_aᵀ K B_b (plus ±K̿ on the rotations), H gains k^{ii}, k^{jj}, k^{ij} e^{iξ·d} and
+//! k^{ji} e^{−iξ·d}; so h0 = Σ k^{ab}, h1_k = Σ (k^{ij} d_k at (i, j), −k^{ji} d_k at (j, i)),
+//! h2_kl = −½ Σ d_k d_l (k^{ij} at (i, j), k^{ji} at (j, i)).
+//!
+//! The formulas exist when every block is a cuboid (its centre is a polynomial in the
+//! parameters); a polygon's centroid divides by its area, so polygon cells have numbers only.
+
+use crate::algebra::Poly;
+use crate::cell::{CellDescription, Shape};
+use crate::model::dof_map;
+
+/// Which coefficient of the expansion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PairOrder {
+    /// h0 (N/m, N or N·m by quadrant).
+    Zero,
+    /// h1_k, the coefficient of i ξ_k (times m).
+    One(usize),
+    /// h2_kl (times m²), one entry of the symmetric h2 (h2_kl = h2_lk; the sum over k, l in
+    /// H counts both), listed for k ≤ l.
+    Two(usize, usize),
+}
+
+/// One non-zero coefficient as a formula in the parameters and k, h.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairFormula {
+    /// The order.
+    pub order: PairOrder,
+    /// Block a (rows).
+    pub from: usize,
+    /// Block b (columns).
+    pub to: usize,
+    /// Row over the kept DOFs of a block.
+    pub row: usize,
+    /// Column over the kept DOFs of a block.
+    pub col: usize,
+    /// The formula.
+    pub formula: Poly,
+}
+
+type Mat = Vec<Vec<Poly>>;
+
+fn zeros(n: usize, m: usize) -> Mat {
+    vec![vec![Poly::zero(); m]; n]
+}
+
+fn mul(a: &Mat, b: &Mat) -> Mat {
+    let mut out = zeros(a.len(), b[0].len());
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            for (k, bk) in b.iter().enumerate() {
+                if !a[i][k].is_zero() && !bk[j].is_zero() {
+                    *x = x.add(&a[i][k].mul(&bk[j]));
+                }
+            }
+        }
+    }
+    out
+}
+
+fn transpose(a: &Mat) -> Mat {
+    (0..a[0].len())
+        .map(|j| a.iter().map(|r| r[j].clone()).collect())
+        .collect()
+}
+
+/// B of one end: [sign·1, −sign·[ℓ]×] (3 × 6), for δ_c = B_j q_j + B_i q_i.
+fn end_map(sign: i64, lever: &[Poly; 3]) -> Mat {
+    let s = Poly::int(sign);
+    let mut b = zeros(3, 6);
+    for (k, row) in b.iter_mut().enumerate() {
+        row[k] = s.clone();
+    }
+    // [ℓ]× θ = ℓ × θ; the block carries −sign [ℓ]×.
+    let cross = [
+        [Poly::zero(), lever[2].neg(), lever[1].clone()],
+        [lever[2].clone(), Poly::zero(), lever[0].neg()],
+        [lever[1].neg(), lever[0].clone(), Poly::zero()],
+    ];
+    for i in 0..3 {
+        for j in 0..3 {
+            b[i][3 + j] = cross[i][j].mul(&s).neg();
+        }
+    }
+    b
+}
+
+/// Every structurally non-zero coefficient of h0, h1 and h2 per ordered block pair, over the
+/// kept DOFs; `None` when a block is a polygon (no polynomial centroid).
+pub fn pair_formulas(desc: &CellDescription) -> Option<Vec<PairFormula>> {
+    let centres: Vec<[Poly; 3]> = desc
+        .blocks
+        .iter()
+        .map(|b| match &b.shape {
+            Shape::Cuboid { centre, .. } => Some(centre.clone()),
+            Shape::Polygon { .. } => None,
+        })
+        .collect::<Option<_>>()?;
+    let n = desc.blocks.len();
+    let keep = dof_map(desc.dim);
+    // h[order][a][b]: 6 × 6 over all DOFs, restricted at the end.
+    let orders: Vec<PairOrder> = std::iter::once(PairOrder::Zero)
+        .chain((0..3).map(PairOrder::One))
+        .chain((0..3).flat_map(|k| (k..3).map(move |l| PairOrder::Two(k, l))))
+        .collect();
+    let mut h: Vec<Vec<Vec<Mat>>> = vec![vec![vec![zeros(6, 6); n]; n]; orders.len()];
+    let half = Poly::ratio(1, 2);
+    for c in &desc.contacts {
+        let mut d: [Poly; 3] = std::array::from_fn(|k| centres[c.to][k].sub(&centres[c.from][k]));
+        for (m, l) in desc.lattice.iter().enumerate() {
+            let times = Poly::int(c.cell[m]);
+            for (dk, lk) in d.iter_mut().zip(l) {
+                *dk = dk.add(&lk.mul(&times));
+            }
+        }
+        let p: [Poly; 3] = match &c.at {
+            Some(a) => std::array::from_fn(|k| a[k].sub(&centres[c.from][k])),
+            None => std::array::from_fn(|k| d[k].mul(&half)),
+        };
+        let lever_j: [Poly; 3] = std::array::from_fn(|k| p[k].sub(&d[k]));
+        let (k_face, k_bbar) = c.face_blocks();
+        let kf: Mat = k_face.iter().map(|r| r.to_vec()).collect();
+        let b_i = end_map(-1, &p);
+        let b_j = end_map(1, &lever_j);
+        let block = |ba: &Mat, bb: &Mat, twist: i64| {
+            let mut m = mul(&transpose(ba), &mul(&kf, bb));
+            let t = Poly::int(twist);
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[3 + i][3 + j] = m[3 + i][3 + j].add(&k_bbar[i][j].mul(&t));
+                }
+            }
+            m
+        };
+        let (kii, kjj, kij, kji) = (
+            block(&b_i, &b_i, 1),
+            block(&b_j, &b_j, 1),
+            block(&b_i, &b_j, -1),
+            block(&b_j, &b_i, -1),
+        );
+        let (i, j) = (c.from, c.to);
+        for (o, order) in orders.iter().enumerate() {
+            // The coefficient of this order in e^{iξ·d} (for (i, j)) and e^{−iξ·d} (for (j, i)).
+            let (fwd, back) = match *order {
+                PairOrder::Zero => (Poly::int(1), Poly::int(1)),
+                PairOrder::One(k) => (d[k].clone(), d[k].neg()),
+                PairOrder::Two(k, l) => {
+                    let w = d[k].mul(&d[l]).mul(&half).neg();
+                    (w.clone(), w)
+                }
+            };
+            let mut add = |a: usize, b: usize, m: &Mat, w: &Poly| {
+                for (r, row) in m.iter().enumerate() {
+                    for (s, x) in row.iter().enumerate() {
+                        if !x.is_zero() {
+                            h[o][a][b][r][s] = h[o][a][b][r][s].add(&x.mul(w));
+                        }
+                    }
+                }
+            };
+            if *order == PairOrder::Zero {
+                add(i, i, &kii, &Poly::int(1));
+                add(j, j, &kjj, &Poly::int(1));
+            }
+            add(i, j, &kij, &fwd);
+            add(j, i, &kji, &back);
+        }
+    }
+    let mut out = Vec::new();
+    for (o, order) in orders.iter().enumerate() {
+        for a in 0..n {
+            for b in 0..n {
+                for (r, &gr) in keep.iter().enumerate() {
+                    for (s, &gs) in keep.iter().enumerate() {
+                        let f = &h[o][a][b][gr][gs];
+                        if !f.is_zero() {
+                            out.push(PairFormula {
+                                order: *order,
+                                from: a,
+                                to: b,
+                                row: r,
+                                col: s,
+                                formula: f.clone(),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Some(out)
+}

@@ -123,7 +123,7 @@ fn label_rank(l: Label) -> usize {
 }
 
 /// `n` in subscript digits (o₂).
-fn subscript(n: usize) -> String {
+pub fn subscript(n: usize) -> String {
     n.to_string()
         .chars()
         .map(|c| char::from_u32(0x2080 + c.to_digit(10).unwrap_or(0)).unwrap_or(c))

@@ -573,18 +573,30 @@ pub struct Validity {
 /// truncated models keep the ISC order at long waves; a branch that turns unstable has left).
 pub fn validity_rows(ray: &Ray, isc: &Ray) -> Vec<Validity> {
     let nb = isc.points[0].branches.len();
+    let first = |bi: usize| {
+        isc.points
+            .get(1)
+            .or(isc.points.first())
+            .and_then(|p| p.branches.iter().find(|b| b.index == bi))
+            .map(|b| b.label)
+    };
+    let labels: Vec<Option<continuumnize::Label>> = (0..nb).map(first).collect();
     (0..nb)
         .map(|bi| {
             let at = |tol| {
                 validity::first_departure(&ray.points, &isc.points, bi, tol)
                     .map(|xi| xi * ray.length.1)
             };
-            let label = isc
-                .points
-                .get(1)
-                .or(isc.points.first())
-                .and_then(|p| p.branches.iter().find(|b| b.index == bi))
-                .map_or("?".into(), |b| b.label.name().to_string());
+            // Several branches of one label (several blocks per cell) are numbered in index
+            // order, as in the figures' legends (o₁, o₂, …).
+            let label = match labels[bi] {
+                None => "?".to_string(),
+                Some(l) if labels.iter().filter(|x| **x == Some(l)).count() > 1 => {
+                    let k = labels[..bi].iter().filter(|x| **x == Some(l)).count() + 1;
+                    format!("{l}{}", continuumnize::report::figures::subscript(k))
+                }
+                Some(l) => l.name().to_string(),
+            };
             Validity {
                 model: ray.model.to_string(),
                 theta_deg: ray.theta_deg,

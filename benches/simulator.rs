@@ -60,7 +60,7 @@ const STEPS: usize = 20;
 fn steps<F: RunFx, const M: bool>(bencher: Bencher, zeta: f64, load: bool) {
     let p = plan();
     let lat = &p.lattice;
-    let coef = StepCoef::new(lat, p.dt, 2.0 * zeta * lat.inertia * p.omega_spin);
+    let coef = StepCoef::new(lat, p.dt, 2.0 * zeta * lat.kinds[0].inertia * p.omega_spin);
     let mut u0 = Dofs::zeros(lat.len());
     // A non-trivial state: a smooth bump.
     for n in 0..lat.len() {

@@ -74,10 +74,11 @@ pub fn resolve(name: &str, base_dir: &Path) -> Result<Box<dyn Packing>, ResolveE
     resolve_one(name, base_dir, "this use")
 }
 
-/// [`resolve`] in the shape of the simulator's scene resolver (`rbsm::check::Resolver`): files
-/// are relative to the scene's directory, and the problems are one line joined by `; `.
-pub fn resolve_for_scene(name: &str, scene_dir: &Path) -> Result<Box<dyn Packing>, String> {
-    resolve_one(name, scene_dir, "the simulator").map_err(|e| match e {
+/// [`resolve_any`] in the shape of the simulator's scene resolver (`rbsm::check::Resolver`):
+/// packings of either kind, files relative to the scene's directory, and the problems one line
+/// joined by `; `.
+pub fn resolve_for_scene(name: &str, scene_dir: &Path) -> Result<AnyPacking, String> {
+    resolve_any(name, scene_dir).map_err(|e| match e {
         ResolveError::Unknown { name } => format!(
             "unknown packing `{name}` (built-in: {}; or a packing .toml file relative to the scene)",
             crate::names().join(", ")
@@ -134,7 +135,7 @@ mod tests {
             "{e}"
         );
         // The adapter has the simulator's resolver type (`rbsm::check::Resolver`).
-        type SceneResolver<'a> = &'a dyn Fn(&str, &Path) -> Result<Box<dyn Packing>, String>;
+        type SceneResolver<'a> = &'a dyn Fn(&str, &Path) -> Result<AnyPacking, String>;
         let _: SceneResolver<'_> = &resolve_for_scene;
     }
 }

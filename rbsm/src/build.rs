@@ -1,25 +1,27 @@
 //! Building the model of a checked scene: the packing with its parameters, the discrete
-//! blocks, the lattice over the domain and the limits (stability limit and fastest group
-//! velocity from ISC), and the time step against that limit.
+//! blocks (one block per cell) or the numeric cell (several), the lattice over the domain and
+//! the limits (stability limit and fastest group velocity from ISC: the one-block dispersion
+//! engine or the general Bloch engine), and the time step against that limit.
 
 use super::error::{LatticeError, Problem};
 use super::estimate::{Estimate, available_memory};
 use super::lattice::{Boundary, Extent, Lattice};
 use super::limits::Limits;
+use super::packing::{ScenePacking, outlines};
 use super::scene::SceneFile;
 use crate::check::Resolver;
+use continuumnize_runtime::AnyPacking;
+use continuumnize_runtime::bond::BondDispersion;
 use continuumnize_runtime::dispersion::Dispersion;
-use continuumnize_runtime::packing::{Discrete, Material, Packing, Params};
+use continuumnize_runtime::packing::{Material, Params};
 use std::path::Path;
 
 /// The model a scene runs on.
 pub struct Model {
-    /// The packing.
-    pub packing: Box<dyn Packing>,
+    /// The packing with its evaluated model.
+    pub packing: ScenePacking,
     /// Its parameters.
     pub params: Params,
-    /// The discrete model.
-    pub discrete: Discrete,
     /// The lattice.
     pub lattice: Lattice,
     /// ω_max, stability limit, fastest group velocity.
@@ -65,8 +67,21 @@ pub fn build(
     {
         return Err(std::mem::take(p));
     }
-    let discrete = match packing.checked_discrete(&params, m) {
-        Ok(dd) => dd,
+    let evaluated = match packing {
+        AnyPacking::Block(pk) => pk
+            .checked_discrete(&params, m)
+            .map(|discrete| ScenePacking::One {
+                packing: pk,
+                discrete,
+            }),
+        AnyPacking::Cell(pk) => pk.cell(&params, m).map(|cell| ScenePacking::Cell {
+            outlines: outlines(&pk, &params, m),
+            packing: pk,
+            cell,
+        }),
+    };
+    let packing = match evaluated {
+        Ok(pk) => pk,
         Err(e) => {
             p.push(Problem::new("packing.params", e.to_string()));
             return Err(std::mem::take(p));
@@ -80,7 +95,7 @@ pub fn build(
     };
     let anchor = d.anchor.unwrap_or([0.5 * d.width, 0.5 * d.height]);
     // Before allocating anything per block: will the run fit in memory?
-    let est = area_estimate(scene, packing.as_ref(), &params);
+    let est = area_estimate(scene, &packing, &params);
     if let Some(avail) = available_memory()
         && est.bytes > avail
     {
@@ -97,10 +112,8 @@ pub fn build(
             ),
         )]);
     }
-    let lattice = match Lattice::new(
-        packing.as_ref(),
+    let lattice = match packing.lattice(
         &params,
-        &discrete,
         Extent::Rect {
             width: d.width,
             height: d.height,
@@ -114,11 +127,23 @@ pub fn build(
         }
         Err(e) => return Err(vec![Problem::new("packing.name", e.to_string())]),
     };
-    let disp = match Dispersion::new(packing.as_ref(), &params, m) {
-        Ok(dd) => dd,
-        Err(e) => return Err(vec![Problem::new("packing", e.to_string())]),
+    let limits = match &packing {
+        ScenePacking::One { packing: pk, .. } => {
+            let disp = match Dispersion::new(pk.as_ref(), &params, m) {
+                Ok(dd) => dd,
+                Err(e) => return Err(vec![Problem::new("packing", e.to_string())]),
+            };
+            Limits::of(&lattice, &disp).map_err(|e| e.to_string())
+        }
+        ScenePacking::Cell { cell, .. } => {
+            let disp = match BondDispersion::new(cell.clone()) {
+                Ok(dd) => dd,
+                Err(e) => return Err(vec![Problem::new("packing", e.to_string())]),
+            };
+            Limits::of_cell(&lattice, &disp).map_err(|e| e.to_string())
+        }
     };
-    let limits = match Limits::of(&lattice, &disp) {
+    let limits = match limits {
         Ok(l) => l,
         Err(e) => {
             return Err(vec![Problem::new(
@@ -141,7 +166,6 @@ pub fn build(
     Ok(Model {
         packing,
         params,
-        discrete,
         lattice,
         limits,
         dt,
@@ -159,10 +183,8 @@ pub fn solves_static(scene: &SceneFile) -> bool {
 
 /// The cost of a scene estimated from its domain's area and the block size (blocks ≈ area ÷
 /// block area), before the lattice exists.
-pub fn area_estimate(scene: &SceneFile, packing: &dyn Packing, params: &Params) -> Estimate {
-    let desc = packing.description();
-    let value = |n: &str| params.get(n).unwrap_or(f64::NAN);
-    let block = 4.0 * desc.block[0].eval(&value) * desc.block[1].eval(&value);
+pub fn area_estimate(scene: &SceneFile, packing: &ScenePacking, params: &Params) -> Estimate {
+    let block = packing.block_area(params);
     let d = &scene.domain;
     let blocks = if block > 0.0 {
         d.width * d.height / block

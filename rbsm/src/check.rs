@@ -9,16 +9,18 @@ use super::error::{Problem, SceneError};
 use super::lattice::{Boundary, Lattice};
 use super::limits::Limits;
 use super::place::{self, Placed};
+use super::packing::ScenePacking;
 use super::scene::{Direction, Field, LoadMode, SceneFile};
 use super::source::{Component, Prescribed};
-use continuumnize_runtime::packing::{Discrete, Material, Packing, Params};
-use continuumnize_runtime::velocities::spin_frequency;
+use continuumnize_runtime::AnyPacking;
+use continuumnize_runtime::packing::{Material, Params};
 use std::path::{Path, PathBuf};
 
 pub use super::place::{MAX_STRIP_BYTES, edge_blocks};
 
-/// Finds a packing by the scene's `packing.name` (built-in name or file, relative to `dir`).
-pub type Resolver<'a> = &'a dyn Fn(&str, &Path) -> Result<Box<dyn Packing>, String>;
+/// Finds a packing of either kind by the scene's `packing.name` (built-in name or file,
+/// relative to `dir`).
+pub type Resolver<'a> = &'a dyn Fn(&str, &Path) -> Result<AnyPacking, String>;
 
 /// The largest number of steps a scene may ask for.
 pub const MAX_STEPS: f64 = 2e9;
@@ -83,19 +85,17 @@ pub struct Plan {
     pub file: PathBuf,
     /// The parsed scene.
     pub scene: SceneFile,
-    /// The packing.
-    pub packing: Box<dyn Packing>,
+    /// The packing with its evaluated model (discrete blocks or cell).
+    pub packing: ScenePacking,
     /// Its parameters.
     pub params: Params,
     /// The material.
     pub material: Material,
-    /// The discrete model.
-    pub discrete: Discrete,
     /// The lattice.
     pub lattice: Lattice,
     /// ω_max, stability limit, fastest group velocity.
     pub limits: Limits,
-    /// Spin frequency (Eq. 8), rad/s.
+    /// Spin frequency (Eq. 8), rad/s (several blocks: the lowest optical frequency).
     pub omega_spin: f64,
     /// Time step, s.
     pub dt: f64,
@@ -500,12 +500,25 @@ pub fn plan(
     let Model {
         packing,
         params,
-        discrete,
         lattice,
         limits,
         dt,
         steps,
     } = build::build(&scene, &dir, resolve, &values.material, &mut p).map_err(fail)?;
+    if damped && !packing.is_one_block() {
+        let field = if zetas.is_some() {
+            "--zeta"
+        } else {
+            "damping.zeta"
+        };
+        p.push(Problem::new(
+            field,
+            format!(
+                "the rotational dampers (C̄33 = 2ζ I ω_spin) are defined for one-block packings only; `{}` has several blocks per cell: leave out the damping",
+                packing.name()
+            ),
+        ));
+    }
     let Placed {
         sources,
         loads,
@@ -516,7 +529,7 @@ pub fn plan(
     if !p.is_empty() {
         return Err(fail(p));
     }
-    let omega_spin = spin_frequency(&discrete);
+    let omega_spin = packing.omega_spin();
     Ok(Plan {
         file: file.to_path_buf(),
         active_region: scene.time.active_region,
@@ -525,7 +538,6 @@ pub fn plan(
         packing,
         params,
         material: values.material,
-        discrete,
         lattice,
         limits,
         omega_spin,
@@ -544,17 +556,8 @@ pub fn plan(
 
 /// The long-wave p and s velocities of a 2D packing in direction θ (radians), m/s: the faster
 /// and the slower of the two in-plane long waves (0 if the rotations cannot be condensed).
-pub fn long_wave(discrete: &Discrete, theta: f64) -> (f64, f64) {
-    let w = continuumnize_runtime::velocities::long_waves(
-        discrete,
-        continuumnize_runtime::Direction::radians(theta),
-    )
-    .unwrap_or_default();
-    let v: Vec<f64> = w.iter().map(|x| x.velocity).collect();
-    (
-        v.last().copied().unwrap_or(0.0),
-        v.first().copied().unwrap_or(0.0),
-    )
+pub fn long_wave(packing: &ScenePacking, theta: f64) -> (f64, f64) {
+    packing.long_wave(theta)
 }
 
 /// Parses and checks a scene file.
@@ -592,7 +595,7 @@ impl Plan {
 
     /// The predicted long-wave p and s velocities in direction θ (radians), m/s.
     pub fn long_wave(&self, theta: f64) -> (f64, f64) {
-        long_wave(&self.discrete, theta)
+        self.packing.long_wave(theta)
     }
 
     /// The first pulse source's component, if it is a translation.

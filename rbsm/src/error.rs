@@ -50,6 +50,9 @@ pub enum LatticeError {
         "the neighbour vectors 2r of the packing do not generate a 2D lattice (no integer basis found)"
     )]
     NoBasis,
+    /// The cell of a several-block packing cannot be laid out.
+    #[error("the packing's cell cannot be laid out: {0}")]
+    Cell(String),
     /// No block fits in the domain.
     #[error("no block of {hx2} m × {hy2} m fits in the domain {width} m × {height} m")]
     Empty {

@@ -4,7 +4,8 @@
 //! # Predicted
 //! A point source's front at time t is the wave (ray) surface: the envelope of the plane fronts
 //! n(θ)·x = c(θ) t, i.e. x(θ) = t (c(θ) n + c′(θ) n⊥) with c the long-wave velocity of
-//! [`continuumnize_runtime::velocities::long_waves`] (shared by SOC, ISC and every order ≥ 2) and c′ = dc/dθ.
+//! [`continuumnize_runtime::velocities::long_waves`] (several blocks: [`continuumnize_runtime::bond::long_waves`];
+//! shared by SOC, ISC and every order ≥ 2) and c′ = dc/dθ.
 //! On the axes of the running and stack bonds c′ = 0, so there it is c(θ)·t·(cos θ, sin θ).
 //!
 //! # Measured
@@ -34,8 +35,8 @@ use crate::active::Origin;
 use crate::check::{Plan, long_wave};
 use crate::fields::Dofs;
 use crate::lattice::Lattice;
+use crate::packing::ScenePacking;
 use continuumnize_runtime::label::Label;
-use continuumnize_runtime::packing::Discrete;
 use std::f64::consts::PI;
 
 /// Fraction of the leading packet's peak that marks its edge.
@@ -61,7 +62,7 @@ pub fn sample_steps(step: usize, dt: f64, pulse: f64) -> Vec<usize> {
 /// The predicted front of wave `label` (p or s) around `centre` (m) at time `t` (s): the ray
 /// surface, as a closed curve of `n` points.
 pub fn wave_surface(
-    d: &Discrete,
+    d: &ScenePacking,
     centre: [f64; 2],
     t: f64,
     label: Label,
@@ -228,7 +229,7 @@ fn slope(pts: &[(f64, f64)]) -> Option<f64> {
 /// The fronts measured on both sides of one section from its profiles at the sample times
 /// (`(t, profile)`, the last at the snapshot time t).
 pub fn measure(
-    d: &Discrete,
+    d: &ScenePacking,
     spec: &SectionSpec,
     samples: &[(f64, Profile)],
     min_distance: f64,
@@ -376,7 +377,7 @@ impl FrontTracker {
                 .map(|(st, p)| (*st as f64 * plan.dt, p[k].clone()))
                 .collect();
             self.fronts
-                .extend(measure(&plan.discrete, spec, &series, min_distance));
+                .extend(measure(&plan.packing, spec, &series, min_distance));
             self.profiles.push(SectionProfile {
                 time: t,
                 spec: *spec,
@@ -388,7 +389,7 @@ impl FrontTracker {
 
 /// The predicted front positions on a section's two sides at time `t` (s): ahead (+) and
 /// behind (−) the source, from the long-wave velocity of the section's wave, m.
-pub fn predicted_positions(d: &Discrete, spec: &SectionSpec, t: f64) -> [f64; 2] {
+pub fn predicted_positions(d: &ScenePacking, spec: &SectionSpec, t: f64) -> [f64; 2] {
     let (ahead, behind) = if spec.horizontal {
         (0.0, PI)
     } else {

@@ -51,6 +51,8 @@ pub struct EnergyRow {
 struct SourceDof {
     block: usize,
     comp: usize,
+    /// Its mass or moment of inertia, kg or kg·m².
+    mass: f64,
     source: usize,
     /// Constraint force of the previous kick, N or N·m.
     f_prev: f64,
@@ -108,19 +110,24 @@ impl<'a> Simulation<'a> {
         }
         // v^{−½} such that v^0 = (v^{−½} + v^{½})/2 = 0, with or without dampers.
         let mut v = Dofs::zeros(n);
-        for k in 0..n {
-            v.u1[k] = -0.5 * coef.dt_m * f.u1[k];
-            v.u2[k] = -0.5 * coef.dt_m * f.u2[k];
-            v.th[k] = -0.5 * coef.dt / coef.inertia * f.th[k];
+        for row in &lat.rows {
+            let kc = coef.kinds[usize::from(row.kind)];
+            for k in row.start..row.start + row.len {
+                v.u1[k] = -0.5 * kc.dt_m * f.u1[k];
+                v.u2[k] = -0.5 * kc.dt_m * f.u2[k];
+                v.th[k] = -0.5 * coef.dt / kc.inertia * f.th[k];
+            }
         }
         let mut dofs = Vec::new();
         for (si, s) in sources.iter().enumerate() {
             for &b in &s.blocks {
                 let c = s.component.index();
                 v.set(b, c, 0.0);
+                let kc = coef.of_block(lat, b);
                 dofs.push(SourceDof {
                     block: b,
                     comp: c,
+                    mass: if c == 2 { kc.inertia } else { kc.mass },
                     source: si,
                     f_prev: 0.0,
                     u_prev: u0.get(b, c),
@@ -187,7 +194,7 @@ impl<'a> Simulation<'a> {
             };
             let inp = StepIn {
                 lat: self.lat,
-                coef: self.coef,
+                coef: &self.coef,
                 u: u_now.view(),
                 load: self.load.as_ref().map(|l| l.view()),
                 active: &self.active.ranges,
@@ -212,15 +219,12 @@ impl<'a> Simulation<'a> {
                     self.u[next].set(d.block, d.comp, f1);
                     self.v.set(d.block, d.comp, w);
                     if MEASURE || F::DISS {
-                        let fix =
-                            dof_terms::<F, MEASURE>(self.lat, &self.coef, d.block, d.comp, vo, w);
-                        let old = dof_terms::<F, MEASURE>(
-                            self.lat, &self.coef, d.block, d.comp, vo, w_kernel,
-                        );
+                        let fix = dof_terms::<F, MEASURE>(self.lat, &self.coef, &d, vo, w);
+                        let old = dof_terms::<F, MEASURE>(self.lat, &self.coef, &d, vo, w_kernel);
                         sums = sub_terms(sums, fix, old);
                     }
                     if track {
-                        let m = dof_mass(&self.coef, d.comp);
+                        let m = d.mass;
                         let load = self.load.as_ref().map_or(0.0, |l| l.get(d.block, d.comp));
                         let damp = if d.comp == 2 && F::DAMP {
                             -self.coef.damping * 0.5 * (vo + w)
@@ -285,20 +289,15 @@ impl<'a> Simulation<'a> {
     }
 }
 
-fn dof_mass(coef: &StepCoef, comp: usize) -> f64 {
-    if comp == 2 { coef.inertia } else { coef.mass }
-}
-
 /// Contributions of one DOF with half-step velocities (vo, w) to the kernel's sums.
 fn dof_terms<K: KernelFx, const MEASURE: bool>(
     lat: &Lattice,
     coef: &StepCoef,
-    block: usize,
-    comp: usize,
+    dof: &SourceDof,
     vo: f64,
     w: f64,
 ) -> Sums {
-    let m = dof_mass(coef, comp);
+    let (block, comp, m) = (dof.block, dof.comp, dof.mass);
     let b = 0.5 * (vo + w);
     let mut s = Sums::default();
     if comp == 2 && K::DISS {

@@ -20,6 +20,11 @@
 //! allocation happens in a step. Work is split over rows by a fixed binary tree (`rayon::join`),
 //! so every sum comes out in the same order on any number of threads: runs are reproducible.
 //!
+//! # Several kinds of block
+//! A row holds blocks of one kind, so the masses are per row ([`KindCoef`]); the contact law is
+//! per segment, so the inner loops are monomorphised for the one-block law and the lever-arm
+//! law ([`crate::stiffness::Law`]) and the match happens once per run of blocks.
+//!
 //! # Subnormals
 //! Each leaf runs with flush-to-zero ([`crate::subnormal`]): the precursor ahead of a wave front
 //! passes through the subnormal range, where every operation would cost tens of cycles more.
@@ -32,7 +37,7 @@
 use super::effects::KernelFx;
 use super::fields::{Dofs, DofsMut, DofsRef};
 use super::lattice::{Lattice, Row, Target};
-use super::stiffness::Coeffs2;
+use super::stiffness::{Coeffs2, Law, Lever2};
 use super::subnormal::FlushToZero;
 
 /// Blocks per tile (the forces of a tile stay in L1).
@@ -41,41 +46,63 @@ pub const TILE: usize = 256;
 /// Rows are split for threads until a piece has at most this many blocks.
 const GRAIN: usize = 6144;
 
-/// Constants of a step.
+/// The constants of one kind of block.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepCoef {
-    /// Time step Δt, s.
-    pub dt: f64,
+pub struct KindCoef {
     /// Δt / m, s/kg.
     pub dt_m: f64,
     /// Rotation: ω⁺ = c1 ω⁻ + c2 τ; c1 = (1 − β)/(1 + β) (1 without dampers).
     pub c1: f64,
     /// c2 = Δt / (I (1 + β)), s/(kg·m²).
     pub c2: f64,
-    /// C̄33, N·m·s (0 without dampers).
-    pub damping: f64,
     /// Block mass, kg.
     pub mass: f64,
     /// Block inertia I33, kg·m².
     pub inertia: f64,
+}
+
+/// Constants of a step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepCoef {
+    /// Time step Δt, s.
+    pub dt: f64,
+    /// C̄33 of every block's damper, N·m·s (0 without dampers).
+    pub damping: f64,
+    /// Per kind of block (indexed by [`Row::kind`]).
+    pub kinds: Vec<KindCoef>,
     /// Treat subnormal numbers as zero in the kernel ([`crate::subnormal`]; on by default).
     pub flush_subnormals: bool,
 }
 
 impl StepCoef {
-    /// The constants for a lattice, a time step and a damper C̄33 (N·m·s, 0 for none).
+    /// The constants for a lattice, a time step and a damper C̄33 (N·m·s, 0 for none) on every
+    /// block.
     pub fn new(lat: &Lattice, dt: f64, damping: f64) -> Self {
-        let beta = damping * dt / (2.0 * lat.inertia);
+        let kinds = lat
+            .kinds
+            .iter()
+            .map(|k| {
+                let beta = damping * dt / (2.0 * k.inertia);
+                KindCoef {
+                    dt_m: dt / k.mass,
+                    c1: (1.0 - beta) / (1.0 + beta),
+                    c2: dt / (k.inertia * (1.0 + beta)),
+                    mass: k.mass,
+                    inertia: k.inertia,
+                }
+            })
+            .collect();
         StepCoef {
             dt,
-            dt_m: dt / lat.mass,
-            c1: (1.0 - beta) / (1.0 + beta),
-            c2: dt / (lat.inertia * (1.0 + beta)),
             damping,
-            mass: lat.mass,
-            inertia: lat.inertia,
+            kinds,
             flush_subnormals: true,
         }
+    }
+
+    /// The constants of block `n`'s kind.
+    pub fn of_block(&self, lat: &Lattice, n: usize) -> &KindCoef {
+        &self.kinds[usize::from(lat.row_of_block(n).kind)]
     }
 }
 
@@ -139,11 +166,39 @@ impl Tile {
     }
 }
 
+/// A force law the inner loops are compiled for.
+trait RunLaw {
+    fn force(&self, me: [f64; 3], nb: [f64; 3]) -> (f64, f64, f64);
+    fn ground(&self, me: [f64; 3]) -> (f64, f64, f64);
+}
+
+impl RunLaw for Coeffs2 {
+    #[inline(always)]
+    fn force(&self, me: [f64; 3], nb: [f64; 3]) -> (f64, f64, f64) {
+        Coeffs2::force(self, nb[0] - me[0], nb[1] - me[1], nb[2] + me[2], nb[2] - me[2])
+    }
+    #[inline(always)]
+    fn ground(&self, me: [f64; 3]) -> (f64, f64, f64) {
+        Coeffs2::force(self, -me[0], -me[1], me[2], -me[2])
+    }
+}
+
+impl RunLaw for Lever2 {
+    #[inline(always)]
+    fn force(&self, me: [f64; 3], nb: [f64; 3]) -> (f64, f64, f64) {
+        Lever2::force(self, me, nb)
+    }
+    #[inline(always)]
+    fn ground(&self, me: [f64; 3]) -> (f64, f64, f64) {
+        Lever2::ground(self, me)
+    }
+}
+
 /// Adds the forces of one directed contact over a run of blocks with neighbours `nb`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn contact_run(
-    c: &Coeffs2,
+fn contact_run<L: RunLaw>(
+    c: &L,
     me: [&[f64]; 3],
     nb: [&[f64]; 3],
     f1: &mut [f64],
@@ -155,7 +210,7 @@ fn contact_run(
     let (b1, b2, bt) = (&nb[0][..n], &nb[1][..n], &nb[2][..n]);
     let (f2, ft) = (&mut f2[..n], &mut ft[..n]);
     for k in 0..n {
-        let (x, y, z) = c.force(b1[k] - a1[k], b2[k] - a2[k], bt[k] + at[k], bt[k] - at[k]);
+        let (x, y, z) = c.force([a1[k], a2[k], at[k]], [b1[k], b2[k], bt[k]]);
         f1[k] += x;
         f2[k] += y;
         ft[k] += z;
@@ -164,12 +219,18 @@ fn contact_run(
 
 /// Adds the forces of one directed contact to fixed ground over a run of blocks.
 #[inline(always)]
-fn ground_run(c: &Coeffs2, me: [&[f64]; 3], f1: &mut [f64], f2: &mut [f64], ft: &mut [f64]) {
+fn ground_run<L: RunLaw>(
+    c: &L,
+    me: [&[f64]; 3],
+    f1: &mut [f64],
+    f2: &mut [f64],
+    ft: &mut [f64],
+) {
     let n = f1.len();
     let (a1, a2, at) = (&me[0][..n], &me[1][..n], &me[2][..n]);
     let (f2, ft) = (&mut f2[..n], &mut ft[..n]);
     for k in 0..n {
-        let (x, y, z) = c.force(-a1[k], -a2[k], at[k], -at[k]);
+        let (x, y, z) = c.ground([a1[k], a2[k], at[k]]);
         f1[k] += x;
         f2[k] += y;
         ft[k] += z;
@@ -199,13 +260,17 @@ fn tile_forces(lat: &Lattice, row: &Row, a: usize, b: usize, u: &DofsRef<'_>, ti
             &mut tile.f2[o..o + n],
             &mut tile.ft[o..o + n],
         );
-        match seg.target {
-            Target::Block(d) => {
+        match (seg.target, c) {
+            (Target::Block(d), law) => {
                 let t = (s as isize + d) as usize;
                 let nb = [&u.u1[t..t + n], &u.u2[t..t + n], &u.th[t..t + n]];
-                contact_run(c, me, nb, f1, f2, ft);
+                match law {
+                    Law::Sym(c) => contact_run(c, me, nb, f1, f2, ft),
+                    Law::Lever(c) => contact_run(c, me, nb, f1, f2, ft),
+                }
             }
-            Target::Ground => ground_run(c, me, f1, f2, ft),
+            (Target::Ground, Law::Sym(c)) => ground_run(c, me, f1, f2, ft),
+            (Target::Ground, Law::Lever(c)) => ground_run(c, me, f1, f2, ft),
         }
     }
 }
@@ -215,7 +280,7 @@ pub struct StepIn<'a> {
     /// The lattice.
     pub lat: &'a Lattice,
     /// Step constants.
-    pub coef: StepCoef,
+    pub coef: &'a StepCoef,
     /// u^n.
     pub u: DofsRef<'a>,
     /// The held load per block, N and N·m (used only with `LOAD`).
@@ -259,11 +324,13 @@ fn leaf_body<K: KernelFx, const MEASURE: bool>(
     out: &mut StepOut<'_>,
 ) -> Sums {
     let mut tile = Tile::new();
-    let c = inp.coef;
+    let coef = inp.coef;
     let mut sums = Sums::default();
     let (mut vv, mut vb2, mut uf, mut p1, mut p2, mut lz, mut lu, mut pend, mut diss) =
         (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for (row, &(alo, ahi)) in rows.iter().zip(active) {
+        let c = coef.kinds[usize::from(row.kind)];
+        let dt = coef.dt;
         let mut a = alo as usize;
         let end = ahi as usize;
         sums.updated += end.saturating_sub(a);
@@ -308,9 +375,9 @@ fn leaf_body<K: KernelFx, const MEASURE: bool>(
                     } else {
                         vt[k] + c.c2 * z
                     };
-                    n1[k] = u1[k] + c.dt * v1[k];
-                    n2[k] = u2[k] + c.dt * v2[k];
-                    nt[k] = ut[k] + c.dt * vt[k];
+                    n1[k] = u1[k] + dt * v1[k];
+                    n2[k] = u2[k] + dt * v2[k];
+                    nt[k] = ut[k] + dt * vt[k];
                 }
             } else {
                 let (xs, ys) = (&inp.lat.x[g..g + n], &inp.lat.y[g..g + n]);
@@ -331,9 +398,9 @@ fn leaf_body<K: KernelFx, const MEASURE: bool>(
                     v1[k] = w1;
                     v2[k] = w2;
                     vt[k] = wt;
-                    n1[k] = u1[k] + c.dt * w1;
-                    n2[k] = u2[k] + c.dt * w2;
-                    nt[k] = ut[k] + c.dt * wt;
+                    n1[k] = u1[k] + dt * w1;
+                    n2[k] = u2[k] + dt * w2;
+                    nt[k] = ut[k] + dt * wt;
                     let bt = 0.5 * (ot + wt);
                     if K::DISS {
                         diss += bt * bt;
@@ -365,8 +432,8 @@ fn leaf_body<K: KernelFx, const MEASURE: bool>(
     sums.p2 = p2;
     sums.lz = lz;
     sums.load_u = lu;
-    sums.pending = c.damping * pend;
-    sums.diss = c.damping * diss;
+    sums.pending = coef.damping * pend;
+    sums.diss = coef.damping * diss;
     sums
 }
 
@@ -489,20 +556,15 @@ pub fn potential_energy(lat: &Lattice, u: &Dofs) -> f64 {
             let dc = &lat.contacts[seg.contact as usize];
             for k in seg.lo as usize..seg.hi as usize {
                 let n = row.start + k;
-                let (d1, d2, s, dd) = match seg.target {
+                let me = [u.u1[n], u.u2[n], u.th[n]];
+                e += match seg.target {
                     Target::Block(d) if dc.sign > 0 => {
                         let m = (n as isize + d) as usize;
-                        (
-                            u.u1[m] - u.u1[n],
-                            u.u2[m] - u.u2[n],
-                            u.th[m] + u.th[n],
-                            u.th[m] - u.th[n],
-                        )
+                        dc.coeffs.energy(me, [u.u1[m], u.u2[m], u.th[m]])
                     }
                     Target::Block(_) => continue,
-                    Target::Ground => (-u.u1[n], -u.u2[n], u.th[n], -u.th[n]),
+                    Target::Ground => dc.coeffs.ground_energy(me),
                 };
-                e += dc.coeffs.energy(d1, d2, s, dd);
             }
         }
     }

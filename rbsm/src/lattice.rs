@@ -30,9 +30,24 @@
 //!
 //! The layout is 2D (u1, u2, θ3) but nothing in the row/segment machinery depends on that: a 3D
 //! lattice would index rows by (j, k) and change only the per-contact coefficients and fields.
+//!
+//! # Several blocks per cell
+//! [`Lattice::from_cell`] builds the lattice of a [`Cell`]: block b of cell R sits at
+//! x = o + R + x_b, with the basis (b1, b2) found from the cell's lattice vectors as above. Each
+//! block of the cell is a *kind* ([`BlockKind`]: its offset x_b, mass, J_zz and outline); a row
+//! is one kind at one j, rows ordered by (j, kind), so every row is still a contiguous run of
+//! blocks of one mass along b1. A block is kept when its whole outline (every vertex) lies in
+//! the domain. Each contact of the cell gives two directed contacts, γ+ acting on kind `from`
+//! with its neighbour of kind `to` at the cell offset R, γ− the reverse, each with the
+//! lever-arm law ([`Law::Lever`]); the neighbour of a row's blocks through a directed contact
+//! lies in one other row, so the segments keep constant offsets. A missing neighbour's edge
+//! is `bottom` when its cell row is below (or, in the same cell row, it lies below), `top`
+//! likewise above, else `left`/`right` as above. The one-block lattice of [`Lattice::new`] is
+//! the special case of one kind, with the packing's own law ([`Law::Sym`]).
 
 use super::error::LatticeError;
-use super::stiffness::Coeffs2;
+use super::stiffness::{Coeffs2, Law, Lever2};
+use continuumnize_runtime::bond::Cell;
 use continuumnize_runtime::packing::{Dim, Discrete, Packing, Params};
 
 /// How an edge of the domain holds the blocks next to it.
@@ -103,19 +118,60 @@ pub enum Extent {
     },
 }
 
-/// One direction of one contact: γ+ (sign +1, neighbour at +2r) or γ− (−1, at −2r).
+/// One direction of one contact: γ+ (sign +1, neighbour at +2r, or of a cell contact: block
+/// `from` → `to`) or γ− (−1, the reverse).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DirectedContact {
-    /// Index of the contact in the packing.
+    /// Index of the contact in the packing (or cell).
     pub contact: usize,
     /// +1 for γ+, −1 for γ−.
     pub sign: i8,
-    /// The neighbour's lattice offset: 2s·r = p b1 + q b2.
+    /// The kind of the block it acts on.
+    pub kind: u16,
+    /// The kind of the neighbour.
+    pub to: u16,
+    /// The neighbour's cell offset in the basis: (p, q) with cell R = p b1 + q b2.
     pub offset: [i64; 2],
-    /// The neighbour's offset in metres, 2s·r.
+    /// The neighbour's offset in metres, centroid to centroid (one block: 2s·r).
     pub step: [f64; 2],
-    /// Its in-plane stiffness.
-    pub coeffs: Coeffs2,
+    /// Its in-plane force law.
+    pub coeffs: Law,
+}
+
+/// One block of the cell: every block of a lattice is of one kind.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlockKind {
+    /// Offset x_b of its centroid in the cell, m.
+    pub offset: [f64; 2],
+    /// Mass, kg.
+    pub mass: f64,
+    /// Moment of inertia J_zz about the centroid, kg·m².
+    pub inertia: f64,
+    /// Lowest corner of its bounding box relative to the centroid, m.
+    pub lo: [f64; 2],
+    /// Highest corner of its bounding box relative to the centroid, m.
+    pub hi: [f64; 2],
+    /// Its outline relative to the centroid, counter-clockwise, m (`None`: the box lo..hi).
+    pub outline: Option<Vec<[f64; 2]>>,
+}
+
+impl BlockKind {
+    /// Whether `q` (relative to the centroid, m) lies in the block (to `tol` m).
+    fn contains(&self, q: [f64; 2], tol: f64) -> bool {
+        match &self.outline {
+            None => {
+                q[0] >= self.lo[0] - tol
+                    && q[0] <= self.hi[0] + tol
+                    && q[1] >= self.lo[1] - tol
+                    && q[1] <= self.hi[1] + tol
+            }
+            Some(v) => (0..v.len()).all(|k| {
+                let (a, b) = (v[k], v[(k + 1) % v.len()]);
+                let e = [b[0] - a[0], b[1] - a[1]];
+                cross(e, [q[0] - a[0], q[1] - a[1]]) >= -tol * norm(e)
+            }),
+        }
+    }
 }
 
 /// Where the neighbour of a segment's blocks is.
@@ -140,11 +196,13 @@ pub struct Segment {
     pub target: Target,
 }
 
-/// One row of blocks: flat indices `start..start + len`, lattice indices (i0.., j).
+/// One row of blocks of one kind: flat indices `start..start + len`, lattice indices (i0.., j).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Row {
     /// Lattice row index j.
     pub j: i64,
+    /// The kind of its blocks.
+    pub kind: u16,
     /// Lattice index i of the first block.
     pub i0: i64,
     /// Flat index of the first block.
@@ -160,10 +218,12 @@ pub struct Row {
 pub struct Lattice {
     /// Lattice basis b1, b2, m.
     pub basis: [[f64; 2]; 2],
-    /// Centroid of block (i, j) = (0, 0), m.
+    /// The cell origin o (block (i, j) = (0, 0) of kind b is at o + x_b), m.
     pub origin: [f64; 2],
-    /// Block half-sizes along x and y, m.
+    /// Half-sizes along x and y of the largest block bounding box (one block: the cuboid's), m.
     pub half: [f64; 2],
+    /// The kinds of block, one per block of the cell.
+    pub kinds: Vec<BlockKind>,
     /// What region, with which boundary.
     pub extent: Extent,
     /// The rows, in order of j (only rows with blocks).
@@ -176,13 +236,9 @@ pub struct Lattice {
     pub x: Vec<f64>,
     /// Centroid y of every block, m.
     pub y: Vec<f64>,
-    /// Block mass, kg.
-    pub mass: f64,
-    /// Block moment of inertia I33, kg·m².
-    pub inertia: f64,
     /// Lowest row index j.
     j_min: i64,
-    /// Position in `rows` of row j − j_min, or `u32::MAX`.
+    /// Position in `rows` of row (j, kind) at (j − j_min)·kinds + kind, or `u32::MAX`.
     row_of: Vec<u32>,
 }
 
@@ -314,24 +370,131 @@ impl Lattice {
                 contacts.push(DirectedContact {
                     contact: ci,
                     sign,
+                    kind: 0,
+                    to: 0,
                     offset,
                     step,
-                    coeffs: Coeffs2::from_blocks(c, s),
+                    coeffs: Law::Sym(Coeffs2::from_blocks(c, s)),
                 });
             }
         }
+        let kind = BlockKind {
+            offset: [0.0, 0.0],
+            mass: discrete.mass,
+            inertia: discrete.inertia[2],
+            lo: [-half[0], -half[1]],
+            hi: half,
+            outline: None,
+        };
+        Self::build(basis, half, vec![kind], contacts, extent)
+    }
+
+    /// The lattice of a 2D cell over `extent`: block b of cell R at o + R + x_b, kept when its
+    /// whole outline lies in the domain. `outlines[b]` is block b's outline relative to its
+    /// centroid, counter-clockwise (m; a cuboid's four corners). Every contact gets the
+    /// lever-arm law of its K, K̿ and lever arms ℓ_i = p, ℓ_j = p − d.
+    pub fn from_cell(
+        cell: &Cell,
+        outlines: &[Vec<[f64; 2]>],
+        extent: Extent,
+    ) -> Result<Self, LatticeError> {
+        if cell.dim != Dim::Two {
+            return Err(LatticeError::NotTwoD);
+        }
+        cell.check()
+            .map_err(|e| LatticeError::Cell(e.to_string()))?;
+        if outlines.len() != cell.blocks.len() || outlines.iter().any(|o| o.len() < 3) {
+            return Err(LatticeError::Cell(format!(
+                "{} blocks need {} outlines of at least 3 vertices each",
+                cell.blocks.len(),
+                cell.blocks.len()
+            )));
+        }
+        if cell.blocks.len() > usize::from(u16::MAX) {
+            return Err(LatticeError::Cell("too many blocks in the cell".into()));
+        }
+        let gens: Vec<[f64; 2]> = cell.lattice.iter().map(|l| [l.x, l.y]).collect();
+        let basis = find_basis(&gens).ok_or(LatticeError::NoBasis)?;
+        let xy = |v: &nalgebra::Vector3<f64>| [v.x, v.y];
+        let mut kinds = Vec::with_capacity(cell.blocks.len());
+        let mut half = [0.0f64; 2];
+        for (b, o) in cell.blocks.iter().zip(outlines) {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for v in o {
+                for k in 0..2 {
+                    lo[k] = lo[k].min(v[k]);
+                    hi[k] = hi[k].max(v[k]);
+                }
+            }
+            if !(lo.iter().chain(&hi).all(|v| v.is_finite()) && lo[0] < hi[0] && lo[1] < hi[1]) {
+                return Err(LatticeError::Cell(format!(
+                    "block `{}` has no area in its outline",
+                    b.name
+                )));
+            }
+            for k in 0..2 {
+                half[k] = half[k].max(0.5 * (hi[k] - lo[k]));
+            }
+            kinds.push(BlockKind {
+                offset: xy(&b.centroid),
+                mass: b.mass,
+                inertia: b.inertia[2],
+                lo,
+                hi,
+                outline: Some(o.clone()),
+            });
+        }
+        let mut contacts = Vec::new();
+        for (ci, c) in cell.contacts.iter().enumerate() {
+            let (xi, xj) = (kinds[c.from].offset, kinds[c.to].offset);
+            let d = xy(&c.d);
+            // R = d − (x_j − x_i), a lattice vector.
+            let r = [d[0] - (xj[0] - xi[0]), d[1] - (xj[1] - xi[1])];
+            let offset = integer_coords(r, basis[0], basis[1]).ok_or_else(|| {
+                LatticeError::Cell(format!(
+                    "contact `{}`: d − (x_to − x_from) is not a lattice vector",
+                    c.name
+                ))
+            })?;
+            let li = xy(&c.p);
+            let lj = [li[0] - d[0], li[1] - d[1]];
+            let kbb = c.k_bbar[(2, 2)];
+            for (sign, kind, to, offset, step, a, b) in [
+                (1i8, c.from, c.to, offset, d, li, lj),
+                (-1, c.to, c.from, [-offset[0], -offset[1]], [-d[0], -d[1]], lj, li),
+            ] {
+                contacts.push(DirectedContact {
+                    contact: ci,
+                    sign,
+                    kind: kind as u16,
+                    to: to as u16,
+                    offset,
+                    step,
+                    coeffs: Law::Lever(Lever2::new(&c.k, kbb, a, b)),
+                });
+            }
+        }
+        Self::build(basis, half, kinds, contacts, extent)
+    }
+
+    fn build(
+        basis: [[f64; 2]; 2],
+        half: [f64; 2],
+        kinds: Vec<BlockKind>,
+        contacts: Vec<DirectedContact>,
+        extent: Extent,
+    ) -> Result<Self, LatticeError> {
         let mut lat = Lattice {
             basis,
             origin: [0.0, 0.0],
             half,
+            kinds,
             extent,
             rows: Vec::new(),
             segments: Vec::new(),
             contacts,
             x: Vec::new(),
             y: Vec::new(),
-            mass: discrete.mass,
-            inertia: discrete.inertia[2],
             j_min: 0,
             row_of: Vec::new(),
         };
@@ -346,7 +509,10 @@ impl Lattice {
                 if n1 == 0 || n2 == 0 {
                     return Err(LatticeError::BadPeriod { n1, n2 });
                 }
-                let rows: Vec<(i64, i64, usize)> = (0..n2 as i64).map(|j| (j, 0, n1)).collect();
+                let nk = lat.kinds.len() as u16;
+                let rows: Vec<(i64, u16, i64, usize)> = (0..n2 as i64)
+                    .flat_map(|j| (0..nk).map(move |k| (j, k, 0, n1)))
+                    .collect();
                 lat.set_rows(&rows)?;
             }
         }
@@ -354,47 +520,56 @@ impl Lattice {
         Ok(lat)
     }
 
-    /// Keeps the blocks whose cuboid lies in [0, w] × [0, h].
+    /// The cell origin plus kind `k`'s offset: where block (0, 0) of kind k sits, m.
+    fn kind_origin(&self, k: usize) -> [f64; 2] {
+        let o = self.kinds[k].offset;
+        [self.origin[0] + o[0], self.origin[1] + o[1]]
+    }
+
+    /// Rows of the blocks whose outline lies in [0, w] × [0, h].
     fn clip_rect(&mut self, w: f64, h: f64, anchor: [f64; 2]) -> Result<(), LatticeError> {
         self.origin = anchor;
         let [b1, b2] = self.basis;
-        let (lo, hi) = (
-            [self.half[0], self.half[1]],
-            [w - self.half[0], h - self.half[1]],
-        );
         let det = cross(b1, b2);
         // β of the domain's corners bounds the rows.
-        let betas: Vec<f64> = [[0.0, 0.0], [w, 0.0], [0.0, h], [w, h]]
-            .iter()
-            .map(|c| cross(b1, [c[0] - anchor[0], c[1] - anchor[1]]) / det)
-            .collect();
-        let jlo = betas.iter().copied().fold(f64::INFINITY, f64::min).floor() as i64 - 1;
-        let jhi = betas
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max)
-            .ceil() as i64
-            + 1;
+        let (mut bmin, mut bmax) = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..self.kinds.len() {
+            let o = self.kind_origin(k);
+            for c in [[0.0, 0.0], [w, 0.0], [0.0, h], [w, h]] {
+                let beta = cross(b1, [c[0] - o[0], c[1] - o[1]]) / det;
+                bmin = bmin.min(beta);
+                bmax = bmax.max(beta);
+            }
+        }
+        let jlo = bmin.floor() as i64 - 1;
+        let jhi = bmax.ceil() as i64 + 1;
         let tol = 1e-9;
         let mut rows = Vec::new();
         for j in jlo..=jhi {
-            let base = [anchor[0] + j as f64 * b2[0], anchor[1] + j as f64 * b2[1]];
-            let (mut imin, mut imax) = (f64::NEG_INFINITY, f64::INFINITY);
-            for c in 0..2 {
-                if b1[c].abs() <= 1e-12 * norm(b1) {
-                    let scale = norm(b1);
-                    if base[c] < lo[c] - tol * scale || base[c] > hi[c] + tol * scale {
-                        imin = f64::INFINITY;
+            for (k, kind) in self.kinds.iter().enumerate() {
+                let (lo, hi) = (
+                    [-kind.lo[0], -kind.lo[1]],
+                    [w - kind.hi[0], h - kind.hi[1]],
+                );
+                let o = self.kind_origin(k);
+                let base = [o[0] + j as f64 * b2[0], o[1] + j as f64 * b2[1]];
+                let (mut imin, mut imax) = (f64::NEG_INFINITY, f64::INFINITY);
+                for c in 0..2 {
+                    if b1[c].abs() <= 1e-12 * norm(b1) {
+                        let scale = norm(b1);
+                        if base[c] < lo[c] - tol * scale || base[c] > hi[c] + tol * scale {
+                            imin = f64::INFINITY;
+                        }
+                    } else {
+                        let (a, b) = ((lo[c] - base[c]) / b1[c], (hi[c] - base[c]) / b1[c]);
+                        imin = imin.max(a.min(b));
+                        imax = imax.min(a.max(b));
                     }
-                } else {
-                    let (a, b) = ((lo[c] - base[c]) / b1[c], (hi[c] - base[c]) / b1[c]);
-                    imin = imin.max(a.min(b));
-                    imax = imax.min(a.max(b));
                 }
-            }
-            let (i0, i1) = ((imin - tol).ceil(), (imax + tol).floor());
-            if i0.is_finite() && i1 >= i0 {
-                rows.push((j, i0 as i64, (i1 - i0) as usize + 1));
+                let (i0, i1) = ((imin - tol).ceil(), (imax + tol).floor());
+                if i0.is_finite() && i1 >= i0 {
+                    rows.push((j, k as u16, i0 as i64, (i1 - i0) as usize + 1));
+                }
             }
         }
         if rows.is_empty() {
@@ -408,70 +583,88 @@ impl Lattice {
         self.set_rows(&rows)
     }
 
-    /// Lays out rows (j, i0, len) and the block positions.
-    fn set_rows(&mut self, rows: &[(i64, i64, usize)]) -> Result<(), LatticeError> {
-        let total: u64 = rows.iter().map(|r| r.2 as u64).sum();
+    /// Lays out rows (j, kind, i0, len), in order of (j, kind), and the block positions.
+    fn set_rows(&mut self, rows: &[(i64, u16, i64, usize)]) -> Result<(), LatticeError> {
+        let total: u64 = rows.iter().map(|r| r.3 as u64).sum();
         if total >= 1 << 31 {
             return Err(LatticeError::TooLarge(total));
         }
         let [b1, b2] = self.basis;
+        let nk = self.kinds.len();
         self.j_min = rows[0].0;
         let j_max = rows.last().map_or(self.j_min, |r| r.0);
-        self.row_of = vec![u32::MAX; (j_max - self.j_min + 1) as usize];
+        self.row_of = vec![u32::MAX; (j_max - self.j_min + 1) as usize * nk];
         let mut start = 0;
-        for &(j, i0, len) in rows {
-            self.row_of[(j - self.j_min) as usize] = self.rows.len() as u32;
+        for &(j, kind, i0, len) in rows {
+            self.row_of[(j - self.j_min) as usize * nk + usize::from(kind)] =
+                self.rows.len() as u32;
             self.rows.push(Row {
                 j,
+                kind,
                 i0,
                 start,
                 len,
                 segments: (0, 0),
             });
+            let o = self.kind_origin(usize::from(kind));
             for i in i0..i0 + len as i64 {
-                self.x
-                    .push(self.origin[0] + i as f64 * b1[0] + j as f64 * b2[0]);
-                self.y
-                    .push(self.origin[1] + i as f64 * b1[1] + j as f64 * b2[1]);
+                self.x.push(o[0] + i as f64 * b1[0] + j as f64 * b2[0]);
+                self.y.push(o[1] + i as f64 * b1[1] + j as f64 * b2[1]);
             }
             start += len;
         }
         Ok(())
     }
 
-    /// The row with lattice index j.
+    /// The row with lattice index j of kind 0.
     pub fn row_j(&self, j: i64) -> Option<&Row> {
+        self.row_jk(j, 0)
+    }
+
+    /// The row with lattice index j of kind `kind`.
+    pub fn row_jk(&self, j: i64, kind: u16) -> Option<&Row> {
         let k = j.checked_sub(self.j_min)?;
-        let r = *self.row_of.get(usize::try_from(k).ok()?)?;
+        let at = usize::try_from(k)
+            .ok()?
+            .checked_mul(self.kinds.len())?
+            .checked_add(usize::from(kind))?;
+        let r = *self.row_of.get(at)?;
         (r != u32::MAX).then(|| &self.rows[r as usize])
     }
 
-    /// Flat index of block (i, j), if it exists (periodic: wrapped).
+    /// Flat index of block (i, j) of kind 0, if it exists (periodic: wrapped).
     pub fn index(&self, i: i64, j: i64) -> Option<usize> {
+        self.index_k(i, j, 0)
+    }
+
+    /// Flat index of block (i, j) of kind `kind`, if it exists (periodic: wrapped).
+    pub fn index_k(&self, i: i64, j: i64, kind: u16) -> Option<usize> {
         let (i, j) = match self.extent {
             Extent::Periodic { n1, n2 } => (i.rem_euclid(n1 as i64), j.rem_euclid(n2 as i64)),
             Extent::Rect { .. } => (i, j),
         };
-        let row = self.row_j(j)?;
+        let row = self.row_jk(j, kind)?;
         (i >= row.i0 && i < row.i0 + row.len as i64).then(|| row.start + (i - row.i0) as usize)
     }
 
-    /// What the neighbour of block (i, j) through directed contact `c` is: a block, ground, or
-    /// nothing (a free edge).
-    fn neighbour(&self, i: i64, j: i64, c: &DirectedContact) -> Option<Target> {
+    /// What the neighbour of block (i, j) of `kind` through directed contact `c` is: a block,
+    /// ground, or nothing (a free edge).
+    fn neighbour(&self, i: i64, j: i64, kind: u16, c: &DirectedContact) -> Option<Target> {
         let (ni, nj) = (i + c.offset[0], j + c.offset[1]);
-        let me = self.index(i, j).expect("block exists");
-        if let Some(n) = self.index(ni, nj) {
+        let me = self.index_k(i, j, kind).expect("block exists");
+        if let Some(n) = self.index_k(ni, nj, c.to) {
             return Some(Target::Block(n as isize - me as isize));
         }
         let Extent::Rect { boundary, .. } = self.extent else {
             unreachable!("a periodic lattice has every neighbour")
         };
-        let edge = match self.row_j(nj) {
-            None if c.offset[1] < 0 => Edge::Bottom,
-            None => Edge::Top,
+        let edge = match self.row_jk(nj, c.to) {
             Some(r) if ni < r.i0 => Edge::Left,
             Some(_) => Edge::Right,
+            None if c.offset[1] < 0 || (c.offset[1] == 0 && c.step[1] < 0.0) => Edge::Bottom,
+            None if c.offset[1] == 0 && c.step[1] == 0.0 && c.step[0] < 0.0 => Edge::Left,
+            None if c.offset[1] == 0 && c.step[1] == 0.0 => Edge::Right,
+            None => Edge::Top,
         };
         let kind = match edge {
             Edge::Left => boundary.left,
@@ -488,10 +681,13 @@ impl Lattice {
         for row in &self.rows {
             let first = segments.len() as u32;
             for (ci, c) in self.contacts.iter().enumerate() {
+                if c.kind != row.kind {
+                    continue;
+                }
                 let mut run: Option<(u32, Target)> = None;
                 for k in 0..=row.len as u32 {
                     let t = (k < row.len as u32)
-                        .then(|| self.neighbour(row.i0 + k as i64, row.j, c))
+                        .then(|| self.neighbour(row.i0 + k as i64, row.j, row.kind, c))
                         .flatten();
                     let same = matches!((run, t), (Some((_, a)), Some(b)) if a == b);
                     if !same {
@@ -530,18 +726,46 @@ impl Lattice {
         &self.segments[row.segments.0 as usize..row.segments.1 as usize]
     }
 
+    /// The row holding flat index `n`.
+    pub fn row_of_block(&self, n: usize) -> &Row {
+        &self.rows[self.rows.partition_point(|r| r.start + r.len <= n)]
+    }
+
     /// Lattice index (i, j) of a flat index.
     pub fn ij(&self, n: usize) -> (i64, i64) {
-        let r = self.rows.partition_point(|r| r.start + r.len <= n);
-        let row = &self.rows[r];
+        let row = self.row_of_block(n);
         (row.i0 + (n - row.start) as i64, row.j)
     }
 
-    /// The block whose cuboid contains point `p` (m), if any.
+    /// The kind of block `n`.
+    pub fn kind_of(&self, n: usize) -> &BlockKind {
+        &self.kinds[usize::from(self.row_of_block(n).kind)]
+    }
+
+    /// Mass or moment of inertia of every DOF, interleaved (u1, u2, θ3 per block), kg, kg·m².
+    pub fn dof_masses(&self) -> Vec<f64> {
+        let mut m = Vec::with_capacity(3 * self.len());
+        for row in &self.rows {
+            let k = &self.kinds[usize::from(row.kind)];
+            for _ in 0..row.len {
+                m.extend([k.mass, k.mass, k.inertia]);
+            }
+        }
+        m
+    }
+
+    /// The block whose outline contains point `p` (m), if any.
     pub fn block_at(&self, p: [f64; 2]) -> Option<usize> {
         self.candidates(p, 2).into_iter().find(|&n| {
-            (p[0] - self.x[n]).abs() <= self.half[0] * (1.0 + 1e-12)
-                && (p[1] - self.y[n]).abs() <= self.half[1] * (1.0 + 1e-12)
+            let k = self.kind_of(n);
+            let q = [p[0] - self.x[n], p[1] - self.y[n]];
+            if k.outline.is_none() {
+                // One block: the cuboid of half-sizes `half`.
+                q[0].abs() <= self.half[0] * (1.0 + 1e-12)
+                    && q[1].abs() <= self.half[1] * (1.0 + 1e-12)
+            } else {
+                k.contains(q, 1e-12 * norm(self.half))
+            }
         })
     }
 
@@ -559,17 +783,20 @@ impl Lattice {
 
     fn candidates(&self, p: [f64; 2], reach: i64) -> Vec<usize> {
         let [b1, b2] = self.basis;
-        let d = [p[0] - self.origin[0], p[1] - self.origin[1]];
         let det = cross(b1, b2);
-        let (al, be) = (cross(d, b2) / det, cross(b1, d) / det);
-        let (ic, jc) = (al.round() as i64, be.round() as i64);
         let mut out = Vec::new();
-        for j in jc - reach..=jc + reach {
-            for i in ic - reach..=ic + reach {
-                if let Some(n) = self.index(i, j)
-                    && !out.contains(&n)
-                {
-                    out.push(n);
+        for kind in 0..self.kinds.len() {
+            let o = self.kind_origin(kind);
+            let d = [p[0] - o[0], p[1] - o[1]];
+            let (al, be) = (cross(d, b2) / det, cross(b1, d) / det);
+            let (ic, jc) = (al.round() as i64, be.round() as i64);
+            for j in jc - reach..=jc + reach {
+                for i in ic - reach..=ic + reach {
+                    if let Some(n) = self.index_k(i, j, kind as u16)
+                        && !out.contains(&n)
+                    {
+                        out.push(n);
+                    }
                 }
             }
         }
@@ -622,16 +849,25 @@ impl Lattice {
         ]
     }
 
-    /// The blocks of the row through `p` (horizontal line) or of the column through `p` (one
-    /// block per row, the one containing (p.x, y_row)), ordered by position.
+    /// The blocks of the row through `p` (horizontal line; with several kinds, the rows at the
+    /// height of the block nearest to `p`) or of the column through `p` (one block per row,
+    /// the one containing (p.x, y_row)), ordered by position.
     pub fn line(&self, p: [f64; 2], horizontal: bool) -> Vec<usize> {
         if horizontal {
             let Some(n) = self.nearest(p) else {
                 return Vec::new();
             };
-            let (_, j) = self.ij(n);
-            let row = self.row_j(j).expect("row of a block");
-            let mut v: Vec<usize> = (row.start..row.start + row.len).collect();
+            let row = self.row_of_block(n);
+            let mut v: Vec<usize> = if self.kinds.len() == 1 {
+                (row.start..row.start + row.len).collect()
+            } else {
+                let (y, tol) = (self.y[n], 1e-9 * norm(self.half));
+                self.rows
+                    .iter()
+                    .filter(|r| (self.y[r.start] - y).abs() <= tol)
+                    .flat_map(|r| r.start..r.start + r.len)
+                    .collect()
+            };
             v.sort_by(|&a, &b| self.x[a].total_cmp(&self.x[b]));
             v
         } else {

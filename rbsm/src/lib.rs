@@ -1,6 +1,7 @@
-//! The RBSM (rigid-body-spring) simulator: the blocks of any declared 2D packing over a
-//! rectangular wall, the contact springs from the same stiffness blocks K, K̂, K̄, K̿ as the
-//! dispersion engine, and velocity Verlet driven by TOML scenes. It writes no files and draws
+//! The RBSM (rigid-body-spring) simulator: the blocks of any declared 2D packing (one block per
+//! cell, or several, cuboids or polygons) over a rectangular wall, the contact springs from the
+//! same stiffness blocks K, K̂, K̄, K̿ (several blocks: K, K̿ and the lever arms) as the
+//! dispersion engines, and velocity Verlet driven by TOML scenes. It writes no files and draws
 //! nothing: what happens in a run is told to observers.
 //!
 //! Stages, one module each:
@@ -8,7 +9,7 @@
 //! 1. [`scene`] parses a scene (serde, unknown fields denied; `continuumnize_runtime::toml_schema` reads the field names
 //!    from the serde types so every unknown field is reported at once);
 //! 2. [`check`] checks every value (every problem collected, each naming its field), then
-//!    builds the model — packing, [`lattice`] and [`limits`] (stability limit and fastest group
+//!    builds the model — [`packing`], [`lattice`] and [`limits`] (stability limit and fastest group
 //!    velocity from ISC) — and places sources, loads and outputs on blocks, into a [`Plan`];
 //! 3. [`run`] dispatches once on the scene's [`effects`] to a run loop compiled for exactly
 //!    that set, which drives the [`integrator`] (prescribed [`source`]s, energy bookkeeping) and
@@ -40,6 +41,7 @@ pub mod lattice;
 pub mod limits;
 pub mod modal;
 pub mod observe;
+pub mod packing;
 pub mod place;
 pub mod probes;
 pub mod reference;
@@ -60,5 +62,6 @@ pub use integrator::{EnergyRow, Simulation};
 pub use lattice::{Boundary, Edge, EdgeKind, Extent, Lattice};
 pub use limits::Limits;
 pub use observe::{Observer, ObserverError};
+pub use packing::ScenePacking;
 pub use run::{RunOptions, run_observed, run_plan};
 pub use summary::Summary;

@@ -17,8 +17,10 @@
 
 use super::lattice::Lattice;
 use continuumnize_runtime::Direction;
+use continuumnize_runtime::bond::{BondDispersion, BondError};
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
+use continuumnize_runtime::nalgebra::Vector3;
 
 /// The frequency and speed limits of a lattice.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -45,10 +47,7 @@ fn at(rec: &[[f64; 2]; 2], s: [f64; 2]) -> [f64; 2] {
 }
 
 /// Maximises `f` from each start by compass search over the reciprocal cell coordinates.
-fn refine(
-    starts: &[[f64; 2]],
-    f: &dyn Fn([f64; 2]) -> Result<f64, DispersionError>,
-) -> Result<f64, DispersionError> {
+fn refine<E>(starts: &[[f64; 2]], f: &dyn Fn([f64; 2]) -> Result<f64, E>) -> Result<f64, E> {
     let mut best = f64::NEG_INFINITY;
     for &s0 in starts {
         let mut s = s0;
@@ -87,19 +86,18 @@ fn top_starts(samples: &mut [(f64, [f64; 2])]) -> Vec<[f64; 2]> {
 }
 
 impl Limits {
-    /// The limits of `lat` from the ISC dispersion `disp` of the same packing.
+    /// The limits of `lat` from the ISC dispersion `disp` of the same (one-block) packing.
     pub fn of(lat: &Lattice, disp: &Dispersion<'_>) -> Result<Self, DispersionError> {
-        let rec = lat.reciprocal();
-        let omega2 = |s: [f64; 2]| -> Result<f64, DispersionError> {
-            let (theta, xi) = polar(at(&rec, s));
+        let omega2 = |xi: [f64; 2]| -> Result<f64, DispersionError> {
+            let (theta, xi) = polar(xi);
             Ok(disp
                 .omega2(Model::Isc, Direction::radians(theta), xi)?
                 .iter()
                 .copied()
                 .fold(0.0, f64::max))
         };
-        let group = |s: [f64; 2]| -> Result<f64, DispersionError> {
-            let (theta, xi) = polar(at(&rec, s));
+        let group = |xi: [f64; 2]| -> Result<f64, DispersionError> {
+            let (theta, xi) = polar(xi);
             let p = disp.solve(Model::Isc, Direction::radians(theta), xi)?;
             Ok(p.branches
                 .iter()
@@ -107,6 +105,40 @@ impl Limits {
                 .map(|g| g[0].hypot(g[1]))
                 .fold(0.0, f64::max))
         };
+        Self::search(lat, &omega2, &group)
+    }
+
+    /// The limits of `lat` from the ISC dispersion `disp` of the same cell (several blocks).
+    pub fn of_cell(lat: &Lattice, disp: &BondDispersion) -> Result<Self, BondError> {
+        let omega2 = |xi: [f64; 2]| -> Result<f64, BondError> {
+            let (theta, xi) = polar(xi);
+            Ok(disp
+                .omega2(Model::Isc, Direction::radians(theta), xi)?
+                .iter()
+                .copied()
+                .fold(0.0, f64::max))
+        };
+        let group = |xi: [f64; 2]| -> Result<f64, BondError> {
+            let p = disp.solve_at(Model::Isc, Vector3::new(xi[0], xi[1], 0.0))?;
+            Ok(p.branches
+                .iter()
+                .filter_map(|b| b.group_velocity)
+                .map(|g| g[0].hypot(g[1]))
+                .fold(0.0, f64::max))
+        };
+        Self::search(lat, &omega2, &group)
+    }
+
+    /// The grid search and refinement over the reciprocal cell of `lat`, from the largest ω²
+    /// and the largest group speed at a wave vector ξ (rad/m).
+    fn search<E: Send>(
+        lat: &Lattice,
+        omega2_at: &(dyn Fn([f64; 2]) -> Result<f64, E> + Sync),
+        group_at: &(dyn Fn([f64; 2]) -> Result<f64, E> + Sync),
+    ) -> Result<Self, E> {
+        let rec = lat.reciprocal();
+        let omega2 = |s: [f64; 2]| omega2_at(at(&rec, s));
+        let group = |s: [f64; 2]| group_at(at(&rec, s));
         // The grid in parallel over points (rayon), collected in grid order, so the samples and
         // hence the refined limits are those of the sequential loop.
         use rayon::prelude::*;
@@ -121,7 +153,7 @@ impl Limits {
                 ];
                 Ok(((omega2(s)?, s), (group(s)?, s)))
             })
-            .collect::<Result<_, DispersionError>>()?;
+            .collect::<Result<_, E>>()?;
         let (mut w_samples, mut g_samples): (Vec<_>, Vec<_>) = samples.into_iter().unzip();
         let w2 = refine(&top_starts(&mut w_samples), &omega2)?;
         // Away from ξ = 0 (the long-wave point, where the solver's branches are replaced by the

@@ -39,10 +39,13 @@ pub fn fundamental_mode(plan: &Plan) -> Option<Mode> {
     if n > MODE_MAX_BLOCKS {
         return None;
     }
-    let (m, inertia) = (lat.mass, lat.inertia);
+    let masses = lat.dof_masses();
+    let (m, inertia) = (|k: usize| masses[3 * k], |k: usize| masses[3 * k + 2]);
     let mdot = |a: &Dofs, b: &Dofs| -> f64 {
         (0..n)
-            .map(|k| m * (a.u1[k] * b.u1[k] + a.u2[k] * b.u2[k]) + inertia * a.th[k] * b.th[k])
+            .map(|k| {
+                m(k) * (a.u1[k] * b.u1[k] + a.u2[k] * b.u2[k]) + inertia(k) * a.th[k] * b.th[k]
+            })
             .sum()
     };
     let mut u = Dofs::zeros(n);
@@ -52,9 +55,9 @@ pub fn fundamental_mode(plan: &Plan) -> Option<Mode> {
     for it in 1..=200 {
         iterations = it;
         let f = Dofs {
-            u1: u.u1.iter().map(|v| m * v).collect(),
-            u2: u.u2.iter().map(|v| m * v).collect(),
-            th: u.th.iter().map(|v| inertia * v).collect(),
+            u1: u.u1.iter().enumerate().map(|(k, v)| m(k) * v).collect(),
+            u2: u.u2.iter().enumerate().map(|(k, v)| m(k) * v).collect(),
+            th: u.th.iter().enumerate().map(|(k, v)| inertia(k) * v).collect(),
         };
         let w = crate::static_solve::solve(lat, &f, 1e-13, 200 * n + 1000).u;
         // Rayleigh quotient: wᵀK w / wᵀM w = wᵀM u / wᵀM w.
@@ -76,7 +79,13 @@ pub fn fundamental_mode(plan: &Plan) -> Option<Mode> {
         }
     }
     let omega = omega2.sqrt();
-    let rot: f64 = u.th.iter().map(|t| inertia * t * t).sum::<f64>() / mdot(&u, &u);
+    let rot: f64 = u
+        .th
+        .iter()
+        .enumerate()
+        .map(|(k, t)| inertia(k) * t * t)
+        .sum::<f64>()
+        / mdot(&u, &u);
     Some(Mode {
         omega,
         frequency_hz: omega / (2.0 * std::f64::consts::PI),

@@ -26,8 +26,13 @@ pub struct Placed {
 }
 
 /// The outermost blocks along an edge: the first row (bottom), last row (top), or each row's
-/// first (left) or last (right) block.
+/// first (left) or last (right) block. With several kinds of block the rows are taken by
+/// height instead: the blocks whose bottom (top) is lowest (highest), or at each height of
+/// centroids the leftmost (rightmost) block, ordered by height.
 pub fn edge_blocks(lat: &Lattice, edge: Edge) -> Vec<usize> {
+    if lat.kinds.len() > 1 {
+        return edge_blocks_by_height(lat, edge);
+    }
     match edge {
         Edge::Bottom => lat
             .rows
@@ -41,6 +46,42 @@ pub fn edge_blocks(lat: &Lattice, edge: Edge) -> Vec<usize> {
             .unwrap_or_default(),
         Edge::Left => lat.rows.iter().map(|r| r.start).collect(),
         Edge::Right => lat.rows.iter().map(|r| r.start + r.len - 1).collect(),
+    }
+}
+
+fn edge_blocks_by_height(lat: &Lattice, edge: Edge) -> Vec<usize> {
+    let tol = 1e-9 * lat.half[0].hypot(lat.half[1]);
+    let n = lat.len();
+    match edge {
+        Edge::Bottom | Edge::Top => {
+            let side = |b: usize| {
+                let k = lat.kind_of(b);
+                if edge == Edge::Bottom {
+                    lat.y[b] + k.lo[1]
+                } else {
+                    -(lat.y[b] + k.hi[1])
+                }
+            };
+            let low = (0..n).map(side).fold(f64::INFINITY, f64::min);
+            let mut v: Vec<usize> = (0..n).filter(|&b| side(b) <= low + tol).collect();
+            v.sort_by(|&a, &b| lat.x[a].total_cmp(&lat.x[b]));
+            v
+        }
+        Edge::Left | Edge::Right => {
+            let mut order: Vec<usize> = (0..n).collect();
+            order.sort_by(|&a, &b| lat.y[a].total_cmp(&lat.y[b]).then(lat.x[a].total_cmp(&lat.x[b])));
+            let mut v: Vec<usize> = Vec::new();
+            let mut k = 0;
+            while k < order.len() {
+                let mut e = k;
+                while e + 1 < order.len() && lat.y[order[e + 1]] - lat.y[order[k]] <= tol {
+                    e += 1;
+                }
+                v.push(if edge == Edge::Left { order[k] } else { order[e] });
+                k = e + 1;
+            }
+            v
+        }
     }
 }
 

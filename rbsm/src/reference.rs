@@ -116,9 +116,7 @@ impl CsrState {
     /// At rest at u = 0, time step `dt` (s).
     pub fn new(lat: &Lattice, dt: f64) -> Self {
         let n = 3 * lat.len();
-        let dt_m = (0..n)
-            .map(|i| dt / if i % 3 == 2 { lat.inertia } else { lat.mass })
-            .collect();
+        let dt_m = lat.dof_masses().iter().map(|m| dt / m).collect();
         CsrState {
             u: vec![0.0; n],
             v: vec![0.0; n],

@@ -147,7 +147,7 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<Summary, RunError> {
     let started = Instant::now();
     let lat = &plan.lattice;
     let (n, dt, steps) = (lat.len(), plan.dt, plan.steps);
-    let c_damp = 2.0 * opts.zeta * lat.inertia * plan.omega_spin;
+    let c_damp = 2.0 * opts.zeta * lat.kinds[0].inertia * plan.omega_spin;
 
     let (u0, static_info) = initial_state(plan)?;
     // The active region grows from the sources (and from loads applied from rest).
@@ -323,14 +323,14 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<Summary, RunError> {
     }
 
     let rel = |a: f64, b: f64| if a == 0.0 { 0.0 } else { (b - a) / a.abs() };
-    let (p0, s0) = long_wave(&plan.discrete, 0.0);
-    let (p90, s90) = long_wave(&plan.discrete, 0.5 * std::f64::consts::PI);
+    let (p0, s0) = long_wave(&plan.packing, 0.0);
+    let (p90, s90) = long_wave(&plan.packing, 0.5 * std::f64::consts::PI);
     let wall = started.elapsed().as_secs_f64();
     let front_list = fronts.map_or(Vec::new(), |f| f.fronts);
     let summary = Summary {
         scene: plan.file.display().to_string(),
         title: plan.scene.title.clone(),
-        packing: plan.packing.description().name.clone(),
+        packing: plan.packing.name().to_string(),
         blocks: n,
         rows: lat.rows.len(),
         steps,

@@ -51,7 +51,8 @@ pub struct SceneFile {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PackingSection {
-    /// A built-in packing (`running-bond`, `stack-bond`) or a packing TOML file, relative to the scene.
+    /// A built-in 2D packing of either kind (`running-bond`, `stack-bond`, `flemish-bond`,
+    /// `hexagonal`, …) or a packing TOML file, relative to the scene.
     pub name: String,
     /// Geometric parameters to override, m.
     #[serde(default)]

@@ -3,7 +3,7 @@
 //! with a Jacobi (block-diagonal) preconditioner.
 //!
 //! The residual is measured in force units throughout: torques are divided by the blocks'
-//! radius of gyration L = √(I33/m), so ‖r‖ = (Σ r1² + r2² + (r3/L)²)^½ and the reported
+//! radius of gyration L = √(I33/m) (with several kinds of block, the first kind's), so ‖r‖ = (Σ r1² + r2² + (r3/L)²)^½ and the reported
 //! relative residual is ‖F − K u‖ / ‖F‖, recomputed from scratch at the end.
 
 use super::fields::Dofs;
@@ -72,8 +72,8 @@ fn apply(lat: &Lattice, u: &Dofs, out: &mut Dofs) {
 /// Solves K u = `load` to relative residual `tol`, in at most `max_iter` iterations.
 pub fn solve(lat: &Lattice, load: &Dofs, tol: f64, max_iter: usize) -> StaticSolution {
     let n = lat.len();
-    // Residual norm in force units: torques / L, L² = I/m.
-    let w = lat.mass / lat.inertia;
+    // Residual norm in force units: torques / L, L² = I/m (of the first kind of block).
+    let w = lat.kinds[0].mass / lat.kinds[0].inertia;
     let diag = stiffness_diagonal(lat);
     let norm_b = dot(load, load, w).sqrt();
     let mut x = Dofs::zeros(n);

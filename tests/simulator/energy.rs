@@ -110,7 +110,7 @@ fn without_dampers_energy_is_conserved_after_the_source_and_equals_its_work() {
         // The work is complete: it does not change once the source has stopped.
         assert!(spread(&rows, |r| r.work) <= 1e-14 * e);
         // Free edges: momentum is conserved once the source has stopped.
-        let m_total = p.lattice.mass * p.lattice.len() as f64;
+        let m_total = p.lattice.kinds[0].mass * p.lattice.len() as f64;
         let scale = (2.0 * m_total * e).sqrt();
         let size = p.lattice.size()[0];
         for (name, f) in [

@@ -191,9 +191,7 @@ fn periodic_spectrum_matches_isc(p: &dyn Packing, n1: usize, n2: usize) {
     let lat = lattice(p, Extent::Periodic { n1, n2 });
     let k = dense_stiffness(&lat);
     let n = lat.len();
-    let minv: Vec<f64> = (0..3 * n)
-        .map(|i| 1.0 / if i % 3 == 2 { lat.inertia } else { lat.mass })
-        .collect();
+    let minv: Vec<f64> = lat.dof_masses().iter().map(|m| 1.0 / m).collect();
     let a = DMatrix::from_fn(3 * n, 3 * n, |i, j| k[(i, j)] * (minv[i] * minv[j]).sqrt());
     assert!(
         (&a - a.transpose()).amax() <= 1e-14 * a.amax(),

@@ -102,12 +102,13 @@ fn every_unknown_field_is_named() {
 fn a_missing_or_unknown_packing_is_named() {
     let scene = GOOD.replace("[packing]\nname = \"running-bond\"\n", "");
     bad("missing-packing", &scene, &[], &["packing"]);
-    let scene = GOOD.replace("running-bond", "herringbone");
+    // (Several-block packings such as `herringbone` are simulated: see `flemish_small_runs`.)
+    let scene = GOOD.replace("running-bond", "no-such-bond");
     bad(
         "unknown-packing",
         &scene,
         &[],
-        &["packing.name", "herringbone"],
+        &["packing.name", "no-such-bond"],
     );
 }
 

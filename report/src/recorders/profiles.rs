@@ -77,7 +77,7 @@ impl Observer for ProfileRecorder<'_> {
         let t = f.t;
         for sp in f.profiles {
             let spec = &sp.spec;
-            let predicted = predicted_positions(&self.plan.discrete, spec, t);
+            let predicted = predicted_positions(&self.plan.packing, spec, t);
             let comp = if spec.component == 0 { "u1" } else { "u2" };
             let wave = if spec.wave == Label::P { "p" } else { "s" };
             let title = format!(

@@ -201,7 +201,7 @@ impl SnapshotWriter {
                     (Label::P, LineStyle::Solid, "p front"),
                     (Label::S, LineStyle::Dashed, "s front"),
                 ] {
-                    let pts = fronts::wave_surface(&plan.discrete, o.centre, t, label, 720);
+                    let pts = fronts::wave_surface(&plan.packing, o.centre, t, label, 720);
                     let name = if overlays.len() < 2 { name } else { "" };
                     overlays.push(Series::new(name, WHITE_COLOR, style, pts));
                 }
@@ -212,7 +212,7 @@ impl SnapshotWriter {
             .scene
             .title
             .clone()
-            .unwrap_or_else(|| plan.packing.description().name.clone());
+            .unwrap_or_else(|| plan.packing.name().to_string());
         let title = format!("{name} at t = {:.3} ms", t * 1e3);
         write_png(
             &dir.join(format!("{stem}.png")),

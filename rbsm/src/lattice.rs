@@ -551,6 +551,10 @@ impl Lattice {
                     [-kind.lo[0], -kind.lo[1]],
                     [w - kind.hi[0], h - kind.hi[1]],
                 );
+                if lo[0] > hi[0] + tol * norm(b1) || lo[1] > hi[1] + tol * norm(b1) {
+                    // The block is wider or taller than the domain.
+                    continue;
+                }
                 let o = self.kind_origin(k);
                 let base = [o[0] + j as f64 * b2[0], o[1] + j as f64 * b2[1]];
                 let (mut imin, mut imax) = (f64::NEG_INFINITY, f64::INFINITY);

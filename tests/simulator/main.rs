@@ -3,6 +3,7 @@
 //! flush-to-zero.
 
 mod active;
+mod cells;
 mod energy;
 mod fronts;
 mod lattice;

@@ -122,19 +122,37 @@ fn the_running_bond_as_a_2_block_supercell_simulates_the_same_wall() {
         let dx = (pa.at[0] - pb.at[0]).abs().max((pa.at[1] - pb.at[1]).abs());
         assert!(dx <= 1e-15, "{}: {:?} vs {:?}", pa.name, pa.at, pb.at);
         assert_eq!(pa.t.len(), pb.t.len());
-        let all = |p: &continuumnize::rbsm::probes::ProbeSeries| -> Vec<f64> {
-            p.u.iter().chain(&p.v).flatten().copied().collect()
-        };
-        let (xa, xb) = (all(pa), all(pb));
-        let scale = xa.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let diff = xa
-            .iter()
-            .zip(&xb)
-            .map(|(p, q)| (p - q).abs())
-            .fold(0.0f64, f64::max);
-        println!("probe {}: max |Δ| = {diff:.2e} of {scale:.2e}", pa.name);
-        assert!(scale > 0.0 || pa.name == "corner", "{}: nothing arrived", pa.name);
-        assert!(diff <= 1e-12 * scale.max(f64::MIN_POSITIVE), "{}: {diff:e} of {scale:e}", pa.name);
+        // Displacements and velocities, translations against their largest magnitude (both
+        // components together: at the source u1 is round-off), rotations against theirs or
+        // the translations' divided by the half brick a1, whichever is larger (the rounding of
+        // a torque is relative to the forces times the lever arm; at the source of a vertical
+        // pulse the rotation is a small by-product, ω·a1 ≈ 1/2000 of v).
+        let a1 = a.half[0];
+        for (what, xa, xb) in [("u", &pa.u, &pb.u), ("v", &pa.v, &pb.v)] {
+            let trans = xa
+                .iter()
+                .flat_map(|v| [v[0].abs(), v[1].abs()])
+                .fold(0.0f64, f64::max);
+            for c in [0, 1, 2] {
+                let scale = if c == 2 {
+                    xa.iter().fold(trans / a1, |m, v| m.max(v[2].abs()))
+                } else {
+                    trans
+                };
+                let diff = xa
+                    .iter()
+                    .zip(xb)
+                    .map(|(p, q)| (p[c] - q[c]).abs())
+                    .fold(0.0f64, f64::max);
+                println!(
+                    "probe {} {what}[{c}]: max |Δ| = {diff:.2e} of {scale:.2e} ({:.1e})",
+                    pa.name,
+                    diff / scale
+                );
+                assert!(scale > 0.0, "{}: nothing arrived", pa.name);
+                assert!(diff <= 1e-12 * scale, "{} {what}[{c}]: {diff:e} of {scale:e}", pa.name);
+            }
+        }
     }
     let (ea, eb) = (ra.energy.last().unwrap(), rb.energy.last().unwrap());
     let de = (ea.total - eb.total).abs() / ea.total;

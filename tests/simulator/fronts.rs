@@ -1,7 +1,8 @@
 //! Wave fronts (Figs. 4–6): for vertical and horizontal inputs the p front along P–P and the s
 //! front along S–S, measured from the simulated field, agree with the long-wave velocities
 //! (Tables 1–2: c_p(90°) = 2881 m/s, c_p(0°) = 4495 m/s, c_s = 1709 m/s) within 2 %.
-//! The scenes are the shipped `scenes/*-small.toml`.
+//! The scenes are the shipped `scenes/*-small.toml`; `flemish-small.toml` is a several-block
+//! packing, its velocities from the general Bloch engine's long waves.
 
 use continuumnize::packings;
 use continuumnize::rbsm::check;
@@ -71,5 +72,14 @@ fn horizontal_input_fronts_agree_with_the_long_wave_velocities() {
     fronts_of(
         "horizontal-small.toml",
         &[("P-P", 0.0, 4495.0), ("S-S", 90.0, 1709.3)],
+    );
+}
+
+#[test]
+fn flemish_bond_fronts_agree_with_the_cell_long_wave_velocities() {
+    // c_p(90°) and c_s(0°) of the Flemish cell from `bond::long_waves` (paper material).
+    fronts_of(
+        "flemish-small.toml",
+        &[("P-P", 90.0, 4555.96), ("S-S", 0.0, 2695.46)],
     );
 }

@@ -337,3 +337,36 @@ fn damping_output_only_for_dampers_and_a_rerun_replaces_the_previous_run() {
     );
     assert!(out.join("notes.txt").is_file());
 }
+
+#[test]
+fn flemish_small_runs() {
+    // A several-block packing: the shipped Flemish-bond scene writes the usual outputs, with
+    // the predicted fronts from the cell's long-wave velocities.
+    let guard = temp_dir("flemish");
+    let out = guard.path().join("out");
+    let scene = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/flemish-small.toml");
+    let stdout = simulate_ok(&scene, &out, &[]);
+    for f in [
+        "summary.json",
+        "energy.csv",
+        "probe-above.csv",
+        "snapshot-3.0000ms-translation.png",
+        "snapshot-3.0000ms-translation.vti",
+        "profile-P-P-3.0000ms.csv",
+        "profile-S-S-3.0000ms.csv",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing; stdout:\n{stdout}");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["packing"], "flemish-bond");
+    let fronts = s["fronts"].as_array().expect("fronts measured");
+    assert_eq!(fronts.len(), 4);
+    for f in fronts {
+        let e = f["relative_error"].as_f64().expect("a front found");
+        assert!(e.abs() < 0.02, "{f}");
+    }
+    // A few seconds: the long-wave p velocity along y of the Flemish cell is 4556 m/s.
+    let p90 = s["long_wave"]["p_90"].as_f64().unwrap();
+    assert!((p90 - 4556.0).abs() < 1.0, "{p90}");
+}

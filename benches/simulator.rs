@@ -6,6 +6,10 @@
 //!   block-steps (blocks × steps) per second.
 //! - `step`: one kernel step on the full wall, whole domain, for each effect set (the cost of
 //!   each effect), and the straightforward CSR sparse-matrix step it is compared with.
+//! - `supercell`: one kernel step on the same wall (the paper's full scene), whole domain, for
+//!   the one-block running bond (the packing's own law) and the running bond declared as a
+//!   2-block supercell (`tests/data/running-bond-2.toml`: two kinds of block, the lever-arm
+//!   law); the same blocks in the same order, so the ratio is the cost of the general path.
 //! - `precursor`: steps of the real scene at t = 0.25 ms, when the numerical precursor ahead of
 //!   the front holds thousands of subnormal numbers, with flush-to-zero (the default) and
 //!   without; compare with `step::plain` (a smooth bump, no subnormals).
@@ -34,6 +38,22 @@ fn plan() -> &'static Plan {
     })
 }
 
+/// The paper's scene on the running bond declared as a 2-block supercell.
+fn plan_supercell() -> &'static Plan {
+    static PLAN: OnceLock<Plan> = OnceLock::new();
+    PLAN.get_or_init(|| {
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        let file = root.join("scenes/vertical.toml");
+        let two = root.join("tests/data/running-bond-2.toml");
+        let text = std::fs::read_to_string(&file).unwrap().replace(
+            "\"running-bond\"",
+            &format!("{:?}", two.display().to_string()),
+        );
+        check::from_str(&text, &file, &packings::resolve_for_scene, None)
+            .unwrap_or_else(|e| panic!("{e}"))
+    })
+}
+
 /// The whole scene (2000 steps): active region on and off.
 #[divan::bench(args = [true, false], sample_count = 3, sample_size = 1)]
 fn full_scene(bencher: Bencher, active: bool) {
@@ -58,7 +78,11 @@ const STEPS: usize = 20;
 
 /// `STEPS` kernel steps on the whole wall with the effect set `F` (measuring every step if `M`).
 fn steps<F: RunFx, const M: bool>(bencher: Bencher, zeta: f64, load: bool) {
-    let p = plan();
+    steps_of::<F, M>(plan(), bencher, zeta, load);
+}
+
+/// [`steps`] on the wall of plan `p`.
+fn steps_of<F: RunFx, const M: bool>(p: &'static Plan, bencher: Bencher, zeta: f64, load: bool) {
     let lat = &p.lattice;
     let coef = StepCoef::new(lat, p.dt, 2.0 * zeta * lat.kinds[0].inertia * p.omega_spin);
     let mut u0 = Dofs::zeros(lat.len());
@@ -145,6 +169,26 @@ mod step {
                 }
                 divan::black_box(st.u[0])
             });
+    }
+}
+
+mod supercell {
+    use super::*;
+
+    type Plain = Fx<false, false, false, false, false>;
+
+    /// The one-block running bond (as `step::plain`).
+    #[divan::bench(sample_count = 10)]
+    fn one_block(b: Bencher) {
+        steps_of::<Plain, false>(plan(), b, 0.0, false);
+    }
+
+    /// The running bond as a 2-block supercell, on the same blocks.
+    #[divan::bench(sample_count = 10)]
+    fn two_block(b: Bencher) {
+        let (one, two) = (&plan().lattice, &plan_supercell().lattice);
+        assert_eq!((one.len(), one.rows.len()), (two.len(), two.rows.len()));
+        steps_of::<Plain, false>(plan_supercell(), b, 0.0, false);
     }
 }
 

@@ -68,12 +68,13 @@ pub fn build(
         return Err(std::mem::take(p));
     }
     let evaluated = match packing {
-        AnyPacking::Block(pk) => pk
-            .checked_discrete(&params, m)
-            .map(|discrete| ScenePacking::One {
-                packing: pk,
-                discrete,
-            }),
+        AnyPacking::Block(pk) => {
+            pk.checked_discrete(&params, m)
+                .map(|discrete| ScenePacking::One {
+                    packing: pk,
+                    discrete,
+                })
+        }
         AnyPacking::Cell(pk) => pk.cell(&params, m).map(|cell| ScenePacking::Cell {
             outlines: outlines(&pk, &params, m),
             packing: pk,

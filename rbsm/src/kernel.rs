@@ -175,7 +175,13 @@ trait RunLaw {
 impl RunLaw for Coeffs2 {
     #[inline(always)]
     fn force(&self, me: [f64; 3], nb: [f64; 3]) -> (f64, f64, f64) {
-        Coeffs2::force(self, nb[0] - me[0], nb[1] - me[1], nb[2] + me[2], nb[2] - me[2])
+        Coeffs2::force(
+            self,
+            nb[0] - me[0],
+            nb[1] - me[1],
+            nb[2] + me[2],
+            nb[2] - me[2],
+        )
     }
     #[inline(always)]
     fn ground(&self, me: [f64; 3]) -> (f64, f64, f64) {
@@ -219,13 +225,7 @@ fn contact_run<L: RunLaw>(
 
 /// Adds the forces of one directed contact to fixed ground over a run of blocks.
 #[inline(always)]
-fn ground_run<L: RunLaw>(
-    c: &L,
-    me: [&[f64]; 3],
-    f1: &mut [f64],
-    f2: &mut [f64],
-    ft: &mut [f64],
-) {
+fn ground_run<L: RunLaw>(c: &L, me: [&[f64]; 3], f1: &mut [f64], f2: &mut [f64], ft: &mut [f64]) {
     let n = f1.len();
     let (a1, a2, at) = (&me[0][..n], &me[1][..n], &me[2][..n]);
     let (f2, ft) = (&mut f2[..n], &mut ft[..n]);

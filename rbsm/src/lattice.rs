@@ -461,7 +461,15 @@ impl Lattice {
             let kbb = c.k_bbar[(2, 2)];
             for (sign, kind, to, offset, step, a, b) in [
                 (1i8, c.from, c.to, offset, d, li, lj),
-                (-1, c.to, c.from, [-offset[0], -offset[1]], [-d[0], -d[1]], lj, li),
+                (
+                    -1,
+                    c.to,
+                    c.from,
+                    [-offset[0], -offset[1]],
+                    [-d[0], -d[1]],
+                    lj,
+                    li,
+                ),
             ] {
                 contacts.push(DirectedContact {
                     contact: ci,
@@ -547,10 +555,7 @@ impl Lattice {
         let mut rows = Vec::new();
         for j in jlo..=jhi {
             for (k, kind) in self.kinds.iter().enumerate() {
-                let (lo, hi) = (
-                    [-kind.lo[0], -kind.lo[1]],
-                    [w - kind.hi[0], h - kind.hi[1]],
-                );
+                let (lo, hi) = ([-kind.lo[0], -kind.lo[1]], [w - kind.hi[0], h - kind.hi[1]]);
                 if lo[0] > hi[0] + tol * norm(b1) || lo[1] > hi[1] + tol * norm(b1) {
                     // The block is wider or taller than the domain.
                     continue;

@@ -57,7 +57,12 @@ pub fn fundamental_mode(plan: &Plan) -> Option<Mode> {
         let f = Dofs {
             u1: u.u1.iter().enumerate().map(|(k, v)| m(k) * v).collect(),
             u2: u.u2.iter().enumerate().map(|(k, v)| m(k) * v).collect(),
-            th: u.th.iter().enumerate().map(|(k, v)| inertia(k) * v).collect(),
+            th: u
+                .th
+                .iter()
+                .enumerate()
+                .map(|(k, v)| inertia(k) * v)
+                .collect(),
         };
         let w = crate::static_solve::solve(lat, &f, 1e-13, 200 * n + 1000).u;
         // Rayleigh quotient: wᵀK w / wᵀM w = wᵀM u / wᵀM w.
@@ -79,13 +84,12 @@ pub fn fundamental_mode(plan: &Plan) -> Option<Mode> {
         }
     }
     let omega = omega2.sqrt();
-    let rot: f64 = u
-        .th
-        .iter()
-        .enumerate()
-        .map(|(k, t)| inertia(k) * t * t)
-        .sum::<f64>()
-        / mdot(&u, &u);
+    let rot: f64 =
+        u.th.iter()
+            .enumerate()
+            .map(|(k, t)| inertia(k) * t * t)
+            .sum::<f64>()
+            / mdot(&u, &u);
     Some(Mode {
         omega,
         frequency_hz: omega / (2.0 * std::f64::consts::PI),

@@ -71,9 +71,7 @@ impl ScenePacking {
             ScenePacking::One { packing, discrete } => {
                 Lattice::new(packing.as_ref(), params, discrete, extent)
             }
-            ScenePacking::Cell { cell, outlines, .. } => {
-                Lattice::from_cell(cell, outlines, extent)
-            }
+            ScenePacking::Cell { cell, outlines, .. } => Lattice::from_cell(cell, outlines, extent),
         }
     }
 

@@ -69,7 +69,11 @@ fn edge_blocks_by_height(lat: &Lattice, edge: Edge) -> Vec<usize> {
         }
         Edge::Left | Edge::Right => {
             let mut order: Vec<usize> = (0..n).collect();
-            order.sort_by(|&a, &b| lat.y[a].total_cmp(&lat.y[b]).then(lat.x[a].total_cmp(&lat.x[b])));
+            order.sort_by(|&a, &b| {
+                lat.y[a]
+                    .total_cmp(&lat.y[b])
+                    .then(lat.x[a].total_cmp(&lat.x[b]))
+            });
             let mut v: Vec<usize> = Vec::new();
             let mut k = 0;
             while k < order.len() {
@@ -77,7 +81,11 @@ fn edge_blocks_by_height(lat: &Lattice, edge: Edge) -> Vec<usize> {
                 while e + 1 < order.len() && lat.y[order[e + 1]] - lat.y[order[k]] <= tol {
                     e += 1;
                 }
-                v.push(if edge == Edge::Left { order[k] } else { order[e] });
+                v.push(if edge == Edge::Left {
+                    order[k]
+                } else {
+                    order[e]
+                });
                 k = e + 1;
             }
             v

@@ -4,6 +4,7 @@
 //! minus the gradient of the contact energy, a free wall keeps its momentum, and a Flemish-bond
 //! wall conserves its energy without dampers.
 
+use continuumnize::bond::{BondDispersion, Cell};
 use continuumnize::nalgebra::{DMatrix, SymmetricEigen, Vector3};
 use continuumnize::packings;
 use continuumnize::rbsm::fields::Dofs;
@@ -13,12 +14,13 @@ use continuumnize::rbsm::packing::outlines;
 use continuumnize::rbsm::reference::{dense_stiffness, stiffness_csr};
 use continuumnize::rbsm::run::{RunOptions, run_plan};
 use continuumnize::rbsm::{EnergyRow, Plan, check};
-use continuumnize::bond::{BondDispersion, Cell};
 use continuumnize::{AnyPacking, CellPacking, Material, Model};
 use std::path::{Path, PathBuf};
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
 }
 
 fn cell_packing(name: &str) -> CellPacking {
@@ -150,17 +152,29 @@ fn the_running_bond_as_a_2_block_supercell_simulates_the_same_wall() {
                     diff / scale
                 );
                 assert!(scale > 0.0, "{}: nothing arrived", pa.name);
-                assert!(diff <= 1e-12 * scale, "{} {what}[{c}]: {diff:e} of {scale:e}", pa.name);
+                assert!(
+                    diff <= 1e-12 * scale,
+                    "{} {what}[{c}]: {diff:e} of {scale:e}",
+                    pa.name
+                );
             }
         }
     }
     let (ea, eb) = (ra.energy.last().unwrap(), rb.energy.last().unwrap());
     let de = (ea.total - eb.total).abs() / ea.total;
-    println!("energy at the end: {:.6e} J vs {:.6e} J ({de:.1e})", ea.total, eb.total);
+    println!(
+        "energy at the end: {:.6e} J vs {:.6e} J ({de:.1e})",
+        ea.total, eb.total
+    );
     assert!(de <= 1e-12, "{de:e}");
     // And the same limits: the supercell's ISC is the one-block ISC folded.
     let dl = (one.limits.omega_max - two.limits.omega_max).abs() / one.limits.omega_max;
-    assert!(dl <= 1e-9, "ω_max {} vs {}", one.limits.omega_max, two.limits.omega_max);
+    assert!(
+        dl <= 1e-9,
+        "ω_max {} vs {}",
+        one.limits.omega_max,
+        two.limits.omega_max
+    );
 }
 
 /// Eigenvalues of M^{-1/2} K M^{-1/2} of a periodic cell lattice against the general Bloch
@@ -255,7 +269,10 @@ fn cell_forces_are_minus_the_gradient_of_the_contact_energy() {
             let csr = (0..x.len())
                 .map(|i| (fi[i] + ku[i]).abs())
                 .fold(0.0, f64::max);
-            assert!(csr <= 1e-12 * scale, "{name} {boundary:?}: {csr:e} of {scale:e}");
+            assert!(
+                csr <= 1e-12 * scale,
+                "{name} {boundary:?}: {csr:e} of {scale:e}"
+            );
             // F·δ = −(U(u + δ) − U(u − δ)) / 2 (a central difference, exact for a quadratic).
             let d = random_field(lat.len(), 11);
             let (mut up, mut um) = (u.clone(), u.clone());
@@ -266,7 +283,11 @@ fn cell_forces_are_minus_the_gradient_of_the_contact_energy() {
                 }
             }
             let fd: f64 = (0..lat.len())
-                .map(|n| (0..3).map(|c| f.get(n, c) * 1e-3 * d.get(n, c)).sum::<f64>())
+                .map(|n| {
+                    (0..3)
+                        .map(|c| f.get(n, c) * 1e-3 * d.get(n, c))
+                        .sum::<f64>()
+                })
                 .sum();
             let (eu, ep, em) = (
                 potential_energy(&lat, &u),
@@ -372,9 +393,15 @@ energy_every = 5
     );
     // T + U fluctuates by O((ωΔt)²) around the modified energy, which is the conserved one.
     assert!(drift < 1e-3, "T + U varies by {drift:e}");
-    assert!(drift_mod < 1e-12, "the modified energy varies by {drift_mod:e}");
+    assert!(
+        drift_mod < 1e-12,
+        "the modified energy varies by {drift_mod:e}"
+    );
     assert!(w_err < 1e-10, "work {w_err:e}");
-    assert!(sx < 1e-12 && sy < 1e-12 && sl < 1e-12, "{sx:e} {sy:e} {sl:e}");
+    assert!(
+        sx < 1e-12 && sy < 1e-12 && sl < 1e-12,
+        "{sx:e} {sy:e} {sl:e}"
+    );
 }
 
 fn lat_mass(p: &Plan) -> f64 {
@@ -403,20 +430,32 @@ omega = 3.0e4
 "#
         )
     };
-    let err = |text: &str, zetas: Option<Vec<f64>>| {
-        match check::from_str(text, Path::new("s.toml"), &packings::resolve_for_scene, zetas) {
-            Ok(_) => panic!("accepted:\n{text}"),
-            Err(e) => e.to_string(),
-        }
+    let err = |text: &str, zetas: Option<Vec<f64>>| match check::from_str(
+        text,
+        Path::new("s.toml"),
+        &packings::resolve_for_scene,
+        zetas,
+    ) {
+        Ok(_) => panic!("accepted:\n{text}"),
+        Err(e) => e.to_string(),
     };
     let e = err(&flemish("[damping]\nzeta = 0.05\n"), None);
-    assert!(e.contains("damping.zeta") && e.contains("flemish-bond"), "{e}");
+    assert!(
+        e.contains("damping.zeta") && e.contains("flemish-bond"),
+        "{e}"
+    );
     let e = err(&flemish(""), Some(vec![0.1]));
     assert!(e.contains("--zeta") && e.contains("several blocks"), "{e}");
-    let e = err(&flemish("").replace("[domain]", "[packing.params]\na1 = -1\n[domain]"), None);
+    let e = err(
+        &flemish("").replace("[domain]", "[packing.params]\na1 = -1\n[domain]"),
+        None,
+    );
     assert!(e.contains("packing.params"), "{e}");
     let e = err(
-        &flemish("").replace("[packing.params]", "").replace("name = \"flemish-bond\"", "name = \"flemish-bond\"\n[packing.params]\nnope = 1"),
+        &flemish("").replace("[packing.params]", "").replace(
+            "name = \"flemish-bond\"",
+            "name = \"flemish-bond\"\n[packing.params]\nnope = 1",
+        ),
         None,
     );
     assert!(e.contains("packing.params.nope"), "{e}");

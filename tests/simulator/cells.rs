@@ -467,3 +467,43 @@ omega = 3.0e4
     );
     assert!(e.contains("domain") && e.contains("fits"), "{e}");
 }
+
+#[test]
+fn a_loaded_flemish_wall_starts_from_its_static_state() {
+    // Loads on a several-block wall: the edge's blocks are taken by height (the top course's
+    // stretchers and headers), the static state is solved through the same force code.
+    let text = r#"
+[packing]
+name = "flemish-bond"
+[domain]
+width = 2.0
+height = 1.5
+[boundary]
+bottom = "fixed"
+[time]
+duration = 1.0e-4
+dt = 2.0e-6
+[[load]]
+edge = "top"
+force = [0.0, -1.0e4]
+mode = "released"
+[output]
+energy_every = 5
+"#;
+    let p = plan(text);
+    let top = &p.loads[0].blocks;
+    let kinds: std::collections::BTreeSet<u16> =
+        top.iter().map(|&b| p.lattice.row_of_block(b).kind).collect();
+    assert_eq!(kinds.len(), 2, "stretchers and headers on top");
+    let y_top = top.iter().map(|&b| p.lattice.y[b]).fold(f64::NAN, f64::max);
+    let y_max = p.lattice.y.iter().copied().fold(f64::NAN, f64::max);
+    assert_eq!(y_top, y_max);
+    let r = run_plan(&p, RunOptions::default()).unwrap();
+    let s = r.summary.static_solve.expect("a static solve");
+    println!(
+        "static solve: {} iterations, residual {:.1e}",
+        s.iterations, s.relative_residual
+    );
+    assert!(s.relative_residual < 1e-8, "{}", s.relative_residual);
+    assert!(r.energy.iter().all(|e| e.total.is_finite()));
+}

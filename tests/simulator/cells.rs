@@ -439,6 +439,15 @@ omega = 3.0e4
         Ok(_) => panic!("accepted:\n{text}"),
         Err(e) => e.to_string(),
     };
+    // A 3D packing stays refused, naming the packing.
+    let e = err(
+        &flemish("").replace("flemish-bond", "multi-leaf-wall"),
+        None,
+    );
+    assert!(
+        e.contains("packing.name") && e.contains("2D in-plane"),
+        "{e}"
+    );
     let e = err(&flemish("[damping]\nzeta = 0.05\n"), None);
     assert!(
         e.contains("damping.zeta") && e.contains("flemish-bond"),
@@ -492,8 +501,10 @@ energy_every = 5
 "#;
     let p = plan(text);
     let top = &p.loads[0].blocks;
-    let kinds: std::collections::BTreeSet<u16> =
-        top.iter().map(|&b| p.lattice.row_of_block(b).kind).collect();
+    let kinds: std::collections::BTreeSet<u16> = top
+        .iter()
+        .map(|&b| p.lattice.row_of_block(b).kind)
+        .collect();
     assert_eq!(kinds.len(), 2, "stretchers and headers on top");
     let y_top = top.iter().map(|&b| p.lattice.y[b]).fold(f64::NAN, f64::max);
     let y_max = p.lattice.y.iter().copied().fold(f64::NAN, f64::max);

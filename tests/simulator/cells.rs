@@ -518,3 +518,56 @@ energy_every = 5
     assert!(s.relative_residual < 1e-8, "{}", s.relative_residual);
     assert!(r.energy.iter().all(|e| e.total.is_finite()));
 }
+
+#[test]
+fn a_one_block_packing_as_a_cell_gives_the_one_block_forces() {
+    // Cell::from_discrete: one kind, faces midway, the lever-arm law with p = r; against the
+    // one-block lattice with the packing's own K̂, K̄.
+    use continuumnize::Packing;
+    use continuumnize::packings::{RunningBond, StackBond};
+    for p in [&RunningBond as &dyn Packing, &StackBond] {
+        let params = p.default_params();
+        let d = p.discrete(&params, &Material::PAPER);
+        let cell = Cell::from_discrete(&d);
+        let value = |n: &str| params.get(n).unwrap_or(f64::NAN);
+        let h = [
+            p.description().block[0].eval(&value),
+            p.description().block[1].eval(&value),
+        ];
+        let outline = vec![vec![
+            [-h[0], -h[1]],
+            [h[0], -h[1]],
+            [h[0], h[1]],
+            [-h[0], h[1]],
+        ]];
+        let boundary = Boundary {
+            left: EdgeKind::Fixed,
+            bottom: EdgeKind::Fixed,
+            ..Boundary::default()
+        };
+        let one = Lattice::new(p, &params, &d, rect(0.9, 0.5, boundary)).unwrap();
+        let general = Lattice::from_cell(&cell, &outline, rect(0.9, 0.5, boundary)).unwrap();
+        assert_eq!(one.len(), general.len());
+        assert_eq!(
+            (one.x.clone(), one.y.clone()),
+            (general.x.clone(), general.y.clone())
+        );
+        let u = random_field(one.len(), 5);
+        let (mut fa, mut fb) = (Dofs::zeros(one.len()), Dofs::zeros(one.len()));
+        forces(&one, &u, &mut fa);
+        forces(&general, &u, &mut fb);
+        let (a, b) = (fa.interleaved(), fb.interleaved());
+        let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "{}: one-block law vs lever-arm law, max |ΔF| = {:.1e} of max |F|",
+            p.description().name,
+            diff / scale
+        );
+        assert!(diff <= 1e-13 * scale, "{diff:e} of {scale:e}");
+    }
+}

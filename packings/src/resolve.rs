@@ -116,7 +116,8 @@ mod tests {
         assert_eq!(
             e.to_string(),
             "unknown packing `nope` (built-in: running-bond, stack-bond, running-bond-wall, \
-             multi-leaf-wall; or give a .toml file)"
+             multi-leaf-wall, running-bond-weak-head, flemish-bond, english-bond, basket-weave, \
+             hexagonal, herringbone; or give a .toml file)"
         );
         let e = resolve("nope.toml", Path::new("")).err().unwrap();
         assert!(matches!(e, ResolveError::File(_)));

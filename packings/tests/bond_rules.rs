@@ -136,7 +136,7 @@ fn non_convex_and_clockwise_polygons() {
     expect(
         &clockwise,
         "block `hex`, field `shape`",
-        "convex with its vertices counter-clockwise",
+        "the polygon's vertices go clockwise",
     );
     let dent = edit(HEX, "[\"-s\", \"0\"]", "[\"-s/4\", \"0\"]");
     expect(

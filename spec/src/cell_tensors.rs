@@ -174,12 +174,12 @@ pub fn pair_formulas(desc: &CellDescription) -> Option<Vec<PairFormula>> {
         }
     }
     let mut out = Vec::new();
-    for (o, order) in orders.iter().enumerate() {
-        for a in 0..n {
-            for b in 0..n {
+    for (order, by_pair) in orders.iter().zip(&h) {
+        for (a, row) in by_pair.iter().enumerate() {
+            for (b, m) in row.iter().enumerate() {
                 for (r, &gr) in keep.iter().enumerate() {
                     for (s, &gs) in keep.iter().enumerate() {
-                        let f = &h[o][a][b][gr][gs];
+                        let f = &m[gr][gs];
                         if !f.is_zero() {
                             out.push(PairFormula {
                                 order: *order,

@@ -804,7 +804,7 @@ fn unknown_keys() {
     assert_eq!(
         rejected(&text),
         lines(&[&format!(
-            "invalid TOML at {}: unknown field `shape`, expected one of `name`, `dim`, `open`, `params`, `block`, `contact`, `orders`",
+            "invalid TOML at {}: unknown field `shape`, expected one of `name`, `dim`, `open`, `params`, `block`, `blocks`, `lattice`, `contact`, `orders`",
             place(&text, at(&text, "shape"))
         )])
     );
@@ -812,7 +812,7 @@ fn unknown_keys() {
     assert_eq!(
         rejected(&text),
         lines(&[&format!(
-            "invalid TOML at {}: unknown field `colour`, expected one of `name`, `r`, `n`, `t`, `half`",
+            "invalid TOML at {}: unknown field `colour`, expected one of `name`, `r`, `from`, `to`, `cell`, `d`, `at`, `n`, `t`, `half`, `stiffness`",
             place(&text, at(&text, "colour"))
         )])
     );
@@ -833,7 +833,7 @@ fn unknown_keys() {
         got,
         lines(&[
             &format!(
-                "invalid TOML at {}: unknown field `shape`, expected one of `name`, `dim`, `open`, `params`, `block`, `contact`, `orders`",
+                "invalid TOML at {}: unknown field `shape`, expected one of `name`, `dim`, `open`, `params`, `block`, `blocks`, `lattice`, `contact`, `orders`",
                 place(&text, at(&text, "shape"))
             ),
             &format!(
@@ -841,7 +841,7 @@ fn unknown_keys() {
                 place(&text, at(&text, "sphere"))
             ),
             &format!(
-                "invalid TOML at {}: unknown field `colour`, expected one of `name`, `r`, `n`, `t`, `half`",
+                "invalid TOML at {}: unknown field `colour`, expected one of `name`, `r`, `from`, `to`, `cell`, `d`, `at`, `n`, `t`, `half`, `stiffness`",
                 place(&text, at(&text, "colour"))
             ),
         ])
@@ -866,7 +866,9 @@ fn missing_keys() {
             "[block]\ncuboid = [\"a1\", \"a2\", \"b\"]\n",
             ""
         )),
-        lines(&["invalid TOML at line 1, column 1: missing field `block`"])
+        lines(&[
+            "field `block`: declare the block (`[block] cuboid = [...]`) or the cell's `[[blocks]]`"
+        ])
     );
     let text = edit_contact(BOND, "bed_right", "half = [\"a1/2\", \"b\"]\n", "");
     let got = rejected(&text);

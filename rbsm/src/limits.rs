@@ -35,6 +35,9 @@ pub struct Limits {
 
 const GRID: usize = 64;
 
+/// Compass-search moves per step length before the step is halved.
+const MAX_MOVES: usize = 16;
+
 fn polar(xi: [f64; 2]) -> (f64, f64) {
     (xi[1].atan2(xi[0]), xi[0].hypot(xi[1]))
 }
@@ -53,6 +56,9 @@ fn refine<E>(starts: &[[f64; 2]], f: &dyn Fn([f64; 2]) -> Result<f64, E>) -> Res
         let mut s = s0;
         let mut v = f(s)?;
         let mut h = 1.0 / GRID as f64;
+        // Moves at one step length, at most MAX_MOVES: along a ridge that rises slowly (a group
+        // speed along a zone boundary) the walk would otherwise take distance/h tiny steps.
+        let mut moves = 0;
         while h > 1e-7 {
             let mut moved = false;
             for d in [
@@ -71,8 +77,12 @@ fn refine<E>(starts: &[[f64; 2]], f: &dyn Fn([f64; 2]) -> Result<f64, E>) -> Res
                     (s, v, moved) = (t, w, true);
                 }
             }
-            if !moved {
+            if moved {
+                moves += 1;
+            }
+            if !moved || moves >= MAX_MOVES {
                 h *= 0.5;
+                moves = 0;
             }
         }
         best = best.max(v);

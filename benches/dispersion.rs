@@ -66,9 +66,32 @@ fn eigen_3d(b: divan::Bencher) {
     b.bench(|| eigen::sym_eigen(black_box(&a)).unwrap());
 }
 
-#[divan::bench(args = [AssemblyPath::Specialised, AssemblyPath::Generic])]
-fn isc_point_2d_with_labels(b: divan::Bencher, path: AssemblyPath) {
-    let s = solver(&RunningBond, path);
+/// Directions of the point benches: a general one (0.6 rad) and the x axis.
+const DIRECTIONS: [&str; 2] = ["general", "0deg"];
+
+fn theta_of(name: &str) -> f64 {
+    if name == "0deg" { 0.0 } else { 0.6 }
+}
+
+/// A full point (labels, shares, modes, group velocities), specialised assembly.
+#[divan::bench(args = DIRECTIONS)]
+fn isc_point_2d_with_labels(b: divan::Bencher, dir: &str) {
+    let s = solver(&RunningBond, AssemblyPath::Auto);
+    let theta = theta_of(dir);
+    b.bench(|| {
+        s.solve(
+            Model::Isc,
+            Direction::radians(black_box(theta)),
+            black_box(25.0),
+        )
+        .unwrap()
+    });
+}
+
+/// The same point through the generic (interpreted) assembly.
+#[divan::bench]
+fn isc_point_2d_generic_assembly(b: divan::Bencher) {
+    let s = solver(&RunningBond, AssemblyPath::Generic);
     b.bench(|| {
         s.solve(
             Model::Isc,
@@ -77,6 +100,33 @@ fn isc_point_2d_with_labels(b: divan::Bencher, path: AssemblyPath) {
         )
         .unwrap()
     });
+}
+
+/// Pieces of a point, one by one: the direction's unit vector (one `sin_cos`).
+#[divan::bench]
+fn piece_direction_unit(b: divan::Bencher) {
+    b.bench(|| Direction::radians(black_box(0.6)).unit());
+}
+
+/// Pieces: the specialised ISC assembly with the three gradients, as a point needs it.
+#[divan::bench(args = DIRECTIONS)]
+fn piece_assemble_isc_with_grad(b: divan::Bencher, dir: &str) {
+    let s = solver(&RunningBond, AssemblyPath::Specialised);
+    let k = Direction::radians(theta_of(dir)).unit() * 25.0;
+    b.bench(|| s.assemble2(Model::Isc, black_box(&k), true).unwrap());
+}
+
+/// Pieces: the eigen-solve of the mass-scaled matrix of the point bench, per direction, and
+/// of a strongly graded one (ξa = 3e-7).
+#[divan::bench(args = ["general", "0deg", "graded"])]
+fn piece_eigen_2d_of_point(b: divan::Bencher, dir: &str) {
+    let s = solver(&RunningBond, AssemblyPath::Auto);
+    let xi = if dir == "graded" { 1e-5 } else { 25.0 };
+    let k = Direction::radians(theta_of(dir)).unit() * xi;
+    let r = s.assemble2(Model::Isc, &k, false).unwrap().r;
+    let m = s.discrete().dof_masses();
+    let a: Matrix3<f64> = Matrix3::from_fn(|i, j| r[(i, j)] / (m[i] * m[j]).sqrt());
+    b.bench(|| eigen::sym_eigen(black_box(&a)).unwrap());
 }
 
 #[divan::bench(args = [AssemblyPath::Specialised, AssemblyPath::Generic])]
@@ -105,6 +155,7 @@ fn isc_point_3d_with_labels(b: divan::Bencher) {
     });
 }
 
+/// A sweep of 301 points from ξ = 0 to the zone edge (ξa = 1.5) along x, tracked.
 #[divan::bench]
 fn sweep_301_points_isc(b: divan::Bencher) {
     let s = solver(&RunningBond, AssemblyPath::Auto);
@@ -184,7 +235,7 @@ fn main() {
         15,
     );
     println!(
-        "2D ISC point with labels and group velocities: specialised {p:.1} ns, generic {q:.1} ns ({:.2}×); target ≤ 200 ns",
+        "2D ISC point with labels and group velocities: specialised {p:.1} ns, generic {q:.1} ns ({:.2}×); target ≤ 150 ns (issue 14)",
         q / p
     );
 }

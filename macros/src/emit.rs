@@ -421,17 +421,22 @@ fn accumulate_fn(ir: &Ir, krate: &syn::Path) -> TokenStream {
             xi: &#krate::nalgebra::Vector3<f64>,
             want_grad: bool,
             f: F,
-        ) -> #krate::Assembly<#n> {
+            out: &mut #krate::Assembly<#n>,
+        ) {
             #(#prelude)*
-            let mut r = #krate::nalgebra::SMatrix::<f64, #n, #n>::zeros();
+            // Written in place (the caller's buffer): no copy of the matrices on return.
+            let r = &mut out.r;
+            r.fill(0.0);
             #main
-            let mut grad = [#krate::nalgebra::SMatrix::<f64, #n, #n>::zeros(); 3];
+            let grad = &mut out.grad;
+            for g in grad.iter_mut() {
+                g.fill(0.0);
+            }
             if want_grad {
                 #g0
                 #g1
                 #g2
             }
-            #krate::Assembly { r, grad }
         }
     }
 }
@@ -536,7 +541,7 @@ pub fn expand(input: &crate::parse::Input, p: &Description) -> TokenStream {
         .map(|&m| {
             let f = factor_fn_name(m);
             let pattern = model_pattern(m, krate);
-            quote!(#pattern => Self::__accumulate(d, xi, grad, Self::#f))
+            quote!(#pattern => Self::__accumulate(d, xi, grad, Self::#f, out))
         })
         .collect();
     let (assemble_mine, assemble_other) = match ir.dim {
@@ -625,12 +630,14 @@ pub fn expand(input: &crate::parse::Input, p: &Description) -> TokenStream {
                 model: #krate::Model,
                 xi: &#krate::nalgebra::Vector3<f64>,
                 grad: bool,
-            ) -> ::std::option::Option<#krate::Assembly<#n>> {
+                out: &mut #krate::Assembly<#n>,
+            ) -> bool {
                 // One monomorphised accumulation per model: each factor function inlines.
-                ::std::option::Option::Some(match model {
+                match model {
                     #(#model_arms,)*
-                    _ => return ::std::option::Option::None,
-                })
+                    _ => return false,
+                }
+                true
             }
 
             fn #assemble_other(
@@ -639,8 +646,9 @@ pub fn expand(input: &crate::parse::Input, p: &Description) -> TokenStream {
                 _model: #krate::Model,
                 _xi: &#krate::nalgebra::Vector3<f64>,
                 _grad: bool,
-            ) -> ::std::option::Option<#krate::Assembly<#other_n>> {
-                ::std::option::Option::None
+                _out: &mut #krate::Assembly<#other_n>,
+            ) -> bool {
+                false
             }
         }
     }

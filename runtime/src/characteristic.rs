@@ -215,6 +215,16 @@ pub struct Assembly<const N: usize> {
     pub grad: [SMatrix<f64, N, N>; 3],
 }
 
+impl<const N: usize> Assembly<N> {
+    /// All zero (a buffer for [`assemble_into`] and [`Specialised`]).
+    pub fn zeros() -> Self {
+        Assembly {
+            r: SMatrix::zeros(),
+            grad: [SMatrix::zeros(); 3],
+        }
+    }
+}
+
 fn block_of(c: &ContactBlocks, kind: BlockKind) -> &Matrix3<f64> {
     match kind {
         BlockKind::K => &c.k,
@@ -255,12 +265,25 @@ pub fn assemble<const N: usize>(
     xi: &Vector3<f64>,
     grad: bool,
 ) -> Assembly<N> {
+    let mut out = Assembly::zeros();
+    assemble_into(d, model, xi, grad, &mut out);
+    out
+}
+
+/// [`assemble`] into a caller's buffer (overwritten).
+pub fn assemble_into<const N: usize>(
+    d: &Discrete,
+    model: Model,
+    xi: &Vector3<f64>,
+    grad: bool,
+    out: &mut Assembly<N>,
+) {
     let map = dof_map(d.dim);
     assert_eq!(map.len(), N, "matrix size must match the packing's DOFs");
-    let mut out = Assembly {
-        r: SMatrix::zeros(),
-        grad: [SMatrix::zeros(); 3],
-    };
+    out.r.fill(0.0);
+    for g in out.grad.iter_mut() {
+        g.fill(0.0);
+    }
     for c in &d.contacts {
         let f = factors(model, xi.dot(&c.r));
         for term in &MATRIX_TERMS {
@@ -283,7 +306,6 @@ pub fn assemble<const N: usize>(
             }
         }
     }
-    out
 }
 
 /// Compile-time specialised characteristic matrices emitted by `packing!`.
@@ -291,23 +313,27 @@ pub trait Specialised: Send + Sync {
     /// The Taylor orders with specialised code (OC and ISC always are).
     fn orders(&self) -> &'static [u32];
 
-    /// R(ξ) for a 2D packing, or `None` if this model is not specialised.
+    /// R(ξ) (and ∂R/∂ξ if `grad`, else zeros) of a 2D packing written into `out`; `false`
+    /// (and `out` untouched) if this model is not specialised. In place, so that the hot path
+    /// copies no matrices.
     fn assemble2(
         &self,
         d: &Discrete,
         model: Model,
         xi: &Vector3<f64>,
         grad: bool,
-    ) -> Option<Assembly<3>>;
+        out: &mut Assembly<3>,
+    ) -> bool;
 
-    /// R(ξ) for a 3D packing, or `None` if this model is not specialised.
+    /// R(ξ) of a 3D packing into `out`, as [`Specialised::assemble2`].
     fn assemble3(
         &self,
         d: &Discrete,
         model: Model,
         xi: &Vector3<f64>,
         grad: bool,
-    ) -> Option<Assembly<6>>;
+        out: &mut Assembly<6>,
+    ) -> bool;
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@
 //! full digits, because each entry of R is computed to full relative accuracy (sin², Taylor sums
 //! by recurrence) and Jacobi does not mix the scales.
 
-use crate::characteristic::{Assembly, Model, assemble};
+use crate::characteristic::{Assembly, Model, assemble_into};
 use crate::direction::Direction;
 use crate::eigen::{EigenError, sym_eigen};
 use crate::label::{Label, dominant, shares};
@@ -169,7 +169,12 @@ pub enum DispersionError {
 pub struct Dispersion<'a> {
     packing: &'a dyn Packing,
     discrete: Discrete,
-    inv_sqrt_mass: Vec<f64>,
+    /// 1/√m per kept DOF (inline: the hot path reads it per entry).
+    inv_sqrt_mass: [f64; 6],
+    /// Per kept DOF: its axis in the global DOFs (0–2 translations, 3–5 rotations).
+    map: DofVec<usize>,
+    /// Axes k with some contact r_k ≠ 0: ∂R/∂ξ_k is identically zero on the others.
+    grad_axes: [bool; 3],
     path: AssemblyPath,
 }
 
@@ -181,15 +186,20 @@ impl<'a> Dispersion<'a> {
         material: &Material,
     ) -> Result<Self, DispersionError> {
         let discrete = packing.checked_discrete(params, material)?;
-        let inv_sqrt_mass = discrete
-            .dof_masses()
-            .iter()
-            .map(|m| 1.0 / m.sqrt())
-            .collect();
+        let masses = discrete.dof_masses();
+        let mut inv_sqrt_mass = [0.0; 6];
+        for (s, m) in inv_sqrt_mass.iter_mut().zip(&masses) {
+            *s = 1.0 / m.sqrt();
+        }
+        let dofs = dof_map(discrete.dim);
+        let map = DofVec::from_fn(dofs.len(), |i| dofs[i]);
+        let grad_axes = std::array::from_fn(|k| discrete.contacts.iter().any(|c| c.r[k] != 0.0));
         Ok(Dispersion {
             packing,
             discrete,
             inv_sqrt_mass,
+            map,
+            grad_axes,
             path: AssemblyPath::Auto,
         })
     }
@@ -212,14 +222,9 @@ impl<'a> Dispersion<'a> {
         xi: &Vector3<f64>,
         grad: bool,
     ) -> Result<Assembly<3>, DispersionError> {
-        if self.path != AssemblyPath::Generic
-            && let Some(s) = self.packing.specialised()
-            && let Some(a) = s.assemble2(&self.discrete, model, xi, grad)
-        {
-            return Ok(a);
-        }
-        self.fallback(model)?;
-        Ok(assemble::<3>(&self.discrete, model, xi, grad))
+        let mut out = Assembly::zeros();
+        self.assemble2_into(model, xi, grad, &mut out)?;
+        Ok(out)
     }
 
     /// The characteristic matrix R(ξ) (3D packings).
@@ -229,14 +234,45 @@ impl<'a> Dispersion<'a> {
         xi: &Vector3<f64>,
         grad: bool,
     ) -> Result<Assembly<6>, DispersionError> {
+        let mut out = Assembly::zeros();
+        self.assemble3_into(model, xi, grad, &mut out)?;
+        Ok(out)
+    }
+
+    fn assemble2_into(
+        &self,
+        model: Model,
+        xi: &Vector3<f64>,
+        grad: bool,
+        out: &mut Assembly<3>,
+    ) -> Result<(), DispersionError> {
         if self.path != AssemblyPath::Generic
             && let Some(s) = self.packing.specialised()
-            && let Some(a) = s.assemble3(&self.discrete, model, xi, grad)
+            && s.assemble2(&self.discrete, model, xi, grad, out)
         {
-            return Ok(a);
+            return Ok(());
         }
         self.fallback(model)?;
-        Ok(assemble::<6>(&self.discrete, model, xi, grad))
+        assemble_into::<3>(&self.discrete, model, xi, grad, out);
+        Ok(())
+    }
+
+    fn assemble3_into(
+        &self,
+        model: Model,
+        xi: &Vector3<f64>,
+        grad: bool,
+        out: &mut Assembly<6>,
+    ) -> Result<(), DispersionError> {
+        if self.path != AssemblyPath::Generic
+            && let Some(s) = self.packing.specialised()
+            && s.assemble3(&self.discrete, model, xi, grad, out)
+        {
+            return Ok(());
+        }
+        self.fallback(model)?;
+        assemble_into::<6>(&self.discrete, model, xi, grad, out);
+        Ok(())
     }
 
     fn fallback(&self, model: Model) -> Result<(), DispersionError> {
@@ -265,11 +301,13 @@ impl<'a> Dispersion<'a> {
         let k = e * xi;
         let branches = match self.discrete.dim {
             Dim::Two => {
-                let a = self.assemble2(model, &k, true)?;
+                let mut a = Assembly::<3>::zeros();
+                self.assemble2_into(model, &k, true, &mut a)?;
                 self.branches::<3>(model, &a, &e, theta, xi)?
             }
             Dim::Three => {
-                let a = self.assemble3(model, &k, true)?;
+                let mut a = Assembly::<6>::zeros();
+                self.assemble3_into(model, &k, true, &mut a)?;
                 self.branches::<6>(model, &a, &e, theta, xi)?
             }
         };
@@ -295,13 +333,15 @@ impl<'a> Dispersion<'a> {
         let k = direction.unit() * xi;
         Ok(match self.discrete.dim {
             Dim::Two => {
-                let a = self.assemble2(model, &k, false)?;
+                let mut a = Assembly::<3>::zeros();
+                self.assemble2_into(model, &k, false, &mut a)?;
                 sym_eigen(&self.scaled::<3>(model, &a.r, xi)?)?
                     .values
                     .to_vec()
             }
             Dim::Three => {
-                let a = self.assemble3(model, &k, false)?;
+                let mut a = Assembly::<6>::zeros();
+                self.assemble3_into(model, &k, false, &mut a)?;
                 sym_eigen(&self.scaled::<6>(model, &a.r, xi)?)?
                     .values
                     .to_vec()
@@ -309,6 +349,7 @@ impl<'a> Dispersion<'a> {
         })
     }
 
+    #[inline(always)]
     fn scaled<const N: usize>(
         &self,
         model: Model,
@@ -317,12 +358,14 @@ impl<'a> Dispersion<'a> {
     ) -> Result<SMatrix<f64, N, N>, DispersionError> {
         let s = &self.inv_sqrt_mass;
         let a = SMatrix::<f64, N, N>::from_fn(|i, j| r[(i, j)] * s[i] * s[j]);
-        if a.iter().any(|v| !v.is_finite()) {
+        // Branch-free scan (`fold` with `&`).
+        if !a.iter().fold(true, |ok, v| ok & v.is_finite()) {
             return Err(DispersionError::Overflow { model, xi });
         }
         Ok(a)
     }
 
+    #[inline(always)]
     fn branches<const N: usize>(
         &self,
         model: Model,
@@ -333,40 +376,37 @@ impl<'a> Dispersion<'a> {
     ) -> Result<Vec<Branch>, DispersionError> {
         let scaled = self.scaled::<N>(model, &a.r, xi)?;
         let eig = sym_eigen(&scaled)?;
-        let map = dof_map(self.discrete.dim);
-        let s = &self.inv_sqrt_mass;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut out = Vec::with_capacity(N);
-        let mut acoustic_at_zero = Vec::new();
+        let mut any_acoustic_at_zero = false;
         for col in 0..N {
             let mut lambda = eig.values[col];
-            let y = DofVec::from_fn(N, |i| eig.vectors[(i, col)]);
             // A PSD model can only be negative by rounding of an exact zero.
             if model.is_psd() && lambda < 0.0 && -lambda <= 64.0 * f64::EPSILON * largest {
                 lambda = 0.0;
             }
-            if xi == 0.0 && lambda == 0.0 {
-                acoustic_at_zero.push(out.len());
-            }
-            out.push(self.make_branch(a, y, lambda, e, map, s, xi));
+            any_acoustic_at_zero |= xi == 0.0 && lambda == 0.0;
+            let y: [f64; N] = std::array::from_fn(|i| eig.vectors[(i, col)]);
+            out.push(self.make_branch(a, y, lambda, e, xi));
         }
-        if !acoustic_at_zero.is_empty() {
-            self.replace_with_long_waves(&mut out, &acoustic_at_zero, theta)?;
+        if any_acoustic_at_zero {
+            let slots: Vec<usize> = (0..N).filter(|&i| out[i].omega2 == 0.0).collect();
+            self.replace_with_long_waves(&mut out, &slots, theta)?;
         }
         Ok(out)
     }
 
-    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn make_branch<const N: usize>(
         &self,
         a: &Assembly<N>,
-        mut y: DofVec<f64>,
+        mut y: [f64; N],
         lambda: f64,
         e: &Vector3<f64>,
-        map: &[usize],
-        s: &[f64],
         xi: f64,
     ) -> Branch {
+        let map = &self.map;
+        let s = &self.inv_sqrt_mass;
         // Sign: the largest mass-weighted component positive.
         let big = y
             .iter()
@@ -376,7 +416,8 @@ impl<'a> Dispersion<'a> {
             y.iter_mut().for_each(|v| *v = -*v);
         }
         let (mut u, mut w) = (Vector3::zeros(), Vector3::zeros());
-        for (i, &g) in map.iter().enumerate() {
+        for i in 0..N {
+            let g = map[i];
             if g < 3 { u[g] = y[i] } else { w[g - 3] = y[i] }
         }
         let sh = shares(&u, &w, e);
@@ -397,6 +438,10 @@ impl<'a> Dispersion<'a> {
         let group_velocity = (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
             let omega = lambda.sqrt();
             std::array::from_fn(|k| {
+                if !self.grad_axes[k] {
+                    // ∂R/∂ξ_k is identically zero: the sum below is +0.
+                    return 0.0;
+                }
                 let g = &a.grad[k];
                 let mut q = 0.0;
                 for i in 0..N {
@@ -415,7 +460,7 @@ impl<'a> Dispersion<'a> {
             mode,
             group_velocity,
             status,
-            y,
+            y: DofVec::from_fn(N, |i| y[i]),
         }
     }
 
@@ -456,32 +501,108 @@ impl<'a> Dispersion<'a> {
 
     /// Tracked dispersion along a ray θ over the wave numbers `xis` (rad/m): branch indices
     /// follow the mode shape by continuity, not by sorting.
+    ///
+    /// From [`PARALLEL_SWEEP`] points on, the points are solved in parallel (rayon) and tracked
+    /// afterwards in one sequential pass; the result is the same (each point is solved
+    /// independently, tracking runs in order), and so is the error: the first in `xis` order.
     pub fn sweep(
         &self,
         model: Model,
         direction: Direction,
         xis: &[f64],
     ) -> Result<Vec<Point>, DispersionError> {
-        let mut out: Vec<Point> = Vec::with_capacity(xis.len());
-        for &xi in xis {
-            let mut p = self.solve(model, direction, xi)?;
-            match out.last() {
-                None => p
-                    .branches
-                    .iter_mut()
-                    .enumerate()
-                    .for_each(|(i, b)| b.index = i),
-                Some(prev) => track(&prev.branches, &mut p.branches),
+        let mut out: Vec<Point> = if xis.len() >= PARALLEL_SWEEP {
+            use rayon::prelude::*;
+            let solved: Vec<Result<Point, DispersionError>> = xis
+                .par_iter()
+                .with_min_len(256)
+                .map(|&xi| self.solve(model, direction, xi))
+                .collect();
+            solved.into_iter().collect::<Result<_, _>>()?
+        } else {
+            let mut v = Vec::with_capacity(xis.len());
+            for &xi in xis {
+                v.push(self.solve(model, direction, xi)?);
             }
-            p.branches.sort_by_key(|b| b.index);
-            out.push(p);
-        }
+            v
+        };
+        track_in_order(&mut out);
         Ok(out)
     }
 }
 
+/// Sweeps of at least this many points are solved in parallel over points.
+pub const PARALLEL_SWEEP: usize = 10_000;
+
+/// Tracks a list of points in order: the first point's branches keep their order, each next
+/// one takes the indices of its predecessor by mode overlap ([`track`]); branches sorted by
+/// index.
+fn track_in_order(points: &mut [Point]) {
+    for i in 0..points.len() {
+        let (done, rest) = points.split_at_mut(i);
+        let p = &mut rest[0];
+        match done.last() {
+            None => p
+                .branches
+                .iter_mut()
+                .enumerate()
+                .for_each(|(i, b)| b.index = i),
+            Some(prev) => track(&prev.branches, &mut p.branches),
+        }
+        p.branches.sort_by_key(|b| b.index);
+    }
+}
+
 /// Assigns to `next` the indices of `prev` that maximise the total mode overlap.
+///
+/// Exhaustive over the permutations (at most 6! for six branches), in a fixed order; the first
+/// permutation that beats the best so far by more than 1e-12 wins. Without allocation for up
+/// to six branches (the one-block engine); longer lists take the same search on the heap.
 pub fn track(prev: &[Branch], next: &mut [Branch]) {
+    let n = prev.len();
+    if n > 6 {
+        return track_heap(prev, next);
+    }
+    let mut overlap = [[0.0f64; 6]; 6];
+    for (i, p) in prev.iter().enumerate() {
+        for (j, q) in next.iter().enumerate().take(6) {
+            overlap[i][j] =
+                p.y.iter()
+                    .zip(q.y.iter())
+                    .map(|(a, b)| a * b)
+                    .sum::<f64>()
+                    .abs();
+        }
+    }
+    let mut perm = [0usize, 1, 2, 3, 4, 5];
+    let mut best = perm;
+    let mut best_score = f64::NEG_INFINITY;
+    permute_inline(&mut perm[..n], 0, &mut |p| {
+        let score: f64 = (0..n).map(|i| overlap[i][p[i]]).sum();
+        if score > best_score + 1e-12 {
+            best_score = score;
+            best[..n].copy_from_slice(p);
+        }
+    });
+    for (i, &j) in best[..n].iter().enumerate() {
+        next[j].index = prev[i].index;
+    }
+}
+
+/// The same search in the same order as [`permute`], statically dispatched.
+fn permute_inline<F: FnMut(&[usize])>(p: &mut [usize], k: usize, f: &mut F) {
+    if k == p.len() {
+        f(p);
+        return;
+    }
+    for i in k..p.len() {
+        p.swap(k, i);
+        permute_inline(p, k + 1, f);
+        p.swap(k, i);
+    }
+}
+
+fn track_heap(prev: &[Branch], next: &mut [Branch]) {
     let n = prev.len();
     let overlap: Vec<Vec<f64>> = prev
         .iter()
@@ -553,6 +674,42 @@ mod tests {
         let mut w = w;
         w.sort_by(f64::total_cmp);
         assert_eq!(w, w2);
+    }
+
+    #[test]
+    fn a_parallel_sweep_is_the_sequential_one() {
+        let p = running_bond();
+        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+        let n = PARALLEL_SWEEP + 7;
+        let edge = std::f64::consts::PI / 0.03;
+        let xis: Vec<f64> = (0..n).map(|i| i as f64 * 1.2 * edge / n as f64).collect();
+        let dir = Direction::degrees(30.0);
+        let got = d.sweep(Model::Isc, dir, &xis).unwrap();
+        // The sequential loop: solve, track against the previous point, sort.
+        let mut want: Vec<Point> = Vec::new();
+        for &xi in &xis {
+            let mut p = d.solve(Model::Isc, dir, xi).unwrap();
+            match want.last() {
+                None => p
+                    .branches
+                    .iter_mut()
+                    .enumerate()
+                    .for_each(|(i, b)| b.index = i),
+                Some(prev) => track(&prev.branches, &mut p.branches),
+            }
+            p.branches.sort_by_key(|b| b.index);
+            want.push(p);
+        }
+        assert_eq!(got, want);
+        // The first error in order, as sequentially.
+        let mut bad = xis.clone();
+        bad[PARALLEL_SWEEP / 2] = f64::NAN;
+        bad[PARALLEL_SWEEP - 3] = f64::INFINITY;
+        let e = d.sweep(Model::Isc, dir, &bad).unwrap_err();
+        assert!(
+            matches!(e, DispersionError::NotFinite { xi, .. } if xi.is_nan()),
+            "{e}"
+        );
     }
 
     #[test]

@@ -72,10 +72,13 @@ pub fn shares(u: &Vector3<f64>, w: &Vector3<f64>, along: &Vector3<f64>) -> [f64;
 /// The label with the largest share, for shares in the order of [`Label::ALL`] (five for one
 /// block, six with o; at most six are read).
 pub fn dominant(shares: &[f64]) -> Label {
-    let mut best = 0;
-    for i in 1..shares.len().min(Label::ALL.len()) {
-        if shares[i] > shares[best] {
+    // The best value kept in a register (the same strict `>`: the first of equal largest wins).
+    let n = shares.len().min(Label::ALL.len());
+    let (mut best, mut value) = (0, shares.first().copied().unwrap_or(f64::NAN));
+    for (i, &v) in shares.iter().enumerate().take(n).skip(1) {
+        if v > value {
             best = i;
+            value = v;
         }
     }
     Label::ALL[best]

@@ -108,12 +108,6 @@ pub fn load_any(spec: &str) -> Result<AnyPacking, InputError> {
     packings::resolve_any(spec, Path::new("")).map_err(resolve_error)
 }
 
-/// Finds a one-block packing by built-in name or file path; `what` names the command that
-/// needs one block per cell.
-pub fn load_packing(spec: &str, what: &str) -> Result<Box<dyn Packing>, InputError> {
-    packings::resolve_one(spec, Path::new(""), what).map_err(resolve_error)
-}
-
 fn resolve_error(e: ResolveError) -> InputError {
     match e {
         ResolveError::File(f) => InputError(f.to_string().lines().map(String::from).collect()),
@@ -122,18 +116,6 @@ fn resolve_error(e: ResolveError) -> InputError {
 }
 
 impl PackingArgs {
-    /// Loads a one-block packing and checks parameters and material; `what` names the command
-    /// in the error for a several-block packing.
-    pub fn resolve(&self, what: &str) -> Result<Resolved, InputError> {
-        match self.resolve_any_of(AnyPacking::Block(load_packing(&self.packing, what)?))? {
-            Target::One(r) => Ok(r),
-            Target::Cell(c) => Err(InputError::one(format!(
-                "--packing: `{}` has several blocks per cell; {what} takes one-block packings only so far",
-                c.packing.description().name
-            ))),
-        }
-    }
-
     /// Loads a packing of either kind and checks parameters and material.
     pub fn resolve_any(&self) -> Result<Target, InputError> {
         self.resolve_any_of(load_any(&self.packing)?)

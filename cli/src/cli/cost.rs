@@ -3,7 +3,8 @@
 //! runs, with the spread) and the error against ISC; also the closed-form long-wave velocities.
 //! Writes a Markdown table, CSV and a Pareto figure (error against time, log–log).
 
-use super::common::{self, InputError, PackingArgs, Resolved};
+use super::common::{self, CellResolved, InputError, PackingArgs, Resolved, Target};
+use continuumnize::bond::{self, BondDispersion};
 use continuumnize::formats::output::{CsvRows, write_atomic};
 use continuumnize::report::figures::{self, CostPoint};
 use continuumnize::validity;
@@ -171,10 +172,85 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
     // The closed-form long-wave velocities: exact only as ξ → 0; their error is that of a
     // non-dispersive model ω = c ξ against ISC.
     let d = r.packing.discrete(&r.params, &r.material);
+    rows.push(long_wave_row(&rays, rounds, thetas, &|t| {
+        long_waves(&d, Direction::degrees(t)).map_err(|x| InputError::one(x.to_string()))
+    })?);
+    Ok(rows)
+}
+
+/// Measures every model through the general Bloch engine of a several-block cell (the only
+/// path it has): time per point and error against ISC, and the long-wave row.
+pub fn measure_cell(
+    c: &CellResolved,
+    thetas: &[f64],
+    rounds: usize,
+) -> Result<Vec<Row>, InputError> {
+    let e = |e: bond::BondError| InputError::one(e.to_string());
+    let solver = BondDispersion::new(c.cell.clone()).map_err(e)?;
+    let grid: Vec<f64> = (0..=150).map(|i| 1.5 * i as f64 / 150.0).collect();
+    let sweep =
+        |model: Model, t: f64, xis: &[f64]| -> Result<Vec<continuumnize::Point>, InputError> {
+            Ok(solver
+                .sweep(model, Direction::degrees(t), xis)
+                .map_err(e)?
+                .iter()
+                .map(|p| p.to_point())
+                .collect())
+        };
+    let mut rays = Vec::new();
+    for &t in thetas {
+        let len = super::dispersion::length_for(&c.params, t, None)?.1;
+        let xis: Vec<f64> = grid.iter().map(|x| x / len).collect();
+        let isc = sweep(Model::Isc, t, &xis)?;
+        rays.push((t, len, xis, isc));
+    }
+    let mut rows = Vec::new();
+    for model in MODELS {
+        let (mut e05, mut e15) = (0.0f64, 0.0f64);
+        for (t, len, xis, isc) in &rays {
+            let pts = sweep(model, *t, xis)?;
+            e05 = e05.max(validity::max_deviation(&pts, isc, *len, 0.5));
+            e15 = e15.max(validity::max_deviation(&pts, isc, *len, 1.5));
+        }
+        let n: usize = rays.iter().map(|r| r.2.len()).sum();
+        let (med, lo, hi) = time_per_point(rounds, n, || {
+            for (t, _, xis, _) in &rays {
+                for &xi in xis {
+                    std::hint::black_box(solver.solve(model, Direction::degrees(*t), xi).ok());
+                }
+            }
+        });
+        rows.push(Row {
+            model: model.to_string(),
+            path: "general".into(),
+            median_ns: med,
+            spread_ns: (lo, hi),
+            error_05: e05,
+            error_15: e15,
+        });
+    }
+    let along = |t: f64| bond::long_waves(&c.cell, Direction::degrees(t));
+    let mut long = long_wave_row(&rays, rounds, thetas, &|t| {
+        along(t).map_err(|x| InputError::one(x.to_string()))
+    })?;
+    // A cell's long-wave velocities are the condensation of its Bloch matrix, not a closed form.
+    long.path = "condensed".into();
+    rows.push(long);
+    Ok(rows)
+}
+
+/// The long-wave velocities as a model ω = c ξ (exact only as ξ → 0): their error against ISC
+/// over the rays, and the time to compute them per direction.
+#[allow(clippy::type_complexity)]
+fn long_wave_row(
+    rays: &[(f64, f64, Vec<f64>, Vec<continuumnize::Point>)],
+    rounds: usize,
+    thetas: &[f64],
+    waves_at: &dyn Fn(f64) -> Result<Vec<continuumnize::velocities::Wave>, InputError>,
+) -> Result<Row, InputError> {
     let (mut e05, mut e15) = (0.0f64, 0.0f64);
-    for (t, len, xis, isc) in &rays {
-        let waves =
-            long_waves(&d, Direction::degrees(*t)).map_err(|x| InputError::one(x.to_string()))?;
+    for (t, len, xis, isc) in rays {
+        let waves = waves_at(*t)?;
         for (p, &xi) in isc.iter().zip(xis) {
             if xi == 0.0 {
                 continue;
@@ -194,18 +270,17 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
     }
     let (med, lo, hi) = time_per_point(rounds, thetas.len(), || {
         for &t in thetas {
-            std::hint::black_box(long_waves(&d, Direction::degrees(t)).ok());
+            std::hint::black_box(waves_at(t).ok());
         }
     });
-    rows.push(Row {
+    Ok(Row {
         model: "long-wave".into(),
         path: "closed form".into(),
         median_ns: med,
         spread_ns: (lo, hi),
         error_05: e05,
         error_15: e15,
-    });
-    Ok(rows)
+    })
 }
 
 /// The small rotational-input scene the simulator row runs (running bond, 4 m × 3 m, 1 ms).
@@ -290,9 +365,13 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         return Err(InputError::one("--rounds: must be at least 1"));
     }
     super::common::check_out_dir("--out", &args.out)?;
-    let r = args.packing.resolve("`cost`")?;
-    let mut rows = measure(&r, thetas, args.rounds)?;
-    let sim = if r.packing.description().name == "running-bond" && args.simulator {
+    let target = args.packing.resolve_any()?;
+    let (mut rows, one) = match &target {
+        Target::One(r) => (measure(r, thetas, args.rounds)?, Some(r)),
+        Target::Cell(c) => (measure_cell(c, thetas, args.rounds)?, None),
+    };
+    let name = target.name().to_string();
+    let sim = if name == "running-bond" && one.is_some() && args.simulator {
         let (row, agree) = simulator_row(args.rounds)?;
         rows.push(row);
         Some(agree)
@@ -302,7 +381,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     let io = |e: continuumnize::formats::output::OutputError| InputError::one(e.to_string());
     let mut md = format!(
         "# What accuracy costs: `{}`, θ = {}°\n\nTime per dispersion point (every branch with mode, label and group velocity; one core; median over {} rounds, 10–90 % spread) and the maximum relative error of ω against ISC over every branch, ξa ∈ (0, 0.5] and (0, 1.5] (`unstable`: the model loses positive definiteness there).\n\n| model | path | ns / point | spread | error ξa ≤ 0.5 | error ξa ≤ 1.5 |\n|---|---|---|---|---|---|\n",
-        r.packing.description().name,
+        name,
         thetas
             .iter()
             .map(f64::to_string)
@@ -340,10 +419,14 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         })
         .map(|w| format!("{} {:.2}×", w[0].model, w[1].median_ns / w[0].median_ns))
         .collect();
-    md += &format!(
-        "\nSpecialised over generic, per point: {}.\n",
-        speedups.join(", ")
-    );
+    if speedups.is_empty() {
+        md += "\nA several-block packing has one path, the general Bloch engine (no code specialised by `packing!` yet).\n";
+    } else {
+        md += &format!(
+            "\nSpecialised over generic, per point: {}.\n",
+            speedups.join(", ")
+        );
+    }
     if let Some(agree) = sim {
         md += &format!(
             "\nThe simulator row is one whole scene (`scenes/rotation-small.toml`: 4 m × 3 m, 1 ms, simulated and both strips analysed), not a point; its error is the largest deviation of the s and r ridges from ISC beyond the FFT's resolution cell, and they agree within 2 % up to ξa = {agree:.3} on both strips.\n"
@@ -368,13 +451,8 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         .iter()
         .find(|r| r.path == "rotation-small scene")
         .map(|r| ("rotation-small", r.median_ns * 1e-9, r.error_15));
-    figures::cost_pareto(
-        &args.out.join("cost-pareto.png"),
-        &points,
-        scene,
-        &r.packing.description().name,
-    )
-    .map_err(|e| InputError::one(e.to_string()))?;
+    figures::cost_pareto(&args.out.join("cost-pareto.png"), &points, scene, &name)
+        .map_err(|e| InputError::one(e.to_string()))?;
     eprintln!(
         "wrote {}/cost.md, cost.csv, cost-pareto.png",
         args.out.display()

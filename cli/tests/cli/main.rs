@@ -3,6 +3,7 @@
 
 mod args;
 mod big;
+mod cells;
 mod commands;
 mod fft;
 mod simulate;

@@ -505,20 +505,6 @@ pub fn plan(
         dt,
         steps,
     } = build::build(&scene, &dir, resolve, &values.material, &mut p).map_err(fail)?;
-    if damped && !packing.is_one_block() {
-        let field = if zetas.is_some() {
-            "--zeta"
-        } else {
-            "damping.zeta"
-        };
-        p.push(Problem::new(
-            field,
-            format!(
-                "the rotational dampers (C̄33 = 2ζ I ω_spin) are defined for one-block packings only; `{}` has several blocks per cell: leave out the damping",
-                packing.name()
-            ),
-        ));
-    }
     let Placed {
         sources,
         loads,

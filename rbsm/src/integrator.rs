@@ -227,7 +227,10 @@ impl<'a> Simulation<'a> {
                         let m = d.mass;
                         let load = self.load.as_ref().map_or(0.0, |l| l.get(d.block, d.comp));
                         let damp = if d.comp == 2 && F::DAMP {
-                            -self.coef.damping * 0.5 * (vo + w)
+                            -self.coef.damping
+                                * self.coef.of_block(self.lat, d.block).damping_weight
+                                * 0.5
+                                * (vo + w)
                         } else {
                             0.0
                         };
@@ -300,8 +303,9 @@ fn dof_terms<K: KernelFx, const MEASURE: bool>(
     let (block, comp, m) = (dof.block, dof.comp, dof.mass);
     let b = 0.5 * (vo + w);
     let mut s = Sums::default();
+    let weight = coef.of_block(lat, block).damping_weight;
     if comp == 2 && K::DISS {
-        s.diss = coef.damping * b * b;
+        s.diss = coef.damping * weight * b * b;
     }
     if MEASURE {
         s.vv = m * vo * w;
@@ -319,7 +323,7 @@ fn dof_terms<K: KernelFx, const MEASURE: bool>(
             _ => {
                 s.lz = m * b;
                 if K::DAMP {
-                    s.pending = coef.damping * b * w;
+                    s.pending = coef.damping * weight * b * w;
                 }
             }
         }

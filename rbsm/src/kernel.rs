@@ -59,6 +59,9 @@ pub struct KindCoef {
     pub mass: f64,
     /// Block inertia I33, kg·m².
     pub inertia: f64,
+    /// This kind's damper C̄33 over the first kind's ([`StepCoef::damping`]): I33 / I33 of kind
+    /// 0 (1 for one block), as every damper is 2ζ I33 ω_spin.
+    pub damping_weight: f64,
 }
 
 /// Constants of a step.
@@ -66,7 +69,8 @@ pub struct KindCoef {
 pub struct StepCoef {
     /// Time step Δt, s.
     pub dt: f64,
-    /// C̄33 of every block's damper, N·m·s (0 without dampers).
+    /// C̄33 of the first kind's damper, N·m·s (0 without dampers); kind k's is this times its
+    /// `damping_weight`.
     pub damping: f64,
     /// Per kind of block (indexed by [`Row::kind`]).
     pub kinds: Vec<KindCoef>,
@@ -75,20 +79,25 @@ pub struct StepCoef {
 }
 
 impl StepCoef {
-    /// The constants for a lattice, a time step and a damper C̄33 (N·m·s, 0 for none) on every
-    /// block.
+    /// The constants for a lattice, a time step and the damper C̄33 of the first kind of block
+    /// (N·m·s, 0 for none); every other kind's is in proportion to its inertia (C̄33 = 2ζ I33 ω).
     pub fn new(lat: &Lattice, dt: f64, damping: f64) -> Self {
+        let first = lat.kinds.first().map_or(1.0, |k| k.inertia);
         let kinds = lat
             .kinds
             .iter()
-            .map(|k| {
-                let beta = damping * dt / (2.0 * k.inertia);
+            .enumerate()
+            .map(|(i, k)| {
+                // Kind 0's weight is exactly 1, so one block is computed as before, bit for bit.
+                let weight = if i == 0 { 1.0 } else { k.inertia / first };
+                let beta = damping * weight * dt / (2.0 * k.inertia);
                 KindCoef {
                     dt_m: dt / k.mass,
                     c1: (1.0 - beta) / (1.0 + beta),
                     c2: dt / (k.inertia * (1.0 + beta)),
                     mass: k.mass,
                     inertia: k.inertia,
+                    damping_weight: weight,
                 }
             })
             .collect();
@@ -403,7 +412,7 @@ fn leaf_body<K: KernelFx, const MEASURE: bool>(
                     nt[k] = ut[k] + dt * wt;
                     let bt = 0.5 * (ot + wt);
                     if K::DISS {
-                        diss += bt * bt;
+                        diss += c.damping_weight * bt * bt;
                     }
                     if MEASURE {
                         let (b1, b2) = (0.5 * (o1 + w1), 0.5 * (o2 + w2));
@@ -417,7 +426,7 @@ fn leaf_body<K: KernelFx, const MEASURE: bool>(
                             lu += l1[k] * u1[k] + l2[k] * u2[k] + lt[k] * ut[k];
                         }
                         if K::DAMP {
-                            pend += bt * wt;
+                            pend += c.damping_weight * bt * wt;
                         }
                     }
                 }

@@ -99,15 +99,12 @@ impl ScenePacking {
         )
     }
 
-    /// The spin frequency (Eq. 8), rad/s; for several blocks the lowest optical frequency at
-    /// ξ = 0 (0 if it cannot be computed).
+    /// The spin frequency (Eq. 8), rad/s; for several blocks the in-phase rotation of the cell
+    /// at ξ = 0 (`bond::spin_frequency`; 0 if it cannot be computed).
     pub fn omega_spin(&self) -> f64 {
         match self {
             ScenePacking::One { discrete, .. } => spin_frequency(discrete),
-            ScenePacking::Cell { cell, .. } => bond::optical_frequencies(cell)
-                .ok()
-                .and_then(|w| w.first().map(|x| x.0))
-                .unwrap_or(0.0),
+            ScenePacking::Cell { cell, .. } => bond::spin_frequency(cell).unwrap_or(0.0),
         }
     }
 

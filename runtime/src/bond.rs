@@ -35,6 +35,7 @@ pub use cell::{Cell, CellBlock, CellContact};
 pub use hermitian::{HermitianEigen, hermitian_eigen};
 pub use long_wave::{
     PairTensor, acoustic_tensor, long_waves, optical_frequencies, pair_tensors, rho_eff,
+    spin_frequency,
 };
 pub use solve::{BondBranch, BondDispersion, BondPoint};
 

@@ -485,3 +485,18 @@ fn a_one_block_toml_cell_declaration_is_lowered_to_the_running_bond() {
     eprintln!("lowered vs generated running bond: max relative {worst:.2e}");
     assert!(worst <= 4.0 * f64::EPSILON, "{worst:e}");
 }
+
+/// The spin frequency of a cell is its in-phase rotation: Eq. 8's ω_spin for one block, and the
+/// same for the supercells (not their folded, antiphase rotations).
+#[test]
+fn the_spin_frequency_of_the_supercells_is_the_one_block_one() {
+    let one = one_block();
+    let spin = velocities::spin_frequency(&one);
+    let as_cell = continuumnize::bond::Cell::from_discrete(&one);
+    let w = continuumnize::bond::spin_frequency(&as_cell).unwrap();
+    assert!(((w - spin) / spin).abs() < 1e-13, "{w} vs {spin}");
+    for (_, cell) in supercells() {
+        let w = continuumnize::bond::spin_frequency(&cell).unwrap();
+        assert!(((w - spin) / spin).abs() < 1e-13, "{w} vs {spin}");
+    }
+}

@@ -103,6 +103,21 @@ at = [1.17, 0.2]
 
 #[test]
 fn the_running_bond_as_a_2_block_supercell_simulates_the_same_wall() {
+    same_walls(0.0);
+}
+
+/// With rotational dampers (C̄33 = 2ζ I33 ω_spin, the supercell's ω_spin its in-phase rotation)
+/// the supercell is still the same wall.
+#[test]
+fn the_damped_supercell_is_the_damped_running_bond() {
+    same_walls(0.2);
+}
+
+fn same_walls(zeta: f64) {
+    let opts = || RunOptions {
+        zeta,
+        ..RunOptions::default()
+    };
     let one = plan(&wall("running-bond"));
     let two = plan(&wall("running-bond-2.toml"));
     let (a, b) = (&one.lattice, &two.lattice);
@@ -117,8 +132,15 @@ fn the_running_bond_as_a_2_block_supercell_simulates_the_same_wall() {
         .fold(0.0, f64::max);
     assert!(pos <= 1e-15, "positions differ by {pos:e} m");
     let (ra, rb) = (
-        run_plan(&one, RunOptions::default()).unwrap(),
-        run_plan(&two, RunOptions::default()).unwrap(),
+        run_plan(&one, opts()).unwrap(),
+        run_plan(&two, opts()).unwrap(),
+    );
+    let ds = (one.omega_spin - two.omega_spin).abs() / one.omega_spin;
+    assert!(
+        ds <= 1e-13,
+        "ω_spin {} vs {}",
+        one.omega_spin,
+        two.omega_spin
     );
     for (pa, pb) in ra.probes.iter().zip(&rb.probes) {
         let dx = (pa.at[0] - pb.at[0]).abs().max((pa.at[1] - pb.at[1]).abs());
@@ -343,6 +365,74 @@ fn spread(rows: &[EnergyRow], f: impl Fn(&EnergyRow) -> f64) -> f64 {
         - v.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
+/// A Flemish wall with rotational dampers on both kinds of block (C̄33 = 2ζ I33 ω_spin, each
+/// kind with its own I33): the energy balance Ẽ + dissipated − work closes to round-off at every
+/// row, and the energy falls once the source has stopped.
+#[test]
+fn a_damped_flemish_wall_closes_its_energy_balance() {
+    let omega = 3.0e4;
+    let t_end = 4.0 * std::f64::consts::PI / omega;
+    let text = format!(
+        r#"
+[packing]
+name = "flemish-bond"
+[domain]
+width = 4.0
+height = 3.0
+[time]
+duration = {duration}
+dt = 2.0e-6
+[[source]]
+at = [2.0, 1.5]
+component = "theta3"
+amplitude = 0.01
+omega = {omega}
+[damping]
+zeta = 0.2
+[output]
+energy_every = 5
+"#,
+        duration = 3.0 * t_end
+    );
+    let p = plan(&text);
+    assert_eq!(p.lattice.kinds.len(), 2);
+    let r = run_plan(
+        &p,
+        RunOptions {
+            zeta: 0.2,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    let e_max = r
+        .energy
+        .iter()
+        .map(|r| r.modified_total)
+        .fold(0.0, f64::max);
+    for row in &r.energy {
+        let bal = row.modified_total + row.dissipated - row.work;
+        assert!(
+            bal.abs() <= 1e-11 * e_max,
+            "balance {bal:e} at t = {}",
+            row.t
+        );
+    }
+    let rows: Vec<EnergyRow> = r
+        .energy
+        .iter()
+        .copied()
+        .filter(|e| e.t >= t_end + p.dt)
+        .collect();
+    let (first, last) = (rows.first().unwrap(), rows.last().unwrap());
+    assert!(last.dissipated > first.dissipated);
+    assert!(
+        last.modified_total < 0.95 * first.modified_total,
+        "{} → {}",
+        first.modified_total,
+        last.modified_total
+    );
+}
+
 #[test]
 fn a_free_flemish_wall_conserves_energy_and_momentum_without_dampers() {
     let omega = 3.0e4;
@@ -448,13 +538,6 @@ omega = 3.0e4
         e.contains("packing.name") && e.contains("2D in-plane"),
         "{e}"
     );
-    let e = err(&flemish("[damping]\nzeta = 0.05\n"), None);
-    assert!(
-        e.contains("damping.zeta") && e.contains("flemish-bond"),
-        "{e}"
-    );
-    let e = err(&flemish(""), Some(vec![0.1]));
-    assert!(e.contains("--zeta") && e.contains("several blocks"), "{e}");
     let e = err(
         &flemish("").replace("[domain]", "[packing.params]\na1 = -1\n[domain]"),
         None,

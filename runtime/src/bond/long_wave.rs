@@ -88,6 +88,14 @@ pub fn long_waves(cell: &Cell, direction: Direction) -> Result<Vec<Wave>, BondEr
 /// (QᵀH0Q, QᵀMQ), labelled r, t or o by the dominant kinetic-energy share. For one block these
 /// are [`crate::velocities::spin_frequencies`] (Eq. 8).
 pub fn optical_frequencies(cell: &Cell) -> Result<Vec<(f64, Label)>, BondError> {
+    Ok(optical_modes(cell)?
+        .into_iter()
+        .map(|(w, x)| (w, dominant(&shares(cell, &x, &Vector3::x()))))
+        .collect())
+}
+
+/// The optical branches at ξ = 0, ascending: ω (rad/s) and the mode over every DOF of the cell.
+fn optical_modes(cell: &Cell) -> Result<Vec<(f64, Vec<C64>)>, BondError> {
     let bloch = Bloch::new(cell)?;
     let n = bloch.masses.len();
     let nt = bloch.nt;
@@ -105,10 +113,37 @@ pub fn optical_frequencies(cell: &Cell) -> Result<Vec<(f64, Label)>, BondError> 
             let x: Vec<C64> = (0..n)
                 .map(|i| (0..n - nt).map(|j| eig.vectors[(j, k)] * q[(i, j)]).sum())
                 .collect();
-            let label = dominant(&shares(cell, &x, &Vector3::x()));
-            (l.max(0.0).sqrt(), label)
+            (l.max(0.0).sqrt(), x)
         })
         .collect())
+}
+
+/// The spin frequency of a cell, rad/s: the optical branch at ξ = 0 closest to every block
+/// rotating alike about z (largest M-weighted overlap with that rigid-rotation field). For one
+/// block it is Eq. 8's ω_spin; a supercell gives the same, not its folded rotations.
+pub fn spin_frequency(cell: &Cell) -> Result<f64, BondError> {
+    let dofs = crate::discrete::dof_map(cell.dim);
+    let Some(rz) = dofs.iter().position(|&g| g == 5) else {
+        return Err(BondError::NoBlocks);
+    };
+    let masses = cell.dof_masses();
+    let overlap = |x: &[C64]| {
+        let (mut dot, mut norm, mut rot) = (C64::new(0.0, 0.0), 0.0, 0.0);
+        for (i, (v, m)) in x.iter().zip(&masses).enumerate() {
+            norm += m * v.norm_sqr();
+            if i % dofs.len() == rz {
+                dot += v * *m;
+                rot += m;
+            }
+        }
+        dot.norm_sqr() / (norm * rot).max(f64::MIN_POSITIVE)
+    };
+    optical_modes(cell)?
+        .into_iter()
+        .map(|(w, x)| (overlap(&x), w))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, w)| w)
+        .ok_or(BondError::NoBlocks)
 }
 
 /// The Taylor coefficients of one block pair's part of H(ξ) at ξ = 0 (ISC):

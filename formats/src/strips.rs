@@ -18,6 +18,7 @@
 //!   | `n_blocks` | number of blocks along the strip |
 //!   | `positions` | each block's coordinate along the strip (x or y), m, increasing, uniformly spaced to 0.1 % |
 //!   | `centroids` | optional: each block's centroid `[x, y]`, m (a vertical strip in running bond zig-zags by a1) |
+//!   | `kinds` | optional: each block's kind, the name of its block in a cell of several blocks (masses differ) |
 //!   | `a` | optional: the length that normalises ξ, m (default: `a1`/`a2` from the packing, else half the spacing) |
 //!   | `n_times` | number of samples in time |
 //!   | `dt` | time between samples, s |
@@ -140,6 +141,10 @@ pub struct StripHeader {
     /// Each block's centroid [x, y], m (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub centroids: Option<Vec<[f64; 2]>>,
+    /// Optional: the kind (the cell's block name) of every block, for packings of several blocks
+    /// per cell; the analysis weights each block by its own mass and inertia.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinds: Option<Vec<String>>,
     /// The length that normalises ξ (ξa), m (optional; default a1/a2, else half the spacing).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub a: Option<f64>,
@@ -198,6 +203,7 @@ impl StripHeader {
             n_blocks: positions.len(),
             positions,
             centroids: None,
+            kinds: None,
             a: None,
             n_times,
             dt,
@@ -524,6 +530,15 @@ pub fn check_header(h: &StripHeader, path: &Path) -> Result<(), StripError> {
         {
             return Err(field(path, format!("centroids[{i}]"), "is not finite"));
         }
+    }
+    if let Some(k) = &h.kinds
+        && k.len() != h.n_blocks
+    {
+        return Err(field(
+            path,
+            "kinds",
+            format!("{} kinds for n_blocks = {}", k.len(), h.n_blocks),
+        ));
     }
     if let Some(a) = h.a
         && !(a.is_finite() && a > 0.0)

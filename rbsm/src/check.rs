@@ -77,6 +77,9 @@ pub struct PlannedStrip {
     pub every: usize,
     /// First step recorded.
     pub start_step: usize,
+    /// The one kind of block it records, when the blocks of several kinds along its line are
+    /// not evenly spaced ([`super::lattice::Lattice::strip_line`]); `None`: every block.
+    pub kind: Option<u16>,
 }
 
 /// A checked scene, ready to run.

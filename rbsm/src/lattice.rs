@@ -858,6 +858,66 @@ impl Lattice {
         ]
     }
 
+    /// The blocks a strip through `p` records, ordered by position, and the one kind it keeps
+    /// when it keeps only one. One kind of block, or several kinds whose blocks on the
+    /// [`Lattice::line`] are evenly spaced along it (a course of the Flemish bond: stretchers
+    /// and headers alternate at a constant step): every block of the line, `None`. Otherwise
+    /// (basket weave; vertical lines through courses of blocks at different heights): only the
+    /// blocks of the kind of the block nearest to `p`, which repeat at a lattice period —
+    /// horizontally its row through `p`, vertically in every row of that kind the block whose
+    /// centroid is nearest to p.x — and `Some(kind)`.
+    pub fn strip_line(&self, p: [f64; 2], horizontal: bool) -> (Vec<usize>, Option<u16>) {
+        let all = self.line(p, horizontal);
+        if self.kinds.len() == 1 || self.evenly_spaced(&all, horizontal) {
+            return (all, None);
+        }
+        let Some(n) = self.nearest(p) else {
+            return (all, None);
+        };
+        let kind = self.row_of_block(n).kind;
+        let mut v: Vec<usize> = if horizontal {
+            let row = self.row_of_block(n);
+            (row.start..row.start + row.len).collect()
+        } else {
+            let step = self.basis[0][0];
+            self.rows
+                .iter()
+                .filter(|r| r.kind == kind && r.len > 0)
+                .filter_map(|r| {
+                    let i = ((p[0] - self.x[r.start]) / step).round();
+                    let i = i.clamp(0.0, (r.len - 1) as f64) as usize;
+                    let b = r.start + i;
+                    ((self.x[b] - p[0]).abs() <= step).then_some(b)
+                })
+                .collect()
+        };
+        v.sort_by(|&a, &b| {
+            let (pa, pb) = if horizontal {
+                (self.x[a], self.x[b])
+            } else {
+                (self.y[a], self.y[b])
+            };
+            pa.total_cmp(&pb)
+        });
+        (v, Some(kind))
+    }
+
+    /// Whether the blocks `v` (ordered along the line) are evenly spaced along it (to 1e-6).
+    fn evenly_spaced(&self, v: &[usize], horizontal: bool) -> bool {
+        let pos: Vec<f64> = v
+            .iter()
+            .map(|&b| if horizontal { self.x[b] } else { self.y[b] })
+            .collect();
+        if pos.len() < 3 {
+            return true;
+        }
+        let mean = (pos[pos.len() - 1] - pos[0]) / (pos.len() - 1) as f64;
+        mean > 0.0
+            && pos
+                .windows(2)
+                .all(|w| ((w[1] - w[0]) - mean).abs() <= 1e-6 * mean)
+    }
+
     /// The blocks of the row through `p` (horizontal line; with several kinds, the rows at the
     /// height of the block nearest to `p`) or of the column through `p` (one block per row,
     /// the one containing (p.x, y_row)), ordered by position.

@@ -208,7 +208,7 @@ pub fn place(
                 .map(|&n| [lattice.x[n], lattice.y[n]])
         });
         let Some(through) = through else { continue };
-        let blocks = lattice.line(through, s.direction == Direction::Horizontal);
+        let (blocks, kind) = lattice.strip_line(through, s.direction == Direction::Horizontal);
         let every = s.every.unwrap_or(1);
         let start_step = (s.start.unwrap_or(0.0) / dt).round() as usize;
         let samples = (steps.saturating_sub(start_step)) / every + 1;
@@ -247,6 +247,7 @@ pub fn place(
             blocks,
             every,
             start_step,
+            kind,
         });
     }
     Placed {

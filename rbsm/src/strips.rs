@@ -7,6 +7,12 @@
 //! A horizontal strip is the row of blocks through the point; a vertical strip is one block per
 //! row, the one containing (x, y_row) — for the running bond its centroids zig-zag by ±a1/2
 //! (recorded in `centroids`), while `positions` (y) are evenly spaced by 2a2.
+//!
+//! With several kinds of block per cell the header also names every block's kind (`kinds`, the
+//! cell's block names) and says in `notes.sampling` what the strip samples: every block of the
+//! line when they are evenly spaced along it (a Flemish course: stretcher, header, stretcher, …
+//! at the constant step a1 + a3), else only the blocks of the kind nearest the strip point, which
+//! repeat at a lattice period ([`crate::lattice::Lattice::strip_line`]).
 
 use crate::check::{Plan, PlannedStrip};
 use crate::fields::Dofs;
@@ -47,6 +53,33 @@ pub fn start(plan: &Plan, s: &PlannedStrip) -> Strip {
         &["u1", "u2", "theta3"],
     );
     h.centroids = Some(centroids);
+    if let crate::packing::ScenePacking::Cell { cell, .. } = &plan.packing {
+        let name_of = |b: usize| {
+            cell.blocks[usize::from(lat.row_of_block(b).kind)]
+                .name
+                .clone()
+        };
+        let kinds: Vec<String> = s.blocks.iter().map(|&b| name_of(b)).collect();
+        let mut seen: Vec<&str> = Vec::new();
+        for k in &kinds {
+            if !seen.contains(&k.as_str()) {
+                seen.push(k);
+            }
+        }
+        let sampling = match s.kind {
+            None => format!(
+                "every block on the line ({}), evenly spaced along it",
+                seen.join(", ")
+            ),
+            Some(k) => format!(
+                "only the blocks of kind `{}` (the kind of the block nearest the strip point): the blocks of the {} kinds on the line are not evenly spaced, those of one kind repeat at a lattice period",
+                cell.blocks[usize::from(k)].name,
+                cell.blocks.len()
+            ),
+        };
+        h.notes = Some(serde_json::json!({ "sampling": sampling }));
+        h.kinds = Some(kinds);
+    }
     h.a = Some(if horizontal { lat.half[0] } else { lat.half[1] });
     h.source = plan.sources.first().map(|src| {
         serde_json::json!({ "component": src.component.name(), "omega": src.pulse.omega, "amplitude": src.pulse.amplitude })

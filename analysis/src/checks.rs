@@ -14,10 +14,10 @@
 //!   above ω = 0.
 
 use super::spectrum::Resolution;
+use crate::solver::{Solver, SolverError};
 use continuumnize_formats::strips::Strip;
 use continuumnize_runtime::Direction;
 use continuumnize_runtime::characteristic::Model;
-use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -156,11 +156,11 @@ impl fmt::Display for Rejection {
 /// lattice's own dispersion (ISC is evaluated), `a` the length normalising ξ (m).
 pub fn rejections(
     strip: &Strip,
-    solver: &Dispersion<'_>,
+    solver: &Solver<'_>,
     a: (&str, f64),
     xia_max: f64,
     min_periods: f64,
-) -> Result<Vec<Rejection>, DispersionError> {
+) -> Result<Vec<Rejection>, SolverError> {
     let h = &strip.header;
     let res = Resolution::of(strip, a.1);
     let mut out = Vec::new();

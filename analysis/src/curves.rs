@@ -16,11 +16,19 @@
 //! The images are ξ' = n·2π/(q·d) ± ξ in (0, m·π/d], n ≥ 1: along a row of the running bond
 //! ξ'a1 = π − ξa1, up a column ξ'a2 = π/2 − ξa2. They are drawn dashed and reported as their own
 //! rows, so that a folded ridge is neither counted against nor credited to a primary branch.
+//!
+//! **Several blocks per cell.** The curves are every band of the cell (all 3·n_blocks branches
+//! in 2D) along the strip, from the general Bloch engine; m comes from the contacts'
+//! centroid-to-centroid vectors, and q is also the period of the kinds of block along the strip
+//! (a Flemish course alternates stretcher and header: q = 2, so each band also shows folded
+//! at π/d − ξ, strongly where the two kinds move against each other). Bands with the same label
+//! are numbered by ascending ω at the first column: `s`, `p`, `r`, `o`, `r2`, `o2`, ….
 
+use crate::solver::{Solver, SolverError};
 use continuumnize_formats::strips::Direction;
 use continuumnize_runtime::characteristic::Model;
-use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
 use continuumnize_runtime::label::Label;
+use continuumnize_runtime::nalgebra::Vector3;
 use continuumnize_runtime::packing::Discrete;
 use continuumnize_runtime::velocities::direction;
 use std::f64::consts::PI;
@@ -56,10 +64,17 @@ pub struct Curves {
 /// The fold count m: the lattice's dispersion along `dir` repeats every m·2π/`spacing` (1 … 8;
 /// 1 if no such m ≤ 8 exists).
 pub fn fold_count(discrete: &Discrete, dir: Direction, spacing: f64) -> u32 {
+    let steps: Vec<Vector3<f64>> = discrete.contacts.iter().map(|c| c.r * 2.0).collect();
+    fold_count_steps(&steps, dir, spacing)
+}
+
+/// [`fold_count`] from the contacts' centroid-to-centroid vectors (m; one block: 2r), for a
+/// cell of any number of blocks.
+pub fn fold_count_steps(steps: &[Vector3<f64>], dir: Direction, spacing: f64) -> u32 {
     let e = direction(dir.theta());
     'm: for m in 1..=8u32 {
-        for c in &discrete.contacts {
-            let x = m as f64 * 2.0 * c.r.dot(&e) / spacing;
+        for d in steps {
+            let x = m as f64 * d.dot(&e) / spacing;
             if (x - x.round()).abs() > 1e-6 {
                 continue 'm;
             }
@@ -70,13 +85,13 @@ pub fn fold_count(discrete: &Discrete, dir: Direction, spacing: f64) -> u32 {
 }
 
 fn tracked(
-    solver: &Dispersion<'_>,
+    solver: &Solver<'_>,
     model: Model,
     theta: f64,
     xis: &[f64],
     image: u32,
     names: &mut Vec<String>,
-) -> Result<Vec<CurveBranch>, DispersionError> {
+) -> Result<Vec<CurveBranch>, SolverError> {
     let points = solver.sweep(model, continuumnize_runtime::Direction::radians(theta), xis)?;
     let e = direction(theta);
     let nb = points.first().map_or(0, |p| p.branches.len());
@@ -98,6 +113,31 @@ fn tracked(
         let mut name = format!("{}{}", label, if image > 0 { "′" } else { "" });
         if image > 1 {
             name = format!("{label}′{image}");
+        }
+        if solver.is_cell() {
+            // Bands of one label, numbered in ascending ω at the probe.
+            let base = (1..)
+                .map(|k: usize| {
+                    if k == 1 {
+                        label.to_string()
+                    } else {
+                        format!("{label}{k}")
+                    }
+                })
+                .find(|b| {
+                    let n = match image {
+                        0 => b.clone(),
+                        1 => format!("{b}′"),
+                        i => format!("{b}′{i}"),
+                    };
+                    !names.contains(&n)
+                })
+                .expect("an unused name");
+            name = match image {
+                0 => base,
+                1 => format!("{base}′"),
+                i => format!("{base}′{i}"),
+            };
         }
         if names.contains(&name) {
             name = format!("{name}#{bi}");
@@ -143,11 +183,34 @@ pub fn across_period(across: Option<&[f64]>, spacing: f64) -> u32 {
     1
 }
 
+/// The period q (in blocks, 1 … 8) with which the strip repeats both its blocks' offsets across
+/// it and their kinds (`kinds`: one name per block; `None` or one kind: [`across_period`]).
+pub fn strip_period(across: Option<&[f64]>, kinds: Option<&[String]>, spacing: f64) -> u32 {
+    let q0 = across_period(across, spacing);
+    let Some(k) = kinds.filter(|k| k.iter().any(|x| *x != k[0])) else {
+        return q0;
+    };
+    let tol = 1e-6 * spacing;
+    'q: for q in 1..=8usize {
+        if k.len() <= q {
+            return 1;
+        }
+        for j in q..k.len() {
+            let off = across.is_some_and(|c| c.len() == k.len() && (c[j] - c[j - q]).abs() > tol);
+            if k[j] != k[j - q] || off {
+                continue 'q;
+            }
+        }
+        return q as u32;
+    }
+    1
+}
+
 /// The branches of `model` along `dir` at the wave numbers `xi` (rad/m), with their images when
-/// `images` is set (see the module documentation); `across` is the strip's across period q.
+/// `images` is set (see the module documentation); `across` is the strip's period q.
 #[allow(clippy::too_many_arguments)]
 pub fn model_curves(
-    solver: &Dispersion<'_>,
+    solver: &Solver<'_>,
     model: Model,
     name: &str,
     dir: Direction,
@@ -155,12 +218,12 @@ pub fn model_curves(
     across: u32,
     xi: &[f64],
     images: bool,
-) -> Result<Curves, DispersionError> {
+) -> Result<Curves, SolverError> {
     let theta = dir.theta();
     let mut names = Vec::new();
     let mut branches = tracked(solver, model, theta, xi, 0, &mut names)?;
     if images {
-        let m = fold_count(solver.discrete(), dir, spacing);
+        let m = fold_count_steps(&solver.steps(), dir, spacing);
         let q = across.max(1);
         let g = 2.0 * PI / (q as f64 * spacing);
         let half_period = m as f64 * PI / spacing;

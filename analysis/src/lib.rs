@@ -27,6 +27,7 @@ pub mod compare;
 pub mod curves;
 pub mod damping;
 pub mod ridge;
+pub mod solver;
 pub mod spectrum;
 pub mod window;
 
@@ -37,9 +38,12 @@ pub use checks::Rejection;
 pub use compare::{Assignment, BranchStats, CompareOptions, Comparison};
 pub use curves::{CurveBranch, Curves};
 pub use ridge::{Peak, RidgeOptions};
+pub use solver::{Solver, SolverError, StripPacking};
 pub use spectrum::{Resolution, Spectrum, SpectrumOptions};
 
-use continuumnize_formats::strips::{Strip, StripError, StripHeader};
+use continuumnize_formats::strips::{Direction, Strip, StripError, StripHeader};
+use continuumnize_runtime::AnyPacking;
+use continuumnize_runtime::bond::{BondDispersion, BondError};
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
 use continuumnize_runtime::packing::{Material, Packing, PackingError, Params};
@@ -123,8 +127,31 @@ pub struct StripAnalysis {
     pub xia_max: f64,
     /// The lattice's fold count m along the strip.
     pub fold: u32,
-    /// The period q of the strip's offsets across itself (1 straight, 2 zig-zag).
+    /// The period q of the strip's offsets across itself (1 straight, 2 zig-zag) and, with
+    /// several kinds of block, of their kinds along it (2 for a Flemish course).
     pub across: u32,
+    /// With several blocks per cell: what the strip samples and how the bands are folded.
+    pub cell: Option<CellSampling>,
+}
+
+/// How a strip through a cell of several blocks samples it, and how its bands are folded.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellSampling {
+    /// The cell's blocks, in order.
+    pub blocks: Vec<String>,
+    /// The kinds of the strip's first q blocks (the pattern that repeats along it).
+    pub pattern: Vec<String>,
+    /// What the strip samples (the header's `notes.sampling`, or what the analysis assumed).
+    pub sampling: String,
+    /// The shortest lattice period of the cell along the strip, m (`None`: not a lattice
+    /// direction within 8 cells).
+    pub lattice_period: Option<f64>,
+    /// The bands of the cell each model has (every branch).
+    pub bands: usize,
+    /// The folded images drawn per band (0 without images).
+    pub folds: usize,
+    /// The folding as a sentence, for figures and reports.
+    pub folding: String,
 }
 
 /// Why a strip cannot be analysed.
@@ -160,6 +187,25 @@ pub enum AnalysisError {
         #[source]
         source: DispersionError,
     },
+    /// A model's dispersion of a cell of several blocks cannot be computed.
+    #[error("strip `{strip}`, model {model}: {source}")]
+    Bond {
+        /// The strip's name.
+        strip: String,
+        /// The model.
+        model: String,
+        /// The cause.
+        #[source]
+        source: BondError,
+    },
+    /// The header's `kinds` do not match the packing's blocks.
+    #[error("strip `{strip}`: kinds: {message}")]
+    Kinds {
+        /// The strip's name.
+        strip: String,
+        /// What is wrong.
+        message: String,
+    },
     /// An option is out of range.
     #[error("option `{option}`: {message}")]
     Option {
@@ -175,7 +221,10 @@ pub enum AnalysisError {
 
 /// The packing's parameters with the header's overrides.
 pub fn strip_params(packing: &dyn Packing, header: &StripHeader) -> Result<Params, AnalysisError> {
-    let mut params = packing.default_params();
+    with_overrides(packing.default_params(), header)
+}
+
+fn with_overrides(mut params: Params, header: &StripHeader) -> Result<Params, AnalysisError> {
     for (k, v) in &header.params {
         params.set(k, *v).map_err(|e| AnalysisError::Packing {
             strip: header.name.clone(),
@@ -254,28 +303,170 @@ pub fn analyse(
     models: &[ModelSpec],
     opts: &Options,
 ) -> Result<StripAnalysis, AnalysisError> {
+    analyse_packing(strip, StripPacking::Block(packing), models, opts)
+}
+
+/// [`analyse`] for a packing of one block or several blocks per cell
+/// ([`continuumnize_runtime::AnyPacking`], as `resolve_any` gives it).
+pub fn analyse_any(
+    strip: &Strip,
+    packing: &AnyPacking,
+    models: &[ModelSpec],
+    opts: &Options,
+) -> Result<StripAnalysis, AnalysisError> {
+    let p = match packing {
+        AnyPacking::Block(p) => StripPacking::Block(p.as_ref()),
+        AnyPacking::Cell(c) => StripPacking::Cell(c),
+    };
+    analyse_packing(strip, p, models, opts)
+}
+
+fn solver_error(strip: &str, model: &str, e: SolverError) -> AnalysisError {
+    match e {
+        SolverError::Dispersion(DispersionError::Packing(source)) => AnalysisError::Packing {
+            strip: strip.into(),
+            source,
+        },
+        SolverError::Dispersion(source) => AnalysisError::Dispersion {
+            strip: strip.into(),
+            model: model.into(),
+            source,
+        },
+        SolverError::Bond(source) => AnalysisError::Bond {
+            strip: strip.into(),
+            model: model.into(),
+            source,
+        },
+    }
+}
+
+fn make_solver<'a>(
+    packing: StripPacking<'a>,
+    params: &Params,
+    material: &Material,
+    strip: &str,
+    model: &str,
+) -> Result<Solver<'a>, AnalysisError> {
+    match packing {
+        StripPacking::Block(p) => Dispersion::new(p, params, material)
+            .map(Solver::Block)
+            .map_err(|e| solver_error(strip, model, e.into())),
+        StripPacking::Cell(c) => {
+            let cell = c
+                .cell(params, material)
+                .map_err(|source| AnalysisError::Packing {
+                    strip: strip.into(),
+                    source,
+                })?;
+            BondDispersion::new(cell)
+                .map(|b| Solver::Cell(Box::new(b)))
+                .map_err(|e| solver_error(strip, model, e.into()))
+        }
+    }
+}
+
+/// The component weights and, for a strip through blocks of several masses, the per-block
+/// scale of [`spectrum::spectrum_scaled`], with what was assumed when the header names no kinds.
+#[allow(clippy::type_complexity)]
+fn block_weights(
+    solver: &Solver<'_>,
+    h: &StripHeader,
+) -> Result<(Vec<f64>, Option<Vec<Vec<f64>>>, Option<String>), AnalysisError> {
+    if let Some(d) = solver.discrete() {
+        return Ok((combine::component_weights(d, &h.components), None, None));
+    }
+    let blocks = solver.blocks();
+    let inertia_of = |b: &solver::BlockMass, c: &str| match c {
+        "theta1" => b.inertia[0],
+        "theta2" => b.inertia[1],
+        "theta3" => b.inertia[2],
+        _ => b.mass,
+    };
+    let Some(kinds) = &h.kinds else {
+        let n = blocks.len() as f64;
+        let w = h
+            .components
+            .iter()
+            .map(|c| (blocks.iter().map(|b| inertia_of(b, c)).sum::<f64>() / n).sqrt())
+            .collect();
+        return Ok((
+            w,
+            None,
+            Some("the header names no kinds: every block is weighted by the cell's mean block mass and inertia".into()),
+        ));
+    };
+    let mut of_block = Vec::with_capacity(kinds.len());
+    for (j, k) in kinds.iter().enumerate() {
+        let Some(b) = blocks.iter().find(|b| &b.name == k) else {
+            return Err(AnalysisError::Kinds {
+                strip: h.name.clone(),
+                message: format!(
+                    "kinds[{j}] = `{k}` is not a block of the cell (its blocks: {})",
+                    blocks
+                        .iter()
+                        .map(|b| b.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            });
+        };
+        of_block.push(b);
+    }
+    let n = of_block.len().max(1) as f64;
+    let mut weights = Vec::with_capacity(h.components.len());
+    let mut scale = Vec::with_capacity(h.components.len());
+    for c in &h.components {
+        let reference = of_block.iter().map(|b| inertia_of(b, c)).sum::<f64>() / n;
+        weights.push(reference.sqrt());
+        scale.push(
+            of_block
+                .iter()
+                .map(|b| (inertia_of(b, c) / reference).sqrt())
+                .collect(),
+        );
+    }
+    Ok((weights, Some(scale), None))
+}
+
+/// The shortest lattice vector of the cell parallel to the strip, m (within 8 cells).
+fn lattice_period(solver: &Solver<'_>, dir: Direction) -> Option<f64> {
+    let Solver::Cell(b) = solver else { return None };
+    let l = &b.cell().lattice;
+    let e = continuumnize_runtime::velocities::direction(dir.theta());
+    let mut best: Option<f64> = None;
+    let (l1, l2) = (l.first()?, l.get(1)?);
+    for n1 in -8i32..=8 {
+        for n2 in -8i32..=8 {
+            let v = l1 * f64::from(n1) + l2 * f64::from(n2);
+            let along = v.dot(&e);
+            let across = (v - e * along).norm();
+            if along > 1e-12 && across <= 1e-9 * v.norm() && best.is_none_or(|x| along < x) {
+                best = Some(along);
+            }
+        }
+    }
+    best
+}
+
+/// [`analyse`] for either kind of packing.
+pub fn analyse_packing(
+    strip: &Strip,
+    packing: StripPacking<'_>,
+    models: &[ModelSpec],
+    opts: &Options,
+) -> Result<StripAnalysis, AnalysisError> {
     check_options(opts)?;
     let h = &strip.header;
     let name = h.name.clone();
-    let params = strip_params(packing, h)?;
-    let lattice = Dispersion::new(packing, &params, &h.material).map_err(|e| match e {
-        DispersionError::Packing(source) => AnalysisError::Packing {
-            strip: name.clone(),
-            source,
-        },
-        source => AnalysisError::Dispersion {
-            strip: name.clone(),
-            model: "isc".into(),
-            source,
-        },
-    })?;
+    let defaults = match packing {
+        StripPacking::Block(p) => p.default_params(),
+        StripPacking::Cell(c) => c.default_params(),
+    };
+    let params = with_overrides(defaults, h)?;
+    let lattice = make_solver(packing, &params, &h.material, &name, "isc")?;
     let a = xi_length(h, &params);
     let reasons = checks::rejections(strip, &lattice, (&a.0, a.1), opts.xia_max, opts.min_periods)
-        .map_err(|source| AnalysisError::Dispersion {
-            strip: name.clone(),
-            model: "isc".into(),
-            source,
-        })?;
+        .map_err(|e| solver_error(&name, "isc", e))?;
     if !reasons.is_empty() {
         return Err(AnalysisError::Rejected {
             strip: name,
@@ -283,35 +474,33 @@ pub fn analyse(
             reasons,
         });
     }
-    let weights = combine::component_weights(lattice.discrete(), &h.components);
-    let spec = spectrum::spectrum(strip, a, &weights, opts.spectrum);
+    let (weights, scale, assumed) = block_weights(&lattice, h)?;
+    let spec = spectrum::spectrum_scaled(strip, a, &weights, scale.as_deref(), opts.spectrum);
     let peaks = ridge::ridges(&spec, opts.xia_max, opts.ridge);
     let ncols = ridge::columns(&spec, opts.xia_max);
     let xis = &spec.xi[..ncols];
-    let fold = curves::fold_count(lattice.discrete(), h.direction, spec.resolution.spacing);
+    let fold = curves::fold_count_steps(&lattice.steps(), h.direction, spec.resolution.spacing);
     let across_offsets: Option<Vec<f64>> = h.centroids.as_ref().map(|c| {
         c.iter()
             .map(|p| match h.direction {
-                continuumnize_formats::strips::Direction::Horizontal => p[1],
-                continuumnize_formats::strips::Direction::Vertical => p[0],
+                Direction::Horizontal => p[1],
+                Direction::Vertical => p[0],
             })
             .collect()
     });
-    let across = curves::across_period(across_offsets.as_deref(), spec.resolution.spacing);
+    let across = if lattice.is_cell() {
+        curves::strip_period(
+            across_offsets.as_deref(),
+            h.kinds.as_deref(),
+            spec.resolution.spacing,
+        )
+    } else {
+        curves::across_period(across_offsets.as_deref(), spec.resolution.spacing)
+    };
     let mut results = Vec::with_capacity(models.len());
     for m in models {
         let material = m.material.unwrap_or(h.material);
-        let solver = Dispersion::new(packing, &params, &material).map_err(|e| match e {
-            DispersionError::Packing(source) => AnalysisError::Packing {
-                strip: name.clone(),
-                source,
-            },
-            source => AnalysisError::Dispersion {
-                strip: name.clone(),
-                model: m.name.clone(),
-                source,
-            },
-        })?;
+        let solver = make_solver(packing, &params, &material, &name, &m.name)?;
         let curves = curves::model_curves(
             &solver,
             m.model,
@@ -322,11 +511,7 @@ pub fn analyse(
             xis,
             opts.images,
         )
-        .map_err(|source| AnalysisError::Dispersion {
-            strip: name.clone(),
-            model: m.name.clone(),
-            source,
-        })?;
+        .map_err(|e| solver_error(&name, &m.name, e))?;
         let comparison = compare::compare(&spec, &peaks, &curves, opts.xia_max, opts.compare);
         results.push(ModelResult {
             spec: m.clone(),
@@ -334,6 +519,12 @@ pub fn analyse(
             comparison,
         });
     }
+    let cell = match packing {
+        StripPacking::Block(_) => None,
+        StripPacking::Cell(_) => Some(cell_sampling(
+            &lattice, h, &results, fold, across, &spec, assumed,
+        )),
+    };
     Ok(StripAnalysis {
         header: h.clone(),
         spectrum: spec,
@@ -342,5 +533,88 @@ pub fn analyse(
         xia_max: opts.xia_max,
         fold,
         across,
+        cell,
     })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn cell_sampling(
+    solver: &Solver<'_>,
+    h: &StripHeader,
+    results: &[ModelResult],
+    fold: u32,
+    across: u32,
+    spec: &Spectrum,
+    assumed: Option<String>,
+) -> CellSampling {
+    let blocks: Vec<String> = solver.blocks().into_iter().map(|b| b.name).collect();
+    let pattern: Vec<String> = h.kinds.as_ref().map_or(Vec::new(), |k| {
+        k.iter().take(across as usize).cloned().collect()
+    });
+    let mut sampling = h
+        .notes
+        .as_ref()
+        .and_then(|n| n.get("sampling"))
+        .and_then(|s| s.as_str())
+        .map(String::from)
+        .unwrap_or_else(|| "every block of the strip (the header does not say which)".into());
+    if let Some(a) = assumed {
+        sampling = format!("{sampling}; {a}");
+    }
+    let bands = results.first().map_or(0, |r| {
+        r.curves.branches.iter().filter(|b| b.image == 0).count()
+    });
+    let mut images: Vec<u32> = results.first().map_or(Vec::new(), |r| {
+        r.curves
+            .branches
+            .iter()
+            .map(|b| b.image)
+            .filter(|i| *i > 0)
+            .collect()
+    });
+    images.sort_unstable();
+    images.dedup();
+    let folds = images.len();
+    let d = spec.resolution.spacing;
+    let period = lattice_period(solver, h.direction);
+    let a = spec.a;
+    let an = &spec.a_name;
+    let mut folding = format!(
+        "{} bands of the {}-block cell; the strip samples every d = {d:.5} m",
+        bands,
+        blocks.len()
+    );
+    if !pattern.is_empty() && pattern.iter().any(|k| *k != pattern[0]) {
+        folding += &format!(
+            " ({}, repeating every {} blocks = {:.5} m)",
+            pattern.join(", "),
+            across,
+            across as f64 * d
+        );
+    } else if across > 1 {
+        folding += &format!(
+            " (its offsets across repeat every {} blocks = {:.5} m)",
+            across,
+            across as f64 * d
+        );
+    }
+    if let Some(p) = period {
+        folding += &format!("; the cell's lattice period along it is {p:.5} m");
+    }
+    folding += &format!(
+        "; the cell's dispersion along the strip repeats every {fold}·2π/d; bands folded into ξ·{an} ≤ π·{an}/d = {:.4} ({} fold{} per band: ξ′ = n·2π/({}d) ± ξ, dashed)",
+        std::f64::consts::PI * a / d,
+        folds,
+        if folds == 1 { "" } else { "s" },
+        across
+    );
+    CellSampling {
+        blocks,
+        pattern,
+        sampling,
+        lattice_period: period,
+        bands,
+        folds,
+        folding,
+    }
 }

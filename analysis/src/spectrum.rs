@@ -153,6 +153,19 @@ pub fn spectrum(
     weights: &[f64],
     opts: SpectrumOptions,
 ) -> Spectrum {
+    spectrum_scaled(strip, a, weights, None, opts)
+}
+
+/// [`spectrum`] of a strip whose blocks differ in mass: `block_scale[c][j]` multiplies component c
+/// of block j before the transforms (√(m_j/m̄) for a translation, √(I_j/Ī) for a rotation, with
+/// `weights` the √m̄ and √Ī of the reference), so the combined spectrum is that of √(m_j)·u_j.
+pub fn spectrum_scaled(
+    strip: &Strip,
+    a: (String, f64),
+    weights: &[f64],
+    block_scale: Option<&[Vec<f64>]>,
+    opts: SpectrumOptions,
+) -> Spectrum {
     let h = &strip.header;
     let (nt, nb, nc) = (h.n_times, h.n_blocks, h.components.len());
     let pad = opts.pad.max(1);
@@ -175,6 +188,9 @@ pub fn spectrum(
         for j in 0..nb {
             for (i, r) in record.iter_mut().enumerate() {
                 *r = strip.value(i, j, c);
+            }
+            if let Some(f) = block_scale.map(|s| s[c][j]) {
+                record.iter_mut().for_each(|r| *r *= f);
             }
             let (c0, c1) = weighted_trend(&wt, &record);
             for (i, z) in buf.iter_mut().enumerate() {

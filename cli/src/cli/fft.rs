@@ -5,9 +5,10 @@
 //! images like Figs. 8–10, and the deviation table as Markdown and CSV.
 
 use super::common::InputError;
+use continuumnize::AnyPacking;
 use continuumnize::analysis::{self, ModelSpec, Options, StripAnalysis};
 use continuumnize::formats::strips;
-use continuumnize::{Model, Packing, rbsm};
+use continuumnize::{Model, rbsm};
 use std::path::{Path, PathBuf};
 
 /// Options of `fft`.
@@ -65,10 +66,11 @@ fn err(e: impl std::fmt::Display) -> InputError {
     InputError(e.to_string().lines().map(String::from).collect())
 }
 
-/// The packing a strip header names: a built-in name, else a TOML file relative to the header.
-fn strip_packing(header_path: &Path, name: &str) -> Result<Box<dyn Packing>, InputError> {
+/// The packing a strip header names (one block or several blocks per cell): a built-in name,
+/// else a TOML file relative to the header.
+fn strip_packing(header_path: &Path, name: &str) -> Result<AnyPacking, InputError> {
     let dir = header_path.parent().unwrap_or(Path::new(""));
-    continuumnize::packings::resolve(name, dir).map_err(|e| {
+    continuumnize::packings::resolve_any(name, dir).map_err(|e| {
         InputError(
             e.to_string()
                 .lines()
@@ -240,7 +242,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
                 continue;
             }
         };
-        match analysis::analyse(&strip, packing.as_ref(), &specs, &opts) {
+        match analysis::analyse_any(&strip, &packing, &specs, &opts) {
             Ok(a) => all.push(a),
             Err(e) => problems.extend(e.to_string().lines().map(String::from)),
         }

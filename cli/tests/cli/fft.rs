@@ -754,3 +754,176 @@ every = 2
         );
     }
 }
+
+/// A small Flemish-bond wall (two kinds of block per cell: stretcher and header) with a point
+/// input along x and y, run and analysed by `fft SCENE` and again by `fft --from DIR`: both
+/// strips sample the two kinds alternately at a constant step, every band of the cell is drawn
+/// with one fold (π/d − ξ), and the p and s ridges lie on the cell's ISC p and s bands within
+/// the resolution over the resolved range (as the one-block scene's s and r ridges do).
+#[test]
+fn flemish_strips_lie_on_the_cell_bands() {
+    let guard = temp_dir("flemish");
+    let dir = guard.path().to_path_buf();
+    let scene = dir.join("flemish-test.toml");
+    std::fs::write(
+        &scene,
+        r#"
+title = "Point input along x and y, small Flemish-bond wall (fft test)"
+[packing]
+name = "flemish-bond"
+[domain]
+width = 10.0
+height = 5.0
+[time]
+duration = 2.0e-3
+dt = 2.0e-6
+[[source]]
+at = [5.0, 2.5]
+component = "u1"
+amplitude = 0.002
+omega = 1.2e5
+[[source]]
+at = [5.0, 2.5]
+component = "u2"
+amplitude = 0.002
+omega = 1.2e5
+[[output.strip]]
+name = "horizontal"
+direction = "horizontal"
+every = 4
+[[output.strip]]
+name = "vertical"
+direction = "vertical"
+every = 4
+"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_continuumnize"))
+        .arg("fft")
+        .arg(&scene)
+        .args(["--models", "isc", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        stdout.contains("Several blocks per cell (stretcher, header)")
+            && stdout.contains("1 fold per band"),
+        "{stdout}"
+    );
+    assert!(out.join("fft-horizontal-isc.png").exists());
+    let packing = packings::resolve_any("flemish-bond", &dir).expect("built-in");
+    for name in ["horizontal", "vertical"] {
+        let strip = strips::read(&out.join(strips::header_file_name(name))).expect("recorded");
+        let h = &strip.header;
+        assert_eq!(h.packing, "flemish-bond");
+        let kinds = h.kinds.as_ref().expect("kinds recorded");
+        assert!(
+            kinds.windows(2).all(|w| w[0] != w[1]),
+            "{name}: the kinds alternate: {kinds:?}"
+        );
+        let a = analysis::analyse_any(
+            &strip,
+            &packing,
+            &[ModelSpec::new(Model::Isc)],
+            &Options::default(),
+        )
+        .expect("analysed");
+        show(&a);
+        let cell = a.cell.as_ref().expect("a cell");
+        assert_eq!((cell.bands, cell.folds, a.across), (6, 1, 2), "{name}");
+        assert!(
+            cell.lattice_period
+                .is_some_and(|p| (p - 2.0 * a.spectrum.resolution.spacing).abs() < 1e-9),
+            "{name}: the kind pattern repeats at the cell's lattice period: {:?}",
+            cell.lattice_period
+        );
+        for label in ["s", "p"] {
+            let b = primary(&a, 0)
+                .into_iter()
+                .find(|b| b.branch == label)
+                .unwrap();
+            assert!(
+                b.points * 2 >= b.columns
+                    && b.agree_to.unwrap() >= 1.3
+                    && b.max_counted_all.unwrap() <= 0.02,
+                "{name}: ISC {label} band: {} of {} points, agrees to {:?}, max counted deviation {:?}",
+                b.points,
+                b.columns,
+                b.agree_to,
+                b.max_counted_all
+            );
+        }
+    }
+    // The same strips from the directory.
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_continuumnize"))
+        .args(["fft", "--models", "isc", "--from"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
+/// Where the blocks of several kinds along a line are not evenly spaced (a vertical line through
+/// the basket weave), the strip records only the kind nearest its point, evenly spaced, and
+/// says so in its header.
+#[test]
+fn uneven_several_kind_strips_keep_one_kind() {
+    let guard = temp_dir("basket");
+    let dir = guard.path().to_path_buf();
+    let scene = dir.join("basket-test.toml");
+    std::fs::write(
+        &scene,
+        r#"
+title = "basket weave strips"
+[packing]
+name = "basket-weave"
+[domain]
+width = 6.0
+height = 6.0
+[time]
+duration = 1.0e-4
+dt = 1.0e-6
+[[source]]
+at = [3.0, 3.0]
+component = "u1"
+amplitude = 0.002
+omega = 1.0e5
+[[output.strip]]
+name = "vertical"
+direction = "vertical"
+"#,
+    )
+    .unwrap();
+    let plan =
+        continuumnize::rbsm::check::load(&scene, &continuumnize::packings::resolve_for_scene, None)
+            .expect("plan");
+    let s = &plan.strips[0];
+    assert!(s.kind.is_some(), "one kind kept");
+    let mut strip = continuumnize::rbsm::strips::start(&plan, s);
+    strip.header.n_times = 8;
+    strip.data = vec![0.0; 8 * strip.header.n_blocks * 3];
+    let kinds = strip.header.kinds.clone().expect("kinds");
+    assert!(kinds.iter().all(|k| *k == kinds[0]), "{kinds:?}");
+    let note = strip.header.notes.as_ref().unwrap()["sampling"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        note.contains(&format!("only the blocks of kind `{}`", kinds[0])),
+        "{note}"
+    );
+    // Evenly spaced: the strip format accepts it.
+    strips::write(&dir, "vertical", &strip).expect("written");
+    strips::read(&dir.join(strips::header_file_name("vertical"))).expect("evenly spaced");
+}

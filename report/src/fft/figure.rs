@@ -66,6 +66,42 @@ fn base_map(a: &StripAnalysis, top: f64, title: String) -> ColorMap {
 /// (a branch keeps its colour; a white diamond marks where its label changes), solid for
 /// primary branches, dashed for their folded images.
 pub fn curve_series(curves: &Curves, a: f64) -> Vec<Series> {
+    curve_series_of(curves, a, false)
+}
+
+/// Colours of the bands of a cell beyond the first of each label (`r2`, `o2`, …).
+const MORE_COLORS: [(u8, u8, u8); 6] = [
+    (31, 119, 180),
+    (148, 103, 189),
+    (227, 119, 194),
+    (23, 190, 207),
+    (255, 127, 14),
+    (255, 0, 255),
+];
+
+/// The colour of a cell's band by its name: the label's colour for the first band of a label,
+/// one of [`MORE_COLORS`] for a numbered one (`r2`); its folded images (`r2′`) share it.
+fn band_color(name: &str, start: Label) -> (u8, u8, u8) {
+    let base = name.split('′').next().unwrap_or(name);
+    let digits: String = base.chars().filter(|c| c.is_ascii_digit()).collect();
+    match digits.parse::<usize>() {
+        Ok(k) if k >= 2 => {
+            let l = Label::ALL.iter().position(|x| *x == start).unwrap_or(0);
+            MORE_COLORS[(l + k - 2) % MORE_COLORS.len()]
+        }
+        _ => match base.chars().next().map(|c| c.to_string()) {
+            Some(c) => Label::ALL
+                .iter()
+                .find(|x| x.to_string() == c)
+                .map_or(label_color(start), |l| label_color(*l)),
+            None => label_color(start),
+        },
+    }
+}
+
+/// [`curve_series`]; `bands`: the curves are the bands of a cell, each named and coloured on
+/// its own (`isc r2 band`, `isc r2′ (folded)`).
+pub fn curve_series_of(curves: &Curves, a: f64, bands: bool) -> Vec<Series> {
     let mut out = Vec::new();
     let mut seen = std::collections::HashSet::new();
     let mut changes = Vec::new();
@@ -83,10 +119,16 @@ pub fn curve_series(curves: &Curves, a: f64) -> Vec<Series> {
         else {
             continue;
         };
-        let legend = if b.image == 0 {
-            format!("{} {start} branch", curves.name)
+        let legend = match (bands, b.image) {
+            (false, 0) => format!("{} {start} branch", curves.name),
+            (false, _) => format!("{} {start} (folded image)", curves.name),
+            (true, 0) => format!("{} {} band", curves.name, b.name),
+            (true, _) => format!("{} {} (folded)", curves.name, b.name),
+        };
+        let color = if bands {
+            band_color(&b.name, start)
         } else {
-            format!("{} {start} (folded image)", curves.name)
+            label_color(start)
         };
         let mut legend = if seen.insert(legend.clone()) {
             legend
@@ -100,7 +142,7 @@ pub fn curve_series(curves: &Curves, a: f64) -> Vec<Series> {
                 if run.len() > 1 {
                     out.push(Series::new(
                         std::mem::take(&mut legend),
-                        label_color(start),
+                        color,
                         style,
                         std::mem::take(&mut run),
                     ));
@@ -117,7 +159,7 @@ pub fn curve_series(curves: &Curves, a: f64) -> Vec<Series> {
             run.push(pt);
         }
         if run.len() > 1 {
-            out.push(Series::new(legend, label_color(start), style, run));
+            out.push(Series::new(legend, color, style, run));
         }
     }
     if !changes.is_empty() {
@@ -153,16 +195,41 @@ fn strip_name(a: &StripAnalysis) -> String {
 pub fn model_figure(path: &Path, a: &StripAnalysis, model: usize) -> Result<(), PlotError> {
     let r = &a.models[model];
     let top = omega_top(a, &[&r.curves]);
-    let mut map = base_map(
-        a,
-        top,
-        format!(
+    let title = match &a.cell {
+        None => format!(
             "{}: double-FFT spectrum and {} branches",
             strip_name(a),
             r.spec.name
         ),
-    );
-    map.overlays = curve_series(&r.curves, a.spectrum.a);
+        Some(c) => format!(
+            "{}: double FFT and the {} {} bands of the {}-block cell ({} fold{}, dashed)",
+            strip_name(a),
+            c.bands,
+            r.spec.name,
+            c.blocks.len(),
+            c.folds,
+            if c.folds == 1 { "" } else { "s" },
+        ),
+    };
+    let mut map = base_map(a, top, title);
+    if let Some(c) = &a.cell {
+        let s = &a.spectrum;
+        let d = s.resolution.spacing;
+        let kinds = if c.pattern.len() > 1 {
+            format!(" ({})", c.pattern.join(", "))
+        } else {
+            c.pattern
+                .first()
+                .map_or(String::new(), |k| format!(" (only {k}s)"))
+        };
+        map.x_label = format!(
+            "ξ·{an} ({an} = {a} m; blocks every d = {d:.5} m{kinds}; Nyquist ξ·{an} = π{an}/d = {nyq:.3})",
+            an = s.a_name,
+            a = s.a,
+            nyq = s.resolution.nyquist_xia,
+        );
+    }
+    map.overlays = curve_series_of(&r.curves, a.spectrum.a, a.cell.is_some());
     plot::color_map(path, &map)
 }
 

@@ -358,7 +358,7 @@ pub fn deviations_markdown(all: &[StripAnalysis]) -> String {
             r.nyquist_xia,
             a.peaks.len(),
             a.xia_max,
-            if a.fold > 1 || a.across > 1 {
+            if a.cell.is_none() && (a.fold > 1 || a.across > 1) {
                 format!(
                     "; the lattice repeats every {}·2π/d along the strip and the strip's blocks every {} across it, \
                      so other wave numbers fold onto each column (images: dashed, ′ rows)",
@@ -368,6 +368,14 @@ pub fn deviations_markdown(all: &[StripAnalysis]) -> String {
                 String::new()
             }
         );
+        if let Some(c) = &a.cell {
+            md += &format!(
+                "Several blocks per cell ({}): the strip records {}. Folding: {}.\n\n",
+                c.blocks.join(", "),
+                c.sampling,
+                c.folding
+            );
+        }
         let low = a.models.first().map_or(0.5, |m| m.comparison.low_range);
         md += &format!(
             "| model | branch | ridge points | resolved from ξa | max \\|dev\\| ξa ≤ {low} | max \\|dev\\| all | beyond resolution ξa ≤ {low} | beyond resolution all | agrees up to ξa | first disagrees at ξa | disagreeing (isolated) points | label mismatches |\n"
@@ -423,7 +431,7 @@ pub fn summary_json(all: &[StripAnalysis], files: &[PathBuf]) -> serde_json::Val
     serde_json::json!({
         "format": "continuumnize-fft",
         "version": 1,
-        "strips": all.iter().map(|a| serde_json::json!({
+        "strips": all.iter().map(|a| { let mut v = serde_json::json!({
             "strip": a.spectrum.name,
             "direction": a.spectrum.direction,
             "a_name": a.spectrum.a_name,
@@ -439,7 +447,20 @@ pub fn summary_json(all: &[StripAnalysis], files: &[PathBuf]) -> serde_json::Val
                 "unexplained": m.comparison.unexplained,
                 "branches": m.comparison.branches,
             })).collect::<Vec<_>>(),
-        })).collect::<Vec<_>>(),
+        });
+        // Several blocks per cell: what the strip samples and how the bands are folded.
+        if let (Some(c), Some(o)) = (&a.cell, v.as_object_mut()) {
+            o.insert("cell".into(), serde_json::json!({
+                "blocks": c.blocks,
+                "pattern": c.pattern,
+                "sampling": c.sampling,
+                "lattice_period": c.lattice_period,
+                "bands": c.bands,
+                "folds": c.folds,
+                "folding": c.folding,
+            }));
+        }
+        v }).collect::<Vec<_>>(),
         "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
     })
 }

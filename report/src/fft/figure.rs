@@ -216,16 +216,17 @@ pub fn model_figure(path: &Path, a: &StripAnalysis, model: usize) -> Result<(), 
         let s = &a.spectrum;
         let d = s.resolution.spacing;
         let kinds = if c.pattern.len() > 1 {
-            format!(" ({})", c.pattern.join(", "))
+            format!(": {}", c.pattern.join(", "))
         } else {
             c.pattern
                 .first()
-                .map_or(String::new(), |k| format!(" (only {k}s)"))
+                .map_or(String::new(), |k| format!(": only {k}"))
         };
         map.x_label = format!(
-            "ξ·{an} ({an} = {a} m; blocks every d = {d:.5} m{kinds}; Nyquist ξ·{an} = π{an}/d = {nyq:.3})",
+            "ξ·{an} ({an} = {a} m; step d = {d} m{kinds}; Nyquist ξ·{an} = {nyq:.3})",
             an = s.a_name,
             a = s.a,
+            d = (d * 1e6).round() / 1e6,
             nyq = s.resolution.nyquist_xia,
         );
     }

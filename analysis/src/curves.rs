@@ -206,6 +206,78 @@ pub fn strip_period(across: Option<&[f64]>, kinds: Option<&[String]>, spacing: f
     1
 }
 
+/// `xi` continued past its end, at its own step, through every wave number of `starts` beyond
+/// it (each included exactly).
+fn extended_grid(xi: &[f64], starts: &[f64]) -> Vec<f64> {
+    let mut ext = xi.to_vec();
+    let (Some(&last), true) = (xi.last(), xi.len() > 1) else {
+        return ext;
+    };
+    let step = (last - xi[0]) / (xi.len() - 1) as f64;
+    let mut sorted: Vec<f64> = starts.iter().copied().filter(|s| *s > last).collect();
+    sorted.sort_by(f64::total_cmp);
+    let mut at = last;
+    for s in sorted {
+        let n = ((s - at) / step).ceil().max(1.0) as usize;
+        for k in 1..=n {
+            ext.push(at + (s - at) * k as f64 / n as f64);
+        }
+        at = s;
+    }
+    ext
+}
+
+/// Names a cell's images after the bands they continue: an image starts at ξ' = `start` (its
+/// first column, ξ = 0), where the band of the same tracked index in `bands` (the primaries
+/// tracked on over `ext`) has its ω; the image takes that band's name (`s′`, `r2′`), and so
+/// its colour. An image whose ω matches no band there (to 1e-9) keeps its own name.
+fn name_after_primaries(
+    images: &mut [CurveBranch],
+    primaries: &[CurveBranch],
+    bands: &[CurveBranch],
+    ext: &[f64],
+    start: f64,
+    index: u32,
+) {
+    let Some(col) = ext
+        .iter()
+        .position(|x| (x - start).abs() <= 1e-9 * start.abs().max(f64::MIN_POSITIVE))
+    else {
+        return;
+    };
+    let suffix = if index == 1 {
+        "′".to_string()
+    } else {
+        format!("′{index}")
+    };
+    let mut taken: Vec<usize> = Vec::new();
+    for img in images.iter_mut() {
+        let Some(w) = img.omega.first().copied().flatten() else {
+            continue;
+        };
+        // `bands` and `primaries` are the same sweep on the common columns: band k is primary k.
+        let best = bands
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !taken.contains(k))
+            .filter_map(|(k, b)| {
+                b.omega
+                    .get(col)
+                    .copied()
+                    .flatten()
+                    .map(|v| (k, (v - w).abs()))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((k, d)) = best
+            && d <= 1e-9 * w.abs().max(1.0)
+            && let Some(p) = primaries.get(k)
+        {
+            taken.push(k);
+            img.name = format!("{}{suffix}", p.name);
+        }
+    }
+}
+
 /// The branches of `model` along `dir` at the wave numbers `xi` (rad/m), with their images when
 /// `images` is set (see the module documentation); `across` is the strip's period q.
 #[allow(clippy::too_many_arguments)]
@@ -227,6 +299,16 @@ pub fn model_curves(
         let q = across.max(1);
         let g = 2.0 * PI / (q as f64 * spacing);
         let half_period = m as f64 * PI / spacing;
+        // A cell's bands tracked on past the grid to every image's start n·g, so that each image
+        // can be named after the band it continues.
+        let continued = if solver.is_cell() {
+            let starts: Vec<f64> = (1..m * q).map(|n| n as f64 * g).collect();
+            let ext = extended_grid(xi, &starts);
+            let mut scratch = Vec::new();
+            Some((tracked(solver, model, theta, &ext, 0, &mut scratch)?, ext))
+        } else {
+            None
+        };
         for n in 1..m * q {
             for sign in [-1.0, 1.0] {
                 let xs: Vec<f64> = xi.iter().map(|x| n as f64 * g + sign * x).collect();
@@ -245,6 +327,9 @@ pub fn model_curves(
                 }
                 let index = 2 * n - if sign < 0.0 { 1 } else { 0 };
                 let mut more = tracked(solver, model, theta, &xs, index, &mut names)?;
+                if let Some((bands, ext)) = &continued {
+                    name_after_primaries(&mut more, &branches, bands, ext, xs[0], index);
+                }
                 for b in &mut more {
                     for (w, ok) in b.omega.iter_mut().zip(&inside) {
                         if !ok {

@@ -238,43 +238,61 @@ fn name_after_primaries(
     ext: &[f64],
     start: f64,
     index: u32,
+    names: &mut Vec<String>,
 ) {
-    let Some(col) = ext
+    let col = ext
         .iter()
-        .position(|x| (x - start).abs() <= 1e-9 * start.abs().max(f64::MIN_POSITIVE))
-    else {
-        return;
-    };
+        .position(|x| (x - start).abs() <= 1e-9 * start.abs().max(f64::MIN_POSITIVE));
     let suffix = if index == 1 {
         "′".to_string()
     } else {
         format!("′{index}")
     };
+    // The group's own names are given anew (matched or not), so that none is used twice.
+    names.retain(|n| !images.iter().any(|i| &i.name == n));
     let mut taken: Vec<usize> = Vec::new();
     for img in images.iter_mut() {
-        let Some(w) = img.omega.first().copied().flatten() else {
-            continue;
+        let w = img.omega.first().copied().flatten();
+        let best = match (w, col) {
+            (Some(w), Some(col)) => bands
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| !taken.contains(k))
+                .filter_map(|(k, b)| {
+                    b.omega
+                        .get(col)
+                        .copied()
+                        .flatten()
+                        .map(|v| (k, (v - w).abs()))
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .filter(|(_, d)| *d <= 1e-9 * w.abs().max(1.0)),
+            _ => None,
         };
-        // `bands` and `primaries` are the same sweep on the common columns: band k is primary k.
-        let best = bands
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| !taken.contains(k))
-            .filter_map(|(k, b)| {
-                b.omega
-                    .get(col)
-                    .copied()
-                    .flatten()
-                    .map(|v| (k, (v - w).abs()))
-            })
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        if let Some((k, d)) = best
-            && d <= 1e-9 * w.abs().max(1.0)
-            && let Some(p) = primaries.get(k)
-        {
-            taken.push(k);
-            img.name = format!("{}{suffix}", p.name);
-        }
+        let matched = best
+            .and_then(|(k, _)| primaries.get(k).map(|p| (k, format!("{}{suffix}", p.name))))
+            .filter(|(_, n)| !names.contains(n));
+        img.name = match matched {
+            Some((k, n)) => {
+                taken.push(k);
+                n
+            }
+            None => {
+                // Its own label, numbered past the names in use.
+                let label: String = img.name.chars().take_while(|c| c.is_alphabetic()).collect();
+                (1..)
+                    .map(|k: usize| {
+                        if k == 1 {
+                            format!("{label}{suffix}")
+                        } else {
+                            format!("{label}{k}{suffix}")
+                        }
+                    })
+                    .find(|n| !names.contains(n))
+                    .expect("an unused name")
+            }
+        };
+        names.push(img.name.clone());
     }
 }
 
@@ -328,7 +346,9 @@ pub fn model_curves(
                 let index = 2 * n - if sign < 0.0 { 1 } else { 0 };
                 let mut more = tracked(solver, model, theta, &xs, index, &mut names)?;
                 if let Some((bands, ext)) = &continued {
-                    name_after_primaries(&mut more, &branches, bands, ext, xs[0], index);
+                    name_after_primaries(
+                        &mut more, &branches, bands, ext, xs[0], index, &mut names,
+                    );
                 }
                 for b in &mut more {
                     for (w, ok) in b.omega.iter_mut().zip(&inside) {

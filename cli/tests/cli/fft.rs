@@ -237,6 +237,28 @@ fn temp_dir(tag: &str) -> tempfile::TempDir {
         .unwrap()
 }
 
+/// Runs `fft SCENE --models isc` into `dir/out`, which it returns with the output (asserting
+/// success).
+fn fft_scene(
+    dir: &std::path::Path,
+    scene: &std::path::Path,
+) -> (std::path::PathBuf, std::process::Output) {
+    let out = dir.join("out");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_continuumnize"))
+        .arg("fft")
+        .arg(scene)
+        .args(["--models", "isc", "--out"])
+        .arg(&out)
+        .output()
+        .expect("runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    (out, run)
+}
+
 fn wrong_k() -> ModelSpec {
     ModelSpec {
         name: "isc k×1.2".into(),
@@ -712,19 +734,7 @@ every = 2
 "#,
     )
     .unwrap();
-    let out = dir.join("out");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_continuumnize"))
-        .arg("fft")
-        .arg(&scene)
-        .args(["--models", "isc", "--out"])
-        .arg(&out)
-        .output()
-        .expect("runs");
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let (out, _) = fft_scene(&dir, &scene);
     let models = [ModelSpec::new(Model::Isc), wrong_k()];
     for name in ["horizontal", "vertical"] {
         let strip = strips::read(&out.join(strips::header_file_name(name))).expect("recorded");
@@ -798,19 +808,7 @@ every = 4
 "#,
     )
     .unwrap();
-    let out = dir.join("out");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_continuumnize"))
-        .arg("fft")
-        .arg(&scene)
-        .args(["--models", "isc", "--out"])
-        .arg(&out)
-        .output()
-        .expect("runs");
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let (out, run) = fft_scene(&dir, &scene);
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(
         stdout.contains("Several blocks per cell (stretcher, header)")

@@ -1,6 +1,6 @@
 //! The scene checker, in three steps: every value of a parsed scene is checked here (all
-//! problems are collected, each naming its field), then [`build`](super::build) makes the model
-//! (packing, lattice, limits) and [`place`](super::place) puts the sources, loads and outputs on
+//! problems are collected, each naming its field), then [`build`] makes the model
+//! (packing, lattice, limits) and [`place`] puts the sources, loads and outputs on
 //! blocks. The result, a [`Plan`], is everything a run needs; nothing is written before a plan
 //! exists.
 

@@ -11,7 +11,7 @@
 //!   bar, and overlay curves (predicted wave fronts, model dispersion curves).
 //! * [`line_panels`]: several line plots side by side in one figure.
 //!
-//! On PNG, curves and markers are rasterised anti-aliased by [`raster`] (plotters' bitmap backend
+//! On PNG, curves and markers are rasterised anti-aliased by `plot/raster.rs` (plotters' bitmap backend
 //! draws thick lines as runs of dots); a series denser than the pixel columns it spans is drawn
 //! as its per-column min–max envelope. Legends go in an empty spot of the frame found from the
 //! curves' pixels, or outside it (colour maps: always outside). With `equal_aspect` both axes

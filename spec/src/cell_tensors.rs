@@ -4,7 +4,7 @@
 //! V q and V (c, v) of §5 in matrix form.
 //!
 //! Per contact γ from block i (cell 0) to block j (cell R), with d = x_j + R − x_i, lever arms
-//! ℓ_i = p and ℓ_j = p − d, B_i = [−1, [ℓ_i]×], B_j = [1, −[ℓ_j]×] and the contact blocks
+//! ℓ_i = p and ℓ_j = p − d, B_i = \[−1, \[ℓ_i\]×\], B_j = \[1, −\[ℓ_j\]×\] and the contact blocks
 //! k^{ab} = B_aᵀ K B_b (plus ±K̿ on the rotations), H gains k^{ii}, k^{jj}, k^{ij} e^{iξ·d} and
 //! k^{ji} e^{−iξ·d}; so h0 = Σ k^{ab}, h1_k = Σ (k^{ij} d_k at (i, j), −k^{ji} d_k at (j, i)),
 //! h2_kl = −½ Σ d_k d_l (k^{ij} at (i, j), k^{ji} at (j, i)).

@@ -32,7 +32,7 @@ use std::time::Duration;
 pub struct Args {
     /// The scene file (TOML).
     pub scene: PathBuf,
-    /// Output directory (default: out/simulate/<scene name>).
+    /// Output directory (default: `out/simulate/<scene name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Damping ratios ζ to run, comma-separated (overrides `damping.zeta`; one subfolder each).

@@ -1,7 +1,7 @@
 //! The Bloch matrix H(ξ) of a cell for every model (DERIVATION.md §8), its gradient, and its
 //! graded form in the basis W = [T, Q] that the solver uses.
 //!
-//! Per contact δ_c = B q, q = (u_i, θ_i, u_j, θ_j), B = [−1, [ℓ_i]×, 1, −[ℓ_j]×]; the contact
+//! Per contact δ_c = B q, q = (u_i, θ_i, u_j, θ_j), B = \[−1, \[ℓ_i\]×, 1, −\[ℓ_j\]×\]; the contact
 //! stiffness is k = BᵀKB plus K̿ on (θ_i, θ_j) as [[K̿, −K̿], [−K̿, K̿]], restricted to the kept
 //! DOFs. With φ = e^{iy}, y = ξ·d:
 //!
@@ -10,7 +10,7 @@
 //! ```
 //!
 //! Order N replaces φ by its Taylor polynomial of degree ≤ N (SOC: N = 2); OC is order 2 except
-//! the lever–lever part [ℓ_i]×ᵀK[ℓ_j]× of k^{ij}_{θθ} (and its transpose), taken at order 0.
+//! the lever–lever part \[ℓ_i\]×ᵀK\[ℓ_j\]× of k^{ij}_{θθ} (and its transpose), taken at order 0.
 //!
 //! # Cancellation at small ξ
 //! H(0) is O(k) while the acoustic ω² are O(ξ²). Writing φ = 1 + ψ splits H = H(0) + H_ψ(ξ):
@@ -59,7 +59,7 @@ pub struct ContactStiffness {
     pub k_jj: DMatrix<f64>,
     /// k^{ij} without its lever–lever rotation part (k^{ji} is its transpose).
     pub k_ij_rest: DMatrix<f64>,
-    /// The lever–lever rotation part −[ℓ_i]×ᵀK[ℓ_j]× of k^{ij}.
+    /// The lever–lever rotation part −\[ℓ_i\]×ᵀK\[ℓ_j\]× of k^{ij}.
     pub k_ij_lever: DMatrix<f64>,
     /// K over the kept translations (nt × nt), N/m.
     pub k_tt: DMatrix<f64>,
@@ -70,7 +70,7 @@ impl ContactStiffness {
     pub fn of(c: &CellContact, dim: crate::Dim) -> Self {
         let li = cross(&c.p);
         let lj = cross(&(c.p - c.d));
-        // B = [−1, [ℓ_i]×, 1, −[ℓ_j]×] (3 × 12).
+        // B = \[−1, \[ℓ_i\]×, 1, −\[ℓ_j\]×\] (3 × 12).
         let mut b = nalgebra::SMatrix::<f64, 3, 12>::zeros();
         for r in 0..3 {
             b[(r, r)] = -1.0;

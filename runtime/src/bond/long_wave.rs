@@ -147,7 +147,7 @@ pub fn spin_frequency(cell: &Cell) -> Result<f64, BondError> {
 }
 
 /// The Taylor coefficients of one block pair's part of H(ξ) at ξ = 0 (ISC):
-/// H_ab(ξ) = h0 + i Σ_k ξ_k h1[k] + Σ_kl ξ_k ξ_l h2[k][l] + O(ξ³), each dofs × dofs over the
+/// H_ab(ξ) = h0 + i Σ_k ξ_k `h1[k]` + Σ_kl ξ_k ξ_l `h2[k][l]` + O(ξ³), each dofs × dofs over the
 /// kept DOFs of a (rows) and b (columns); units N/m (translation–translation), N
 /// (translation–rotation), N·m (rotation–rotation), times m for h1 and m² for h2. For one
 /// block h0, h1, h2 are V d, V q, V (c, v) of DERIVATION.md §5 in matrix form.

@@ -14,7 +14,7 @@
 //!   above ω = 0.
 
 use super::spectrum::Resolution;
-use crate::solver::{Solver, SolverError};
+use crate::solver::{AnyDispersion, AnyDispersionError};
 use continuumnize_formats::strips::Strip;
 use continuumnize_runtime::Direction;
 use continuumnize_runtime::characteristic::Model;
@@ -156,11 +156,11 @@ impl fmt::Display for Rejection {
 /// lattice's own dispersion (ISC is evaluated), `a` the length normalising ξ (m).
 pub fn rejections(
     strip: &Strip,
-    solver: &Solver<'_>,
+    solver: &AnyDispersion<'_>,
     a: (&str, f64),
     xia_max: f64,
     min_periods: f64,
-) -> Result<Vec<Rejection>, SolverError> {
+) -> Result<Vec<Rejection>, AnyDispersionError> {
     let h = &strip.header;
     let res = Resolution::of(strip, a.1);
     let mut out = Vec::new();

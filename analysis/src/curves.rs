@@ -24,7 +24,7 @@
 //! at π/d − ξ, strongly where the two kinds move against each other). Bands with the same label
 //! are numbered by ascending ω at the first column: `s`, `p`, `r`, `o`, `r2`, `o2`, ….
 
-use crate::solver::{Solver, SolverError};
+use crate::solver::{AnyDispersion, AnyDispersionError};
 use continuumnize_formats::strips::Direction;
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::label::Label;
@@ -85,13 +85,13 @@ pub fn fold_count_steps(steps: &[Vector3<f64>], dir: Direction, spacing: f64) ->
 }
 
 fn tracked(
-    solver: &Solver<'_>,
+    solver: &AnyDispersion<'_>,
     model: Model,
     theta: f64,
     xis: &[f64],
     image: u32,
     names: &mut Vec<String>,
-) -> Result<Vec<CurveBranch>, SolverError> {
+) -> Result<Vec<CurveBranch>, AnyDispersionError> {
     let points = solver.sweep(model, continuumnize_runtime::Direction::radians(theta), xis)?;
     let e = direction(theta);
     let nb = points.first().map_or(0, |p| p.branches.len());
@@ -300,7 +300,7 @@ fn name_after_primaries(
 /// `images` is set (see the module documentation); `across` is the strip's period q.
 #[allow(clippy::too_many_arguments)]
 pub fn model_curves(
-    solver: &Solver<'_>,
+    solver: &AnyDispersion<'_>,
     model: Model,
     name: &str,
     dir: Direction,
@@ -308,7 +308,7 @@ pub fn model_curves(
     across: u32,
     xi: &[f64],
     images: bool,
-) -> Result<Curves, SolverError> {
+) -> Result<Curves, AnyDispersionError> {
     let theta = dir.theta();
     let mut names = Vec::new();
     let mut branches = tracked(solver, model, theta, xi, 0, &mut names)?;

@@ -38,7 +38,7 @@ pub use checks::Rejection;
 pub use compare::{Assignment, BranchStats, CompareOptions, Comparison};
 pub use curves::{CurveBranch, Curves};
 pub use ridge::{Peak, RidgeOptions};
-pub use solver::{Solver, SolverError, StripPacking};
+pub use solver::{AnyDispersion, AnyDispersionError, StripPacking};
 pub use spectrum::{Resolution, Spectrum, SpectrumOptions};
 
 use continuumnize_formats::strips::{Direction, Strip, StripError, StripHeader};
@@ -321,18 +321,20 @@ pub fn analyse_any(
     analyse_packing(strip, p, models, opts)
 }
 
-fn solver_error(strip: &str, model: &str, e: SolverError) -> AnalysisError {
+fn solver_error(strip: &str, model: &str, e: AnyDispersionError) -> AnalysisError {
     match e {
-        SolverError::Dispersion(DispersionError::Packing(source)) => AnalysisError::Packing {
-            strip: strip.into(),
-            source,
-        },
-        SolverError::Dispersion(source) => AnalysisError::Dispersion {
+        AnyDispersionError::Dispersion(DispersionError::Packing(source)) => {
+            AnalysisError::Packing {
+                strip: strip.into(),
+                source,
+            }
+        }
+        AnyDispersionError::Dispersion(source) => AnalysisError::Dispersion {
             strip: strip.into(),
             model: model.into(),
             source,
         },
-        SolverError::Bond(source) => AnalysisError::Bond {
+        AnyDispersionError::Bond(source) => AnalysisError::Bond {
             strip: strip.into(),
             model: model.into(),
             source,
@@ -346,10 +348,10 @@ fn make_solver<'a>(
     material: &Material,
     strip: &str,
     model: &str,
-) -> Result<Solver<'a>, AnalysisError> {
+) -> Result<AnyDispersion<'a>, AnalysisError> {
     match packing {
         StripPacking::Block(p) => Dispersion::new(p, params, material)
-            .map(Solver::Block)
+            .map(AnyDispersion::Block)
             .map_err(|e| solver_error(strip, model, e.into())),
         StripPacking::Cell(c) => {
             let cell = c
@@ -359,7 +361,7 @@ fn make_solver<'a>(
                     source,
                 })?;
             BondDispersion::new(cell)
-                .map(|b| Solver::Cell(Box::new(b)))
+                .map(|b| AnyDispersion::Cell(Box::new(b)))
                 .map_err(|e| solver_error(strip, model, e.into()))
         }
     }
@@ -369,7 +371,7 @@ fn make_solver<'a>(
 /// scale of [`spectrum::spectrum_scaled`], with what was assumed when the header names no kinds.
 #[allow(clippy::type_complexity)]
 fn block_weights(
-    solver: &Solver<'_>,
+    solver: &AnyDispersion<'_>,
     h: &StripHeader,
 ) -> Result<(Vec<f64>, Option<Vec<Vec<f64>>>, Option<String>), AnalysisError> {
     if let Some(d) = solver.discrete() {
@@ -429,8 +431,10 @@ fn block_weights(
 }
 
 /// The shortest lattice vector of the cell parallel to the strip, m (within 8 cells).
-fn lattice_period(solver: &Solver<'_>, dir: Direction) -> Option<f64> {
-    let Solver::Cell(b) = solver else { return None };
+fn lattice_period(solver: &AnyDispersion<'_>, dir: Direction) -> Option<f64> {
+    let AnyDispersion::Cell(b) = solver else {
+        return None;
+    };
     let l = &b.cell().lattice;
     let e = continuumnize_runtime::velocities::direction(dir.theta());
     let mut best: Option<f64> = None;
@@ -539,7 +543,7 @@ pub fn analyse_packing(
 
 #[allow(clippy::too_many_arguments)]
 fn cell_sampling(
-    solver: &Solver<'_>,
+    solver: &AnyDispersion<'_>,
     h: &StripHeader,
     results: &[ModelResult],
     fold: u32,

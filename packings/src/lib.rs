@@ -6,7 +6,7 @@ use continuumnize_runtime::closed_forms::{Closed, ClosedForms};
 use continuumnize_runtime::{AnyPacking, Material, Packing, Params};
 
 mod resolve;
-pub use resolve::{ResolveError, resolve, resolve_any, resolve_for_scene, resolve_one};
+pub use resolve::{ResolveError, resolve_any, resolve_for_scene};
 
 packing! {
     /// Running (stretcher) bond of the paper's Fig. 2: bricks 2a1 × 2a2 × 2b, each course

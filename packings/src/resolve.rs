@@ -1,7 +1,7 @@
 //! Resolving what a user names — a built-in packing or a packing TOML file — to a packing.
 
+use continuumnize_runtime::AnyPacking;
 use continuumnize_runtime::packing_file::{self, PackingFileError};
-use continuumnize_runtime::{AnyPacking, Packing};
 use std::path::{Path, PathBuf};
 
 /// Why a name does not resolve to a packing.
@@ -19,16 +19,6 @@ pub enum ResolveError {
     /// The packing file cannot be read or is invalid (one line per problem).
     #[error(transparent)]
     File(#[from] PackingFileError),
-    /// A several-block packing where only one-block packings are taken.
-    #[error(
-        "packing `{name}` has several blocks per cell (or faces away from the midpoint between centroids); {what} takes one-block packings only so far"
-    )]
-    SeveralBlocks {
-        /// The packing.
-        name: String,
-        /// What cannot take it.
-        what: String,
-    },
 }
 
 /// A built-in packing of either kind by `name`, else the packing TOML file `name` (relative to
@@ -53,27 +43,6 @@ pub fn resolve_any(name: &str, base_dir: &Path) -> Result<AnyPacking, ResolveErr
     })
 }
 
-/// [`resolve_any`] for one-block packings only: a several-block packing is an error naming
-/// `what` cannot take it.
-pub fn resolve_one(
-    name: &str,
-    base_dir: &Path,
-    what: &str,
-) -> Result<Box<dyn Packing>, ResolveError> {
-    match resolve_any(name, base_dir)? {
-        AnyPacking::Block(p) => Ok(p),
-        AnyPacking::Cell(c) => Err(ResolveError::SeveralBlocks {
-            name: c.description().name.clone(),
-            what: what.to_string(),
-        }),
-    }
-}
-
-/// A one-block packing by built-in name or file (see [`resolve_any`]).
-pub fn resolve(name: &str, base_dir: &Path) -> Result<Box<dyn Packing>, ResolveError> {
-    resolve_one(name, base_dir, "this use")
-}
-
 /// [`resolve_any`] in the shape of the simulator's scene resolver (`rbsm::check::Resolver`):
 /// packings of either kind, files relative to the scene's directory, and the problems one line
 /// joined by `; `.
@@ -84,7 +53,6 @@ pub fn resolve_for_scene(name: &str, scene_dir: &Path) -> Result<AnyPacking, Str
             crate::names().join(", ")
         ),
         ResolveError::File(f) => f.to_string().replace('\n', "; "),
-        other => other.to_string(),
     })
 }
 
@@ -94,32 +62,32 @@ mod tests {
 
     #[test]
     fn built_in_names_then_files() {
-        let p = resolve("stack-bond", Path::new("/nowhere")).unwrap();
-        assert_eq!(p.description().name, "stack-bond");
+        let p = resolve_any("stack-bond", Path::new("/nowhere")).unwrap();
+        assert_eq!(p.name(), "stack-bond");
 
         let dir = tempfile::TempDir::new().unwrap();
         let twin = crate::TOML_TWINS[0].1;
         std::fs::write(dir.path().join("mine.toml"), twin).unwrap();
-        let p = resolve("mine.toml", dir.path()).unwrap();
-        assert_eq!(p.description().name, "running-bond");
+        let p = resolve_any("mine.toml", dir.path()).unwrap();
+        assert_eq!(p.name(), "running-bond");
         let abs = dir.path().join("mine.toml");
-        let p = resolve(abs.to_str().unwrap(), Path::new("/elsewhere")).unwrap();
-        assert_eq!(p.description().name, "running-bond");
+        let p = resolve_any(abs.to_str().unwrap(), Path::new("/elsewhere")).unwrap();
+        assert_eq!(p.name(), "running-bond");
         // A path without the extension is a file when it exists.
         std::fs::write(dir.path().join("bond"), twin).unwrap();
-        assert!(resolve("bond", dir.path()).is_ok());
+        assert!(resolve_any("bond", dir.path()).is_ok());
     }
 
     #[test]
     fn errors_name_the_packing_or_the_file() {
-        let e = resolve("nope", Path::new("")).err().unwrap();
+        let e = resolve_any("nope", Path::new("")).err().unwrap();
         assert_eq!(
             e.to_string(),
             "unknown packing `nope` (built-in: running-bond, stack-bond, running-bond-wall, \
              multi-leaf-wall, running-bond-weak-head, flemish-bond, english-bond, basket-weave, \
              hexagonal, herringbone; or give a .toml file)"
         );
-        let e = resolve("nope.toml", Path::new("")).err().unwrap();
+        let e = resolve_any("nope.toml", Path::new("")).err().unwrap();
         assert!(matches!(e, ResolveError::File(_)));
         assert!(e.to_string().starts_with("nope.toml: cannot read: "), "{e}");
 

@@ -51,11 +51,6 @@ impl CellPacking {
         Params::of(&self.desc.name, &self.desc.params)
     }
 
-    /// The symbolic face stiffness blocks (K, K̿) of every contact.
-    pub fn faces(&self) -> &[(Mat3, Mat3)] {
-        &self.faces
-    }
-
     /// Checks the material and the geometry at these parameters (every rule of the
     /// several-block form, as at validation).
     pub fn check(&self, params: &Params, material: &Material) -> Result<(), PackingError> {
@@ -158,27 +153,11 @@ impl AnyPacking {
         }
     }
 
-    /// 2D or 3D.
-    pub fn dim(&self) -> spec::Dim {
-        match self {
-            AnyPacking::Block(p) => p.description().dim,
-            AnyPacking::Cell(c) => c.description().dim,
-        }
-    }
-
     /// The declared defaults.
     pub fn default_params(&self) -> Params {
         match self {
             AnyPacking::Block(p) => p.default_params(),
             AnyPacking::Cell(c) => c.default_params(),
-        }
-    }
-
-    /// Checks parameters and material.
-    pub fn check(&self, params: &Params, material: &Material) -> Result<(), PackingError> {
-        match self {
-            AnyPacking::Block(p) => p.checked_discrete(params, material).map(|_| ()),
-            AnyPacking::Cell(c) => c.check(params, material),
         }
     }
 }

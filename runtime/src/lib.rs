@@ -1,6 +1,7 @@
 //! The continuum core: numeric packings, continuum tensors, characteristic matrices and their
 //! Hermitian solve, dispersion, long-wave velocities and labels. No files, no figures.
 
+pub mod any_dispersion;
 pub mod bond;
 pub mod cell_packing;
 pub mod characteristic;

@@ -1,6 +1,7 @@
 //! Options shared by the subcommands: which packing, its parameters, the material; and the
 //! input error that exits with status 2.
 
+use continuumnize::any_dispersion::AnyDispersion;
 use continuumnize::bond::Cell;
 use continuumnize::packings::{self, ResolveError};
 use continuumnize::{AnyPacking, CellPacking, Material, Packing, Params};
@@ -99,6 +100,20 @@ impl Target {
             Target::One(r) => &r.material,
             Target::Cell(c) => &c.material,
         }
+    }
+
+    /// Its dispersion solver.
+    pub fn solver(&self) -> Result<AnyDispersion<'_>, InputError> {
+        let e = |e: &dyn std::fmt::Display| InputError::one(e.to_string());
+        Ok(match self {
+            Target::One(r) => AnyDispersion::Block(
+                continuumnize::Dispersion::new(r.packing.as_ref(), &r.params, &r.material)
+                    .map_err(|x| e(&x))?,
+            ),
+            Target::Cell(c) => AnyDispersion::Cell(Box::new(
+                continuumnize::bond::BondDispersion::new(c.cell.clone()).map_err(|x| e(&x))?,
+            )),
+        })
     }
 }
 

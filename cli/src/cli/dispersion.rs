@@ -3,13 +3,14 @@
 //! optional polar figure of the long-wave velocities.
 
 use super::common::{self, InputError, PackingArgs, TableFormat, Target};
-use continuumnize::bond::{self, BondDispersion, BondPoint};
+use continuumnize::any_dispersion::AnyDispersion;
+use continuumnize::bond::{self, BondPoint};
 use continuumnize::formats::output::CsvRows;
 use continuumnize::report::figures::{self, DispersionRay};
 use continuumnize::report::plot;
 use continuumnize::validity;
 use continuumnize::velocities::long_waves;
-use continuumnize::{Direction, Dispersion, Model, Params, Point};
+use continuumnize::{Direction, Model, Params, Point};
 use std::path::{Path, PathBuf};
 
 /// Options of `dispersion`.
@@ -165,49 +166,26 @@ pub struct Ray {
     pub cell_points: Option<Vec<BondPoint>>,
 }
 
-/// The dispersion solver of either kind of packing.
-pub enum Solver<'a> {
-    /// One block per cell.
-    One(Dispersion<'a>),
-    /// Several blocks per cell.
-    Cell(BondDispersion),
-}
-
-impl<'a> Solver<'a> {
-    /// The solver of a resolved packing.
-    pub fn new(t: &'a Target) -> Result<Self, InputError> {
-        Ok(match t {
-            Target::One(r) => Solver::One(
-                Dispersion::new(r.packing.as_ref(), &r.params, &r.material)
-                    .map_err(|e| InputError::one(e.to_string()))?,
-            ),
-            Target::Cell(c) => Solver::Cell(
-                BondDispersion::new(c.cell.clone()).map_err(|e| InputError::one(e.to_string()))?,
-            ),
-        })
-    }
-
-    /// A tracked sweep along a ray: the points in the one-block form, and for a cell also its
-    /// own points.
-    #[allow(clippy::type_complexity)]
-    pub fn sweep(
-        &self,
-        model: Model,
-        direction: Direction,
-        xis: &[f64],
-    ) -> Result<(Vec<Point>, Option<Vec<BondPoint>>), String> {
-        match self {
-            Solver::One(d) => d
-                .sweep(model, direction, xis)
-                .map(|p| (p, None))
-                .map_err(|e| e.to_string()),
-            Solver::Cell(d) => {
-                let points = d.sweep(model, direction, xis).map_err(|e| e.to_string())?;
-                Ok((
-                    points.iter().map(BondPoint::to_point).collect(),
-                    Some(points),
-                ))
-            }
+/// A tracked sweep along a ray: the points in the one-block form, and for a cell also its own
+/// points (every block's mode and the o share, for the JSON).
+#[allow(clippy::type_complexity)]
+fn sweep_ray(
+    solver: &AnyDispersion<'_>,
+    model: Model,
+    direction: Direction,
+    xis: &[f64],
+) -> Result<(Vec<Point>, Option<Vec<BondPoint>>), String> {
+    match solver {
+        AnyDispersion::Block(d) => d
+            .sweep(model, direction, xis)
+            .map(|p| (p, None))
+            .map_err(|e| e.to_string()),
+        AnyDispersion::Cell(d) => {
+            let points = d.sweep(model, direction, xis).map_err(|e| e.to_string())?;
+            Ok((
+                points.iter().map(BondPoint::to_point).collect(),
+                Some(points),
+            ))
         }
     }
 }
@@ -221,7 +199,7 @@ pub fn sweep(
     xia: Option<&[f64]>,
     length: Option<&str>,
 ) -> Result<Vec<Ray>, InputError> {
-    let solver = Solver::new(r)?;
+    let solver = r.solver()?;
     let mut rays = Vec::new();
     for &theta_deg in thetas {
         let len = length_for(r.params(), theta_deg, length)?;
@@ -255,9 +233,9 @@ pub fn sweep(
             )));
         }
         for &model in models {
-            let (points, cell_points) = solver
-                .sweep(model, Direction::degrees(theta_deg), &xis)
-                .map_err(|e| InputError::one(format!("{model} at θ = {theta_deg}°: {e}")))?;
+            let (points, cell_points) =
+                sweep_ray(&solver, model, Direction::degrees(theta_deg), &xis)
+                    .map_err(|e| InputError::one(format!("{model} at θ = {theta_deg}°: {e}")))?;
             rays.push(Ray {
                 model,
                 theta_deg,

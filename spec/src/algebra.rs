@@ -297,6 +297,13 @@ pub trait Scalar: Clone {
     fn minus(&self, other: &Self) -> Self;
     /// `self · other`.
     fn times(&self, other: &Self) -> Self;
+    /// The additive identity.
+    fn zero_value() -> Self;
+    /// The multiplicative identity.
+    fn one_value() -> Self;
+    /// Whether this is exactly zero (a structural zero for polynomials), so that products with
+    /// it can be skipped.
+    fn is_exact_zero(&self) -> bool;
 }
 
 impl Scalar for Poly {
@@ -308,6 +315,15 @@ impl Scalar for Poly {
     }
     fn times(&self, other: &Self) -> Self {
         self.mul(other)
+    }
+    fn zero_value() -> Self {
+        Poly::zero()
+    }
+    fn one_value() -> Self {
+        Poly::int(1)
+    }
+    fn is_exact_zero(&self) -> bool {
+        self.is_zero()
     }
 }
 
@@ -323,6 +339,18 @@ impl Scalar for f64 {
     #[inline]
     fn times(&self, other: &Self) -> Self {
         self * other
+    }
+    #[inline]
+    fn zero_value() -> Self {
+        0.0
+    }
+    #[inline]
+    fn one_value() -> Self {
+        1.0
+    }
+    #[inline]
+    fn is_exact_zero(&self) -> bool {
+        *self == 0.0
     }
 }
 

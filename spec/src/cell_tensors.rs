@@ -5,7 +5,7 @@
 //!
 //! Per contact γ from block i (cell 0) to block j (cell R), with d = x_j + R − x_i, lever arms
 //! ℓ_i = p and ℓ_j = p − d, B_i = \[−1, \[ℓ_i\]×\], B_j = \[1, −\[ℓ_j\]×\] and the contact blocks
-//! k^{ab} = B_aᵀ K B_b (plus ±K̿ on the rotations), H gains k^{ii}, k^{jj}, k^{ij} e^{iξ·d} and
+//! k^{ab} = B_aᵀ K B_b (plus ±K̿ on the rotations; [`crate::pair_blocks`]), H gains k^{ii}, k^{jj}, k^{ij} e^{iξ·d} and
 //! k^{ji} e^{−iξ·d}; so h0 = Σ k^{ab}, h1_k = Σ (k^{ij} d_k at (i, j), −k^{ji} d_k at (j, i)),
 //! h2_kl = −½ Σ d_k d_l (k^{ij} at (i, j), k^{ji} at (j, i)).
 //!
@@ -15,6 +15,7 @@
 use crate::algebra::Poly;
 use crate::cell::{CellDescription, Shape};
 use crate::model::dof_map;
+use crate::pair_blocks::{Block6, pair_blocks};
 
 /// Which coefficient of the expansion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -51,45 +52,8 @@ fn zeros(n: usize, m: usize) -> Mat {
     vec![vec![Poly::zero(); m]; n]
 }
 
-fn mul(a: &Mat, b: &Mat) -> Mat {
-    let mut out = zeros(a.len(), b[0].len());
-    for (i, row) in out.iter_mut().enumerate() {
-        for (j, x) in row.iter_mut().enumerate() {
-            for (k, bk) in b.iter().enumerate() {
-                if !a[i][k].is_zero() && !bk[j].is_zero() {
-                    *x = x.add(&a[i][k].mul(&bk[j]));
-                }
-            }
-        }
-    }
-    out
-}
-
-fn transpose(a: &Mat) -> Mat {
-    (0..a[0].len())
-        .map(|j| a.iter().map(|r| r[j].clone()).collect())
-        .collect()
-}
-
-/// B of one end: [sign·1, −sign·[ℓ]×] (3 × 6), for δ_c = B_j q_j + B_i q_i.
-fn end_map(sign: i64, lever: &[Poly; 3]) -> Mat {
-    let s = Poly::int(sign);
-    let mut b = zeros(3, 6);
-    for (k, row) in b.iter_mut().enumerate() {
-        row[k] = s.clone();
-    }
-    // [ℓ]× θ = ℓ × θ; the block carries −sign [ℓ]×.
-    let cross = [
-        [Poly::zero(), lever[2].neg(), lever[1].clone()],
-        [lever[2].clone(), Poly::zero(), lever[0].neg()],
-        [lever[1].neg(), lever[0].clone(), Poly::zero()],
-    ];
-    for i in 0..3 {
-        for j in 0..3 {
-            b[i][3 + j] = cross[i][j].mul(&s).neg();
-        }
-    }
-    b
+fn to_mat(b: &Block6<Poly>) -> Mat {
+    b.iter().map(|r| r.to_vec()).collect()
 }
 
 /// Every structurally non-zero coefficient of h0, h1 and h2 per ordered block pair, over the
@@ -124,27 +88,13 @@ pub fn pair_formulas(desc: &CellDescription) -> Option<Vec<PairFormula>> {
             Some(a) => std::array::from_fn(|k| a[k].sub(&centres[c.from][k])),
             None => std::array::from_fn(|k| d[k].mul(&half)),
         };
-        let lever_j: [Poly; 3] = std::array::from_fn(|k| p[k].sub(&d[k]));
         let (k_face, k_bbar) = c.face_blocks();
-        let kf: Mat = k_face.iter().map(|r| r.to_vec()).collect();
-        let b_i = end_map(-1, &p);
-        let b_j = end_map(1, &lever_j);
-        let block = |ba: &Mat, bb: &Mat, twist: i64| {
-            let mut m = mul(&transpose(ba), &mul(&kf, bb));
-            let t = Poly::int(twist);
-            for i in 0..3 {
-                for j in 0..3 {
-                    m[3 + i][3 + j] = m[3 + i][3 + j].add(&k_bbar[i][j].mul(&t));
-                }
-            }
-            m
-        };
-        let (kii, kjj, kij, kji) = (
-            block(&b_i, &b_i, 1),
-            block(&b_j, &b_j, 1),
-            block(&b_i, &b_j, -1),
-            block(&b_j, &b_i, -1),
-        );
+        let blocks = pair_blocks(&p, &d, &k_face, &k_bbar);
+        let kij: Mat = (0..6)
+            .map(|r| (0..6).map(|s| blocks.ij_rest[r][s].add(&blocks.ij_lever[r][s])).collect())
+            .collect();
+        let kji: Mat = (0..6).map(|r| (0..6).map(|s| kij[s][r].clone()).collect()).collect();
+        let (kii, kjj) = (to_mat(&blocks.ii), to_mat(&blocks.jj));
         let (i, j) = (c.from, c.to);
         for (o, order) in orders.iter().enumerate() {
             // The coefficient of this order in e^{iξ·d} (for (i, j)) and e^{−iξ·d} (for (j, i)).

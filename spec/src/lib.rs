@@ -9,6 +9,7 @@ pub mod expand;
 pub mod expr;
 pub mod ir;
 pub mod model;
+pub mod pair_blocks;
 pub mod validate;
 
 pub use algebra::{Atom, Poly, Scalar};

@@ -2,8 +2,8 @@
 //! graded form in the basis W = [T, Q] that the solver uses.
 //!
 //! Per contact δ_c = B q, q = (u_i, θ_i, u_j, θ_j), B = \[−1, \[ℓ_i\]×, 1, −\[ℓ_j\]×\]; the contact
-//! stiffness is k = BᵀKB plus K̿ on (θ_i, θ_j) as [[K̿, −K̿], [−K̿, K̿]], restricted to the kept
-//! DOFs. With φ = e^{iy}, y = ξ·d:
+//! stiffness is k = BᵀKB plus K̿ on (θ_i, θ_j) as [[K̿, −K̿], [−K̿, K̿]] (the one formula of
+//! [`continuumnize_spec::pair_blocks`]), restricted to the kept DOFs. With φ = e^{iy}, y = ξ·d:
 //!
 //! ```text
 //! H_ii += k^{ii}   H_jj += k^{jj}   H_ij += k^{ij} φ   H_ji += k^{ji} φ̄
@@ -34,15 +34,11 @@ use super::hermitian::C64;
 use crate::characteristic::Model;
 use crate::discrete::dof_map;
 use continuumnize_spec::ir::{Truncation, Weight};
+use continuumnize_spec::pair_blocks::{Block6, pair_blocks};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// A complex matrix as its real and imaginary parts.
 type ReIm = (DMatrix<f64>, DMatrix<f64>);
-
-/// The cross-product matrix [ℓ]×: [ℓ]× v = ℓ × v.
-fn cross(l: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -l.z, l.y, l.z, 0.0, -l.x, -l.y, l.x, 0.0)
-}
 
 /// One contact's stiffness blocks over the kept DOFs (dofs × dofs each), N/m, N, N·m.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,51 +64,21 @@ pub struct ContactStiffness {
 impl ContactStiffness {
     /// The blocks of a contact in a cell of dimension `dim`.
     pub fn of(c: &CellContact, dim: crate::Dim) -> Self {
-        let li = cross(&c.p);
-        let lj = cross(&(c.p - c.d));
-        // B = \[−1, \[ℓ_i\]×, 1, −\[ℓ_j\]×\] (3 × 12).
-        let mut b = nalgebra::SMatrix::<f64, 3, 12>::zeros();
-        for r in 0..3 {
-            b[(r, r)] = -1.0;
-            b[(r, 6 + r)] = 1.0;
-            for s in 0..3 {
-                b[(r, 3 + s)] = li[(r, s)];
-                b[(r, 9 + s)] = -lj[(r, s)];
-            }
-        }
-        let mut k = b.transpose() * c.k * b;
-        let lever = li.transpose() * c.k * (-lj);
-        for r in 0..3 {
-            for s in 0..3 {
-                let kb = c.k_bbar[(r, s)];
-                k[(3 + r, 3 + s)] += kb;
-                k[(9 + r, 9 + s)] += kb;
-                k[(3 + r, 9 + s)] -= kb;
-                k[(9 + r, 3 + s)] -= kb;
-            }
-        }
+        let v = |x: &Vector3<f64>| [x.x, x.y, x.z];
+        let m = |x: &Matrix3<f64>| -> [[f64; 3]; 3] { std::array::from_fn(|r| std::array::from_fn(|s| x[(r, s)])) };
+        let b = pair_blocks(&v(&c.p), &v(&c.d), &m(&c.k), &m(&c.k_bbar));
         let map = dof_map(dim);
         let n = map.len();
-        let pick =
-            |ro: usize, co: usize| DMatrix::from_fn(n, n, |a, e| k[(ro + map[a], co + map[e])]);
-        let k_ij = pick(0, 6);
-        let k_ij_lever = DMatrix::from_fn(n, n, |a, e| {
-            let (ga, ge) = (map[a], map[e]);
-            if ga >= 3 && ge >= 3 {
-                lever[(ga - 3, ge - 3)]
-            } else {
-                0.0
-            }
-        });
+        let pick = |x: &Block6<f64>| DMatrix::from_fn(n, n, |a, e| x[map[a]][map[e]]);
         let nt = dim.translations().count();
         ContactStiffness {
             from: c.from,
             to: c.to,
             d: c.d,
-            k_ii: pick(0, 0),
-            k_jj: pick(6, 6),
-            k_ij_rest: &k_ij - &k_ij_lever,
-            k_ij_lever,
+            k_ii: pick(&b.ii),
+            k_jj: pick(&b.jj),
+            k_ij_rest: pick(&b.ij_rest),
+            k_ij_lever: pick(&b.ij_lever),
             k_tt: DMatrix::from_fn(nt, nt, |a, e| c.k[(map[a], map[e])]),
         }
     }

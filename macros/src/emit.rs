@@ -84,7 +84,7 @@ fn vec_of_exprs(v: &[Vec<String>]) -> TokenStream {
 
 /// Code that rebuilds the raw description at run time (for names and the interpreter): every
 /// field, as written.
-fn raw_code(raw: &RawDescription, krate: &syn::Path) -> TokenStream {
+pub fn raw_code(raw: &RawDescription, krate: &syn::Path) -> TokenStream {
     let RawDescription {
         name,
         dim,
@@ -166,33 +166,6 @@ fn raw_code(raw: &RawDescription, krate: &syn::Path) -> TokenStream {
             lattice: #lattice,
             contacts: ::std::vec![#(#contacts),*],
             orders: #orders,
-        }
-    }
-}
-
-/// The expansion of a several-block packing: a unit type with its raw description and the
-/// interpreted `CellPacking` (the general Bloch engine; no specialised code yet).
-pub fn expand_cell(input: &crate::parse::Input) -> TokenStream {
-    let krate = &input.options.krate;
-    let attrs = &input.attrs;
-    let vis = &input.vis;
-    let ident = &input.ident;
-    let raw = raw_code(&input.raw, krate);
-    quote! {
-        #(#attrs)*
-        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-        #vis struct #ident;
-
-        impl #ident {
-            /// The description as written.
-            pub fn raw() -> #krate::spec::RawDescription {
-                #raw
-            }
-
-            /// The packing, interpreted (validated at compile time).
-            pub fn packing() -> #krate::CellPacking {
-                #krate::CellPacking::from_raw(&Self::raw()).expect("validated by packing!")
-            }
         }
     }
 }

@@ -6,6 +6,7 @@
 //! `continuumnize-spec`) → lower to the spec's IR (exact, symbolic) → print it (`quote!`).
 
 mod emit;
+mod emit_cell;
 mod parse;
 
 use proc_macro::TokenStream;
@@ -65,7 +66,7 @@ pub fn packing(input: TokenStream) -> TokenStream {
     let input = syn::parse_macro_input!(input as parse::Input);
     match continuumnize_spec::validate_any(&input.raw) {
         Ok(continuumnize_spec::Validated::Block(p)) => emit::expand(&input, &p).into(),
-        Ok(continuumnize_spec::Validated::Cell(_)) => match &input.options.closed_forms {
+        Ok(continuumnize_spec::Validated::Cell(c)) => match &input.options.closed_forms {
             Some(e) => declare_with(
                 &input,
                 syn::Error::new_spanned(
@@ -73,7 +74,7 @@ pub fn packing(input: TokenStream) -> TokenStream {
                     "`closed_forms` is not supported on a several-block packing yet (only on a one-block packing)",
                 ),
             ),
-            None => emit::expand_cell(&input).into(),
+            None => emit_cell::expand_cell(&input, &c).into(),
         },
         Err(continuumnize_spec::Violations(problems)) => {
             let mut errors = problems.iter().map(|pr| {

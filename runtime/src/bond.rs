@@ -3,6 +3,7 @@
 //!
 //! Stages, one file each:
 //! - [`cell`]: the numeric model ([`Cell`], [`CellBlock`], [`CellContact`]) and its checks;
+//! - [`compiled`]: the straight-line code `packing!` emits for a cell ([`CellCode`]);
 //! - [`bloch`]: per-contact stiffness, the Bloch matrix H(ξ) of each model, ∂H/∂ξ, and the
 //!   graded mass-normalised form A = Wᴴ H W that keeps small ξ free of cancellation;
 //! - [`hermitian`]: a dynamic-size complex Jacobi eigen-solver with relative accuracy;
@@ -23,6 +24,7 @@
 
 pub mod bloch;
 pub mod cell;
+pub mod compiled;
 pub mod hermitian;
 pub mod long_wave;
 pub mod solve;
@@ -32,6 +34,7 @@ mod tests;
 
 pub use bloch::{Bloch, BlochPhase, ContactStiffness, Graded};
 pub use cell::{Cell, CellBlock, CellContact};
+pub use compiled::CellCode;
 pub use hermitian::{HermitianEigen, hermitian_eigen};
 pub use long_wave::{
     PairTensor, acoustic_tensor, long_waves, optical_frequencies, pair_tensors, rho_eff,

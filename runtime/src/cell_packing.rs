@@ -4,7 +4,7 @@
 //! solves. Every one-block packing keeps the one-block engine ([`crate::Packing`]); a name
 //! resolves to either through [`AnyPacking`].
 
-use crate::bond::{Cell, CellBlock, CellContact};
+use crate::bond::{Cell, CellBlock, CellCode, CellContact};
 use crate::discrete::{Material, PackingError, Params};
 use crate::packing::{Interpreted, Packing};
 use continuumnize_spec as spec;
@@ -18,6 +18,8 @@ pub struct CellPacking {
     desc: Arc<spec::CellDescription>,
     /// Per contact, K and K̿ as exact polynomials (they depend on the face only).
     faces: Arc<Vec<(Mat3, Mat3)>>,
+    /// The code `packing!` compiled for it (`None`: interpreted, as from TOML).
+    code: Option<CellCode>,
 }
 
 impl CellPacking {
@@ -27,7 +29,19 @@ impl CellPacking {
         CellPacking {
             desc: Arc::new(desc),
             faces: Arc::new(faces),
+            code: None,
         }
+    }
+
+    /// The same packing with the straight-line code `packing!` compiled for it.
+    pub fn with_code(mut self, code: CellCode) -> Self {
+        self.code = Some(code);
+        self
+    }
+
+    /// The compiled code, if any.
+    pub fn code(&self) -> Option<&CellCode> {
+        self.code.as_ref()
     }
 
     /// Validates a raw description that must be of the several-block kind.
@@ -75,9 +89,19 @@ fn v3(a: [f64; 3]) -> Vector3<f64> {
 }
 
 impl CellPacking {
-    /// The numeric cell at these parameters and material, after [`CellPacking::check`].
+    /// The numeric cell at these parameters and material, after [`CellPacking::check`]: built
+    /// by the compiled code if there is some, else interpreted.
     pub fn cell(&self, params: &Params, material: &Material) -> Result<Cell, PackingError> {
         self.check(params, material)?;
+        match &self.code {
+            Some(code) => Ok((code.cell)(params, material)),
+            None => Ok(self.interpreted_cell(params, material)),
+        }
+    }
+
+    /// The numeric cell evaluated from the description (no checks; the compiled code is not
+    /// used): the interpreter that TOML packings run and that compiled code is tested against.
+    pub fn interpreted_cell(&self, params: &Params, material: &Material) -> Cell {
         let value = |n: &str| match n {
             "k" => material.k,
             "h" => material.h,
@@ -117,14 +141,15 @@ impl CellPacking {
                 k_bbar: eval33(k_bbar),
             })
             .collect();
-        Ok(Cell {
+        Cell {
             name: self.desc.name.clone(),
             dim: self.desc.dim,
             lattice: g.lattice.iter().map(|l| v3(*l)).collect(),
             volume: g.volume,
             blocks,
             contacts,
-        })
+            code: None,
+        }
     }
 }
 

@@ -301,6 +301,8 @@ pub trait Scalar: Clone {
     fn zero_value() -> Self;
     /// The multiplicative identity.
     fn one_value() -> Self;
+    /// The rational number num/den.
+    fn ratio_value(num: i64, den: i64) -> Self;
     /// Whether this is exactly zero (a structural zero for polynomials), so that products with
     /// it can be skipped.
     fn is_exact_zero(&self) -> bool;
@@ -321,6 +323,9 @@ impl Scalar for Poly {
     }
     fn one_value() -> Self {
         Poly::int(1)
+    }
+    fn ratio_value(num: i64, den: i64) -> Self {
+        Poly::ratio(num, den)
     }
     fn is_exact_zero(&self) -> bool {
         self.is_zero()
@@ -347,6 +352,10 @@ impl Scalar for f64 {
     #[inline]
     fn one_value() -> Self {
         1.0
+    }
+    #[inline]
+    fn ratio_value(num: i64, den: i64) -> Self {
+        num as f64 / den as f64
     }
     #[inline]
     fn is_exact_zero(&self) -> bool {

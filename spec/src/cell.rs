@@ -5,7 +5,7 @@
 //! one-block [`Description`](crate::Description) instead (the specialised one-block engine);
 //! everything else is a [`CellDescription`].
 
-use crate::algebra::Poly;
+use crate::algebra::{Poly, Scalar};
 use crate::expand::{self, Mat3};
 use crate::model::{Contact, Dim, Param};
 
@@ -224,6 +224,27 @@ pub fn polygon_properties(v: &[[f64; 2]]) -> (f64, [f64; 2], f64) {
     (area, [gx + o[0], gy + o[1]], polar)
 }
 
+/// Volume and principal moments of inertia per density about the centre (m³, m⁵) of a cuboid
+/// with these half-sizes: the one formula for numbers and for the code `packing!` emits.
+pub fn cuboid_mass<S: Scalar>(h: &[S; 3]) -> (S, [S; 3]) {
+    let volume = S::ratio_value(8, 1).times(&h[0]).times(&h[1]).times(&h[2]);
+    let sq: [S; 3] = std::array::from_fn(|k| h[k].times(&h[k]));
+    let third = S::ratio_value(1, 3);
+    let moment = |a: usize, b: usize| volume.times(&sq[a].plus(&sq[b])).times(&third);
+    let inertia = [moment(1, 2), moment(0, 2), moment(0, 1)];
+    (volume, inertia)
+}
+
+/// The volume of a cell with these lattice vectors, m³: |L1 · (L2 × L3)|, or for two vectors
+/// (2D, or a 3D wall open through its thickness) |L1 × L2| times the blocks' thickness.
+pub fn cell_volume(lattice: &[V3], thickness: f64) -> f64 {
+    match lattice.len() {
+        3 => dot(lattice[0], cross(lattice[1], lattice[2])).abs(),
+        2 => norm(cross(lattice[0], lattice[1])) * thickness,
+        _ => f64::NAN,
+    }
+}
+
 /// Evaluates a polynomial vector.
 pub fn eval3(p: &[Poly; 3], value: &dyn Fn(&str) -> f64) -> V3 {
     [p[0].eval(value), p[1].eval(value), p[2].eval(value)]
@@ -236,16 +257,11 @@ impl Block {
             Shape::Cuboid { centre, half } => {
                 let c = eval3(centre, value);
                 let h = eval3(half, value);
-                let volume = 8.0 * h[0] * h[1] * h[2];
-                let sq = h.map(|x| x * x);
+                let (volume, inertia_per_density) = cuboid_mass(&h);
                 BlockGeometry {
                     centroid: c,
                     volume,
-                    inertia_per_density: [
-                        volume * (sq[1] + sq[2]) / 3.0,
-                        volume * (sq[0] + sq[2]) / 3.0,
-                        volume * (sq[0] + sq[1]) / 3.0,
-                    ],
+                    inertia_per_density,
                     outline: vec![
                         [c[0] - h[0], c[1] - h[1]],
                         [c[0] + h[0], c[1] - h[1]],
@@ -298,11 +314,7 @@ impl CellDescription {
         let lattice: Vec<V3> = self.lattice.iter().map(|l| eval3(l, value)).collect();
         let blocks: Vec<BlockGeometry> = self.blocks.iter().map(|b| b.geometry(value)).collect();
         let thickness = blocks.first().map_or(0.0, |b| 2.0 * b.half_z);
-        let volume = match lattice.len() {
-            3 => dot(lattice[0], cross(lattice[1], lattice[2])).abs(),
-            2 => norm(cross(lattice[0], lattice[1])) * thickness,
-            _ => f64::NAN,
-        };
+        let volume = cell_volume(&lattice, thickness);
         let contacts = self
             .contacts
             .iter()

@@ -91,9 +91,15 @@ pub fn pair_formulas(desc: &CellDescription) -> Option<Vec<PairFormula>> {
         let (k_face, k_bbar) = c.face_blocks();
         let blocks = pair_blocks(&p, &d, &k_face, &k_bbar);
         let kij: Mat = (0..6)
-            .map(|r| (0..6).map(|s| blocks.ij_rest[r][s].add(&blocks.ij_lever[r][s])).collect())
+            .map(|r| {
+                (0..6)
+                    .map(|s| blocks.ij_rest[r][s].add(&blocks.ij_lever[r][s]))
+                    .collect()
+            })
             .collect();
-        let kji: Mat = (0..6).map(|r| (0..6).map(|s| kij[s][r].clone()).collect()).collect();
+        let kji: Mat = (0..6)
+            .map(|r| (0..6).map(|s| kij[s][r].clone()).collect())
+            .collect();
         let (kii, kjj) = (to_mat(&blocks.ii), to_mat(&blocks.jj));
         let (i, j) = (c.from, c.to);
         for (o, order) in orders.iter().enumerate() {

@@ -4,6 +4,7 @@
 
 pub mod algebra;
 pub mod cell;
+pub mod cell_ir;
 pub mod cell_tensors;
 pub mod expand;
 pub mod expr;

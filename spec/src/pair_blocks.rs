@@ -111,15 +111,30 @@ pub fn pair_blocks<S: Scalar>(
     k: &[[S; 3]; 3],
     k_bbar: &[[S; 3]; 3],
 ) -> PairBlocks<S> {
-    let lj: [S; 3] = std::array::from_fn(|m| {
+    pair_blocks_of_levers(p, &lever_j(p, d), k, k_bbar)
+}
+
+/// ℓ_j = p − d, m.
+pub fn lever_j<S: Scalar>(p: &[S; 3], d: &[S; 3]) -> [S; 3] {
+    std::array::from_fn(|m| {
         if d[m].is_exact_zero() {
             p[m].clone()
         } else {
             p[m].minus(&d[m])
         }
-    });
-    let b_i = end_map(false, p);
-    let b_j = end_map(true, &lj);
+    })
+}
+
+/// The blocks of a contact from its lever arms ℓ_i, ℓ_j (m), K (N/m) and K̿ (N·m): products
+/// of the arms, never of p and d apart (which would cancel where ℓ_j is short).
+pub fn pair_blocks_of_levers<S: Scalar>(
+    li: &[S; 3],
+    lj: &[S; 3],
+    k: &[[S; 3]; 3],
+    k_bbar: &[[S; 3]; 3],
+) -> PairBlocks<S> {
+    let b_i = end_map(false, li);
+    let b_j = end_map(true, lj);
     let mut ii = sandwich(&b_i, k, &b_i);
     let mut jj = sandwich(&b_j, k, &b_j);
     let k_ij = sandwich(&b_i, k, &b_j);
@@ -137,8 +152,20 @@ pub fn pair_blocks<S: Scalar>(
             if kb.is_exact_zero() {
                 continue;
             }
-            let add = |x: &S| if x.is_exact_zero() { kb.clone() } else { x.plus(kb) };
-            let sub = |x: &S| if x.is_exact_zero() { neg(kb) } else { x.minus(kb) };
+            let add = |x: &S| {
+                if x.is_exact_zero() {
+                    kb.clone()
+                } else {
+                    x.plus(kb)
+                }
+            };
+            let sub = |x: &S| {
+                if x.is_exact_zero() {
+                    neg(kb)
+                } else {
+                    x.minus(kb)
+                }
+            };
             ii[3 + r][3 + s] = add(&ii[3 + r][3 + s]);
             jj[3 + r][3 + s] = add(&jj[3 + r][3 + s]);
             ij_rest[3 + r][3 + s] = sub(&ij_rest[3 + r][3 + s]);

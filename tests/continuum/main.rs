@@ -6,6 +6,7 @@
 mod bloch;
 mod bond_lattice;
 mod compile_fail;
+mod compiled_cells;
 mod joints;
 mod pair_tensors;
 mod paper_closed_forms;

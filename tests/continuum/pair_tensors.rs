@@ -42,12 +42,28 @@ fn check(packing: &CellPacking) -> usize {
         .chain((0..3).map(PairOrder::One))
         .chain((0..3).flat_map(|k| (k..3).map(move |l| PairOrder::Two(k, l))))
         .collect();
+    // The size of the terms each coefficient sums (|k| |d|^order): a coefficient that cancels
+    // to zero exactly is zero only to rounding of its terms.
+    let bloch = continuumnize::bond::Bloch::new(&cell).unwrap();
+    let k_max = bloch
+        .contacts
+        .iter()
+        .map(|c| {
+            c.k_ii
+                .amax()
+                .max(c.k_jj.amax())
+                .max((&c.k_ij_rest + &c.k_ij_lever).amax())
+        })
+        .fold(0.0, f64::max);
+    let d_max = cell.contacts.iter().map(|c| c.d.amax()).fold(0.0, f64::max);
     let mut compared = 0;
     for order in orders {
-        let scale = (0..nb)
-            .flat_map(|a| (0..nb).map(move |b| (a, b)))
-            .map(|(a, b)| matrix(order, a, b).amax())
-            .fold(0.0, f64::max);
+        let power = match order {
+            PairOrder::Zero => 0,
+            PairOrder::One(_) => 1,
+            PairOrder::Two(..) => 2,
+        };
+        let scale = k_max * d_max.powi(power);
         for a in 0..nb {
             for b in 0..nb {
                 let m = matrix(order, a, b);

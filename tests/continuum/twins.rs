@@ -179,7 +179,8 @@ fn toml_twins_give_identical_results() {
 }
 
 /// The several-block built-ins: `packing!` and the TOML twin validate to the same description,
-/// and so to the same numeric cell.
+/// and so interpret to the same numeric cell (the compiled code against the interpreter:
+/// `compiled_cells`).
 #[test]
 fn several_block_twins_are_the_same_cell() {
     for (name, generated) in [
@@ -197,9 +198,10 @@ fn several_block_twins_are_the_same_cell() {
         };
         assert_eq!(t.description(), generated.description(), "{name}");
         let params = generated.default_params();
+        assert!(t.code().is_none() && generated.code().is_some(), "{name}");
         assert_eq!(
             t.cell(&params, &Material::PAPER).unwrap(),
-            generated.cell(&params, &Material::PAPER).unwrap(),
+            generated.interpreted_cell(&params, &Material::PAPER),
             "{name}"
         );
     }

@@ -30,6 +30,7 @@
 
 use super::BondError;
 use super::cell::{Cell, CellContact};
+use super::compiled::CellCode;
 use super::hermitian::C64;
 use crate::characteristic::Model;
 use crate::discrete::dof_map;
@@ -65,7 +66,9 @@ impl ContactStiffness {
     /// The blocks of a contact in a cell of dimension `dim`.
     pub fn of(c: &CellContact, dim: crate::Dim) -> Self {
         let v = |x: &Vector3<f64>| [x.x, x.y, x.z];
-        let m = |x: &Matrix3<f64>| -> [[f64; 3]; 3] { std::array::from_fn(|r| std::array::from_fn(|s| x[(r, s)])) };
+        let m = |x: &Matrix3<f64>| -> [[f64; 3]; 3] {
+            std::array::from_fn(|r| std::array::from_fn(|s| x[(r, s)]))
+        };
         let b = pair_blocks(&v(&c.p), &v(&c.d), &m(&c.k), &m(&c.k_bbar));
         let map = dof_map(dim);
         let n = map.len();
@@ -171,17 +174,24 @@ pub struct Bloch {
     pub total_mass: f64,
     /// Mass or inertia per DOF, kg or kg·m².
     pub masses: Vec<f64>,
+    /// The compiled code used for the contacts and the per-ξ accumulation, if the cell has
+    /// some that applies to it.
+    pub code: Option<CellCode>,
 }
 
 impl Bloch {
     /// Precomputes the contact blocks, W and H(0); checks the cell first.
     pub fn new(cell: &Cell) -> Result<Self, BondError> {
         cell.check()?;
-        let contacts: Vec<ContactStiffness> = cell
-            .contacts
-            .iter()
-            .map(|c| ContactStiffness::of(c, cell.dim))
-            .collect();
+        let code = cell.code.filter(|c| (c.applies)(cell));
+        let contacts: Vec<ContactStiffness> = match &code {
+            Some(c) => (c.stiffness)(cell),
+            None => cell
+                .contacts
+                .iter()
+                .map(|c| ContactStiffness::of(c, cell.dim))
+                .collect(),
+        };
         let dofs = cell.dofs();
         let nt = cell.dim.translations().count();
         let n = cell.n_dof();
@@ -214,6 +224,7 @@ impl Bloch {
             dofs,
             total_mass,
             masses,
+            code,
         })
     }
 
@@ -224,6 +235,43 @@ impl Bloch {
         let mut re = DMatrix::zeros(n, n);
         let mut im = DMatrix::zeros(n, n);
         let mut g = vec![(DMatrix::zeros(n, n), DMatrix::zeros(n, n)); if grad { 3 } else { 0 }];
+        if let Some(code) = &self.code {
+            // The compiled accumulation: per contact the phase of each part, then one
+            // straight-line pass per matrix (ψ, and dφ/dy · d_k for each gradient).
+            let phases: Vec<(BlochPhase, BlochPhase)> = self
+                .contacts
+                .iter()
+                .map(|c| {
+                    let y = xi.dot(&c.d);
+                    let pm = BlochPhase::at(y, main);
+                    let pl = if lever == main {
+                        pm
+                    } else {
+                        BlochPhase::at(y, lever)
+                    };
+                    (pm, pl)
+                })
+                .collect();
+            let z: Vec<C64> = phases.iter().map(|p| p.0.psi).collect();
+            let zl: Vec<C64> = phases.iter().map(|p| p.1.psi).collect();
+            (code.add_phased)(&self.contacts, &z, &zl, &mut re, &mut im);
+            for (k, (gr, gi)) in g.iter_mut().enumerate() {
+                let z: Vec<C64> = self
+                    .contacts
+                    .iter()
+                    .zip(&phases)
+                    .map(|(c, p)| p.0.dphi * c.d[k])
+                    .collect();
+                let zl: Vec<C64> = self
+                    .contacts
+                    .iter()
+                    .zip(&phases)
+                    .map(|(c, p)| p.1.dphi * c.d[k])
+                    .collect();
+                (code.add_phased)(&self.contacts, &z, &zl, gr, gi);
+            }
+            return ((re, im), g);
+        }
         for c in &self.contacts {
             let y = xi.dot(&c.d);
             let pm = BlochPhase::at(y, main);

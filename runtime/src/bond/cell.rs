@@ -54,6 +54,8 @@ pub struct Cell {
     pub blocks: Vec<CellBlock>,
     /// The contacts, each physical contact once.
     pub contacts: Vec<CellContact>,
+    /// The code `packing!` compiled for this cell's packing, if any (used where it applies).
+    pub code: Option<super::CellCode>,
 }
 
 impl Cell {
@@ -101,6 +103,7 @@ impl Cell {
                     k_bbar: c.k_bbar,
                 })
                 .collect(),
+            code: None,
         }
     }
 

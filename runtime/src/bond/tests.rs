@@ -232,6 +232,7 @@ fn supercell_of(one: &Cell, lattice: &[Vector3<f64>], positions: &[Vector3<f64>]
             })
             .collect(),
         contacts,
+        code: None,
     }
 }
 

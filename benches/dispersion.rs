@@ -1,11 +1,15 @@
 //! Hot paths of the dispersion engine: characteristic-matrix assembly per model (compile-time
 //! specialised against generic), the eigen-solve (2D and 3D), a full point with labels and
-//! group velocities, and a sweep. After divan's table, prints the specialised/generic ratios
-//! measured in the same run.
+//! group velocities, and a sweep; a several-block cell (Flemish bond) compiled by `packing!`
+//! against the interpreter. After divan's table, prints the specialised/generic and
+//! compiled/interpreted ratios measured in the same run.
 
+use continuumnize::bond::BondDispersion;
 use continuumnize::nalgebra::{Matrix3, Matrix6, Vector3};
-use continuumnize::packings::{MultiLeafWall, RunningBond};
-use continuumnize::{AssemblyPath, Direction, Dispersion, Material, Model, Packing, eigen};
+use continuumnize::packings::{FlemishBond, MultiLeafWall, RunningBond};
+use continuumnize::{
+    AssemblyPath, CellPacking, Direction, Dispersion, Material, Model, Packing, eigen,
+};
 use divan::black_box;
 use std::time::Instant;
 
@@ -164,6 +168,36 @@ fn sweep_301_points_isc(b: divan::Bencher) {
 }
 
 /// Median time per call, ns, over `rounds` rounds of `n` calls.
+/// The Flemish bond's cell with its compiled code, or interpreted (the same description).
+fn flemish(path: &str) -> BondDispersion {
+    let p = FlemishBond::packing();
+    let p = if path == "compiled" {
+        p
+    } else {
+        CellPacking::new(p.description().clone())
+    };
+    BondDispersion::new(p.cell(&p.default_params(), &Material::PAPER).unwrap()).unwrap()
+}
+
+/// A several-block cell (Flemish bond, 6 × 6): the graded Bloch matrix with its gradient,
+/// compiled by `packing!` or interpreted.
+#[divan::bench(args = ["compiled", "interpreted"])]
+fn cell_graded_with_grad(b: divan::Bencher, path: &str) {
+    let d = flemish(path);
+    let xi = Vector3::new(9.0, 6.0, 0.0);
+    b.bench(|| d.bloch().graded(Model::Isc, black_box(&xi), true).unwrap());
+}
+
+/// A several-block point (Flemish bond): every band, labels and group velocities.
+#[divan::bench(args = ["compiled", "interpreted"])]
+fn cell_point(b: divan::Bencher, path: &str) {
+    let d = flemish(path);
+    b.bench(|| {
+        d.solve(Model::Isc, Direction::radians(0.6), black_box(15.0))
+            .unwrap()
+    });
+}
+
 fn median_ns(mut f: impl FnMut(), n: u32, rounds: usize) -> f64 {
     let mut times: Vec<f64> = (0..rounds)
         .map(|_| {
@@ -237,5 +271,46 @@ fn main() {
     println!(
         "2D ISC point with labels and group velocities: specialised {p:.1} ns, generic {q:.1} ns ({:.2}×); target ≤ 150 ns (issue 14)",
         q / p
+    );
+    let (c, i) = (flemish("compiled"), flemish("interpreted"));
+    let xi = Vector3::new(9.0, 6.0, 0.0);
+    let gc = median_ns(
+        || {
+            black_box(c.bloch().graded(Model::Isc, black_box(&xi), true).unwrap());
+        },
+        5000,
+        15,
+    );
+    let gi = median_ns(
+        || {
+            black_box(i.bloch().graded(Model::Isc, black_box(&xi), true).unwrap());
+        },
+        5000,
+        15,
+    );
+    let pc = median_ns(
+        || {
+            black_box(
+                c.solve(Model::Isc, Direction::radians(0.6), black_box(15.0))
+                    .unwrap(),
+            );
+        },
+        2000,
+        15,
+    );
+    let pi = median_ns(
+        || {
+            black_box(
+                i.solve(Model::Isc, Direction::radians(0.6), black_box(15.0))
+                    .unwrap(),
+            );
+        },
+        2000,
+        15,
+    );
+    println!(
+        "Flemish bond (2 blocks, 6 × 6), ISC: graded matrix with gradient compiled {gc:.0} ns, interpreted {gi:.0} ns ({:.2}×); point with labels compiled {pc:.0} ns, interpreted {pi:.0} ns ({:.2}×)",
+        gi / gc,
+        pi / pc
     );
 }

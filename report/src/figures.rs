@@ -438,11 +438,13 @@ pub fn cost_pareto(
         .fold(floor, f64::max)
         .max(floor * 10.0);
     let y_hi = 10f64.powf(y_hi.log10().ceil() + 0.1);
-    // `general`: the Bloch engine of a several-block packing, its only path.
-    let paths: [(&str, (u8, u8, u8), Marker); 5] = [
+    // `compiled` / `interpreted`: the Bloch engine of a several-block packing with the code
+    // `packing!` compiled for it, or interpreted.
+    let paths: [(&str, (u8, u8, u8), Marker); 6] = [
         ("specialised", plot::BLUE, Marker::Circle),
         ("generic", plot::P_COLOR, Marker::Square),
-        ("general", plot::PURPLE, Marker::Square),
+        ("compiled", plot::BLUE, Marker::Circle),
+        ("interpreted", plot::PURPLE, Marker::Square),
         ("closed form", plot::S_COLOR, Marker::Diamond),
         ("condensed", plot::S_COLOR, Marker::Triangle),
     ];

@@ -178,56 +178,69 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
     Ok(rows)
 }
 
-/// Measures every model through the general Bloch engine of a several-block cell (the only
-/// path it has): time per point and error against ISC, and the long-wave row.
+/// Measures every model through the general Bloch engine of a several-block cell: with the
+/// code `packing!` compiled for it (`compiled`, a built-in) and interpreted (`interpreted`, as
+/// a TOML packing runs), time per point and error against ISC; and the long-wave row.
 pub fn measure_cell(
     c: &CellResolved,
     thetas: &[f64],
     rounds: usize,
 ) -> Result<Vec<Row>, InputError> {
     let e = |e: bond::BondError| InputError::one(e.to_string());
-    let solver = BondDispersion::new(c.cell.clone()).map_err(e)?;
+    let mut paths = Vec::new();
+    if c.cell.code.is_some() {
+        paths.push(("compiled", BondDispersion::new(c.cell.clone()).map_err(e)?));
+    }
+    let mut plain = c.cell.clone();
+    plain.code = None;
+    paths.push(("interpreted", BondDispersion::new(plain).map_err(e)?));
+    let solver = &paths[0].1;
     let grid: Vec<f64> = (0..=150).map(|i| 1.5 * i as f64 / 150.0).collect();
-    let sweep =
-        |model: Model, t: f64, xis: &[f64]| -> Result<Vec<continuumnize::Point>, InputError> {
-            Ok(solver
-                .sweep(model, Direction::degrees(t), xis)
-                .map_err(e)?
-                .iter()
-                .map(|p| p.to_point())
-                .collect())
-        };
+    let sweep = |solver: &BondDispersion,
+                 model: Model,
+                 t: f64,
+                 xis: &[f64]|
+     -> Result<Vec<continuumnize::Point>, InputError> {
+        Ok(solver
+            .sweep(model, Direction::degrees(t), xis)
+            .map_err(e)?
+            .iter()
+            .map(|p| p.to_point())
+            .collect())
+    };
     let mut rays = Vec::new();
     for &t in thetas {
         let len = super::dispersion::length_for(&c.params, t, None)?.1;
         let xis: Vec<f64> = grid.iter().map(|x| x / len).collect();
-        let isc = sweep(Model::Isc, t, &xis)?;
+        let isc = sweep(solver, Model::Isc, t, &xis)?;
         rays.push((t, len, xis, isc));
     }
     let mut rows = Vec::new();
     for model in MODELS {
-        let (mut e05, mut e15) = (0.0f64, 0.0f64);
-        for (t, len, xis, isc) in &rays {
-            let pts = sweep(model, *t, xis)?;
-            e05 = e05.max(validity::max_deviation(&pts, isc, *len, 0.5));
-            e15 = e15.max(validity::max_deviation(&pts, isc, *len, 1.5));
-        }
-        let n: usize = rays.iter().map(|r| r.2.len()).sum();
-        let (med, lo, hi) = time_per_point(rounds, n, || {
-            for (t, _, xis, _) in &rays {
-                for &xi in xis {
-                    std::hint::black_box(solver.solve(model, Direction::degrees(*t), xi).ok());
-                }
+        for (name, solver) in &paths {
+            let (mut e05, mut e15) = (0.0f64, 0.0f64);
+            for (t, len, xis, isc) in &rays {
+                let pts = sweep(solver, model, *t, xis)?;
+                e05 = e05.max(validity::max_deviation(&pts, isc, *len, 0.5));
+                e15 = e15.max(validity::max_deviation(&pts, isc, *len, 1.5));
             }
-        });
-        rows.push(Row {
-            model: model.to_string(),
-            path: "general".into(),
-            median_ns: med,
-            spread_ns: (lo, hi),
-            error_05: e05,
-            error_15: e15,
-        });
+            let n: usize = rays.iter().map(|r| r.2.len()).sum();
+            let (med, lo, hi) = time_per_point(rounds, n, || {
+                for (t, _, xis, _) in &rays {
+                    for &xi in xis {
+                        std::hint::black_box(solver.solve(model, Direction::degrees(*t), xi).ok());
+                    }
+                }
+            });
+            rows.push(Row {
+                model: model.to_string(),
+                path: (*name).into(),
+                median_ns: med,
+                spread_ns: (lo, hi),
+                error_05: e05,
+                error_15: e15,
+            });
+        }
     }
     let along = |t: f64| bond::long_waves(&c.cell, Direction::degrees(t));
     let mut long = long_wave_row(&rays, rounds, thetas, &|t| {
@@ -415,12 +428,22 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     let speedups: Vec<String> = rows
         .windows(2)
         .filter(|w| {
-            w[0].model == w[1].model && w[0].path == "specialised" && w[1].path == "generic"
+            w[0].model == w[1].model
+                && matches!(
+                    (w[0].path.as_str(), w[1].path.as_str()),
+                    ("specialised", "generic") | ("compiled", "interpreted")
+                )
         })
         .map(|w| format!("{} {:.2}×", w[0].model, w[1].median_ns / w[0].median_ns))
         .collect();
+    let cell = rows.iter().any(|r| r.path == "interpreted");
     if speedups.is_empty() {
-        md += "\nA several-block packing has one path, the general Bloch engine (no code specialised by `packing!` yet).\n";
+        md += "\nA several-block packing from a file has one path, the interpreted Bloch engine (a `packing!` type also has its compiled code).\n";
+    } else if cell {
+        md += &format!(
+            "\nCompiled (`packing!`) over interpreted, per point of the general Bloch engine: {}.\n",
+            speedups.join(", ")
+        );
     } else {
         md += &format!(
             "\nSpecialised over generic, per point: {}.\n",

@@ -149,7 +149,11 @@ fn report_and_cost_write_their_files_for_a_cell() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("cost.csv")).unwrap();
-    assert!(csv.lines().any(|l| l.starts_with("isc,general,")), "{csv}");
+    assert!(csv.lines().any(|l| l.starts_with("isc,compiled,")), "{csv}");
+    assert!(
+        csv.lines().any(|l| l.starts_with("isc,interpreted,")),
+        "{csv}"
+    );
     assert!(
         csv.lines().any(|l| l.starts_with("long-wave,condensed,")),
         "{csv}"

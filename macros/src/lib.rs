@@ -41,8 +41,10 @@ use proc_macro::TokenStream;
 /// }
 /// ```
 ///
-/// A several-block packing expands to a unit type with `raw()` and `packing()` (a
-/// `CellPacking`, interpreted); one cuboid with every face midway is the one-block form and
+/// A several-block packing expands to a unit type with `raw()`, `code()` (the straight-line
+/// `bond::CellCode`: the cell at parameter values, the contacts' stiffness blocks and the
+/// per-ξ Bloch accumulation, structural zeros dropped) and `packing()` (a `CellPacking`
+/// carrying that code); one cuboid with every face midway is the one-block form and
 /// gets the specialised code. `stiffness` is allowed in both forms.
 ///
 /// Options go in an attribute on the type, `#[packing(...)]`, as serde's `#[serde(crate = …)]`:

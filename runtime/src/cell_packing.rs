@@ -12,7 +12,8 @@ use continuumnize_spec::expand::Mat3;
 use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
 
-/// A several-block packing, interpreted from its validated description.
+/// A several-block packing: its validated description, interpreted, and the code `packing!`
+/// compiled for it if it was declared in Rust.
 #[derive(Clone, Debug)]
 pub struct CellPacking {
     desc: Arc<spec::CellDescription>,

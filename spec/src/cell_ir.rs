@@ -5,7 +5,7 @@
 //!   [`cuboid_mass`]; polygons: the exact polygon integrals at run time), every contact's d, p, K
 //!   and K̿, as exact polynomials (a polygon's centroid enters as the symbols `__g{b}x`,
 //!   `__g{b}y`, computed first);
-//! - the stiffness blocks of every contact over the kept DOFs ([`pair_blocks`]) as polynomials
+//! - the stiffness blocks of every contact over the kept DOFs ([`crate::pair_blocks`]) as polynomials
 //!   in that contact's own numbers ℓ_i = p, ℓ_j = p − d, K, K̿ (symbols `p0`…, `l0`…, `k00`…,
 //!   `kb00`…; products of the lever arms, so nothing cancels where an arm is short), with every
 //!   number that is structurally zero in the description set to 0, so the blocks' structural
@@ -78,13 +78,13 @@ pub struct ContactIr {
 /// Where a contact's symbol reads its number from a numeric contact.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Source {
-    /// p[k] (ℓ_i).
+    /// `p[k]` (ℓ_i).
     P(usize),
-    /// p[k] − d[k] (ℓ_j).
+    /// `p[k] − d[k]` (ℓ_j).
     LeverJ(usize),
-    /// K[(r, s)].
+    /// `K[(r, s)]`.
     K(usize, usize),
-    /// K̿[(r, s)].
+    /// `K̿[(r, s)]`.
     KBbar(usize, usize),
 }
 

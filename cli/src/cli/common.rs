@@ -74,7 +74,7 @@ pub enum Target {
     /// One block per cell: the one-block engine.
     One(Resolved),
     /// Several blocks per cell: the general Bloch engine.
-    Cell(CellResolved),
+    Cell(Box<CellResolved>),
 }
 
 impl Target {
@@ -204,12 +204,12 @@ impl PackingArgs {
                     None
                 };
                 match cell {
-                    Some(cell) => Target::Cell(CellResolved {
+                    Some(cell) => Target::Cell(Box::new(CellResolved {
                         packing,
                         params,
                         material,
                         cell,
-                    }),
+                    })),
                     None => return Err(InputError(problems)),
                 }
             }

@@ -170,6 +170,26 @@ pub fn raw_code(raw: &RawDescription, krate: &syn::Path) -> TokenStream {
     }
 }
 
+/// `let a1: f64 = __v[0];` … for every parameter, in declaration order (`__v`: the values).
+pub fn param_bindings(params: &[continuumnize_spec::Param]) -> Vec<TokenStream> {
+    params
+        .iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let id = format_ident!("{}", q.name);
+            quote!(let #id: f64 = __v[#i];)
+        })
+        .collect()
+}
+
+/// The runtime's `Dim` of a dimension.
+pub fn dim_code(dim: Dim, krate: &syn::Path) -> TokenStream {
+    match dim {
+        Dim::Two => quote!(#krate::Dim::Two),
+        Dim::Three => quote!(#krate::Dim::Three),
+    }
+}
+
 fn mat_code(m: &Mat3, krate: &syn::Path) -> TokenStream {
     let e: Vec<TokenStream> = (0..3)
         .flat_map(|i| (0..3).map(move |j| (i, j)))
@@ -451,19 +471,8 @@ pub fn expand(input: &crate::parse::Input, p: &Description) -> TokenStream {
     let raw = raw_code(&input.raw, krate);
     let docs = tensor_docs(p, &ir);
     let n = ir.dofs.len();
-    let dim = match ir.dim {
-        Dim::Two => quote!(#krate::Dim::Two),
-        Dim::Three => quote!(#krate::Dim::Three),
-    };
-    let bindings: Vec<TokenStream> = p
-        .params
-        .iter()
-        .enumerate()
-        .map(|(i, q)| {
-            let id = format_ident!("{}", q.name);
-            quote!(let #id: f64 = __v[#i];)
-        })
-        .collect();
+    let dim = dim_code(ir.dim, krate);
+    let bindings = param_bindings(&p.params);
     let block = &ir.blocks[0];
     let volume = poly_code(&block.volume);
     let inertia = vec_code(&block.inertia_per_density, krate);

@@ -4,9 +4,9 @@
 //! the Bloch matrix (`continuumnize_runtime::bond::CellCode`), structural zeros dropped. This
 //! module prints the IR; it derives no formula of its own.
 
-use crate::emit::{poly_code, raw_code};
+use crate::emit::{dim_code, param_bindings, poly_code, raw_code};
 use continuumnize_spec::cell_ir::{BlockIr, CellIr, ContactIr, Source, centroid_symbols};
-use continuumnize_spec::{CellDescription, Dim, Poly};
+use continuumnize_spec::{CellDescription, Poly};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
@@ -32,15 +32,7 @@ fn source(s: Source) -> TokenStream {
 
 /// `fn __cell`: the numeric cell, every number printed from its polynomial.
 fn cell_fn(desc: &CellDescription, ir: &CellIr, krate: &syn::Path) -> TokenStream {
-    let bindings: Vec<TokenStream> = desc
-        .params
-        .iter()
-        .enumerate()
-        .map(|(i, q)| {
-            let id = format_ident!("{}", q.name);
-            quote!(let #id: f64 = __v[#i];)
-        })
-        .collect();
+    let bindings = param_bindings(&desc.params);
     let mut polygons = Vec::new();
     let mut blocks = Vec::new();
     let mut half_z = Vec::new();
@@ -144,13 +136,6 @@ fn cell_fn(desc: &CellDescription, ir: &CellIr, krate: &syn::Path) -> TokenStrea
                 code: ::std::option::Option::Some(Self::code()),
             }
         }
-    }
-}
-
-fn dim_code(dim: Dim, krate: &syn::Path) -> TokenStream {
-    match dim {
-        Dim::Two => quote!(#krate::Dim::Two),
-        Dim::Three => quote!(#krate::Dim::Three),
     }
 }
 

@@ -12,6 +12,8 @@
 //! 5. [`curves`] evaluates each model's branches (and their folded images) at the columns;
 //! 6. [`compare`] assigns peaks to the nearest branch and summarises each branch's deviation,
 //!    counting only what lies beyond the resolution;
+//! 7. [`rays`] finds which disagreeing ridge points lie on an oblique stationary ray (a wave
+//!    vector across the strip whose energy travels along it);
 //!
 //! The figures and files (spectra, ridges, deviation tables, Figs. 8–10 images) are drawn and
 //! written by `continuumnize-report`; this crate writes nothing.
@@ -26,6 +28,7 @@ pub mod combine;
 pub mod compare;
 pub mod curves;
 pub mod damping;
+pub mod rays;
 pub mod ridge;
 pub mod solver;
 pub mod spectrum;
@@ -110,6 +113,8 @@ pub struct ModelResult {
     pub curves: Curves,
     /// The comparison.
     pub comparison: Comparison,
+    /// The disagreeing ridge points that oblique stationary rays explain.
+    pub oblique: rays::Oblique,
 }
 
 /// Everything computed from one strip.
@@ -517,10 +522,20 @@ pub fn analyse_packing(
         )
         .map_err(|e| solver_error(&name, &m.name, e))?;
         let comparison = compare::compare(&spec, &peaks, &curves, opts.xia_max, opts.compare);
+        let oblique = on_oblique_rays(
+            &solver,
+            m.model,
+            h.direction,
+            (&curves, &comparison, &peaks),
+            2.0 * std::f64::consts::PI / (across.max(1) as f64 * spec.resolution.spacing),
+            opts.compare.tolerance / 2.0,
+        )
+        .map_err(|e| solver_error(&name, &m.name, e))?;
         results.push(ModelResult {
             spec: m.clone(),
             curves,
             comparison,
+            oblique,
         });
     }
     let cell = match packing {
@@ -539,6 +554,52 @@ pub fn analyse_packing(
         across,
         cell,
     })
+}
+
+/// Counts the disagreeing ridge points of one model that lie within `within` (relative) of an
+/// oblique stationary ray at their wave number along the strip (for an image, the wave number
+/// n·g ± ξ it stands for; g = 2π/(q·d)).
+fn on_oblique_rays(
+    solver: &AnyDispersion<'_>,
+    model: Model,
+    dir: Direction,
+    (curves, comparison, peaks): (&Curves, &Comparison, &[Peak]),
+    g: f64,
+    within: f64,
+) -> Result<rays::Oblique, AnyDispersionError> {
+    let mut out = rays::Oblique {
+        within,
+        ..Default::default()
+    };
+    let Some(period) = rays::across_period(solver, dir) else {
+        return Ok(out);
+    };
+    for a in &comparison.assignments {
+        if !a.ridge_point || a.counted <= comparison.tolerance {
+            continue;
+        }
+        out.disagreeing += 1;
+        let peak = &peaks[a.peak];
+        let image = curves.branches[a.branch].image;
+        let xi = if image == 0 {
+            peak.xi
+        } else {
+            let n = image.div_ceil(2) as f64;
+            let sign = if image % 2 == 1 { -1.0 } else { 1.0 };
+            n * g + sign * peak.xi
+        };
+        let rays = rays::oblique_rays(solver, model, dir, xi, period)?;
+        let near = |omega: f64| rays.iter().any(|w| (w - omega).abs() <= within * w.abs());
+        if near(peak.omega) {
+            out.on_rays += 1;
+        }
+        for f in rays::CONTROL_SHIFTS {
+            if near(peak.omega * f) {
+                out.by_chance += 1.0 / rays::CONTROL_SHIFTS.len() as f64;
+            }
+        }
+    }
+    Ok(out)
 }
 
 #[allow(clippy::too_many_arguments)]

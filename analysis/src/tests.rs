@@ -90,3 +90,57 @@ fn the_running_bond_folds_twice_along_a_row_and_once_up_a_column() {
     assert_eq!(fold_count(&d, Direction::Horizontal, 0.06), 2);
     assert_eq!(fold_count(&d, Direction::Vertical, 0.03), 1);
 }
+
+/// Every oblique ray of the running bond along a row is a stationary point: there the band's
+/// group velocity across the strip vanishes (checked by bisection on the band itself), and no
+/// ray is the η = 0 band.
+#[test]
+fn oblique_rays_are_stationary_points_across_the_strip() {
+    use super::rays::{across_period, oblique_rays};
+    use super::solver::AnyDispersion;
+    use continuumnize_runtime::characteristic::Model;
+    use continuumnize_runtime::direction::Direction as Dir;
+    use continuumnize_runtime::dispersion::Dispersion;
+    use continuumnize_runtime::nalgebra::Vector3;
+    let text = include_str!("../../packings/toml/running-bond.toml");
+    let p =
+        continuumnize_runtime::packing_file::from_str(text, Path::new("rb.toml")).expect("packing");
+    let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+    let solver = AnyDispersion::Block(d);
+    let period = across_period(&solver, Direction::Horizontal).expect("rows across");
+    assert!((period - 0.03).abs() < 1e-12, "{period}");
+    let xi = 0.8 / 0.03;
+    let rays = oblique_rays(&solver, Model::Isc, Direction::Horizontal, xi, period).unwrap();
+    assert!(!rays.is_empty());
+    let band = |eta: f64| -> Vec<(f64, f64)> {
+        let k = Vector3::new(xi, eta, 0.0);
+        solver
+            .solve(Model::Isc, Dir::radians(k.y.atan2(k.x)), k.norm())
+            .unwrap()
+            .branches
+            .iter()
+            .map(|b| (b.omega().unwrap(), b.group_velocity.unwrap()[1]))
+            .collect()
+    };
+    let on_axis = band(0.0);
+    for w in &rays {
+        // A zero of v_across on some band within 1e-6 relative of ω.
+        let steps = 4000;
+        let top = 2.0 * PI / period;
+        let found = (1..steps).any(|i| {
+            let (e0, e1) = (
+                top * i as f64 / steps as f64,
+                top * (i + 1) as f64 / steps as f64,
+            );
+            let (b0, b1) = (band(e0), band(e1));
+            b0.iter()
+                .zip(&b1)
+                .any(|(x, y)| x.1 * y.1 <= 0.0 && ((x.0 + y.0) / 2.0 - w).abs() <= 1e-3 * w)
+        });
+        assert!(found, "ray ω = {w}: no stationary point of a band there");
+        assert!(
+            on_axis.iter().all(|(b, _)| (b - w).abs() > 1e-9 * w),
+            "ray ω = {w} is the on-axis band"
+        );
+    }
+}

@@ -842,6 +842,18 @@ every = 4
             "{name}: the kind pattern repeats at the cell's lattice period: {:?}",
             cell.lattice_period
         );
+        // The ridge points that leave their band lie on oblique stationary rays of ISC
+        // (rays::oblique_rays) more often than the control finds by chance; along the vertical
+        // strip, most of them (this small wall: 32 of 60 against 5.3 by chance; the 16 m × 8 m
+        // wall of scenes/flemish-fft.toml: 87 of 92 against 9.0).
+        let o = &a.models[0].oblique;
+        assert!(o.on_rays as f64 > 1.5 * o.by_chance, "{name}: {o:?}");
+        if name == "vertical" {
+            assert!(
+                5 * o.on_rays >= 2 * o.disagreeing && o.on_rays as f64 >= 3.0 * o.by_chance,
+                "{name}: {o:?}"
+            );
+        }
         for label in ["s", "p"] {
             let b = primary(&a, 0)
                 .into_iter()

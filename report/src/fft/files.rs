@@ -413,6 +413,17 @@ pub fn deviations_markdown(all: &[StripAnalysis]) -> String {
                 "- {}: {} of {} peaks unexplained (outside every branch's footprint Δω/2 + |dω/dξ|·4Δξ + 2 %).\n",
                 c.model, c.unexplained, c.peaks
             );
+            let o = &m.oblique;
+            if o.disagreeing > 0 {
+                md += &format!(
+                    "- {}: {} of {} disagreeing ridge points lie within {:.0} % of an oblique stationary ray (a wave vector with a component across the strip whose group velocity runs along it, which a source on the strip's line sends along it too); by chance (ω moved by ±3 %, ±5 %): {:.1}.\n",
+                    c.model,
+                    o.on_rays,
+                    o.disagreeing,
+                    100.0 * o.within,
+                    o.by_chance
+                );
+            }
         }
         md += "\n";
     }
@@ -445,6 +456,7 @@ pub fn summary_json(all: &[StripAnalysis], files: &[PathBuf]) -> serde_json::Val
                 "model": m.comparison.model,
                 "peaks": m.comparison.peaks,
                 "unexplained": m.comparison.unexplained,
+                "oblique": m.oblique,
                 "branches": m.comparison.branches,
             })).collect::<Vec<_>>(),
         });

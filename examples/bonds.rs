@@ -1,6 +1,6 @@
 //! Draws the ISC dispersion of every built-in bond with several blocks per cell (or polygonal
-//! blocks, or joints of their own stiffness) into `docs/figures/bonds/<name>.png`: the rays
-//! θ = 0° and 90°, each from ξ = 0 to the edge of the Brillouin zone along it (found from the
+//! blocks, or joints of their own stiffness) into `docs/figures/bonds/<name>.png` (a 3D cell,
+//! with more bands: `<name>-0.png` and `<name>-90.png`): the rays θ = 0° and 90°, each from ξ = 0 to the edge of the Brillouin zone along it (found from the
 //! reciprocal lattice), and prints the long-wave velocities and the optical frequencies at
 //! ξ = 0. Run from the repository root:
 //!
@@ -17,13 +17,14 @@ use continuumnize::{AnyPacking, Direction, Material, Model, Point};
 use std::path::Path;
 
 /// The bonds drawn.
-const BONDS: [&str; 6] = [
+const BONDS: [&str; 7] = [
     "running-bond-weak-head",
     "flemish-bond",
     "english-bond",
     "basket-weave",
     "hexagonal",
     "herringbone",
+    "flemish-wall",
 ];
 
 /// The wave number, rad/m, at which the ray e leaves the first Brillouin zone of a 2D lattice:
@@ -95,13 +96,32 @@ fn main() {
                 points,
             })
             .collect();
-        let title = format!(
-            "ISC dispersion of {name} ({} block{} per cell), to the zone edge",
-            cell.blocks.len(),
-            if cell.blocks.len() == 1 { "" } else { "s" }
-        );
-        let path = out.join(format!("{name}.png"));
-        plot::line_plot(&path, &figures::dispersion_plot(&rays, &title)).expect("drawn");
+        let title = |rays: &str| {
+            format!(
+                "ISC dispersion of {name} ({} block{} per cell{rays}), to the zone edge",
+                cell.blocks.len(),
+                if cell.blocks.len() == 1 { "" } else { "s" }
+            )
+        };
+        // Up to 12 bands share one figure for both rays; more (a 3D cell) get a figure per ray.
+        let mut paths = Vec::new();
+        if solver.bloch().masses.len() <= 12 {
+            let path = out.join(format!("{name}.png"));
+            plot::line_plot(&path, &figures::dispersion_plot(&rays, &title(""))).expect("drawn");
+            paths.push(path);
+        } else {
+            for ray in &rays {
+                let t = ray.theta_deg;
+                let path = out.join(format!("{name}-{t}.png"));
+                let one = std::slice::from_ref(ray);
+                plot::line_plot(
+                    &path,
+                    &figures::dispersion_plot(one, &title(&format!(", θ = {t}°"))),
+                )
+                .expect("drawn");
+                paths.push(path);
+            }
+        }
         for theta in [0.0, 90.0] {
             let waves = bond::long_waves(&cell, Direction::degrees(theta)).expect("long waves");
             let v: Vec<String> = waves
@@ -116,6 +136,8 @@ fn main() {
             .map(|(w, l)| format!("{l} {w:.4e}"))
             .collect();
         println!("{name}: optical ω(ξ = 0), rad/s: {}", rot.join(", "));
-        println!("wrote {}", path.display());
+        for path in &paths {
+            println!("wrote {}", path.display());
+        }
     }
 }

@@ -123,6 +123,43 @@ packing! {
 }
 
 packing! {
+    /// Flemish bond through a one-brick wall (3D, six DOFs per block): every course alternates
+    /// a header, which runs through the wall, and a pair of stretchers back to back (front and
+    /// back leaf, joined by a collar joint); each header is centred over the stretchers below.
+    /// The bricks of `FlemishBond` (225 × 75 mm faces, headers 112.5 × 75 mm, half the joint all
+    /// round) in a wall 2b = 215 mm thick whose faces z = ±b are free (`open`). In-plane motion
+    /// that keeps front and back together is exactly the 2D `flemish-bond`.
+    #[packing(crate = ::continuumnize_runtime)]
+    pub FlemishWall {
+        name: "flemish-wall",
+        dim: 3,
+        open: true,
+        params: { a1 = 0.1125, a3 = 0.05625, a2 = 0.0375, b = 0.1075 },
+        blocks: {
+            front: { shape: cuboid(a1, a2, b/2), at: [0, 0, -b/2] },
+            back: { shape: cuboid(a1, a2, b/2), at: [0, 0, b/2] },
+            header: { shape: cuboid(a3, a2, b), at: [a1 + a3, 0, 0] },
+        },
+        lattice: [[2*a1 + 2*a3, 0, 0], [a1 + a3, 2*a2, 0]],
+        contacts: {
+            collar: { from: front, to: back, cell: [0, 0], n: [0, 0, 1], t: [1, 0, 0], half: [a1, a2] },
+            head_fh: { from: front, to: header, cell: [0, 0], at: [a1, 0, -b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
+            head_bh: { from: back, to: header, cell: [0, 0], at: [a1, 0, b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
+            head_hf: { from: header, to: front, cell: [1, 0], at: [a1 + 2*a3, 0, -b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
+            head_hb: { from: header, to: back, cell: [1, 0], at: [a1 + 2*a3, 0, b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
+            bed_fh: { from: front, to: header, cell: [-1, 1], at: [0, a2, -b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
+            bed_bh: { from: back, to: header, cell: [-1, 1], at: [0, a2, b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
+            bed_ff_right: { from: front, to: front, cell: [0, 1], n: [0, 1, 0], t: [-1, 0, 0], half: [(a1 - a3)/2, b/2] },
+            bed_ff_left: { from: front, to: front, cell: [-1, 1], n: [0, 1, 0], t: [-1, 0, 0], half: [(a1 - a3)/2, b/2] },
+            bed_bb_right: { from: back, to: back, cell: [0, 1], n: [0, 1, 0], t: [-1, 0, 0], half: [(a1 - a3)/2, b/2] },
+            bed_bb_left: { from: back, to: back, cell: [-1, 1], n: [0, 1, 0], t: [-1, 0, 0], half: [(a1 - a3)/2, b/2] },
+            bed_hf: { from: header, to: front, cell: [0, 1], at: [a1 + a3, a2, -b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
+            bed_hb: { from: header, to: back, cell: [0, 1], at: [a1 + a3, a2, b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
+        },
+    }
+}
+
+packing! {
     /// English bond (a wall face): alternate courses of stretchers and headers, the stretcher
     /// courses aligned; blocks are the bricks with half the 10 mm joint all round (225 × 75 mm
     /// stretchers, 112.5 × 75 mm headers).
@@ -308,6 +345,7 @@ pub const TOML_TWINS: &[(&str, &str)] = &[
     ("basket-weave", include_str!("../toml/basket-weave.toml")),
     ("hexagonal", include_str!("../toml/hexagonal.toml")),
     ("herringbone", include_str!("../toml/herringbone.toml")),
+    ("flemish-wall", include_str!("../toml/flemish-wall.toml")),
 ];
 
 /// Names of the built-in packings.
@@ -336,6 +374,7 @@ pub fn builtin_any(name: &str) -> Option<AnyPacking> {
         "basket-weave" => return Some(AnyPacking::Cell(BasketWeave::packing())),
         "hexagonal" => return Some(AnyPacking::Cell(Hexagonal::packing())),
         "herringbone" => return Some(AnyPacking::Cell(Herringbone::packing())),
+        "flemish-wall" => return Some(AnyPacking::Cell(FlemishWall::packing())),
         _ => return None,
     };
     Some(AnyPacking::Block(one))

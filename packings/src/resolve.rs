@@ -85,7 +85,7 @@ mod tests {
             e.to_string(),
             "unknown packing `nope` (built-in: running-bond, stack-bond, running-bond-wall, \
              multi-leaf-wall, running-bond-weak-head, flemish-bond, english-bond, basket-weave, \
-             hexagonal, herringbone; or give a .toml file)"
+             hexagonal, herringbone, flemish-wall; or give a .toml file)"
         );
         let e = resolve_any("nope.toml", Path::new("")).err().unwrap();
         assert!(matches!(e, ResolveError::File(_)));

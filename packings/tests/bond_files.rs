@@ -23,6 +23,7 @@ fn the_several_block_bonds_validate_as_cells() {
         "basket-weave",
         "hexagonal",
         "herringbone",
+        "flemish-wall",
     ] {
         let p = load(name);
         assert!(matches!(p, AnyPacking::Cell(_)), "{name}");

@@ -101,16 +101,21 @@ fn model_name(m: Model) -> String {
 }
 
 /// Colours of a second, third, … branch that starts with the same label (several blocks per
-/// cell), distinct from the label colours, the grey of the model samples and the black markers.
-const EXTRA: [(u8, u8, u8); 8] = [
-    (31, 119, 180),
-    (148, 103, 189),
+/// cell), distinct from every label colour (a 3D cell has f and t branches too), the grey of
+/// the model samples and the black markers: enough for the 18 bands of a 3-block 3D cell.
+const EXTRA: [(u8, u8, u8); 12] = [
     (23, 190, 207),
     (227, 119, 194),
     (255, 127, 14),
     (128, 128, 0),
     (0, 128, 128),
     (128, 0, 0),
+    (0, 0, 128),
+    (188, 189, 34),
+    (199, 21, 133),
+    (72, 61, 139),
+    (255, 152, 150),
+    (0, 51, 204),
 ];
 
 /// A legend family: (starting label, ordinal among the branches starting with it), its colour,

@@ -5,7 +5,9 @@
 
 use continuumnize::bond::{Bloch, BondDispersion, Cell, ContactStiffness};
 use continuumnize::nalgebra::{DMatrix, Vector3};
-use continuumnize::packings::{BasketWeave, EnglishBond, FlemishBond, Herringbone, Hexagonal};
+use continuumnize::packings::{
+    BasketWeave, EnglishBond, FlemishBond, FlemishWall, Herringbone, Hexagonal,
+};
 use continuumnize::{CellPacking, Direction, Material, Model, Params};
 use proptest::prelude::*;
 
@@ -42,6 +44,7 @@ fn compiled() -> Vec<CellPacking> {
         BasketWeave::packing(),
         Hexagonal::packing(),
         Herringbone::packing(),
+        FlemishWall::packing(),
         TwoLeafWall::packing(),
     ]
 }

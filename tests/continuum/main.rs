@@ -7,6 +7,7 @@ mod bloch;
 mod bond_lattice;
 mod compile_fail;
 mod compiled_cells;
+mod flemish_wall;
 mod joints;
 mod pair_tensors;
 mod paper_closed_forms;

@@ -4,8 +4,8 @@
 use continuumnize::Dim;
 use continuumnize::nalgebra::Vector3;
 use continuumnize::packings::{
-    BasketWeave, EnglishBond, FlemishBond, Herringbone, Hexagonal, MultiLeafWall, RunningBond,
-    RunningBondWall, RunningBondWeakHead, StackBond, TOML_TWINS,
+    BasketWeave, EnglishBond, FlemishBond, FlemishWall, Herringbone, Hexagonal, MultiLeafWall,
+    RunningBond, RunningBondWall, RunningBondWeakHead, StackBond, TOML_TWINS,
 };
 use continuumnize::{
     AssemblyPath, Dispersion, Interpreted, Material, Model, Packing, Params, packing_file,
@@ -189,6 +189,7 @@ fn several_block_twins_are_the_same_cell() {
         ("basket-weave", BasketWeave::packing()),
         ("hexagonal", Hexagonal::packing()),
         ("herringbone", Herringbone::packing()),
+        ("flemish-wall", FlemishWall::packing()),
     ] {
         let text = TOML_TWINS.iter().find(|(n, _)| *n == name).unwrap().1;
         let Ok(continuumnize::AnyPacking::Cell(t)) =

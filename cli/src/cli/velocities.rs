@@ -81,7 +81,10 @@ pub fn text(dir: &Direction, dofs: &[&str]) -> String {
 /// Whether `w` is an out-of-plane (f) wave whose long-wave speed vanishes: the bending wave of
 /// a single leaf, ω ∝ ξ² (its JSON `velocity` is that 0).
 pub fn flexural_without_speed(w: &Wave, fastest: f64) -> bool {
-    w.label == continuumnize::Label::F && w.velocity.abs() <= 1e-9 * fastest
+    // The condensed acoustic tensor holds the flexural c² = 0 only to its rounding, ε‖Γ‖, so
+    // c comes out as large as √ε·c_max ≈ 1e-8·c_max (a cell of several blocks); a real long-wave
+    // speed is many orders above that.
+    w.label == continuumnize::Label::F && w.velocity.abs() <= 1e-6 * fastest
 }
 
 /// DOF names of the mode vector.

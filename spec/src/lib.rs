@@ -8,6 +8,8 @@ pub mod cell_ir;
 pub mod cell_tensors;
 pub mod expand;
 pub mod expr;
+#[cfg(test)]
+mod fixtures;
 pub mod ir;
 pub mod model;
 pub mod pair_blocks;

@@ -1084,54 +1084,7 @@ mod tests {
     use super::*;
     use crate::validate::validate_any;
 
-    fn v(xs: &[&str]) -> Vec<String> {
-        xs.iter().map(|s| s.to_string()).collect()
-    }
-
-    fn contact(name: &str, from: &str, to: &str, n: &[&str], t: &[&str]) -> RawContact {
-        RawContact {
-            name: name.into(),
-            from: Some(from.into()),
-            to: Some(to.into()),
-            n: v(n),
-            t: v(t),
-            half: v(&["a", "b"]),
-            ..Default::default()
-        }
-    }
-
-    /// Two squares stacked in a cell of 2a × 4a.
-    fn squares() -> RawDescription {
-        let cuboid = |name: &str, at: &[&str]| RawBlock {
-            name: name.into(),
-            shape: RawShape::Cuboid(v(&["a", "a", "b"])),
-            at: Some(v(at)),
-            rho: None,
-        };
-        RawDescription {
-            name: "squares".into(),
-            dim: 2,
-            params: vec![("a".into(), "0.05".into()), ("b".into(), "0.02".into())],
-            blocks: vec![cuboid("lower", &["0", "0"]), cuboid("upper", &["0", "2*a"])],
-            lattice: Some(vec![v(&["2*a", "0"]), v(&["0", "4*a"])]),
-            contacts: vec![
-                contact("bed", "lower", "upper", &["0", "1"], &["-1", "0"]),
-                RawContact {
-                    cell: Some(v(&["0", "1"])),
-                    ..contact("bed_up", "upper", "lower", &["0", "1"], &["-1", "0"])
-                },
-                RawContact {
-                    cell: Some(v(&["1", "0"])),
-                    ..contact("head_lo", "lower", "lower", &["1", "0"], &["0", "1"])
-                },
-                RawContact {
-                    d: Some(v(&["2*a", "0"])),
-                    ..contact("head_up", "upper", "upper", &["1", "0"], &["0", "1"])
-                },
-            ],
-            ..Default::default()
-        }
-    }
+    use crate::fixtures::{contact, squares, v};
 
     fn problems(raw: &RawDescription) -> Vec<Violation> {
         match validate_any(raw) {

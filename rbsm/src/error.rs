@@ -45,6 +45,25 @@ pub enum LatticeError {
     /// The simulator is 2D in-plane for now.
     #[error("the RBSM simulator supports 2D in-plane packings only (this packing is 3D)")]
     NotTwoD,
+    /// The 3D simulator takes 3D packings.
+    #[error("the 3D lattice needs a 3D packing (this packing is 2D in-plane)")]
+    NotThreeD,
+    /// Several leaves of a packing with no contact through the thickness.
+    #[error(
+        "{leaves} leaves asked, but the packing has no contact along z (through the thickness): it is one leaf"
+    )]
+    Leaves {
+        /// Leaves asked.
+        leaves: usize,
+    },
+    /// A contact through the thickness the 3D lattice cannot lay out.
+    #[error("contact `{name}`: {why}")]
+    ThroughThickness {
+        /// The contact.
+        name: String,
+        /// Why.
+        why: String,
+    },
     /// The 2r vectors do not span a 2D lattice with an integer basis.
     #[error(
         "the neighbour vectors 2r of the packing do not generate a 2D lattice (no integer basis found)"

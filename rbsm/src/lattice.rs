@@ -389,6 +389,43 @@ impl Lattice {
         Self::build(basis, half, vec![kind], contacts, extent)
     }
 
+    /// The in-plane layout of one leaf of a one-block 3D wall (rows, segments, centroids; the
+    /// force laws are the 3D lattice's, so every contact here carries an empty law): `gens` are
+    /// the in-plane 2r of the contacts (the basis is found from them as in [`Lattice::new`],
+    /// so a leaf has the block order of the 2D packing with the same contacts), `steps` the
+    /// neighbour offsets of the directed contacts (m), `half` the block's half-sizes.
+    pub(crate) fn plane(
+        gens: &[[f64; 2]],
+        steps: &[[f64; 2]],
+        half: [f64; 2],
+        mass: f64,
+        extent: Extent,
+    ) -> Result<Self, LatticeError> {
+        let basis = find_basis(gens).ok_or(LatticeError::NoBasis)?;
+        let mut contacts = Vec::with_capacity(steps.len());
+        for (ci, &step) in steps.iter().enumerate() {
+            let offset = integer_coords(step, basis[0], basis[1]).ok_or(LatticeError::NoBasis)?;
+            contacts.push(DirectedContact {
+                contact: ci,
+                sign: 1,
+                kind: 0,
+                to: 0,
+                offset,
+                step,
+                coeffs: Law::Sym(Coeffs2::default()),
+            });
+        }
+        let kind = BlockKind {
+            offset: [0.0, 0.0],
+            mass,
+            inertia: 0.0,
+            lo: [-half[0], -half[1]],
+            hi: half,
+            outline: None,
+        };
+        Self::build(basis, half, vec![kind], contacts, extent)
+    }
+
     /// The lattice of a 2D cell over `extent`: block b of cell R at o + R + x_b, kept when its
     /// whole outline lies in the domain. `outlines[b]` is block b's outline relative to its
     /// centroid, counter-clockwise (m; a cuboid's four corners). Every contact gets the

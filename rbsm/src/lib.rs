@@ -53,6 +53,7 @@ pub mod stiffness;
 pub mod strips;
 pub mod subnormal;
 pub mod summary;
+pub mod three;
 
 pub use check::{Plan, Resolver};
 pub use collect::{Collector, RunResult};

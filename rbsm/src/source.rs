@@ -5,7 +5,7 @@
 //! Its extremes are ±A/2 (at ωt = 4π/3 and 8π/3), so A is the peak-to-peak amplitude; f, f′ and
 //! f″ vanish at both ends, so releasing the block when the pulse ends is smooth.
 
-/// A DOF of a block: u1, u2 or θ3.
+/// A DOF of a block: u1, u2 or θ3 (every packing), or u3, θ1, θ2 (3D packings only).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Component {
     /// Translation along x, m.
@@ -17,16 +17,53 @@ pub enum Component {
     /// Rotation about z, rad.
     #[serde(rename = "theta3")]
     Theta3,
+    /// Translation along z (out of the wall plane), m; 3D only.
+    #[serde(rename = "u3")]
+    U3,
+    /// Rotation about x, rad; 3D only.
+    #[serde(rename = "theta1")]
+    Theta1,
+    /// Rotation about y, rad; 3D only.
+    #[serde(rename = "theta2")]
+    Theta2,
 }
 
 impl Component {
-    /// Index in (u1, u2, θ3).
+    /// Index in (u1, u2, θ3), the DOFs of a 2D block.
+    ///
+    /// # Panics
+    /// For u3, θ1 or θ2, which the scene check refuses on 2D packings.
     pub fn index(self) -> usize {
         match self {
             Component::U1 => 0,
             Component::U2 => 1,
             Component::Theta3 => 2,
+            Component::U3 | Component::Theta1 | Component::Theta2 => {
+                panic!("`{}` is not a DOF of a 2D block", self.name())
+            }
         }
+    }
+
+    /// Index in (u1, u2, u3, θ1, θ2, θ3), the DOFs of a 3D block.
+    pub fn dof(self) -> usize {
+        match self {
+            Component::U1 => 0,
+            Component::U2 => 1,
+            Component::U3 => 2,
+            Component::Theta1 => 3,
+            Component::Theta2 => 4,
+            Component::Theta3 => 5,
+        }
+    }
+
+    /// Whether it is a DOF of a 2D block (u1, u2, θ3).
+    pub fn in_plane(self) -> bool {
+        matches!(self, Component::U1 | Component::U2 | Component::Theta3)
+    }
+
+    /// Whether it is a translation.
+    pub fn is_translation(self) -> bool {
+        matches!(self, Component::U1 | Component::U2 | Component::U3)
     }
 
     /// Name as in scenes and CSV headers.
@@ -35,6 +72,9 @@ impl Component {
             Component::U1 => "u1",
             Component::U2 => "u2",
             Component::Theta3 => "theta3",
+            Component::U3 => "u3",
+            Component::Theta1 => "theta1",
+            Component::Theta2 => "theta2",
         }
     }
 }

@@ -9,3 +9,4 @@ mod fronts;
 mod lattice;
 mod robustness;
 mod subnormal;
+mod three_d;

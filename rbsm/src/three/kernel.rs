@@ -1,0 +1,360 @@
+//! The six-DOF step kernel: contact forces over each row's segments, fused with the leapfrog
+//! form of velocity Verlet, in parallel over rows — the 2D kernel's scheme ([`crate::kernel`])
+//! with six fields.
+//!
+//! # Scheme
+//! From u^n and v^{n−½}: v^{n+½} = v^{n−½} + Δt F(u^n)/m (rotations: Δt τ_i/J_ii), then
+//! u^{n+1} = u^n + Δt v^{n+½}. u is double-buffered, so rows are independent.
+//!
+//! # Layout
+//! Each row is processed in tiles of up to [`TILE`] blocks: the tile's six force components
+//! accumulate in a stack array, one directed contact (segment) at a time, in a branch-free loop
+//! over contiguous loads of the block and its neighbour; then the tile is kicked and drifted.
+//! No allocation happens in a step. Rows are split over threads by the same fixed binary tree
+//! as in 2D (`rayon::join` down to [`GRAIN`] blocks), so every sum comes out in the same order
+//! on any number of threads. Each leaf runs with flush-to-zero ([`crate::subnormal`]).
+//!
+//! # Measuring steps
+//! With `MEASURE` the kernel also sums what the energy and momentum rows need: ½ v⁻·M v⁺,
+//! ½ v̄·M v̄, −½ u·F, Σ m v̄ and the angular momentum Σ m x × v̄ + J ω̄ about the origin.
+
+use super::fields::{DOFS, Dofs6, View6, ViewMut6};
+use super::lattice::{Lattice3, Row3};
+use crate::lattice::Target;
+use crate::subnormal::FlushToZero;
+
+/// Blocks per tile (the six force components of a tile, 12 kB, stay in L1).
+pub const TILE: usize = 256;
+
+/// Rows are split for threads until a piece has at most this many blocks.
+pub const GRAIN: usize = 6144;
+
+/// Constants of a step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepCoef3 {
+    /// Time step Δt, s.
+    pub dt: f64,
+    /// Δt divided by the mass or moment of inertia of each DOF, s/kg or s/(kg·m²).
+    pub dt_m: [f64; DOFS],
+    /// Mass and moments of inertia J11, J22, J33, kg and kg·m².
+    pub masses: [f64; DOFS],
+    /// Treat subnormal numbers as zero in the kernel (on by default).
+    pub flush_subnormals: bool,
+}
+
+impl StepCoef3 {
+    /// The constants for a lattice and a time step (s).
+    pub fn new(lat: &Lattice3, dt: f64) -> Self {
+        let masses = lat.block_masses();
+        StepCoef3 {
+            dt,
+            dt_m: masses.map(|m| dt / m),
+            masses,
+            flush_subnormals: true,
+        }
+    }
+}
+
+/// Sums over the blocks of one step (raw: the caller scales them).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sums3 {
+    /// Σ m v⁻·v⁺ + J ω⁻·ω⁺ (twice the modified kinetic energy), J.
+    pub vv: f64,
+    /// Σ m v̄² + J ω̄² with v̄ = (v⁻ + v⁺)/2 (twice the kinetic energy at t_n), J.
+    pub vbar2: f64,
+    /// Σ u·F(u) over the lattice forces (−2 × the potential energy), J.
+    pub uf: f64,
+    /// Linear momentum Σ m v̄, N·s.
+    pub p: [f64; 3],
+    /// Angular momentum about the origin Σ m x × v̄ + J ω̄, kg·m²/s.
+    pub l: [f64; 3],
+    /// Number of blocks updated.
+    pub updated: usize,
+}
+
+impl std::ops::Add for Sums3 {
+    type Output = Sums3;
+    fn add(self, o: Sums3) -> Sums3 {
+        Sums3 {
+            vv: self.vv + o.vv,
+            vbar2: self.vbar2 + o.vbar2,
+            uf: self.uf + o.uf,
+            p: std::array::from_fn(|k| self.p[k] + o.p[k]),
+            l: std::array::from_fn(|k| self.l[k] + o.l[k]),
+            updated: self.updated + o.updated,
+        }
+    }
+}
+
+/// The force accumulators of one tile.
+struct Tile {
+    f: [[f64; TILE]; DOFS],
+}
+
+impl Tile {
+    fn new() -> Self {
+        Tile {
+            f: [[0.0; TILE]; DOFS],
+        }
+    }
+}
+
+/// The lattice forces on local blocks `a..b` of `row` into the first `b − a` entries of `tile`.
+#[inline(always)]
+fn tile_forces(lat: &Lattice3, row: &Row3, a: usize, b: usize, u: &View6<'_>, tile: &mut Tile) {
+    let m = b - a;
+    for f in &mut tile.f {
+        f[..m].fill(0.0);
+    }
+    for seg in lat.row_segments(row) {
+        let lo = (seg.lo as usize).max(a);
+        let hi = (seg.hi as usize).min(b);
+        if lo >= hi {
+            continue;
+        }
+        let law = &lat.contacts[seg.contact as usize].law;
+        let n = hi - lo;
+        let s = row.start + lo;
+        let o = lo - a;
+        let me: [&[f64]; DOFS] = std::array::from_fn(|c| &u.c[c][s..s + n]);
+        match seg.target {
+            Target::Block(d) => {
+                let t = (s as isize + d) as usize;
+                let nb: [&[f64]; DOFS] = std::array::from_fn(|c| &u.c[c][t..t + n]);
+                for k in 0..n {
+                    let x: [f64; DOFS] = std::array::from_fn(|c| me[c][k]);
+                    let y: [f64; DOFS] = std::array::from_fn(|c| nb[c][k]);
+                    let f = law.pair(&x, &y);
+                    for c in 0..DOFS {
+                        tile.f[c][o + k] += f[c];
+                    }
+                }
+            }
+            Target::Ground => {
+                for k in 0..n {
+                    let x: [f64; DOFS] = std::array::from_fn(|c| me[c][k]);
+                    let f = law.ground(&x);
+                    for c in 0..DOFS {
+                        tile.f[c][o + k] += f[c];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// What a step reads.
+pub struct StepIn3<'a> {
+    /// The lattice.
+    pub lat: &'a Lattice3,
+    /// Step constants.
+    pub coef: &'a StepCoef3,
+    /// u^n.
+    pub u: View6<'a>,
+}
+
+/// What a step writes, over flat indices `base..`.
+struct StepOut<'a> {
+    base: usize,
+    un: ViewMut6<'a>,
+    v: ViewMut6<'a>,
+}
+
+impl<'a> StepOut<'a> {
+    fn split(self, flat: usize) -> (StepOut<'a>, StepOut<'a>) {
+        let at = flat - self.base;
+        let (ua, ub) = self.un.split_at(at);
+        let (va, vb) = self.v.split_at(at);
+        (
+            StepOut {
+                base: self.base,
+                un: ua,
+                v: va,
+            },
+            StepOut {
+                base: flat,
+                un: ub,
+                v: vb,
+            },
+        )
+    }
+}
+
+#[inline(always)]
+fn leaf_body<const MEASURE: bool>(
+    inp: &StepIn3<'_>,
+    rows: &[Row3],
+    out: &mut StepOut<'_>,
+) -> Sums3 {
+    let mut tile = Tile::new();
+    let coef = inp.coef;
+    let (dt, dt_m, mass) = (coef.dt, coef.dt_m, coef.masses);
+    let mut sums = Sums3::default();
+    for row in rows {
+        sums.updated += row.len;
+        let mut a = 0;
+        while a < row.len {
+            let b = (a + TILE).min(row.len);
+            tile_forces(inp.lat, row, a, b, &inp.u, &mut tile);
+            let n = b - a;
+            let g = row.start + a;
+            let l = g - out.base;
+            for c in 0..DOFS {
+                let (u, f) = (&inp.u.c[c][g..g + n], &tile.f[c][..n]);
+                let un = &mut out.un.c[c][l..l + n];
+                let v = &mut out.v.c[c][l..l + n];
+                if MEASURE {
+                    for k in 0..n {
+                        let (o, w) = (v[k], v[k] + dt_m[c] * f[k]);
+                        let bar = 0.5 * (o + w);
+                        sums.vv += mass[c] * o * w;
+                        sums.vbar2 += mass[c] * bar * bar;
+                        sums.uf += u[k] * f[k];
+                        v[k] = w;
+                        un[k] = u[k] + dt * w;
+                    }
+                } else {
+                    for k in 0..n {
+                        v[k] += dt_m[c] * f[k];
+                        un[k] = u[k] + dt * v[k];
+                    }
+                }
+            }
+            if MEASURE {
+                // Momentum from v̄ = v^{n−½} + ½ Δt F/m, the mean of the half steps.
+                let (xs, ys, zs) = (
+                    &inp.lat.x[g..g + n],
+                    &inp.lat.y[g..g + n],
+                    &inp.lat.z[g..g + n],
+                );
+                for k in 0..n {
+                    let bar: [f64; DOFS] =
+                        std::array::from_fn(|c| out.v.c[c][l + k] - 0.5 * dt_m[c] * tile.f[c][k]);
+                    let m = mass[0];
+                    for (pc, bc) in sums.p.iter_mut().zip(&bar[..3]) {
+                        *pc += m * bc;
+                    }
+                    let (x, y, z) = (xs[k], ys[k], zs[k]);
+                    sums.l[0] += m * (y * bar[2] - z * bar[1]) + mass[3] * bar[3];
+                    sums.l[1] += m * (z * bar[0] - x * bar[2]) + mass[4] * bar[4];
+                    sums.l[2] += m * (x * bar[1] - y * bar[0]) + mass[5] * bar[5];
+                }
+            }
+            a = b;
+        }
+    }
+    sums
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn leaf_avx2<const MEASURE: bool>(
+    inp: &StepIn3<'_>,
+    rows: &[Row3],
+    out: &mut StepOut<'_>,
+) -> Sums3 {
+    leaf_body::<MEASURE>(inp, rows, out)
+}
+
+fn leaf<const MEASURE: bool>(inp: &StepIn3<'_>, rows: &[Row3], out: &mut StepOut<'_>) -> Sums3 {
+    let _flush = FlushToZero::new(inp.coef.flush_subnormals);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        return unsafe { leaf_avx2::<MEASURE>(inp, rows, out) };
+    }
+    leaf_body::<MEASURE>(inp, rows, out)
+}
+
+fn split_rows<const MEASURE: bool>(
+    inp: &StepIn3<'_>,
+    rows: &[Row3],
+    mut out: StepOut<'_>,
+) -> Sums3 {
+    let blocks: usize = rows.iter().map(|r| r.len).sum();
+    if rows.len() < 2 || blocks <= GRAIN {
+        return leaf::<MEASURE>(inp, rows, &mut out);
+    }
+    let mid = rows.len() / 2;
+    let (oa, ob) = out.split(rows[mid].start);
+    let (ra, rb) = rows.split_at(mid);
+    let (sa, sb) = rayon::join(
+        || split_rows::<MEASURE>(inp, ra, oa),
+        || split_rows::<MEASURE>(inp, rb, ob),
+    );
+    sa + sb
+}
+
+/// One step: reads u^n and v^{n−½}, writes v^{n+½} (in place) and u^{n+1}.
+pub fn step<const MEASURE: bool>(inp: &StepIn3<'_>, un: &mut Dofs6, v: &mut Dofs6) -> Sums3 {
+    let out = StepOut {
+        base: 0,
+        un: un.view_mut(),
+        v: v.view_mut(),
+    };
+    split_rows::<MEASURE>(inp, &inp.lat.rows, out)
+}
+
+fn forces_split(lat: &Lattice3, u: &View6<'_>, rows: &[Row3], base: usize, f: ViewMut6<'_>) {
+    let blocks: usize = rows.iter().map(|r| r.len).sum();
+    if rows.len() < 2 || blocks <= GRAIN {
+        let mut tile = Tile::new();
+        for row in rows {
+            let mut a = 0;
+            while a < row.len {
+                let b = (a + TILE).min(row.len);
+                tile_forces(lat, row, a, b, u, &mut tile);
+                let l = row.start + a - base;
+                for c in 0..DOFS {
+                    f.c[c][l..l + b - a].copy_from_slice(&tile.f[c][..b - a]);
+                }
+                a = b;
+            }
+        }
+        return;
+    }
+    let mid = rows.len() / 2;
+    let (fa, fb) = f.split_at(rows[mid].start - base);
+    let (ra, rb) = rows.split_at(mid);
+    rayon::join(
+        || forces_split(lat, u, ra, base, fa),
+        || forces_split(lat, u, rb, rows[mid].start, fb),
+    );
+}
+
+/// The lattice forces F(u) on every block (N ×3, N·m ×3) into `f`.
+pub fn forces(lat: &Lattice3, u: &Dofs6, f: &mut Dofs6) {
+    forces_split(lat, &u.view(), &lat.rows, 0, f.view_mut());
+}
+
+/// The lattice force and torque on one block (N ×3, N·m ×3).
+pub fn block_force(lat: &Lattice3, u: &Dofs6, n: usize) -> [f64; DOFS] {
+    let row = lat.row_of_block(n);
+    let k = n - row.start;
+    let mut tile = Tile::new();
+    tile_forces(lat, row, k, k + 1, &u.view(), &mut tile);
+    std::array::from_fn(|c| tile.f[c][0])
+}
+
+/// The potential energy U(u), J, summed contact by contact (each contact once: γ+ only, and
+/// the fixed faces) — the reference the kernel's −½ u·F is tested against.
+pub fn potential_energy(lat: &Lattice3, u: &Dofs6) -> f64 {
+    let mut e = 0.0;
+    for row in &lat.rows {
+        for seg in lat.row_segments(row) {
+            let dc = &lat.contacts[seg.contact as usize];
+            for k in seg.lo as usize..seg.hi as usize {
+                let n = row.start + k;
+                let me = u.block(n);
+                e += match seg.target {
+                    Target::Block(d) if dc.sign > 0 => {
+                        dc.law.energy(&me, &u.block((n as isize + d) as usize))
+                    }
+                    Target::Block(_) => continue,
+                    Target::Ground => dc.law.energy(&me, &[0.0; DOFS]),
+                };
+            }
+        }
+    }
+    e
+}

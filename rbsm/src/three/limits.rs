@@ -1,0 +1,126 @@
+//! The stability limit of a 3D lattice from the ISC dispersion of its packing (the exact Bloch
+//! symbol of the infinite lattice): ω_max over the 3D Brillouin zone, and Δt < 2/ω_max.
+//!
+//! # Method
+//! ISC is periodic over the reciprocal lattice, so one reciprocal cell ξ = s1 B1 + s2 B2 (+ s3 B3
+//! with contacts along z, B3 = 2π/pitch ẑ), s ∈ [0, 1)^d, covers the zone. The largest ω² of the
+//! 6 × 6 mass-weighted characteristic matrix is sampled on a 64 × 64 grid in the plane (× 8
+//! through the thickness with contacts along z) and the six largest samples are refined by a
+//! compass search down to 1e-7 of the cell, as the 2D [`crate::limits`] does.
+//!
+//! Without contacts along z (an open single leaf) ξ3 does not enter the matrix, and the zone is
+//! the plane's. A finite wall (free or fixed faces, any number of leaves) cannot exceed the
+//! band maximum, by interlacing (its stiffness is the infinite lattice's restricted to its
+//! blocks, minus positive semi-definite contact terms).
+
+use super::lattice::Lattice3;
+use continuumnize_runtime::characteristic::Model;
+use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
+use continuumnize_runtime::nalgebra::{Matrix6, SymmetricEigen, Vector3};
+use rayon::prelude::*;
+
+/// The frequency limit of a 3D lattice.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Limits3 {
+    /// Highest frequency of the lattice, rad/s.
+    pub omega_max: f64,
+    /// Velocity Verlet is stable for Δt < 2/ω_max, s.
+    pub dt_limit: f64,
+}
+
+const GRID: usize = 64;
+const GRID_Z: usize = 8;
+const MAX_MOVES: usize = 16;
+
+/// The largest ω² (rad²/s²) of the ISC matrix of `disp` at ξ (rad/m), mass-weighted.
+pub fn top_omega2(disp: &Dispersion<'_>, xi: Vector3<f64>) -> Result<f64, DispersionError> {
+    all_omega2(disp, xi).map(|w| w.iter().copied().fold(0.0, f64::max))
+}
+
+/// Every ω² (rad²/s², unsorted) of the ISC matrix of `disp` at ξ (rad/m), mass-weighted.
+pub fn all_omega2(disp: &Dispersion<'_>, xi: Vector3<f64>) -> Result<[f64; 6], DispersionError> {
+    let a = disp.assemble3(Model::Isc, &xi, false)?;
+    let m = disp.discrete().dof_masses();
+    let s: Vec<f64> = m.iter().map(|v| 1.0 / v.sqrt()).collect();
+    let scaled = Matrix6::from_fn(|i, j| a.r[(i, j)] * s[i] * s[j]);
+    let e = SymmetricEigen::new(scaled).eigenvalues;
+    Ok(std::array::from_fn(|i| e[i]))
+}
+
+impl Limits3 {
+    /// The limit of `lat` from the ISC dispersion `disp` of the same (3D, one-block) packing.
+    pub fn of(lat: &Lattice3, disp: &Dispersion<'_>) -> Result<Self, DispersionError> {
+        let (rec, b3) = lat.reciprocal();
+        let dims = if b3.is_some() { 3 } else { 2 };
+        let at = |s: [f64; 3]| {
+            Vector3::new(
+                s[0] * rec[0][0] + s[1] * rec[1][0],
+                s[0] * rec[0][1] + s[1] * rec[1][1],
+                s[2] * b3.unwrap_or(0.0),
+            )
+        };
+        let f = |s: [f64; 3]| top_omega2(disp, at(s));
+        let nz = if dims == 3 { GRID_Z } else { 1 };
+        let mut samples: Vec<(f64, [f64; 3])> = (0..GRID * GRID * nz)
+            .into_par_iter()
+            .map(|i| {
+                let s = [
+                    (i / (GRID * nz)) as f64 / GRID as f64,
+                    ((i / nz) % GRID) as f64 / GRID as f64,
+                    (i % nz) as f64 / nz as f64,
+                ];
+                Ok((f(s)?, s))
+            })
+            .collect::<Result<_, DispersionError>>()?;
+        samples.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut best = f64::NEG_INFINITY;
+        for &(v0, s0) in samples.iter().take(6) {
+            best = best.max(refine(s0, v0, dims, &f)?);
+        }
+        let omega_max = best.max(0.0).sqrt();
+        Ok(Limits3 {
+            omega_max,
+            dt_limit: 2.0 / omega_max,
+        })
+    }
+}
+
+/// Compass search for the maximum of `f` from `s` (value `v`) over the first `dims` coordinates.
+fn refine(
+    mut s: [f64; 3],
+    mut v: f64,
+    dims: usize,
+    f: &dyn Fn([f64; 3]) -> Result<f64, DispersionError>,
+) -> Result<f64, DispersionError> {
+    let mut h = 1.0 / GRID as f64;
+    let mut moves = 0;
+    while h > 1e-7 {
+        let mut moved = false;
+        for axis in 0..dims {
+            for sign in [1.0, -1.0] {
+                let mut t = s;
+                t[axis] += sign * h;
+                let w = f(t)?;
+                if w > v {
+                    (s, v, moved) = (t, w, true);
+                }
+            }
+        }
+        // Diagonals in the plane, where the 2D search finds the zone's corners.
+        for d in [[h, h], [-h, -h], [h, -h], [-h, h]] {
+            let t = [s[0] + d[0], s[1] + d[1], s[2]];
+            let w = f(t)?;
+            if w > v {
+                (s, v, moved) = (t, w, true);
+            }
+        }
+        if moved {
+            moves += 1;
+        }
+        if !moved || moves >= MAX_MOVES {
+            h *= 0.5;
+            moves = 0;
+        }
+    }
+    Ok(v)
+}

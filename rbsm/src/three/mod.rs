@@ -1,0 +1,30 @@
+//! The RBSM simulator in three dimensions, for one-block 3D packings (`running-bond-wall`,
+//! `multi-leaf-wall`): six DOFs per block (u1, u2, u3, θ1, θ2, θ3) from the same contact energy
+//! as in 2D (DERIVATION.md §1–3), over a wall of width × height in its plane and one or more
+//! leaves through its thickness, with a face-by-face boundary. A scene is dispatched here once,
+//! by the dimension of its packing; the 2D modules are untouched and a 2D scene pays nothing.
+//!
+//! One module per job, mirroring the 2D simulator:
+//!
+//! - [`law`]: the 6 × 6 directed-contact law from `ContactBlocks` (K, K̂, K̄, K̿) and its
+//!   derivation;
+//! - [`fields`]: six-DOF fields as a structure of arrays;
+//! - [`lattice`]: the wall's blocks (one leaf laid out as the 2D lattice of its in-plane
+//!   contacts), rows, segments and faces;
+//! - [`kernel`]: the tiled, parallel, flush-to-zero leapfrog step;
+//! - [`integrator`]: sources on any DOF and the energy and momentum record;
+//! - [`limits`]: the stability limit from ISC over the 3D Brillouin zone;
+//! - [`reference`]: the CSR assembly of the contact Hessians and the dense stiffness.
+
+pub mod fields;
+pub mod integrator;
+pub mod kernel;
+pub mod lattice;
+pub mod law;
+pub mod limits;
+pub mod reference;
+
+pub use fields::Dofs6;
+pub use integrator::{EnergyRow3, Simulation3};
+pub use lattice::{Boundary3, Extent3, Face, Lattice3};
+pub use limits::Limits3;

@@ -12,8 +12,9 @@ use super::packing::ScenePacking;
 use super::place::{self, Placed};
 use super::scene::{Direction, Field, LoadMode, SceneFile};
 use super::source::{Component, Prescribed};
+use super::three::check::Plan3;
 use continuumnize_runtime::AnyPacking;
-use continuumnize_runtime::packing::{Material, Params};
+use continuumnize_runtime::packing::{Dim, Material, Params};
 use std::path::{Path, PathBuf};
 
 pub use super::place::{MAX_STRIP_BYTES, edge_blocks};
@@ -196,7 +197,11 @@ pub struct Values {
 
 /// Checks every value that needs nothing else, in the order of the file, pushing each problem
 /// onto `p`.
-fn check_values(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>) -> Values {
+pub(crate) fn check_values(
+    scene: &SceneFile,
+    zetas: Option<&[f64]>,
+    p: &mut Vec<Problem>,
+) -> Values {
     let material = check_material(scene, p);
     let bounds = check_domain(scene, p);
     let margin = check_time(scene, p);
@@ -500,6 +505,7 @@ pub fn plan(
     let mut p: Vec<Problem> = Vec::new();
     let damped = zetas.is_some() || scene.damping.is_some();
     let values = check_values(&scene, zetas.as_deref(), &mut p);
+    check_plane_only(&scene, &mut p);
     let Model {
         packing,
         params,
@@ -543,10 +549,85 @@ pub fn plan(
     })
 }
 
+/// Pushes a problem for every field a 2D packing has no use for: leaves, the front and back
+/// faces, and sources on the out-of-plane DOFs.
+fn check_plane_only(scene: &SceneFile, p: &mut Vec<Problem>) {
+    if let Some(l) = scene.domain.leaves {
+        p.push(Problem::new(
+            "domain.leaves",
+            format!("{l} leaves: leaves are for 3D packings with contacts through the thickness; a 2D packing is one in-plane layer"),
+        ));
+    }
+    for (name, face) in [
+        ("back", scene.boundary.back),
+        ("front", scene.boundary.front),
+    ] {
+        if face.is_some() {
+            p.push(Problem::new(
+                format!("boundary.{name}"),
+                "the front and back faces are for 3D packings with contacts through the thickness; a 2D packing has left, right, bottom and top",
+            ));
+        }
+    }
+    for (i, s) in scene.source.iter().enumerate() {
+        if !s.component.in_plane() {
+            p.push(Problem::new(
+                format!("source[{i}].component"),
+                format!(
+                    "`{}` needs a 3D packing: the DOFs of a 2D block are u1, u2 and theta3",
+                    s.component.name()
+                ),
+            ));
+        }
+    }
+}
+
 /// The long-wave p and s velocities of a 2D packing in direction θ (radians), m/s: the faster
 /// and the slower of the two in-plane long waves (0 if the rotations cannot be condensed).
 pub fn long_wave(packing: &ScenePacking, theta: f64) -> (f64, f64) {
     packing.long_wave(theta)
+}
+
+/// A checked scene of either dimension: a 2D packing's [`Plan`] or a 3D packing's
+/// [`Plan3`], decided once by the packing.
+pub enum AnyPlan {
+    /// A 2D packing: the 2D simulator.
+    Two(Box<Plan>),
+    /// A one-block 3D packing: the six-DOF simulator ([`crate::three`]).
+    Three(Box<Plan3>),
+}
+
+/// Parses and checks a scene file on a packing of either dimension.
+pub fn load_any(
+    file: &Path,
+    resolve: Resolver<'_>,
+    zetas: Option<Vec<f64>>,
+) -> Result<AnyPlan, SceneError> {
+    let text = std::fs::read_to_string(file).map_err(|e| SceneError {
+        file: file.to_path_buf(),
+        problems: vec![Problem::new("(file)", format!("cannot read: {e}"))],
+    })?;
+    from_str_any(&text, file, resolve, zetas)
+}
+
+/// Parses and checks scene text on a packing of either dimension.
+pub fn from_str_any(
+    text: &str,
+    file: &Path,
+    resolve: Resolver<'_>,
+    zetas: Option<Vec<f64>>,
+) -> Result<AnyPlan, SceneError> {
+    let scene = super::scene::parse(text, file)?;
+    let dir = file.parent().unwrap_or(Path::new("."));
+    // The packing decides the simulator; a name that does not resolve is reported by the 2D
+    // check with every other problem of the scene.
+    if let Ok(AnyPacking::Block(pk)) = resolve(&scene.packing.name, dir)
+        && pk.description().dim == Dim::Three
+    {
+        return super::three::check::plan(scene, file, pk.as_ref(), zetas)
+            .map(|p| AnyPlan::Three(Box::new(p)));
+    }
+    plan(scene, file, resolve, zetas).map(|p| AnyPlan::Two(Box::new(p)))
 }
 
 /// Parses and checks a scene file.
@@ -608,7 +689,7 @@ pub fn from_str(
 }
 
 /// A list of numbers as written in a scene file: `[1, 2.5]`.
-fn list(v: &[f64]) -> String {
+pub(crate) fn list(v: &[f64]) -> String {
     let items: Vec<String> = v.iter().map(|x| x.to_string()).collect();
     format!("[{}]", items.join(", "))
 }

@@ -4,7 +4,8 @@
 //! builds the run's [`super::check::Plan`].
 //!
 //! Units are SI: metres, seconds, kilograms, radians, newtons. Points are `[x, y]` in metres
-//! from the domain's lower-left corner.
+//! from the domain's lower-left corner; on a 3D wall they lie on its face (the front leaf, see
+//! [`crate::three::check`]).
 
 use super::error::{Problem, SceneError};
 use super::lattice::{Edge, EdgeKind};
@@ -82,6 +83,9 @@ pub struct DomainSection {
     /// A block centroid, m (default: the domain centre).
     #[serde(default)]
     pub anchor: Option<[f64; 2]>,
+    /// Leaves through the thickness (3D packings with contacts along z only; default 1).
+    #[serde(default)]
+    pub leaves: Option<usize>,
 }
 
 /// `[boundary]`.
@@ -100,6 +104,12 @@ pub struct BoundarySection {
     /// y = H.
     #[serde(default)]
     pub top: EdgeKind,
+    /// The face at z < 0 (3D packings with contacts along z only; default free).
+    #[serde(default)]
+    pub back: Option<EdgeKind>,
+    /// The face at z > 0 (3D packings with contacts along z only; default free).
+    #[serde(default)]
+    pub front: Option<EdgeKind>,
 }
 
 /// `[time]`.
@@ -142,7 +152,7 @@ pub struct SourceSection {
     /// Or every block in this rectangle.
     #[serde(default)]
     pub region: Option<RegionSection>,
-    /// `u1`, `u2` or `theta3`.
+    /// `u1`, `u2` or `theta3`; on a 3D packing also `u3`, `theta1` or `theta2`.
     pub component: Component,
     /// A, m or rad (Eq. 10: f swings between ±A/2).
     pub amplitude: f64,

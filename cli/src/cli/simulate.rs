@@ -9,18 +9,25 @@
 //! DIR keeps a list of the files the run wrote ([`Manifest`]); the next run into DIR removes
 //! exactly those first, and says so, so two runs never mix.
 //!
+//! A scene on a 3D packing runs the six-DOF simulator ([`continuumnize::rbsm::three`]) and
+//! writes summary.json, energy.csv and the probes.
+//!
 //! The simulator writes nothing itself: each run is observed by the report's recorders
 //! ([`RunFiles`]) for the files, a [`Collector`] for the sweep's energy and probes, and a
 //! progress bar.
 
 use super::common::InputError;
 use continuumnize::packings;
+use continuumnize::rbsm::check::AnyPlan;
 use continuumnize::rbsm::estimate::duration;
 use continuumnize::rbsm::observe::OnProgress;
 use continuumnize::rbsm::run::{Progress, RunOptions, RunResult, run_observed};
+use continuumnize::rbsm::three::check::Plan3;
+use continuumnize::rbsm::three::run as three_run;
 use continuumnize::rbsm::{Collector, Plan, check};
 use continuumnize::report::recorders::RunFiles;
 use continuumnize::report::recorders::manifest::{MANIFEST, Manifest};
+use continuumnize::report::recorders::three as three_files;
 use continuumnize::report::studies::zeta_sweep as sweep;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -190,8 +197,12 @@ fn write_sweep(plan: &Plan, runs: &[(f64, &RunResult)], dir: &Path) -> Result<()
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
     let zetas = args.zeta.clone();
-    let plan = check::load(&args.scene, &packings::resolve_for_scene, zetas)
-        .map_err(|e| InputError(e.to_string().lines().map(String::from).collect()))?;
+    let plan = match check::load_any(&args.scene, &packings::resolve_for_scene, zetas)
+        .map_err(|e| InputError(e.to_string().lines().map(String::from).collect()))?
+    {
+        AnyPlan::Two(plan) => plan,
+        AnyPlan::Three(plan) => return run_three(&plan, &out_dir(args), args.quiet),
+    };
     let stem = args
         .scene
         .file_stem()
@@ -226,6 +237,62 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         .map_err(|e| InputError::one(e.to_string()));
     result?;
     listed?;
+    Ok(())
+}
+
+/// The output directory: `--out`, or `out/simulate/<scene name>`.
+fn out_dir(args: &Args) -> PathBuf {
+    let stem = args
+        .scene
+        .file_stem()
+        .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+    args.out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out/simulate").join(stem))
+}
+
+/// A 3D scene: one run of the six-DOF simulator, its files written at the end
+/// ([`continuumnize::report::recorders::three`]), listed in the manifest as in 2D.
+fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
+    super::common::check_out_dir("--out", out)?;
+    eprintln!(
+        "estimate: {} blocks ({} leaves, 6 DOFs each), about {} of memory",
+        plan.lattice.len(),
+        plan.lattice.leaves,
+        continuumnize::rbsm::estimate::bytes(plan.bytes())
+    );
+    let manifest =
+        Manifest::begin(out).map_err(|e| InputError::one(format!("{}: {e}", out.display())))?;
+    if manifest.removed > 0 {
+        println!(
+            "replacing the previous run in {}: removed the {} files it wrote (listed in {MANIFEST})",
+            out.display(),
+            manifest.removed
+        );
+    }
+    let pb = (!quiet && std::io::stderr().is_terminal()).then(|| bar(plan.steps, 0.0));
+    let mut progress = |step: usize, _: usize, _: f64| {
+        if let Some(pb) = &pb {
+            pb.set_position(step as u64);
+        }
+    };
+    let result = three_run::run(plan, &mut progress)
+        .map_err(|e| InputError::one(e.to_string()))
+        .and_then(|r| {
+            three_files::write(out, &r, plan.energy_every.is_some())
+                .map_err(|e| InputError::one(e.to_string()))?;
+            Ok(r)
+        });
+    if let Some(pb) = &pb {
+        pb.finish_and_clear();
+    }
+    let listed = manifest
+        .finish()
+        .map_err(|e| InputError::one(e.to_string()));
+    let r = result?;
+    listed?;
+    print!("{}", r.summary.text());
+    println!("wrote {}", out.display());
     Ok(())
 }
 

@@ -16,6 +16,7 @@
 //! - [`limits`]: the stability limit from ISC over the 3D Brillouin zone;
 //! - [`reference`]: the CSR assembly of the contact Hessians and the dense stiffness.
 
+pub mod check;
 pub mod fields;
 pub mod integrator;
 pub mod kernel;
@@ -23,6 +24,7 @@ pub mod lattice;
 pub mod law;
 pub mod limits;
 pub mod reference;
+pub mod run;
 
 pub use fields::Dofs6;
 pub use integrator::{EnergyRow3, Simulation3};

@@ -11,6 +11,7 @@ pub mod profiles;
 pub mod snapshot;
 pub mod strips;
 pub mod summary;
+pub mod three;
 
 use continuumnize_rbsm::EnergyRow;
 use continuumnize_rbsm::check::Plan;

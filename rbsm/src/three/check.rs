@@ -1,0 +1,339 @@
+//! Checking a scene on a one-block 3D packing and building its [`Plan3`]: the same scene format
+//! and the same treatment as in 2D — every problem collected, each naming its field, nothing
+//! built or written before the plan exists.
+//!
+//! What a 3D scene adds: `domain.leaves` (leaves through the thickness, for packings with
+//! contacts along z; default 1), `boundary.back` and `boundary.front` (the faces z < 0 and
+//! z > 0 of such packings; default free), and sources on every DOF (`u1`, `u2`, `u3`, `theta1`,
+//! `theta2`, `theta3`). Points (`source.at`, `source.region`, `probe.at`) lie on the wall's
+//! face: they name blocks of the front leaf (the last one, at the largest z), the face a
+//! hammer or a sensor touches.
+//!
+//! Not yet simulated in 3D, and refused with their field: loads, dampers (`damping`,
+//! `--zeta`), snapshots and strips. The active region is not used: a 3D run updates the whole
+//! wall.
+
+use super::lattice::{Boundary3, Extent3, Lattice3};
+use super::limits::Limits3;
+use crate::check::{PlannedProbe, check_values, list};
+use crate::error::{LatticeError, Problem, SceneError};
+use crate::estimate::{available_memory, bytes};
+use crate::lattice::Boundary;
+use crate::scene::SceneFile;
+use crate::source::{Prescribed, Pulse};
+use continuumnize_runtime::dispersion::Dispersion;
+use continuumnize_runtime::packing::{Material, Packing, Params};
+use std::path::{Path, PathBuf};
+
+/// Memory of a 3D run's state per block, bytes: u (two buffers) and v, six f64 each (144 B),
+/// the centroids (40 B), rounded up.
+pub const BYTES_PER_BLOCK: f64 = 200.0;
+
+/// Everything a 3D run needs.
+pub struct Plan3 {
+    /// The scene file.
+    pub file: PathBuf,
+    /// The parsed scene.
+    pub scene: SceneFile,
+    /// The packing's name.
+    pub packing: String,
+    /// Its parameters.
+    pub params: Params,
+    /// The material.
+    pub material: Material,
+    /// The lattice.
+    pub lattice: Lattice3,
+    /// ω_max and the stability limit.
+    pub limits: Limits3,
+    /// Time step, s.
+    pub dt: f64,
+    /// Number of steps.
+    pub steps: usize,
+    /// The sources on blocks (components as [`crate::source::Component::dof`]).
+    pub sources: Vec<Prescribed>,
+    /// The probes on blocks.
+    pub probes: Vec<PlannedProbe>,
+    /// Energy cadence, steps.
+    pub energy_every: Option<usize>,
+}
+
+impl Plan3 {
+    /// Estimated memory of the run, bytes (state and recorded series).
+    pub fn bytes(&self) -> f64 {
+        let samples: f64 = self
+            .probes
+            .iter()
+            .map(|p| 19.0 * (self.steps / p.every.max(1) + 1) as f64)
+            .sum::<f64>()
+            + self
+                .energy_every
+                .map_or(0.0, |e| 12.0 * (self.steps / e.max(1) + 1) as f64);
+        self.lattice.len() as f64 * BYTES_PER_BLOCK + 8.0 * samples
+    }
+}
+
+/// The plan of a parsed scene on the one-block 3D packing `packing`; `zetas` is `--zeta`.
+pub fn plan(
+    scene: SceneFile,
+    file: &Path,
+    packing: &dyn Packing,
+    zetas: Option<Vec<f64>>,
+) -> Result<Plan3, SceneError> {
+    let fail = |problems: Vec<Problem>| SceneError {
+        file: file.to_path_buf(),
+        problems,
+    };
+    let mut p = Vec::new();
+    let values = check_values(&scene, zetas.as_deref(), &mut p);
+    not_yet_in_3d(&scene, zetas.as_deref(), &mut p);
+    let mut params = packing.default_params();
+    for (k, v) in &scene.packing.params {
+        if let Err(e) = params.set(k, *v) {
+            p.push(Problem::new(format!("packing.params.{k}"), e.to_string()));
+        }
+    }
+    let needed = ["packing", "material", "domain", "time.dt", "time.duration"];
+    if p.iter()
+        .any(|q| needed.iter().any(|n| q.field.starts_with(n)))
+    {
+        return Err(fail(p));
+    }
+    let m = values.material;
+    let discrete = match packing.checked_discrete(&params, &m) {
+        Ok(d) => d,
+        Err(e) => {
+            p.push(Problem::new("packing.params", e.to_string()));
+            return Err(fail(p));
+        }
+    };
+    let name = packing.description().name.clone();
+    let scale = discrete.max_r();
+    let through = discrete
+        .contacts
+        .iter()
+        .any(|c| c.r.z.abs() > 1e-12 * scale);
+    let d = &scene.domain;
+    let leaves = d.leaves.unwrap_or(1);
+    if leaves == 0 {
+        p.push(Problem::new("domain.leaves", "must be ≥ 1"));
+    } else if leaves > 1 && !through {
+        p.push(Problem::new(
+            "domain.leaves",
+            format!("{leaves} leaves: packing `{name}` has no contact along z (through the thickness), so it is one leaf"),
+        ));
+    }
+    let b = &scene.boundary;
+    for (field, face) in [("boundary.back", b.back), ("boundary.front", b.front)] {
+        if face.is_some() && !through {
+            p.push(Problem::new(
+                field,
+                format!("packing `{name}` has no contact along z: its faces z = ±b are free and there is nothing to fix"),
+            ));
+        }
+    }
+    // Before allocating anything per block: will the run fit in memory?
+    let desc = packing.description();
+    let value = |n: &str| params.get(n).unwrap_or(f64::NAN);
+    let (hx, hy) = (desc.block[0].eval(&value), desc.block[1].eval(&value));
+    let blocks = d.width * d.height / (4.0 * hx * hy) * leaves.max(1) as f64;
+    let need = blocks * BYTES_PER_BLOCK;
+    if let Some(avail) = available_memory()
+        && need > avail
+    {
+        p.push(Problem::new(
+            "domain",
+            format!(
+                "{} m × {} m × {leaves} leaves holds about {blocks:.3e} blocks, which need about {} of memory ({BYTES_PER_BLOCK} B per block); {} is available (MemAvailable in /proc/meminfo). Use a smaller wall or larger blocks",
+                d.width,
+                d.height,
+                bytes(need),
+                bytes(avail)
+            ),
+        ));
+    } else if blocks >= (1u64 << 31) as f64 {
+        p.push(Problem::new(
+            "domain",
+            format!("about {blocks:.3e} blocks: more than the 2^31 a lattice can index"),
+        ));
+    }
+    if !p.is_empty() {
+        return Err(fail(p));
+    }
+    let boundary = Boundary3 {
+        plane: Boundary {
+            left: b.left,
+            right: b.right,
+            bottom: b.bottom,
+            top: b.top,
+        },
+        back: b.back.unwrap_or_default(),
+        front: b.front.unwrap_or_default(),
+    };
+    let extent = Extent3::Rect {
+        width: d.width,
+        height: d.height,
+        anchor: d.anchor.unwrap_or([0.5 * d.width, 0.5 * d.height]),
+        boundary,
+        leaves,
+    };
+    let lattice = match Lattice3::new(packing, &params, &discrete, extent) {
+        Ok(l) => l,
+        Err(e @ LatticeError::Empty { .. }) => {
+            p.push(Problem::new("domain", e.to_string()));
+            return Err(fail(p));
+        }
+        Err(e) => {
+            p.push(Problem::new("packing.name", e.to_string()));
+            return Err(fail(p));
+        }
+    };
+    let limits = Dispersion::new(packing, &params, &m)
+        .and_then(|disp| Limits3::of(&lattice, &disp))
+        .map_err(|e| {
+            fail(vec![Problem::new(
+                "packing",
+                format!("cannot compute the stability limit: {e}"),
+            )])
+        })?;
+    let t = &scene.time;
+    if t.dt >= limits.dt_limit {
+        p.push(Problem::new(
+            "time.dt",
+            format!(
+                "{} s is not below the 3D stability limit 2/ω_max = {:.6e} s (ω_max = {:.6e} rad/s, the ISC maximum over the 3D Brillouin zone)",
+                t.dt, limits.dt_limit, limits.omega_max
+            ),
+        ));
+    }
+    let steps = (t.duration / t.dt).round() as usize;
+    let sources = place_sources(&scene, &lattice, &mut p);
+    let probes = place_probes(&scene, &lattice, &mut p);
+    if !p.is_empty() {
+        return Err(fail(p));
+    }
+    Ok(Plan3 {
+        file: file.to_path_buf(),
+        energy_every: scene.output.energy_every,
+        packing: name,
+        params,
+        material: m,
+        lattice,
+        limits,
+        dt: t.dt,
+        steps,
+        sources,
+        probes,
+        scene,
+    })
+}
+
+/// Pushes a problem for every part of a scene the 3D simulator does not run yet.
+fn not_yet_in_3d(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>) {
+    for i in 0..scene.load.len() {
+        p.push(Problem::new(
+            format!("load[{i}]"),
+            "loads are not simulated on 3D packings yet (2D packings only)",
+        ));
+    }
+    if scene.damping.is_some() {
+        p.push(Problem::new(
+            "damping",
+            "rotational dampers are not simulated on 3D packings yet (2D packings only)",
+        ));
+    }
+    if zetas.is_some_and(|z| z.iter().any(|&v| v != 0.0)) {
+        p.push(Problem::new(
+            "--zeta",
+            "rotational dampers are not simulated on 3D packings yet (2D packings only)",
+        ));
+    }
+    for i in 0..scene.output.snapshot.len() {
+        p.push(Problem::new(
+            format!("output.snapshot[{i}]"),
+            "snapshots are not drawn for 3D packings yet (use probes and energy_every)",
+        ));
+    }
+    for i in 0..scene.output.strip.len() {
+        p.push(Problem::new(
+            format!("output.strip[{i}]"),
+            "strips are not recorded for 3D packings yet (use probes and energy_every)",
+        ));
+    }
+}
+
+fn place_sources(scene: &SceneFile, lat: &Lattice3, p: &mut Vec<Problem>) -> Vec<Prescribed> {
+    let front = lat.leaves - 1;
+    let mut sources: Vec<Prescribed> = Vec::new();
+    for (i, s) in scene.source.iter().enumerate() {
+        let blocks: Vec<usize> = match (s.at, s.region) {
+            (Some(a), None) => lat.nearest(a, front).into_iter().collect(),
+            (None, Some(r)) => (0..lat.per_leaf())
+                .filter(|&n| {
+                    let (x, y) = (lat.plane.x[n], lat.plane.y[n]);
+                    x >= r.x[0] && x <= r.x[1] && y >= r.y[0] && y <= r.y[1]
+                })
+                .map(|n| lat.in_leaf(front, n))
+                .collect(),
+            _ => Vec::new(),
+        };
+        let named = p
+            .iter()
+            .any(|q| q.field.starts_with(&format!("source[{i}]")));
+        if blocks.is_empty() && !named {
+            p.push(Problem::new(
+                format!("source[{i}]"),
+                match s.region {
+                    Some(r) => format!(
+                        "no block centroid lies in the rectangle x {}, y {} m",
+                        list(&r.x),
+                        list(&r.y)
+                    ),
+                    None => "no block of the lattice is there".to_string(),
+                },
+            ));
+        }
+        for (a, sa) in sources.iter().enumerate() {
+            if sa.component == s.component && sa.blocks.iter().any(|n| blocks.contains(n)) {
+                p.push(Problem::new(
+                    format!("source[{i}]"),
+                    format!(
+                        "prescribes {} of a block that source[{a}] already prescribes",
+                        s.component.name()
+                    ),
+                ));
+            }
+        }
+        sources.push(Prescribed {
+            blocks,
+            component: s.component,
+            pulse: Pulse {
+                amplitude: s.amplitude,
+                omega: s.omega,
+            },
+            hold: s.hold,
+        });
+    }
+    sources
+}
+
+fn place_probes(scene: &SceneFile, lat: &Lattice3, p: &mut Vec<Problem>) -> Vec<PlannedProbe> {
+    let front = lat.leaves - 1;
+    let mut probes = Vec::new();
+    for (i, pr) in scene.output.probe.iter().enumerate() {
+        match lat.nearest(pr.at, front) {
+            Some(block) => probes.push(PlannedProbe {
+                name: pr.name.clone(),
+                block,
+                every: pr.every.unwrap_or(1),
+            }),
+            None if !p.iter().any(|q| q.field == format!("output.probe[{i}].at")) => {
+                p.push(Problem::new(
+                    format!("output.probe[{i}].at"),
+                    "no block of the lattice is near this point",
+                ))
+            }
+            None => {}
+        }
+    }
+    probes
+}

@@ -1,0 +1,235 @@
+//! Running a checked 3D scene: the time loop over [`Simulation3`], the probes and energy rows
+//! at their cadences, and the summary, all kept in memory ([`RunResult3`]); the files are
+//! written by the report crate.
+
+use super::check::Plan3;
+use super::fields::{DOFS, Dofs6};
+use super::integrator::{EnergyRow3, Simulation3};
+use super::kernel::StepCoef3;
+use crate::error::RunError;
+use std::time::Instant;
+
+/// A probe's time series: six DOFs of one block (m, rad), their velocities v^n (m/s, rad/s) and
+/// accelerations (v^{n+½} − v^{n−½})/Δt (m/s², rad/s²), exactly the integrator's.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct ProbeSeries3 {
+    /// Name.
+    pub name: String,
+    /// Block centroid, m.
+    pub at: [f64; 3],
+    /// Times, s.
+    pub t: Vec<f64>,
+    /// (u1, u2, u3, θ1, θ2, θ3) per sample.
+    pub u: Vec<[f64; DOFS]>,
+    /// Velocities per sample.
+    pub v: Vec<[f64; DOFS]>,
+    /// Accelerations per sample.
+    pub a: Vec<[f64; DOFS]>,
+}
+
+/// The summary of one 3D run (`summary.json`; the keys shared with 2D mean the same).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Summary3 {
+    /// The scene file.
+    pub scene: String,
+    /// Its title.
+    pub title: Option<String>,
+    /// The packing's name.
+    pub packing: String,
+    /// Degrees of freedom per block (6).
+    pub dofs_per_block: usize,
+    /// Leaves through the thickness.
+    pub leaves: usize,
+    /// Number of blocks.
+    pub blocks: usize,
+    /// Number of rows of blocks (all leaves).
+    pub rows: usize,
+    /// Number of time steps.
+    pub steps: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Wall time of the whole run, s.
+    pub wall_seconds: f64,
+    /// Wall time of the time stepping alone, s.
+    pub stepping_seconds: f64,
+    /// blocks × steps / wall_seconds.
+    pub block_steps_per_second: f64,
+    /// blocks × steps / stepping_seconds.
+    pub stepping_block_steps_per_second: f64,
+    /// Threads used.
+    pub threads: usize,
+    /// (E_end − E_s) / |E_s| for E = T + U, E_s at the end of the sources (t = 0 without any).
+    pub energy_drift: f64,
+    /// The same for the modified energy (conserved exactly by Verlet).
+    pub modified_energy_drift: f64,
+    /// Time the sources end, s.
+    pub sources_end: f64,
+    /// T + U when the sources end, J.
+    pub energy_at_sources_end: f64,
+    /// T + U at the end, J.
+    pub energy_at_end: f64,
+    /// Work of the sources up to the end, J.
+    pub work: f64,
+    /// Highest lattice frequency (ISC maximum over the 3D Brillouin zone), rad/s.
+    pub omega_max: f64,
+    /// Stability limit 2/ω_max, s.
+    pub dt_limit: f64,
+}
+
+impl Summary3 {
+    /// A few lines for the terminal.
+    pub fn text(&self) -> String {
+        format!(
+            "{} blocks ({} leaf/leaves, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\nenergy drift after the sources: {:.3e} (T + U), {:.3e} (modified energy)\n",
+            self.blocks,
+            self.leaves,
+            self.steps,
+            self.dt,
+            self.duration * 1e3,
+            self.wall_seconds,
+            self.stepping_seconds,
+            self.block_steps_per_second,
+            self.stepping_block_steps_per_second,
+            self.threads,
+            self.energy_drift,
+            self.modified_energy_drift,
+        )
+    }
+}
+
+/// What a 3D run produced.
+#[derive(Clone, Debug, Default)]
+pub struct RunResult3 {
+    /// The summary.
+    pub summary: Summary3,
+    /// The energy rows at the scene's cadence (empty without `output.energy_every`).
+    pub energy: Vec<EnergyRow3>,
+    /// Every probe's series, in the order of the scene.
+    pub probes: Vec<ProbeSeries3>,
+    /// The displacements at the end.
+    pub final_u: Dofs6,
+}
+
+/// Runs `plan`; `progress(step, steps, elapsed seconds)` is called every 64 steps.
+pub fn run(
+    plan: &Plan3,
+    progress: &mut dyn FnMut(usize, usize, f64),
+) -> Result<RunResult3, RunError> {
+    let started = Instant::now();
+    let lat = &plan.lattice;
+    let (n, dt, steps) = (lat.len(), plan.dt, plan.steps);
+    let mut sim = Simulation3::new(
+        lat,
+        StepCoef3::new(lat, dt),
+        Dofs6::zeros(n),
+        plan.sources.clone(),
+    );
+    let src_end_time = plan
+        .sources
+        .iter()
+        .map(|s| s.pulse.duration())
+        .fold(0.0, f64::max);
+    let src_end = ((src_end_time / dt).ceil() as usize).min(steps);
+    let mut probes: Vec<ProbeSeries3> = plan
+        .probes
+        .iter()
+        .map(|p| ProbeSeries3 {
+            name: p.name.clone(),
+            at: [lat.x[p.block], lat.y[p.block], lat.z[p.block]],
+            ..Default::default()
+        })
+        .collect();
+    let mut v_old = vec![[0.0; DOFS]; plan.probes.len()];
+    let mut energy = Vec::new();
+    let (mut e_src, mut e_end) = (EnergyRow3::default(), EnergyRow3::default());
+    let mut output_seconds = 0.0;
+    let step_started = Instant::now();
+    for step in 0..=steps {
+        let cadence = plan.energy_every.is_some_and(|e| step % e == 0);
+        let measure = step == 0 || step == steps || step == src_end || cadence;
+        for (k, p) in plan.probes.iter().enumerate() {
+            if step.is_multiple_of(p.every) {
+                v_old[k] = sim.v.block(p.block);
+            }
+        }
+        let sums = if measure {
+            sim.advance::<true>()
+        } else {
+            sim.advance::<false>()
+        };
+        let o_start = Instant::now();
+        let t = sim.t();
+        if measure {
+            let row = sim.energy_row(&sums);
+            if !(row.total.is_finite() && row.modified_total.is_finite()) {
+                return Err(RunError::NotFinite { t, step });
+            }
+            if cadence {
+                energy.push(row);
+            }
+            if step == src_end {
+                e_src = row;
+            }
+            if step == steps {
+                e_end = row;
+            }
+        }
+        for (k, p) in plan.probes.iter().enumerate() {
+            if step.is_multiple_of(p.every) {
+                let (vo, vn) = (v_old[k], sim.v.block(p.block));
+                let s = &mut probes[k];
+                s.t.push(t);
+                s.u.push(sim.u().block(p.block));
+                s.v.push(std::array::from_fn(|c| 0.5 * (vo[c] + vn[c])));
+                s.a.push(std::array::from_fn(|c| (vn[c] - vo[c]) / dt));
+            }
+        }
+        if step % 64 == 0 {
+            progress(step, steps, started.elapsed().as_secs_f64());
+        }
+        output_seconds += o_start.elapsed().as_secs_f64();
+        sim.finish_step();
+    }
+    let stepping_seconds = (step_started.elapsed().as_secs_f64() - output_seconds).max(1e-9);
+    if !sim.is_finite() {
+        return Err(RunError::NotFinite {
+            t: sim.t(),
+            step: steps,
+        });
+    }
+    let rel = |a: f64, b: f64| if a == 0.0 { 0.0 } else { (b - a) / a.abs() };
+    let wall = started.elapsed().as_secs_f64();
+    let summary = Summary3 {
+        scene: plan.file.display().to_string(),
+        title: plan.scene.title.clone(),
+        packing: plan.packing.clone(),
+        dofs_per_block: DOFS,
+        leaves: lat.leaves,
+        blocks: n,
+        rows: lat.rows.len(),
+        steps,
+        dt,
+        duration: steps as f64 * dt,
+        wall_seconds: wall,
+        stepping_seconds,
+        block_steps_per_second: (n * steps) as f64 / wall,
+        stepping_block_steps_per_second: (n * steps) as f64 / stepping_seconds,
+        threads: rayon::current_num_threads(),
+        energy_drift: rel(e_src.total, e_end.total),
+        modified_energy_drift: rel(e_src.modified_total, e_end.modified_total),
+        sources_end: src_end as f64 * dt,
+        energy_at_sources_end: e_src.total,
+        energy_at_end: e_end.total,
+        work: e_end.work,
+        omega_max: plan.limits.omega_max,
+        dt_limit: plan.limits.dt_limit,
+    };
+    Ok(RunResult3 {
+        summary,
+        energy,
+        probes,
+        final_u: sim.u().clone(),
+    })
+}

@@ -22,6 +22,11 @@
 //!    [`RunResult`]); the recorders that write files and figures, and the ζ sweep, are in
 //!    `continuumnize-report`. [`modal`] predicts the damping of the lowest mode.
 //!
+//! [`three`] is the six-DOF simulator of one-block 3D packings (walls with leaves through their
+//! thickness), with its own fields, contact law, lattice, kernel and references; scenes reach
+//! it through [`check::load_any`], which looks at the packing's dimension once, so a 2D scene
+//! runs exactly the 2D code.
+//!
 //! [`reference`](mod@reference) holds the obviously-correct versions the fast code is tested against: a CSR
 //! sparse stiffness assembled from the contact Hessians, a CSR step, and the dense stiffness of
 //! a periodic lattice.

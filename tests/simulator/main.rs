@@ -10,3 +10,4 @@ mod lattice;
 mod robustness;
 mod subnormal;
 mod three_d;
+mod three_d_scenes;

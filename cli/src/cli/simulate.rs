@@ -256,9 +256,14 @@ fn out_dir(args: &Args) -> PathBuf {
 fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
     super::common::check_out_dir("--out", out)?;
     eprintln!(
-        "estimate: {} blocks ({} leaves, 6 DOFs each), about {} of memory",
+        "estimate: {} blocks ({} {}, 6 DOFs each), about {} of memory",
         plan.lattice.len(),
         plan.lattice.leaves,
+        if plan.lattice.leaves == 1 {
+            "leaf"
+        } else {
+            "leaves"
+        },
         continuumnize::rbsm::estimate::bytes(plan.bytes())
     );
     let manifest =

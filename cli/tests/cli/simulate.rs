@@ -370,3 +370,124 @@ fn flemish_small_runs() {
     let p90 = s["long_wave"]["p_90"].as_f64().unwrap();
     assert!((p90 - 4556.0).abs() < 1.0, "{p90}");
 }
+
+const GOOD_3D: &str = r#"
+[packing]
+name = "running-bond-wall"
+[domain]
+width = 2.0
+height = 1.5
+[time]
+duration = 0.4e-3
+dt = 4.0e-6
+[[source]]
+at = [1.0, 0.75]
+component = "u3"
+amplitude = 0.002
+omega = 2.0e4
+[output]
+energy_every = 10
+[[output.probe]]
+name = "A"
+at = [1.2, 0.75]
+"#;
+
+#[test]
+fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
+    // On the single leaf: a second leaf, a front face to fix, a step above the 3D limit
+    // (8.86e-6 s), a load and a snapshot the 3D simulator does not run yet — all at once.
+    let scene = GOOD_3D
+        .replace("height = 1.5", "height = 1.5\nleaves = 2")
+        .replace("dt = 4.0e-6", "dt = 9.0e-6")
+        .replace("[time]", "[boundary]\nfront = \"fixed\"\n[time]")
+        .replace(
+            "[output]",
+            "[[load]]\nedge = \"top\"\nforce = [0, 1]\n[output]",
+        )
+        + "[[output.snapshot]]\ntime = 1e-4\n";
+    bad(
+        "3d-many",
+        &scene,
+        &[],
+        &[
+            "domain.leaves",
+            "boundary.front",
+            "time.dt",
+            "load[0]",
+            "output.snapshot[0]",
+        ],
+    );
+    // The time step alone: the 3D limit is checked once the lattice is built.
+    bad(
+        "3d-dt",
+        &GOOD_3D.replace("dt = 4.0e-6", "dt = 9.0e-6"),
+        &[],
+        &["time.dt", "3D stability limit", "8.861"],
+    );
+    // A face that does not exist.
+    bad(
+        "3d-face",
+        &GOOD_3D.replace("[time]", "[boundary]\nside = \"fixed\"\n[time]"),
+        &[],
+        &["boundary.side", "back", "front"],
+    );
+    // A wall that cannot fit in memory says how much it needs.
+    bad(
+        "3d-memory",
+        &GOOD_3D
+            .replace("width = 2.0", "width = 2.0e4")
+            .replace("height = 1.5", "height = 1.5e4"),
+        &[],
+        &["domain", "TB of memory", "200 B per block"],
+    );
+    // Out-of-plane sources, leaves and faces on a 2D packing.
+    let scene = GOOD
+        .replace("component = \"u2\"", "component = \"theta1\"")
+        .replace("height = 1.5", "height = 1.5\nleaves = 3")
+        .replace("[time]", "[boundary]\nback = \"fixed\"\n[time]");
+    bad(
+        "2d-3d-fields",
+        &scene,
+        &[],
+        &["source[0].component", "domain.leaves", "boundary.back"],
+    );
+}
+
+#[test]
+fn a_3d_scene_writes_its_summary_energy_and_six_dof_probes() {
+    let guard = temp_dir("3d-good");
+    let file = guard.path().join("scene.toml");
+    std::fs::write(&file, GOOD_3D).unwrap();
+    let out = guard.path().join("out");
+    let stdout = simulate_ok(&file, &out, &[]);
+    assert!(stdout.contains("6 DOFs each"), "{stdout}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["dofs_per_block"], 6);
+    assert_eq!(summary["steps"], 100);
+    assert!(summary["modified_energy_drift"].as_f64().unwrap().abs() < 1e-12);
+    let energy = std::fs::read_to_string(out.join("energy.csv")).unwrap();
+    assert_eq!(
+        energy.lines().next().unwrap(),
+        "t,kinetic,potential,total,work,modified_total,px,py,pz,lx,ly,lz"
+    );
+    let probe = std::fs::read_to_string(out.join("probe-A.csv")).unwrap();
+    let header: Vec<&str> = probe.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 22);
+    assert_eq!(
+        &header[4..10],
+        ["u1", "u2", "u3", "theta1", "theta2", "theta3"]
+    );
+    // The out-of-plane pulse reaches the probe; the in-plane DOFs never move.
+    let rows: Vec<Vec<f64>> = probe
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 101);
+    assert!(rows.iter().any(|r| r[6].abs() > 1e-6), "u3 at the probe");
+    assert!(
+        rows.iter()
+            .all(|r| r[4] == 0.0 && r[5] == 0.0 && r[9] == 0.0)
+    );
+}

@@ -113,15 +113,18 @@ pub fn plan(
         .iter()
         .any(|c| c.r.z.abs() > 1e-12 * scale);
     let d = &scene.domain;
-    let leaves = d.leaves.unwrap_or(1);
-    if leaves == 0 {
+    let asked = d.leaves.unwrap_or(1);
+    if asked == 0 {
         p.push(Problem::new("domain.leaves", "must be ≥ 1"));
-    } else if leaves > 1 && !through {
+    } else if asked > 1 && !through {
         p.push(Problem::new(
             "domain.leaves",
-            format!("{leaves} leaves: packing `{name}` has no contact along z (through the thickness), so it is one leaf"),
+            format!("{asked} leaves: packing `{name}` has no contact along z (through the thickness), so it is one leaf"),
         ));
     }
+    // A bad number of leaves or a bad face is reported; the rest of the scene is still checked
+    // on one leaf with free faces, so that every problem comes out at once.
+    let leaves = if asked == 0 || !through { 1 } else { asked };
     let b = &scene.boundary;
     for (field, face) in [("boundary.back", b.back), ("boundary.front", b.front)] {
         if face.is_some() && !through {
@@ -135,7 +138,7 @@ pub fn plan(
     let desc = packing.description();
     let value = |n: &str| params.get(n).unwrap_or(f64::NAN);
     let (hx, hy) = (desc.block[0].eval(&value), desc.block[1].eval(&value));
-    let blocks = d.width * d.height / (4.0 * hx * hy) * leaves.max(1) as f64;
+    let blocks = d.width * d.height / (4.0 * hx * hy) * leaves as f64;
     let need = blocks * BYTES_PER_BLOCK;
     if let Some(avail) = available_memory()
         && need > avail
@@ -143,20 +146,20 @@ pub fn plan(
         p.push(Problem::new(
             "domain",
             format!(
-                "{} m × {} m × {leaves} leaves holds about {blocks:.3e} blocks, which need about {} of memory ({BYTES_PER_BLOCK} B per block); {} is available (MemAvailable in /proc/meminfo). Use a smaller wall or larger blocks",
+                "{} m × {} m × {leaves} {} holds about {blocks:.3e} blocks, which need about {} of memory ({BYTES_PER_BLOCK} B per block); {} is available (MemAvailable in /proc/meminfo). Use a smaller wall or larger blocks",
                 d.width,
                 d.height,
+                if leaves == 1 { "leaf" } else { "leaves" },
                 bytes(need),
                 bytes(avail)
             ),
         ));
+        return Err(fail(p));
     } else if blocks >= (1u64 << 31) as f64 {
         p.push(Problem::new(
             "domain",
             format!("about {blocks:.3e} blocks: more than the 2^31 a lattice can index"),
         ));
-    }
-    if !p.is_empty() {
         return Err(fail(p));
     }
     let boundary = Boundary3 {
@@ -166,8 +169,8 @@ pub fn plan(
             bottom: b.bottom,
             top: b.top,
         },
-        back: b.back.unwrap_or_default(),
-        front: b.front.unwrap_or_default(),
+        back: b.back.filter(|_| through).unwrap_or_default(),
+        front: b.front.filter(|_| through).unwrap_or_default(),
     };
     let extent = Extent3::Rect {
         width: d.width,

@@ -14,7 +14,15 @@
 //! - [`kernel`]: the tiled, parallel, flush-to-zero leapfrog step;
 //! - [`integrator`]: sources on any DOF and the energy and momentum record;
 //! - [`limits`]: the stability limit from ISC over the 3D Brillouin zone;
-//! - [`reference`]: the CSR assembly of the contact Hessians and the dense stiffness.
+//! - [`reference`]: the CSR assembly of the contact Hessians and the dense stiffness;
+//! - [`check`]: a scene on a 3D packing checked into a [`check::Plan3`] (every problem at
+//!   once, with its field), reached from [`crate::check::load_any`];
+//! - [`run`]: the time loop, probes, energy rows and summary of a 3D run, in memory (the
+//!   report crate writes the files).
+//!
+//! Not yet in 3D (refused by the check with their field): loads, a body force, rotational
+//! dampers, snapshots, VTK, strips, the active region (a 3D run updates the whole wall), and
+//! packings with several blocks per cell.
 
 pub mod check;
 pub mod fields;

@@ -82,9 +82,10 @@ impl Summary3 {
     /// A few lines for the terminal.
     pub fn text(&self) -> String {
         format!(
-            "{} blocks ({} leaf/leaves, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\nenergy drift after the sources: {:.3e} (T + U), {:.3e} (modified energy)\n",
+            "{} blocks ({} {}, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\nenergy drift after the sources: {:.3e} (T + U), {:.3e} (modified energy)\n",
             self.blocks,
             self.leaves,
+            if self.leaves == 1 { "leaf" } else { "leaves" },
             self.steps,
             self.dt,
             self.duration * 1e3,

@@ -1,0 +1,208 @@
+//! 3D scenes end to end: the dispatch on the packing's dimension, the energy balance of a run
+//! with sources (modified energy = work of the sources; T + U constant after them), the
+//! decoupling of in-plane and out-of-plane motion from a source on each DOF, and a multi-leaf
+//! wall on a fixed back face.
+
+use continuumnize::packings;
+use continuumnize::rbsm::check::{self, AnyPlan};
+use continuumnize::rbsm::three::check::Plan3;
+use continuumnize::rbsm::three::run::{RunResult3, run};
+use std::path::Path;
+
+fn plan3(text: &str) -> Plan3 {
+    match check::from_str_any(
+        text,
+        Path::new("t.toml"),
+        &packings::resolve_for_scene,
+        None,
+    ) {
+        Ok(AnyPlan::Three(p)) => *p,
+        Ok(AnyPlan::Two(_)) => panic!("a 3D packing ran the 2D check"),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn scene(packing: &str, component: &str, extra_domain: &str, extra: &str) -> String {
+    scene_dt(packing, component, 3.0e-6, 2.0e4, extra_domain, extra)
+}
+
+fn scene_dt(
+    packing: &str,
+    component: &str,
+    dt: f64,
+    omega: f64,
+    extra_domain: &str,
+    extra: &str,
+) -> String {
+    format!(
+        r#"
+[packing]
+name = "{packing}"
+[domain]
+width = 1.5
+height = 1.0
+{extra_domain}
+{extra}
+[time]
+duration = 1.2e-3
+dt = {dt}
+[[source]]
+at = [0.75, 0.5]
+component = "{component}"
+amplitude = 1e-3
+omega = {omega}
+[output]
+energy_every = 5
+[[output.probe]]
+name = "p"
+at = [0.9, 0.6]
+"#
+    )
+}
+
+fn go(text: &str) -> (Plan3, RunResult3) {
+    let plan = plan3(text);
+    let r = run(&plan, &mut |_, _, _| {}).unwrap();
+    (plan, r)
+}
+
+#[test]
+fn a_2d_scene_still_runs_the_2d_simulator() {
+    let text = scene("running-bond", "u1", "", "");
+    let p = check::from_str_any(
+        &text,
+        Path::new("t.toml"),
+        &packings::resolve_for_scene,
+        None,
+    );
+    assert!(matches!(p, Ok(AnyPlan::Two(_))));
+}
+
+/// The 2D energy test's scenes (tests/simulator/energy.rs) on the single leaf: a free wall of
+/// 6 m × 4 m (3 m × 2 m for the rotations) with the paper's pulse at its centre, run for twice
+/// the pulse.
+fn energy_scene(component: &str, amplitude: f64, omega: f64, dt: f64) -> String {
+    let duration = 2.0 * 4.0 * std::f64::consts::PI / omega;
+    let (w, h) = if component.starts_with("theta") {
+        (3.0, 2.0)
+    } else {
+        (6.0, 4.0)
+    };
+    format!(
+        r#"
+[packing]
+name = "running-bond-wall"
+[domain]
+width = {w}
+height = {h}
+[time]
+duration = {duration}
+dt = {dt}
+[[source]]
+at = [{cx}, {cy}]
+component = "{component}"
+amplitude = {amplitude}
+omega = {omega}
+[output]
+energy_every = 5
+"#,
+        cx = 0.5 * w,
+        cy = 0.5 * h
+    )
+}
+
+#[test]
+fn the_work_of_the_sources_is_the_modified_energy_and_t_plus_u_is_kept_after_them() {
+    // T + U fluctuates by O((ωΔt)²) around the modified energy: within 1e-5 for the paper's
+    // translational input at its Δt = 1 µs, as in 2D; the rotational inputs put their energy
+    // near the optical cut-offs and need a smaller step for it (θ3: 0.1 µs as in 2D; θ1, θ2,
+    // whose rocking cut-offs through the 40 mm thickness are higher: 0.05 µs).
+    for (comp, a, w, dt) in [
+        ("u1", 0.002, 1.57e4, 1e-6),
+        ("u2", 0.002, 1.57e4, 1e-6),
+        ("u3", 0.002, 1.57e4, 1e-6),
+        ("theta1", 0.035, 2.11e5, 5e-8),
+        ("theta2", 0.035, 2.11e5, 5e-8),
+        ("theta3", 0.035, 2.11e5, 1e-7),
+    ] {
+        let (plan, r) = go(&energy_scene(comp, a, w, dt));
+        let scale = r.energy.iter().map(|e| e.total.abs()).fold(0.0, f64::max);
+        assert!(scale > 0.0, "{comp}: the source did work");
+        let worst = r.energy.iter().fold(0.0f64, |m, e| {
+            m.max((e.modified_total - e.work).abs() / scale)
+        });
+        assert!(worst <= 1e-12, "{comp}: |Ẽ − W| = {worst:e} of {scale:e}");
+        let end = r.summary.sources_end + plan.dt;
+        let after: Vec<f64> = r
+            .energy
+            .iter()
+            .filter(|e| e.t >= end)
+            .map(|e| e.total)
+            .collect();
+        let spread = (after.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - after.iter().copied().fold(f64::INFINITY, f64::min))
+            / after[0];
+        eprintln!(
+            "{comp}: |Ẽ − W|/E = {worst:.2e}, spread of T + U after the sources {spread:.2e}"
+        );
+        assert!(spread <= 1e-5, "{comp}: T + U varies by {spread:e}");
+        assert!(r.summary.modified_energy_drift.abs() <= 1e-12);
+    }
+}
+
+#[test]
+fn in_plane_and_out_of_plane_motions_decouple_for_a_source_on_any_dof() {
+    for comp in ["u1", "u2", "theta3", "u3", "theta1", "theta2"] {
+        let (_, r) = go(&scene("running-bond-wall", comp, "", ""));
+        let u = &r.final_u;
+        let in_plane = matches!(comp, "u1" | "u2" | "theta3");
+        let (moving, still) = if in_plane {
+            ([0, 1, 5], [2, 3, 4])
+        } else {
+            ([2, 3, 4], [0, 1, 5])
+        };
+        for c in still {
+            assert!(u.c[c].iter().all(|&v| v == 0.0), "{comp}: DOF {c} moved");
+        }
+        for c in moving {
+            assert!(
+                u.c[c].iter().any(|&v| v != 0.0),
+                "{comp}: DOF {c} did not move"
+            );
+        }
+        let probe = &r.probes[0];
+        assert_eq!(
+            probe.t.len(),
+            plan3(&scene("running-bond-wall", comp, "", "")).steps + 1
+        );
+    }
+}
+
+#[test]
+fn a_multi_leaf_wall_on_a_fixed_back_face_keeps_its_energy_balance() {
+    let text = scene(
+        "multi-leaf-wall",
+        "u3",
+        "leaves = 3",
+        "[boundary]\nback = \"fixed\"\nbottom = \"fixed\"",
+    );
+    let (plan, r) = go(&text);
+    assert_eq!(plan.lattice.leaves, 3);
+    assert_eq!(plan.lattice.len(), 3 * plan.lattice.per_leaf());
+    // The source and probe are on the front leaf.
+    let front_z = plan.lattice.z[plan.sources[0].blocks[0]];
+    assert!(front_z > 0.0 && (r.probes[0].at[2] - front_z).abs() < 1e-15);
+    let scale = r.energy.iter().map(|e| e.total.abs()).fold(0.0, f64::max);
+    let worst = r.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total - e.work).abs() / scale)
+    });
+    assert!(worst <= 1e-12, "|Ẽ − W| = {worst:e}");
+    // The back leaf moves too (through the collar joints), but less than the front.
+    let n = plan.lattice.per_leaf();
+    let amp = |leaf: usize| {
+        r.final_u.c[2][leaf * n..(leaf + 1) * n]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    assert!(amp(0) > 0.0 && amp(0) < amp(2), "{} {}", amp(0), amp(2));
+}

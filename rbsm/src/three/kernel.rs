@@ -100,6 +100,8 @@ impl Tile {
 }
 
 /// The lattice forces on local blocks `a..b` of `row` into the first `b − a` entries of `tile`.
+// `k` indexes the six component slices of a block at once, which no single iterator does.
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn tile_forces(lat: &Lattice3, row: &Row3, a: usize, b: usize, u: &View6<'_>, tile: &mut Tile) {
     let m = b - a;
@@ -125,8 +127,8 @@ fn tile_forces(lat: &Lattice3, row: &Row3, a: usize, b: usize, u: &View6<'_>, ti
                     let x: [f64; DOFS] = std::array::from_fn(|c| me[c][k]);
                     let y: [f64; DOFS] = std::array::from_fn(|c| nb[c][k]);
                     let f = law.pair(&x, &y);
-                    for c in 0..DOFS {
-                        tile.f[c][o + k] += f[c];
+                    for (acc, fc) in tile.f.iter_mut().zip(f) {
+                        acc[o + k] += fc;
                     }
                 }
             }
@@ -134,8 +136,8 @@ fn tile_forces(lat: &Lattice3, row: &Row3, a: usize, b: usize, u: &View6<'_>, ti
                 for k in 0..n {
                     let x: [f64; DOFS] = std::array::from_fn(|c| me[c][k]);
                     let f = law.ground(&x);
-                    for c in 0..DOFS {
-                        tile.f[c][o + k] += f[c];
+                    for (acc, fc) in tile.f.iter_mut().zip(f) {
+                        acc[o + k] += fc;
                     }
                 }
             }

@@ -462,3 +462,27 @@ fn in_plane_motion_of_a_single_leaf_is_the_2d_simulation() {
         }
     }
 }
+
+/// The kernel's decoupled law is used exactly where the couplings are zero: every contact of
+/// the single leaf, the in-plane contacts of the multi-leaf wall; its collar joint couples u1
+/// with θ2 (and u2 with θ1) and keeps the full law. The CSR test above covers both forms.
+#[test]
+fn the_kernel_runs_the_decoupled_law_where_it_is_exact() {
+    use continuumnize::rbsm::three::split::Kernel3;
+    let single = lattice3(&RunningBondWall, wall(0.5, 0.3, Boundary3::default(), 1));
+    assert!(
+        single
+            .contacts
+            .iter()
+            .all(|c| matches!(c.kernel, Kernel3::Split(_)))
+    );
+    let multi = lattice3(&MultiLeafWall, wall(0.5, 0.3, Boundary3::default(), 2));
+    for c in &multi.contacts {
+        assert_eq!(
+            matches!(c.kernel, Kernel3::Full(_)),
+            c.leaf_step != 0,
+            "contact {}",
+            c.contact
+        );
+    }
+}

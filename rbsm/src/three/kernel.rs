@@ -20,6 +20,7 @@
 
 use super::fields::{DOFS, Dofs6, View6, ViewMut6};
 use super::lattice::{Lattice3, Row3};
+use super::split::{Kernel3, Pair};
 use crate::lattice::Target;
 use crate::subnormal::FlushToZero;
 
@@ -100,8 +101,6 @@ impl Tile {
 }
 
 /// The lattice forces on local blocks `a..b` of `row` into the first `b − a` entries of `tile`.
-// `k` indexes the six component slices of a block at once, which no single iterator does.
-#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn tile_forces(lat: &Lattice3, row: &Row3, a: usize, b: usize, u: &View6<'_>, tile: &mut Tile) {
     let m = b - a;
@@ -114,31 +113,52 @@ fn tile_forces(lat: &Lattice3, row: &Row3, a: usize, b: usize, u: &View6<'_>, ti
         if lo >= hi {
             continue;
         }
-        let law = &lat.contacts[seg.contact as usize].law;
         let n = hi - lo;
         let s = row.start + lo;
         let o = lo - a;
         let me: [&[f64]; DOFS] = std::array::from_fn(|c| &u.c[c][s..s + n]);
-        match seg.target {
+        let nb = match seg.target {
             Target::Block(d) => {
                 let t = (s as isize + d) as usize;
-                let nb: [&[f64]; DOFS] = std::array::from_fn(|c| &u.c[c][t..t + n]);
-                for k in 0..n {
-                    let x: [f64; DOFS] = std::array::from_fn(|c| me[c][k]);
-                    let y: [f64; DOFS] = std::array::from_fn(|c| nb[c][k]);
-                    let f = law.pair(&x, &y);
-                    for (acc, fc) in tile.f.iter_mut().zip(f) {
-                        acc[o + k] += fc;
-                    }
+                Some(std::array::from_fn(|c| &u.c[c][t..t + n]))
+            }
+            Target::Ground => None,
+        };
+        match &lat.contacts[seg.contact as usize].kernel {
+            Kernel3::Split(law) => contact_run(law, me, nb, &mut tile.f, o),
+            Kernel3::Full(law) => contact_run(law, me, nb, &mut tile.f, o),
+        }
+    }
+}
+
+// `k` indexes the six component slices of a block at once, which no single iterator does.
+#[allow(clippy::needless_range_loop)]
+/// Adds the forces of one directed contact over a run of blocks `me` with neighbours `nb`
+/// (`None`: a fixed face) into the tile from local index `o`.
+#[inline(always)]
+fn contact_run<L: Pair>(
+    law: &L,
+    me: [&[f64]; DOFS],
+    nb: Option<[&[f64]; DOFS]>,
+    f: &mut [[f64; TILE]; DOFS],
+    o: usize,
+) {
+    let n = me[0].len();
+    match nb {
+        Some(nb) => {
+            for k in 0..n {
+                let x: [f64; DOFS] = std::array::from_fn(|c| me[c][k]);
+                let y: [f64; DOFS] = std::array::from_fn(|c| nb[c][k]);
+                for (acc, fc) in f.iter_mut().zip(law.pair(&x, &y)) {
+                    acc[o + k] += fc;
                 }
             }
-            Target::Ground => {
-                for k in 0..n {
-                    let x: [f64; DOFS] = std::array::from_fn(|c| me[c][k]);
-                    let f = law.ground(&x);
-                    for (acc, fc) in tile.f.iter_mut().zip(f) {
-                        acc[o + k] += fc;
-                    }
+        }
+        None => {
+            for k in 0..n {
+                let x: [f64; DOFS] = std::array::from_fn(|c| me[c][k]);
+                for (acc, fc) in f.iter_mut().zip(law.ground(&x)) {
+                    acc[o + k] += fc;
                 }
             }
         }

@@ -25,6 +25,7 @@
 //! along z.
 
 use super::law::Coeffs3;
+use super::split::Kernel3;
 use crate::error::LatticeError;
 use crate::lattice::{Boundary, EdgeKind, Extent, Lattice, Target};
 use continuumnize_runtime::packing::{Dim, Discrete, Packing, Params};
@@ -106,6 +107,8 @@ pub struct Contact3 {
     pub leaf_step: i64,
     /// Its six-DOF force law.
     pub law: Coeffs3,
+    /// The same law in the form the kernel runs.
+    pub kernel: Kernel3,
 }
 
 /// A run of blocks of one row with the same neighbour for one directed contact.
@@ -224,12 +227,14 @@ impl Lattice3 {
                     }
                     l.round() as i64
                 };
+                let law = Coeffs3::from_blocks(c, s);
                 contacts.push(Contact3 {
                     contact: ci,
                     sign,
                     step,
                     leaf_step,
-                    law: Coeffs3::from_blocks(c, s),
+                    law,
+                    kernel: Kernel3::of(&law),
                 });
             }
         }

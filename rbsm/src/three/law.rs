@@ -26,7 +26,8 @@
 //! (u = ω × x, θ = ω) gives d = 2s ω × r, S = 2ω, D = 0 and f = 2s(K(ω × r) − K̂ω) = 0, since
 //! K̂ω = Σ k_i e_i (r × e_i)·ω = K(ω × r) face by face: the law conserves angular momentum.
 //!
-//! A fixed face (ground: u_ν = θ_ν = 0) is the same law with d = −u_μ, S = θ_μ, D = −θ_μ.
+//! A fixed face (ground: u_ν = θ_ν = 0) is the same law with d = −u_μ, S = θ_μ, D = −θ_μ
+//! ([`super::split::Pair`] forms d, S, D from the two blocks' DOFs for the kernel).
 //!
 //! The Hessian of V over (u_μ, θ_μ, u_ν, θ_ν) is, for s = +1, DERIVATION.md §2's
 //! `[[K, K̂, −K, K̂], [K̂ᵀ, K̄+K̿, −K̂ᵀ, K̄−K̿], [−K, −K̂, K, −K̂], [K̂ᵀ, K̄−K̿, −K̂ᵀ, K̄+K̿]]`;
@@ -81,26 +82,6 @@ impl Coeffs3 {
                 + (bb[a][0] * dd[0] + bb[a][1] * dd[1] + bb[a][2] * dd[2]);
         }
         out
-    }
-
-    /// Force and torque on μ from its DOFs `me` and the neighbour's `nb` (u1..u3, θ1..θ3).
-    #[inline(always)]
-    pub fn pair(&self, me: &[f64; 6], nb: &[f64; 6]) -> [f64; 6] {
-        self.force(
-            [nb[0] - me[0], nb[1] - me[1], nb[2] - me[2]],
-            [nb[3] + me[3], nb[4] + me[4], nb[5] + me[5]],
-            [nb[3] - me[3], nb[4] - me[4], nb[5] - me[5]],
-        )
-    }
-
-    /// Force and torque on μ from a fixed face (neighbour u = θ = 0).
-    #[inline(always)]
-    pub fn ground(&self, me: &[f64; 6]) -> [f64; 6] {
-        self.force(
-            [-me[0], -me[1], -me[2]],
-            [me[3], me[4], me[5]],
-            [-me[3], -me[4], -me[5]],
-        )
     }
 
     /// Contact energy V, J, from the own DOFs and the neighbour's (the same either direction).

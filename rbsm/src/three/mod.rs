@@ -8,6 +8,8 @@
 //!
 //! - [`law`]: the 6 × 6 directed-contact law from `ContactBlocks` (K, K̂, K̄, K̿) and its
 //!   derivation;
+//! - [`split`]: the same law with the in-plane/out-of-plane couplings dropped where they are
+//!   exact zeros (every contact of a single leaf), the form the kernel runs;
 //! - [`fields`]: six-DOF fields as a structure of arrays;
 //! - [`lattice`]: the wall's blocks (one leaf laid out as the 2D lattice of its in-plane
 //!   contacts), rows, segments and faces;
@@ -33,6 +35,7 @@ pub mod law;
 pub mod limits;
 pub mod reference;
 pub mod run;
+pub mod split;
 
 pub use fields::Dofs6;
 pub use integrator::{EnergyRow3, Simulation3};

@@ -10,6 +10,10 @@
 //!   the one-block running bond (the packing's own law) and the running bond declared as a
 //!   2-block supercell (`tests/data/running-bond-2.toml`: two kinds of block, the lever-arm
 //!   law); the same blocks in the same order, so the ratio is the cost of the general path.
+//! - `three_d`: the same wall as a single 3D leaf (`running-bond-wall`, the same bricks, six
+//!   DOFs per block) with an out-of-plane (u3) input: the whole scene (2000 steps at Δt = 1 µs,
+//!   as `simulate` runs a 3D scene, whole domain) and `STEPS` kernel steps — the 6-DOF
+//!   block-step rate, to read beside `full_scene` (active region off) and `step::plain`.
 //! - `precursor`: steps of the real scene at t = 0.25 ms, when the numerical precursor ahead of
 //!   the front holds thousands of subnormal numbers, with flush-to-zero (the default) and
 //!   without; compare with `step::plain` (a smooth bump, no subnormals).
@@ -241,5 +245,76 @@ mod precursor {
     #[divan::bench(sample_count = 10)]
     fn ieee(b: Bencher) {
         bench_steps(b, false);
+    }
+}
+
+/// The paper's wall as a single 3D leaf with a u3 pulse at its centre, 2000 steps.
+fn plan3() -> &'static continuumnize::rbsm::three::check::Plan3 {
+    use continuumnize::rbsm::check::AnyPlan;
+    static PLAN: OnceLock<continuumnize::rbsm::three::check::Plan3> = OnceLock::new();
+    PLAN.get_or_init(|| {
+        let text = r#"
+[packing]
+name = "running-bond-wall"
+[domain]
+width = 20.3
+height = 13.0
+[time]
+duration = 2.0e-3
+dt = 1.0e-6
+[[source]]
+at = [10.15, 6.5]
+component = "u3"
+amplitude = 0.002
+omega = 1.57e4
+"#;
+        match check::from_str_any(
+            text,
+            std::path::Path::new("out-of-plane-bench.toml"),
+            &packings::resolve_for_scene,
+            None,
+        ) {
+            Ok(AnyPlan::Three(p)) => *p,
+            Ok(AnyPlan::Two(_)) => panic!("a 3D packing ran the 2D check"),
+            Err(e) => panic!("{e}"),
+        }
+    })
+}
+
+mod three_d {
+    use super::*;
+    use continuumnize::rbsm::three::kernel::StepCoef3;
+    use continuumnize::rbsm::three::{Dofs6, Simulation3};
+
+    /// The whole single-leaf scene (2000 steps, six DOFs per block).
+    #[divan::bench(sample_count = 3, sample_size = 1)]
+    fn full_scene(bencher: Bencher) {
+        let p = plan3();
+        bencher
+            .counter(ItemsCount::new(p.lattice.len() * p.steps))
+            .bench(|| {
+                let r = continuumnize::rbsm::three::run::run(p, &mut |_, _, _| {}).unwrap();
+                divan::black_box(r.summary.energy_at_end)
+            });
+    }
+
+    /// `STEPS` plain kernel steps from a smooth out-of-plane bump (as `step::plain`).
+    #[divan::bench(sample_count = 10)]
+    fn plain(b: Bencher) {
+        let p = plan3();
+        let lat = &p.lattice;
+        let mut u0 = Dofs6::zeros(lat.len());
+        for n in 0..lat.len() {
+            let r2 = (lat.x[n] - 10.15).powi(2) + (lat.y[n] - 6.5).powi(2);
+            u0.c[2][n] = 1e-4 * (-r2).exp();
+        }
+        let mut sim = Simulation3::new(lat, StepCoef3::new(lat, p.dt), u0, Vec::new());
+        b.counter(ItemsCount::new(lat.len() * STEPS))
+            .bench_local(|| {
+                for _ in 0..STEPS {
+                    divan::black_box(sim.advance::<false>());
+                    sim.finish_step();
+                }
+            });
     }
 }

@@ -569,6 +569,14 @@ fn check_plane_only(scene: &SceneFile, p: &mut Vec<Problem>) {
             ));
         }
     }
+    for (i, s) in scene.output.snapshot.iter().enumerate() {
+        if s.field == Field::U3 {
+            p.push(Problem::new(
+                format!("output.snapshot[{i}].field"),
+                "`u3` needs a 3D packing: a 2D block moves in its plane",
+            ));
+        }
+    }
     for (i, s) in scene.source.iter().enumerate() {
         if !s.component.in_plane() {
             p.push(Problem::new(

@@ -231,6 +231,8 @@ pub enum Field {
     U1,
     /// u2, m.
     U2,
+    /// u3 (out of the wall plane), m; 3D packings only.
+    U3,
 }
 
 impl Field {
@@ -241,6 +243,7 @@ impl Field {
             Field::Rotation => "rotation",
             Field::U1 => "u1",
             Field::U2 => "u2",
+            Field::U3 => "u3",
         }
     }
 }
@@ -251,7 +254,7 @@ impl Field {
 pub struct SnapshotSection {
     /// Time, s (rounded to the nearest step).
     pub time: f64,
-    /// `translation` (default), `rotation`, `u1` or `u2`.
+    /// `translation` (default), `rotation`, `u1` or `u2`; on a 3D packing also `u3`.
     #[serde(default)]
     pub field: Field,
     /// Raster cells [nx, ny] (default: one cell per half block each way, at most 2000 a side).

@@ -486,3 +486,43 @@ fn the_kernel_runs_the_decoupled_law_where_it_is_exact() {
         );
     }
 }
+
+/// The flexural branch at long waves: ω ∝ ξ², so its group velocity is twice its phase
+/// velocity; and the predicted front is the group velocity on the iso-frequency contour.
+#[test]
+fn the_flexural_front_moves_at_twice_the_phase_velocity_at_long_waves() {
+    use continuumnize::rbsm::three::fronts::{flexural_omega, flexural_velocities};
+    let p = RunningBondWall;
+    let params = p.default_params();
+    let disp = Dispersion::new(&p, &params, &Material::PAPER).unwrap();
+    // ω ∝ ξ²: halving ξ quarters ω along x and along y.
+    for e in [[1.0, 0.0], [0.0, 1.0]] {
+        let w = |xi: f64| flexural_omega(&disp, Vector3::new(xi * e[0], xi * e[1], 0.0)).unwrap();
+        let ratio = w(0.2) / w(0.1);
+        assert!((ratio - 4.0).abs() < 1e-3, "ω(2ξ)/ω(ξ) = {ratio}");
+    }
+    let omega = 20.0;
+    let v = flexural_velocities(&disp, omega, 8).unwrap();
+    assert_eq!(v.len(), 8);
+    for (k, g) in v.iter().enumerate() {
+        let theta = std::f64::consts::TAU * k as f64 / 8.0;
+        let e = [theta.cos(), theta.sin()];
+        // ξ on the contour along e, by bisection on the same branch.
+        let (mut lo, mut hi) = (0.0, 100.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if flexural_omega(&disp, Vector3::new(mid * e[0], mid * e[1], 0.0)).unwrap() < omega {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let phase = omega / lo;
+        let along = g[0] * e[0] + g[1] * e[1];
+        assert!(
+            (along / phase - 2.0).abs() < 1e-3,
+            "θ = {theta}: c_g·e / c = {}",
+            along / phase
+        );
+    }
+}

@@ -62,7 +62,7 @@ at = [0.9, 0.6]
 
 fn go(text: &str) -> (Plan3, RunResult3) {
     let plan = plan3(text);
-    let r = run(&plan, &mut |_, _, _| {}).unwrap();
+    let r = run(&plan, &mut ()).unwrap();
     (plan, r)
 }
 

@@ -10,7 +10,7 @@
 //! exactly those first, and says so, so two runs never mix.
 //!
 //! A scene on a 3D packing runs the six-DOF simulator ([`continuumnize::rbsm::three`]) and
-//! writes summary.json, energy.csv and the probes.
+//! writes summary.json, energy.csv, the probes and the snapshots of the front face.
 //!
 //! The simulator writes nothing itself: each run is observed by the report's recorders
 //! ([`RunFiles`]) for the files, a [`Collector`] for the sweep's energy and probes, and a
@@ -276,12 +276,11 @@ fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
         );
     }
     let pb = (!quiet && std::io::stderr().is_terminal()).then(|| bar(plan.steps, 0.0));
-    let mut progress = |step: usize, _: usize, _: f64| {
-        if let Some(pb) = &pb {
-            pb.set_position(step as u64);
-        }
+    let mut hooks = Hooks3 {
+        bar: pb.as_ref(),
+        snapshots: three_files::Snapshots3::new(plan, out),
     };
-    let result = three_run::run(plan, &mut progress)
+    let result = three_run::run(plan, &mut hooks)
         .map_err(|e| InputError::one(e.to_string()))
         .and_then(|r| {
             three_files::write(out, &r, plan.energy_every.is_some())
@@ -299,6 +298,28 @@ fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
     print!("{}", r.summary.text());
     println!("wrote {}", out.display());
     Ok(())
+}
+
+/// What `simulate` does as a 3D run goes: the progress bar and the snapshots.
+struct Hooks3<'a, 'p> {
+    bar: Option<&'a ProgressBar>,
+    snapshots: three_files::Snapshots3<'p>,
+}
+
+impl three_run::Hooks3 for Hooks3<'_, '_> {
+    fn progress(&mut self, step: usize, _: usize, _: f64) {
+        if let Some(pb) = self.bar {
+            pb.set_position(step as u64);
+        }
+    }
+
+    fn snapshot(
+        &mut self,
+        snap: &continuumnize::rbsm::check::PlannedSnapshot,
+        u: &continuumnize::rbsm::three::Dofs6,
+    ) -> Result<(), continuumnize::rbsm::ObserverError> {
+        Ok(self.snapshots.write(snap, u)?)
+    }
 }
 
 /// One run, or one per ζ of a damping study and the sweep's files.

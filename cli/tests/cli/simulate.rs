@@ -390,12 +390,15 @@ energy_every = 10
 [[output.probe]]
 name = "A"
 at = [1.2, 0.75]
+[[output.snapshot]]
+time = 0.4e-3
+field = "u3"
 "#;
 
 #[test]
 fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
     // On the single leaf: a second leaf, a front face to fix, a step above the 3D limit
-    // (8.86e-6 s), a load and a snapshot the 3D simulator does not run yet — all at once.
+    // (8.86e-6 s), a load and a strip the 3D simulator does not run yet — all at once.
     let scene = GOOD_3D
         .replace("height = 1.5", "height = 1.5\nleaves = 2")
         .replace("dt = 4.0e-6", "dt = 9.0e-6")
@@ -404,7 +407,7 @@ fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
             "[output]",
             "[[load]]\nedge = \"top\"\nforce = [0, 1]\n[output]",
         )
-        + "[[output.snapshot]]\ntime = 1e-4\n";
+        + "[[output.strip]]\nname = \"h\"\ndirection = \"horizontal\"\n";
     bad(
         "3d-many",
         &scene,
@@ -414,7 +417,7 @@ fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
             "boundary.front",
             "time.dt",
             "load[0]",
-            "output.snapshot[0]",
+            "output.strip[0]",
         ],
     );
     // The time step alone: the 3D limit is checked once the lattice is built.
@@ -444,12 +447,18 @@ fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
     let scene = GOOD
         .replace("component = \"u2\"", "component = \"theta1\"")
         .replace("height = 1.5", "height = 1.5\nleaves = 3")
-        .replace("[time]", "[boundary]\nback = \"fixed\"\n[time]");
+        .replace("[time]", "[boundary]\nback = \"fixed\"\n[time]")
+        + "[[output.snapshot]]\ntime = 1e-4\nfield = \"u3\"\n";
     bad(
         "2d-3d-fields",
         &scene,
         &[],
-        &["source[0].component", "domain.leaves", "boundary.back"],
+        &[
+            "source[0].component",
+            "domain.leaves",
+            "boundary.back",
+            "output.snapshot[0].field",
+        ],
     );
 }
 
@@ -490,4 +499,23 @@ fn a_3d_scene_writes_its_summary_energy_and_six_dof_probes() {
         rows.iter()
             .all(|r| r[4] == 0.0 && r[5] == 0.0 && r[9] == 0.0)
     );
+    // The snapshot of the front face: a PNG and a .vti with every DOF.
+    assert!(out.join("snapshot-0.4000ms-u3.png").exists());
+    let vti = std::fs::read(out.join("snapshot-0.4000ms-u3.vti")).unwrap();
+    let head = String::from_utf8_lossy(&vti[..2000.min(vti.len())]).into_owned();
+    for name in [
+        "u1",
+        "u2",
+        "u3",
+        "theta1",
+        "theta2",
+        "theta3",
+        "translation",
+        "inside",
+    ] {
+        assert!(
+            head.contains(&format!("Name=\"{name}\"")),
+            "{name} in the .vti"
+        );
+    }
 }

@@ -9,13 +9,17 @@
 //! face: they name blocks of the front leaf (the last one, at the largest z), the face a
 //! hammer or a sensor touches.
 //!
+//! Snapshots show the front leaf's face (`field` = `translation` |u|, `rotation` |θ|, `u1`, `u2`
+//! or `u3`), with the predicted flexural fronts of the out-of-plane sources ([`super::fronts`]).
+//!
 //! Not yet simulated in 3D, and refused with their field: loads, dampers (`damping`,
-//! `--zeta`), snapshots and strips. The active region is not used: a 3D run updates the whole
+//! `--zeta`) and strips. The active region is not used: a 3D run updates the whole
 //! wall.
 
+use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
 use super::limits::Limits3;
-use crate::check::{PlannedProbe, check_values, list};
+use crate::check::{PlannedProbe, PlannedSnapshot, check_values, list};
 use crate::error::{LatticeError, Problem, SceneError};
 use crate::estimate::{available_memory, bytes};
 use crate::lattice::Boundary;
@@ -53,6 +57,10 @@ pub struct Plan3 {
     pub sources: Vec<Prescribed>,
     /// The probes on blocks.
     pub probes: Vec<PlannedProbe>,
+    /// The snapshots in time (of the front leaf).
+    pub snapshots: Vec<PlannedSnapshot>,
+    /// The predicted flexural fronts of the out-of-plane sources (when a snapshot draws fronts).
+    pub fronts: Vec<FlexuralFront>,
     /// Energy cadence, steps.
     pub energy_every: Option<usize>,
 }
@@ -190,14 +198,14 @@ pub fn plan(
             return Err(fail(p));
         }
     };
-    let limits = Dispersion::new(packing, &params, &m)
-        .and_then(|disp| Limits3::of(&lattice, &disp))
-        .map_err(|e| {
-            fail(vec![Problem::new(
-                "packing",
-                format!("cannot compute the stability limit: {e}"),
-            )])
-        })?;
+    let disp = Dispersion::new(packing, &params, &m)
+        .map_err(|e| fail(vec![Problem::new("packing", e.to_string())]))?;
+    let limits = Limits3::of(&lattice, &disp).map_err(|e| {
+        fail(vec![Problem::new(
+            "packing",
+            format!("cannot compute the stability limit: {e}"),
+        )])
+    })?;
     let t = &scene.time;
     if t.dt >= limits.dt_limit {
         p.push(Problem::new(
@@ -214,6 +222,34 @@ pub fn plan(
     if !p.is_empty() {
         return Err(fail(p));
     }
+    let snapshots = place_snapshots(&scene, &lattice, t.dt, steps);
+    let mut fronts = Vec::new();
+    if snapshots.iter().any(|s| s.fronts) {
+        for s in sources.iter().filter(|s| !s.component.in_plane()) {
+            let c = |k: usize| {
+                s.blocks
+                    .iter()
+                    .map(|&b| [lattice.x[b], lattice.y[b]][k])
+                    .sum::<f64>()
+                    / s.blocks.len() as f64
+            };
+            let omega = s.pulse.omega;
+            let front = flexural_velocities(&disp, omega, FRONT_DIRECTIONS).and_then(|a| {
+                Ok(FlexuralFront {
+                    centre: [c(0), c(1)],
+                    omega,
+                    at_omega: a,
+                    at_half: flexural_velocities(&disp, 0.5 * omega, FRONT_DIRECTIONS)?,
+                })
+            });
+            fronts.push(front.map_err(|e| {
+                fail(vec![Problem::new(
+                    "output.snapshot",
+                    format!("cannot predict the flexural front: {e}"),
+                )])
+            })?);
+        }
+    }
     Ok(Plan3 {
         file: file.to_path_buf(),
         energy_every: scene.output.energy_every,
@@ -226,6 +262,8 @@ pub fn plan(
         steps,
         sources,
         probes,
+        snapshots,
+        fronts,
         scene,
     })
 }
@@ -248,12 +286,6 @@ fn not_yet_in_3d(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>)
         p.push(Problem::new(
             "--zeta",
             "rotational dampers are not simulated on 3D packings yet (2D packings only)",
-        ));
-    }
-    for i in 0..scene.output.snapshot.len() {
-        p.push(Problem::new(
-            format!("output.snapshot[{i}]"),
-            "snapshots are not drawn for 3D packings yet (use probes and energy_every)",
         ));
     }
     for i in 0..scene.output.strip.len() {
@@ -317,6 +349,37 @@ fn place_sources(scene: &SceneFile, lat: &Lattice3, p: &mut Vec<Problem>) -> Vec
         });
     }
     sources
+}
+
+/// Directions of ξ on a predicted front.
+const FRONT_DIRECTIONS: usize = 360;
+
+fn place_snapshots(
+    scene: &SceneFile,
+    lat: &Lattice3,
+    dt: f64,
+    steps: usize,
+) -> Vec<PlannedSnapshot> {
+    let d = &scene.domain;
+    let default_cells = |h: f64, len: f64| ((len / h).round() as usize).clamp(2, 2000);
+    scene
+        .output
+        .snapshot
+        .iter()
+        .map(|s| {
+            let step = ((s.time / dt).round() as usize).min(steps);
+            PlannedSnapshot {
+                step,
+                time: step as f64 * dt,
+                field: s.field,
+                cells: s.cells.unwrap_or([
+                    default_cells(lat.half[0], d.width),
+                    default_cells(lat.half[1], d.height),
+                ]),
+                fronts: s.fronts,
+            }
+        })
+        .collect()
 }
 
 fn place_probes(scene: &SceneFile, lat: &Lattice3, p: &mut Vec<Problem>) -> Vec<PlannedProbe> {

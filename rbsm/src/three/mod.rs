@@ -28,6 +28,7 @@
 
 pub mod check;
 pub mod fields;
+pub mod fronts;
 pub mod integrator;
 pub mod kernel;
 pub mod lattice;

@@ -6,7 +6,9 @@ use super::check::Plan3;
 use super::fields::{DOFS, Dofs6};
 use super::integrator::{EnergyRow3, Simulation3};
 use super::kernel::StepCoef3;
+use crate::check::PlannedSnapshot;
 use crate::error::RunError;
+use crate::observe::ObserverError;
 use std::time::Instant;
 
 /// A probe's time series: six DOFs of one block (m, rad), their velocities v^n (m/s, rad/s) and
@@ -113,11 +115,22 @@ pub struct RunResult3 {
     pub final_u: Dofs6,
 }
 
-/// Runs `plan`; `progress(step, steps, elapsed seconds)` is called every 64 steps.
-pub fn run(
-    plan: &Plan3,
-    progress: &mut dyn FnMut(usize, usize, f64),
-) -> Result<RunResult3, RunError> {
+/// What a 3D run tells its caller as it goes (both do nothing by default).
+pub trait Hooks3 {
+    /// Every 64 steps: the step, the number of steps, the seconds since the start.
+    fn progress(&mut self, _step: usize, _steps: usize, _elapsed: f64) {}
+
+    /// A snapshot is due: `u` is the state at its time. An error stops the run.
+    fn snapshot(&mut self, _snap: &PlannedSnapshot, _u: &Dofs6) -> Result<(), ObserverError> {
+        Ok(())
+    }
+}
+
+/// A run nobody watches.
+impl Hooks3 for () {}
+
+/// Runs `plan`, telling `hooks` about its progress and snapshots.
+pub fn run(plan: &Plan3, hooks: &mut dyn Hooks3) -> Result<RunResult3, RunError> {
     let started = Instant::now();
     let lat = &plan.lattice;
     let (n, dt, steps) = (lat.len(), plan.dt, plan.steps);
@@ -187,8 +200,11 @@ pub fn run(
                 s.a.push(std::array::from_fn(|c| (vn[c] - vo[c]) / dt));
             }
         }
+        for snap in plan.snapshots.iter().filter(|s| s.step == step) {
+            hooks.snapshot(snap, sim.u()).map_err(RunError::Observer)?;
+        }
         if step % 64 == 0 {
-            progress(step, steps, started.elapsed().as_secs_f64());
+            hooks.progress(step, steps, started.elapsed().as_secs_f64());
         }
         output_seconds += o_start.elapsed().as_secs_f64();
         sim.finish_step();

@@ -63,6 +63,9 @@ impl Raster {
                     Field::Rotation => u.th[n].abs(),
                     Field::U1 => u.u1[n],
                     Field::U2 => u.u2[n],
+                    Field::U3 => {
+                        unreachable!("u3 snapshots are refused on 2D packings by the check")
+                    }
                 }
             })
             .collect()
@@ -76,6 +79,7 @@ pub fn field_label(field: Field) -> &'static str {
         Field::Rotation => "|θ3| (rad)",
         Field::U1 => "u1 (m)",
         Field::U2 => "u2 (m)",
+        Field::U3 => "u3 (m)",
     }
 }
 

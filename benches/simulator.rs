@@ -293,7 +293,7 @@ mod three_d {
         bencher
             .counter(ItemsCount::new(p.lattice.len() * p.steps))
             .bench(|| {
-                let r = continuumnize::rbsm::three::run::run(p, &mut ()).unwrap();
+                let r = continuumnize::rbsm::three::run::run(p, 0.0, &mut ()).unwrap();
                 divan::black_box(r.summary.energy_at_end)
             });
     }

@@ -62,7 +62,7 @@ at = [0.9, 0.6]
 
 fn go(text: &str) -> (Plan3, RunResult3) {
     let plan = plan3(text);
-    let r = run(&plan, &mut ()).unwrap();
+    let r = run(&plan, 0.0, &mut ()).unwrap();
     (plan, r)
 }
 
@@ -205,4 +205,71 @@ fn a_multi_leaf_wall_on_a_fixed_back_face_keeps_its_energy_balance() {
             .fold(0.0f64, |m, v| m.max(v.abs()))
     };
     assert!(amp(0) > 0.0 && amp(0) < amp(2), "{} {}", amp(0), amp(2));
+}
+
+/// Rotational dampers on the three axes (C̄_ii = 2ζ J_ii ω_i): the energy balance
+/// Ẽ + dissipated − work closes to round-off at every row, for a translational and for a
+/// prescribed (damped) rotational source, and the dampers take energy out.
+#[test]
+fn dampers_on_every_rotation_close_the_energy_balance() {
+    for comp in ["u3", "theta1", "theta3"] {
+        let text = scene_dt(
+            "multi-leaf-wall",
+            comp,
+            1e-6,
+            2.0e4,
+            "leaves = 2",
+            "[boundary]\nbottom = \"fixed\"\n[damping]\nzeta = [0.0, 0.2]",
+        );
+        let plan = plan3(&text);
+        assert!(plan.damped && plan.zetas == [0.0, 0.2]);
+        let free = run(&plan, 0.0, &mut ()).unwrap();
+        let damped = run(&plan, 0.2, &mut ()).unwrap();
+        let scale = damped
+            .energy
+            .iter()
+            .map(|e| e.work.abs())
+            .fold(0.0, f64::max);
+        let worst = damped.energy.iter().fold(0.0f64, |m, e| {
+            m.max((e.modified_total + e.dissipated - e.work).abs() / scale)
+        });
+        eprintln!("{comp}: |Ẽ + D − W|/W = {worst:.2e}");
+        assert!(worst <= 1e-12, "{comp}: energy balance off by {worst:e}");
+        let (d, f) = (damped.energy.last().unwrap(), free.energy.last().unwrap());
+        assert!(
+            d.dissipated > 0.0 && d.total < f.total,
+            "{comp}: the dampers take energy out"
+        );
+        assert!(f.dissipated == 0.0);
+        assert_eq!(
+            damped.summary.damping_coefficients,
+            std::array::from_fn(|i| 2.0 * 0.2 * plan.lattice.inertia[i] * plan.omega_rotation[i])
+        );
+    }
+}
+
+/// The optical cut-off of θ3 on the single leaf is Eq. 8's spin frequency of the 2D running
+/// bond with the same bricks, and Σ K̄ is diagonal (the cut-offs are the ξ = 0 rotation branches).
+#[test]
+fn the_rotation_cut_offs_are_the_optical_branches_at_zero_wave_number() {
+    use continuumnize::packings::{RunningBond, RunningBondWall};
+    use continuumnize::rbsm::three::limits::{all_omega2, rotation_cutoffs};
+    use continuumnize::{Dispersion, Material, Packing};
+    let p3 = RunningBondWall;
+    let d3 = p3.discrete(&p3.default_params(), &Material::PAPER);
+    let w = rotation_cutoffs(&d3);
+    let d2 = RunningBond.discrete(&RunningBond.default_params(), &Material::PAPER);
+    let spin = continuumnize::velocities::spin_frequency(&d2);
+    assert!((w[2] - spin).abs() <= 1e-12 * spin, "{} vs {spin}", w[2]);
+    for pk in [&p3 as &dyn Packing, &continuumnize::packings::MultiLeafWall] {
+        let d = pk.discrete(&pk.default_params(), &Material::PAPER);
+        let disp = Dispersion::new(pk, &pk.default_params(), &Material::PAPER).unwrap();
+        let mut isc: Vec<f64> = all_omega2(&disp, Default::default()).unwrap().to_vec();
+        isc.sort_by(f64::total_cmp);
+        let mut cut: Vec<f64> = rotation_cutoffs(&d).iter().map(|w| w * w).collect();
+        cut.sort_by(f64::total_cmp);
+        for (a, b) in isc[3..].iter().zip(&cut) {
+            assert!((a - b).abs() <= 1e-12 * b, "{a} vs {b}");
+        }
+    }
 }

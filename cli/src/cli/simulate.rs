@@ -275,28 +275,44 @@ fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
             manifest.removed
         );
     }
+    // One run, or one per ζ into `zeta-<ζ>/` when the scene asks for dampers.
+    let runs = plan.zetas.iter().try_for_each(|&zeta| {
+        let dir = if plan.damped {
+            println!("ζ = {zeta}:");
+            out.join(format!("zeta-{zeta}"))
+        } else {
+            out.to_path_buf()
+        };
+        run_three_one(plan, zeta, &dir, quiet)
+    });
+    let listed = manifest
+        .finish()
+        .map_err(|e| InputError::one(e.to_string()));
+    runs?;
+    listed?;
+    Ok(())
+}
+
+/// One 3D run of damping ratio `zeta` into `dir`.
+fn run_three_one(plan: &Plan3, zeta: f64, dir: &Path, quiet: bool) -> Result<(), InputError> {
     let pb = (!quiet && std::io::stderr().is_terminal()).then(|| bar(plan.steps, 0.0));
     let mut hooks = Hooks3 {
         bar: pb.as_ref(),
-        snapshots: three_files::Snapshots3::new(plan, out),
+        snapshots: three_files::Snapshots3::new(plan, dir),
     };
-    let result = three_run::run(plan, &mut hooks)
+    let result = three_run::run(plan, zeta, &mut hooks)
         .map_err(|e| InputError::one(e.to_string()))
         .and_then(|r| {
-            three_files::write(out, &r, plan.energy_every.is_some())
+            three_files::write(dir, &r, plan.energy_every.is_some())
                 .map_err(|e| InputError::one(e.to_string()))?;
             Ok(r)
         });
     if let Some(pb) = &pb {
         pb.finish_and_clear();
     }
-    let listed = manifest
-        .finish()
-        .map_err(|e| InputError::one(e.to_string()));
     let r = result?;
-    listed?;
     print!("{}", r.summary.text());
-    println!("wrote {}", out.display());
+    println!("wrote {}", dir.display());
     Ok(())
 }
 

@@ -478,7 +478,7 @@ fn a_3d_scene_writes_its_summary_energy_and_six_dof_probes() {
     let energy = std::fs::read_to_string(out.join("energy.csv")).unwrap();
     assert_eq!(
         energy.lines().next().unwrap(),
-        "t,kinetic,potential,total,work,modified_total,px,py,pz,lx,ly,lz"
+        "t,kinetic,potential,total,work,modified_total,dissipated,px,py,pz,lx,ly,lz"
     );
     let probe = std::fs::read_to_string(out.join("probe-A.csv")).unwrap();
     let header: Vec<&str> = probe.lines().next().unwrap().split(',').collect();

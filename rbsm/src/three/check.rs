@@ -12,13 +12,16 @@
 //! Snapshots show the front leaf's face (`field` = `translation` |u|, `rotation` |θ|, `u1`, `u2`
 //! or `u3`), with the predicted flexural fronts of the out-of-plane sources ([`super::fronts`]).
 //!
-//! Not yet simulated in 3D, and refused with their field: loads, dampers (`damping`,
-//! `--zeta`) and strips. The active region is not used: a 3D run updates the whole
+//! Rotational dampers (`damping.zeta`, `--zeta`) act on every rotation axis:
+//! C̄_ii = 2ζ J_ii ω_i with ω_i the optical cut-off of that rotation
+//! ([`super::limits::rotation_cutoffs`]; in 2D: Eq. 12).
+//!
+//! Not yet simulated in 3D, and refused with their field: loads and strips. The active region is not used: a 3D run updates the whole
 //! wall.
 
 use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
-use super::limits::Limits3;
+use super::limits::{Limits3, rotation_cutoffs};
 use crate::check::{PlannedProbe, PlannedSnapshot, check_values, list};
 use crate::error::{LatticeError, Problem, SceneError};
 use crate::estimate::{available_memory, bytes};
@@ -63,6 +66,19 @@ pub struct Plan3 {
     pub fronts: Vec<FlexuralFront>,
     /// Energy cadence, steps.
     pub energy_every: Option<usize>,
+    /// The damping ratios to run (one run each; `[0]` without dampers).
+    pub zetas: Vec<f64>,
+    /// Whether the scene asks for dampers (`damping` or `--zeta`): one folder per ζ.
+    pub damped: bool,
+    /// The optical cut-off of each rotation axis ω_i, rad/s: the dampers are C̄_ii = 2ζ J_ii ω_i.
+    pub omega_rotation: [f64; 3],
+}
+
+impl Plan3 {
+    /// The dampers C̄11, C̄22, C̄33 (N·m·s) of damping ratio ζ.
+    pub fn dampers(&self, zeta: f64) -> [f64; 3] {
+        std::array::from_fn(|i| 2.0 * zeta * self.lattice.inertia[i] * self.omega_rotation[i])
+    }
 }
 
 impl Plan3 {
@@ -93,7 +109,8 @@ pub fn plan(
     };
     let mut p = Vec::new();
     let values = check_values(&scene, zetas.as_deref(), &mut p);
-    not_yet_in_3d(&scene, zetas.as_deref(), &mut p);
+    let damped = zetas.is_some() || scene.damping.is_some();
+    not_yet_in_3d(&scene, &mut p);
     let mut params = packing.default_params();
     for (k, v) in &scene.packing.params {
         if let Err(e) = params.set(k, *v) {
@@ -264,28 +281,19 @@ pub fn plan(
         probes,
         snapshots,
         fronts,
+        zetas: values.zetas,
+        damped,
+        omega_rotation: rotation_cutoffs(&discrete),
         scene,
     })
 }
 
 /// Pushes a problem for every part of a scene the 3D simulator does not run yet.
-fn not_yet_in_3d(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>) {
+fn not_yet_in_3d(scene: &SceneFile, p: &mut Vec<Problem>) {
     for i in 0..scene.load.len() {
         p.push(Problem::new(
             format!("load[{i}]"),
             "loads are not simulated on 3D packings yet (2D packings only)",
-        ));
-    }
-    if scene.damping.is_some() {
-        p.push(Problem::new(
-            "damping",
-            "rotational dampers are not simulated on 3D packings yet (2D packings only)",
-        ));
-    }
-    if zetas.is_some_and(|z| z.iter().any(|&v| v != 0.0)) {
-        p.push(Problem::new(
-            "--zeta",
-            "rotational dampers are not simulated on 3D packings yet (2D packings only)",
         ));
     }
     for i in 0..scene.output.strip.len() {

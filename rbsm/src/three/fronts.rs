@@ -75,6 +75,9 @@ pub fn flexural_velocities(
     Ok(out)
 }
 
+/// A closed curve in the wall plane, points (x, y) in m.
+pub type Curve = Vec<(f64, f64)>;
+
 /// The predicted flexural fronts of one out-of-plane source: the wave surfaces per unit time at
 /// the pulse's two frequencies (Eq. 10 is sin(ωt/2) − ½ sin ωt: ω/2 and ω), between which its
 /// energy spreads.
@@ -92,8 +95,8 @@ pub struct FlexuralFront {
 
 impl FlexuralFront {
     /// The two wave surfaces at time `t` (s), m: (at ω, at ω/2), closed curves.
-    pub fn at(&self, t: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
-        let curve = |v: &[[f64; 2]]| -> Vec<(f64, f64)> {
+    pub fn at(&self, t: f64) -> (Curve, Curve) {
+        let curve = |v: &[[f64; 2]]| -> Curve {
             v.iter()
                 .chain(v.first())
                 .map(|g| (self.centre[0] + t * g[0], self.centre[1] + t * g[1]))

@@ -4,7 +4,8 @@
 //! Leapfrog conserves exactly the modified energy Ẽ_n = ½ v^{n+½}·M v^{n−½} + U(u^n) of a
 //! linear lattice; with prescribed DOFs, Ẽ_n − Ẽ_0 equals the trapezoidal work
 //! Σ_k ½ (F_s^k + F_s^{k+1})(u^{k+1} − u^k) of their constraint forces
-//! F_s = m (v^{n+½} − v^{n−½})/Δt − F(u^n), which is accumulated here.
+//! F_s = m (v^{n+½} − v^{n−½})/Δt − F(u^n) + C̄ (v^{n−½} + v^{n+½})/2, which is accumulated
+//! here; with rotational dampers, Ẽ_n + dissipated − work is the constant, as in 2D.
 
 use super::fields::{DOFS, Dofs6};
 use super::kernel::{StepCoef3, StepIn3, Sums3, block_force, forces, step};
@@ -26,6 +27,8 @@ pub struct EnergyRow3 {
     pub work: f64,
     /// ½ v^{n+½}·M v^{n−½} + U(u^n), J: conserved exactly by velocity Verlet without forcing.
     pub modified_total: f64,
+    /// Energy removed by the rotational dampers up to t, J.
+    pub dissipated: f64,
     /// Linear momentum Σ m v1, N·s.
     pub px: f64,
     /// Linear momentum Σ m v2, N·s.
@@ -70,6 +73,7 @@ pub struct Simulation3<'a> {
     v_old: Vec<f64>,
     f_lat: Vec<f64>,
     work: f64,
+    diss_sum: f64,
 }
 
 impl<'a> Simulation3<'a> {
@@ -111,6 +115,7 @@ impl<'a> Simulation3<'a> {
             f_lat: vec![0.0; dofs.len()],
             dofs,
             work: 0.0,
+            diss_sum: 0.0,
         }
     }
 
@@ -146,7 +151,11 @@ impl<'a> Simulation3<'a> {
                 coef: &self.coef,
                 u: u_now.view(),
             };
-            step::<MEASURE>(&inp, u_next, &mut self.v)
+            if self.coef.is_damped() {
+                step::<MEASURE, true>(&inp, u_next, &mut self.v)
+            } else {
+                step::<MEASURE, false>(&inp, u_next, &mut self.v)
+            }
         };
         let next = 1 - self.cur;
         for i in 0..self.dofs.len() {
@@ -162,15 +171,20 @@ impl<'a> Simulation3<'a> {
                 self.u[next].set(d.block, d.comp, f1);
                 self.v.set(d.block, d.comp, w);
                 let m = self.coef.masses[d.comp];
-                if MEASURE {
-                    sums = fix_sums(sums, self.lat, &d, m, vo, w_kernel, w);
-                }
-                f_s = m * (w - vo) / dt - self.f_lat[i];
+                let cd = if d.comp >= 3 {
+                    self.coef.damping[d.comp - 3]
+                } else {
+                    0.0
+                };
+                sums = fix_sums::<MEASURE>(sums, self.lat, &d, m, cd, vo, w_kernel, w);
+                // The constraint force: what the kick needed beyond the lattice and the damper.
+                f_s = m * (w - vo) / dt - self.f_lat[i] + cd * 0.5 * (vo + w);
             }
             self.work += 0.5 * (d.f_prev + f_s) * (u_n - d.u_prev);
             self.dofs[i].f_prev = f_s;
             self.dofs[i].u_prev = u_n;
         }
+        self.diss_sum += sums.diss;
         sums
     }
 
@@ -191,6 +205,7 @@ impl<'a> Simulation3<'a> {
             total: kinetic + potential,
             work: self.work,
             modified_total: 0.5 * s.vv + potential,
+            dissipated: self.coef.dt * self.diss_sum - 0.5 * self.coef.dt * s.pending,
             px: s.p[0],
             py: s.p[1],
             pz: s.p[2],
@@ -206,11 +221,27 @@ impl<'a> Simulation3<'a> {
     }
 }
 
-/// The sums with one prescribed DOF's half-step velocities changed from (vo, old) to (vo, new).
-fn fix_sums(s: Sums3, lat: &Lattice3, d: &SourceDof, m: f64, vo: f64, old: f64, new: f64) -> Sums3 {
+/// The sums with one prescribed DOF's half-step velocities changed from (vo, old) to (vo, new);
+/// `cd` is its damper (N·m·s, 0 for a translation or without dampers).
+#[allow(clippy::too_many_arguments)]
+fn fix_sums<const MEASURE: bool>(
+    s: Sums3,
+    lat: &Lattice3,
+    d: &SourceDof,
+    m: f64,
+    cd: f64,
+    vo: f64,
+    old: f64,
+    new: f64,
+) -> Sums3 {
     let (bo, bn) = (0.5 * (vo + old), 0.5 * (vo + new));
     let db = bn - bo;
     let mut out = s;
+    out.diss += cd * (bn * bn - bo * bo);
+    if !MEASURE {
+        return out;
+    }
+    out.pending += cd * (bn * new - bo * old);
     out.vv += m * vo * (new - old);
     out.vbar2 += m * (bn * bn - bo * bo);
     let (x, y, z) = (lat.x[d.block], lat.y[d.block], lat.z[d.block]);

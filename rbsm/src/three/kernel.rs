@@ -17,6 +17,11 @@
 //! # Measuring steps
 //! With `MEASURE` the kernel also sums what the energy and momentum rows need: ½ v⁻·M v⁺,
 //! ½ v̄·M v̄, −½ u·F, Σ m v̄ and the angular momentum Σ m x × v̄ + J ω̄ about the origin.
+//!
+//! # Dampers
+//! With `DAMP` each rotation has its damper −C̄_ii θ̇_i, integrated implicitly (midpoint) in the
+//! kick as in 2D: ω⁺ = [(1 − β) ω⁻ + Δt τ/J] / (1 + β), β = C̄_ii Δt / (2 J_ii); its power
+//! Σ C̄ ω̄² is summed every step for the energy balance.
 
 use super::fields::{DOFS, Dofs6, View6, ViewMut6};
 use super::lattice::{Lattice3, Row3};
@@ -39,20 +44,41 @@ pub struct StepCoef3 {
     pub dt_m: [f64; DOFS],
     /// Mass and moments of inertia J11, J22, J33, kg and kg·m².
     pub masses: [f64; DOFS],
+    /// The rotational dampers C̄11, C̄22, C̄33, N·m·s (zero: none).
+    pub damping: [f64; 3],
+    /// Rotation i with its damper: ω⁺ = c1 ω⁻ + c2 τ, c1 = (1 − β)/(1 + β), β = C̄_ii Δt/(2J_ii).
+    pub c1: [f64; 3],
+    /// c2 = Δt / (J_ii (1 + β)), s/(kg·m²).
+    pub c2: [f64; 3],
     /// Treat subnormal numbers as zero in the kernel (on by default).
     pub flush_subnormals: bool,
 }
 
 impl StepCoef3 {
-    /// The constants for a lattice and a time step (s).
+    /// The constants for a lattice and a time step (s), without dampers.
     pub fn new(lat: &Lattice3, dt: f64) -> Self {
+        Self::damped(lat, dt, [0.0; 3])
+    }
+
+    /// The constants with rotational dampers C̄_ii (N·m·s) about the three axes, integrated
+    /// implicitly (midpoint) in the kick as in 2D ([`crate::effects`]).
+    pub fn damped(lat: &Lattice3, dt: f64, damping: [f64; 3]) -> Self {
         let masses = lat.block_masses();
+        let beta: [f64; 3] = std::array::from_fn(|i| damping[i] * dt / (2.0 * masses[3 + i]));
         StepCoef3 {
             dt,
             dt_m: masses.map(|m| dt / m),
             masses,
+            damping,
+            c1: beta.map(|b| (1.0 - b) / (1.0 + b)),
+            c2: std::array::from_fn(|i| dt / (masses[3 + i] * (1.0 + beta[i]))),
             flush_subnormals: true,
         }
+    }
+
+    /// Whether any damper is on.
+    pub fn is_damped(&self) -> bool {
+        self.damping.iter().any(|&c| c != 0.0)
     }
 }
 
@@ -69,6 +95,10 @@ pub struct Sums3 {
     pub p: [f64; 3],
     /// Angular momentum about the origin Σ m x × v̄ + J ω̄, kg·m²/s.
     pub l: [f64; 3],
+    /// Σ C̄ ω̄² (the dampers' power at t_n; every step with dampers), W.
+    pub diss: f64,
+    /// Σ C̄ ω̄ ω⁺ (the half step of the dampers' work not yet in the trapezoid), W.
+    pub pending: f64,
     /// Number of blocks updated.
     pub updated: usize,
 }
@@ -82,6 +112,8 @@ impl std::ops::Add for Sums3 {
             uf: self.uf + o.uf,
             p: std::array::from_fn(|k| self.p[k] + o.p[k]),
             l: std::array::from_fn(|k| self.l[k] + o.l[k]),
+            diss: self.diss + o.diss,
+            pending: self.pending + o.pending,
             updated: self.updated + o.updated,
         }
     }
@@ -203,7 +235,7 @@ impl<'a> StepOut<'a> {
 }
 
 #[inline(always)]
-fn leaf_body<const MEASURE: bool>(
+fn leaf_body<const MEASURE: bool, const DAMP: bool>(
     inp: &StepIn3<'_>,
     rows: &[Row3],
     out: &mut StepOut<'_>,
@@ -222,16 +254,34 @@ fn leaf_body<const MEASURE: bool>(
             let g = row.start + a;
             let l = g - out.base;
             for c in 0..DOFS {
-                let (u, f) = (&inp.u.c[c][g..g + n], &tile.f[c][..n]);
+                // With MEASURE the tile's force is replaced by v̄ once used (for the momenta).
+                let (u, f) = (&inp.u.c[c][g..g + n], &mut tile.f[c][..n]);
                 let un = &mut out.un.c[c][l..l + n];
                 let v = &mut out.v.c[c][l..l + n];
-                if MEASURE {
+                if DAMP && c >= 3 {
+                    let (c1, c2, cd) = (coef.c1[c - 3], coef.c2[c - 3], coef.damping[c - 3]);
+                    for k in 0..n {
+                        let (o, w) = (v[k], c1 * v[k] + c2 * f[k]);
+                        let bar = 0.5 * (o + w);
+                        sums.diss += cd * bar * bar;
+                        if MEASURE {
+                            sums.vv += mass[c] * o * w;
+                            sums.vbar2 += mass[c] * bar * bar;
+                            sums.uf += u[k] * f[k];
+                            sums.pending += cd * bar * w;
+                            f[k] = bar;
+                        }
+                        v[k] = w;
+                        un[k] = u[k] + dt * w;
+                    }
+                } else if MEASURE {
                     for k in 0..n {
                         let (o, w) = (v[k], v[k] + dt_m[c] * f[k]);
                         let bar = 0.5 * (o + w);
                         sums.vv += mass[c] * o * w;
                         sums.vbar2 += mass[c] * bar * bar;
                         sums.uf += u[k] * f[k];
+                        f[k] = bar;
                         v[k] = w;
                         un[k] = u[k] + dt * w;
                     }
@@ -243,15 +293,14 @@ fn leaf_body<const MEASURE: bool>(
                 }
             }
             if MEASURE {
-                // Momentum from v̄ = v^{n−½} + ½ Δt F/m, the mean of the half steps.
+                // Momenta from v̄, the mean of the half steps.
                 let (xs, ys, zs) = (
                     &inp.lat.x[g..g + n],
                     &inp.lat.y[g..g + n],
                     &inp.lat.z[g..g + n],
                 );
                 for k in 0..n {
-                    let bar: [f64; DOFS] =
-                        std::array::from_fn(|c| out.v.c[c][l + k] - 0.5 * dt_m[c] * tile.f[c][k]);
+                    let bar: [f64; DOFS] = std::array::from_fn(|c| tile.f[c][k]);
                     let m = mass[0];
                     for (pc, bc) in sums.p.iter_mut().zip(&bar[..3]) {
                         *pc += m * bc;
@@ -270,51 +319,60 @@ fn leaf_body<const MEASURE: bool>(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn leaf_avx2<const MEASURE: bool>(
+fn leaf_avx2<const MEASURE: bool, const DAMP: bool>(
     inp: &StepIn3<'_>,
     rows: &[Row3],
     out: &mut StepOut<'_>,
 ) -> Sums3 {
-    leaf_body::<MEASURE>(inp, rows, out)
+    leaf_body::<MEASURE, DAMP>(inp, rows, out)
 }
 
-fn leaf<const MEASURE: bool>(inp: &StepIn3<'_>, rows: &[Row3], out: &mut StepOut<'_>) -> Sums3 {
+fn leaf<const MEASURE: bool, const DAMP: bool>(
+    inp: &StepIn3<'_>,
+    rows: &[Row3],
+    out: &mut StepOut<'_>,
+) -> Sums3 {
     let _flush = FlushToZero::new(inp.coef.flush_subnormals);
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above).
-        return unsafe { leaf_avx2::<MEASURE>(inp, rows, out) };
+        return unsafe { leaf_avx2::<MEASURE, DAMP>(inp, rows, out) };
     }
-    leaf_body::<MEASURE>(inp, rows, out)
+    leaf_body::<MEASURE, DAMP>(inp, rows, out)
 }
 
-fn split_rows<const MEASURE: bool>(
+fn split_rows<const MEASURE: bool, const DAMP: bool>(
     inp: &StepIn3<'_>,
     rows: &[Row3],
     mut out: StepOut<'_>,
 ) -> Sums3 {
     let blocks: usize = rows.iter().map(|r| r.len).sum();
     if rows.len() < 2 || blocks <= GRAIN {
-        return leaf::<MEASURE>(inp, rows, &mut out);
+        return leaf::<MEASURE, DAMP>(inp, rows, &mut out);
     }
     let mid = rows.len() / 2;
     let (oa, ob) = out.split(rows[mid].start);
     let (ra, rb) = rows.split_at(mid);
     let (sa, sb) = rayon::join(
-        || split_rows::<MEASURE>(inp, ra, oa),
-        || split_rows::<MEASURE>(inp, rb, ob),
+        || split_rows::<MEASURE, DAMP>(inp, ra, oa),
+        || split_rows::<MEASURE, DAMP>(inp, rb, ob),
     );
     sa + sb
 }
 
-/// One step: reads u^n and v^{n−½}, writes v^{n+½} (in place) and u^{n+1}.
-pub fn step<const MEASURE: bool>(inp: &StepIn3<'_>, un: &mut Dofs6, v: &mut Dofs6) -> Sums3 {
+/// One step: reads u^n and v^{n−½}, writes v^{n+½} (in place) and u^{n+1}; `DAMP` with the
+/// rotational dampers of the step constants.
+pub fn step<const MEASURE: bool, const DAMP: bool>(
+    inp: &StepIn3<'_>,
+    un: &mut Dofs6,
+    v: &mut Dofs6,
+) -> Sums3 {
     let out = StepOut {
         base: 0,
         un: un.view_mut(),
         v: v.view_mut(),
     };
-    split_rows::<MEASURE>(inp, &inp.lat.rows, out)
+    split_rows::<MEASURE, DAMP>(inp, &inp.lat.rows, out)
 }
 
 fn forces_split(lat: &Lattice3, u: &View6<'_>, rows: &[Row3], base: usize, f: ViewMut6<'_>) {

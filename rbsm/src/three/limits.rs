@@ -17,6 +17,7 @@ use super::lattice::Lattice3;
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
 use continuumnize_runtime::nalgebra::{Matrix6, SymmetricEigen, Vector3};
+use continuumnize_runtime::packing::Discrete;
 use rayon::prelude::*;
 
 /// The frequency limit of a 3D lattice.
@@ -123,4 +124,16 @@ fn refine(
         }
     }
     Ok(v)
+}
+
+/// The optical cut-off of each rotation axis at ξ = 0, rad/s: ω_i² = (4 Σ_γ K̄)_ii / J_ii, the
+/// frequency of rotation i alone (every block alike, the other DOFs held). At ξ = 0 the Bloch
+/// matrix is H_θθ = 4 Σ_γ K̄ (DERIVATION.md §4), so when Σ_γ K̄ is diagonal — both built-in
+/// walls: the off-diagonal terms of the ± bed joints cancel — these are its optical branches
+/// exactly; ω_3 is Eq. 8's spin frequency of the 2D in-plane packing with the same contacts.
+pub fn rotation_cutoffs(discrete: &Discrete) -> [f64; 3] {
+    std::array::from_fn(|i| {
+        let kb: f64 = discrete.contacts.iter().map(|c| c.k_bar[(i, i)]).sum();
+        (4.0 * kb / discrete.inertia[i]).sqrt()
+    })
 }

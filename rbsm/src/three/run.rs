@@ -78,13 +78,21 @@ pub struct Summary3 {
     pub omega_max: f64,
     /// Stability limit 2/ω_max, s.
     pub dt_limit: f64,
+    /// Damping ratio ζ.
+    pub zeta: f64,
+    /// The optical cut-off of each rotation axis ω_1, ω_2, ω_3, rad/s.
+    pub omega_rotation: [f64; 3],
+    /// The dampers C̄11, C̄22, C̄33 = 2ζ J_ii ω_i, N·m·s.
+    pub damping_coefficients: [f64; 3],
+    /// Energy removed by the dampers up to the end, J.
+    pub dissipated: f64,
 }
 
 impl Summary3 {
     /// A few lines for the terminal.
     pub fn text(&self) -> String {
         format!(
-            "{} blocks ({} {}, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\nenergy drift after the sources: {:.3e} (T + U), {:.3e} (modified energy)\n",
+            "{} blocks ({} {}, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\n{}: {:.3e} (T + U), {:.3e} (modified energy){}\n",
             self.blocks,
             self.leaves,
             if self.leaves == 1 { "leaf" } else { "leaves" },
@@ -96,8 +104,21 @@ impl Summary3 {
             self.block_steps_per_second,
             self.stepping_block_steps_per_second,
             self.threads,
+            if self.zeta > 0.0 {
+                "energy change after the sources"
+            } else {
+                "energy drift after the sources"
+            },
             self.energy_drift,
             self.modified_energy_drift,
+            if self.zeta > 0.0 {
+                format!(
+                    ": with dampers (ζ = {}) this is mostly the {:.3e} J they dissipated, not integration drift",
+                    self.zeta, self.dissipated
+                )
+            } else {
+                String::new()
+            },
         )
     }
 }
@@ -129,14 +150,15 @@ pub trait Hooks3 {
 /// A run nobody watches.
 impl Hooks3 for () {}
 
-/// Runs `plan`, telling `hooks` about its progress and snapshots.
-pub fn run(plan: &Plan3, hooks: &mut dyn Hooks3) -> Result<RunResult3, RunError> {
+/// Runs `plan` with damping ratio `zeta` (0: no dampers), telling `hooks` about its progress
+/// and snapshots.
+pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3, RunError> {
     let started = Instant::now();
     let lat = &plan.lattice;
     let (n, dt, steps) = (lat.len(), plan.dt, plan.steps);
     let mut sim = Simulation3::new(
         lat,
-        StepCoef3::new(lat, dt),
+        StepCoef3::damped(lat, dt, plan.dampers(zeta)),
         Dofs6::zeros(n),
         plan.sources.clone(),
     );
@@ -242,6 +264,10 @@ pub fn run(plan: &Plan3, hooks: &mut dyn Hooks3) -> Result<RunResult3, RunError>
         work: e_end.work,
         omega_max: plan.limits.omega_max,
         dt_limit: plan.limits.dt_limit,
+        zeta,
+        omega_rotation: plan.omega_rotation,
+        damping_coefficients: plan.dampers(zeta),
+        dissipated: e_end.dissipated,
     };
     Ok(RunResult3 {
         summary,

@@ -2,7 +2,7 @@
 //!
 //! - `summary.json`: the run's [`Summary3`] (keys shared with 2D mean the same; 3D adds
 //!   `dofs_per_block` and `leaves`);
-//! - `energy.csv`: `t,kinetic,potential,total,work,modified_total,px,py,pz,lx,ly,lz` — as in 2D
+//! - `energy.csv`: `t,kinetic,potential,total,work,modified_total,dissipated,px,py,pz,lx,ly,lz` — as in 2D
 //!   (J), the linear momentum (N·s) and the angular momentum vector about the origin
 //!   Σ m x × v + J ω (kg·m²/s), with the origin at the wall's lower-left corner, mid-thickness;
 //! - `probe-NAME.csv`: `t,x,y,z` then the six DOFs `u1,u2,u3,theta1,theta2,theta3` (m, rad),

@@ -83,8 +83,12 @@ fn strip_packing(header_path: &Path, name: &str) -> Result<AnyPacking, InputErro
 /// Runs the scene at `scene`, writing its outputs and its strips (`strip-NAME.json` + `.f64`)
 /// into `out`.
 fn run_scene(scene: &Path, out: &Path) -> Result<(), InputError> {
-    let plan =
-        rbsm::check::load(scene, &continuumnize::packings::resolve_for_scene, None).map_err(err)?;
+    let plan = match rbsm::check::load_any(scene, &continuumnize::packings::resolve_for_scene, None)
+        .map_err(err)?
+    {
+        rbsm::check::AnyPlan::Two(plan) => plan,
+        rbsm::check::AnyPlan::Three(plan) => return run_scene_3d(scene, &plan, out),
+    };
     if plan.strips.is_empty() {
         return Err(InputError::one(format!(
             "{}: the scene records no strips (add [[output.strip]] sections)",
@@ -120,6 +124,32 @@ fn run_scene(scene: &Path, out: &Path) -> Result<(), InputError> {
     .map_err(err)?;
     // The recorders write the strips through the strip format's writer ([`strips::write`]).
     Ok(())
+}
+
+/// Runs a 3D scene (six DOFs per block) and writes its outputs and strips into `out`.
+fn run_scene_3d(
+    scene: &Path,
+    plan: &rbsm::three::check::Plan3,
+    out: &Path,
+) -> Result<(), InputError> {
+    if plan.strips.is_empty() {
+        return Err(InputError::one(format!(
+            "{}: the scene records no strips (add [[output.strip]] sections)",
+            scene.display()
+        )));
+    }
+    eprintln!(
+        "running {} (3D, {} steps of {:e} s) into {}",
+        scene.display(),
+        plan.steps,
+        plan.dt,
+        out.display()
+    );
+    let zeta = plan.zetas.first().copied().unwrap_or(0.0);
+    let mut files = continuumnize::report::recorders::three::Snapshots3::new(plan, out);
+    let r = rbsm::three::run::run(plan, zeta, &mut files).map_err(err)?;
+    continuumnize::report::recorders::three::write(out, &r, plan.energy_every.is_some())
+        .map_err(err)
 }
 
 /// The strip names a scene records.

@@ -925,3 +925,74 @@ direction = "vertical"
     strips::write(&dir, "vertical", &strip).expect("written");
     strips::read(&dir.join(strips::header_file_name("vertical"))).expect("evenly spaced");
 }
+
+/// The out-of-plane motion of a single-leaf wall (3D, six DOFs per block) through `fft SCENE`:
+/// the flexural ridge lies on 3D ISC's f branch beyond the resolution cell (within 2 %) over the
+/// range where it is resolved, on both strips; OC's f branch is reported as departing.
+#[test]
+fn out_of_plane_flexural_ridge_lies_on_3d_isc() {
+    let guard = temp_dir("oop");
+    let dir = guard.path().to_path_buf();
+    let scene = dir.join("oop-test.toml");
+    std::fs::write(
+        &scene,
+        r#"
+[packing]
+name = "running-bond-wall"
+[domain]
+width = 8.0
+height = 5.0
+[time]
+duration = 2.4e-3
+dt = 1.0e-6
+[[source]]
+at = [4.0, 2.5]
+component = "u3"
+amplitude = 0.002
+omega = 1.0e5
+[[output.strip]]
+name = "horizontal"
+direction = "horizontal"
+every = 4
+[[output.strip]]
+name = "vertical"
+direction = "vertical"
+every = 4
+"#,
+    )
+    .unwrap();
+    let (out, _) = fft_scene(&dir, &scene);
+    let wall = packings::builtin("running-bond-wall").unwrap();
+    let models = [ModelSpec::new(Model::Isc), ModelSpec::new(Model::Oc)];
+    for name in ["horizontal", "vertical"] {
+        let strip = strips::read(&out.join(strips::header_file_name(name))).expect("recorded");
+        assert_eq!(strip.header.components.len(), 6);
+        let a = analysis::analyse(&strip, wall.as_ref(), &models, &Options::default())
+            .expect("analysed");
+        show(&a);
+        let f = primary(&a, 0)
+            .into_iter()
+            .find(|b| b.branch == "f")
+            .expect("an f branch");
+        assert!(
+            f.points * 10 >= f.columns * 9,
+            "{name}: f ridge on {} of {} columns",
+            f.points,
+            f.columns
+        );
+        assert!(
+            f.max_counted_all.is_some_and(|d| d <= 0.02) && f.first_disagree.is_none(),
+            "{name}: ISC f departs by {:?} from ξa {:?}",
+            f.max_counted_all,
+            f.first_disagree
+        );
+        let oc = primary(&a, 1)
+            .into_iter()
+            .find(|b| b.branch == "f")
+            .unwrap();
+        eprintln!(
+            "{name}: OC f agrees to ξa {:?}, first disagrees at {:?}, beyond resolution {:?}",
+            oc.agree_to, oc.first_disagree, oc.max_counted_all
+        );
+    }
+}

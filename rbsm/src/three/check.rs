@@ -16,16 +16,21 @@
 //! C̄_ii = 2ζ J_ii ω_i with ω_i the optical cut-off of that rotation
 //! ([`super::limits::rotation_cutoffs`]; in 2D: Eq. 12).
 //!
-//! Not yet simulated in 3D, and refused with their field: loads and strips. The active region is not used: a 3D run updates the whole
+//! Strips record the front leaf's blocks on a line, with all six DOFs ([`super::strips`]).
+//!
+//! Not yet simulated in 3D, and refused with their field: loads. The active region is not used: a 3D run updates the whole
 //! wall.
 
 use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs};
-use crate::check::{PlannedProbe, PlannedSnapshot, check_values, list};
+use crate::check::{
+    MAX_STRIP_BYTES, PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list,
+};
 use crate::error::{LatticeError, Problem, SceneError};
 use crate::estimate::{available_memory, bytes};
 use crate::lattice::Boundary;
+use crate::scene::Direction;
 use crate::scene::SceneFile;
 use crate::source::{Prescribed, Pulse};
 use continuumnize_runtime::dispersion::Dispersion;
@@ -62,6 +67,8 @@ pub struct Plan3 {
     pub probes: Vec<PlannedProbe>,
     /// The snapshots in time (of the front leaf).
     pub snapshots: Vec<PlannedSnapshot>,
+    /// The strips on blocks (of the front leaf).
+    pub strips: Vec<PlannedStrip>,
     /// The predicted flexural fronts of the out-of-plane sources (when a snapshot draws fronts).
     pub fronts: Vec<FlexuralFront>,
     /// Energy cadence, steps.
@@ -236,6 +243,7 @@ pub fn plan(
     let steps = (t.duration / t.dt).round() as usize;
     let sources = place_sources(&scene, &lattice, &mut p);
     let probes = place_probes(&scene, &lattice, &mut p);
+    let strips = place_strips(&scene, &lattice, &sources, t.dt, steps, &mut p);
     if !p.is_empty() {
         return Err(fail(p));
     }
@@ -280,6 +288,7 @@ pub fn plan(
         sources,
         probes,
         snapshots,
+        strips,
         fronts,
         zetas: values.zetas,
         damped,
@@ -294,12 +303,6 @@ fn not_yet_in_3d(scene: &SceneFile, p: &mut Vec<Problem>) {
         p.push(Problem::new(
             format!("load[{i}]"),
             "loads are not simulated on 3D packings yet (2D packings only)",
-        ));
-    }
-    for i in 0..scene.output.strip.len() {
-        p.push(Problem::new(
-            format!("output.strip[{i}]"),
-            "strips are not recorded for 3D packings yet (use probes and energy_every)",
         ));
     }
 }
@@ -357,6 +360,72 @@ fn place_sources(scene: &SceneFile, lat: &Lattice3, p: &mut Vec<Problem>) -> Vec
         });
     }
     sources
+}
+
+/// The strips on the front leaf, with the 2D checks of the strip format's limits.
+fn place_strips(
+    scene: &SceneFile,
+    lat: &Lattice3,
+    sources: &[Prescribed],
+    dt: f64,
+    steps: usize,
+    p: &mut Vec<Problem>,
+) -> Vec<PlannedStrip> {
+    use continuumnize_formats::strips::{MIN_BLOCKS, MIN_TIMES};
+    let front = lat.leaves - 1;
+    let mut strips = Vec::new();
+    for (i, s) in scene.output.strip.iter().enumerate() {
+        let through = s.through.or_else(|| {
+            sources
+                .first()
+                .and_then(|src| src.blocks.first())
+                .map(|&n| [lat.x[n], lat.y[n]])
+        });
+        let Some(through) = through else { continue };
+        let (plane, _) = lat
+            .plane
+            .strip_line(through, s.direction == Direction::Horizontal);
+        let blocks: Vec<usize> = plane.iter().map(|&b| lat.in_leaf(front, b)).collect();
+        let every = s.every.unwrap_or(1);
+        let start_step = (s.start.unwrap_or(0.0) / dt).round() as usize;
+        let samples = (steps.saturating_sub(start_step)) / every + 1;
+        let bytes = samples as f64 * blocks.len() as f64 * 48.0;
+        if bytes > MAX_STRIP_BYTES {
+            p.push(Problem::new(
+                format!("output.strip[{i}].every"),
+                format!(
+                    "the strip would hold {:.1} GiB; record less often",
+                    bytes / 1024f64.powi(3)
+                ),
+            ));
+        }
+        if blocks.len() < MIN_BLOCKS {
+            p.push(Problem::new(
+                format!("output.strip[{i}].through"),
+                format!(
+                    "the strip has {} blocks; the strip format needs at least {MIN_BLOCKS}",
+                    blocks.len()
+                ),
+            ));
+        }
+        if samples < MIN_TIMES {
+            p.push(Problem::new(
+                format!("output.strip[{i}].every"),
+                format!(
+                    "the strip would have {samples} samples; the strip format needs at least {MIN_TIMES}"
+                ),
+            ));
+        }
+        strips.push(PlannedStrip {
+            name: s.name.clone(),
+            direction: s.direction,
+            blocks,
+            every,
+            start_step,
+            kind: None,
+        });
+    }
+    strips
 }
 
 /// Directions of ξ on a predicted front.

@@ -19,11 +19,11 @@
 //! - [`reference`]: the CSR assembly of the contact Hessians and the dense stiffness;
 //! - [`check`]: a scene on a 3D packing checked into a [`check::Plan3`] (every problem at
 //!   once, with its field), reached from [`crate::check::load_any`];
+//! - [`strips`]: strips of the front leaf with all six DOFs, in the shared strip format;
 //! - [`run`]: the time loop, probes, energy rows and summary of a 3D run, in memory (the
 //!   report crate writes the files).
 //!
-//! Not yet in 3D (refused by the check with their field): loads, a body force, rotational
-//! dampers, snapshots, VTK, strips, the active region (a 3D run updates the whole wall), and
+//! Not yet in 3D (refused by the check with their field): loads, a body force, the active region (a 3D run updates the whole wall), and
 //! packings with several blocks per cell.
 
 pub mod check;
@@ -37,6 +37,7 @@ pub mod limits;
 pub mod reference;
 pub mod run;
 pub mod split;
+pub mod strips;
 
 pub use fields::Dofs6;
 pub use integrator::{EnergyRow3, Simulation3};

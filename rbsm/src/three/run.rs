@@ -6,9 +6,11 @@ use super::check::Plan3;
 use super::fields::{DOFS, Dofs6};
 use super::integrator::{EnergyRow3, Simulation3};
 use super::kernel::StepCoef3;
+use super::strips;
 use crate::check::PlannedSnapshot;
 use crate::error::RunError;
 use crate::observe::ObserverError;
+use continuumnize_formats::strips::Strip;
 use std::time::Instant;
 
 /// A probe's time series: six DOFs of one block (m, rad), their velocities v^n (m/s, rad/s) and
@@ -124,7 +126,7 @@ impl Summary3 {
 }
 
 /// What a 3D run produced.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct RunResult3 {
     /// The summary.
     pub summary: Summary3,
@@ -132,6 +134,8 @@ pub struct RunResult3 {
     pub energy: Vec<EnergyRow3>,
     /// Every probe's series, in the order of the scene.
     pub probes: Vec<ProbeSeries3>,
+    /// Every strip, in the shared strip format, in the order of the scene.
+    pub strips: Vec<Strip>,
     /// The displacements at the end.
     pub final_u: Dofs6,
 }
@@ -178,6 +182,7 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
         })
         .collect();
     let mut v_old = vec![[0.0; DOFS]; plan.probes.len()];
+    let mut strips: Vec<Strip> = plan.strips.iter().map(|s| strips::start(plan, s)).collect();
     let mut energy = Vec::new();
     let (mut e_src, mut e_end) = (EnergyRow3::default(), EnergyRow3::default());
     let mut output_seconds = 0.0;
@@ -220,6 +225,11 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
                 s.u.push(sim.u().block(p.block));
                 s.v.push(std::array::from_fn(|c| 0.5 * (vo[c] + vn[c])));
                 s.a.push(std::array::from_fn(|c| (vn[c] - vo[c]) / dt));
+            }
+        }
+        for (s, strip) in plan.strips.iter().zip(&mut strips) {
+            if step >= s.start_step && (step - s.start_step) % s.every == 0 {
+                strips::record(strip, s, sim.u());
             }
         }
         for snap in plan.snapshots.iter().filter(|s| s.step == step) {
@@ -273,6 +283,7 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
         summary,
         energy,
         probes,
+        strips,
         final_u: sim.u().clone(),
     })
 }

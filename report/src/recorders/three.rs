@@ -108,19 +108,34 @@ pub fn summary_json(summary: &Summary3) -> String {
     serde_json::to_string_pretty(summary).expect("the summary serialises")
 }
 
+/// The snapshots of a run written as they fall due (progress untold).
+impl continuumnize_rbsm::three::run::Hooks3 for Snapshots3<'_> {
+    fn snapshot(
+        &mut self,
+        snap: &PlannedSnapshot,
+        u: &Dofs6,
+    ) -> Result<(), continuumnize_rbsm::ObserverError> {
+        Ok(self.write(snap, u)?)
+    }
+}
+
 /// Writes every file of a 3D run into `dir`: energy.csv (when the scene records energy), the
-/// probes, then summary.json.
-pub fn write(dir: &Path, run: &RunResult3, energy: bool) -> Result<(), OutputError> {
+/// probes, the strips (`strip-NAME.json` + `.f64`, six components), then summary.json.
+pub fn write(dir: &Path, run: &RunResult3, energy: bool) -> Result<(), ReportError> {
     if energy {
         CsvRows::from_rows(run.energy.iter().copied())?.write(&dir.join("energy.csv"))?;
     }
     for p in &run.probes {
         probe_table(p)?.write(&dir.join(format!("probe-{}.csv", p.name)))?;
     }
+    for s in &run.strips {
+        continuumnize_formats::strips::write(dir, &s.header.name, s)?;
+    }
     write_atomic(
         &dir.join("summary.json"),
         summary_json(&run.summary).as_bytes(),
-    )
+    )?;
+    Ok(())
 }
 
 /// The value of `field` for block `n` of a 3D state.

@@ -38,7 +38,8 @@ use continuumnize_runtime::packing::{Material, Packing, Params};
 use std::path::{Path, PathBuf};
 
 /// Memory of a 3D run's state per block, bytes: u (two buffers) and v, six f64 each (144 B),
-/// the centroids (40 B), rounded up.
+/// the centroids (40 B); 184 B/block measured (peak RSS) on a 2.0 M-block single leaf, rounded
+/// up.
 pub const BYTES_PER_BLOCK: f64 = 200.0;
 
 /// Everything a 3D run needs.

@@ -215,6 +215,12 @@ impl<'a> Simulation3<'a> {
         }
     }
 
+    /// The current displacements, taking the state apart (no copy at the end of a run).
+    pub fn into_u(self) -> Dofs6 {
+        let [a, b] = self.u;
+        if self.cur == 0 { a } else { b }
+    }
+
     /// Whether the current displacements and velocities are all finite.
     pub fn is_finite(&self) -> bool {
         self.u[self.cur].all_finite() && self.v.all_finite()

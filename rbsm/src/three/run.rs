@@ -284,6 +284,6 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
         energy,
         probes,
         strips,
-        final_u: sim.u().clone(),
+        final_u: sim.into_u(),
     })
 }

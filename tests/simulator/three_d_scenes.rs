@@ -273,3 +273,55 @@ fn the_rotation_cut_offs_are_the_optical_branches_at_zero_wave_number() {
         }
     }
 }
+
+/// The active region (grown from the sources at the largest in-plane ISC group velocity, with
+/// the margin and pad of 2D) changes nothing but the work: the run matches the whole-wall run
+/// to round-off, for an in-plane and an out-of-plane source, on one leaf and on three.
+#[test]
+fn the_active_region_matches_the_whole_wall_run() {
+    for (packing, leaves, comp) in [
+        ("running-bond-wall", "", "u3"),
+        ("running-bond-wall", "", "u1"),
+        ("multi-leaf-wall", "leaves = 3", "theta2"),
+    ] {
+        let text = |active: bool| {
+            scene_dt(packing, comp, 1e-6, 2.0e4, leaves, "")
+                .replace("[time]\n", &format!("[time]\nactive_region = {active}\n"))
+                .replace("width = 1.5", "width = 8.0")
+                .replace("height = 1.0", "height = 6.0")
+                .replace("duration = 1.2e-3", "duration = 0.3e-3")
+                .replace("at = [0.75, 0.5]", "at = [4.0, 3.0]")
+        };
+        let (pa, a) = go(&text(true));
+        let (_, f) = go(&text(false));
+        assert!(pa.active_region && !f.summary.active_region);
+        let total = (a.summary.blocks * a.summary.steps) as u64;
+        assert!(
+            a.summary.updated_block_steps < total / 2,
+            "{packing} {comp}: {} of {total} updated",
+            a.summary.updated_block_steps
+        );
+        let scale = f
+            .final_u
+            .c
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = (0..6)
+            .flat_map(|c| (0..f.final_u.len()).map(move |k| (c, k)))
+            .fold(0.0f64, |m, (c, k)| {
+                m.max((a.final_u.c[c][k] - f.final_u.c[c][k]).abs())
+            });
+        eprintln!(
+            "{packing} {comp}: {:.0} % of the block-steps, max |Δu| = {diff:.2e} of {scale:.2e}, v_g,max = {:.0} m/s",
+            100.0 * a.summary.updated_block_steps as f64 / total as f64,
+            pa.limits.max_group_velocity
+        );
+        assert!(
+            scale > 0.0 && diff <= 1e-12 * scale,
+            "{packing} {comp}: {diff:e}"
+        );
+        // The fastest wave is at least the in-plane long-wave p velocity along x (4.49 km/s).
+        assert!(pa.limits.max_group_velocity >= 4494.0);
+    }
+}

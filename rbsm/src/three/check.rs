@@ -18,6 +18,8 @@
 //!
 //! Strips record the front leaf's blocks on a line, with all six DOFs ([`super::strips`]).
 //!
+//! The active region works as in 2D, from the largest in-plane group velocity of 3D ISC.
+//!
 //! Not yet simulated in 3D, and refused with their field: loads. The active region is not used: a 3D run updates the whole
 //! wall.
 
@@ -80,6 +82,10 @@ pub struct Plan3 {
     pub damped: bool,
     /// The optical cut-off of each rotation axis ω_i, rad/s: the dampers are C̄_ii = 2ζ J_ii ω_i.
     pub omega_rotation: [f64; 3],
+    /// Update only the blocks the fastest wave can have reached (`time.active_region`).
+    pub active_region: bool,
+    /// Relative safety margin on the fastest group velocity (`time.margin`).
+    pub margin: f64,
 }
 
 impl Plan3 {
@@ -294,6 +300,8 @@ pub fn plan(
         zetas: values.zetas,
         damped,
         omega_rotation: rotation_cutoffs(&discrete),
+        active_region: scene.time.active_region,
+        margin: values.margin,
         scene,
     })
 }

@@ -7,6 +7,7 @@
 //! F_s = m (v^{n+½} − v^{n−½})/Δt − F(u^n) + C̄ (v^{n−½} + v^{n+½})/2, which is accumulated
 //! here; with rotational dampers, Ẽ_n + dissipated − work is the constant, as in 2D.
 
+use super::active::ActiveRegion3;
 use super::fields::{DOFS, Dofs6};
 use super::kernel::{StepCoef3, StepIn3, Sums3, block_force, forces, step};
 use super::lattice::Lattice3;
@@ -74,6 +75,10 @@ pub struct Simulation3<'a> {
     f_lat: Vec<f64>,
     work: f64,
     diss_sum: f64,
+    /// The active region (every block unless [`Simulation3::with_active`]).
+    pub active: ActiveRegion3,
+    /// Block updates done so far.
+    pub updated: u64,
 }
 
 impl<'a> Simulation3<'a> {
@@ -116,7 +121,17 @@ impl<'a> Simulation3<'a> {
             dofs,
             work: 0.0,
             diss_sum: 0.0,
+            active: ActiveRegion3::full(lat),
+            updated: 0,
         }
+    }
+
+    /// The same run updating only the blocks of `active` (grown as the run goes).
+    pub fn with_active(mut self, active: ActiveRegion3) -> Self {
+        self.active = active;
+        // The first kick writes u^1: cover what can be reached by then.
+        self.active.update(self.lat, self.coef.dt);
+        self
     }
 
     /// u^n, the current displacements.
@@ -150,6 +165,7 @@ impl<'a> Simulation3<'a> {
                 lat: self.lat,
                 coef: &self.coef,
                 u: u_now.view(),
+                active: &self.active.ranges,
             };
             if self.coef.is_damped() {
                 step::<MEASURE, true>(&inp, u_next, &mut self.v)
@@ -185,6 +201,7 @@ impl<'a> Simulation3<'a> {
             self.dofs[i].u_prev = u_n;
         }
         self.diss_sum += sums.diss;
+        self.updated += sums.updated as u64;
         sums
     }
 
@@ -192,6 +209,9 @@ impl<'a> Simulation3<'a> {
     pub fn finish_step(&mut self) {
         self.cur = 1 - self.cur;
         self.n += 1;
+        // The next kick writes u^{n+2}: cover what can be reached by then.
+        let t = (self.n + 1) as f64 * self.coef.dt;
+        self.active.update(self.lat, t);
     }
 
     /// The energy row at t_n from the sums of a measuring step.

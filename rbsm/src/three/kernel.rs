@@ -14,6 +14,10 @@
 //! as in 2D (`rayon::join` down to [`GRAIN`] blocks), so every sum comes out in the same order
 //! on any number of threads. Each leaf runs with flush-to-zero ([`crate::subnormal`]).
 //!
+//! # Active region
+//! Each row updates only its active local range (`StepIn3::active`): the blocks a disturbance
+//! can have reached, as in 2D ([`crate::active`]); the others stay exactly at rest.
+//!
 //! # Measuring steps
 //! With `MEASURE` the kernel also sums what the energy and momentum rows need: ½ v⁻·M v⁺,
 //! ½ v̄·M v̄, −½ u·F, Σ m v̄ and the angular momentum Σ m x × v̄ + J ω̄ about the origin.
@@ -205,6 +209,8 @@ pub struct StepIn3<'a> {
     pub coef: &'a StepCoef3,
     /// u^n.
     pub u: View6<'a>,
+    /// The active local range of every row (the blocks updated; the rest stay at rest).
+    pub active: &'a [(u32, u32)],
 }
 
 /// What a step writes, over flat indices `base..`.
@@ -238,17 +244,18 @@ impl<'a> StepOut<'a> {
 fn leaf_body<const MEASURE: bool, const DAMP: bool>(
     inp: &StepIn3<'_>,
     rows: &[Row3],
+    active: &[(u32, u32)],
     out: &mut StepOut<'_>,
 ) -> Sums3 {
     let mut tile = Tile::new();
     let coef = inp.coef;
     let (dt, dt_m, mass) = (coef.dt, coef.dt_m, coef.masses);
     let mut sums = Sums3::default();
-    for row in rows {
-        sums.updated += row.len;
-        let mut a = 0;
-        while a < row.len {
-            let b = (a + TILE).min(row.len);
+    for (row, &(alo, ahi)) in rows.iter().zip(active) {
+        let (mut a, end) = (alo as usize, ahi as usize);
+        sums.updated += end.saturating_sub(a);
+        while a < end {
+            let b = (a + TILE).min(end);
             tile_forces(inp.lat, row, a, b, &inp.u, &mut tile);
             let n = b - a;
             let g = row.start + a;
@@ -322,40 +329,44 @@ fn leaf_body<const MEASURE: bool, const DAMP: bool>(
 fn leaf_avx2<const MEASURE: bool, const DAMP: bool>(
     inp: &StepIn3<'_>,
     rows: &[Row3],
+    active: &[(u32, u32)],
     out: &mut StepOut<'_>,
 ) -> Sums3 {
-    leaf_body::<MEASURE, DAMP>(inp, rows, out)
+    leaf_body::<MEASURE, DAMP>(inp, rows, active, out)
 }
 
 fn leaf<const MEASURE: bool, const DAMP: bool>(
     inp: &StepIn3<'_>,
     rows: &[Row3],
+    active: &[(u32, u32)],
     out: &mut StepOut<'_>,
 ) -> Sums3 {
     let _flush = FlushToZero::new(inp.coef.flush_subnormals);
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2 (checked just above).
-        return unsafe { leaf_avx2::<MEASURE, DAMP>(inp, rows, out) };
+        return unsafe { leaf_avx2::<MEASURE, DAMP>(inp, rows, active, out) };
     }
-    leaf_body::<MEASURE, DAMP>(inp, rows, out)
+    leaf_body::<MEASURE, DAMP>(inp, rows, active, out)
 }
 
 fn split_rows<const MEASURE: bool, const DAMP: bool>(
     inp: &StepIn3<'_>,
     rows: &[Row3],
+    active: &[(u32, u32)],
     mut out: StepOut<'_>,
 ) -> Sums3 {
     let blocks: usize = rows.iter().map(|r| r.len).sum();
     if rows.len() < 2 || blocks <= GRAIN {
-        return leaf::<MEASURE, DAMP>(inp, rows, &mut out);
+        return leaf::<MEASURE, DAMP>(inp, rows, active, &mut out);
     }
     let mid = rows.len() / 2;
     let (oa, ob) = out.split(rows[mid].start);
     let (ra, rb) = rows.split_at(mid);
+    let (aa, ab) = active.split_at(mid);
     let (sa, sb) = rayon::join(
-        || split_rows::<MEASURE, DAMP>(inp, ra, oa),
-        || split_rows::<MEASURE, DAMP>(inp, rb, ob),
+        || split_rows::<MEASURE, DAMP>(inp, ra, aa, oa),
+        || split_rows::<MEASURE, DAMP>(inp, rb, ab, ob),
     );
     sa + sb
 }
@@ -372,7 +383,8 @@ pub fn step<const MEASURE: bool, const DAMP: bool>(
         un: un.view_mut(),
         v: v.view_mut(),
     };
-    split_rows::<MEASURE, DAMP>(inp, &inp.lat.rows, out)
+    debug_assert_eq!(inp.active.len(), inp.lat.rows.len());
+    split_rows::<MEASURE, DAMP>(inp, &inp.lat.rows, inp.active, out)
 }
 
 fn forces_split(lat: &Lattice3, u: &View6<'_>, rows: &[Row3], base: usize, f: ViewMut6<'_>) {

@@ -20,13 +20,16 @@ use continuumnize_runtime::nalgebra::{Matrix6, SymmetricEigen, Vector3};
 use continuumnize_runtime::packing::Discrete;
 use rayon::prelude::*;
 
-/// The frequency limit of a 3D lattice.
+/// The frequency and speed limits of a 3D lattice.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Limits3 {
     /// Highest frequency of the lattice, rad/s.
     pub omega_max: f64,
     /// Velocity Verlet is stable for Δt < 2/ω_max, s.
     pub dt_limit: f64,
+    /// Largest group velocity in the wall plane over every branch, m/s (bounds how far a
+    /// disturbance can have travelled in the plane: the active region).
+    pub max_group_velocity: f64,
 }
 
 const GRID: usize = 64;
@@ -79,11 +82,53 @@ impl Limits3 {
             best = best.max(refine(s0, v0, dims, &f)?);
         }
         let omega_max = best.max(0.0).sqrt();
+        // The group speeds on the same grid, refined the same way.
+        let h = 1e-6 * rec[0][0].hypot(rec[0][1]).min(rec[1][0].hypot(rec[1][1]));
+        let g = |s: [f64; 3]| group_speed(disp, at(s), h);
+        let mut speeds: Vec<(f64, [f64; 3])> = (0..GRID * GRID * nz)
+            .into_par_iter()
+            .map(|i| {
+                let s = [
+                    (i / (GRID * nz)) as f64 / GRID as f64,
+                    ((i / nz) % GRID) as f64 / GRID as f64,
+                    (i % nz) as f64 / nz as f64,
+                ];
+                Ok((g(s)?, s))
+            })
+            .collect::<Result<_, DispersionError>>()?;
+        speeds.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut fastest = 0.0f64;
+        for &(v0, s0) in speeds.iter().take(6) {
+            fastest = fastest.max(refine(s0, v0, dims, &g)?);
+        }
         Ok(Limits3 {
             omega_max,
             dt_limit: 2.0 / omega_max,
+            max_group_velocity: fastest,
         })
     }
+}
+
+/// The largest in-plane group speed |(∂ω/∂ξ1, ∂ω/∂ξ2)| of the six branches at ξ, m/s, by
+/// central differences of step `h` (rad/m) on the sorted frequencies: where branches cross, the
+/// sorted ones are still Lipschitz with the crossing branches' slopes, so the maximum is kept.
+fn group_speed(disp: &Dispersion<'_>, xi: Vector3<f64>, h: f64) -> Result<f64, DispersionError> {
+    let sorted = |x: Vector3<f64>| -> Result<[f64; 6], DispersionError> {
+        let mut w = all_omega2(disp, x)?.map(|v| v.max(0.0).sqrt());
+        w.sort_by(f64::total_cmp);
+        Ok(w)
+    };
+    let (xp, xm) = (
+        sorted(xi + Vector3::x() * h)?,
+        sorted(xi - Vector3::x() * h)?,
+    );
+    let (yp, ym) = (
+        sorted(xi + Vector3::y() * h)?,
+        sorted(xi - Vector3::y() * h)?,
+    );
+    Ok((0..6)
+        .map(|k| ((xp[k] - xm[k]) / (2.0 * h)).hypot((yp[k] - ym[k]) / (2.0 * h)))
+        .fold(0.0, f64::max))
 }
 
 /// Compass search for the maximum of `f` from `s` (value `v`) over the first `dims` coordinates.

@@ -15,6 +15,7 @@
 //!   contacts), rows, segments and faces;
 //! - [`kernel`]: the tiled, parallel, flush-to-zero leapfrog step;
 //! - [`integrator`]: sources on any DOF and the energy and momentum record;
+//! - [`active`]: the active region (the 2D one of the leaf's plane, for every leaf);
 //! - [`limits`]: the stability limit from ISC over the 3D Brillouin zone;
 //! - [`reference`]: the CSR assembly of the contact Hessians and the dense stiffness;
 //! - [`check`]: a scene on a 3D packing checked into a [`check::Plan3`] (every problem at
@@ -23,9 +24,10 @@
 //! - [`run`]: the time loop, probes, energy rows and summary of a 3D run, in memory (the
 //!   report crate writes the files).
 //!
-//! Not yet in 3D (refused by the check with their field): loads, a body force, the active region (a 3D run updates the whole wall), and
-//! packings with several blocks per cell.
+//! Not yet in 3D (refused by the check with their field): loads, a body force, and packings with several blocks
+//! per cell.
 
+pub mod active;
 pub mod check;
 pub mod fields;
 pub mod fronts;

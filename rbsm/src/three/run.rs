@@ -2,6 +2,7 @@
 //! at their cadences, and the summary, all kept in memory ([`RunResult3`]); the files are
 //! written by the report crate.
 
+use super::active::ActiveRegion3;
 use super::check::Plan3;
 use super::fields::{DOFS, Dofs6};
 use super::integrator::{EnergyRow3, Simulation3};
@@ -80,6 +81,12 @@ pub struct Summary3 {
     pub omega_max: f64,
     /// Stability limit 2/ω_max, s.
     pub dt_limit: f64,
+    /// Whether the active region was used.
+    pub active_region: bool,
+    /// Block updates actually done (less than blocks × steps with the active region).
+    pub updated_block_steps: u64,
+    /// Largest in-plane ISC group velocity, m/s.
+    pub max_group_velocity: f64,
     /// Damping ratio ζ.
     pub zeta: f64,
     /// The optical cut-off of each rotation axis ω_1, ω_2, ω_3, rad/s.
@@ -166,6 +173,11 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
         Dofs6::zeros(n),
         plan.sources.clone(),
     );
+    if plan.active_region {
+        let origins: Vec<&[usize]> = plan.sources.iter().map(|s| s.blocks.as_slice()).collect();
+        let speed = (1.0 + plan.margin) * plan.limits.max_group_velocity;
+        sim = sim.with_active(ActiveRegion3::growing(lat, &origins, speed));
+    }
     let src_end_time = plan
         .sources
         .iter()
@@ -274,6 +286,9 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
         work: e_end.work,
         omega_max: plan.limits.omega_max,
         dt_limit: plan.limits.dt_limit,
+        active_region: plan.active_region,
+        updated_block_steps: sim.updated,
+        max_group_velocity: plan.limits.max_group_velocity,
         zeta,
         omega_rotation: plan.omega_rotation,
         damping_coefficients: plan.dampers(zeta),

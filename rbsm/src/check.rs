@@ -6,7 +6,7 @@
 
 use super::build::{self, Model};
 use super::error::{Problem, SceneError};
-use super::lattice::{Boundary, Lattice};
+use super::lattice::{Boundary, EdgeKind, Lattice};
 use super::limits::Limits;
 use super::packing::ScenePacking;
 use super::place::{self, Placed};
@@ -336,13 +336,18 @@ fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
         bottom: scene.boundary.bottom,
         top: scene.boundary.top,
     }
-    .any_fixed();
+    .any_fixed()
+        // A 3D wall's back or front face (refused on 2D packings) holds it as well.
+        || [scene.boundary.back, scene.boundary.front].contains(&Some(EdgeKind::Fixed));
     for (i, l) in scene.load.iter().enumerate() {
         let f = format!("load[{i}]");
-        if !l.force.iter().all(|v| v.is_finite()) {
+        if !l.force.components().iter().all(|v| v.is_finite()) {
             p.push(Problem::new(
                 format!("{f}.force"),
-                format!("must be finite numbers (N), got {}", list(&l.force)),
+                format!(
+                    "must be finite numbers (N), got {}",
+                    list(l.force.components())
+                ),
             ));
         }
         let wants_static = l.mode == LoadMode::Released || l.start_static.unwrap_or(true);
@@ -568,6 +573,20 @@ fn check_plane_only(scene: &SceneFile, p: &mut Vec<Problem>) {
                 "the front and back faces are for 3D packings with contacts through the thickness; a 2D packing has left, right, bottom and top",
             ));
         }
+    }
+    for (i, l) in scene.load.iter().enumerate() {
+        if let super::scene::Force::Space(_) = l.force {
+            p.push(Problem::new(
+                format!("load[{i}].force"),
+                "[Fx, Fy, Fz] needs a 3D packing: give [Fx, Fy] on a 2D packing",
+            ));
+        }
+    }
+    if scene.body.is_some() {
+        p.push(Problem::new(
+            "body",
+            "a body force is simulated on 3D packings only for now",
+        ));
     }
     for (i, s) in scene.output.snapshot.iter().enumerate() {
         if s.field == Field::U3 {

@@ -162,7 +162,10 @@ pub fn place(
             let n = blocks.len().max(1) as f64;
             PlannedLoad {
                 blocks,
-                per_block: [l.force[0] / n, l.force[1] / n],
+                per_block: {
+                    let f = l.force.plane();
+                    [f[0] / n, f[1] / n]
+                },
                 mode: l.mode,
                 start_static: l.mode == LoadMode::Released || l.start_static.unwrap_or(true),
             }

@@ -43,6 +43,9 @@ pub struct SceneFile {
     /// Rotational dampers.
     #[serde(default)]
     pub damping: Option<DampingSection>,
+    /// A body force (3D packings).
+    #[serde(default)]
+    pub body: Option<BodySection>,
     /// What to record.
     #[serde(default)]
     pub output: OutputSection,
@@ -180,12 +183,58 @@ pub enum LoadMode {
 pub struct LoadSection {
     /// `top`, `bottom`, `left` or `right`: the outermost blocks on that side.
     pub edge: Edge,
-    /// Total force [Fx, Fy], N, split equally over the edge's blocks.
-    pub force: [f64; 2],
+    /// Total force [Fx, Fy] (on a 3D packing also [Fx, Fy, Fz]), N, split equally over the
+    /// edge's blocks.
+    pub force: Force,
     /// `released` (default) or `held`.
     #[serde(default)]
     pub mode: LoadMode,
     /// For a held load: start from the static state under it (default true); else from rest.
+    #[serde(default, rename = "static")]
+    pub start_static: Option<bool>,
+}
+
+/// A force [Fx, Fy] or [Fx, Fy, Fz], N.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Force {
+    /// In the plane.
+    Plane([f64; 2]),
+    /// In space (3D packings).
+    Space([f64; 3]),
+}
+
+impl Force {
+    /// The components as written, N.
+    pub fn components(&self) -> &[f64] {
+        match self {
+            Force::Plane(f) => f,
+            Force::Space(f) => f,
+        }
+    }
+
+    /// The in-plane components [Fx, Fy], N.
+    pub fn plane(&self) -> [f64; 2] {
+        let c = self.components();
+        [c[0], c[1]]
+    }
+
+    /// The three components (Fz = 0 for a force given in the plane), N.
+    pub fn space(&self) -> [f64; 3] {
+        match self {
+            Force::Plane([x, y]) => [*x, *y, 0.0],
+            Force::Space(f) => *f,
+        }
+    }
+}
+
+/// `[body]`: a body force on every block (3D packings), held during the run.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BodySection {
+    /// Acceleration [ax, ay, az], m/s² (gravity: [0, -9.81, 0]).
+    pub acceleration: [f64; 3],
+    /// Start from the static state under it (default true); else from rest.
     #[serde(default, rename = "static")]
     pub start_static: Option<bool>,
 }

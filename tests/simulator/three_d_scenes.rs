@@ -325,3 +325,131 @@ fn the_active_region_matches_the_whole_wall_run() {
         assert!(pa.limits.max_group_velocity >= 4494.0);
     }
 }
+
+/// A stone-like wall on a fixed base (the 2D stone wall's blocks and material, as a single
+/// leaf), for the load tests.
+fn stone(extra: &str, duration: f64) -> String {
+    format!(
+        r#"
+[packing]
+name = "running-bond-wall"
+params = {{ a1 = 0.1238, a2 = 0.0619, b = 0.27 }}
+[material]
+rho = 2650.0
+k = 2.03e10
+h = 4.69e8
+[domain]
+width = 1.0
+height = 1.5
+anchor = [0.1238, 0.0619]
+[boundary]
+bottom = "fixed"
+[time]
+duration = {duration}
+dt = 1.0e-5
+[output]
+energy_every = 10
+[[output.probe]]
+name = "A"
+at = [0.5, 1.45]
+{extra}
+"#
+    )
+}
+
+/// Gravity held on a wall started from its static state under gravity: the static solve meets
+/// K u = F (checked against the CSR assembly of the contact Hessians) and the wall stays at
+/// rest; the static state is an equilibrium of the dynamics.
+#[test]
+fn a_wall_under_gravity_from_its_static_state_stays_at_rest() {
+    use continuumnize::rbsm::three::reference::stiffness_csr;
+    let plan = plan3(&stone("[body]\nacceleration = [0, -9.81, 0]", 0.05));
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let st = r.summary.static_solve.as_ref().expect("a static solve");
+    assert!(st.relative_residual <= 1e-11, "{}", st.relative_residual);
+    // u0 from the probe's first sample (t = 0) and the final state: no motion.
+    let p = &r.probes[0];
+    let (first, last) = (p.u[0], *p.u.last().unwrap());
+    let scale = first.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-9, "gravity deforms the wall: {scale:e}");
+    let moved = (0..6).fold(0.0f64, |m, c| m.max((first[c] - last[c]).abs()));
+    let vmax = p.v.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    eprintln!(
+        "gravity: {} CG iterations, residual {:.2e}, |Δu| = {moved:.2e} of {scale:.2e}, max |v| = {vmax:.2e}",
+        st.iterations, st.relative_residual
+    );
+    assert!(moved <= 1e-9 * scale, "the static state moves by {moved:e}");
+    // K u = m g on every block, by the independent CSR stiffness (the final state is u0 to
+    // round-off).
+    let k = stiffness_csr(&plan.lattice);
+    let x = r.final_u.interleaved();
+    let mut ku = vec![0.0; x.len()];
+    k.mul(&x, &mut ku);
+    let mg = plan.lattice.mass * 9.81;
+    let worst = ku.iter().enumerate().fold(0.0f64, |m, (i, v)| {
+        let want = if i % 6 == 1 { -mg } else { 0.0 };
+        m.max((v - want).abs())
+    });
+    assert!(worst <= 1e-8 * mg, "K u − m g = {worst:e} N of {mg:e}");
+}
+
+/// An out-of-plane load at the top released at t = 0 (the 3D stone wall's input): the run starts
+/// from the static state, nothing does work afterwards, the modified energy is constant and
+/// equals the strain energy of the static state; the top swings out of plane only.
+#[test]
+fn a_released_out_of_plane_load_keeps_the_static_energy() {
+    let plan = plan3(&stone(
+        "[[load]]\nedge = \"top\"\nforce = [0, 0, 900]\nmode = \"released\"",
+        0.05,
+    ));
+    assert_eq!(
+        plan.loads[0].per_block,
+        [0.0, 0.0, 900.0 / plan.loads[0].blocks.len() as f64]
+    );
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    assert!(!r.summary.active_region);
+    let e0 = r.energy[0];
+    assert!(e0.potential > 0.0 && e0.kinetic.abs() <= 1e-12 * e0.potential);
+    let spread = r.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total - e0.modified_total).abs())
+    }) / e0.potential;
+    assert!(r.energy.iter().all(|e| e.work == 0.0));
+    eprintln!(
+        "released load: U0 = {:.4e} J, modified energy within {spread:.2e}",
+        e0.potential
+    );
+    assert!(spread <= 1e-12, "{spread:e}");
+    // The top of the wall swings out of its plane and back; u1, u2, θ3 stay zero.
+    let p = &r.probes[0];
+    assert!(
+        p.u.iter()
+            .all(|u| u[0] == 0.0 && u[1] == 0.0 && u[5] == 0.0)
+    );
+    let u3: Vec<f64> = p.u.iter().map(|u| u[2]).collect();
+    assert!(
+        u3[0] > 0.0 && u3.iter().any(|&v| v < 0.0),
+        "the top swings back"
+    );
+}
+
+/// A load held from rest does work W = F·(u − u0): Ẽ − W is constant.
+#[test]
+fn a_held_load_from_rest_does_the_work_of_its_displacement() {
+    let plan = plan3(&stone(
+        "[[load]]\nedge = \"top\"\nforce = [300, 0, 600]\nmode = \"held\"\nstatic = false",
+        0.02,
+    ));
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    assert!(r.summary.static_solve.is_none());
+    let scale = r.energy.iter().map(|e| e.work.abs()).fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    // Ẽ_0 = −(Δt²/8) a·M a is not zero when the load acts from rest: Ẽ − W keeps that value.
+    let d0 = r.energy[0].modified_total - r.energy[0].work;
+    let worst = r
+        .energy
+        .iter()
+        .fold(0.0f64, |m, e| m.max((e.modified_total - e.work - d0).abs()))
+        / scale;
+    eprintln!("held load: Ẽ − W constant to {worst:.2e} of W");
+    assert!(worst <= 1e-12, "Ẽ − W off by {worst:e}");
+}

@@ -397,8 +397,8 @@ field = "u3"
 
 #[test]
 fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
-    // On the single leaf: a second leaf, a front face to fix, a step above the 3D limit
-    // (8.86e-6 s), a load and a strip the 3D simulator does not run yet — all at once.
+    // On the single leaf: a second leaf, a front face to fix (it would hold the load and the
+    // body force) and a step above the 3D limit (8.86e-6 s), all at once.
     let scene = GOOD_3D
         .replace("height = 1.5", "height = 1.5\nleaves = 2")
         .replace("dt = 4.0e-6", "dt = 9.0e-6")
@@ -407,18 +407,22 @@ fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
             "[output]",
             "[[load]]\nedge = \"top\"\nforce = [0, 1]\n[output]",
         )
-        + "[[output.strip]]\nname = \"h\"\ndirection = \"horizontal\"\n";
+        + "[body]\nacceleration = [0, -9.81, 0]\n";
     bad(
         "3d-many",
         &scene,
         &[],
-        &[
-            "domain.leaves",
-            "boundary.front",
-            "time.dt",
-            "load[0]",
-            "output.strip[0]",
-        ],
+        &["domain.leaves", "boundary.front", "time.dt"],
+    );
+    // A released load and a body force from its static state on a free wall.
+    bad(
+        "3d-static",
+        &(GOOD_3D.replace(
+            "[output]",
+            "[[load]]\nedge = \"top\"\nforce = [0, 0, 1]\n[output]",
+        ) + "[body]\nacceleration = [0, -9.81, 0]\n"),
+        &[],
+        &["load[0].mode", "body.static", "at least one fixed face"],
     );
     // The time step alone: the 3D limit is checked once the lattice is built.
     bad(
@@ -448,6 +452,10 @@ fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
         .replace("component = \"u2\"", "component = \"theta1\"")
         .replace("height = 1.5", "height = 1.5\nleaves = 3")
         .replace("[time]", "[boundary]\nback = \"fixed\"\n[time]")
+        .replace(
+            "[output]",
+            "[body]\nacceleration = [0, -9.81, 0]\n[[load]]\nedge = \"top\"\nforce = [0, 0, 1]\nmode = \"held\"\nstatic = false\n[output]",
+        )
         + "[[output.snapshot]]\ntime = 1e-4\nfield = \"u3\"\n";
     bad(
         "2d-3d-fields",
@@ -458,6 +466,8 @@ fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
             "domain.leaves",
             "boundary.back",
             "output.snapshot[0].field",
+            "load[0].force",
+            "`body`",
         ],
     );
 }

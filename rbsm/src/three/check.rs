@@ -20,20 +20,25 @@
 //!
 //! The active region works as in 2D, from the largest in-plane group velocity of 3D ISC.
 //!
-//! Not yet simulated in 3D, and refused with their field: loads. The active region is not used: a 3D run updates the whole
+//! Loads act on every leaf's outermost blocks along an edge with a force [Fx, Fy] or
+//! [Fx, Fy, Fz] (`released`: the static state first, removed at t = 0; `held`), and `[body]
+//! acceleration = [ax, ay, az]` puts m·a on every block, held, from its static state by
+//! default ([`super::static_solve`]). The active region is not used: a 3D run updates the whole
 //! wall.
 
 use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs};
+use crate::check::edge_blocks;
 use crate::check::{
     MAX_STRIP_BYTES, PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list,
 };
 use crate::error::{LatticeError, Problem, SceneError};
 use crate::estimate::{available_memory, bytes};
 use crate::lattice::Boundary;
+use crate::lattice::EdgeKind;
 use crate::scene::Direction;
-use crate::scene::SceneFile;
+use crate::scene::{LoadMode, SceneFile};
 use crate::source::{Prescribed, Pulse};
 use continuumnize_runtime::dispersion::Dispersion;
 use continuumnize_runtime::packing::{Material, Packing, Params};
@@ -86,6 +91,23 @@ pub struct Plan3 {
     pub active_region: bool,
     /// Relative safety margin on the fastest group velocity (`time.margin`).
     pub margin: f64,
+    /// The edge loads on blocks (every leaf's outermost blocks on that side).
+    pub loads: Vec<PlannedLoad3>,
+    /// The body force: acceleration (m/s²) and whether the run starts from its static state.
+    pub body: Option<([f64; 3], bool)>,
+}
+
+/// An edge load of a 3D wall placed on blocks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedLoad3 {
+    /// The edge's outermost blocks, in every leaf.
+    pub blocks: Vec<usize>,
+    /// Force on each, N (the total split equally).
+    pub per_block: [f64; 3],
+    /// Released at t = 0 (static state first) or held.
+    pub mode: LoadMode,
+    /// Start from the static state (always for released loads).
+    pub start_static: bool,
 }
 
 impl Plan3 {
@@ -124,7 +146,7 @@ pub fn plan(
     let mut p = Vec::new();
     let values = check_values(&scene, zetas.as_deref(), &mut p);
     let damped = zetas.is_some() || scene.damping.is_some();
-    not_yet_in_3d(&scene, &mut p);
+    check_body(&scene, &mut p);
     let mut params = packing.default_params();
     for (k, v) in &scene.packing.params {
         if let Err(e) = params.set(k, *v) {
@@ -250,6 +272,24 @@ pub fn plan(
     let steps = (t.duration / t.dt).round() as usize;
     let sources = place_sources(&scene, &lattice, &mut p);
     let probes = place_probes(&scene, &lattice, &mut p);
+    let loads: Vec<PlannedLoad3> = scene
+        .load
+        .iter()
+        .map(|l| {
+            let plane = edge_blocks(&lattice.plane, l.edge);
+            let blocks: Vec<usize> = (0..lattice.leaves)
+                .flat_map(|leaf| plane.iter().map(move |&b| (leaf, b)))
+                .map(|(leaf, b)| lattice.in_leaf(leaf, b))
+                .collect();
+            let n = blocks.len().max(1) as f64;
+            PlannedLoad3 {
+                blocks,
+                per_block: l.force.space().map(|f| f / n),
+                mode: l.mode,
+                start_static: l.mode == LoadMode::Released || l.start_static.unwrap_or(true),
+            }
+        })
+        .collect();
     let strips = place_strips(&scene, &lattice, &sources, t.dt, steps, &mut p);
     if !p.is_empty() {
         return Err(fail(p));
@@ -301,17 +341,35 @@ pub fn plan(
         damped,
         omega_rotation: rotation_cutoffs(&discrete),
         active_region: scene.time.active_region,
+        loads,
+        body: scene
+            .body
+            .map(|b| (b.acceleration, b.start_static.unwrap_or(true))),
         margin: values.margin,
         scene,
     })
 }
 
 /// Pushes a problem for every part of a scene the 3D simulator does not run yet.
-fn not_yet_in_3d(scene: &SceneFile, p: &mut Vec<Problem>) {
-    for i in 0..scene.load.len() {
+/// The body force's own checks: finite, and a fixed face for its static state.
+fn check_body(scene: &SceneFile, p: &mut Vec<Problem>) {
+    let Some(b) = scene.body else { return };
+    if !b.acceleration.iter().all(|v| v.is_finite()) {
         p.push(Problem::new(
-            format!("load[{i}]"),
-            "loads are not simulated on 3D packings yet (2D packings only)",
+            "body.acceleration",
+            format!(
+                "must be finite numbers (m/s²), got {}",
+                list(&b.acceleration)
+            ),
+        ));
+    }
+    let d = &scene.boundary;
+    let fixed = [d.left, d.right, d.bottom, d.top].contains(&EdgeKind::Fixed)
+        || [d.back, d.front].contains(&Some(EdgeKind::Fixed));
+    if b.start_static.unwrap_or(true) && !fixed {
+        p.push(Problem::new(
+            "body.static",
+            "the static state needs at least one fixed face (`boundary.*` = \"fixed\"): a free wall has rigid-body modes",
         ));
     }
 }

@@ -79,6 +79,9 @@ pub struct Simulation3<'a> {
     pub active: ActiveRegion3,
     /// Block updates done so far.
     pub updated: u64,
+    /// A held load per block (N, N·m), from [`Simulation3::with_load`].
+    pub load: Option<Dofs6>,
+    load_u0: f64,
 }
 
 impl<'a> Simulation3<'a> {
@@ -123,7 +126,31 @@ impl<'a> Simulation3<'a> {
             diss_sum: 0.0,
             active: ActiveRegion3::full(lat),
             updated: 0,
+            load: None,
+            load_u0: 0.0,
         }
+    }
+
+    /// The same run with a held load on every block (N, N·m; a body force, edge loads): the
+    /// velocities at t = 0 stay zero with the load in the first kick.
+    pub fn with_load(mut self, load: Dofs6) -> Self {
+        let n = self.lat.len();
+        let u0 = &self.u[self.cur];
+        let mut f = Dofs6::zeros(n);
+        forces(self.lat, u0, &mut f);
+        for c in 0..DOFS {
+            for k in 0..n {
+                self.v.c[c][k] = -0.5 * self.coef.dt_m[c] * (f.c[c][k] + load.c[c][k]);
+            }
+        }
+        for d in &self.dofs {
+            self.v.set(d.block, d.comp, 0.0);
+        }
+        self.load_u0 = (0..DOFS)
+            .map(|c| (0..n).map(|k| load.c[c][k] * u0.c[c][k]).sum::<f64>())
+            .sum();
+        self.load = Some(load);
+        self
     }
 
     /// The same run updating only the blocks of `active` (grown as the run goes).
@@ -166,6 +193,7 @@ impl<'a> Simulation3<'a> {
                 coef: &self.coef,
                 u: u_now.view(),
                 active: &self.active.ranges,
+                load: self.load.as_ref().map(|l| l.view()),
             };
             if self.coef.is_damped() {
                 step::<MEASURE, true>(&inp, u_next, &mut self.v)
@@ -194,7 +222,8 @@ impl<'a> Simulation3<'a> {
                 };
                 sums = fix_sums::<MEASURE>(sums, self.lat, &d, m, cd, vo, w_kernel, w);
                 // The constraint force: what the kick needed beyond the lattice and the damper.
-                f_s = m * (w - vo) / dt - self.f_lat[i] + cd * 0.5 * (vo + w);
+                let load = self.load.as_ref().map_or(0.0, |l| l.get(d.block, d.comp));
+                f_s = m * (w - vo) / dt - self.f_lat[i] - load + cd * 0.5 * (vo + w);
             }
             self.work += 0.5 * (d.f_prev + f_s) * (u_n - d.u_prev);
             self.dofs[i].f_prev = f_s;
@@ -223,7 +252,7 @@ impl<'a> Simulation3<'a> {
             kinetic,
             potential,
             total: kinetic + potential,
-            work: self.work,
+            work: self.work + (s.load_u - self.load_u0),
             modified_total: 0.5 * s.vv + potential,
             dissipated: self.coef.dt * self.diss_sum - 0.5 * self.coef.dt * s.pending,
             px: s.p[0],

@@ -99,6 +99,8 @@ pub struct Sums3 {
     pub p: [f64; 3],
     /// Angular momentum about the origin Σ m x × v̄ + J ω̄, kg·m²/s.
     pub l: [f64; 3],
+    /// Σ F_load·u over the held load, J.
+    pub load_u: f64,
     /// Σ C̄ ω̄² (the dampers' power at t_n; every step with dampers), W.
     pub diss: f64,
     /// Σ C̄ ω̄ ω⁺ (the half step of the dampers' work not yet in the trapezoid), W.
@@ -116,6 +118,7 @@ impl std::ops::Add for Sums3 {
             uf: self.uf + o.uf,
             p: std::array::from_fn(|k| self.p[k] + o.p[k]),
             l: std::array::from_fn(|k| self.l[k] + o.l[k]),
+            load_u: self.load_u + o.load_u,
             diss: self.diss + o.diss,
             pending: self.pending + o.pending,
             updated: self.updated + o.updated,
@@ -211,6 +214,8 @@ pub struct StepIn3<'a> {
     pub u: View6<'a>,
     /// The active local range of every row (the blocks updated; the rest stay at rest).
     pub active: &'a [(u32, u32)],
+    /// A held external force and torque per block (N, N·m), added to the lattice forces.
+    pub load: Option<View6<'a>>,
 }
 
 /// What a step writes, over flat indices `base..`.
@@ -260,6 +265,28 @@ fn leaf_body<const MEASURE: bool, const DAMP: bool>(
             let n = b - a;
             let g = row.start + a;
             let l = g - out.base;
+            if MEASURE {
+                for c in 0..DOFS {
+                    let u = &inp.u.c[c][g..g + n];
+                    sums.uf += u
+                        .iter()
+                        .zip(&tile.f[c][..n])
+                        .map(|(x, y)| x * y)
+                        .sum::<f64>();
+                    if let Some(ld) = &inp.load {
+                        let lc = &ld.c[c][g..g + n];
+                        sums.load_u += u.iter().zip(lc).map(|(x, y)| x * y).sum::<f64>();
+                    }
+                }
+            }
+            if let Some(ld) = &inp.load {
+                for c in 0..DOFS {
+                    let lc = &ld.c[c][g..g + n];
+                    for (fk, lk) in tile.f[c][..n].iter_mut().zip(lc) {
+                        *fk += lk;
+                    }
+                }
+            }
             for c in 0..DOFS {
                 // With MEASURE the tile's force is replaced by v̄ once used (for the momenta).
                 let (u, f) = (&inp.u.c[c][g..g + n], &mut tile.f[c][..n]);
@@ -274,7 +301,6 @@ fn leaf_body<const MEASURE: bool, const DAMP: bool>(
                         if MEASURE {
                             sums.vv += mass[c] * o * w;
                             sums.vbar2 += mass[c] * bar * bar;
-                            sums.uf += u[k] * f[k];
                             sums.pending += cd * bar * w;
                             f[k] = bar;
                         }
@@ -287,7 +313,6 @@ fn leaf_body<const MEASURE: bool, const DAMP: bool>(
                         let bar = 0.5 * (o + w);
                         sums.vv += mass[c] * o * w;
                         sums.vbar2 += mass[c] * bar * bar;
-                        sums.uf += u[k] * f[k];
                         f[k] = bar;
                         v[k] = w;
                         un[k] = u[k] + dt * w;

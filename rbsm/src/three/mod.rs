@@ -39,6 +39,7 @@ pub mod limits;
 pub mod reference;
 pub mod run;
 pub mod split;
+pub mod static_solve;
 pub mod strips;
 
 pub use fields::Dofs6;

@@ -3,14 +3,17 @@
 //! written by the report crate.
 
 use super::active::ActiveRegion3;
-use super::check::Plan3;
+use super::check::{Plan3, PlannedLoad3};
 use super::fields::{DOFS, Dofs6};
 use super::integrator::{EnergyRow3, Simulation3};
 use super::kernel::StepCoef3;
+use super::static_solve;
 use super::strips;
 use crate::check::PlannedSnapshot;
 use crate::error::RunError;
 use crate::observe::ObserverError;
+use crate::scene::LoadMode;
+use crate::static_solve::StaticSolution;
 use continuumnize_formats::strips::Strip;
 use std::time::Instant;
 
@@ -83,6 +86,8 @@ pub struct Summary3 {
     pub dt_limit: f64,
     /// Whether the active region was used.
     pub active_region: bool,
+    /// The static solve, when the run starts from a static state.
+    pub static_solve: Option<StaticSolution>,
     /// Block updates actually done (less than blocks × steps with the active region).
     pub updated_block_steps: u64,
     /// Largest in-plane ISC group velocity, m/s.
@@ -100,35 +105,42 @@ pub struct Summary3 {
 impl Summary3 {
     /// A few lines for the terminal.
     pub fn text(&self) -> String {
-        format!(
-            "{} blocks ({} {}, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\n{}: {:.3e} (T + U), {:.3e} (modified energy){}\n",
-            self.blocks,
-            self.leaves,
-            if self.leaves == 1 { "leaf" } else { "leaves" },
-            self.steps,
-            self.dt,
-            self.duration * 1e3,
-            self.wall_seconds,
-            self.stepping_seconds,
-            self.block_steps_per_second,
-            self.stepping_block_steps_per_second,
-            self.threads,
-            if self.zeta > 0.0 {
-                "energy change after the sources"
-            } else {
-                "energy drift after the sources"
-            },
-            self.energy_drift,
-            self.modified_energy_drift,
-            if self.zeta > 0.0 {
-                format!(
-                    ": with dampers (ζ = {}) this is mostly the {:.3e} J they dissipated, not integration drift",
-                    self.zeta, self.dissipated
-                )
-            } else {
-                String::new()
-            },
-        )
+        let solve = self.static_solve.as_ref().map_or(String::new(), |st| {
+            format!(
+                "static solve: {} CG iterations, relative residual {:.3e}\n",
+                st.iterations, st.relative_residual
+            )
+        });
+        solve
+            + &format!(
+                "{} blocks ({} {}, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\n{}: {:.3e} (T + U), {:.3e} (modified energy){}\n",
+                self.blocks,
+                self.leaves,
+                if self.leaves == 1 { "leaf" } else { "leaves" },
+                self.steps,
+                self.dt,
+                self.duration * 1e3,
+                self.wall_seconds,
+                self.stepping_seconds,
+                self.block_steps_per_second,
+                self.stepping_block_steps_per_second,
+                self.threads,
+                if self.zeta > 0.0 {
+                    "energy change after the sources"
+                } else {
+                    "energy drift after the sources"
+                },
+                self.energy_drift,
+                self.modified_energy_drift,
+                if self.zeta > 0.0 {
+                    format!(
+                        ": with dampers (ζ = {}) this is mostly the {:.3e} J they dissipated, not integration drift",
+                        self.zeta, self.dissipated
+                    )
+                } else {
+                    String::new()
+                },
+            )
     }
 }
 
@@ -145,6 +157,54 @@ pub struct RunResult3 {
     pub strips: Vec<Strip>,
     /// The displacements at the end.
     pub final_u: Dofs6,
+}
+
+/// Relative residual the static solve must reach.
+pub const STATIC_TOLERANCE: f64 = 1e-12;
+
+/// The force of `loads` that pass `keep` and, with `body`, of the body force (N, N·m per block).
+fn load_field(plan: &Plan3, keep: impl Fn(&PlannedLoad3) -> bool, body: bool) -> Option<Dofs6> {
+    let lat = &plan.lattice;
+    let mut f = Dofs6::zeros(lat.len());
+    let mut any = false;
+    for l in plan.loads.iter().filter(|l| keep(l)) {
+        any = true;
+        for &b in &l.blocks {
+            for c in 0..3 {
+                f.c[c][b] += l.per_block[c];
+            }
+        }
+    }
+    if let (true, Some((a, _))) = (body, plan.body) {
+        any = true;
+        for c in 0..3 {
+            f.c[c].iter_mut().for_each(|v| *v += lat.mass * a[c]);
+        }
+    }
+    any.then_some(f)
+}
+
+/// The static state under the loads (and body force) that start from it, and its solve.
+fn initial_state(plan: &Plan3) -> Result<(Dofs6, Option<StaticSolution>), RunError> {
+    let n = plan.lattice.len();
+    let body_static = plan.body.is_some_and(|(_, s)| s);
+    let Some(f) = load_field(plan, |l| l.start_static, body_static) else {
+        return Ok((Dofs6::zeros(n), None));
+    };
+    let (sol, u) = static_solve::solve(&plan.lattice, &f, STATIC_TOLERANCE, 200 * n + 1000);
+    if sol.relative_residual.is_nan() || sol.relative_residual > 10.0 * STATIC_TOLERANCE {
+        return Err(RunError::StaticSolve {
+            iterations: sol.iterations,
+            residual: sol.relative_residual,
+            tolerance: STATIC_TOLERANCE,
+        });
+    }
+    Ok((u, Some(sol)))
+}
+
+/// The load held during the run: held edge loads and the body force.
+fn held_load(plan: &Plan3) -> Option<Dofs6> {
+    load_field(plan, |l| l.mode == LoadMode::Held, true)
 }
 
 /// What a 3D run tells its caller as it goes (both do nothing by default).
@@ -167,13 +227,20 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
     let started = Instant::now();
     let lat = &plan.lattice;
     let (n, dt, steps) = (lat.len(), plan.dt, plan.steps);
+    let (u0, static_info) = initial_state(plan)?;
+    let held = held_load(plan);
+    let loaded = held.is_some() || static_info.is_some();
     let mut sim = Simulation3::new(
         lat,
         StepCoef3::damped(lat, dt, plan.dampers(zeta)),
-        Dofs6::zeros(n),
+        u0,
         plan.sources.clone(),
     );
-    if plan.active_region {
+    if let Some(l) = held {
+        sim = sim.with_load(l);
+    }
+    // A load or a static state moves the whole wall from the start: no active region.
+    if plan.active_region && !loaded {
         let origins: Vec<&[usize]> = plan.sources.iter().map(|s| s.blocks.as_slice()).collect();
         let speed = (1.0 + plan.margin) * plan.limits.max_group_velocity;
         sim = sim.with_active(ActiveRegion3::growing(lat, &origins, speed));
@@ -286,7 +353,8 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
         work: e_end.work,
         omega_max: plan.limits.omega_max,
         dt_limit: plan.limits.dt_limit,
-        active_region: plan.active_region,
+        active_region: plan.active_region && !loaded,
+        static_solve: static_info,
         updated_block_steps: sim.updated,
         max_group_velocity: plan.limits.max_group_velocity,
         zeta,

@@ -453,3 +453,85 @@ fn a_held_load_from_rest_does_the_work_of_its_displacement() {
     eprintln!("held load: Ẽ − W constant to {worst:.2e} of W");
     assert!(worst <= 1e-12, "Ẽ − W off by {worst:e}");
 }
+
+/// The 3D stone wall (scenes/stone-wall-3d.toml, 165 blocks on a fixed base) released from an
+/// out-of-plane top load rocks in its fundamental bending mode: the period measured at point A
+/// is the lattice's lowest out-of-plane eigenfrequency (dense stiffness from the force code);
+/// against the beam estimates of the effective continuum for a cantilever of height L and
+/// thickness t = 2b — Euler–Bernoulli with E = 2 a2 k, and Dunkerley's combination of it with
+/// the shear beam of G = 2 a2 h (1/ω² = 1/ω_b² + 1/ω_s²).
+#[test]
+fn the_stone_wall_rocks_out_of_plane_at_its_lowest_eigenfrequency() {
+    use continuumnize::nalgebra::{DMatrix, SymmetricEigen};
+    use continuumnize::rbsm::three::reference::dense_stiffness;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("scenes/stone-wall-3d.toml"))
+        .unwrap()
+        .replace("duration = 3.0", "duration = 0.6")
+        .replace("zeta = [0.0, 0.01, 0.05, 0.1]", "zeta = 0.0");
+    let plan = plan3(&text);
+    let lat = &plan.lattice;
+    assert_eq!(lat.len(), 165);
+    // The lattice's modes: out-of-plane ones have their energy in u3, θ1, θ2.
+    let k = dense_stiffness(lat);
+    let m = lat.dof_masses();
+    let n = m.len();
+    let a = DMatrix::from_fn(n, n, |i, j| k[(i, j)] / (m[i] * m[j]).sqrt());
+    let eig = SymmetricEigen::new(a);
+    let mut out_of_plane: Vec<f64> = (0..n)
+        .filter(|&c| {
+            let v = eig.eigenvectors.column(c);
+            let oop: f64 = (0..n)
+                .filter(|i| (2..5).contains(&(i % 6)))
+                .map(|i| v[i] * v[i])
+                .sum();
+            oop > 0.5
+        })
+        .map(|c| eig.eigenvalues[c].max(0.0).sqrt())
+        .collect();
+    out_of_plane.sort_by(f64::total_cmp);
+    let w1 = out_of_plane[0];
+    // Measured: the mean period between the first and the last upward zero crossing of u3 at A.
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let p = &r.probes[0];
+    let up: Vec<f64> = (1..p.t.len())
+        .filter(|&i| p.u[i - 1][2] < 0.0 && p.u[i][2] >= 0.0)
+        .map(|i| {
+            let (a, b) = (p.u[i - 1][2], p.u[i][2]);
+            p.t[i - 1] + (p.t[i] - p.t[i - 1]) * (-a / (b - a))
+        })
+        .collect();
+    assert!(up.len() >= 3, "{} crossings", up.len());
+    let period = (up[up.len() - 1] - up[0]) / (up.len() - 1) as f64;
+    let w_measured = std::f64::consts::TAU / period;
+    // The beam estimates.
+    let (a2, k, h, rho): (f64, f64, f64, f64) = (0.0619, 2.03e10, 4.69e8, 2650.0);
+    let (t, l) = (2.0 * 0.27, 22.0 * 2.0 * a2);
+    let (e, g) = (2.0 * a2 * k, 2.0 * a2 * h);
+    let w_eb = 1.875_104_f64.powi(2) * (e * t * t / (12.0 * rho * l.powi(4))).sqrt();
+    let w_shear = std::f64::consts::FRAC_PI_2 * (g / rho).sqrt() / l;
+    let w_dunkerley = 1.0 / (1.0 / (w_eb * w_eb) + 1.0 / (w_shear * w_shear)).sqrt();
+    let hz = |w: f64| w / std::f64::consts::TAU;
+    eprintln!(
+        "stone wall 3D: lattice f1 = {:.3} Hz, measured at A {:.3} Hz ({:+.2} %), Euler–Bernoulli {:.3} Hz ({:+.1} %), shear beam {:.3} Hz, Dunkerley {:.3} Hz ({:+.1} %)",
+        hz(w1),
+        hz(w_measured),
+        100.0 * (w_measured / w1 - 1.0),
+        hz(w_eb),
+        100.0 * (w_eb / w1 - 1.0),
+        hz(w_shear),
+        hz(w_dunkerley),
+        100.0 * (w_dunkerley / w1 - 1.0)
+    );
+    assert!(
+        (w_measured / w1 - 1.0).abs() < 0.01,
+        "measured {w_measured} vs {w1}"
+    );
+    // Shear across the bed joints (G/E = h/k = 0.023) dominates: the beam with shear is within
+    // 10 % of the lattice, the Euler–Bernoulli beam far above it.
+    assert!(
+        (w_dunkerley / w1 - 1.0).abs() < 0.1,
+        "{w_dunkerley} vs {w1}"
+    );
+    assert!(w_eb > 1.2 * w1, "{w_eb} vs {w1}");
+}

@@ -229,7 +229,11 @@ impl<'p> Snapshots3<'p> {
         color_map(
             &self.dir.join(format!("{stem}.png")),
             &ColorMap {
-                title: format!("{name} at t = {:.3} ms (front face)", t * 1e3),
+                title: if lat.leaves > 1 {
+                    format!("{name} at t = {:.3} ms (front face)", t * 1e3)
+                } else {
+                    format!("{name} at t = {:.3} ms", t * 1e3)
+                },
                 x_label: "x (m)".into(),
                 y_label: "y (m)".into(),
                 nx: raster.cells[0],

@@ -124,3 +124,74 @@ impl Pair for Coeffs3 {
         Coeffs3::force(self, d, s, dd)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use continuumnize_runtime::nalgebra::{Matrix3, Vector3};
+    use continuumnize_runtime::packing::ContactBlocks;
+
+    /// A bed joint of the paper's bricks in a single leaf (n = y, t = −x, s = z, r in the
+    /// plane): the blocks of DERIVATION.md §2 written out.
+    fn bed(sign: f64) -> Coeffs3 {
+        let (k, h, bt, bs): (f64, f64, f64, f64) = (5.12e11, 2.22e11, 0.015, 0.02);
+        let r = Vector3::new(0.015, 0.015, 0.0);
+        let frame = [Vector3::y(), -Vector3::x(), Vector3::z()];
+        let a = 4.0 * bt * bs;
+        let springs = [k, h, h];
+        let mut kk = Matrix3::zeros();
+        let mut kh = Matrix3::zeros();
+        let mut kb = Matrix3::zeros();
+        for (e, c) in frame.iter().zip(springs) {
+            let re = r.cross(e);
+            kk += a * c * e * e.transpose();
+            kh += a * c * e * re.transpose();
+            kb += a * c * re * re.transpose();
+        }
+        let kbb = Matrix3::from_diagonal(&Vector3::new(
+            4.0 / 3.0 * h * (bt * bs.powi(3) + bt.powi(3) * bs),
+            4.0 / 3.0 * k * bt * bs.powi(3),
+            4.0 / 3.0 * k * bt.powi(3) * bs,
+        ));
+        let c = ContactBlocks {
+            name: "bed".into(),
+            r,
+            k: kk,
+            k_hat: kh,
+            k_bar: kb,
+            k_bbar: kbb,
+            frame,
+            springs: [a * k, a * h, a * h],
+        };
+        Coeffs3::from_blocks(&c, sign)
+    }
+
+    #[test]
+    fn the_decoupled_law_is_the_full_law_bit_for_bit() {
+        let mut rng = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for sign in [1.0, -1.0] {
+            let full = bed(sign);
+            let split = Split3::of(&full).expect("a single-leaf joint decouples");
+            for _ in 0..1000 {
+                let me: [f64; 6] = std::array::from_fn(|_| next());
+                let nb: [f64; 6] = std::array::from_fn(|_| next());
+                assert_eq!(Pair::pair(&split, &me, &nb), Pair::pair(&full, &me, &nb));
+                assert_eq!(Pair::ground(&split, &me), Pair::ground(&full, &me));
+            }
+        }
+    }
+
+    #[test]
+    fn a_coupling_keeps_the_full_law() {
+        let mut law = bed(1.0);
+        law.kh[0][1] = 1.0;
+        assert!(Split3::of(&law).is_none());
+        assert!(matches!(Kernel3::of(&law), Kernel3::Full(_)));
+    }
+}

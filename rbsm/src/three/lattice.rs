@@ -4,7 +4,7 @@
 //!
 //! # Geometry
 //! The contacts with r_z = 0 lie in the wall plane: their 2r generate the plane lattice, and one
-//! leaf is laid out exactly as the 2D lattice of the same contacts ([`Lattice::plane`]: the same
+//! leaf is laid out exactly as the 2D lattice of the same contacts (`Lattice::plane`: the same
 //! basis, rows, block order and toothed edges), so a single-leaf wall has the block order of
 //! the 2D running bond. Contacts with r_z ≠ 0 join leaves: they must go straight through the
 //! thickness (r_x = r_y = 0); the leaf pitch is the smallest |2r_z| and each directed contact

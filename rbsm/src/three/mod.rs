@@ -17,7 +17,7 @@
 //! - [`integrator`]: sources on any DOF and the energy and momentum record;
 //! - [`active`]: the active region (the 2D one of the leaf's plane, for every leaf);
 //! - [`limits`]: the stability limit from ISC over the 3D Brillouin zone;
-//! - [`reference`]: the CSR assembly of the contact Hessians and the dense stiffness;
+//! - [`reference`](mod@reference): the CSR assembly of the contact Hessians and the dense stiffness;
 //! - [`check`]: a scene on a 3D packing checked into a [`check::Plan3`] (every problem at
 //!   once, with its field), reached from [`crate::check::load_any`];
 //! - [`strips`]: strips of the front leaf with all six DOFs, in the shared strip format;

@@ -170,15 +170,15 @@ fn load_field(plan: &Plan3, keep: impl Fn(&PlannedLoad3) -> bool, body: bool) ->
     for l in plan.loads.iter().filter(|l| keep(l)) {
         any = true;
         for &b in &l.blocks {
-            for c in 0..3 {
-                f.c[c][b] += l.per_block[c];
+            for (fc, pc) in f.c.iter_mut().zip(l.per_block) {
+                fc[b] += pc;
             }
         }
     }
     if let (true, Some((a, _))) = (body, plan.body) {
         any = true;
-        for c in 0..3 {
-            f.c[c].iter_mut().for_each(|v| *v += lat.mass * a[c]);
+        for (fc, ac) in f.c.iter_mut().zip(a) {
+            fc.iter_mut().for_each(|v| *v += lat.mass * ac);
         }
     }
     any.then_some(f)

@@ -341,13 +341,18 @@ fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
         || [scene.boundary.back, scene.boundary.front].contains(&Some(EdgeKind::Fixed));
     for (i, l) in scene.load.iter().enumerate() {
         let f = format!("load[{i}]");
-        if !l.force.components().iter().all(|v| v.is_finite()) {
+        if !(2..=3).contains(&l.force.len()) {
             p.push(Problem::new(
                 format!("{f}.force"),
                 format!(
-                    "must be finite numbers (N), got {}",
-                    list(l.force.components())
+                    "must be [Fx, Fy] (or, on a 3D packing, [Fx, Fy, Fz]) in N, got {}",
+                    list(&l.force)
                 ),
+            ));
+        } else if !l.force.iter().all(|v| v.is_finite()) {
+            p.push(Problem::new(
+                format!("{f}.force"),
+                format!("must be finite numbers (N), got {}", list(&l.force)),
             ));
         }
         let wants_static = l.mode == LoadMode::Released || l.start_static.unwrap_or(true);
@@ -575,7 +580,7 @@ fn check_plane_only(scene: &SceneFile, p: &mut Vec<Problem>) {
         }
     }
     for (i, l) in scene.load.iter().enumerate() {
-        if let super::scene::Force::Space(_) = l.force {
+        if l.force.len() == 3 {
             p.push(Problem::new(
                 format!("load[{i}].force"),
                 "[Fx, Fy, Fz] needs a 3D packing: give [Fx, Fy] on a 2D packing",

@@ -163,7 +163,7 @@ pub fn place(
             PlannedLoad {
                 blocks,
                 per_block: {
-                    let f = l.force.plane();
+                    let f = l.force_xyz();
                     [f[0] / n, f[1] / n]
                 },
                 mode: l.mode,

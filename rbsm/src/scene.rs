@@ -178,14 +178,15 @@ pub enum LoadMode {
 }
 
 /// `[[load]]`: a force distributed equally over the blocks along an edge.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LoadSection {
     /// `top`, `bottom`, `left` or `right`: the outermost blocks on that side.
     pub edge: Edge,
     /// Total force [Fx, Fy] (on a 3D packing also [Fx, Fy, Fz]), N, split equally over the
-    /// edge's blocks.
-    pub force: Force,
+    /// edge's blocks. A list rather than an enum of arrays: the schema of unknown fields is
+    /// read from these types, and an untagged enum would hide every table after it.
+    pub force: Vec<f64>,
     /// `released` (default) or `held`.
     #[serde(default)]
     pub mode: LoadMode,
@@ -194,37 +195,11 @@ pub struct LoadSection {
     pub start_static: Option<bool>,
 }
 
-/// A force [Fx, Fy] or [Fx, Fy, Fz], N.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(untagged)]
-pub enum Force {
-    /// In the plane.
-    Plane([f64; 2]),
-    /// In space (3D packings).
-    Space([f64; 3]),
-}
-
-impl Force {
-    /// The components as written, N.
-    pub fn components(&self) -> &[f64] {
-        match self {
-            Force::Plane(f) => f,
-            Force::Space(f) => f,
-        }
-    }
-
-    /// The in-plane components [Fx, Fy], N.
-    pub fn plane(&self) -> [f64; 2] {
-        let c = self.components();
-        [c[0], c[1]]
-    }
-
-    /// The three components (Fz = 0 for a force given in the plane), N.
-    pub fn space(&self) -> [f64; 3] {
-        match self {
-            Force::Plane([x, y]) => [*x, *y, 0.0],
-            Force::Space(f) => *f,
-        }
+impl LoadSection {
+    /// The force's three components, N: Fz = 0 for a force in the plane (a list of another
+    /// length is reported by the check; its missing components read 0 here).
+    pub fn force_xyz(&self) -> [f64; 3] {
+        std::array::from_fn(|k| self.force.get(k).copied().unwrap_or(0.0))
     }
 }
 

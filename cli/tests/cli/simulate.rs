@@ -221,6 +221,9 @@ fn the_schema_is_read_from_the_serde_types() {
         ("damping", "zeta"),
         ("output.snapshot[]", "cells"),
         ("output.strip[]", "through"),
+        ("domain", "leaves"),
+        ("boundary", "front"),
+        ("body", "acceleration"),
     ] {
         assert!(
             schema.get(path).is_some_and(|f| f.contains(&field)),

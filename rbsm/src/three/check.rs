@@ -284,7 +284,7 @@ pub fn plan(
             let n = blocks.len().max(1) as f64;
             PlannedLoad3 {
                 blocks,
-                per_block: l.force.space().map(|f| f / n),
+                per_block: l.force_xyz().map(|f| f / n),
                 mode: l.mode,
                 start_static: l.mode == LoadMode::Released || l.start_static.unwrap_or(true),
             }

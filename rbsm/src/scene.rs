@@ -4,7 +4,8 @@
 //! builds the run's [`super::check::Plan`].
 //!
 //! Units are SI: metres, seconds, kilograms, radians, newtons. Points are `[x, y]` in metres
-//! from the domain's lower-left corner.
+//! from the domain's lower-left corner; on a 3D wall they lie on its face (the front leaf, see
+//! [`crate::three::check`]).
 
 use super::error::{Problem, SceneError};
 use super::lattice::{Edge, EdgeKind};
@@ -42,6 +43,9 @@ pub struct SceneFile {
     /// Rotational dampers.
     #[serde(default)]
     pub damping: Option<DampingSection>,
+    /// A body force (3D packings).
+    #[serde(default)]
+    pub body: Option<BodySection>,
     /// What to record.
     #[serde(default)]
     pub output: OutputSection,
@@ -82,6 +86,9 @@ pub struct DomainSection {
     /// A block centroid, m (default: the domain centre).
     #[serde(default)]
     pub anchor: Option<[f64; 2]>,
+    /// Leaves through the thickness (3D packings with contacts along z only; default 1).
+    #[serde(default)]
+    pub leaves: Option<usize>,
 }
 
 /// `[boundary]`.
@@ -100,6 +107,12 @@ pub struct BoundarySection {
     /// y = H.
     #[serde(default)]
     pub top: EdgeKind,
+    /// The face at z < 0 (3D packings with contacts along z only; default free).
+    #[serde(default)]
+    pub back: Option<EdgeKind>,
+    /// The face at z > 0 (3D packings with contacts along z only; default free).
+    #[serde(default)]
+    pub front: Option<EdgeKind>,
 }
 
 /// `[time]`.
@@ -142,7 +155,7 @@ pub struct SourceSection {
     /// Or every block in this rectangle.
     #[serde(default)]
     pub region: Option<RegionSection>,
-    /// `u1`, `u2` or `theta3`.
+    /// `u1`, `u2` or `theta3`; on a 3D packing also `u3`, `theta1` or `theta2`.
     pub component: Component,
     /// A, m or rad (Eq. 10: f swings between ±A/2).
     pub amplitude: f64,
@@ -165,17 +178,38 @@ pub enum LoadMode {
 }
 
 /// `[[load]]`: a force distributed equally over the blocks along an edge.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LoadSection {
     /// `top`, `bottom`, `left` or `right`: the outermost blocks on that side.
     pub edge: Edge,
-    /// Total force [Fx, Fy], N, split equally over the edge's blocks.
-    pub force: [f64; 2],
+    /// Total force [Fx, Fy] (on a 3D packing also [Fx, Fy, Fz]), N, split equally over the
+    /// edge's blocks. A list rather than an enum of arrays: the schema of unknown fields is
+    /// read from these types, and an untagged enum would hide every table after it.
+    pub force: Vec<f64>,
     /// `released` (default) or `held`.
     #[serde(default)]
     pub mode: LoadMode,
     /// For a held load: start from the static state under it (default true); else from rest.
+    #[serde(default, rename = "static")]
+    pub start_static: Option<bool>,
+}
+
+impl LoadSection {
+    /// The force's three components, N: Fz = 0 for a force in the plane (a list of another
+    /// length is reported by the check; its missing components read 0 here).
+    pub fn force_xyz(&self) -> [f64; 3] {
+        std::array::from_fn(|k| self.force.get(k).copied().unwrap_or(0.0))
+    }
+}
+
+/// `[body]`: a body force on every block (3D packings), held during the run.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BodySection {
+    /// Acceleration [ax, ay, az], m/s² (gravity: [0, -9.81, 0]).
+    pub acceleration: [f64; 3],
+    /// Start from the static state under it (default true); else from rest.
     #[serde(default, rename = "static")]
     pub start_static: Option<bool>,
 }
@@ -221,6 +255,8 @@ pub enum Field {
     U1,
     /// u2, m.
     U2,
+    /// u3 (out of the wall plane), m; 3D packings only.
+    U3,
 }
 
 impl Field {
@@ -231,6 +267,7 @@ impl Field {
             Field::Rotation => "rotation",
             Field::U1 => "u1",
             Field::U2 => "u2",
+            Field::U3 => "u3",
         }
     }
 }
@@ -241,7 +278,7 @@ impl Field {
 pub struct SnapshotSection {
     /// Time, s (rounded to the nearest step).
     pub time: f64,
-    /// `translation` (default), `rotation`, `u1` or `u2`.
+    /// `translation` (default), `rotation`, `u1` or `u2`; on a 3D packing also `u3`.
     #[serde(default)]
     pub field: Field,
     /// Raster cells [nx, ny] (default: one cell per half block each way, at most 2000 a side).

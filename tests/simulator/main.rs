@@ -9,3 +9,5 @@ mod fronts;
 mod lattice;
 mod robustness;
 mod subnormal;
+mod three_d;
+mod three_d_scenes;

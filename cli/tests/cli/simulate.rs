@@ -221,6 +221,9 @@ fn the_schema_is_read_from_the_serde_types() {
         ("damping", "zeta"),
         ("output.snapshot[]", "cells"),
         ("output.strip[]", "through"),
+        ("domain", "leaves"),
+        ("boundary", "front"),
+        ("body", "acceleration"),
     ] {
         assert!(
             schema.get(path).is_some_and(|f| f.contains(&field)),
@@ -369,4 +372,163 @@ fn flemish_small_runs() {
     // A few seconds: the long-wave p velocity along y of the Flemish cell is 4556 m/s.
     let p90 = s["long_wave"]["p_90"].as_f64().unwrap();
     assert!((p90 - 4556.0).abs() < 1.0, "{p90}");
+}
+
+const GOOD_3D: &str = r#"
+[packing]
+name = "running-bond-wall"
+[domain]
+width = 2.0
+height = 1.5
+[time]
+duration = 0.4e-3
+dt = 4.0e-6
+[[source]]
+at = [1.0, 0.75]
+component = "u3"
+amplitude = 0.002
+omega = 2.0e4
+[output]
+energy_every = 10
+[[output.probe]]
+name = "A"
+at = [1.2, 0.75]
+[[output.snapshot]]
+time = 0.4e-3
+field = "u3"
+"#;
+
+#[test]
+fn a_bad_3d_scene_names_every_problem_and_writes_nothing() {
+    // On the single leaf: a second leaf, a front face to fix (it would hold the load and the
+    // body force) and a step above the 3D limit (8.86e-6 s), all at once.
+    let scene = GOOD_3D
+        .replace("height = 1.5", "height = 1.5\nleaves = 2")
+        .replace("dt = 4.0e-6", "dt = 9.0e-6")
+        .replace("[time]", "[boundary]\nfront = \"fixed\"\n[time]")
+        .replace(
+            "[output]",
+            "[[load]]\nedge = \"top\"\nforce = [0, 1]\n[output]",
+        )
+        + "[body]\nacceleration = [0, -9.81, 0]\n";
+    bad(
+        "3d-many",
+        &scene,
+        &[],
+        &["domain.leaves", "boundary.front", "time.dt"],
+    );
+    // A released load and a body force from its static state on a free wall.
+    bad(
+        "3d-static",
+        &(GOOD_3D.replace(
+            "[output]",
+            "[[load]]\nedge = \"top\"\nforce = [0, 0, 1]\n[output]",
+        ) + "[body]\nacceleration = [0, -9.81, 0]\n"),
+        &[],
+        &["load[0].mode", "body.static", "at least one fixed face"],
+    );
+    // The time step alone: the 3D limit is checked once the lattice is built.
+    bad(
+        "3d-dt",
+        &GOOD_3D.replace("dt = 4.0e-6", "dt = 9.0e-6"),
+        &[],
+        &["time.dt", "3D stability limit", "8.861"],
+    );
+    // A face that does not exist.
+    bad(
+        "3d-face",
+        &GOOD_3D.replace("[time]", "[boundary]\nside = \"fixed\"\n[time]"),
+        &[],
+        &["boundary.side", "back", "front"],
+    );
+    // A wall that cannot fit in memory says how much it needs.
+    bad(
+        "3d-memory",
+        &GOOD_3D
+            .replace("width = 2.0", "width = 2.0e4")
+            .replace("height = 1.5", "height = 1.5e4"),
+        &[],
+        &["domain", "TB of memory", "200 B per block"],
+    );
+    // Out-of-plane sources, leaves and faces on a 2D packing.
+    let scene = GOOD
+        .replace("component = \"u2\"", "component = \"theta1\"")
+        .replace("height = 1.5", "height = 1.5\nleaves = 3")
+        .replace("[time]", "[boundary]\nback = \"fixed\"\n[time]")
+        .replace(
+            "[output]",
+            "[body]\nacceleration = [0, -9.81, 0]\n[[load]]\nedge = \"top\"\nforce = [0, 0, 1]\nmode = \"held\"\nstatic = false\n[output]",
+        )
+        + "[[output.snapshot]]\ntime = 1e-4\nfield = \"u3\"\n";
+    bad(
+        "2d-3d-fields",
+        &scene,
+        &[],
+        &[
+            "source[0].component",
+            "domain.leaves",
+            "boundary.back",
+            "output.snapshot[0].field",
+            "load[0].force",
+            "`body`",
+        ],
+    );
+}
+
+#[test]
+fn a_3d_scene_writes_its_summary_energy_and_six_dof_probes() {
+    let guard = temp_dir("3d-good");
+    let file = guard.path().join("scene.toml");
+    std::fs::write(&file, GOOD_3D).unwrap();
+    let out = guard.path().join("out");
+    let stdout = simulate_ok(&file, &out, &[]);
+    assert!(stdout.contains("6 DOFs each"), "{stdout}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["dofs_per_block"], 6);
+    assert_eq!(summary["steps"], 100);
+    assert!(summary["modified_energy_drift"].as_f64().unwrap().abs() < 1e-12);
+    let energy = std::fs::read_to_string(out.join("energy.csv")).unwrap();
+    assert_eq!(
+        energy.lines().next().unwrap(),
+        "t,kinetic,potential,total,work,modified_total,dissipated,px,py,pz,lx,ly,lz"
+    );
+    let probe = std::fs::read_to_string(out.join("probe-A.csv")).unwrap();
+    let header: Vec<&str> = probe.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 22);
+    assert_eq!(
+        &header[4..10],
+        ["u1", "u2", "u3", "theta1", "theta2", "theta3"]
+    );
+    // The out-of-plane pulse reaches the probe; the in-plane DOFs never move.
+    let rows: Vec<Vec<f64>> = probe
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 101);
+    assert!(rows.iter().any(|r| r[6].abs() > 1e-6), "u3 at the probe");
+    assert!(
+        rows.iter()
+            .all(|r| r[4] == 0.0 && r[5] == 0.0 && r[9] == 0.0)
+    );
+    // The snapshot of the front face: a PNG and a .vti with every DOF.
+    assert!(out.join("snapshot-0.4000ms-u3.png").exists());
+    let vti = std::fs::read(out.join("snapshot-0.4000ms-u3.vti")).unwrap();
+    let head = String::from_utf8_lossy(&vti[..2000.min(vti.len())]).into_owned();
+    for name in [
+        "u1",
+        "u2",
+        "u3",
+        "theta1",
+        "theta2",
+        "theta3",
+        "translation",
+        "inside",
+    ] {
+        assert!(
+            head.contains(&format!("Name=\"{name}\"")),
+            "{name} in the .vti"
+        );
+    }
 }

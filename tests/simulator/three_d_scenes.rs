@@ -1,0 +1,537 @@
+//! 3D scenes end to end: the dispatch on the packing's dimension, the energy balance of a run
+//! with sources (modified energy = work of the sources; T + U constant after them), the
+//! decoupling of in-plane and out-of-plane motion from a source on each DOF, and a multi-leaf
+//! wall on a fixed back face.
+
+use continuumnize::packings;
+use continuumnize::rbsm::check::{self, AnyPlan};
+use continuumnize::rbsm::three::check::Plan3;
+use continuumnize::rbsm::three::run::{RunResult3, run};
+use std::path::Path;
+
+fn plan3(text: &str) -> Plan3 {
+    match check::from_str_any(
+        text,
+        Path::new("t.toml"),
+        &packings::resolve_for_scene,
+        None,
+    ) {
+        Ok(AnyPlan::Three(p)) => *p,
+        Ok(AnyPlan::Two(_)) => panic!("a 3D packing ran the 2D check"),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn scene(packing: &str, component: &str, extra_domain: &str, extra: &str) -> String {
+    scene_dt(packing, component, 3.0e-6, 2.0e4, extra_domain, extra)
+}
+
+fn scene_dt(
+    packing: &str,
+    component: &str,
+    dt: f64,
+    omega: f64,
+    extra_domain: &str,
+    extra: &str,
+) -> String {
+    format!(
+        r#"
+[packing]
+name = "{packing}"
+[domain]
+width = 1.5
+height = 1.0
+{extra_domain}
+{extra}
+[time]
+duration = 1.2e-3
+dt = {dt}
+[[source]]
+at = [0.75, 0.5]
+component = "{component}"
+amplitude = 1e-3
+omega = {omega}
+[output]
+energy_every = 5
+[[output.probe]]
+name = "p"
+at = [0.9, 0.6]
+"#
+    )
+}
+
+fn go(text: &str) -> (Plan3, RunResult3) {
+    let plan = plan3(text);
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    (plan, r)
+}
+
+#[test]
+fn a_2d_scene_still_runs_the_2d_simulator() {
+    let text = scene("running-bond", "u1", "", "");
+    let p = check::from_str_any(
+        &text,
+        Path::new("t.toml"),
+        &packings::resolve_for_scene,
+        None,
+    );
+    assert!(matches!(p, Ok(AnyPlan::Two(_))));
+}
+
+/// The 2D energy test's scenes (tests/simulator/energy.rs) on the single leaf: a free wall of
+/// 6 m × 4 m (3 m × 2 m for the rotations) with the paper's pulse at its centre, run for twice
+/// the pulse.
+fn energy_scene(component: &str, amplitude: f64, omega: f64, dt: f64) -> String {
+    let duration = 2.0 * 4.0 * std::f64::consts::PI / omega;
+    let (w, h) = if component.starts_with("theta") {
+        (3.0, 2.0)
+    } else {
+        (6.0, 4.0)
+    };
+    format!(
+        r#"
+[packing]
+name = "running-bond-wall"
+[domain]
+width = {w}
+height = {h}
+[time]
+duration = {duration}
+dt = {dt}
+[[source]]
+at = [{cx}, {cy}]
+component = "{component}"
+amplitude = {amplitude}
+omega = {omega}
+[output]
+energy_every = 5
+"#,
+        cx = 0.5 * w,
+        cy = 0.5 * h
+    )
+}
+
+#[test]
+fn the_work_of_the_sources_is_the_modified_energy_and_t_plus_u_is_kept_after_them() {
+    // T + U fluctuates by O((ωΔt)²) around the modified energy: within 1e-5 for the paper's
+    // translational input at its Δt = 1 µs, as in 2D; the rotational inputs put their energy
+    // near the optical cut-offs and need a smaller step for it (θ3: 0.1 µs as in 2D; θ1, θ2,
+    // whose rocking cut-offs through the 40 mm thickness are higher: 0.05 µs).
+    for (comp, a, w, dt) in [
+        ("u1", 0.002, 1.57e4, 1e-6),
+        ("u2", 0.002, 1.57e4, 1e-6),
+        ("u3", 0.002, 1.57e4, 1e-6),
+        ("theta1", 0.035, 2.11e5, 5e-8),
+        ("theta2", 0.035, 2.11e5, 5e-8),
+        ("theta3", 0.035, 2.11e5, 1e-7),
+    ] {
+        let (plan, r) = go(&energy_scene(comp, a, w, dt));
+        let scale = r.energy.iter().map(|e| e.total.abs()).fold(0.0, f64::max);
+        assert!(scale > 0.0, "{comp}: the source did work");
+        let worst = r.energy.iter().fold(0.0f64, |m, e| {
+            m.max((e.modified_total - e.work).abs() / scale)
+        });
+        assert!(worst <= 1e-12, "{comp}: |Ẽ − W| = {worst:e} of {scale:e}");
+        let end = r.summary.sources_end + plan.dt;
+        let after: Vec<f64> = r
+            .energy
+            .iter()
+            .filter(|e| e.t >= end)
+            .map(|e| e.total)
+            .collect();
+        let spread = (after.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - after.iter().copied().fold(f64::INFINITY, f64::min))
+            / after[0];
+        eprintln!(
+            "{comp}: |Ẽ − W|/E = {worst:.2e}, spread of T + U after the sources {spread:.2e}"
+        );
+        assert!(spread <= 1e-5, "{comp}: T + U varies by {spread:e}");
+        assert!(r.summary.modified_energy_drift.abs() <= 1e-12);
+    }
+}
+
+#[test]
+fn in_plane_and_out_of_plane_motions_decouple_for_a_source_on_any_dof() {
+    for comp in ["u1", "u2", "theta3", "u3", "theta1", "theta2"] {
+        let (_, r) = go(&scene("running-bond-wall", comp, "", ""));
+        let u = &r.final_u;
+        let in_plane = matches!(comp, "u1" | "u2" | "theta3");
+        let (moving, still) = if in_plane {
+            ([0, 1, 5], [2, 3, 4])
+        } else {
+            ([2, 3, 4], [0, 1, 5])
+        };
+        for c in still {
+            assert!(u.c[c].iter().all(|&v| v == 0.0), "{comp}: DOF {c} moved");
+        }
+        for c in moving {
+            assert!(
+                u.c[c].iter().any(|&v| v != 0.0),
+                "{comp}: DOF {c} did not move"
+            );
+        }
+        let probe = &r.probes[0];
+        assert_eq!(
+            probe.t.len(),
+            plan3(&scene("running-bond-wall", comp, "", "")).steps + 1
+        );
+    }
+}
+
+#[test]
+fn a_multi_leaf_wall_on_a_fixed_back_face_keeps_its_energy_balance() {
+    let text = scene(
+        "multi-leaf-wall",
+        "u3",
+        "leaves = 3",
+        "[boundary]\nback = \"fixed\"\nbottom = \"fixed\"",
+    );
+    let (plan, r) = go(&text);
+    assert_eq!(plan.lattice.leaves, 3);
+    assert_eq!(plan.lattice.len(), 3 * plan.lattice.per_leaf());
+    // The source and probe are on the front leaf.
+    let front_z = plan.lattice.z[plan.sources[0].blocks[0]];
+    assert!(front_z > 0.0 && (r.probes[0].at[2] - front_z).abs() < 1e-15);
+    let scale = r.energy.iter().map(|e| e.total.abs()).fold(0.0, f64::max);
+    let worst = r.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total - e.work).abs() / scale)
+    });
+    assert!(worst <= 1e-12, "|Ẽ − W| = {worst:e}");
+    // The back leaf moves too (through the collar joints), but less than the front.
+    let n = plan.lattice.per_leaf();
+    let amp = |leaf: usize| {
+        r.final_u.c[2][leaf * n..(leaf + 1) * n]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    assert!(amp(0) > 0.0 && amp(0) < amp(2), "{} {}", amp(0), amp(2));
+}
+
+/// Rotational dampers on the three axes (C̄_ii = 2ζ J_ii ω_i): the energy balance
+/// Ẽ + dissipated − work closes to round-off at every row, for a translational and for a
+/// prescribed (damped) rotational source, and the dampers take energy out.
+#[test]
+fn dampers_on_every_rotation_close_the_energy_balance() {
+    for comp in ["u3", "theta1", "theta3"] {
+        let text = scene_dt(
+            "multi-leaf-wall",
+            comp,
+            1e-6,
+            2.0e4,
+            "leaves = 2",
+            "[boundary]\nbottom = \"fixed\"\n[damping]\nzeta = [0.0, 0.2]",
+        );
+        let plan = plan3(&text);
+        assert!(plan.damped && plan.zetas == [0.0, 0.2]);
+        let free = run(&plan, 0.0, &mut ()).unwrap();
+        let damped = run(&plan, 0.2, &mut ()).unwrap();
+        let scale = damped
+            .energy
+            .iter()
+            .map(|e| e.work.abs())
+            .fold(0.0, f64::max);
+        let worst = damped.energy.iter().fold(0.0f64, |m, e| {
+            m.max((e.modified_total + e.dissipated - e.work).abs() / scale)
+        });
+        eprintln!("{comp}: |Ẽ + D − W|/W = {worst:.2e}");
+        assert!(worst <= 1e-12, "{comp}: energy balance off by {worst:e}");
+        let (d, f) = (damped.energy.last().unwrap(), free.energy.last().unwrap());
+        assert!(
+            d.dissipated > 0.0 && d.total < f.total,
+            "{comp}: the dampers take energy out"
+        );
+        assert!(f.dissipated == 0.0);
+        assert_eq!(
+            damped.summary.damping_coefficients,
+            std::array::from_fn(|i| 2.0 * 0.2 * plan.lattice.inertia[i] * plan.omega_rotation[i])
+        );
+    }
+}
+
+/// The optical cut-off of θ3 on the single leaf is Eq. 8's spin frequency of the 2D running
+/// bond with the same bricks, and Σ K̄ is diagonal (the cut-offs are the ξ = 0 rotation branches).
+#[test]
+fn the_rotation_cut_offs_are_the_optical_branches_at_zero_wave_number() {
+    use continuumnize::packings::{RunningBond, RunningBondWall};
+    use continuumnize::rbsm::three::limits::{all_omega2, rotation_cutoffs};
+    use continuumnize::{Dispersion, Material, Packing};
+    let p3 = RunningBondWall;
+    let d3 = p3.discrete(&p3.default_params(), &Material::PAPER);
+    let w = rotation_cutoffs(&d3);
+    let d2 = RunningBond.discrete(&RunningBond.default_params(), &Material::PAPER);
+    let spin = continuumnize::velocities::spin_frequency(&d2);
+    assert!((w[2] - spin).abs() <= 1e-12 * spin, "{} vs {spin}", w[2]);
+    for pk in [&p3 as &dyn Packing, &continuumnize::packings::MultiLeafWall] {
+        let d = pk.discrete(&pk.default_params(), &Material::PAPER);
+        let disp = Dispersion::new(pk, &pk.default_params(), &Material::PAPER).unwrap();
+        let mut isc: Vec<f64> = all_omega2(&disp, Default::default()).unwrap().to_vec();
+        isc.sort_by(f64::total_cmp);
+        let mut cut: Vec<f64> = rotation_cutoffs(&d).iter().map(|w| w * w).collect();
+        cut.sort_by(f64::total_cmp);
+        for (a, b) in isc[3..].iter().zip(&cut) {
+            assert!((a - b).abs() <= 1e-12 * b, "{a} vs {b}");
+        }
+    }
+}
+
+/// The active region (grown from the sources at the largest in-plane ISC group velocity, with
+/// the margin and pad of 2D) changes nothing but the work: the run matches the whole-wall run
+/// to round-off, for an in-plane and an out-of-plane source, on one leaf and on three.
+#[test]
+fn the_active_region_matches_the_whole_wall_run() {
+    for (packing, leaves, comp) in [
+        ("running-bond-wall", "", "u3"),
+        ("running-bond-wall", "", "u1"),
+        ("multi-leaf-wall", "leaves = 3", "theta2"),
+    ] {
+        let text = |active: bool| {
+            scene_dt(packing, comp, 1e-6, 2.0e4, leaves, "")
+                .replace("[time]\n", &format!("[time]\nactive_region = {active}\n"))
+                .replace("width = 1.5", "width = 8.0")
+                .replace("height = 1.0", "height = 6.0")
+                .replace("duration = 1.2e-3", "duration = 0.3e-3")
+                .replace("at = [0.75, 0.5]", "at = [4.0, 3.0]")
+        };
+        let (pa, a) = go(&text(true));
+        let (_, f) = go(&text(false));
+        assert!(pa.active_region && !f.summary.active_region);
+        let total = (a.summary.blocks * a.summary.steps) as u64;
+        assert!(
+            a.summary.updated_block_steps < total / 2,
+            "{packing} {comp}: {} of {total} updated",
+            a.summary.updated_block_steps
+        );
+        let scale = f
+            .final_u
+            .c
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = (0..6)
+            .flat_map(|c| (0..f.final_u.len()).map(move |k| (c, k)))
+            .fold(0.0f64, |m, (c, k)| {
+                m.max((a.final_u.c[c][k] - f.final_u.c[c][k]).abs())
+            });
+        eprintln!(
+            "{packing} {comp}: {:.0} % of the block-steps, max |Δu| = {diff:.2e} of {scale:.2e}, v_g,max = {:.0} m/s",
+            100.0 * a.summary.updated_block_steps as f64 / total as f64,
+            pa.limits.max_group_velocity
+        );
+        assert!(
+            scale > 0.0 && diff <= 1e-12 * scale,
+            "{packing} {comp}: {diff:e}"
+        );
+        // The fastest wave is at least the in-plane long-wave p velocity along x (4.49 km/s).
+        assert!(pa.limits.max_group_velocity >= 4494.0);
+    }
+}
+
+/// A stone-like wall on a fixed base (the 2D stone wall's blocks and material, as a single
+/// leaf), for the load tests.
+fn stone(extra: &str, duration: f64) -> String {
+    format!(
+        r#"
+[packing]
+name = "running-bond-wall"
+params = {{ a1 = 0.1238, a2 = 0.0619, b = 0.27 }}
+[material]
+rho = 2650.0
+k = 2.03e10
+h = 4.69e8
+[domain]
+width = 1.0
+height = 1.5
+anchor = [0.1238, 0.0619]
+[boundary]
+bottom = "fixed"
+[time]
+duration = {duration}
+dt = 1.0e-5
+[output]
+energy_every = 10
+[[output.probe]]
+name = "A"
+at = [0.5, 1.45]
+{extra}
+"#
+    )
+}
+
+/// Gravity held on a wall started from its static state under gravity: the static solve meets
+/// K u = F (checked against the CSR assembly of the contact Hessians) and the wall stays at
+/// rest; the static state is an equilibrium of the dynamics.
+#[test]
+fn a_wall_under_gravity_from_its_static_state_stays_at_rest() {
+    use continuumnize::rbsm::three::reference::stiffness_csr;
+    let plan = plan3(&stone("[body]\nacceleration = [0, -9.81, 0]", 0.05));
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let st = r.summary.static_solve.as_ref().expect("a static solve");
+    assert!(st.relative_residual <= 1e-11, "{}", st.relative_residual);
+    // u0 from the probe's first sample (t = 0) and the final state: no motion.
+    let p = &r.probes[0];
+    let (first, last) = (p.u[0], *p.u.last().unwrap());
+    let scale = first.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-9, "gravity deforms the wall: {scale:e}");
+    let moved = (0..6).fold(0.0f64, |m, c| m.max((first[c] - last[c]).abs()));
+    let vmax = p.v.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    eprintln!(
+        "gravity: {} CG iterations, residual {:.2e}, |Δu| = {moved:.2e} of {scale:.2e}, max |v| = {vmax:.2e}",
+        st.iterations, st.relative_residual
+    );
+    assert!(moved <= 1e-9 * scale, "the static state moves by {moved:e}");
+    // K u = m g on every block, by the independent CSR stiffness (the final state is u0 to
+    // round-off).
+    let k = stiffness_csr(&plan.lattice);
+    let x = r.final_u.interleaved();
+    let mut ku = vec![0.0; x.len()];
+    k.mul(&x, &mut ku);
+    let mg = plan.lattice.mass * 9.81;
+    let worst = ku.iter().enumerate().fold(0.0f64, |m, (i, v)| {
+        let want = if i % 6 == 1 { -mg } else { 0.0 };
+        m.max((v - want).abs())
+    });
+    assert!(worst <= 1e-8 * mg, "K u − m g = {worst:e} N of {mg:e}");
+}
+
+/// An out-of-plane load at the top released at t = 0 (the 3D stone wall's input): the run starts
+/// from the static state, nothing does work afterwards, the modified energy is constant and
+/// equals the strain energy of the static state; the top swings out of plane only.
+#[test]
+fn a_released_out_of_plane_load_keeps_the_static_energy() {
+    let plan = plan3(&stone(
+        "[[load]]\nedge = \"top\"\nforce = [0, 0, 900]\nmode = \"released\"",
+        0.05,
+    ));
+    assert_eq!(
+        plan.loads[0].per_block,
+        [0.0, 0.0, 900.0 / plan.loads[0].blocks.len() as f64]
+    );
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    assert!(!r.summary.active_region);
+    let e0 = r.energy[0];
+    assert!(e0.potential > 0.0 && e0.kinetic.abs() <= 1e-12 * e0.potential);
+    let spread = r.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total - e0.modified_total).abs())
+    }) / e0.potential;
+    assert!(r.energy.iter().all(|e| e.work == 0.0));
+    eprintln!(
+        "released load: U0 = {:.4e} J, modified energy within {spread:.2e}",
+        e0.potential
+    );
+    assert!(spread <= 1e-12, "{spread:e}");
+    // The top of the wall swings out of its plane and back; u1, u2, θ3 stay zero.
+    let p = &r.probes[0];
+    assert!(
+        p.u.iter()
+            .all(|u| u[0] == 0.0 && u[1] == 0.0 && u[5] == 0.0)
+    );
+    let u3: Vec<f64> = p.u.iter().map(|u| u[2]).collect();
+    assert!(
+        u3[0] > 0.0 && u3.iter().any(|&v| v < 0.0),
+        "the top swings back"
+    );
+}
+
+/// A load held from rest does work W = F·(u − u0): Ẽ − W is constant.
+#[test]
+fn a_held_load_from_rest_does_the_work_of_its_displacement() {
+    let plan = plan3(&stone(
+        "[[load]]\nedge = \"top\"\nforce = [300, 0, 600]\nmode = \"held\"\nstatic = false",
+        0.02,
+    ));
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    assert!(r.summary.static_solve.is_none());
+    let scale = r.energy.iter().map(|e| e.work.abs()).fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    // Ẽ_0 = −(Δt²/8) a·M a is not zero when the load acts from rest: Ẽ − W keeps that value.
+    let d0 = r.energy[0].modified_total - r.energy[0].work;
+    let worst = r
+        .energy
+        .iter()
+        .fold(0.0f64, |m, e| m.max((e.modified_total - e.work - d0).abs()))
+        / scale;
+    eprintln!("held load: Ẽ − W constant to {worst:.2e} of W");
+    assert!(worst <= 1e-12, "Ẽ − W off by {worst:e}");
+}
+
+/// The 3D stone wall (scenes/stone-wall-3d.toml, 165 blocks on a fixed base) released from an
+/// out-of-plane top load rocks in its fundamental bending mode: the period measured at point A
+/// is the lattice's lowest out-of-plane eigenfrequency (dense stiffness from the force code);
+/// against the beam estimates of the effective continuum for a cantilever of height L and
+/// thickness t = 2b — Euler–Bernoulli with E = 2 a2 k, and Dunkerley's combination of it with
+/// the shear beam of G = 2 a2 h (1/ω² = 1/ω_b² + 1/ω_s²).
+#[test]
+fn the_stone_wall_rocks_out_of_plane_at_its_lowest_eigenfrequency() {
+    use continuumnize::nalgebra::{DMatrix, SymmetricEigen};
+    use continuumnize::rbsm::three::reference::dense_stiffness;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("scenes/stone-wall-3d.toml"))
+        .unwrap()
+        .replace("duration = 3.0", "duration = 0.6")
+        .replace("zeta = [0.0, 0.01, 0.05, 0.1]", "zeta = 0.0");
+    let plan = plan3(&text);
+    let lat = &plan.lattice;
+    assert_eq!(lat.len(), 165);
+    // The lattice's modes: out-of-plane ones have their energy in u3, θ1, θ2.
+    let k = dense_stiffness(lat);
+    let m = lat.dof_masses();
+    let n = m.len();
+    let a = DMatrix::from_fn(n, n, |i, j| k[(i, j)] / (m[i] * m[j]).sqrt());
+    let eig = SymmetricEigen::new(a);
+    let mut out_of_plane: Vec<f64> = (0..n)
+        .filter(|&c| {
+            let v = eig.eigenvectors.column(c);
+            let oop: f64 = (0..n)
+                .filter(|i| (2..5).contains(&(i % 6)))
+                .map(|i| v[i] * v[i])
+                .sum();
+            oop > 0.5
+        })
+        .map(|c| eig.eigenvalues[c].max(0.0).sqrt())
+        .collect();
+    out_of_plane.sort_by(f64::total_cmp);
+    let w1 = out_of_plane[0];
+    // Measured: the mean period between the first and the last upward zero crossing of u3 at A.
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let p = &r.probes[0];
+    let up: Vec<f64> = (1..p.t.len())
+        .filter(|&i| p.u[i - 1][2] < 0.0 && p.u[i][2] >= 0.0)
+        .map(|i| {
+            let (a, b) = (p.u[i - 1][2], p.u[i][2]);
+            p.t[i - 1] + (p.t[i] - p.t[i - 1]) * (-a / (b - a))
+        })
+        .collect();
+    assert!(up.len() >= 3, "{} crossings", up.len());
+    let period = (up[up.len() - 1] - up[0]) / (up.len() - 1) as f64;
+    let w_measured = std::f64::consts::TAU / period;
+    // The beam estimates.
+    let (a2, k, h, rho): (f64, f64, f64, f64) = (0.0619, 2.03e10, 4.69e8, 2650.0);
+    let (t, l) = (2.0 * 0.27, 22.0 * 2.0 * a2);
+    let (e, g) = (2.0 * a2 * k, 2.0 * a2 * h);
+    let w_eb = 1.875_104_f64.powi(2) * (e * t * t / (12.0 * rho * l.powi(4))).sqrt();
+    let w_shear = std::f64::consts::FRAC_PI_2 * (g / rho).sqrt() / l;
+    let w_dunkerley = 1.0 / (1.0 / (w_eb * w_eb) + 1.0 / (w_shear * w_shear)).sqrt();
+    let hz = |w: f64| w / std::f64::consts::TAU;
+    eprintln!(
+        "stone wall 3D: lattice f1 = {:.3} Hz, measured at A {:.3} Hz ({:+.2} %), Euler–Bernoulli {:.3} Hz ({:+.1} %), shear beam {:.3} Hz, Dunkerley {:.3} Hz ({:+.1} %)",
+        hz(w1),
+        hz(w_measured),
+        100.0 * (w_measured / w1 - 1.0),
+        hz(w_eb),
+        100.0 * (w_eb / w1 - 1.0),
+        hz(w_shear),
+        hz(w_dunkerley),
+        100.0 * (w_dunkerley / w1 - 1.0)
+    );
+    assert!(
+        (w_measured / w1 - 1.0).abs() < 0.01,
+        "measured {w_measured} vs {w1}"
+    );
+    // Shear across the bed joints (G/E = h/k = 0.023) dominates: the beam with shear is within
+    // 10 % of the lattice, the Euler–Bernoulli beam far above it.
+    assert!(
+        (w_dunkerley / w1 - 1.0).abs() < 0.1,
+        "{w_dunkerley} vs {w1}"
+    );
+    assert!(w_eb > 1.2 * w1, "{w_eb} vs {w1}");
+}

@@ -42,9 +42,17 @@ pub struct SceneError {
 /// Why a lattice cannot be built from a packing.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LatticeError {
-    /// The simulator is 2D in-plane for now.
-    #[error("the RBSM simulator supports 2D in-plane packings only (this packing is 3D)")]
+    /// The 2D lattice takes 2D packings.
+    #[error("the 2D lattice needs a 2D in-plane packing (this packing is 3D)")]
     NotTwoD,
+    /// A 3D packing with several blocks per cell (not simulated yet).
+    #[error(
+        "3D packings with several blocks per cell are not simulated yet (this one has {blocks} per cell): the 3D simulator runs one-block 3D packings (running-bond-wall, multi-leaf-wall); `dispersion`, `velocities`, `tensors`, `report` and `cost` take this packing"
+    )]
+    SeveralBlocks3D {
+        /// Blocks per cell.
+        blocks: usize,
+    },
     /// The 3D simulator takes 3D packings.
     #[error("the 3D lattice needs a 3D packing (this packing is 2D in-plane)")]
     NotThreeD,

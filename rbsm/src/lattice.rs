@@ -436,7 +436,9 @@ impl Lattice {
         extent: Extent,
     ) -> Result<Self, LatticeError> {
         if cell.dim != Dim::Two {
-            return Err(LatticeError::NotTwoD);
+            return Err(LatticeError::SeveralBlocks3D {
+                blocks: cell.blocks.len(),
+            });
         }
         cell.check()
             .map_err(|e| LatticeError::Cell(e.to_string()))?;

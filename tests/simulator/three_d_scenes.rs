@@ -535,3 +535,26 @@ fn the_stone_wall_rocks_out_of_plane_at_its_lowest_eigenfrequency() {
     );
     assert!(w_eb > 1.2 * w1, "{w_eb} vs {w1}");
 }
+
+/// A 3D packing with several blocks per cell (`flemish-wall`) is refused at its field with a
+/// message that says what runs instead, and nothing is planned.
+#[test]
+fn a_3d_cell_is_refused_with_what_runs_instead() {
+    let text = scene("flemish-wall", "u3", "", "");
+    let e = match check::from_str_any(
+        &text,
+        Path::new("t.toml"),
+        &packings::resolve_for_scene,
+        None,
+    ) {
+        Ok(_) => panic!("a 3D cell was planned"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        e.contains("packing.name")
+            && e.contains("several blocks per cell are not simulated yet")
+            && e.contains("3 per cell")
+            && e.contains("running-bond-wall"),
+        "{e}"
+    );
+}

@@ -164,21 +164,34 @@ fn write_sweep(plan: &Plan, runs: &[(f64, &RunResult)], dir: &Path) -> Result<()
     let skip = sweep::SKIP_FRACTION * plan.steps as f64 * plan.dt;
     let fail = |e: String| InputError::one(e);
     let mode = sweep::fundamental_mode(plan);
+    let read: Vec<sweep::SweepRun> = runs
+        .iter()
+        .map(|(_, r)| sweep::SweepRun::from(*r))
+        .collect();
+    let views: Vec<(f64, &sweep::SweepRun)> = runs.iter().map(|(z, _)| *z).zip(&read).collect();
     let rows =
-        sweep::write_sweep(dir, runs, skip, mode.as_ref()).map_err(|e| fail(e.to_string()))?;
+        sweep::write_sweep(dir, &views, skip, mode.as_ref()).map_err(|e| fail(e.to_string()))?;
     if let Some(m) = &mode {
         println!(
             "lowest mode of the lattice: f₁ = {:.3} Hz, modal damping ζ₁ = {:.5} ζ",
             m.frequency_hz, m.damping_per_zeta
         );
     }
-    for r in &rows {
+    print_sweep(&rows);
+    println!("wrote {}", dir.join("damping.md").display());
+    Ok(())
+}
+
+/// One line per ζ of a sweep.
+fn print_sweep(rows: &[sweep::ZetaRow]) {
+    for r in rows {
         match &r.estimate {
             Some(e) => println!(
-                "ζ = {}: f₁ = {:.3} Hz, translational damping ratio {:.5} (u1 at {}), E(end)/E₀ = {:.4}",
+                "ζ = {}: f₁ = {:.3} Hz, translational damping ratio {:.5} ({} at {}), E(end)/E₀ = {:.4}",
                 r.zeta,
                 e.frequency_hz,
                 e.damping_ratio,
+                r.signal,
                 r.probe.as_deref().unwrap_or("-"),
                 r.e_end / r.e0
             ),
@@ -190,8 +203,6 @@ fn write_sweep(plan: &Plan, runs: &[(f64, &RunResult)], dir: &Path) -> Result<()
             ),
         }
     }
-    println!("wrote {}", dir.join("damping.md").display());
-    Ok(())
 }
 
 /// Runs the subcommand.
@@ -275,16 +286,31 @@ fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
             manifest.removed
         );
     }
-    // One run, or one per ζ into `zeta-<ζ>/` when the scene asks for dampers.
-    let runs = plan.zetas.iter().try_for_each(|&zeta| {
-        let dir = if plan.damped {
-            println!("ζ = {zeta}:");
-            out.join(format!("zeta-{zeta}"))
-        } else {
-            out.to_path_buf()
-        };
-        run_three_one(plan, zeta, &dir, quiet)
-    });
+    // One run, or one per ζ into `zeta-<ζ>/` and the sweep's files when the scene asks for
+    // dampers (no modal prediction in 3D: the table leaves it empty).
+    let runs = (|| -> Result<(), InputError> {
+        let mut results = Vec::new();
+        for &zeta in &plan.zetas {
+            let dir = if plan.damped {
+                println!("ζ = {zeta}:");
+                out.join(format!("zeta-{zeta}"))
+            } else {
+                out.to_path_buf()
+            };
+            results.push(run_three_one(plan, zeta, &dir, quiet)?);
+        }
+        if plan.damped {
+            let runs: Vec<(f64, &sweep::SweepRun)> =
+                plan.zetas.iter().copied().zip(&results).collect();
+            let skip = sweep::SKIP_FRACTION * plan.steps as f64 * plan.dt;
+            print_sweep(
+                &sweep::write_sweep(out, &runs, skip, None)
+                    .map_err(|e| InputError::one(e.to_string()))?,
+            );
+            println!("wrote {}", out.join("damping.md").display());
+        }
+        Ok(())
+    })();
     let listed = manifest
         .finish()
         .map_err(|e| InputError::one(e.to_string()));
@@ -293,8 +319,13 @@ fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
     Ok(())
 }
 
-/// One 3D run of damping ratio `zeta` into `dir`.
-fn run_three_one(plan: &Plan3, zeta: f64, dir: &Path, quiet: bool) -> Result<(), InputError> {
+/// One 3D run of damping ratio `zeta` into `dir`; what a ζ sweep reads from it.
+fn run_three_one(
+    plan: &Plan3,
+    zeta: f64,
+    dir: &Path,
+    quiet: bool,
+) -> Result<sweep::SweepRun, InputError> {
     let pb = (!quiet && std::io::stderr().is_terminal()).then(|| bar(plan.steps, 0.0));
     let mut hooks = Hooks3 {
         bar: pb.as_ref(),
@@ -313,7 +344,7 @@ fn run_three_one(plan: &Plan3, zeta: f64, dir: &Path, quiet: bool) -> Result<(),
     let r = result?;
     print!("{}", r.summary.text());
     println!("wrote {}", dir.display());
-    Ok(())
+    Ok(sweep::SweepRun::from(&r))
 }
 
 /// What `simulate` does as a 3D run goes: the progress bar and the snapshots.

@@ -532,3 +532,44 @@ fn a_3d_scene_writes_its_summary_energy_and_six_dof_probes() {
         );
     }
 }
+
+/// A ζ sweep on a 3D wall writes the sweep's files beside its `zeta-<ζ>/` runs, following the
+/// out-of-plane u3 of point A (the wall moves out of its plane there), as the 2D sweep follows
+/// u1.
+#[test]
+fn a_3d_zeta_sweep_writes_its_files_following_u3() {
+    let guard = temp_dir("3d-sweep");
+    let file = guard.path().join("scene.toml");
+    std::fs::write(&file, GOOD_3D).unwrap();
+    let out = guard.path().join("out");
+    let stdout = simulate_ok(&file, &out, &["--zeta", "0,0.1"]);
+    assert!(stdout.contains("wrote"), "{stdout}");
+    for z in ["0", "0.1"] {
+        assert!(out.join(format!("zeta-{z}/summary.json")).exists(), "{z}");
+        assert!(
+            out.join(format!("acceleration-A-zeta-{z}.png")).exists(),
+            "{z}"
+        );
+    }
+    for f in [
+        "energy-vs-zeta.csv",
+        "energy-vs-zeta.png",
+        "acceleration-A.png",
+        "damping.md",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let acc = std::fs::read_to_string(out.join("acceleration-A.csv")).unwrap();
+    assert_eq!(acc.lines().next().unwrap(), "t,a3_zeta-0,a3_zeta-0.1");
+    let table = std::fs::read_to_string(out.join("damping.csv")).unwrap();
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    let signal = header.iter().position(|h| *h == "signal").unwrap();
+    let row: Vec<&str> = table.lines().nth(1).unwrap().split(',').collect();
+    assert!(row[signal].starts_with("u3 at probe A"), "{row:?}");
+    assert!(header.contains(&"static_A_m"));
+    let md = std::fs::read_to_string(out.join("damping.md")).unwrap();
+    assert!(
+        md.contains("the out-of-plane displacement u3 of point A"),
+        "{md}"
+    );
+}

@@ -59,7 +59,7 @@ fn sweep() -> &'static Sweep {
             .zetas
             .iter()
             .zip(&results)
-            .map(|(&z, r)| sweep::analyse(z, r, skip, mode.as_ref()))
+            .map(|(&z, r)| sweep::analyse(z, &sweep::SweepRun::from(r), skip, mode.as_ref()))
             .collect();
         Sweep {
             plan,

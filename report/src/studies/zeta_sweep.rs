@@ -1,11 +1,14 @@
 //! A run over several rotational damping ratios ζ (paper section 4, Figs. 12–13): the total
 //! energy against time per ζ, the horizontal acceleration at point A, and a table of the
 //! fundamental frequency and the equivalent viscous damping ratio of the translational response.
+//! 2D and 3D runs alike ([`SweepRun`] is what the sweep reads from either).
 //!
 //! # Point A
 //! By convention point A is the probe named [`PROBE`] (`A`); a scene without one uses its first
 //! probe (the table says which). Its horizontal displacement `u1` is the signal whose damping is
-//! estimated and its horizontal acceleration `a1` is the one plotted.
+//! estimated and its horizontal acceleration `a1` is the one plotted; on a 3D wall that moves
+//! more out of its plane than along it at A (the stone wall released from an out-of-plane load),
+//! `u3` and `a3` ([`OUT_OF_PLANE`]), and the files and figures name them.
 //!
 //! # Files (in the sweep's output directory, beside the `zeta-<ζ>/` folders)
 //! - `energy-vs-zeta.csv`: `t` and one column `total_zeta-<ζ>` (T + U, J) per ζ;
@@ -43,9 +46,9 @@ use crate::ReportError;
 use crate::plot::{LinePlot, LineStyle, Series, line_plot};
 use continuumnize_analysis::damping::{self, DampingEstimate};
 use continuumnize_formats::output::{Csv, CsvRows, CsvValue, OutputError, write_atomic};
-use continuumnize_rbsm::EnergyRow;
 use continuumnize_rbsm::probes::ProbeSeries;
 use continuumnize_rbsm::run::RunResult;
+use continuumnize_rbsm::three::run::RunResult3;
 use std::path::Path;
 
 /// The lattice's lowest mode, the modal prediction of the table (computed by the simulator).
@@ -61,20 +64,198 @@ pub const SKIP_FRACTION: f64 = 1.0 / 6.0;
 /// Moving averages over T₁/2 applied before the estimate of the fundamental's damping.
 pub const LOW_PASS_PASSES: usize = 3;
 
+/// The component of point A the sweep follows: its displacement (damping estimate) and
+/// acceleration (plots), and the word for its direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Signal {
+    /// The displacement's name (`u1`).
+    pub u: &'static str,
+    /// The acceleration's name (`a1`).
+    pub a: &'static str,
+    /// Its direction, in words (`horizontal`).
+    pub direction: &'static str,
+    /// Its index among the block's DOFs.
+    pub index: usize,
+}
+
+/// In the plane of a 2D wall (and of a 3D wall moving in its plane): u1.
+pub const HORIZONTAL: Signal = Signal {
+    u: "u1",
+    a: "a1",
+    direction: "horizontal",
+    index: 0,
+};
+
+/// Out of the plane of a 3D wall: u3.
+pub const OUT_OF_PLANE: Signal = Signal {
+    u: "u3",
+    a: "a3",
+    direction: "out-of-plane",
+    index: 2,
+};
+
+/// One energy sample, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergySample {
+    /// Time, s.
+    pub t: f64,
+    /// T + U, J.
+    pub total: f64,
+    /// The modified energy, J.
+    pub modified_total: f64,
+    /// Removed by the dampers so far, J.
+    pub dissipated: f64,
+    /// Done by the sources so far, J.
+    pub work: f64,
+}
+
+/// Point A's record of the followed component.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PointA {
+    /// The probe's name.
+    pub name: String,
+    /// Its block centroid in the wall's plane, m.
+    pub at: [f64; 2],
+    /// Times, s.
+    pub t: Vec<f64>,
+    /// The displacement, m.
+    pub u: Vec<f64>,
+    /// The acceleration, m/s².
+    pub a: Vec<f64>,
+}
+
+/// One ζ's run as the sweep reads it, from a 2D or a 3D simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepRun {
+    /// The scene's title.
+    pub title: Option<String>,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// When the sources end, s.
+    pub sources_end: f64,
+    /// T + U then, J.
+    pub energy_at_sources_end: f64,
+    /// T + U at the end, J.
+    pub energy_at_end: f64,
+    /// Static solve: CG iterations and relative residual.
+    pub static_solve: Option<(usize, f64)>,
+    /// The energy record.
+    pub energy: Vec<EnergySample>,
+    /// The followed component.
+    pub signal: Signal,
+    /// Point A ([`PROBE`], else the first probe), if any.
+    pub point_a: Option<PointA>,
+}
+
+impl From<&RunResult> for SweepRun {
+    /// A 2D run: u1 at A.
+    fn from(r: &RunResult) -> Self {
+        let s = &r.summary;
+        SweepRun {
+            title: s.title.clone(),
+            duration: s.duration,
+            dt: s.dt,
+            sources_end: s.sources_end,
+            energy_at_sources_end: s.energy_at_sources_end,
+            energy_at_end: s.energy_at_end,
+            static_solve: s
+                .static_solve
+                .as_ref()
+                .map(|st| (st.iterations, st.relative_residual)),
+            energy: r
+                .energy
+                .iter()
+                .map(|e| EnergySample {
+                    t: e.t,
+                    total: e.total,
+                    modified_total: e.modified_total,
+                    dissipated: e.dissipated,
+                    work: e.work,
+                })
+                .collect(),
+            signal: HORIZONTAL,
+            point_a: point_a(r).map(|p| PointA {
+                name: p.name.clone(),
+                at: p.at,
+                t: p.t.clone(),
+                u: p.u.iter().map(|u| u[0]).collect(),
+                a: p.a.iter().map(|a| a[0]).collect(),
+            }),
+        }
+    }
+}
+
+impl From<&RunResult3> for SweepRun {
+    /// A 3D run: at A, u3 if it moves more out of the plane than along it (a wall rocking out
+    /// of its plane), else u1.
+    fn from(r: &RunResult3) -> Self {
+        let s = &r.summary;
+        let p = r
+            .probes
+            .iter()
+            .find(|p| p.name == PROBE)
+            .or_else(|| r.probes.first());
+        let peak = |k: usize| p.map_or(0.0, |p| p.u.iter().fold(0.0f64, |m, u| m.max(u[k].abs())));
+        let signal = if peak(2) > peak(0) {
+            OUT_OF_PLANE
+        } else {
+            HORIZONTAL
+        };
+        SweepRun {
+            title: s.title.clone(),
+            duration: s.duration,
+            dt: s.dt,
+            sources_end: s.sources_end,
+            energy_at_sources_end: s.energy_at_sources_end,
+            energy_at_end: s.energy_at_end,
+            static_solve: s
+                .static_solve
+                .as_ref()
+                .map(|st| (st.iterations, st.relative_residual)),
+            energy: r
+                .energy
+                .iter()
+                .map(|e| EnergySample {
+                    t: e.t,
+                    total: e.total,
+                    modified_total: e.modified_total,
+                    dissipated: e.dissipated,
+                    work: e.work,
+                })
+                .collect(),
+            signal,
+            point_a: p.map(|p| PointA {
+                name: p.name.clone(),
+                at: [p.at[0], p.at[1]],
+                t: p.t.clone(),
+                u: p.u.iter().map(|u| u[signal.index]).collect(),
+                a: p.a.iter().map(|a| a[signal.index]).collect(),
+            }),
+        }
+    }
+}
+
 /// One ζ's figures.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct ZetaRow {
     /// Rotational damping ratio ζ (Eq. 12).
     pub zeta: f64,
+    /// The followed component of point A (u1; u3 for a 3D wall rocking out of its plane).
+    pub signal: &'static str,
+    /// Its direction, in words.
+    pub direction: &'static str,
     /// The probe used as point A, if any.
     pub probe: Option<String>,
     /// Its block centroid, m.
     pub probe_at: Option<[f64; 2]>,
     /// Start of the damping window, s.
     pub skip: f64,
-    /// The estimate from u1 at A low-passed to its fundamental (see the module): the result.
+    /// The estimate from the signal at A low-passed to its fundamental (see the module): the
+    /// result.
     pub estimate: Option<DampingEstimate>,
-    /// [`damping::estimate`] on u1 at A as it is (higher modes left in), for comparison.
+    /// [`damping::estimate`] on the signal at A as it is (higher modes left in), for comparison.
     pub raw_estimate: Option<DampingEstimate>,
     /// Why there is none.
     pub estimate_error: Option<String>,
@@ -113,8 +294,8 @@ pub struct ZetaRow {
     pub largest_modified_rise: Option<f64>,
     /// Static solve: CG iterations and relative residual.
     pub static_solve: Option<(usize, f64)>,
-    /// u1 at A at t = 0 (the static deflection when a load is released), m.
-    pub u1_at_a_initial: Option<f64>,
+    /// The signal at A at t = 0 (the static deflection when a load is released), m.
+    pub signal_at_a_initial: Option<f64>,
 }
 
 impl ZetaRow {
@@ -161,31 +342,27 @@ fn slope(x: &[f64], y: &[f64]) -> f64 {
 
 /// The figures of one run at damping ratio `zeta`, with the damping window from `skip` s and
 /// the prediction from `mode` if given.
-pub fn analyse(zeta: f64, result: &RunResult, skip: f64, mode: Option<&Mode>) -> ZetaRow {
-    let s = &result.summary;
-    let a = point_a(result);
+pub fn analyse(zeta: f64, run: &SweepRun, skip: f64, mode: Option<&Mode>) -> ZetaRow {
+    let a = run.point_a.as_ref();
     let (raw_estimate, estimate, estimate_error) = match a {
         None => (None, None, Some("the scene has no probe".to_string())),
-        Some(p) => {
-            let u1: Vec<f64> = p.u.iter().map(|u| u[0]).collect();
-            match damping::estimate(&p.t, &u1, skip) {
-                Ok(raw) => match fundamental(&p.t, &u1, skip, 1.0 / raw.frequency_hz) {
-                    Ok(e) => (Some(raw), Some(e), None),
-                    Err(e) => (Some(raw), None, Some(e.to_string())),
-                },
-                Err(e) => (None, None, Some(e.to_string())),
-            }
-        }
+        Some(p) => match damping::estimate(&p.t, &p.u, skip) {
+            Ok(raw) => match fundamental(&p.t, &p.u, skip, 1.0 / raw.frequency_hz) {
+                Ok(e) => (Some(raw), Some(e), None),
+                Err(e) => (Some(raw), None, Some(e.to_string())),
+            },
+            Err(e) => (None, None, Some(e.to_string())),
+        },
     };
     // From the end of the sources on (t = 0 for a released load), as summary.json's drift.
-    let from = result
+    let from = run
         .energy
-        .partition_point(|r| r.t < s.sources_end - 0.5 * s.dt);
-    let rows = &result.energy[from..];
-    let e0 = rows.first().map_or(s.energy_at_sources_end, |r| r.total);
+        .partition_point(|r| r.t < run.sources_end - 0.5 * run.dt);
+    let rows = &run.energy[from..];
+    let e0 = rows.first().map_or(run.energy_at_sources_end, |r| r.total);
     let rel = |x: f64| if e0 == 0.0 { 0.0 } else { x / e0.abs() };
     let have = !rows.is_empty();
-    let col = |f: fn(&EnergyRow) -> f64| -> Vec<f64> { rows.iter().map(f).collect() };
+    let col = |f: fn(&EnergySample) -> f64| -> Vec<f64> { rows.iter().map(f).collect() };
     let total = col(|r| r.total);
     let modified = col(|r| r.modified_total);
     let balance = col(|r| r.modified_total + r.dissipated - r.work);
@@ -200,9 +377,11 @@ pub fn analyse(zeta: f64, result: &RunResult, skip: f64, mode: Option<&Mode>) ->
         (t.len() >= 3)
             .then(|| -slope(&t, &ln) / (2.0 * 2.0 * std::f64::consts::PI * e.frequency_hz))
     });
-    let e_end = rows.last().map_or(s.energy_at_end, |r| r.total);
+    let e_end = rows.last().map_or(run.energy_at_end, |r| r.total);
     ZetaRow {
         zeta,
+        signal: run.signal.u,
+        direction: run.signal.direction,
         probe: a.map(|p| p.name.clone()),
         probe_at: a.map(|p| p.at),
         skip,
@@ -213,7 +392,7 @@ pub fn analyse(zeta: f64, result: &RunResult, skip: f64, mode: Option<&Mode>) ->
         modal_damping_ratio: mode.map(|m| zeta * m.damping_per_zeta),
         energy_damping_ratio,
         e0,
-        t_end: rows.last().map_or(s.duration, |r| r.t),
+        t_end: rows.last().map_or(run.duration, |r| r.t),
         e_end,
         total_change: rel(e_end - e0),
         total_spread: have.then(|| rel(spread(&total))),
@@ -225,11 +404,8 @@ pub fn analyse(zeta: f64, result: &RunResult, skip: f64, mode: Option<&Mode>) ->
         largest_total_rise: (rows.len() > 1).then(|| rel(tmax)),
         modified_rises: have.then_some(mr),
         largest_modified_rise: (rows.len() > 1).then(|| rel(mmax)),
-        static_solve: s
-            .static_solve
-            .as_ref()
-            .map(|st| (st.iterations, st.relative_residual)),
-        u1_at_a_initial: a.and_then(|p| p.u.first().map(|u| u[0])),
+        static_solve: run.static_solve,
+        signal_at_a_initial: a.and_then(|p| p.u.first().copied()),
     }
 }
 
@@ -321,9 +497,9 @@ pub struct DampingRow {
     pub monotone: Option<&'static str>,
     /// Relative residual of the static solve.
     pub static_residual: Option<f64>,
-    /// u1 at A in the static state, m.
-    #[serde(rename = "u1_static_A_m")]
-    pub u1_static_a_m: Option<f64>,
+    /// The signal (column `signal`) at A in the static state, m.
+    #[serde(rename = "static_A_m")]
+    pub static_a_m: Option<f64>,
 }
 
 impl DampingRow {
@@ -342,10 +518,12 @@ impl DampingRow {
             modal_frequency_hz: opt(r.modal_frequency_hz),
             modal_damping_ratio: opt(r.modal_damping_ratio),
             energy_damping_ratio: opt(r.energy_damping_ratio),
-            signal: r
-                .probe
-                .as_ref()
-                .map(|p| format!("u1 at probe {p} low-passed by 3 moving averages over T1/2")),
+            signal: r.probe.as_ref().map(|p| {
+                format!(
+                    "{} at probe {p} low-passed by 3 moving averages over T1/2",
+                    r.signal
+                )
+            }),
             probe_x: opt(r.probe_at.map(|a| a[0])),
             probe_y: opt(r.probe_at.map(|a| a[1])),
             skip_s: r.skip,
@@ -363,7 +541,7 @@ impl DampingRow {
             largest_total_rise: opt(r.largest_total_rise),
             monotone: r.monotone().map(|m| if m { "yes" } else { "no" }),
             static_residual: opt(r.static_solve.map(|s| s.1)),
-            u1_static_a_m: opt(r.u1_at_a_initial),
+            static_a_m: opt(r.signal_at_a_initial),
         }
     }
 }
@@ -389,30 +567,37 @@ pub fn damping_markdown(rows: &[ZetaRow], title: Option<&str>, duration: f64) ->
         title.map_or(String::new(), |t| format!(": {t}"))
     );
     let a = rows.iter().find_map(|r| r.probe.clone().zip(r.probe_at));
+    let (u, direction) = rows
+        .first()
+        .map_or((HORIZONTAL.u, HORIZONTAL.direction), |r| {
+            (r.signal, r.direction)
+        });
     let skip = rows.first().map_or(0.0, |r| r.skip);
     let end = secs(rows.first().map_or(duration, |r| r.t_end));
     s += "E₀: T + U at t = 0 (when the sources end, for a scene with sources); energies are over the record from then on.\n\n";
     match &a {
         Some((name, at)) => {
             s += &format!(
-                "Signal: the horizontal displacement u1 of point A (probe `{name}`, block centroid ({:.4}, {:.4}) m) for t ≥ {} s of the {} s run.\n\n",
+                "Signal: the {direction} displacement {u} of point A (probe `{name}`, block centroid ({:.4}, {:.4}) m) for t ≥ {} s of the {} s run.\n\n",
                 at[0],
                 at[1],
                 secs(skip),
                 secs(duration)
             );
-            s += "Method: u1 low-passed to its fundamental by three moving averages over T₁/2 (zero response at 2f₁, 4f₁, …; 0.4 % at 3f₁, \
+            s += &format!(
+                "Method: {u} low-passed to its fundamental by three moving averages over T₁/2 (zero response at 2f₁, 4f₁, …; 0.4 % at 3f₁, \
                   where a cantilever's second mode is), then `damping::estimate`: band-pass (moving average over T/10 less one over T), \
                   fundamental frequency f₁ from the spacing of upward zero crossings, equivalent viscous damping ratio ζ_eq = δ/√(4π² + δ²) \
                   from the logarithmic decrement δ of a least-squares line through ln(peak) against time. \
-                  \"raw\": `damping::estimate` on u1 as it is (the second mode left in biases it). \
+                  \"raw\": `damping::estimate` on {u} as it is (the second mode left in biases it). \
                   ζ_E: the ratio fitted to the energy envelope, T + U ∝ exp(−2 ζ_E · 2πf₁ · t), over the same window (every mode, not only the fundamental). \
-                  Modal: the lattice's lowest mode by inverse iteration and its first-order damping ratio ζ₁ = φᵀC̄φ / (2ω₁ φᵀMφ), a prediction independent of the run.\n\n";
+                  Modal (2D walls): the lattice's lowest mode by inverse iteration and its first-order damping ratio ζ₁ = φᵀC̄φ / (2ω₁ φᵀMφ), a prediction independent of the run.\n\n"
+            );
         }
         None => s += "No probe: no translational signal to estimate the damping from.\n\n",
     }
     s += &format!(
-        "| ζ (spin dampers) | f₁ (Hz) | ζ_eq (fundamental, u1 at A) | peaks | ζ_eq raw | ζ_E (energy) | modal f₁ (Hz) | modal ζ₁ | E₀ (J) | E({end} s)/E₀ | T + U decreases monotonically |\n\
+        "| ζ (spin dampers) | f₁ (Hz) | ζ_eq (fundamental, {u} at A) | peaks | ζ_eq raw | ζ_E (energy) | modal f₁ (Hz) | modal ζ₁ | E₀ (J) | E({end} s)/E₀ | T + U decreases monotonically |\n\
          |---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---|\n"
     );
     for r in rows {
@@ -487,9 +672,10 @@ pub fn damping_markdown(rows: &[ZetaRow], title: Option<&str>, duration: f64) ->
         && let Some((it, res)) = r.static_solve
     {
         s += &format!(
-            "\n## Static state\n\nPreconditioned CG: {it} iterations, relative residual {}; u1 at A before the release {} m.\n",
+            "\n## Static state\n\nPreconditioned CG: {it} iterations, relative residual {}; {u} at A before the release {} m.\n",
             sci(res),
-            r.u1_at_a_initial.map_or("—".into(), |u| format!("{u:.4e}"))
+            r.signal_at_a_initial
+                .map_or("—".into(), |x| format!("{x:.4e}"))
         );
     }
     s
@@ -536,10 +722,10 @@ fn envelope(points: &[(f64, f64)], bins: usize) -> Vec<(f64, f64)> {
 
 /// One column per run, `t` from the first; rows past a shorter run are left empty.
 fn merged(
-    runs: &[(f64, &RunResult)],
+    runs: &[(f64, &SweepRun)],
     prefix: &str,
-    t: impl Fn(&RunResult) -> Vec<f64>,
-    y: impl Fn(&RunResult) -> Vec<f64>,
+    t: impl Fn(&SweepRun) -> Vec<f64>,
+    y: impl Fn(&SweepRun) -> Vec<f64>,
 ) -> Result<Csv, OutputError> {
     let names: Vec<String> = std::iter::once("t".to_string())
         .chain(runs.iter().map(|(z, _)| format!("{prefix}_zeta-{z}")))
@@ -560,11 +746,11 @@ fn merged(
     Ok(csv)
 }
 
-/// Writes the sweep's files (see the module) for `runs` (ζ, result) into `dir` and returns the
+/// Writes the sweep's files (see the module) for `runs` (ζ, run) into `dir` and returns the
 /// table's rows; `skip` is the start of the damping window, s.
 pub fn write_sweep(
     dir: &Path,
-    runs: &[(f64, &RunResult)],
+    runs: &[(f64, &SweepRun)],
     skip: f64,
     mode: Option<&Mode>,
 ) -> Result<Vec<ZetaRow>, ReportError> {
@@ -576,9 +762,10 @@ pub fn write_sweep(
         .iter()
         .map(|(z, r)| analyse(*z, r, skip, mode))
         .collect();
-    let first = runs.first().map(|(_, r)| &r.summary);
+    let first = runs.first().map(|(_, r)| *r);
     let title = first.and_then(|s| s.title.as_deref());
     let duration = first.map_or(0.0, |s| s.duration);
+    let signal = first.map_or(HORIZONTAL, |s| s.signal);
     // A sequential map in ζ order (viridis without its pale yellow end), whatever the run order.
     let color = |i: usize| {
         let z = runs[i].0;
@@ -614,21 +801,15 @@ pub fn write_sweep(
         };
         line_plot(&dir.join("energy-vs-zeta.png"), &plot)?;
     }
-    if runs.iter().all(|(_, r)| point_a(r).is_some()) && !runs.is_empty() {
-        let a = |r: &RunResult| point_a(r).cloned().unwrap_or_default();
-        merged(
-            runs,
-            "a1",
-            |r| a(r).t,
-            |r| a(r).a.iter().map(|v| v[0]).collect(),
-        )?
-        .write(&dir.join("acceleration-A.csv"))?;
-        let points = |r: &RunResult| {
+    if runs.iter().all(|(_, r)| r.point_a.is_some()) && !runs.is_empty() {
+        let a = |r: &SweepRun| r.point_a.clone().unwrap_or_default();
+        merged(runs, signal.a, |r| a(r).t, |r| a(r).a)?.write(&dir.join("acceleration-A.csv"))?;
+        let points = |r: &SweepRun| {
             let p = a(r);
             envelope(
                 &p.t.iter()
-                    .zip(&p.a)
-                    .map(|(t, v)| (*t, v[0]))
+                    .copied()
+                    .zip(p.a.iter().copied())
                     .collect::<Vec<_>>(),
                 2000,
             )
@@ -637,14 +818,15 @@ pub fn write_sweep(
         let all: Vec<Vec<(f64, f64)>> = runs.iter().map(|(_, r)| points(r)).collect();
         let peak = all.iter().flatten().fold(0.0f64, |m, p| m.max(p.1.abs()));
         let name = a(runs[0].1).name;
+        let what = capitalised(signal.direction);
         let panel = |i: usize, z: f64| LinePlot {
             title: if name == "A" {
-                format!("Horizontal acceleration at point A, ζ = {z}")
+                format!("{what} acceleration at point A, ζ = {z}")
             } else {
-                format!("Horizontal acceleration at point A (probe {name}), ζ = {z}")
+                format!("{what} acceleration at point A (probe {name}), ζ = {z}")
             },
             x_label: "t (s)".into(),
-            y_label: "a1 (m/s²)".into(),
+            y_label: format!("{} (m/s²)", signal.a),
             // The title names ζ; a one-entry legend would only repeat it.
             series: vec![Series::new("", color(i), LineStyle::Solid, all[i].clone())],
             y_range: (peak > 0.0).then_some((-1.05 * peak, 1.05 * peak)),
@@ -666,6 +848,13 @@ pub fn write_sweep(
     }
     write_damping(dir, &rows, title, duration)?;
     Ok(rows)
+}
+
+/// `horizontal` → `Horizontal`.
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
 }
 
 #[cfg(test)]

@@ -491,6 +491,29 @@ fn the_stone_wall_rocks_out_of_plane_at_its_lowest_eigenfrequency() {
         .collect();
     out_of_plane.sort_by(f64::total_cmp);
     let w1 = out_of_plane[0];
+    // The ζ sweep's modal prediction (inverse iteration on the static solver) is that mode, and
+    // its modal damping is Σ ω_i J_ii φ_θi² / (ω₁ φᵀMφ) of the dense eigenvector.
+    let mode = continuumnize::rbsm::three::modal::fundamental_mode(&plan).expect("a fixed base");
+    assert!(
+        (mode.omega / w1 - 1.0).abs() < 1e-9,
+        "{} vs {w1}",
+        mode.omega
+    );
+    let lowest = (0..n)
+        .min_by(|&x, &y| eig.eigenvalues[x].total_cmp(&eig.eigenvalues[y]))
+        .unwrap();
+    let v = eig.eigenvectors.column(lowest);
+    // φ = M^{-1/2} v, so J φ_θ² = v_θ² and φᵀMφ = |v|² = 1.
+    let damped: f64 = (0..n)
+        .filter(|i| i % 6 >= 3)
+        .map(|i| plan.omega_rotation[i % 6 - 3] * v[i] * v[i])
+        .sum();
+    let want = damped / w1;
+    assert!(
+        (mode.damping_per_zeta / want - 1.0).abs() < 1e-6,
+        "{} vs {want}",
+        mode.damping_per_zeta
+    );
     // Measured: the mean period between the first and the last upward zero crossing of u3 at A.
     let r = run(&plan, 0.0, &mut ()).unwrap();
     let p = &r.probes[0];

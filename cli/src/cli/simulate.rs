@@ -287,7 +287,7 @@ fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
         );
     }
     // One run, or one per ζ into `zeta-<ζ>/` and the sweep's files when the scene asks for
-    // dampers (no modal prediction in 3D: the table leaves it empty).
+    // dampers.
     let runs = (|| -> Result<(), InputError> {
         let mut results = Vec::new();
         for &zeta in &plan.zetas {
@@ -303,10 +303,16 @@ fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
             let runs: Vec<(f64, &sweep::SweepRun)> =
                 plan.zetas.iter().copied().zip(&results).collect();
             let skip = sweep::SKIP_FRACTION * plan.steps as f64 * plan.dt;
-            print_sweep(
-                &sweep::write_sweep(out, &runs, skip, None)
-                    .map_err(|e| InputError::one(e.to_string()))?,
-            );
+            let mode = continuumnize::rbsm::three::modal::fundamental_mode(plan);
+            let rows = sweep::write_sweep(out, &runs, skip, mode.as_ref())
+                .map_err(|e| InputError::one(e.to_string()))?;
+            if let Some(m) = &mode {
+                println!(
+                    "lowest mode of the wall: f₁ = {:.3} Hz, modal damping ζ₁ = {:.5} ζ",
+                    m.frequency_hz, m.damping_per_zeta
+                );
+            }
+            print_sweep(&rows);
             println!("wrote {}", out.join("damping.md").display());
         }
         Ok(())

@@ -17,6 +17,8 @@
 //! - [`integrator`]: sources on any DOF and the energy and momentum record;
 //! - [`active`]: the active region (the 2D one of the leaf's plane, for every leaf);
 //! - [`limits`]: the stability limit from ISC over the 3D Brillouin zone;
+//! - [`modal`]: the lowest mode of a wall with a fixed face and its modal damping (the ζ
+//!   sweep's prediction);
 //! - [`reference`](mod@reference): the CSR assembly of the contact Hessians and the dense stiffness;
 //! - [`check`]: a scene on a 3D packing checked into a [`check::Plan3`] (every problem at
 //!   once, with its field), reached from [`crate::check::load_any`];
@@ -36,6 +38,7 @@ pub mod kernel;
 pub mod lattice;
 pub mod law;
 pub mod limits;
+pub mod modal;
 pub mod reference;
 pub mod run;
 pub mod split;

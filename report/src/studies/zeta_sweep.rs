@@ -591,7 +591,7 @@ pub fn damping_markdown(rows: &[ZetaRow], title: Option<&str>, duration: f64) ->
                   from the logarithmic decrement δ of a least-squares line through ln(peak) against time. \
                   \"raw\": `damping::estimate` on {u} as it is (the second mode left in biases it). \
                   ζ_E: the ratio fitted to the energy envelope, T + U ∝ exp(−2 ζ_E · 2πf₁ · t), over the same window (every mode, not only the fundamental). \
-                  Modal (2D walls): the lattice's lowest mode by inverse iteration and its first-order damping ratio ζ₁ = φᵀC̄φ / (2ω₁ φᵀMφ), a prediction independent of the run.\n\n"
+                  Modal: the lattice's lowest mode by inverse iteration and its first-order damping ratio ζ₁ = φᵀC̄φ / (2ω₁ φᵀMφ), a prediction independent of the run.\n\n"
             );
         }
         None => s += "No probe: no translational signal to estimate the damping from.\n\n",

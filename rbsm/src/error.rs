@@ -53,6 +53,22 @@ pub enum LatticeError {
         /// Blocks per cell.
         blocks: usize,
     },
+    /// A 3D cell that repeats through the thickness (a third lattice vector).
+    #[error(
+        "the 3D cell has {vectors} lattice vectors: the 3D simulator lays out cells one leaf thick (2 lattice vectors in the wall plane, open faces z = ±t/2); a cell repeating through the thickness is not laid out yet"
+    )]
+    CellThickness {
+        /// Lattice vectors of the cell.
+        vectors: usize,
+    },
+    /// Several leaves of a cell one leaf thick.
+    #[error(
+        "{leaves} leaves asked: a 3D cell with several blocks is laid out one leaf (its own thickness) thick"
+    )]
+    CellLeaves {
+        /// Leaves asked.
+        leaves: usize,
+    },
     /// The 3D simulator takes 3D packings.
     #[error("the 3D lattice needs a 3D packing (this packing is 2D in-plane)")]
     NotThreeD,

@@ -92,9 +92,12 @@ impl<'a> Simulation3<'a> {
         forces(lat, &u0, &mut f);
         // v^{−½} such that v^0 = (v^{−½} + v^{½})/2 = 0.
         let mut v = Dofs6::zeros(n);
-        for c in 0..DOFS {
-            for k in 0..n {
-                v.c[c][k] = -0.5 * coef.dt_m[c] * f.c[c][k];
+        for row in &lat.rows {
+            let dt_m = coef.kinds[usize::from(row.kind)].dt_m;
+            for c in 0..DOFS {
+                for k in row.start..row.start + row.len {
+                    v.c[c][k] = -0.5 * dt_m[c] * f.c[c][k];
+                }
             }
         }
         let mut dofs = Vec::new();
@@ -138,9 +141,12 @@ impl<'a> Simulation3<'a> {
         let u0 = &self.u[self.cur];
         let mut f = Dofs6::zeros(n);
         forces(self.lat, u0, &mut f);
-        for c in 0..DOFS {
-            for k in 0..n {
-                self.v.c[c][k] = -0.5 * self.coef.dt_m[c] * (f.c[c][k] + load.c[c][k]);
+        for row in &self.lat.rows {
+            let dt_m = self.coef.kinds[usize::from(row.kind)].dt_m;
+            for c in 0..DOFS {
+                for k in row.start..row.start + row.len {
+                    self.v.c[c][k] = -0.5 * dt_m[c] * (f.c[c][k] + load.c[c][k]);
+                }
             }
         }
         for d in &self.dofs {
@@ -214,9 +220,10 @@ impl<'a> Simulation3<'a> {
                 let w = (f1 - f0) / dt;
                 self.u[next].set(d.block, d.comp, f1);
                 self.v.set(d.block, d.comp, w);
-                let m = self.coef.masses[d.comp];
+                let kc = self.coef.of_block(self.lat, d.block);
+                let m = kc.masses[d.comp];
                 let cd = if d.comp >= 3 {
-                    self.coef.damping[d.comp - 3]
+                    kc.damping[d.comp - 3]
                 } else {
                     0.0
                 };

@@ -39,11 +39,9 @@ pub const TILE: usize = 256;
 /// Rows are split for threads until a piece has at most this many blocks.
 pub const GRAIN: usize = 6144;
 
-/// Constants of a step.
+/// The constants of one kind of block.
 #[derive(Clone, Debug, PartialEq)]
-pub struct StepCoef3 {
-    /// Time step Δt, s.
-    pub dt: f64,
+pub struct KindCoef3 {
     /// Δt divided by the mass or moment of inertia of each DOF, s/kg or s/(kg·m²).
     pub dt_m: [f64; DOFS],
     /// Mass and moments of inertia J11, J22, J33, kg and kg·m².
@@ -54,6 +52,15 @@ pub struct StepCoef3 {
     pub c1: [f64; 3],
     /// c2 = Δt / (J_ii (1 + β)), s/(kg·m²).
     pub c2: [f64; 3],
+}
+
+/// Constants of a step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepCoef3 {
+    /// Time step Δt, s.
+    pub dt: f64,
+    /// Per kind of block (indexed by [`Row3::kind`]; one for a one-block packing).
+    pub kinds: Vec<KindCoef3>,
     /// Treat subnormal numbers as zero in the kernel (on by default).
     pub flush_subnormals: bool,
 }
@@ -64,25 +71,44 @@ impl StepCoef3 {
         Self::damped(lat, dt, [0.0; 3])
     }
 
-    /// The constants with rotational dampers C̄_ii (N·m·s) about the three axes, integrated
-    /// implicitly (midpoint) in the kick as in 2D ([`crate::effects`]).
+    /// The constants with rotational dampers C̄_ii (N·m·s) about the three axes for the first
+    /// kind of block, integrated implicitly (midpoint) in the kick as in 2D ([`crate::effects`]);
+    /// every other kind's are in proportion to its J_ii (C̄_ii = 2ζ J_ii ω_i).
     pub fn damped(lat: &Lattice3, dt: f64, damping: [f64; 3]) -> Self {
-        let masses = lat.block_masses();
-        let beta: [f64; 3] = std::array::from_fn(|i| damping[i] * dt / (2.0 * masses[3 + i]));
+        let first = lat.block_masses();
+        let kinds = lat
+            .kinds
+            .iter()
+            .map(|k| {
+                let masses = k.dof_masses();
+                let damping: [f64; 3] =
+                    std::array::from_fn(|i| damping[i] * masses[3 + i] / first[3 + i]);
+                let beta: [f64; 3] =
+                    std::array::from_fn(|i| damping[i] * dt / (2.0 * masses[3 + i]));
+                KindCoef3 {
+                    dt_m: masses.map(|m| dt / m),
+                    masses,
+                    damping,
+                    c1: beta.map(|b| (1.0 - b) / (1.0 + b)),
+                    c2: std::array::from_fn(|i| dt / (masses[3 + i] * (1.0 + beta[i]))),
+                }
+            })
+            .collect();
         StepCoef3 {
             dt,
-            dt_m: masses.map(|m| dt / m),
-            masses,
-            damping,
-            c1: beta.map(|b| (1.0 - b) / (1.0 + b)),
-            c2: std::array::from_fn(|i| dt / (masses[3 + i] * (1.0 + beta[i]))),
+            kinds,
             flush_subnormals: true,
         }
     }
 
+    /// The constants of block `n`'s kind.
+    pub fn of_block(&self, lat: &Lattice3, n: usize) -> &KindCoef3 {
+        &self.kinds[usize::from(lat.row_of_block(n).kind)]
+    }
+
     /// Whether any damper is on.
     pub fn is_damped(&self) -> bool {
-        self.damping.iter().any(|&c| c != 0.0)
+        self.kinds.iter().flat_map(|k| k.damping).any(|c| c != 0.0)
     }
 }
 
@@ -166,6 +192,7 @@ fn tile_forces(lat: &Lattice3, row: &Row3, a: usize, b: usize, u: &View6<'_>, ti
         match &lat.contacts[seg.contact as usize].kernel {
             Kernel3::Split(law) => contact_run(law, me, nb, &mut tile.f, o),
             Kernel3::Full(law) => contact_run(law, me, nb, &mut tile.f, o),
+            Kernel3::Lever(law) => contact_run(law, me, nb, &mut tile.f, o),
         }
     }
 }
@@ -254,9 +281,11 @@ fn leaf_body<const MEASURE: bool, const DAMP: bool>(
 ) -> Sums3 {
     let mut tile = Tile::new();
     let coef = inp.coef;
-    let (dt, dt_m, mass) = (coef.dt, coef.dt_m, coef.masses);
+    let dt = coef.dt;
     let mut sums = Sums3::default();
     for (row, &(alo, ahi)) in rows.iter().zip(active) {
+        let kc = &coef.kinds[usize::from(row.kind)];
+        let (dt_m, mass) = (kc.dt_m, kc.masses);
         let (mut a, end) = (alo as usize, ahi as usize);
         sums.updated += end.saturating_sub(a);
         while a < end {
@@ -293,7 +322,7 @@ fn leaf_body<const MEASURE: bool, const DAMP: bool>(
                 let un = &mut out.un.c[c][l..l + n];
                 let v = &mut out.v.c[c][l..l + n];
                 if DAMP && c >= 3 {
-                    let (c1, c2, cd) = (coef.c1[c - 3], coef.c2[c - 3], coef.damping[c - 3]);
+                    let (c1, c2, cd) = (kc.c1[c - 3], kc.c2[c - 3], kc.damping[c - 3]);
                     for k in 0..n {
                         let (o, w) = (v[k], c1 * v[k] + c2 * f[k]);
                         let bar = 0.5 * (o + w);

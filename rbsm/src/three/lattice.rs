@@ -24,10 +24,14 @@
 //! tests) is a torus of n1 × n2 plane cells, and of the leaves too when there are contacts
 //! along z.
 
-use super::law::Coeffs3;
+use super::fields::DOFS;
+use super::law::{Coeffs3, Law3};
+use super::lever::Lever3;
 use super::split::Kernel3;
 use crate::error::LatticeError;
 use crate::lattice::{Boundary, EdgeKind, Extent, Lattice, Target};
+use continuumnize_runtime::bond::{Cell, CellBlock, CellContact};
+use continuumnize_runtime::nalgebra::Vector3;
 use continuumnize_runtime::packing::{Dim, Discrete, Packing, Params};
 
 /// A face of the wall.
@@ -105,8 +109,10 @@ pub struct Contact3 {
     pub step: [f64; 3],
     /// Leaves stepped (0 for a contact in the wall plane).
     pub leaf_step: i64,
+    /// The kind of block it acts on (0 for a one-block packing).
+    pub kind: u16,
     /// Its six-DOF force law.
-    pub law: Coeffs3,
+    pub law: Law3,
     /// The same law in the form the kernel runs.
     pub kernel: Kernel3,
 }
@@ -131,6 +137,8 @@ pub struct Row3 {
     pub leaf: u32,
     /// Lattice row index j in the plane.
     pub j: i64,
+    /// The kind of its blocks (index into [`Lattice3::kinds`]; 0 for a one-block packing).
+    pub kind: u16,
     /// Flat index of the first block.
     pub start: usize,
     /// Number of blocks.
@@ -139,7 +147,26 @@ pub struct Row3 {
     pub segments: (u32, u32),
 }
 
-/// The blocks and contacts of a one-block 3D packing over a wall.
+/// The mass and inertia of one kind of block (a block of the cell; one kind for a one-block
+/// packing).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kind3 {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Principal moments of inertia J11, J22, J33 about the centroid, kg·m².
+    pub inertia: [f64; 3],
+}
+
+impl Kind3 {
+    /// Mass (three times) and J11, J22, J33, kg and kg·m².
+    pub fn dof_masses(&self) -> [f64; 6] {
+        let [j1, j2, j3] = self.inertia;
+        [self.mass, self.mass, self.mass, j1, j2, j3]
+    }
+}
+
+/// The blocks and contacts of a 3D packing over a wall (one block per cell, or a cell of
+/// several blocks one leaf thick).
 #[derive(Clone, Debug)]
 pub struct Lattice3 {
     /// One leaf's layout in the wall plane (the block order of every leaf).
@@ -152,10 +179,12 @@ pub struct Lattice3 {
     pub through: bool,
     /// Block half-sizes along x, y, z, m.
     pub half: [f64; 3],
-    /// Block mass, kg.
+    /// Mass of the first kind of block (every block of a one-block packing), kg.
     pub mass: f64,
-    /// Principal moments of inertia J11, J22, J33 about the centroid, kg·m².
+    /// Principal moments of inertia J11, J22, J33 of the first kind of block, kg·m².
     pub inertia: [f64; 3],
+    /// Every kind of block, indexed by [`Row3::kind`] (one for a one-block packing).
+    pub kinds: Vec<Kind3>,
     /// What region, with which boundary.
     pub extent: Extent3,
     /// The directed contacts (2 per packing contact).
@@ -233,7 +262,8 @@ impl Lattice3 {
                     sign,
                     step,
                     leaf_step,
-                    law,
+                    kind: 0,
+                    law: Law3::Blocks(law),
                     kernel: Kernel3::of(&law),
                 });
             }
@@ -322,6 +352,7 @@ impl Lattice3 {
                 rows.push(Row3 {
                     leaf: leaf as u32,
                     j: row.j,
+                    kind: 0,
                     start: leaf * n + row.start,
                     len: row.len,
                     segments: (first, segments.len() as u32),
@@ -345,12 +376,185 @@ impl Lattice3 {
                 discrete.inertia[1],
                 discrete.inertia[2],
             ],
+            kinds: vec![Kind3 {
+                mass: discrete.mass,
+                inertia: [
+                    discrete.inertia[0],
+                    discrete.inertia[1],
+                    discrete.inertia[2],
+                ],
+            }],
             extent,
             contacts,
             rows,
             segments,
             x,
             y,
+            z,
+            plane,
+        })
+    }
+
+    /// The lattice of a 3D cell with several blocks, one cell thick (two lattice vectors in the
+    /// wall plane, open faces z = ±t/2), over `extent` (one leaf). Block b of cell R sits at
+    /// o + R + x_b and is kept when its outline in the wall plane (`outlines[b]`, relative to
+    /// its centroid, counter-clockwise, m) lies wholly in the wall; rows are per (j, kind) and
+    /// every contact gets the lever-arm law [`Lever3`] of its K, K̿ and lever arms ℓ_i = p,
+    /// ℓ_j = p − d.
+    ///
+    /// The in-plane layout is the 2D lattice of the cell's projection onto the wall plane
+    /// ([`Lattice::from_cell`]: the same basis, kinds, rows, segments and clipping), so a
+    /// contact through the thickness inside one cell (a collar joint) is a directed contact at
+    /// cell offset (0, 0) between two kinds; each block keeps its kind's z.
+    pub fn from_cell(
+        cell: &Cell,
+        outlines: &[Vec<[f64; 2]>],
+        extent: Extent3,
+    ) -> Result<Self, LatticeError> {
+        if cell.dim != Dim::Three {
+            return Err(LatticeError::NotThreeD);
+        }
+        if cell.lattice.len() != 2 {
+            return Err(LatticeError::CellThickness {
+                vectors: cell.lattice.len(),
+            });
+        }
+        cell.check()
+            .map_err(|e| LatticeError::Cell(e.to_string()))?;
+        let (leaves, plane_extent) = match extent {
+            Extent3::Rect {
+                width,
+                height,
+                anchor,
+                boundary,
+                leaves,
+            } => {
+                if boundary.back == EdgeKind::Fixed || boundary.front == EdgeKind::Fixed {
+                    return Err(LatticeError::Cell(
+                        "the faces z = ±t/2 of a cell one leaf thick are open: there is no contact to fix".into(),
+                    ));
+                }
+                (
+                    leaves,
+                    Extent::Rect {
+                        width,
+                        height,
+                        anchor,
+                        boundary: boundary.plane,
+                    },
+                )
+            }
+            Extent3::Periodic { n1, n2, leaves } => (leaves, Extent::Periodic { n1, n2 }),
+        };
+        if leaves != 1 {
+            return Err(LatticeError::CellLeaves { leaves });
+        }
+        let flat = |v: &Vector3<f64>| Vector3::new(v.x, v.y, 0.0);
+        let projected = Cell {
+            name: cell.name.clone(),
+            dim: Dim::Two,
+            lattice: cell.lattice.iter().map(flat).collect(),
+            volume: cell.volume,
+            blocks: cell
+                .blocks
+                .iter()
+                .map(|b| CellBlock {
+                    centroid: flat(&b.centroid),
+                    ..b.clone()
+                })
+                .collect(),
+            contacts: cell
+                .contacts
+                .iter()
+                .map(|c| CellContact {
+                    d: flat(&c.d),
+                    p: flat(&c.p),
+                    ..c.clone()
+                })
+                .collect(),
+            code: None,
+        };
+        let plane = Lattice::from_cell(&projected, outlines, plane_extent)?;
+        let mut contacts = Vec::with_capacity(2 * cell.contacts.len());
+        for (ci, c) in cell.contacts.iter().enumerate() {
+            let li: [f64; 3] = [c.p.x, c.p.y, c.p.z];
+            let lj = [c.p.x - c.d.x, c.p.y - c.d.y, c.p.z - c.d.z];
+            let d = [c.d.x, c.d.y, c.d.z];
+            for (sign, kind, step, a, b) in
+                [(1i8, c.from, d, li, lj), (-1, c.to, d.map(|v| -v), lj, li)]
+            {
+                let law = Lever3::new(&c.k, &c.k_bbar, a, b);
+                contacts.push(Contact3 {
+                    contact: ci,
+                    sign,
+                    step,
+                    leaf_step: 0,
+                    kind: kind as u16,
+                    law: Law3::Lever(law),
+                    kernel: Kernel3::Lever(law),
+                });
+            }
+        }
+        // The plane lattice's directed contacts are the cell's, in the same order, so its
+        // segments index these contacts as they are.
+        debug_assert!(
+            plane
+                .contacts
+                .iter()
+                .zip(&contacts)
+                .all(|(p, c)| p.contact == c.contact && p.sign == c.sign && p.kind == c.kind)
+        );
+        let rows: Vec<Row3> = plane
+            .rows
+            .iter()
+            .map(|r| Row3 {
+                leaf: 0,
+                j: r.j,
+                kind: r.kind,
+                start: r.start,
+                len: r.len,
+                segments: r.segments,
+            })
+            .collect();
+        let segments = plane
+            .segments
+            .iter()
+            .map(|g| Segment3 {
+                contact: g.contact,
+                lo: g.lo,
+                hi: g.hi,
+                target: g.target,
+            })
+            .collect();
+        let mut z = vec![0.0; plane.len()];
+        for r in &plane.rows {
+            z[r.start..r.start + r.len].fill(cell.blocks[usize::from(r.kind)].centroid.z);
+        }
+        let kinds: Vec<Kind3> = cell
+            .blocks
+            .iter()
+            .map(|b| Kind3 {
+                mass: b.mass,
+                inertia: [b.inertia.x, b.inertia.y, b.inertia.z],
+            })
+            .collect();
+        // The wall's thickness t: the cell's volume over its area in the plane.
+        let area = cell.lattice[0].cross(&cell.lattice[1]).norm();
+        let thickness = cell.volume / area;
+        Ok(Lattice3 {
+            leaves: 1,
+            pitch: thickness,
+            through: false,
+            half: [plane.half[0], plane.half[1], 0.5 * thickness],
+            mass: kinds[0].mass,
+            inertia: kinds[0].inertia,
+            kinds,
+            extent,
+            contacts,
+            rows,
+            segments,
+            x: plane.x.clone(),
+            y: plane.y.clone(),
             z,
             plane,
         })
@@ -383,14 +587,25 @@ impl Lattice3 {
 
     /// Mass or moment of inertia of every DOF, interleaved (six per block), kg, kg·m².
     pub fn dof_masses(&self) -> Vec<f64> {
-        let one = self.block_masses();
-        (0..self.len()).flat_map(|_| one).collect()
+        let mut out = vec![0.0; DOFS * self.len()];
+        for row in &self.rows {
+            let m = self.kinds[usize::from(row.kind)].dof_masses();
+            for n in row.start..row.start + row.len {
+                out[DOFS * n..DOFS * (n + 1)].copy_from_slice(&m);
+            }
+        }
+        out
     }
 
-    /// Mass (three times) and J11, J22, J33 of a block, kg and kg·m².
+    /// Mass (three times) and J11, J22, J33 of the first kind of block (every block of a
+    /// one-block packing), kg and kg·m².
     pub fn block_masses(&self) -> [f64; 6] {
-        let [j1, j2, j3] = self.inertia;
-        [self.mass, self.mass, self.mass, j1, j2, j3]
+        self.kinds[0].dof_masses()
+    }
+
+    /// Mass (three times) and J11, J22, J33 of block `n`, kg and kg·m².
+    pub fn masses_of(&self, n: usize) -> [f64; 6] {
+        self.kinds[usize::from(self.row_of_block(n).kind)].dof_masses()
     }
 
     /// The flat index of block `plane_index` of one leaf in leaf `leaf`.

@@ -34,6 +34,7 @@
 //! [`Coeffs3::hessian`] builds it from the linear maps d, S, D instead, independently of
 //! [`Coeffs3::force`], so the tests compare two derivations.
 
+use super::lever::Lever3;
 use continuumnize_runtime::packing::ContactBlocks;
 
 /// A 3×3 matrix, row-major.
@@ -130,5 +131,32 @@ impl Coeffs3 {
             }
         }
         out
+    }
+}
+
+/// The law of a directed contact: a one-block packing's blocks, or a cell's lever arms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law3 {
+    /// K, s·K̂, K̄, K̿ of a one-block packing ([`Coeffs3`]).
+    Blocks(Coeffs3),
+    /// K, K̿ and the lever arms of a cell's contact ([`Lever3`]).
+    Lever(Lever3),
+}
+
+impl Law3 {
+    /// Contact energy V, J, from the own DOFs and the neighbour's.
+    pub fn energy(&self, me: &[f64; 6], nb: &[f64; 6]) -> f64 {
+        match self {
+            Law3::Blocks(c) => c.energy(me, nb),
+            Law3::Lever(l) => l.energy(me, nb),
+        }
+    }
+
+    /// The 12×12 Hessian of V over (u_μ, θ_μ, u_ν, θ_ν), from the linear maps.
+    pub fn hessian(&self) -> [[f64; 12]; 12] {
+        match self {
+            Law3::Blocks(c) => c.hessian(),
+            Law3::Lever(l) => l.hessian(),
+        }
     }
 }

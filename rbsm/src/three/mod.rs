@@ -35,6 +35,7 @@ pub mod integrator;
 pub mod kernel;
 pub mod lattice;
 pub mod law;
+pub mod lever;
 pub mod limits;
 pub mod reference;
 pub mod run;

@@ -177,8 +177,14 @@ fn load_field(plan: &Plan3, keep: impl Fn(&PlannedLoad3) -> bool, body: bool) ->
     }
     if let (true, Some((a, _))) = (body, plan.body) {
         any = true;
-        for (fc, ac) in f.c.iter_mut().zip(a) {
-            fc.iter_mut().for_each(|v| *v += lat.mass * ac);
+        // Each block's own mass: the kinds of a cell differ.
+        for row in &lat.rows {
+            let m = lat.kinds[usize::from(row.kind)].mass;
+            for (fc, ac) in f.c.iter_mut().zip(a) {
+                fc[row.start..row.start + row.len]
+                    .iter_mut()
+                    .for_each(|v| *v += m * ac);
+            }
         }
     }
     any.then_some(f)

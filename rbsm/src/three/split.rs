@@ -12,9 +12,11 @@
 //! ```
 //!
 //! (K̂ here is s·K̂ of the directed contact.) [`Kernel3`] is the law the kernel runs: this one
-//! when the contact allows it, else the full [`Coeffs3`]; the kernel matches once per segment.
+//! when the contact allows it, else the full [`Coeffs3`], or for a cell with several blocks the
+//! lever-arm law [`Lever3`]; the kernel matches once per segment.
 
 use super::law::Coeffs3;
+use super::lever::Lever3;
 
 /// A decoupled contact law: 7 in-plane and 8 out-of-plane coefficients (N/m, N, N·m).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -76,6 +78,8 @@ pub enum Kernel3 {
     Split(Split3),
     /// Any contact ([`Coeffs3`]).
     Full(Coeffs3),
+    /// A contact of a cell with several blocks ([`Lever3`]).
+    Lever(Lever3),
 }
 
 impl Kernel3 {
@@ -87,41 +91,71 @@ impl Kernel3 {
 
 /// A force law the kernel's inner loops are compiled for.
 pub trait Pair {
-    /// Force and torque on μ from d, S, D.
-    fn force(&self, d: [f64; 3], s: [f64; 3], dd: [f64; 3]) -> [f64; 6];
-
     /// Force and torque on μ from its DOFs `me` and the neighbour's `nb`.
-    #[inline(always)]
-    fn pair(&self, me: &[f64; 6], nb: &[f64; 6]) -> [f64; 6] {
-        self.force(
-            [nb[0] - me[0], nb[1] - me[1], nb[2] - me[2]],
-            [nb[3] + me[3], nb[4] + me[4], nb[5] + me[5]],
-            [nb[3] - me[3], nb[4] - me[4], nb[5] - me[5]],
-        )
-    }
+    fn pair(&self, me: &[f64; 6], nb: &[f64; 6]) -> [f64; 6];
 
     /// Force and torque on μ from a fixed face (neighbour u = θ = 0).
-    #[inline(always)]
-    fn ground(&self, me: &[f64; 6]) -> [f64; 6] {
-        self.force(
-            [-me[0], -me[1], -me[2]],
-            [me[3], me[4], me[5]],
-            [-me[3], -me[4], -me[5]],
-        )
-    }
+    fn ground(&self, me: &[f64; 6]) -> [f64; 6];
+}
+
+/// A law of d = u_ν − u_μ, S = θ_ν + θ_μ, D = θ_ν − θ_μ applied to two blocks.
+#[inline(always)]
+fn dsd_pair(
+    force: impl Fn([f64; 3], [f64; 3], [f64; 3]) -> [f64; 6],
+    me: &[f64; 6],
+    nb: &[f64; 6],
+) -> [f64; 6] {
+    force(
+        [nb[0] - me[0], nb[1] - me[1], nb[2] - me[2]],
+        [nb[3] + me[3], nb[4] + me[4], nb[5] + me[5]],
+        [nb[3] - me[3], nb[4] - me[4], nb[5] - me[5]],
+    )
+}
+
+/// The same law against a fixed face, with the signs folded in rather than subtracting zeros
+/// (the one-block kernel's arithmetic, kept as it was).
+#[inline(always)]
+fn dsd_ground(force: impl Fn([f64; 3], [f64; 3], [f64; 3]) -> [f64; 6], me: &[f64; 6]) -> [f64; 6] {
+    force(
+        [-me[0], -me[1], -me[2]],
+        [me[3], me[4], me[5]],
+        [-me[3], -me[4], -me[5]],
+    )
 }
 
 impl Pair for Split3 {
     #[inline(always)]
-    fn force(&self, d: [f64; 3], s: [f64; 3], dd: [f64; 3]) -> [f64; 6] {
-        Split3::force(self, d, s, dd)
+    fn pair(&self, me: &[f64; 6], nb: &[f64; 6]) -> [f64; 6] {
+        dsd_pair(|d, s, dd| self.force(d, s, dd), me, nb)
+    }
+
+    #[inline(always)]
+    fn ground(&self, me: &[f64; 6]) -> [f64; 6] {
+        dsd_ground(|d, s, dd| self.force(d, s, dd), me)
     }
 }
 
 impl Pair for Coeffs3 {
     #[inline(always)]
-    fn force(&self, d: [f64; 3], s: [f64; 3], dd: [f64; 3]) -> [f64; 6] {
-        Coeffs3::force(self, d, s, dd)
+    fn pair(&self, me: &[f64; 6], nb: &[f64; 6]) -> [f64; 6] {
+        dsd_pair(|d, s, dd| self.force(d, s, dd), me, nb)
+    }
+
+    #[inline(always)]
+    fn ground(&self, me: &[f64; 6]) -> [f64; 6] {
+        dsd_ground(|d, s, dd| self.force(d, s, dd), me)
+    }
+}
+
+impl Pair for Lever3 {
+    #[inline(always)]
+    fn pair(&self, me: &[f64; 6], nb: &[f64; 6]) -> [f64; 6] {
+        self.force(me, nb)
+    }
+
+    #[inline(always)]
+    fn ground(&self, me: &[f64; 6]) -> [f64; 6] {
+        self.force(me, &[0.0; 6])
     }
 }
 

@@ -51,6 +51,19 @@ pub fn outlines(packing: &CellPacking, params: &Params, material: &Material) -> 
         .collect()
 }
 
+/// Every block's half thickness along z (m) at these parameters and material (a 3D cell's
+/// blocks: the wall's faces are at the extremes of z_b ± this).
+pub fn half_thicknesses(packing: &CellPacking, params: &Params, material: &Material) -> Vec<f64> {
+    let value = |n: &str| match n {
+        "k" => material.k,
+        "h" => material.h,
+        "rho" => material.rho,
+        _ => params.get(n).unwrap_or(f64::NAN),
+    };
+    let g = packing.description().geometry(&value);
+    g.blocks.iter().map(|b| b.half_z).collect()
+}
+
 impl ScenePacking {
     /// The packing's name.
     pub fn name(&self) -> &str {

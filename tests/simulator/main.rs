@@ -10,4 +10,5 @@ mod lattice;
 mod robustness;
 mod subnormal;
 mod three_d;
+mod three_d_cells;
 mod three_d_scenes;

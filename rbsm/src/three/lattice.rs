@@ -398,7 +398,8 @@ impl Lattice3 {
     /// The lattice of a 3D cell with several blocks, one cell thick (two lattice vectors in the
     /// wall plane, open faces z = ±t/2), over `extent` (one leaf). Block b of cell R sits at
     /// o + R + x_b and is kept when its outline in the wall plane (`outlines[b]`, relative to
-    /// its centroid, counter-clockwise, m) lies wholly in the wall; rows are per (j, kind) and
+    /// its centroid, counter-clockwise, m) lies wholly in the wall; `half_z[b]` is its half
+    /// thickness (m), which places the faces z = ±t/2; rows are per (j, kind) and
     /// every contact gets the lever-arm law [`Lever3`] of its K, K̿ and lever arms ℓ_i = p,
     /// ℓ_j = p − d.
     ///
@@ -409,6 +410,7 @@ impl Lattice3 {
     pub fn from_cell(
         cell: &Cell,
         outlines: &[Vec<[f64; 2]>],
+        half_z: &[f64],
         extent: Extent3,
     ) -> Result<Self, LatticeError> {
         if cell.dim != Dim::Three {
@@ -538,9 +540,24 @@ impl Lattice3 {
                 inertia: [b.inertia.x, b.inertia.y, b.inertia.z],
             })
             .collect();
-        // The wall's thickness t: the cell's volume over its area in the plane.
-        let area = cell.lattice[0].cross(&cell.lattice[1]).norm();
-        let thickness = cell.volume / area;
+        if half_z.len() != cell.blocks.len() || half_z.iter().any(|h| !(h.is_finite() && *h > 0.0))
+        {
+            return Err(LatticeError::Cell(format!(
+                "{} blocks need {} positive half thicknesses",
+                cell.blocks.len(),
+                cell.blocks.len()
+            )));
+        }
+        // The wall's thickness t: from the back of the deepest block to the front of the
+        // foremost.
+        let (lo, hi) = cell
+            .blocks
+            .iter()
+            .zip(half_z)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (b, h)| {
+                (lo.min(b.centroid.z - h), hi.max(b.centroid.z + h))
+            });
+        let thickness = hi - lo;
         Ok(Lattice3 {
             leaves: 1,
             pitch: thickness,

@@ -625,7 +625,8 @@ pub fn long_wave(packing: &ScenePacking, theta: f64) -> (f64, f64) {
 pub enum AnyPlan {
     /// A 2D packing: the 2D simulator.
     Two(Box<Plan>),
-    /// A one-block 3D packing: the six-DOF simulator ([`crate::three`]).
+    /// A 3D packing (one block per cell, or a cell one leaf thick): the six-DOF simulator
+    /// ([`crate::three`]).
     Three(Box<Plan3>),
 }
 
@@ -657,6 +658,12 @@ pub fn from_str_any(
         && pk.description().dim == Dim::Three
     {
         return super::three::check::plan(scene, file, pk.as_ref(), zetas)
+            .map(|p| AnyPlan::Three(Box::new(p)));
+    }
+    if let Ok(AnyPacking::Cell(pk)) = resolve(&scene.packing.name, dir)
+        && pk.description().dim == Dim::Three
+    {
+        return super::three::check::plan_cell(scene, file, &pk, zetas)
             .map(|p| AnyPlan::Three(Box::new(p)));
     }
     plan(scene, file, resolve, zetas).map(|p| AnyPlan::Two(Box::new(p)))

@@ -45,9 +45,9 @@ pub enum LatticeError {
     /// The 2D lattice takes 2D packings.
     #[error("the 2D lattice needs a 2D in-plane packing (this packing is 3D)")]
     NotTwoD,
-    /// A 3D packing with several blocks per cell (not simulated yet).
+    /// A 3D cell given to the 2D lattice (the 3D simulator lays it out: `Lattice3::from_cell`).
     #[error(
-        "3D packings with several blocks per cell are not simulated yet (this one has {blocks} per cell): the 3D simulator runs one-block 3D packings (running-bond-wall, multi-leaf-wall); `dispersion`, `velocities`, `tensors`, `report` and `cost` take this packing"
+        "the 2D lattice takes 2D cells; this 3D cell ({blocks} blocks per cell) is laid out by the 3D simulator (`three::Lattice3::from_cell`)"
     )]
     SeveralBlocks3D {
         /// Blocks per cell.

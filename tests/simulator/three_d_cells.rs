@@ -425,3 +425,32 @@ fn in_plane_motion_of_the_flemish_wall_is_the_2d_flemish_bond() {
         }
     }
 }
+
+#[test]
+fn a_cell_through_the_thickness_or_of_several_leaves_is_refused() {
+    use continuumnize::rbsm::error::LatticeError;
+    let p = FlemishWall::packing();
+    let params = p.default_params();
+    let m = Material::PAPER;
+    let (o, hz) = (outlines(&p, &params, &m), half_thicknesses(&p, &params, &m));
+    let mut cell = p.cell(&params, &m).unwrap();
+    let two = Extent3::Periodic {
+        n1: 2,
+        n2: 2,
+        leaves: 2,
+    };
+    assert_eq!(
+        Lattice3::from_cell(&cell, &o, &hz, two).unwrap_err(),
+        LatticeError::CellLeaves { leaves: 2 }
+    );
+    cell.lattice.push(Vector3::new(0.0, 0.0, 0.215));
+    let one = Extent3::Periodic {
+        n1: 2,
+        n2: 2,
+        leaves: 1,
+    };
+    assert_eq!(
+        Lattice3::from_cell(&cell, &o, &hz, one).unwrap_err(),
+        LatticeError::CellThickness { vectors: 3 }
+    );
+}

@@ -536,25 +536,69 @@ fn the_stone_wall_rocks_out_of_plane_at_its_lowest_eigenfrequency() {
     assert!(w_eb > 1.2 * w1, "{w_eb} vs {w1}");
 }
 
-/// A 3D packing with several blocks per cell (`flemish-wall`) is refused at its field with a
-/// message that says what runs instead, and nothing is planned.
+/// A 3D packing with several blocks per cell (`flemish-wall`) is planned and run by the 3D
+/// simulator: the source on the face block, the modified energy the sources' work.
 #[test]
-fn a_3d_cell_is_refused_with_what_runs_instead() {
-    let text = scene("flemish-wall", "u3", "", "");
+fn a_3d_cell_runs_in_the_six_dof_simulator() {
+    // The flemish-wall, hit out of its plane on the face brick nearest the centre.
+    let (plan, r) = go(&scene(
+        "flemish-wall",
+        "u3",
+        "",
+        "[boundary]\nbottom = \"fixed\"",
+    ));
+    let lat = &plan.lattice;
+    assert_eq!((lat.kinds.len(), lat.leaves), (3, 1));
+    assert!(plan.dt < plan.limits.dt_limit);
+    // The source is the face block: the largest z at its position in the wall plane.
+    let src = plan.sources[0].blocks[0];
+    let z_max = lat.z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(lat.z[src], z_max);
+    let s = &r.summary;
+    eprintln!(
+        "flemish-wall: {} blocks, modified energy drift {:.1e}, work {:.4e} J, ω_max {:.4e} rad/s",
+        s.blocks, s.modified_energy_drift, s.work, s.omega_max
+    );
+    assert!(
+        s.modified_energy_drift.abs() <= 1e-12,
+        "{}",
+        s.modified_energy_drift
+    );
+    // Ẽ_n − Ẽ_0 is the sources' work at every recorded step.
+    let scale = r.energy.iter().map(|e| e.work.abs()).fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    let worst = r.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total - e.work).abs() / scale)
+    });
+    assert!(worst <= 1e-10, "Ẽ − W = {worst:e} of the work");
+    let p = &r.probes[0];
+    assert!(
+        p.u.iter().any(|u| u[2].abs() > 1e-9),
+        "the wave reached the probe"
+    );
+}
+
+/// What a 3D cell does not run yet comes out all at once, each problem at its field.
+#[test]
+fn a_3d_cell_refuses_what_it_does_not_run_yet_with_its_field() {
+    let text = scene(
+        "flemish-wall",
+        "u3",
+        "leaves = 2",
+        "[boundary]\nfront = \"fixed\"\n[damping]\nzeta = [0.0, 0.2]\n[[output.strip]]\nname = \"h\"\ndirection = \"horizontal\"",
+    );
     let e = match check::from_str_any(
         &text,
         Path::new("t.toml"),
         &packings::resolve_for_scene,
         None,
     ) {
-        Ok(_) => panic!("a 3D cell was planned"),
-        Err(e) => e.to_string(),
+        Ok(_) => panic!("planned"),
+        Err(e) => e,
     };
-    assert!(
-        e.contains("packing.name")
-            && e.contains("several blocks per cell are not simulated yet")
-            && e.contains("3 per cell")
-            && e.contains("running-bond-wall"),
-        "{e}"
-    );
+    let fields: Vec<&str> = e.problems.iter().map(|p| p.field.as_str()).collect();
+    for f in ["domain.leaves", "boundary.front", "damping", "output.strip"] {
+        assert!(fields.contains(&f), "{f} missing: {e}");
+    }
+    assert!(e.to_string().contains("one leaf"), "{e}");
 }

@@ -37,11 +37,15 @@ use crate::error::{LatticeError, Problem, SceneError};
 use crate::estimate::{available_memory, bytes};
 use crate::lattice::Boundary;
 use crate::lattice::EdgeKind;
+use crate::packing::{half_thicknesses, outlines};
 use crate::scene::Direction;
 use crate::scene::{LoadMode, SceneFile};
 use crate::source::{Prescribed, Pulse};
+use continuumnize_runtime::CellPacking;
+use continuumnize_runtime::bond::{BondDispersion, Cell};
 use continuumnize_runtime::dispersion::Dispersion;
-use continuumnize_runtime::packing::{Material, Packing, Params};
+use continuumnize_runtime::nalgebra::Vector3;
+use continuumnize_runtime::packing::{Discrete, Material, Packing, Params};
 use std::path::{Path, PathBuf};
 
 /// Memory of a 3D run's state per block, bytes: u (two buffers) and v, six f64 each (144 B),
@@ -85,7 +89,9 @@ pub struct Plan3 {
     pub zetas: Vec<f64>,
     /// Whether the scene asks for dampers (`damping` or `--zeta`): one folder per ζ.
     pub damped: bool,
-    /// The optical cut-off of each rotation axis ω_i, rad/s: the dampers are C̄_ii = 2ζ J_ii ω_i.
+    /// The optical cut-off of each rotation axis ω_i, rad/s: the dampers are C̄_ii = 2ζ J_ii ω_i
+    /// (a cell: the frequency of the uniform rotation about axis i, see
+    /// [`uniform_rotation_frequencies`]; its dampers are not run yet).
     pub omega_rotation: [f64; 3],
     /// Update only the blocks the fastest wave can have reached (`time.active_region`).
     pub active_region: bool,
@@ -132,11 +138,51 @@ impl Plan3 {
     }
 }
 
+/// A 3D packing a scene runs on: one block per cell, or a cell of several blocks one leaf thick.
+#[derive(Clone, Copy)]
+pub enum Packing3<'a> {
+    /// One block per cell (`running-bond-wall`, `multi-leaf-wall`).
+    One(&'a dyn Packing),
+    /// Several blocks per cell (`flemish-wall`).
+    Cell(&'a CellPacking),
+}
+
+/// The evaluated model of a [`Packing3`].
+enum Model3 {
+    One(Discrete),
+    Cell(Cell),
+}
+
 /// The plan of a parsed scene on the one-block 3D packing `packing`; `zetas` is `--zeta`.
 pub fn plan(
     scene: SceneFile,
     file: &Path,
     packing: &dyn Packing,
+    zetas: Option<Vec<f64>>,
+) -> Result<Plan3, SceneError> {
+    plan_any(scene, file, Packing3::One(packing), zetas)
+}
+
+/// The plan of a parsed scene on the 3D cell packing `packing` (several blocks per cell, two
+/// lattice vectors in the wall plane: one leaf, its own thickness); `zetas` is `--zeta`.
+///
+/// Not yet for a cell (refused with their field): rotational dampers (`damping`, `--zeta`: the
+/// optical cut-off of each rotation of a cell is not derived yet) and strips (front and back
+/// blocks share positions in the wall plane, which the strip format's uniform line does not
+/// hold); snapshots are drawn without predicted fronts.
+pub fn plan_cell(
+    scene: SceneFile,
+    file: &Path,
+    packing: &CellPacking,
+    zetas: Option<Vec<f64>>,
+) -> Result<Plan3, SceneError> {
+    plan_any(scene, file, Packing3::Cell(packing), zetas)
+}
+
+fn plan_any(
+    scene: SceneFile,
+    file: &Path,
+    packing: Packing3<'_>,
     zetas: Option<Vec<f64>>,
 ) -> Result<Plan3, SceneError> {
     let fail = |problems: Vec<Problem>| SceneError {
@@ -147,7 +193,24 @@ pub fn plan(
     let values = check_values(&scene, zetas.as_deref(), &mut p);
     let damped = zetas.is_some() || scene.damping.is_some();
     check_body(&scene, &mut p);
-    let mut params = packing.default_params();
+    if let Packing3::Cell(_) = packing {
+        if damped {
+            p.push(Problem::new(
+                if scene.damping.is_some() { "damping" } else { "--zeta" },
+                "rotational dampers are not run yet on a 3D cell with several blocks (the optical cut-off of each rotation of a cell is not derived yet); one-block 3D packings take them",
+            ));
+        }
+        if !scene.output.strip.is_empty() {
+            p.push(Problem::new(
+                "output.strip",
+                "strips are not recorded yet on a 3D cell with several blocks (its front and back blocks share positions in the wall plane, which a strip's uniform line does not hold); use probes",
+            ));
+        }
+    }
+    let mut params = match packing {
+        Packing3::One(pk) => pk.default_params(),
+        Packing3::Cell(pk) => pk.default_params(),
+    };
     for (k, v) in &scene.packing.params {
         if let Err(e) = params.set(k, *v) {
             p.push(Problem::new(format!("packing.params.{k}"), e.to_string()));
@@ -160,23 +223,42 @@ pub fn plan(
         return Err(fail(p));
     }
     let m = values.material;
-    let discrete = match packing.checked_discrete(&params, &m) {
+    let model = match packing {
+        Packing3::One(pk) => pk.checked_discrete(&params, &m).map(Model3::One),
+        Packing3::Cell(pk) => pk.cell(&params, &m).map(Model3::Cell),
+    };
+    let model = match model {
         Ok(d) => d,
         Err(e) => {
             p.push(Problem::new("packing.params", e.to_string()));
             return Err(fail(p));
         }
     };
-    let name = packing.description().name.clone();
-    let scale = discrete.max_r();
-    let through = discrete
-        .contacts
-        .iter()
-        .any(|c| c.r.z.abs() > 1e-12 * scale);
+    let name = match packing {
+        Packing3::One(pk) => pk.description().name.clone(),
+        Packing3::Cell(pk) => pk.description().name.clone(),
+    };
+    // A cell is laid out one leaf (its own thickness) thick: nothing joins it to another leaf.
+    let through = match &model {
+        Model3::One(discrete) => {
+            let scale = discrete.max_r();
+            discrete
+                .contacts
+                .iter()
+                .any(|c| c.r.z.abs() > 1e-12 * scale)
+        }
+        Model3::Cell(_) => false,
+    };
+    let is_cell = matches!(model, Model3::Cell(_));
     let d = &scene.domain;
     let asked = d.leaves.unwrap_or(1);
     if asked == 0 {
         p.push(Problem::new("domain.leaves", "must be ≥ 1"));
+    } else if asked > 1 && is_cell {
+        p.push(Problem::new(
+            "domain.leaves",
+            format!("{asked} leaves: packing `{name}` has several blocks per cell, which are laid out one leaf (the cell's own thickness) thick"),
+        ));
     } else if asked > 1 && !through {
         p.push(Problem::new(
             "domain.leaves",
@@ -188,7 +270,12 @@ pub fn plan(
     let leaves = if asked == 0 || !through { 1 } else { asked };
     let b = &scene.boundary;
     for (field, face) in [("boundary.back", b.back), ("boundary.front", b.front)] {
-        if face.is_some() && !through {
+        if face.is_some() && is_cell {
+            p.push(Problem::new(
+                field,
+                format!("packing `{name}` is laid out one cell thick: its faces z = ±t/2 are free and there is nothing to fix"),
+            ));
+        } else if face.is_some() && !through {
             p.push(Problem::new(
                 field,
                 format!("packing `{name}` has no contact along z: its faces z = ±b are free and there is nothing to fix"),
@@ -196,10 +283,19 @@ pub fn plan(
         }
     }
     // Before allocating anything per block: will the run fit in memory?
-    let desc = packing.description();
-    let value = |n: &str| params.get(n).unwrap_or(f64::NAN);
-    let (hx, hy) = (desc.block[0].eval(&value), desc.block[1].eval(&value));
-    let blocks = d.width * d.height / (4.0 * hx * hy) * leaves as f64;
+    let per_area = match (&model, packing) {
+        (Model3::One(_), Packing3::One(pk)) => {
+            let desc = pk.description();
+            let value = |n: &str| params.get(n).unwrap_or(f64::NAN);
+            let (hx, hy) = (desc.block[0].eval(&value), desc.block[1].eval(&value));
+            1.0 / (4.0 * hx * hy)
+        }
+        (Model3::Cell(cell), _) => {
+            cell.blocks.len() as f64 / cell.lattice[0].cross(&cell.lattice[1]).norm()
+        }
+        _ => unreachable!("the model is of its packing"),
+    };
+    let blocks = d.width * d.height * per_area * leaves as f64;
     let need = blocks * BYTES_PER_BLOCK;
     if let Some(avail) = available_memory()
         && need > avail
@@ -240,7 +336,17 @@ pub fn plan(
         boundary,
         leaves,
     };
-    let lattice = match Lattice3::new(packing, &params, &discrete, extent) {
+    let built = match (&model, packing) {
+        (Model3::One(discrete), Packing3::One(pk)) => Lattice3::new(pk, &params, discrete, extent),
+        (Model3::Cell(cell), Packing3::Cell(pk)) => Lattice3::from_cell(
+            cell,
+            &outlines(pk, &params, &m),
+            &half_thicknesses(pk, &params, &m),
+            extent,
+        ),
+        _ => unreachable!("the model is of its packing"),
+    };
+    let lattice = match built {
         Ok(l) => l,
         Err(e @ LatticeError::Empty { .. }) => {
             p.push(Problem::new("domain", e.to_string()));
@@ -251,14 +357,29 @@ pub fn plan(
             return Err(fail(p));
         }
     };
-    let disp = Dispersion::new(packing, &params, &m)
-        .map_err(|e| fail(vec![Problem::new("packing", e.to_string())]))?;
-    let limits = Limits3::of(&lattice, &disp).map_err(|e| {
+    let limit_failed = |e: String| {
         fail(vec![Problem::new(
             "packing",
             format!("cannot compute the stability limit: {e}"),
         )])
-    })?;
+    };
+    let (disp, limits) = match (&model, packing) {
+        (Model3::One(_), Packing3::One(pk)) => {
+            let disp = Dispersion::new(pk, &params, &m)
+                .map_err(|e| fail(vec![Problem::new("packing", e.to_string())]))?;
+            let limits = Limits3::of(&lattice, &disp).map_err(|e| limit_failed(e.to_string()))?;
+            (Some(disp), limits)
+        }
+        (Model3::Cell(cell), _) => {
+            let bond = BondDispersion::new(cell.clone())
+                .map_err(|e| fail(vec![Problem::new("packing", e.to_string())]))?;
+            (
+                None,
+                Limits3::of_cell(&lattice, &bond).map_err(|e| limit_failed(e.to_string()))?,
+            )
+        }
+        _ => unreachable!("the model is of its packing"),
+    };
     let t = &scene.time;
     if t.dt >= limits.dt_limit {
         p.push(Problem::new(
@@ -294,9 +415,15 @@ pub fn plan(
     if !p.is_empty() {
         return Err(fail(p));
     }
-    let snapshots = place_snapshots(&scene, &lattice, t.dt, steps);
+    let mut snapshots = place_snapshots(&scene, &lattice, t.dt, steps);
     let mut fronts = Vec::new();
-    if snapshots.iter().any(|s| s.fronts) {
+    if disp.is_none() {
+        // A cell's flexural front is not predicted yet: its snapshots draw none.
+        snapshots.iter_mut().for_each(|s| s.fronts = false);
+    }
+    if let Some(disp) = &disp
+        && snapshots.iter().any(|s| s.fronts)
+    {
         for s in sources.iter().filter(|s| !s.component.in_plane()) {
             let c = |k: usize| {
                 s.blocks
@@ -306,12 +433,12 @@ pub fn plan(
                     / s.blocks.len() as f64
             };
             let omega = s.pulse.omega;
-            let front = flexural_velocities(&disp, omega, FRONT_DIRECTIONS).and_then(|a| {
+            let front = flexural_velocities(disp, omega, FRONT_DIRECTIONS).and_then(|a| {
                 Ok(FlexuralFront {
                     centre: [c(0), c(1)],
                     omega,
                     at_omega: a,
-                    at_half: flexural_velocities(&disp, 0.5 * omega, FRONT_DIRECTIONS)?,
+                    at_half: flexural_velocities(disp, 0.5 * omega, FRONT_DIRECTIONS)?,
                 })
             });
             fronts.push(front.map_err(|e| {
@@ -339,7 +466,10 @@ pub fn plan(
         fronts,
         zetas: values.zetas,
         damped,
-        omega_rotation: rotation_cutoffs(&discrete),
+        omega_rotation: match &model {
+            Model3::One(discrete) => rotation_cutoffs(discrete),
+            Model3::Cell(cell) => uniform_rotation_frequencies(cell),
+        },
         active_region: scene.time.active_region,
         loads,
         body: scene
@@ -347,6 +477,29 @@ pub fn plan(
             .map(|b| (b.acceleration, b.start_static.unwrap_or(true))),
         margin: values.margin,
         scene,
+    })
+}
+
+/// For a cell, the frequency (rad/s) of every block rotating alike about axis i at ξ = 0, its
+/// Rayleigh quotient ω_i² = 2 Σ_γ V_γ / Σ_b J_ii,b: with θ = e_i on every block and u = 0 a
+/// contact's face jump is δ = e_i × (b − a) = −e_i × d and Δθ = 0, so V_γ = ½ δ·K δ. For one
+/// block it is [`rotation_cutoffs`] (4 Σ K̄_ii / J_ii); with several kinds it is an upper bound
+/// of the lowest optical frequency at ξ = 0 (the mode is M-orthogonal to the three uniform
+/// translations), not a branch of the spectrum, and is reported, not used (cells run without
+/// dampers).
+pub fn uniform_rotation_frequencies(cell: &Cell) -> [f64; 3] {
+    std::array::from_fn(|i| {
+        let e = Vector3::ith(i, 1.0);
+        let v2: f64 = cell
+            .contacts
+            .iter()
+            .map(|c| {
+                let delta = -e.cross(&c.d);
+                delta.dot(&(c.k * delta))
+            })
+            .sum();
+        let j: f64 = cell.blocks.iter().map(|b| b.inertia[i]).sum();
+        (v2 / j).sqrt()
     })
 }
 

@@ -630,12 +630,21 @@ impl Lattice3 {
         leaf * self.per_leaf() + plane_index
     }
 
-    /// The block of leaf `leaf` whose centroid is nearest to `p` in the wall plane (m).
+    /// The block of leaf `leaf` whose centroid is nearest to `p` in the wall plane (m); of a
+    /// cell's blocks sharing that position (front and back stretchers), the one at the largest
+    /// z, whose face z = +t/2 a hammer or a sensor touches.
     pub fn nearest(&self, p: [f64; 2], leaf: usize) -> Option<usize> {
-        (leaf < self.leaves)
+        let b = (leaf < self.leaves)
             .then(|| self.plane.nearest(p))
             .flatten()
-            .map(|b| self.in_leaf(leaf, b))
+            .map(|b| self.in_leaf(leaf, b))?;
+        if self.kinds.len() == 1 {
+            return Some(b);
+        }
+        let (x, y) = (self.x[b], self.y[b]);
+        (0..self.len())
+            .filter(|&n| self.x[n] == x && self.y[n] == y)
+            .max_by(|&m, &n| self.z[m].total_cmp(&self.z[n]))
     }
 
     /// The reciprocal basis in the wall plane (B1, B2, rad/m) and, with contacts along z, the

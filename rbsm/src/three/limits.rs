@@ -14,6 +14,7 @@
 //! blocks, minus positive semi-definite contact terms).
 
 use super::lattice::Lattice3;
+use continuumnize_runtime::bond::{BondDispersion, BondError};
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
 use continuumnize_runtime::nalgebra::{Matrix6, SymmetricEigen, Vector3};
@@ -105,6 +106,21 @@ impl Limits3 {
             omega_max,
             dt_limit: 2.0 / omega_max,
             max_group_velocity: fastest,
+        })
+    }
+}
+
+impl Limits3 {
+    /// The limit of a cell's lattice `lat` (one leaf, two lattice vectors in the wall plane)
+    /// from the general Bloch engine's ISC `disp` of the same cell: ξ3 does not enter its
+    /// matrix, so the zone is the plane's, searched as in 2D ([`crate::limits::Limits::of_cell`]
+    /// over the six DOFs of every block).
+    pub fn of_cell(lat: &Lattice3, disp: &BondDispersion) -> Result<Self, BondError> {
+        let l = crate::limits::Limits::of_cell(&lat.plane, disp)?;
+        Ok(Limits3 {
+            omega_max: l.omega_max,
+            dt_limit: l.dt_limit,
+            max_group_velocity: l.max_group_velocity,
         })
     }
 }

@@ -570,6 +570,7 @@ fn a_3d_cell_runs_in_the_six_dof_simulator() {
     let worst = r.energy.iter().fold(0.0f64, |m, e| {
         m.max((e.modified_total - e.work).abs() / scale)
     });
+    eprintln!("Ẽ − W: {worst:.1e} of the work");
     assert!(worst <= 1e-10, "Ẽ − W = {worst:e} of the work");
     let p = &r.probes[0];
     assert!(

@@ -1,4 +1,5 @@
-//! Checking a scene on a one-block 3D packing and building its [`Plan3`]: the same scene format
+//! Checking a scene on a 3D packing (one block per cell, or a cell one leaf thick:
+//! [`plan_cell`]) and building its [`Plan3`]: the same scene format
 //! and the same treatment as in 2D — every problem collected, each naming its field, nothing
 //! built or written before the plan exists.
 //!

@@ -1,5 +1,5 @@
 //! The RBSM simulator in three dimensions, for one-block 3D packings (`running-bond-wall`,
-//! `multi-leaf-wall`): six DOFs per block (u1, u2, u3, θ1, θ2, θ3) from the same contact energy
+//! `multi-leaf-wall`) and 3D cells of several blocks one leaf thick (`flemish-wall`): six DOFs per block (u1, u2, u3, θ1, θ2, θ3) from the same contact energy
 //! as in 2D (DERIVATION.md §1–3), over a wall of width × height in its plane and one or more
 //! leaves through its thickness, with a face-by-face boundary. A scene is dispatched here once,
 //! by the dimension of its packing; the 2D modules are untouched and a 2D scene pays nothing.
@@ -8,11 +8,13 @@
 //!
 //! - [`law`]: the 6 × 6 directed-contact law from `ContactBlocks` (K, K̂, K̄, K̿) and its
 //!   derivation;
+//! - [`lever`]: the lever-arm law of a cell's contact (K, K̿, lever arms a, b) and its
+//!   derivation;
 //! - [`split`]: the same law with the in-plane/out-of-plane couplings dropped where they are
 //!   exact zeros (every contact of a single leaf), the form the kernel runs;
 //! - [`fields`]: six-DOF fields as a structure of arrays;
 //! - [`lattice`]: the wall's blocks (one leaf laid out as the 2D lattice of its in-plane
-//!   contacts), rows, segments and faces;
+//!   contacts, or of a cell's projection on the wall plane), kinds, rows, segments and faces;
 //! - [`kernel`]: the tiled, parallel, flush-to-zero leapfrog step;
 //! - [`integrator`]: sources on any DOF and the energy and momentum record;
 //! - [`active`]: the active region (the 2D one of the leaf's plane, for every leaf);
@@ -24,8 +26,8 @@
 //! - [`run`]: the time loop, probes, energy rows and summary of a 3D run, in memory (the
 //!   report crate writes the files).
 //!
-//! Not yet in 3D (refused by the check with their field): loads, a body force, and packings with several blocks
-//! per cell.
+//! Not yet for a cell of several blocks (refused by the check with their field): dampers,
+//! strips, several leaves, fixed faces z = ±t/2, and a third lattice vector.
 
 pub mod active;
 pub mod check;

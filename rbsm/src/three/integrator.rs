@@ -94,9 +94,10 @@ impl<'a> Simulation3<'a> {
         let mut v = Dofs6::zeros(n);
         for row in &lat.rows {
             let dt_m = coef.kinds[usize::from(row.kind)].dt_m;
-            for c in 0..DOFS {
-                for k in row.start..row.start + row.len {
-                    v.c[c][k] = -0.5 * dt_m[c] * f.c[c][k];
+            let r = row.start..row.start + row.len;
+            for ((vc, fc), dm) in v.c.iter_mut().zip(&f.c).zip(dt_m) {
+                for (x, y) in vc[r.clone()].iter_mut().zip(&fc[r.clone()]) {
+                    *x = -0.5 * dm * y;
                 }
             }
         }
@@ -143,9 +144,10 @@ impl<'a> Simulation3<'a> {
         forces(self.lat, u0, &mut f);
         for row in &self.lat.rows {
             let dt_m = self.coef.kinds[usize::from(row.kind)].dt_m;
-            for c in 0..DOFS {
-                for k in row.start..row.start + row.len {
-                    self.v.c[c][k] = -0.5 * dt_m[c] * (f.c[c][k] + load.c[c][k]);
+            let r = row.start..row.start + row.len;
+            for (c, dm) in dt_m.iter().enumerate() {
+                for k in r.clone() {
+                    self.v.c[c][k] = -0.5 * dm * (f.c[c][k] + load.c[c][k]);
                 }
             }
         }

@@ -14,6 +14,9 @@
 //!   DOFs per block) with an out-of-plane (u3) input: the whole scene (2000 steps at Δt = 1 µs,
 //!   as `simulate` runs a 3D scene, whole domain) and `STEPS` kernel steps — the 6-DOF
 //!   block-step rate, to read beside `full_scene` (active region off) and `step::plain`.
+//! - `three_d_cell`: the same wall as a `flemish-wall` (three blocks per cell one brick thick,
+//!   the six-DOF lever-arm law, ≈31 000 blocks), `STEPS` kernel steps from the same bump: the
+//!   block-step rate of a several-block 3D cell beside `three_d::plain`.
 //! - `precursor`: steps of the real scene at t = 0.25 ms, when the numerical precursor ahead of
 //!   the front holds thousands of subnormal numbers, with flush-to-zero (the default) and
 //!   without; compare with `step::plain` (a smooth bump, no subnormals).
@@ -279,6 +282,70 @@ omega = 1.57e4
             Err(e) => panic!("{e}"),
         }
     })
+}
+
+/// A 3D scene text on `packing` over the paper-size wall with a u3 pulse at its centre.
+fn wall3_text(packing: &str, dt: f64) -> String {
+    format!(
+        r#"
+[packing]
+name = "{packing}"
+[domain]
+width = 20.3
+height = 13.0
+[time]
+duration = 2.0e-3
+dt = {dt}
+[[source]]
+at = [10.15, 6.5]
+component = "u3"
+amplitude = 0.002
+omega = 1.57e4
+"#
+    )
+}
+
+fn plan3_cell() -> &'static continuumnize::rbsm::three::check::Plan3 {
+    use continuumnize::rbsm::check::AnyPlan;
+    static PLAN: OnceLock<continuumnize::rbsm::three::check::Plan3> = OnceLock::new();
+    PLAN.get_or_init(|| {
+        match check::from_str_any(
+            &wall3_text("flemish-wall", 1.0e-5),
+            std::path::Path::new("flemish-wall-bench.toml"),
+            &packings::resolve_for_scene,
+            None,
+        ) {
+            Ok(AnyPlan::Three(p)) => *p,
+            Ok(AnyPlan::Two(_)) => panic!("a 3D packing ran the 2D check"),
+            Err(e) => panic!("{e}"),
+        }
+    })
+}
+
+mod three_d_cell {
+    use super::*;
+    use continuumnize::rbsm::three::kernel::StepCoef3;
+    use continuumnize::rbsm::three::{Dofs6, Simulation3};
+
+    /// `STEPS` plain kernel steps of the flemish-wall from a smooth out-of-plane bump.
+    #[divan::bench(sample_count = 10)]
+    fn plain(b: Bencher) {
+        let p = plan3_cell();
+        let lat = &p.lattice;
+        let mut u0 = Dofs6::zeros(lat.len());
+        for n in 0..lat.len() {
+            let r2 = (lat.x[n] - 10.15).powi(2) + (lat.y[n] - 6.5).powi(2);
+            u0.c[2][n] = 1e-4 * (-r2).exp();
+        }
+        let mut sim = Simulation3::new(lat, StepCoef3::new(lat, p.dt), u0, Vec::new());
+        b.counter(ItemsCount::new(lat.len() * STEPS))
+            .bench_local(|| {
+                for _ in 0..STEPS {
+                    divan::black_box(sim.advance::<false>());
+                    sim.finish_step();
+                }
+            });
+    }
 }
 
 mod three_d {

@@ -279,18 +279,24 @@ fn the_rotation_cut_offs_are_the_optical_branches_at_zero_wave_number() {
 /// to round-off, for an in-plane and an out-of-plane source, on one leaf and on three.
 #[test]
 fn the_active_region_matches_the_whole_wall_run() {
-    for (packing, leaves, comp) in [
-        ("running-bond-wall", "", "u3"),
-        ("running-bond-wall", "", "u1"),
-        ("multi-leaf-wall", "leaves = 3", "theta2"),
+    // The flemish-wall's pad (16 of its longest centroid step, 0.34 m) needs a larger wall
+    // for the region to stay under half of it.
+    for (packing, leaves, comp, [w, h]) in [
+        ("running-bond-wall", "", "u3", [8.0, 6.0]),
+        ("running-bond-wall", "", "u1", [8.0, 6.0]),
+        ("multi-leaf-wall", "leaves = 3", "theta2", [8.0, 6.0]),
+        ("flemish-wall", "", "u3", [20.0, 14.0]),
     ] {
         let text = |active: bool| {
             scene_dt(packing, comp, 1e-6, 2.0e4, leaves, "")
                 .replace("[time]\n", &format!("[time]\nactive_region = {active}\n"))
-                .replace("width = 1.5", "width = 8.0")
-                .replace("height = 1.0", "height = 6.0")
+                .replace("width = 1.5", &format!("width = {w}"))
+                .replace("height = 1.0", &format!("height = {h}"))
                 .replace("duration = 1.2e-3", "duration = 0.3e-3")
-                .replace("at = [0.75, 0.5]", "at = [4.0, 3.0]")
+                .replace(
+                    "at = [0.75, 0.5]",
+                    &format!("at = [{}, {}]", w / 2.0, h / 2.0),
+                )
         };
         let (pa, a) = go(&text(true));
         let (_, f) = go(&text(false));

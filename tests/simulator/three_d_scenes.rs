@@ -609,3 +609,59 @@ fn a_3d_cell_refuses_what_it_does_not_run_yet_with_its_field() {
     }
     assert!(e.to_string().contains("one leaf"), "{e}");
 }
+
+/// Gravity on a flemish-wall with a fixed base, from its static state: each block carries its
+/// own kind's weight, K u = m_b g by the independent CSR stiffness, and the wall stays at rest.
+#[test]
+fn a_3d_cell_under_gravity_from_its_static_state_stays_at_rest() {
+    use continuumnize::rbsm::three::reference::stiffness_csr;
+    let text = r#"
+[packing]
+name = "flemish-wall"
+[domain]
+width = 1.35
+height = 0.9
+[boundary]
+bottom = "fixed"
+[body]
+acceleration = [0, -9.81, 0]
+[time]
+duration = 5e-3
+dt = 1.0e-5
+[output]
+energy_every = 10
+[[output.probe]]
+name = "top"
+at = [0.675, 0.85]
+"#;
+    let plan = plan3(text);
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let st = r.summary.static_solve.as_ref().expect("a static solve");
+    assert!(st.relative_residual <= 1e-11, "{}", st.relative_residual);
+    let p = &r.probes[0];
+    let (first, last) = (p.u[0], *p.u.last().unwrap());
+    let scale = first.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-12, "gravity deforms the wall: {scale:e}");
+    let moved = (0..6).fold(0.0f64, |m, c| m.max((first[c] - last[c]).abs()));
+    eprintln!(
+        "flemish-wall under gravity: {} CG iterations, residual {:.2e}, |Δu| = {moved:.2e} of {scale:.2e}",
+        st.iterations, st.relative_residual
+    );
+    assert!(moved <= 1e-9 * scale, "the static state moves by {moved:e}");
+    let lat = &plan.lattice;
+    let k = stiffness_csr(lat);
+    let x = r.final_u.interleaved();
+    let mut ku = vec![0.0; x.len()];
+    k.mul(&x, &mut ku);
+    let m = lat.dof_masses();
+    let top = m.iter().fold(0.0f64, |a, v| a.max(*v)) * 9.81;
+    let worst = ku.iter().enumerate().fold(0.0f64, |w, (i, v)| {
+        let want = if i % 6 == 1 { -m[i] * 9.81 } else { 0.0 };
+        w.max((v - want).abs())
+    });
+    eprintln!(
+        "K u − m g: {:.1e} of the heaviest block's weight",
+        worst / top
+    );
+    assert!(worst <= 1e-8 * top, "K u − m g = {worst:e} N of {top:e}");
+}

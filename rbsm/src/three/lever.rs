@@ -13,13 +13,13 @@
 //! V = ½ δ·K δ + ½ Δθ·K̿ Δθ
 //! ```
 //!
-//! with K, K̿ the full symmetric 3×3 face blocks. With [a]× the cross-product matrix
-//! (a × x = [a]× x), δ depends on θ_μ through −θ_μ × a = [a]× θ_μ, so ∂δ/∂u_μ = −I,
-//! ∂δ/∂θ_μ = [a]×, ∂Δθ/∂θ_μ = −I and, with [a]×ᵀ = −[a]×,
+//! with K, K̿ the full symmetric 3×3 face blocks. With \[a\]× the cross-product matrix
+//! (a × x = \[a\]× x), δ depends on θ_μ through −θ_μ × a = \[a\]× θ_μ, so ∂δ/∂u_μ = −I,
+//! ∂δ/∂θ_μ = \[a\]×, ∂Δθ/∂θ_μ = −I and, with \[a\]×ᵀ = −\[a\]×,
 //!
 //! ```text
 //! f_μ = −∂V/∂u_μ = K δ
-//! τ_μ = −∂V/∂θ_μ = −[a]×ᵀ K δ + K̿ Δθ = a × f_μ + K̿ Δθ
+//! τ_μ = −∂V/∂θ_μ = −\[a\]×ᵀ K δ + K̿ Δθ = a × f_μ + K̿ Δθ
 //! ```
 //!
 //! V is the same from either side (δ and Δθ change sign together), so the two directions of a

@@ -592,7 +592,7 @@ fn a_3d_cell_refuses_what_it_does_not_run_yet_with_its_field() {
         "flemish-wall",
         "u3",
         "leaves = 2",
-        "[boundary]\nfront = \"fixed\"\n[damping]\nzeta = [0.0, 0.2]\n[[output.strip]]\nname = \"h\"\ndirection = \"horizontal\"",
+        "[boundary]\nfront = \"fixed\"\n[[output.strip]]\nname = \"h\"\ndirection = \"horizontal\"",
     );
     let e = match check::from_str_any(
         &text,
@@ -604,7 +604,7 @@ fn a_3d_cell_refuses_what_it_does_not_run_yet_with_its_field() {
         Err(e) => e,
     };
     let fields: Vec<&str> = e.problems.iter().map(|p| p.field.as_str()).collect();
-    for f in ["domain.leaves", "boundary.front", "damping", "output.strip"] {
+    for f in ["domain.leaves", "boundary.front", "output.strip"] {
         assert!(fields.contains(&f), "{f} missing: {e}");
     }
     assert!(e.to_string().contains("one leaf"), "{e}");
@@ -664,4 +664,75 @@ at = [0.675, 0.85]
         worst / top
     );
     assert!(worst <= 1e-8 * top, "K u − m g = {worst:e} N of {top:e}");
+}
+
+/// The rotation cut-offs of a one-block packing from the cell's optical modes at ξ = 0 are the
+/// one-block formula ω_i² = 4 Σ K̄_ii / J_ii (both walls have Σ K̄ diagonal).
+#[test]
+fn the_cell_rotation_cut_offs_of_one_block_are_the_one_block_ones() {
+    use continuumnize::bond::Cell;
+    use continuumnize::packings::{MultiLeafWall, RunningBondWall};
+    use continuumnize::rbsm::three::limits::{rotation_cutoffs, rotation_cutoffs_cell};
+    use continuumnize::{Material, Packing};
+    for p in [&RunningBondWall as &dyn Packing, &MultiLeafWall] {
+        let d = p.discrete(&p.default_params(), &Material::PAPER);
+        let (one, cell) = (
+            rotation_cutoffs(&d),
+            rotation_cutoffs_cell(&Cell::from_discrete(&d)).unwrap(),
+        );
+        for i in 0..3 {
+            assert!(
+                (one[i] - cell[i]).abs() <= 1e-10 * one[i],
+                "{i}: {one:?} vs {cell:?}"
+            );
+        }
+    }
+}
+
+/// Rotational dampers on a flemish-wall (each kind with C̄_ii = 2ζ J_ii ω_i): the energy
+/// balance Ẽ + dissipated − work stays constant and the dampers take energy out.
+#[test]
+fn dampers_on_a_3d_cell_close_the_energy_balance() {
+    let text = scene_dt(
+        "flemish-wall",
+        "u3",
+        1e-6,
+        2.0e4,
+        "",
+        "[boundary]\nbottom = \"fixed\"\n[damping]\nzeta = [0.0, 0.2]",
+    );
+    let plan = plan3(&text);
+    assert!(plan.damped && plan.zetas == [0.0, 0.2]);
+    let lat = &plan.lattice;
+    // ω_i of the cell, and the dampers in proportion to each kind's J_ii.
+    assert!(
+        plan.omega_rotation
+            .iter()
+            .all(|w| *w > 0.0 && *w <= plan.limits.omega_max)
+    );
+    let c = plan.dampers(0.2);
+    let coef = continuumnize::rbsm::three::kernel::StepCoef3::damped(lat, plan.dt, c);
+    for (k, kc) in lat.kinds.iter().zip(&coef.kinds) {
+        for i in 0..3 {
+            let want = 2.0 * 0.2 * k.inertia[i] * plan.omega_rotation[i];
+            assert!((kc.damping[i] - want).abs() <= 1e-12 * want);
+        }
+    }
+    let free = run(&plan, 0.0, &mut ()).unwrap();
+    let damped = run(&plan, 0.2, &mut ()).unwrap();
+    let scale = damped
+        .energy
+        .iter()
+        .map(|e| e.work.abs())
+        .fold(0.0, f64::max);
+    let worst = damped.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total + e.dissipated - e.work).abs() / scale)
+    });
+    let (ef, ed) = (free.energy.last().unwrap(), damped.energy.last().unwrap());
+    eprintln!(
+        "flemish-wall ζ = 0.2: ω_i = {:?} rad/s, |Ẽ + D − W| = {worst:.1e} of W, dissipated {:.3e} J, T + U {:.4e} J (ζ = 0: {:.4e} J)",
+        plan.omega_rotation, ed.dissipated, ed.total, ef.total
+    );
+    assert!(worst <= 1e-12, "{worst:e}");
+    assert!(ed.dissipated > 0.0 && ed.total < ef.total);
 }

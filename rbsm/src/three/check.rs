@@ -29,7 +29,7 @@
 
 use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
-use super::limits::{Limits3, rotation_cutoffs};
+use super::limits::{Limits3, rotation_cutoffs, rotation_cutoffs_cell};
 use crate::check::edge_blocks;
 use crate::check::{
     MAX_STRIP_BYTES, PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list,
@@ -45,7 +45,6 @@ use crate::source::{Prescribed, Pulse};
 use continuumnize_runtime::CellPacking;
 use continuumnize_runtime::bond::{BondDispersion, Cell};
 use continuumnize_runtime::dispersion::Dispersion;
-use continuumnize_runtime::nalgebra::Vector3;
 use continuumnize_runtime::packing::{Discrete, Material, Packing, Params};
 use std::path::{Path, PathBuf};
 
@@ -91,8 +90,7 @@ pub struct Plan3 {
     /// Whether the scene asks for dampers (`damping` or `--zeta`): one folder per ζ.
     pub damped: bool,
     /// The optical cut-off of each rotation axis ω_i, rad/s: the dampers are C̄_ii = 2ζ J_ii ω_i
-    /// (a cell: the frequency of the uniform rotation about axis i, see
-    /// [`uniform_rotation_frequencies`]; its dampers are not run yet).
+    /// (a cell: [`super::limits::rotation_cutoffs_cell`], each kind with its own J_ii).
     pub omega_rotation: [f64; 3],
     /// Update only the blocks the fastest wave can have reached (`time.active_region`).
     pub active_region: bool,
@@ -167,10 +165,11 @@ pub fn plan(
 /// The plan of a parsed scene on the 3D cell packing `packing` (several blocks per cell, two
 /// lattice vectors in the wall plane: one leaf, its own thickness); `zetas` is `--zeta`.
 ///
-/// Not yet for a cell (refused with their field): rotational dampers (`damping`, `--zeta`: the
-/// optical cut-off of each rotation of a cell is not derived yet) and strips (front and back
-/// blocks share positions in the wall plane, which the strip format's uniform line does not
-/// hold); snapshots are drawn without predicted fronts.
+/// Rotational dampers use the optical cut-off of each rotation of the cell
+/// ([`super::limits::rotation_cutoffs_cell`]), kind k's C̄_ii = 2ζ J_ii,k ω_i. Not yet for a
+/// cell (refused with their field): strips (front and back blocks share positions in the wall
+/// plane, which the strip format's uniform line does not hold); snapshots are drawn without
+/// predicted fronts.
 pub fn plan_cell(
     scene: SceneFile,
     file: &Path,
@@ -195,12 +194,6 @@ fn plan_any(
     let damped = zetas.is_some() || scene.damping.is_some();
     check_body(&scene, &mut p);
     if let Packing3::Cell(_) = packing {
-        if damped {
-            p.push(Problem::new(
-                if scene.damping.is_some() { "damping" } else { "--zeta" },
-                "rotational dampers are not run yet on a 3D cell with several blocks (the optical cut-off of each rotation of a cell is not derived yet); one-block 3D packings take them",
-            ));
-        }
         if !scene.output.strip.is_empty() {
             p.push(Problem::new(
                 "output.strip",
@@ -381,6 +374,15 @@ fn plan_any(
         }
         _ => unreachable!("the model is of its packing"),
     };
+    let omega_rotation = match &model {
+        Model3::One(discrete) => rotation_cutoffs(discrete),
+        Model3::Cell(cell) => rotation_cutoffs_cell(cell).map_err(|e| {
+            fail(vec![Problem::new(
+                "packing",
+                format!("cannot compute the rotation cut-offs: {e}"),
+            )])
+        })?,
+    };
     let t = &scene.time;
     if t.dt >= limits.dt_limit {
         p.push(Problem::new(
@@ -467,10 +469,7 @@ fn plan_any(
         fronts,
         zetas: values.zetas,
         damped,
-        omega_rotation: match &model {
-            Model3::One(discrete) => rotation_cutoffs(discrete),
-            Model3::Cell(cell) => uniform_rotation_frequencies(cell),
-        },
+        omega_rotation,
         active_region: scene.time.active_region,
         loads,
         body: scene
@@ -478,29 +477,6 @@ fn plan_any(
             .map(|b| (b.acceleration, b.start_static.unwrap_or(true))),
         margin: values.margin,
         scene,
-    })
-}
-
-/// For a cell, the frequency (rad/s) of every block rotating alike about axis i at ξ = 0, its
-/// Rayleigh quotient ω_i² = 2 Σ_γ V_γ / Σ_b J_ii,b: with θ = e_i on every block and u = 0 a
-/// contact's face jump is δ = e_i × (b − a) = −e_i × d and Δθ = 0, so V_γ = ½ δ·K δ. For one
-/// block it is [`rotation_cutoffs`] (4 Σ K̄_ii / J_ii); with several kinds it is an upper bound
-/// of the lowest optical frequency at ξ = 0 (the mode is M-orthogonal to the three uniform
-/// translations), not a branch of the spectrum, and is reported, not used (cells run without
-/// dampers).
-pub fn uniform_rotation_frequencies(cell: &Cell) -> [f64; 3] {
-    std::array::from_fn(|i| {
-        let e = Vector3::ith(i, 1.0);
-        let v2: f64 = cell
-            .contacts
-            .iter()
-            .map(|c| {
-                let delta = -e.cross(&c.d);
-                delta.dot(&(c.k * delta))
-            })
-            .sum();
-        let j: f64 = cell.blocks.iter().map(|b| b.inertia[i]).sum();
-        (v2 / j).sqrt()
     })
 }
 

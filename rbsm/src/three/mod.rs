@@ -26,8 +26,8 @@
 //! - [`run`]: the time loop, probes, energy rows and summary of a 3D run, in memory (the
 //!   report crate writes the files).
 //!
-//! Not yet for a cell of several blocks (refused by the check with their field): dampers,
-//! strips, several leaves, fixed faces z = ±t/2, and a third lattice vector.
+//! Not yet for a cell of several blocks (refused by the check with their field): strips,
+//! several leaves, fixed faces z = ±t/2, and a third lattice vector.
 
 pub mod active;
 pub mod check;

@@ -193,13 +193,11 @@ fn plan_any(
     let values = check_values(&scene, zetas.as_deref(), &mut p);
     let damped = zetas.is_some() || scene.damping.is_some();
     check_body(&scene, &mut p);
-    if let Packing3::Cell(_) = packing {
-        if !scene.output.strip.is_empty() {
-            p.push(Problem::new(
-                "output.strip",
-                "strips are not recorded yet on a 3D cell with several blocks (its front and back blocks share positions in the wall plane, which a strip's uniform line does not hold); use probes",
-            ));
-        }
+    if matches!(packing, Packing3::Cell(_)) && !scene.output.strip.is_empty() {
+        p.push(Problem::new(
+            "output.strip",
+            "strips are not recorded yet on a 3D cell with several blocks (its front and back blocks share positions in the wall plane, which a strip's uniform line does not hold); use probes",
+        ));
     }
     let mut params = match packing {
         Packing3::One(pk) => pk.default_params(),

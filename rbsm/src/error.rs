@@ -45,13 +45,29 @@ pub enum LatticeError {
     /// The 2D lattice takes 2D packings.
     #[error("the 2D lattice needs a 2D in-plane packing (this packing is 3D)")]
     NotTwoD,
-    /// A 3D packing with several blocks per cell (not simulated yet).
+    /// A 3D cell given to the 2D lattice (the 3D simulator lays it out: `Lattice3::from_cell`).
     #[error(
-        "3D packings with several blocks per cell are not simulated yet (this one has {blocks} per cell): the 3D simulator runs one-block 3D packings (running-bond-wall, multi-leaf-wall); `dispersion`, `velocities`, `tensors`, `report` and `cost` take this packing"
+        "the 2D lattice takes 2D cells; this 3D cell ({blocks} blocks per cell) is laid out by the 3D simulator (`three::Lattice3::from_cell`)"
     )]
     SeveralBlocks3D {
         /// Blocks per cell.
         blocks: usize,
+    },
+    /// A 3D cell that repeats through the thickness (a third lattice vector).
+    #[error(
+        "the 3D cell has {vectors} lattice vectors: the 3D simulator lays out cells one leaf thick (2 lattice vectors in the wall plane, open faces z = ±t/2); a cell repeating through the thickness is not laid out yet"
+    )]
+    CellThickness {
+        /// Lattice vectors of the cell.
+        vectors: usize,
+    },
+    /// Several leaves of a cell one leaf thick.
+    #[error(
+        "{leaves} leaves asked: a 3D cell with several blocks is laid out one leaf (its own thickness) thick"
+    )]
+    CellLeaves {
+        /// Leaves asked.
+        leaves: usize,
     },
     /// The 3D simulator takes 3D packings.
     #[error("the 3D lattice needs a 3D packing (this packing is 2D in-plane)")]

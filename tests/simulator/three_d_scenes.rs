@@ -279,18 +279,24 @@ fn the_rotation_cut_offs_are_the_optical_branches_at_zero_wave_number() {
 /// to round-off, for an in-plane and an out-of-plane source, on one leaf and on three.
 #[test]
 fn the_active_region_matches_the_whole_wall_run() {
-    for (packing, leaves, comp) in [
-        ("running-bond-wall", "", "u3"),
-        ("running-bond-wall", "", "u1"),
-        ("multi-leaf-wall", "leaves = 3", "theta2"),
+    // The flemish-wall's pad (16 of its longest centroid step, 0.34 m) needs a larger wall
+    // for the region to stay under half of it.
+    for (packing, leaves, comp, [w, h]) in [
+        ("running-bond-wall", "", "u3", [8.0, 6.0]),
+        ("running-bond-wall", "", "u1", [8.0, 6.0]),
+        ("multi-leaf-wall", "leaves = 3", "theta2", [8.0, 6.0]),
+        ("flemish-wall", "", "u3", [20.0, 14.0]),
     ] {
         let text = |active: bool| {
             scene_dt(packing, comp, 1e-6, 2.0e4, leaves, "")
                 .replace("[time]\n", &format!("[time]\nactive_region = {active}\n"))
-                .replace("width = 1.5", "width = 8.0")
-                .replace("height = 1.0", "height = 6.0")
+                .replace("width = 1.5", &format!("width = {w}"))
+                .replace("height = 1.0", &format!("height = {h}"))
                 .replace("duration = 1.2e-3", "duration = 0.3e-3")
-                .replace("at = [0.75, 0.5]", "at = [4.0, 3.0]")
+                .replace(
+                    "at = [0.75, 0.5]",
+                    &format!("at = [{}, {}]", w / 2.0, h / 2.0),
+                )
         };
         let (pa, a) = go(&text(true));
         let (_, f) = go(&text(false));
@@ -559,25 +565,197 @@ fn the_stone_wall_rocks_out_of_plane_at_its_lowest_eigenfrequency() {
     assert!(w_eb > 1.2 * w1, "{w_eb} vs {w1}");
 }
 
-/// A 3D packing with several blocks per cell (`flemish-wall`) is refused at its field with a
-/// message that says what runs instead, and nothing is planned.
+/// A 3D packing with several blocks per cell (`flemish-wall`) is planned and run by the 3D
+/// simulator: the source on the face block, the modified energy the sources' work.
 #[test]
-fn a_3d_cell_is_refused_with_what_runs_instead() {
-    let text = scene("flemish-wall", "u3", "", "");
+fn a_3d_cell_runs_in_the_six_dof_simulator() {
+    // The flemish-wall, hit out of its plane on the face brick nearest the centre.
+    let (plan, r) = go(&scene(
+        "flemish-wall",
+        "u3",
+        "",
+        "[boundary]\nbottom = \"fixed\"",
+    ));
+    let lat = &plan.lattice;
+    assert_eq!((lat.kinds.len(), lat.leaves), (3, 1));
+    assert!(plan.dt < plan.limits.dt_limit);
+    // The source is the face block: the largest z at its position in the wall plane.
+    let src = plan.sources[0].blocks[0];
+    let z_max = lat.z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(lat.z[src], z_max);
+    let s = &r.summary;
+    eprintln!(
+        "flemish-wall: {} blocks, modified energy drift {:.1e}, work {:.4e} J, ω_max {:.4e} rad/s",
+        s.blocks, s.modified_energy_drift, s.work, s.omega_max
+    );
+    assert!(
+        s.modified_energy_drift.abs() <= 1e-12,
+        "{}",
+        s.modified_energy_drift
+    );
+    // Ẽ_n − Ẽ_0 is the sources' work at every recorded step.
+    let scale = r.energy.iter().map(|e| e.work.abs()).fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    let worst = r.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total - e.work).abs() / scale)
+    });
+    eprintln!("Ẽ − W: {worst:.1e} of the work");
+    assert!(worst <= 1e-10, "Ẽ − W = {worst:e} of the work");
+    let p = &r.probes[0];
+    assert!(
+        p.u.iter().any(|u| u[2].abs() > 1e-9),
+        "the wave reached the probe"
+    );
+}
+
+/// What a 3D cell does not run yet comes out all at once, each problem at its field.
+#[test]
+fn a_3d_cell_refuses_what_it_does_not_run_yet_with_its_field() {
+    let text = scene(
+        "flemish-wall",
+        "u3",
+        "leaves = 2",
+        "[boundary]\nfront = \"fixed\"\n[[output.strip]]\nname = \"h\"\ndirection = \"horizontal\"",
+    );
     let e = match check::from_str_any(
         &text,
         Path::new("t.toml"),
         &packings::resolve_for_scene,
         None,
     ) {
-        Ok(_) => panic!("a 3D cell was planned"),
-        Err(e) => e.to_string(),
+        Ok(_) => panic!("planned"),
+        Err(e) => e,
     };
-    assert!(
-        e.contains("packing.name")
-            && e.contains("several blocks per cell are not simulated yet")
-            && e.contains("3 per cell")
-            && e.contains("running-bond-wall"),
-        "{e}"
+    let fields: Vec<&str> = e.problems.iter().map(|p| p.field.as_str()).collect();
+    for f in ["domain.leaves", "boundary.front", "output.strip"] {
+        assert!(fields.contains(&f), "{f} missing: {e}");
+    }
+    assert!(e.to_string().contains("one leaf"), "{e}");
+}
+
+/// Gravity on a flemish-wall with a fixed base, from its static state: each block carries its
+/// own kind's weight, K u = m_b g by the independent CSR stiffness, and the wall stays at rest.
+#[test]
+fn a_3d_cell_under_gravity_from_its_static_state_stays_at_rest() {
+    use continuumnize::rbsm::three::reference::stiffness_csr;
+    let text = r#"
+[packing]
+name = "flemish-wall"
+[domain]
+width = 1.35
+height = 0.9
+[boundary]
+bottom = "fixed"
+[body]
+acceleration = [0, -9.81, 0]
+[time]
+duration = 5e-3
+dt = 1.0e-5
+[output]
+energy_every = 10
+[[output.probe]]
+name = "top"
+at = [0.675, 0.85]
+"#;
+    let plan = plan3(text);
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let st = r.summary.static_solve.as_ref().expect("a static solve");
+    assert!(st.relative_residual <= 1e-11, "{}", st.relative_residual);
+    let p = &r.probes[0];
+    let (first, last) = (p.u[0], *p.u.last().unwrap());
+    let scale = first.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-12, "gravity deforms the wall: {scale:e}");
+    let moved = (0..6).fold(0.0f64, |m, c| m.max((first[c] - last[c]).abs()));
+    eprintln!(
+        "flemish-wall under gravity: {} CG iterations, residual {:.2e}, |Δu| = {moved:.2e} of {scale:.2e}",
+        st.iterations, st.relative_residual
     );
+    assert!(moved <= 1e-9 * scale, "the static state moves by {moved:e}");
+    let lat = &plan.lattice;
+    let k = stiffness_csr(lat);
+    let x = r.final_u.interleaved();
+    let mut ku = vec![0.0; x.len()];
+    k.mul(&x, &mut ku);
+    let m = lat.dof_masses();
+    let top = m.iter().fold(0.0f64, |a, v| a.max(*v)) * 9.81;
+    let worst = ku.iter().enumerate().fold(0.0f64, |w, (i, v)| {
+        let want = if i % 6 == 1 { -m[i] * 9.81 } else { 0.0 };
+        w.max((v - want).abs())
+    });
+    eprintln!(
+        "K u − m g: {:.1e} of the heaviest block's weight",
+        worst / top
+    );
+    assert!(worst <= 1e-8 * top, "K u − m g = {worst:e} N of {top:e}");
+}
+
+/// The rotation cut-offs of a one-block packing from the cell's optical modes at ξ = 0 are the
+/// one-block formula ω_i² = 4 Σ K̄_ii / J_ii (both walls have Σ K̄ diagonal).
+#[test]
+fn the_cell_rotation_cut_offs_of_one_block_are_the_one_block_ones() {
+    use continuumnize::bond::Cell;
+    use continuumnize::packings::{MultiLeafWall, RunningBondWall};
+    use continuumnize::rbsm::three::limits::{rotation_cutoffs, rotation_cutoffs_cell};
+    use continuumnize::{Material, Packing};
+    for p in [&RunningBondWall as &dyn Packing, &MultiLeafWall] {
+        let d = p.discrete(&p.default_params(), &Material::PAPER);
+        let (one, cell) = (
+            rotation_cutoffs(&d),
+            rotation_cutoffs_cell(&Cell::from_discrete(&d)).unwrap(),
+        );
+        for i in 0..3 {
+            assert!(
+                (one[i] - cell[i]).abs() <= 1e-10 * one[i],
+                "{i}: {one:?} vs {cell:?}"
+            );
+        }
+    }
+}
+
+/// Rotational dampers on a flemish-wall (each kind with C̄_ii = 2ζ J_ii ω_i): the energy
+/// balance Ẽ + dissipated − work stays constant and the dampers take energy out.
+#[test]
+fn dampers_on_a_3d_cell_close_the_energy_balance() {
+    let text = scene_dt(
+        "flemish-wall",
+        "u3",
+        1e-6,
+        2.0e4,
+        "",
+        "[boundary]\nbottom = \"fixed\"\n[damping]\nzeta = [0.0, 0.2]",
+    );
+    let plan = plan3(&text);
+    assert!(plan.damped && plan.zetas == [0.0, 0.2]);
+    let lat = &plan.lattice;
+    // ω_i of the cell, and the dampers in proportion to each kind's J_ii.
+    assert!(
+        plan.omega_rotation
+            .iter()
+            .all(|w| *w > 0.0 && *w <= plan.limits.omega_max)
+    );
+    let c = plan.dampers(0.2);
+    let coef = continuumnize::rbsm::three::kernel::StepCoef3::damped(lat, plan.dt, c);
+    for (k, kc) in lat.kinds.iter().zip(&coef.kinds) {
+        for i in 0..3 {
+            let want = 2.0 * 0.2 * k.inertia[i] * plan.omega_rotation[i];
+            assert!((kc.damping[i] - want).abs() <= 1e-12 * want);
+        }
+    }
+    let free = run(&plan, 0.0, &mut ()).unwrap();
+    let damped = run(&plan, 0.2, &mut ()).unwrap();
+    let scale = damped
+        .energy
+        .iter()
+        .map(|e| e.work.abs())
+        .fold(0.0, f64::max);
+    let worst = damped.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total + e.dissipated - e.work).abs() / scale)
+    });
+    let (ef, ed) = (free.energy.last().unwrap(), damped.energy.last().unwrap());
+    eprintln!(
+        "flemish-wall ζ = 0.2: ω_i = {:?} rad/s, |Ẽ + D − W| = {worst:.1e} of W, dissipated {:.3e} J, T + U {:.4e} J (ζ = 0: {:.4e} J)",
+        plan.omega_rotation, ed.dissipated, ed.total, ef.total
+    );
+    assert!(worst <= 1e-12, "{worst:e}");
+    assert!(ed.dissipated > 0.0 && ed.total < ef.total);
 }

@@ -149,41 +149,85 @@ pub struct SweepRun {
     pub point_a: Option<PointA>,
 }
 
-impl From<&RunResult> for SweepRun {
-    /// A 2D run: u1 at A.
-    fn from(r: &RunResult) -> Self {
-        let s = &r.summary;
+impl SweepRun {
+    /// The summary figures and energy record shared by 2D and 3D results.
+    fn of(
+        s: SummaryFigures<'_>,
+        energy: impl Iterator<Item = EnergySample>,
+        signal: Signal,
+        point_a: Option<PointA>,
+    ) -> Self {
         SweepRun {
-            title: s.title.clone(),
+            title: s.title.cloned(),
             duration: s.duration,
             dt: s.dt,
             sources_end: s.sources_end,
             energy_at_sources_end: s.energy_at_sources_end,
             energy_at_end: s.energy_at_end,
-            static_solve: s
+            static_solve: s.static_solve,
+            energy: energy.collect(),
+            signal,
+            point_a,
+        }
+    }
+}
+
+/// The figures of a run's summary the sweep reads.
+struct SummaryFigures<'a> {
+    title: Option<&'a String>,
+    duration: f64,
+    dt: f64,
+    sources_end: f64,
+    energy_at_sources_end: f64,
+    energy_at_end: f64,
+    static_solve: Option<(usize, f64)>,
+}
+
+macro_rules! summary_figures {
+    ($s:expr) => {
+        SummaryFigures {
+            title: $s.title.as_ref(),
+            duration: $s.duration,
+            dt: $s.dt,
+            sources_end: $s.sources_end,
+            energy_at_sources_end: $s.energy_at_sources_end,
+            energy_at_end: $s.energy_at_end,
+            static_solve: $s
                 .static_solve
                 .as_ref()
                 .map(|st| (st.iterations, st.relative_residual)),
-            energy: r
-                .energy
-                .iter()
-                .map(|e| EnergySample {
-                    t: e.t,
-                    total: e.total,
-                    modified_total: e.modified_total,
-                    dissipated: e.dissipated,
-                    work: e.work,
-                })
-                .collect(),
-            signal: HORIZONTAL,
-            point_a: point_a(r).map(|p| PointA {
-                name: p.name.clone(),
-                at: p.at,
-                t: p.t.clone(),
-                u: p.u.iter().map(|u| u[0]).collect(),
-                a: p.a.iter().map(|a| a[0]).collect(),
-            }),
         }
+    };
+}
+
+macro_rules! energy_samples {
+    ($rows:expr) => {
+        $rows.iter().map(|e| EnergySample {
+            t: e.t,
+            total: e.total,
+            modified_total: e.modified_total,
+            dissipated: e.dissipated,
+            work: e.work,
+        })
+    };
+}
+
+impl From<&RunResult> for SweepRun {
+    /// A 2D run: u1 at A.
+    fn from(r: &RunResult) -> Self {
+        let a = point_a(r).map(|p| PointA {
+            name: p.name.clone(),
+            at: p.at,
+            t: p.t.clone(),
+            u: p.u.iter().map(|u| u[0]).collect(),
+            a: p.a.iter().map(|a| a[0]).collect(),
+        });
+        SweepRun::of(
+            summary_figures!(r.summary),
+            energy_samples!(r.energy),
+            HORIZONTAL,
+            a,
+        )
     }
 }
 
@@ -191,7 +235,6 @@ impl From<&RunResult3> for SweepRun {
     /// A 3D run: at A, u3 if it moves more out of the plane than along it (a wall rocking out
     /// of its plane), else u1.
     fn from(r: &RunResult3) -> Self {
-        let s = &r.summary;
         let p = r
             .probes
             .iter()
@@ -203,37 +246,19 @@ impl From<&RunResult3> for SweepRun {
         } else {
             HORIZONTAL
         };
-        SweepRun {
-            title: s.title.clone(),
-            duration: s.duration,
-            dt: s.dt,
-            sources_end: s.sources_end,
-            energy_at_sources_end: s.energy_at_sources_end,
-            energy_at_end: s.energy_at_end,
-            static_solve: s
-                .static_solve
-                .as_ref()
-                .map(|st| (st.iterations, st.relative_residual)),
-            energy: r
-                .energy
-                .iter()
-                .map(|e| EnergySample {
-                    t: e.t,
-                    total: e.total,
-                    modified_total: e.modified_total,
-                    dissipated: e.dissipated,
-                    work: e.work,
-                })
-                .collect(),
+        let a = p.map(|p| PointA {
+            name: p.name.clone(),
+            at: [p.at[0], p.at[1]],
+            t: p.t.clone(),
+            u: p.u.iter().map(|u| u[signal.index]).collect(),
+            a: p.a.iter().map(|a| a[signal.index]).collect(),
+        });
+        SweepRun::of(
+            summary_figures!(r.summary),
+            energy_samples!(r.energy),
             signal,
-            point_a: p.map(|p| PointA {
-                name: p.name.clone(),
-                at: [p.at[0], p.at[1]],
-                t: p.t.clone(),
-                u: p.u.iter().map(|u| u[signal.index]).collect(),
-                a: p.a.iter().map(|a| a[signal.index]).collect(),
-            }),
-        }
+            a,
+        )
     }
 }
 

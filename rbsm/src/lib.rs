@@ -1,5 +1,6 @@
 //! The RBSM (rigid-body-spring) simulator: the blocks of any declared 2D packing (one block per
-//! cell, or several, cuboids or polygons) over a rectangular wall, the contact springs from the
+//! cell, or several, cuboids or polygons) over a rectangular wall — and, in [`three`], of a 3D
+//! packing with six DOFs per block — the contact springs from the
 //! same stiffness blocks K, K̂, K̄, K̿ (several blocks: K, K̿ and the lever arms) as the
 //! dispersion engines, and velocity Verlet driven by TOML scenes. It writes no files and draws
 //! nothing: what happens in a run is told to observers.

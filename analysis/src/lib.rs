@@ -574,6 +574,7 @@ fn on_oblique_rays(
     let Some(period) = rays::across_period(solver, dir) else {
         return Ok(out);
     };
+    let mut cache: Vec<(f64, Vec<f64>)> = Vec::new();
     for a in &comparison.assignments {
         if !a.ridge_point || a.counted <= comparison.tolerance {
             continue;
@@ -588,7 +589,14 @@ fn on_oblique_rays(
             let sign = if image % 2 == 1 { -1.0 } else { 1.0 };
             n * g + sign * peak.xi
         };
-        let rays = rays::oblique_rays(solver, model, dir, xi, period)?;
+        // Several ridge points share a wave number (one per band in a column): scan it once.
+        let rays = match cache.iter().position(|(x, _)| *x == xi) {
+            Some(i) => &cache[i].1,
+            None => {
+                cache.push((xi, rays::oblique_rays(solver, model, dir, xi, period)?));
+                &cache[cache.len() - 1].1
+            }
+        };
         let near = |omega: f64| rays.iter().any(|w| (w - omega).abs() <= within * w.abs());
         if near(peak.omega) {
             out.on_rays += 1;

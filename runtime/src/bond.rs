@@ -38,7 +38,7 @@ pub use compiled::CellCode;
 pub use hermitian::{HermitianEigen, hermitian_eigen};
 pub use long_wave::{
     PairTensor, acoustic_tensor, long_waves, optical_frequencies, pair_tensors, rho_eff,
-    spin_frequency,
+    rotation_frequency, spin_frequency,
 };
 pub use solve::{BondBranch, BondDispersion, BondPoint};
 

@@ -14,6 +14,7 @@
 
 use crate::algebra::Poly;
 use crate::cell::{CellDescription, Shape};
+use crate::cell_ir::CellIr;
 use crate::model::dof_map;
 use crate::pair_blocks::{Block6, pair_blocks};
 
@@ -59,14 +60,16 @@ fn to_mat(b: &Block6<Poly>) -> Mat {
 /// Every structurally non-zero coefficient of h0, h1 and h2 per ordered block pair, over the
 /// kept DOFs; `None` when a block is a polygon (no polynomial centroid).
 pub fn pair_formulas(desc: &CellDescription) -> Option<Vec<PairFormula>> {
-    let centres: Vec<[Poly; 3]> = desc
+    if desc
         .blocks
         .iter()
-        .map(|b| match &b.shape {
-            Shape::Cuboid { centre, .. } => Some(centre.clone()),
-            Shape::Polygon { .. } => None,
-        })
-        .collect::<Option<_>>()?;
+        .any(|b| matches!(b.shape, Shape::Polygon { .. }))
+    {
+        return None;
+    }
+    // The contacts' d, p, K and K̿ as polynomials, from the cell IR (cuboids: no centroid
+    // symbols).
+    let ir = CellIr::of(desc);
     let n = desc.blocks.len();
     let keep = dof_map(desc.dim);
     // h[order][a][b]: 6 × 6 over all DOFs, restricted at the end.
@@ -76,20 +79,9 @@ pub fn pair_formulas(desc: &CellDescription) -> Option<Vec<PairFormula>> {
         .collect();
     let mut h: Vec<Vec<Vec<Mat>>> = vec![vec![vec![zeros(6, 6); n]; n]; orders.len()];
     let half = Poly::ratio(1, 2);
-    for c in &desc.contacts {
-        let mut d: [Poly; 3] = std::array::from_fn(|k| centres[c.to][k].sub(&centres[c.from][k]));
-        for (m, l) in desc.lattice.iter().enumerate() {
-            let times = Poly::int(c.cell[m]);
-            for (dk, lk) in d.iter_mut().zip(l) {
-                *dk = dk.add(&lk.mul(&times));
-            }
-        }
-        let p: [Poly; 3] = match &c.at {
-            Some(a) => std::array::from_fn(|k| a[k].sub(&centres[c.from][k])),
-            None => std::array::from_fn(|k| d[k].mul(&half)),
-        };
-        let (k_face, k_bbar) = c.face_blocks();
-        let blocks = pair_blocks(&p, &d, &k_face, &k_bbar);
+    for c in &ir.contacts {
+        let d = &c.d;
+        let blocks = pair_blocks(&c.p, d, &c.k, &c.k_bbar);
         let kij: Mat = (0..6)
             .map(|r| {
                 (0..6)

@@ -296,8 +296,8 @@ fn the_code_steps_aside_for_a_cell_it_does_not_fit() {
 }
 
 #[test]
-fn the_two_leaf_wall_couples_its_leaves_through_the_collar() {
-    // The compiled 3D cell has 12 DOFs and a flexural branch below the in-plane ones.
+fn the_two_leaf_wall_is_solved_by_its_compiled_code() {
+    // The compiled 3D cell: 12 DOFs, 12 finite bands, the code applies to its own cell.
     let p = TwoLeafWall::packing();
     let d = BondDispersion::new(p.cell(&p.default_params(), &Material::PAPER).unwrap()).unwrap();
     assert_eq!(d.bloch().masses.len(), 12);

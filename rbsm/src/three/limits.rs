@@ -14,7 +14,7 @@
 //! blocks, minus positive semi-definite contact terms).
 
 use super::lattice::Lattice3;
-use continuumnize_runtime::bond::{Bloch, BondDispersion, BondError, Cell};
+use continuumnize_runtime::bond::{self, BondDispersion, BondError, Cell};
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
 use continuumnize_runtime::nalgebra::{Matrix6, SymmetricEigen, Vector3};
@@ -202,50 +202,16 @@ pub fn rotation_cutoffs(discrete: &Discrete) -> [f64; 3] {
 /// The optical cut-off of each rotation axis of a cell at ξ = 0, rad/s: of the optical
 /// branches at ξ = 0 (the eigenvalues of Wᵀ H(0) W off the translations, as
 /// `bond::optical_frequencies`), the one closest to every block rotating alike about axis i
-/// (largest M-weighted overlap with that rigid-rotation field) — `bond::spin_frequency` for
-/// each of the three axes. For one block with Σ_γ K̄ diagonal these are [`rotation_cutoffs`]:
+/// (largest M-weighted overlap with that rigid-rotation field): `bond::rotation_frequency` of
+/// each axis. For one block with Σ_γ K̄ diagonal these are [`rotation_cutoffs`]:
 /// the three rotation branches themselves.
 pub fn rotation_cutoffs_cell(cell: &Cell) -> Result<[f64; 3], BondError> {
-    let bloch = Bloch::new(cell)?;
-    let (n, nt, dofs) = (bloch.masses.len(), bloch.nt, bloch.dofs);
-    if dofs != 6 {
+    if cell.dim != continuumnize_runtime::Dim::Three {
         return Err(BondError::NoBlocks);
     }
-    let q0 = bloch.a0.view((nt, nt), (n - nt, n - nt)).into_owned();
-    let eig = SymmetricEigen::new(q0);
-    let q = bloch.w.columns(nt, n - nt);
-    let modes: Vec<(f64, Vec<f64>)> = (0..n - nt)
-        .map(|k| {
-            let x: Vec<f64> = (0..n)
-                .map(|i| {
-                    (0..n - nt)
-                        .map(|j| eig.eigenvectors[(j, k)] * q[(i, j)])
-                        .sum()
-                })
-                .collect();
-            (eig.eigenvalues[k].max(0.0).sqrt(), x)
-        })
-        .collect();
-    let masses = &bloch.masses;
-    let mut out = [0.0; 3];
-    for (axis, w_axis) in out.iter_mut().enumerate() {
-        let overlap = |x: &[f64]| {
-            let (mut dot, mut norm, mut rot) = (0.0, 0.0, 0.0);
-            for (i, (v, m)) in x.iter().zip(masses).enumerate() {
-                norm += m * v * v;
-                if i % dofs == 3 + axis {
-                    dot += v * m;
-                    rot += m;
-                }
-            }
-            dot * dot / (norm * rot).max(f64::MIN_POSITIVE)
-        };
-        *w_axis = modes
-            .iter()
-            .map(|(w, x)| (overlap(x), *w))
-            .max_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, w)| w)
-            .ok_or(BondError::NoBlocks)?;
-    }
-    Ok(out)
+    Ok([
+        bond::rotation_frequency(cell, 0)?,
+        bond::rotation_frequency(cell, 1)?,
+        bond::rotation_frequency(cell, 2)?,
+    ])
 }

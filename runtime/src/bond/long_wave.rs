@@ -122,8 +122,15 @@ fn optical_modes(cell: &Cell) -> Result<Vec<(f64, Vec<C64>)>, BondError> {
 /// rotating alike about z (largest M-weighted overlap with that rigid-rotation field). For one
 /// block it is Eq. 8's ω_spin; a supercell gives the same, not its folded rotations.
 pub fn spin_frequency(cell: &Cell) -> Result<f64, BondError> {
+    rotation_frequency(cell, 2)
+}
+
+/// The optical branch at ξ = 0 closest to every block rotating alike about axis `axis`
+/// (0, 1, 2: x, y, z; largest M-weighted overlap with that rigid-rotation field), rad/s: the
+/// cut-off of the dampers on that axis. An error if the cell does not keep that rotation.
+pub fn rotation_frequency(cell: &Cell, axis: usize) -> Result<f64, BondError> {
     let dofs = crate::discrete::dof_map(cell.dim);
-    let Some(rz) = dofs.iter().position(|&g| g == 5) else {
+    let Some(rz) = dofs.iter().position(|&g| g == 3 + axis) else {
         return Err(BondError::NoBlocks);
     };
     let masses = cell.dof_masses();

@@ -31,7 +31,7 @@ fn wall(w: f64, h: f64, boundary: Boundary3, leaves: usize) -> Extent3 {
 }
 
 /// A deterministic pseudo-random field, translations ~1e-3 m, rotations ~1e-2 rad.
-fn random_field(n: usize, seed: u64) -> Dofs6 {
+pub(crate) fn random_field(n: usize, seed: u64) -> Dofs6 {
     let mut rng = fastrand::Rng::with_seed(seed);
     let mut u = Dofs6::zeros(n);
     for c in 0..DOFS {
@@ -41,6 +41,25 @@ fn random_field(n: usize, seed: u64) -> Dofs6 {
         }
     }
     u
+}
+
+/// F·δ = −(U(u + δ) − U(u − δ))/2, exactly for a quadratic energy, for a random δ: the forces
+/// `f` at `u` are −∇U.
+pub(crate) fn assert_minus_gradient(lat: &Lattice3, u: &Dofs6, f: &Dofs6) {
+    let d = random_field(lat.len(), 11);
+    let (mut up, mut um) = (u.clone(), u.clone());
+    for c in 0..DOFS {
+        for n in 0..lat.len() {
+            up.c[c][n] += d.c[c][n];
+            um.c[c][n] -= d.c[c][n];
+        }
+    }
+    let fd: f64 = (0..DOFS)
+        .map(|c| (0..lat.len()).map(|n| f.c[c][n] * d.c[c][n]).sum::<f64>())
+        .sum();
+    let (ep, em) = (potential_energy(lat, &up), potential_energy(lat, &um));
+    let de = -(ep - em) / 2.0;
+    assert!((fd - de).abs() <= 1e-10 * (ep + em), "{fd} vs {de}");
 }
 
 fn boundaries() -> Vec<Boundary3> {
@@ -109,20 +128,7 @@ fn forces_are_the_csr_hessians_and_minus_the_gradient_of_the_energy() {
                 "{e} {quad} {uf}"
             );
             // F·δ = −(U(u + δ) − U(u − δ))/2 exactly for a quadratic energy.
-            let d = random_field(lat.len(), 11);
-            let (mut up, mut um) = (u.clone(), u.clone());
-            for c in 0..DOFS {
-                for n in 0..lat.len() {
-                    up.c[c][n] += d.c[c][n];
-                    um.c[c][n] -= d.c[c][n];
-                }
-            }
-            let fd: f64 = (0..DOFS)
-                .map(|c| (0..lat.len()).map(|n| f.c[c][n] * d.c[c][n]).sum::<f64>())
-                .sum();
-            let (ep, em) = (potential_energy(&lat, &up), potential_energy(&lat, &um));
-            let de = -(ep - em) / 2.0;
-            assert!((fd - de).abs() <= 1e-10 * (ep + em), "{fd} vs {de}");
+            assert_minus_gradient(&lat, &u, &f);
         }
     }
 }

@@ -4,6 +4,7 @@
 //! an independent CSR assembly of the contact Hessians and against the energy, momentum and
 //! modified energy on a free wall, and in-plane motion against the 2D Flemish bond.
 
+use super::three_d::{assert_minus_gradient, random_field};
 use continuumnize::bond::{BondDispersion, Cell};
 use continuumnize::nalgebra::{DMatrix, SymmetricEigen, Vector3};
 use continuumnize::packings::{FlemishBond, FlemishWall};
@@ -42,19 +43,6 @@ fn wall(w: f64, h: f64, plane: Boundary) -> Extent3 {
         },
         leaves: 1,
     }
-}
-
-/// A deterministic pseudo-random field, translations ~1e-3 m, rotations ~1e-2 rad.
-fn random_field(n: usize, seed: u64) -> Dofs6 {
-    let mut rng = fastrand::Rng::with_seed(seed);
-    let mut u = Dofs6::zeros(n);
-    for c in 0..DOFS {
-        let scale = if c < 3 { 1e-3 } else { 1e-2 };
-        for k in 0..n {
-            u.c[c][k] = scale * (rng.f64() - 0.5);
-        }
-    }
-    u
 }
 
 #[test]
@@ -216,20 +204,7 @@ fn forces_are_the_pair_blocks_the_csr_hessians_and_minus_the_gradient_of_the_ene
         let e = potential_energy(&lat, &u);
         let uf = -0.5 * x.iter().zip(&fi).map(|(a, b)| a * b).sum::<f64>();
         assert!((e - uf).abs() <= 1e-12 * e, "{e} {uf}");
-        let d = random_field(lat.len(), 11);
-        let (mut up, mut um) = (u.clone(), u.clone());
-        for c in 0..DOFS {
-            for n in 0..lat.len() {
-                up.c[c][n] += d.c[c][n];
-                um.c[c][n] -= d.c[c][n];
-            }
-        }
-        let fd: f64 = (0..DOFS)
-            .map(|c| (0..lat.len()).map(|n| f.c[c][n] * d.c[c][n]).sum::<f64>())
-            .sum();
-        let (ep, em) = (potential_energy(&lat, &up), potential_energy(&lat, &um));
-        let de = -(ep - em) / 2.0;
-        assert!((fd - de).abs() <= 1e-10 * (ep + em), "{fd} vs {de}");
+        assert_minus_gradient(&lat, &u, &f);
     }
 }
 

@@ -127,8 +127,9 @@ packing! {
     /// a header, which runs through the wall, and a pair of stretchers back to back (front and
     /// back leaf, joined by a collar joint); each header is centred over the stretchers below.
     /// The bricks of `FlemishBond` (225 × 75 mm faces, headers 112.5 × 75 mm, half the joint all
-    /// round) in a wall 2b = 215 mm thick whose faces z = ±b are free (`open`). In-plane motion
-    /// that keeps front and back together is exactly the 2D `flemish-bond`.
+    /// round) in a wall 2b = 215 mm thick whose faces z = ±b are free (`open`), the front leaf
+    /// at z > 0 (the wall face the simulator calls `front`). In-plane motion that keeps front
+    /// and back together is exactly the 2D `flemish-bond`.
     #[packing(crate = ::continuumnize_runtime)]
     pub FlemishWall {
         name: "flemish-wall",
@@ -136,25 +137,25 @@ packing! {
         open: true,
         params: { a1 = 0.1125, a3 = 0.05625, a2 = 0.0375, b = 0.1075 },
         blocks: {
-            front: { shape: cuboid(a1, a2, b/2), at: [0, 0, -b/2] },
-            back: { shape: cuboid(a1, a2, b/2), at: [0, 0, b/2] },
+            front: { shape: cuboid(a1, a2, b/2), at: [0, 0, b/2] },
+            back: { shape: cuboid(a1, a2, b/2), at: [0, 0, -b/2] },
             header: { shape: cuboid(a3, a2, b), at: [a1 + a3, 0, 0] },
         },
         lattice: [[2*a1 + 2*a3, 0, 0], [a1 + a3, 2*a2, 0]],
         contacts: {
-            collar: { from: front, to: back, cell: [0, 0], n: [0, 0, 1], t: [1, 0, 0], half: [a1, a2] },
-            head_fh: { from: front, to: header, cell: [0, 0], at: [a1, 0, -b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
-            head_bh: { from: back, to: header, cell: [0, 0], at: [a1, 0, b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
-            head_hf: { from: header, to: front, cell: [1, 0], at: [a1 + 2*a3, 0, -b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
-            head_hb: { from: header, to: back, cell: [1, 0], at: [a1 + 2*a3, 0, b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
-            bed_fh: { from: front, to: header, cell: [-1, 1], at: [0, a2, -b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
-            bed_bh: { from: back, to: header, cell: [-1, 1], at: [0, a2, b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
+            collar: { from: front, to: back, cell: [0, 0], n: [0, 0, -1], t: [1, 0, 0], half: [a1, a2] },
+            head_fh: { from: front, to: header, cell: [0, 0], at: [a1, 0, b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
+            head_bh: { from: back, to: header, cell: [0, 0], at: [a1, 0, -b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
+            head_hf: { from: header, to: front, cell: [1, 0], at: [a1 + 2*a3, 0, b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
+            head_hb: { from: header, to: back, cell: [1, 0], at: [a1 + 2*a3, 0, -b/2], n: [1, 0, 0], t: [0, 1, 0], half: [a2, b/2] },
+            bed_fh: { from: front, to: header, cell: [-1, 1], at: [0, a2, b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
+            bed_bh: { from: back, to: header, cell: [-1, 1], at: [0, a2, -b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
             bed_ff_right: { from: front, to: front, cell: [0, 1], n: [0, 1, 0], t: [-1, 0, 0], half: [(a1 - a3)/2, b/2] },
             bed_ff_left: { from: front, to: front, cell: [-1, 1], n: [0, 1, 0], t: [-1, 0, 0], half: [(a1 - a3)/2, b/2] },
             bed_bb_right: { from: back, to: back, cell: [0, 1], n: [0, 1, 0], t: [-1, 0, 0], half: [(a1 - a3)/2, b/2] },
             bed_bb_left: { from: back, to: back, cell: [-1, 1], n: [0, 1, 0], t: [-1, 0, 0], half: [(a1 - a3)/2, b/2] },
-            bed_hf: { from: header, to: front, cell: [0, 1], at: [a1 + a3, a2, -b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
-            bed_hb: { from: header, to: back, cell: [0, 1], at: [a1 + a3, a2, b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
+            bed_hf: { from: header, to: front, cell: [0, 1], at: [a1 + a3, a2, b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
+            bed_hb: { from: header, to: back, cell: [0, 1], at: [a1 + a3, a2, -b/2], n: [0, 1, 0], t: [-1, 0, 0], half: [a3, b/2] },
         },
     }
 }

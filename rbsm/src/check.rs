@@ -81,6 +81,10 @@ pub struct PlannedStrip {
     /// The one kind of block it records, when the blocks of several kinds along its line are
     /// not evenly spaced ([`super::lattice::Lattice::strip_line`]); `None`: every block.
     pub kind: Option<u16>,
+    /// For a cell: the kind (the cell's block name) of every block of the strip.
+    pub kinds: Option<Vec<String>>,
+    /// For a cell: what the strip samples, in words (every block of its line, or one kind).
+    pub sampling: Option<String>,
 }
 
 /// A checked scene, ready to run.
@@ -530,7 +534,15 @@ pub fn plan(
         snapshots,
         probes,
         strips,
-    } = place::place(&scene, &values.bounds, &lattice, dt, steps, &mut p);
+    } = place::place(
+        &scene,
+        &values.bounds,
+        &lattice,
+        dt,
+        steps,
+        &packing.kind_names(),
+        &mut p,
+    );
     if !p.is_empty() {
         return Err(fail(p));
     }

@@ -804,7 +804,12 @@ impl Lattice {
 
     /// The block whose outline contains point `p` (m), if any.
     pub fn block_at(&self, p: [f64; 2]) -> Option<usize> {
-        self.candidates(p, 2).into_iter().find(|&n| {
+        self.block_at_among(p, &[])
+    }
+
+    /// [`Lattice::block_at`] among the kinds `keep` marks (empty: every kind).
+    fn block_at_among(&self, p: [f64; 2], keep: &[bool]) -> Option<usize> {
+        self.candidates(p, 2, keep).into_iter().find(|&n| {
             let k = self.kind_of(n);
             let q = [p[0] - self.x[n], p[1] - self.y[n]];
             if k.outline.is_none() {
@@ -819,21 +824,26 @@ impl Lattice {
 
     /// The block whose centroid is nearest to `p` (m) among those within `reach` cells.
     pub fn nearest(&self, p: [f64; 2]) -> Option<usize> {
-        if let Some(n) = self.block_at(p) {
+        self.nearest_among(p, &[])
+    }
+
+    /// [`Lattice::nearest`] among the kinds `keep` marks (empty: every kind).
+    fn nearest_among(&self, p: [f64; 2], keep: &[bool]) -> Option<usize> {
+        if let Some(n) = self.block_at_among(p, keep) {
             return Some(n);
         }
-        self.candidates(p, 3).into_iter().min_by(|&a, &b| {
+        self.candidates(p, 3, keep).into_iter().min_by(|&a, &b| {
             let da = (p[0] - self.x[a]).hypot(p[1] - self.y[a]);
             let db = (p[0] - self.x[b]).hypot(p[1] - self.y[b]);
             da.total_cmp(&db)
         })
     }
 
-    fn candidates(&self, p: [f64; 2], reach: i64) -> Vec<usize> {
+    fn candidates(&self, p: [f64; 2], reach: i64, keep: &[bool]) -> Vec<usize> {
         let [b1, b2] = self.basis;
         let det = cross(b1, b2);
         let mut out = Vec::new();
-        for kind in 0..self.kinds.len() {
+        for kind in (0..self.kinds.len()).filter(|&k| kept(keep, k)) {
             let o = self.kind_origin(kind);
             let d = [p[0] - o[0], p[1] - o[1]];
             let (al, be) = (cross(d, b2) / det, cross(b1, d) / det);
@@ -906,11 +916,23 @@ impl Lattice {
     /// horizontally its row through `p`, vertically in every row of that kind the block whose
     /// centroid is nearest to p.x — and `Some(kind)`.
     pub fn strip_line(&self, p: [f64; 2], horizontal: bool) -> (Vec<usize>, Option<u16>) {
-        let all = self.line(p, horizontal);
-        if self.kinds.len() == 1 || self.evenly_spaced(&all, horizontal) {
+        self.strip_line_among(p, horizontal, &[])
+    }
+
+    /// [`Lattice::strip_line`] over the blocks of the kinds `keep` marks (empty: every kind):
+    /// a 3D cell's strip on the wall's front face leaves out the kinds behind it.
+    pub fn strip_line_among(
+        &self,
+        p: [f64; 2],
+        horizontal: bool,
+        keep: &[bool],
+    ) -> (Vec<usize>, Option<u16>) {
+        let all = self.line_among(p, horizontal, keep);
+        let kinds = (0..self.kinds.len()).filter(|&k| kept(keep, k)).count();
+        if kinds <= 1 || self.evenly_spaced(&all, horizontal) {
             return (all, None);
         }
-        let Some(n) = self.nearest(p) else {
+        let Some(n) = self.nearest_among(p, keep) else {
             return (all, None);
         };
         let kind = self.row_of_block(n).kind;
@@ -961,8 +983,13 @@ impl Lattice {
     /// height of the block nearest to `p`) or of the column through `p` (one block per row,
     /// the one containing (p.x, y_row)), ordered by position.
     pub fn line(&self, p: [f64; 2], horizontal: bool) -> Vec<usize> {
+        self.line_among(p, horizontal, &[])
+    }
+
+    /// [`Lattice::line`] through the blocks of the kinds `keep` marks (empty: every kind).
+    fn line_among(&self, p: [f64; 2], horizontal: bool, keep: &[bool]) -> Vec<usize> {
         if horizontal {
-            let Some(n) = self.nearest(p) else {
+            let Some(n) = self.nearest_among(p, keep) else {
                 return Vec::new();
             };
             let row = self.row_of_block(n);
@@ -972,6 +999,7 @@ impl Lattice {
                 let (y, tol) = (self.y[n], 1e-9 * norm(self.half));
                 self.rows
                     .iter()
+                    .filter(|r| kept(keep, usize::from(r.kind)))
                     .filter(|r| (self.y[r.start] - y).abs() <= tol)
                     .flat_map(|r| r.start..r.start + r.len)
                     .collect()
@@ -982,7 +1010,7 @@ impl Lattice {
             let mut v: Vec<usize> = Vec::new();
             for row in &self.rows {
                 let y = self.y[row.start];
-                if let Some(n) = self.block_at([p[0], y])
+                if let Some(n) = self.block_at_among([p[0], y], keep)
                     && !v.contains(&n)
                 {
                     v.push(n);
@@ -992,4 +1020,9 @@ impl Lattice {
             v
         }
     }
+}
+
+/// Whether kind `k` is among those `keep` marks (an empty `keep` marks every kind).
+fn kept(keep: &[bool], k: usize) -> bool {
+    keep.get(k).copied().unwrap_or(keep.is_empty())
 }

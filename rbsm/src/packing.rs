@@ -65,6 +65,14 @@ pub fn half_thicknesses(packing: &CellPacking, params: &Params, material: &Mater
 }
 
 impl ScenePacking {
+    /// The names of the cell's blocks, by kind (empty for one block per cell).
+    pub fn kind_names(&self) -> Vec<String> {
+        match self {
+            ScenePacking::One { .. } => Vec::new(),
+            ScenePacking::Cell { cell, .. } => cell.blocks.iter().map(|b| b.name.clone()).collect(),
+        }
+    }
+
     /// The packing's name.
     pub fn name(&self) -> &str {
         match self {

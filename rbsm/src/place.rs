@@ -5,7 +5,7 @@
 use super::check::{Bounds, PlannedLoad, PlannedProbe, PlannedSnapshot, PlannedStrip};
 use super::error::Problem;
 use super::lattice::{Edge, Lattice};
-use super::scene::{Direction, LoadMode, SceneFile};
+use super::scene::{Direction, LoadMode, SceneFile, StripSection};
 use super::source::{Prescribed, Pulse};
 
 /// The largest strip recording, bytes.
@@ -102,6 +102,7 @@ pub fn place(
     lattice: &Lattice,
     dt: f64,
     steps: usize,
+    kind_names: &[String],
     p: &mut Vec<Problem>,
 ) -> Placed {
     let d = &scene.domain;
@@ -211,47 +212,11 @@ pub fn place(
                 .map(|&n| [lattice.x[n], lattice.y[n]])
         });
         let Some(through) = through else { continue };
-        let (blocks, kind) = lattice.strip_line(through, s.direction == Direction::Horizontal);
-        let every = s.every.unwrap_or(1);
-        let start_step = (s.start.unwrap_or(0.0) / dt).round() as usize;
-        let samples = (steps.saturating_sub(start_step)) / every + 1;
-        let bytes = samples as f64 * blocks.len() as f64 * 24.0;
-        if bytes > MAX_STRIP_BYTES {
-            p.push(Problem::new(
-                format!("output.strip[{i}].every"),
-                format!(
-                    "the strip would hold {:.1} GiB; record less often",
-                    bytes / 1024f64.powi(3)
-                ),
-            ));
-        }
-        if blocks.len() < continuumnize_formats::strips::MIN_BLOCKS {
-            p.push(Problem::new(
-                format!("output.strip[{i}].through"),
-                format!(
-                    "the strip has {} blocks; the strip format needs at least {}",
-                    blocks.len(),
-                    continuumnize_formats::strips::MIN_BLOCKS
-                ),
-            ));
-        }
-        if samples < continuumnize_formats::strips::MIN_TIMES {
-            p.push(Problem::new(
-                format!("output.strip[{i}].every"),
-                format!(
-                    "the strip would have {samples} samples; the strip format needs at least {}",
-                    continuumnize_formats::strips::MIN_TIMES
-                ),
-            ));
-        }
-        strips.push(PlannedStrip {
-            name: s.name.clone(),
-            direction: s.direction,
-            blocks,
-            every,
-            start_step,
-            kind,
-        });
+        let line = lattice.strip_line(through, s.direction == Direction::Horizontal);
+        let kind_of = |n: usize| lattice.row_of_block(n).kind;
+        let names =
+            (lattice.kinds.len() > 1).then_some((kind_names, &kind_of as &dyn Fn(usize) -> u16));
+        strips.push(plan_strip(i, s, line, names, (dt, steps), 3, p));
     }
     Placed {
         sources,
@@ -259,5 +224,102 @@ pub fn place(
         snapshots,
         probes,
         strips,
+    }
+}
+
+/// A cell's block names by kind, and the kind of a block (by flat index).
+pub type KindNames<'a> = (&'a [String], &'a dyn Fn(usize) -> u16);
+
+/// The `i`-th `[[output.strip]]`, `spec`, planned over `line` (its blocks ordered along the
+/// line and the one kind it keeps, [`Lattice::strip_line`]), recording `values` f64 per block
+/// and sample (3 in 2D, 6 in 3D) from `time` = (Δt in s, steps); for a cell, `kinds` gives the
+/// names of its kinds of block and the kind of every block, which the strip's header names. The
+/// strip format's limits (size, blocks, samples) are checked into `p`.
+pub fn plan_strip(
+    i: usize,
+    spec: &StripSection,
+    (blocks, kind): (Vec<usize>, Option<u16>),
+    kinds: Option<KindNames<'_>>,
+    (dt, steps): (f64, usize),
+    values: usize,
+    p: &mut Vec<Problem>,
+) -> PlannedStrip {
+    use continuumnize_formats::strips::{MIN_BLOCKS, MIN_TIMES};
+    let every = spec.every.unwrap_or(1);
+    let start_step = (spec.start.unwrap_or(0.0) / dt).round() as usize;
+    let samples = (steps.saturating_sub(start_step)) / every + 1;
+    let bytes = samples as f64 * blocks.len() as f64 * (8 * values) as f64;
+    if bytes > MAX_STRIP_BYTES {
+        p.push(Problem::new(
+            format!("output.strip[{i}].every"),
+            format!(
+                "the strip would hold {:.1} GiB; record less often",
+                bytes / 1024f64.powi(3)
+            ),
+        ));
+    }
+    if blocks.len() < MIN_BLOCKS {
+        p.push(Problem::new(
+            format!("output.strip[{i}].through"),
+            format!(
+                "the strip has {} blocks; the strip format needs at least {MIN_BLOCKS}",
+                blocks.len()
+            ),
+        ));
+    }
+    if samples < MIN_TIMES {
+        p.push(Problem::new(
+            format!("output.strip[{i}].every"),
+            format!(
+                "the strip would have {samples} samples; the strip format needs at least {MIN_TIMES}"
+            ),
+        ));
+    }
+    let (kinds, sampling) = match kinds {
+        None => (None, None),
+        Some((names, kind_of)) => {
+            let of_blocks: Vec<String> = blocks
+                .iter()
+                .map(|&b| names[usize::from(kind_of(b))].clone())
+                .collect();
+            let sampling = sampling(
+                &of_blocks,
+                kind.map(|k| names[usize::from(k)].as_str()),
+                names.len(),
+            );
+            (Some(of_blocks), Some(sampling))
+        }
+    };
+    PlannedStrip {
+        name: spec.name.clone(),
+        direction: spec.direction,
+        blocks,
+        every,
+        start_step,
+        kind,
+        kinds,
+        sampling,
+    }
+}
+
+/// What a cell's strip samples, in words (the header's `notes.sampling`): every block of its
+/// line, or only those of the one kind `kept` of the cell's `n_kinds`.
+fn sampling(of_blocks: &[String], kept: Option<&str>, n_kinds: usize) -> String {
+    match kept {
+        None => {
+            let mut seen: Vec<&str> = Vec::new();
+            for k in of_blocks {
+                if !seen.contains(&k.as_str()) {
+                    seen.push(k);
+                }
+            }
+            format!(
+                "every block on the line ({}), evenly spaced along it",
+                seen.join(", ")
+            )
+        }
+        Some(k) => format!(
+            "only the blocks of kind `{k}` (the kind of the block nearest the strip point): the blocks of the {n_kinds} kinds on the line are not evenly spaced, those of one kind repeat at a lattice period"
+        ),
     }
 }

@@ -53,33 +53,11 @@ pub fn start(plan: &Plan, s: &PlannedStrip) -> Strip {
         &["u1", "u2", "theta3"],
     );
     h.centroids = Some(centroids);
-    if let crate::packing::ScenePacking::Cell { cell, .. } = &plan.packing {
-        let name_of = |b: usize| {
-            cell.blocks[usize::from(lat.row_of_block(b).kind)]
-                .name
-                .clone()
-        };
-        let kinds: Vec<String> = s.blocks.iter().map(|&b| name_of(b)).collect();
-        let mut seen: Vec<&str> = Vec::new();
-        for k in &kinds {
-            if !seen.contains(&k.as_str()) {
-                seen.push(k);
-            }
-        }
-        let sampling = match s.kind {
-            None => format!(
-                "every block on the line ({}), evenly spaced along it",
-                seen.join(", ")
-            ),
-            Some(k) => format!(
-                "only the blocks of kind `{}` (the kind of the block nearest the strip point): the blocks of the {} kinds on the line are not evenly spaced, those of one kind repeat at a lattice period",
-                cell.blocks[usize::from(k)].name,
-                cell.blocks.len()
-            ),
-        };
-        h.notes = Some(serde_json::json!({ "sampling": sampling }));
-        h.kinds = Some(kinds);
-    }
+    h.kinds = s.kinds.clone();
+    h.notes = s
+        .sampling
+        .as_ref()
+        .map(|t| serde_json::json!({ "sampling": t }));
     h.a = Some(if horizontal { lat.half[0] } else { lat.half[1] });
     h.source = plan.sources.first().map(|src| {
         serde_json::json!({ "component": src.component.name(), "omega": src.pulse.omega, "amplitude": src.pulse.amplitude })

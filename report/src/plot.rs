@@ -1234,7 +1234,8 @@ where
     Ok(())
 }
 
-/// The legend's size and rows: one row per labelled series, in order.
+/// The legend's size and rows: one row per labelled series, in order, in as many columns of
+/// `per_col` rows as the room's height needs.
 struct LegendBox {
     w: i64,
     h: i64,
@@ -1242,13 +1243,17 @@ struct LegendBox {
     pad: i64,
     sample: i64,
     rows: Vec<usize>,
+    per_col: usize,
+    col_w: i64,
 }
 
-/// The legend of `series` (`None` when nothing is labelled).
+/// The legend of `series` (`None` when nothing is labelled), at most `max_h` pixels tall: a
+/// legend of more rows than fit is laid out in several columns.
 fn legend_box<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     series: &[Series],
     m: Metrics,
+    max_h: i64,
 ) -> Result<Option<LegendBox>, RenderErr> {
     let rows: Vec<usize> = (0..series.len())
         .filter(|&i| !series[i].label.is_empty())
@@ -1262,13 +1267,19 @@ fn legend_box<DB: DrawingBackend>(
     }
     let (pad, sample) = (i64::from(m.px(8.0)), i64::from(m.px(34.0)));
     let row_h = (16.0 * m.scale * 1.35).round() as i64;
+    let fit = usize::try_from(((max_h - 2 * pad) / row_h).max(1)).unwrap_or(1);
+    let cols = rows.len().div_ceil(fit);
+    let per_col = rows.len().div_ceil(cols);
+    let col_w = pad + sample + pad + i64::from(tw);
     Ok(Some(LegendBox {
-        w: 2 * pad + sample + pad + i64::from(tw),
-        h: 2 * pad + row_h * rows.len() as i64,
+        w: pad + col_w * cols as i64,
+        h: 2 * pad + row_h * per_col as i64,
         row_h,
         pad,
         sample,
         rows,
+        per_col,
+        col_w,
     }))
 }
 
@@ -1338,8 +1349,10 @@ fn draw_legend_box<DB: DrawingBackend>(
     );
     for (k, &i) in lb.rows.iter().enumerate() {
         let s = &series[i];
-        let cy = pos.1 + lb.pad + lb.row_h * k as i64 + lb.row_h / 2;
-        let (sx0, sx1) = ((pos.0 + lb.pad) as f64, (pos.0 + lb.pad + lb.sample) as f64);
+        let (col, row) = (k / lb.per_col, k % lb.per_col);
+        let x0 = pos.0 + lb.col_w * col as i64;
+        let cy = pos.1 + lb.pad + lb.row_h * row as i64 + lb.row_h / 2;
+        let (sx0, sx1) = ((x0 + lb.pad) as f64, (x0 + lb.pad + lb.sample) as f64);
         let yc = cy as f64 + 0.5;
         let mid = (0.5 * (sx0 + sx1), yc);
         if svg {
@@ -1372,7 +1385,7 @@ fn draw_legend_box<DB: DrawingBackend>(
         }
         area.draw(&Text::new(
             s.label.clone(),
-            ((pos.0 + 2 * lb.pad + lb.sample) as i32, cy as i32),
+            ((x0 + 2 * lb.pad + lb.sample) as i32, cy as i32),
             text.clone().pos(Pos::new(HPos::Left, VPos::Center)),
         ))?;
     }
@@ -1766,7 +1779,7 @@ impl LinePainter<'_> {
         };
         let mut samples = Vec::new();
         let prepared = prepare_all(&plot.series, self.xa, self.ya, &mut samples);
-        let lb = legend_box(area, &plot.series, m)?;
+        let lb = legend_box(area, &plot.series, m, i64::MAX)?;
         let gap = i64::from(m.px(10.0));
         // Lay out: try the legend inside the frame; if every spot covers a curve, make room
         // for it on the right and lay out again.
@@ -2098,7 +2111,9 @@ impl Painter for MapPainter<'_> {
             m,
         )?;
         // The map is data everywhere: a legend always goes outside, right of the frame.
-        let lb = legend_box(area, &map.overlays, m)?;
+        // The room beside the frame: the figure's height less the title and x-label areas.
+        let room = i64::from(h) - i64::from(f.top + f.bottom + m.px(6.0)) - i64::from(m.px(4.0));
+        let lb = legend_box(area, &map.overlays, m, room)?;
         let gap = i64::from(m.px(10.0));
         let right = lb.as_ref().map_or(0, |lb| (lb.w + gap) as i32);
         let (x0, x1) = self.xa.bounds();

@@ -615,7 +615,7 @@ fn a_3d_cell_refuses_what_it_does_not_run_yet_with_its_field() {
         "flemish-wall",
         "u3",
         "leaves = 2",
-        "[boundary]\nfront = \"fixed\"\n[[output.strip]]\nname = \"h\"\ndirection = \"horizontal\"",
+        "[boundary]\nfront = \"fixed\"",
     );
     let e = match check::from_str_any(
         &text,
@@ -627,7 +627,7 @@ fn a_3d_cell_refuses_what_it_does_not_run_yet_with_its_field() {
         Err(e) => e,
     };
     let fields: Vec<&str> = e.problems.iter().map(|p| p.field.as_str()).collect();
-    for f in ["domain.leaves", "boundary.front", "output.strip"] {
+    for f in ["domain.leaves", "boundary.front"] {
         assert!(fields.contains(&f), "{f} missing: {e}");
     }
     assert!(e.to_string().contains("one leaf"), "{e}");

@@ -1008,3 +1008,75 @@ every = 4
         );
     }
 }
+
+/// A strip on a 3D cell records the wall's front face (headers and front stretchers, not the
+/// back stretchers behind them), and the double FFT of an out-of-plane pulse finds the flexural
+/// ridge on the f band of the cell's 3D ISC.
+#[test]
+fn flemish_wall_flexural_ridge_lies_on_the_cell_bands() {
+    let guard = temp_dir("flemish-wall");
+    let dir = guard.path().to_path_buf();
+    let scene = dir.join("flemish-wall-test.toml");
+    std::fs::write(
+        &scene,
+        r#"
+[packing]
+name = "flemish-wall"
+[domain]
+width = 8.0
+height = 5.0
+[time]
+duration = 3.0e-3
+dt = 1.0e-5
+[[source]]
+at = [4.0, 2.5]
+component = "u3"
+amplitude = 0.002
+omega = 6.0e4
+[[output.strip]]
+name = "horizontal"
+direction = "horizontal"
+[[output.strip]]
+name = "vertical"
+direction = "vertical"
+"#,
+    )
+    .unwrap();
+    let (out, _) = fft_scene(&dir, &scene);
+    let packing = packings::resolve_any("flemish-wall", &dir).expect("built-in");
+    for name in ["horizontal", "vertical"] {
+        let strip = strips::read(&out.join(strips::header_file_name(name))).expect("recorded");
+        let h = &strip.header;
+        assert_eq!(h.components.len(), 6);
+        let kinds = h.kinds.as_ref().expect("kinds recorded");
+        assert!(
+            kinds.iter().all(|k| k == "front" || k == "header")
+                && kinds.windows(2).all(|w| w[0] != w[1]),
+            "{name}: the front face's headers and front stretchers alternate: {kinds:?}"
+        );
+        let a = analysis::analyse_any(
+            &strip,
+            &packing,
+            &[ModelSpec::new(Model::Isc)],
+            &Options::default(),
+        )
+        .expect("analysed");
+        show(&a);
+        let f = primary(&a, 0)
+            .into_iter()
+            .find(|b| b.branch == "f")
+            .expect("an f band");
+        assert!(
+            f.points * 4 >= f.columns * 3,
+            "{name}: f ridge on {} of {} columns",
+            f.points,
+            f.columns
+        );
+        assert!(
+            f.max_counted_all.is_some_and(|d| d <= 0.02) && f.first_disagree.is_none(),
+            "{name}: ISC f departs by {:?} from ξa {:?}",
+            f.max_counted_all,
+            f.first_disagree
+        );
+    }
+}

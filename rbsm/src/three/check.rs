@@ -31,14 +31,13 @@ use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs, rotation_cutoffs_cell};
 use crate::check::edge_blocks;
-use crate::check::{
-    MAX_STRIP_BYTES, PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list,
-};
+use crate::check::{PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list};
 use crate::error::{LatticeError, Problem, SceneError};
 use crate::estimate::{available_memory, bytes};
 use crate::lattice::Boundary;
 use crate::lattice::EdgeKind;
 use crate::packing::{half_thicknesses, outlines};
+use crate::place::plan_strip;
 use crate::scene::Direction;
 use crate::scene::{LoadMode, SceneFile};
 use crate::source::{Prescribed, Pulse};
@@ -166,10 +165,8 @@ pub fn plan(
 /// lattice vectors in the wall plane: one leaf, its own thickness); `zetas` is `--zeta`.
 ///
 /// Rotational dampers use the optical cut-off of each rotation of the cell
-/// ([`super::limits::rotation_cutoffs_cell`]), kind k's C̄_ii = 2ζ J_ii,k ω_i. Not yet for a
-/// cell (refused with their field): strips (front and back blocks share positions in the wall
-/// plane, which the strip format's uniform line does not hold); snapshots are drawn without
-/// predicted fronts.
+/// ([`super::limits::rotation_cutoffs_cell`]), kind k's C̄_ii = 2ζ J_ii,k ω_i. Strips record
+/// the wall's front face ([`super::strips::front_kinds`]).
 pub fn plan_cell(
     scene: SceneFile,
     file: &Path,
@@ -193,12 +190,6 @@ fn plan_any(
     let values = check_values(&scene, zetas.as_deref(), &mut p);
     let damped = zetas.is_some() || scene.damping.is_some();
     check_body(&scene, &mut p);
-    if matches!(packing, Packing3::Cell(_)) && !scene.output.strip.is_empty() {
-        p.push(Problem::new(
-            "output.strip",
-            "strips are not recorded yet on a 3D cell with several blocks (its front and back blocks share positions in the wall plane, which a strip's uniform line does not hold); use probes",
-        ));
-    }
     let mut params = match packing {
         Packing3::One(pk) => pk.default_params(),
         Packing3::Cell(pk) => pk.default_params(),
@@ -412,7 +403,18 @@ fn plan_any(
             }
         })
         .collect();
-    let strips = place_strips(&scene, &lattice, &sources, t.dt, steps, &mut p);
+    let kind_names: Vec<String> = match &model {
+        Model3::One(_) => Vec::new(),
+        Model3::Cell(cell) => cell.blocks.iter().map(|b| b.name.clone()).collect(),
+    };
+    let strips = place_strips(
+        &scene,
+        &lattice,
+        &kind_names,
+        &sources,
+        (t.dt, steps),
+        &mut p,
+    );
     if !p.is_empty() {
         return Err(fail(p));
     }
@@ -557,17 +559,21 @@ fn place_sources(scene: &SceneFile, lat: &Lattice3, p: &mut Vec<Problem>) -> Vec
     sources
 }
 
-/// The strips on the front leaf, with the 2D checks of the strip format's limits.
+/// The strips on the wall's front face (the front leaf; of a cell, the kinds not behind
+/// others, [`super::strips::front_kinds`]), with the strip format's limits checked;
+/// `kind_names` are a cell's block names (empty for one block per cell).
 fn place_strips(
     scene: &SceneFile,
     lat: &Lattice3,
+    kind_names: &[String],
     sources: &[Prescribed],
-    dt: f64,
-    steps: usize,
+    time: (f64, usize),
     p: &mut Vec<Problem>,
 ) -> Vec<PlannedStrip> {
-    use continuumnize_formats::strips::{MIN_BLOCKS, MIN_TIMES};
     let front = lat.leaves - 1;
+    let keep = super::strips::front_kinds(lat);
+    let kind_of = |n: usize| lat.row_of_block(n).kind;
+    let names = (!kind_names.is_empty()).then_some((kind_names, &kind_of as &dyn Fn(usize) -> u16));
     let mut strips = Vec::new();
     for (i, s) in scene.output.strip.iter().enumerate() {
         let through = s.through.or_else(|| {
@@ -577,48 +583,11 @@ fn place_strips(
                 .map(|&n| [lat.x[n], lat.y[n]])
         });
         let Some(through) = through else { continue };
-        let (plane, _) = lat
-            .plane
-            .strip_line(through, s.direction == Direction::Horizontal);
-        let blocks: Vec<usize> = plane.iter().map(|&b| lat.in_leaf(front, b)).collect();
-        let every = s.every.unwrap_or(1);
-        let start_step = (s.start.unwrap_or(0.0) / dt).round() as usize;
-        let samples = (steps.saturating_sub(start_step)) / every + 1;
-        let bytes = samples as f64 * blocks.len() as f64 * 48.0;
-        if bytes > MAX_STRIP_BYTES {
-            p.push(Problem::new(
-                format!("output.strip[{i}].every"),
-                format!(
-                    "the strip would hold {:.1} GiB; record less often",
-                    bytes / 1024f64.powi(3)
-                ),
-            ));
-        }
-        if blocks.len() < MIN_BLOCKS {
-            p.push(Problem::new(
-                format!("output.strip[{i}].through"),
-                format!(
-                    "the strip has {} blocks; the strip format needs at least {MIN_BLOCKS}",
-                    blocks.len()
-                ),
-            ));
-        }
-        if samples < MIN_TIMES {
-            p.push(Problem::new(
-                format!("output.strip[{i}].every"),
-                format!(
-                    "the strip would have {samples} samples; the strip format needs at least {MIN_TIMES}"
-                ),
-            ));
-        }
-        strips.push(PlannedStrip {
-            name: s.name.clone(),
-            direction: s.direction,
-            blocks,
-            every,
-            start_step,
-            kind: None,
-        });
+        let (plane, kind) =
+            lat.plane
+                .strip_line_among(through, s.direction == Direction::Horizontal, &keep);
+        let blocks = plane.iter().map(|&b| lat.in_leaf(front, b)).collect();
+        strips.push(plan_strip(i, s, (blocks, kind), names, time, 6, p));
     }
     strips
 }

@@ -100,11 +100,13 @@ fn band_color(name: &str, start: Label) -> (u8, u8, u8) {
 }
 
 /// [`curve_series`]; `bands`: the curves are the bands of a cell, each named and coloured on
-/// its own (`isc r2 band`, `isc r2′ (folded)`).
+/// its own (`isc r2 band`), their folded images dashed in the same colour under one legend
+/// entry.
 pub fn curve_series_of(curves: &Curves, a: f64, bands: bool) -> Vec<Series> {
     let mut out = Vec::new();
     let mut seen = std::collections::HashSet::new();
     let mut changes = Vec::new();
+    let mut folded = false;
     for b in &curves.branches {
         let style = if b.image == 0 {
             LineStyle::Solid
@@ -123,8 +125,11 @@ pub fn curve_series_of(curves: &Curves, a: f64, bands: bool) -> Vec<Series> {
             (false, 0) => format!("{} {start} branch", curves.name),
             (false, _) => format!("{} {start} (folded image)", curves.name),
             (true, 0) => format!("{} {} band", curves.name, b.name),
-            (true, _) => format!("{} {} (folded)", curves.name, b.name),
+            // One legend entry names every band's folded image (below): a cell of many bands
+            // would otherwise list each twice.
+            (true, _) => String::new(),
         };
+        folded |= bands && b.image > 0;
         let color = if bands {
             band_color(&b.name, start)
         } else {
@@ -161,6 +166,13 @@ pub fn curve_series_of(curves: &Curves, a: f64, bands: bool) -> Vec<Series> {
         if run.len() > 1 {
             out.push(Series::new(legend, color, style, run));
         }
+    }
+    if folded {
+        out.push(Series::legend_only(
+            format!("{} folded images (′, dashed)", curves.name),
+            (110, 110, 110),
+            LineStyle::Dashed,
+        ));
     }
     if !changes.is_empty() {
         out.push(

@@ -494,41 +494,61 @@ fn the_kernel_runs_the_decoupled_law_where_it_is_exact() {
 }
 
 /// The flexural branch at long waves: ω ∝ ξ², so its group velocity is twice its phase
-/// velocity; and the predicted front is the group velocity on the iso-frequency contour.
+/// velocity; and the predicted front is the group velocity on the iso-frequency contour — of a
+/// one-block wall and of a cell (flemish-wall, its lowest f band).
 #[test]
 fn the_flexural_front_moves_at_twice_the_phase_velocity_at_long_waves() {
-    use continuumnize::rbsm::three::fronts::{flexural_omega, flexural_velocities};
+    use continuumnize::any_dispersion::AnyDispersion;
+    use continuumnize::bond::BondDispersion;
+    use continuumnize::rbsm::three::fronts::{
+        flexural_omega, flexural_omega_cell, flexural_velocities,
+    };
     let p = RunningBondWall;
-    let params = p.default_params();
-    let disp = Dispersion::new(&p, &params, &Material::PAPER).unwrap();
-    // ω ∝ ξ²: halving ξ quarters ω along x and along y.
-    for e in [[1.0, 0.0], [0.0, 1.0]] {
-        let w = |xi: f64| flexural_omega(&disp, Vector3::new(xi * e[0], xi * e[1], 0.0)).unwrap();
-        let ratio = w(0.2) / w(0.1);
-        assert!((ratio - 4.0).abs() < 1e-3, "ω(2ξ)/ω(ξ) = {ratio}");
-    }
-    let omega = 20.0;
-    let v = flexural_velocities(&disp, omega, 8).unwrap();
-    assert_eq!(v.len(), 8);
-    for (k, g) in v.iter().enumerate() {
-        let theta = std::f64::consts::TAU * k as f64 / 8.0;
-        let e = [theta.cos(), theta.sin()];
-        // ξ on the contour along e, by bisection on the same branch.
-        let (mut lo, mut hi) = (0.0, 100.0);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if flexural_omega(&disp, Vector3::new(mid * e[0], mid * e[1], 0.0)).unwrap() < omega {
-                lo = mid;
-            } else {
-                hi = mid;
+    let block =
+        AnyDispersion::Block(Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap());
+    let wall = continuumnize::packings::FlemishWall::packing();
+    let cell = wall.cell(&wall.default_params(), &Material::PAPER).unwrap();
+    let cell = AnyDispersion::Cell(Box::new(BondDispersion::new(cell).unwrap()));
+    // ω low enough for ω ∝ ξ² to 1e-3 (the thick flemish-wall's shear and rotary inertia show
+    // at ξ·t ≈ 0.05), high enough for ω_f's rounding (ε/(ξa)², both engines) to stay small.
+    for (name, disp, omega) in [
+        ("running-bond-wall", &block, 20.0),
+        ("flemish-wall", &cell, 5.0),
+    ] {
+        let w = |xi: f64, e: [f64; 2]| {
+            let k = Vector3::new(xi * e[0], xi * e[1], 0.0);
+            match disp {
+                AnyDispersion::Block(d) => flexural_omega(d, k).unwrap(),
+                AnyDispersion::Cell(b) => flexural_omega_cell(b, k).unwrap(),
             }
+        };
+        // ω ∝ ξ²: halving ξ quarters ω along x and along y.
+        for e in [[1.0, 0.0], [0.0, 1.0]] {
+            let ratio = w(0.1, e) / w(0.05, e);
+            assert!((ratio - 4.0).abs() < 1e-3, "{name}: ω(2ξ)/ω(ξ) = {ratio}");
         }
-        let phase = omega / lo;
-        let along = g[0] * e[0] + g[1] * e[1];
-        assert!(
-            (along / phase - 2.0).abs() < 1e-3,
-            "θ = {theta}: c_g·e / c = {}",
-            along / phase
-        );
+        let v = flexural_velocities(disp, omega, 8).unwrap();
+        assert_eq!(v.len(), 8, "{name}");
+        for (k, g) in v.iter().enumerate() {
+            let theta = std::f64::consts::TAU * k as f64 / 8.0;
+            let e = [theta.cos(), theta.sin()];
+            // ξ on the contour along e, by bisection on the same branch.
+            let (mut lo, mut hi) = (0.0, 100.0);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if w(mid, e) < omega {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let phase = omega / lo;
+            let along = g[0] * e[0] + g[1] * e[1];
+            assert!(
+                (along / phase - 2.0).abs() < 1e-3,
+                "{name}, θ = {theta}: c_g·e / c = {}",
+                along / phase
+            );
+        }
     }
 }

@@ -759,3 +759,149 @@ fn dampers_on_a_3d_cell_close_the_energy_balance() {
     assert!(worst <= 1e-12, "{worst:e}");
     assert!(ed.dissipated > 0.0 && ed.total < ef.total);
 }
+
+/// A cell's snapshots get the predicted flexural fronts too (the lowest f band of the cell's
+/// 3D ISC): one per out-of-plane source, a closed contour in every direction, symmetric under
+/// ξ → −ξ (ω(ξ) = ω(−ξ), so v(θ + π) = −v(θ)), the front at ω/2 slower than the one at ω by
+/// less than √2 (the group velocity grows like √ω for pure bending, more slowly once shear
+/// shows, as it does in this thick wall at 2e4 rad/s).
+#[test]
+fn a_3d_cell_snapshot_draws_the_predicted_flexural_fronts() {
+    let text = scene_dt(
+        "flemish-wall",
+        "u3",
+        1.0e-5,
+        2.0e4,
+        "",
+        "[[output.snapshot]]\ntime = 6.0e-4\nfield = \"u3\"",
+    );
+    let plan = plan3(&text);
+    assert!(plan.snapshots.iter().all(|s| s.fronts));
+    assert_eq!(plan.fronts.len(), 1);
+    let f = &plan.fronts[0];
+    for v in [&f.at_omega, &f.at_half] {
+        assert_eq!(v.len(), 360, "every direction reaches ω");
+        for k in 0..180 {
+            let (a, b) = (v[k], v[k + 180]);
+            let size = a[0].hypot(a[1]);
+            assert!(size > 0.0);
+            assert!(
+                (a[0] + b[0]).abs() <= 1e-6 * size && (a[1] + b[1]).abs() <= 1e-6 * size,
+                "v(θ + π) = −v(θ) at k = {k}: {a:?}, {b:?}"
+            );
+        }
+    }
+    let speed = |v: &[f64; 2]| v[0].hypot(v[1]);
+    let ratio = speed(&f.at_omega[0]) / speed(&f.at_half[0]);
+    assert!(
+        ratio > 1.05 && ratio < std::f64::consts::SQRT_2,
+        "front at ω over front at ω/2 along x: {ratio}"
+    );
+}
+
+/// A flemish-wall cell on a fixed base, loaded on its top edge out of its plane.
+fn cell_under_edge_load(load: &str, duration: f64) -> String {
+    format!(
+        r#"
+[packing]
+name = "flemish-wall"
+[domain]
+width = 1.35
+height = 0.9
+[boundary]
+bottom = "fixed"
+[time]
+duration = {duration}
+dt = 1.0e-5
+[output]
+energy_every = 10
+[[output.probe]]
+name = "top"
+at = [0.675, 0.85]
+[[load]]
+edge = "top"
+{load}
+"#
+    )
+}
+
+/// An edge load held on a 3D cell from its static state: the static solve meets K u = F (the
+/// independent CSR assembly of the contact Hessians, F on every top-edge block) and the wall
+/// stays at rest under it.
+#[test]
+fn a_3d_cell_held_under_an_edge_load_from_its_static_state_stays_at_rest() {
+    use continuumnize::rbsm::three::reference::stiffness_csr;
+    let plan = plan3(&cell_under_edge_load(
+        "force = [200, -300, 900]\nmode = \"held\"",
+        3e-3,
+    ));
+    let load = &plan.loads[0];
+    let n = load.blocks.len() as f64;
+    assert!(n >= 3.0, "the top edge holds {n} blocks");
+    assert_eq!(load.per_block, [200.0 / n, -300.0 / n, 900.0 / n]);
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let st = r.summary.static_solve.as_ref().expect("a static solve");
+    assert!(st.relative_residual <= 1e-11, "{}", st.relative_residual);
+    let p = &r.probes[0];
+    let (first, last) = (p.u[0], *p.u.last().unwrap());
+    let scale = first.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-12, "the load deforms the wall: {scale:e}");
+    let moved = (0..6).fold(0.0f64, |m, c| m.max((first[c] - last[c]).abs()));
+    assert!(moved <= 1e-9 * scale, "the static state moves by {moved:e}");
+    let k = stiffness_csr(&plan.lattice);
+    let x = r.final_u.interleaved();
+    let mut ku = vec![0.0; x.len()];
+    k.mul(&x, &mut ku);
+    let mut want = vec![0.0; x.len()];
+    for &b in &load.blocks {
+        for c in 0..3 {
+            want[6 * b + c] = load.per_block[c];
+        }
+    }
+    let worst = ku
+        .iter()
+        .zip(&want)
+        .fold(0.0f64, |w, (a, b)| w.max((a - b).abs()));
+    eprintln!(
+        "held edge load on flemish-wall: {} CG iterations, K u − F = {:.1e} of {:.1e} N",
+        st.iterations, worst, load.per_block[2]
+    );
+    assert!(worst <= 1e-8 * load.per_block[2], "K u − F = {worst:e} N");
+}
+
+/// Released from an out-of-plane edge load, a 3D cell swings out of its plane and back with its
+/// modified energy kept (no work after the release), and in-plane motion stays at rounding (the
+/// wall is symmetric about its mid-plane).
+#[test]
+fn a_3d_cell_released_from_an_edge_load_keeps_the_static_energy() {
+    let plan = plan3(&cell_under_edge_load(
+        "force = [0, 0, 900]\nmode = \"released\"",
+        0.02,
+    ));
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let e0 = r.energy[0];
+    assert!(e0.potential > 0.0 && e0.kinetic.abs() <= 1e-12 * e0.potential);
+    assert!(r.energy.iter().all(|e| e.work == 0.0));
+    let spread = r.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total - e0.modified_total).abs())
+    }) / e0.potential;
+    eprintln!(
+        "released edge load on flemish-wall: U0 = {:.4e} J, modified energy within {spread:.2e}",
+        e0.potential
+    );
+    assert!(spread <= 1e-12, "{spread:e}");
+    let p = &r.probes[0];
+    let u3: Vec<f64> = p.u.iter().map(|u| u[2]).collect();
+    let top = u3.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(
+        u3[0] > 0.0 && u3.iter().any(|&v| v < 0.0),
+        "the top swings back"
+    );
+    let in_plane = p.u.iter().fold(0.0f64, |m, u| {
+        m.max(u[0].abs()).max(u[1].abs()).max(u[5].abs())
+    });
+    assert!(
+        in_plane <= 1e-9 * top,
+        "in-plane motion {in_plane:e} of {top:e}"
+    );
+}

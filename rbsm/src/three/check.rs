@@ -42,6 +42,7 @@ use crate::scene::Direction;
 use crate::scene::{LoadMode, SceneFile};
 use crate::source::{Prescribed, Pulse};
 use continuumnize_runtime::CellPacking;
+use continuumnize_runtime::any_dispersion::AnyDispersion;
 use continuumnize_runtime::bond::{BondDispersion, Cell};
 use continuumnize_runtime::dispersion::Dispersion;
 use continuumnize_runtime::packing::{Discrete, Material, Packing, Params};
@@ -351,15 +352,14 @@ fn plan_any(
             let disp = Dispersion::new(pk, &params, &m)
                 .map_err(|e| fail(vec![Problem::new("packing", e.to_string())]))?;
             let limits = Limits3::of(&lattice, &disp).map_err(|e| limit_failed(e.to_string()))?;
-            (Some(disp), limits)
+            (AnyDispersion::Block(disp), limits)
         }
         (Model3::Cell(cell), _) => {
             let bond = BondDispersion::new(cell.clone())
                 .map_err(|e| fail(vec![Problem::new("packing", e.to_string())]))?;
-            (
-                None,
-                Limits3::of_cell(&lattice, &bond).map_err(|e| limit_failed(e.to_string()))?,
-            )
+            let limits =
+                Limits3::of_cell(&lattice, &bond).map_err(|e| limit_failed(e.to_string()))?;
+            (AnyDispersion::Cell(Box::new(bond)), limits)
         }
         _ => unreachable!("the model is of its packing"),
     };
@@ -418,15 +418,9 @@ fn plan_any(
     if !p.is_empty() {
         return Err(fail(p));
     }
-    let mut snapshots = place_snapshots(&scene, &lattice, t.dt, steps);
+    let snapshots = place_snapshots(&scene, &lattice, t.dt, steps);
     let mut fronts = Vec::new();
-    if disp.is_none() {
-        // A cell's flexural front is not predicted yet: its snapshots draw none.
-        snapshots.iter_mut().for_each(|s| s.fronts = false);
-    }
-    if let Some(disp) = &disp
-        && snapshots.iter().any(|s| s.fronts)
-    {
+    if snapshots.iter().any(|s| s.fronts) {
         for s in sources.iter().filter(|s| !s.component.in_plane()) {
             let c = |k: usize| {
                 s.blocks
@@ -436,12 +430,12 @@ fn plan_any(
                     / s.blocks.len() as f64
             };
             let omega = s.pulse.omega;
-            let front = flexural_velocities(disp, omega, FRONT_DIRECTIONS).and_then(|a| {
+            let front = flexural_velocities(&disp, omega, FRONT_DIRECTIONS).and_then(|a| {
                 Ok(FlexuralFront {
                     centre: [c(0), c(1)],
                     omega,
                     at_omega: a,
-                    at_half: flexural_velocities(disp, 0.5 * omega, FRONT_DIRECTIONS)?,
+                    at_half: flexural_velocities(&disp, 0.5 * omega, FRONT_DIRECTIONS)?,
                 })
             });
             fronts.push(front.map_err(|e| {

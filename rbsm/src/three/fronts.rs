@@ -1,17 +1,24 @@
-//! The predicted out-of-plane front of a single-leaf (or any 3D) wall: the flexural branch is
-//! dispersive (ω grows like ξ² at long waves), so a pulse has no single front speed; its energy
-//! at frequency ω travels at the group velocity ∇_ξ ω on the iso-frequency contour
-//! ω_f(ξ) = ω. The wave surface at time t is { x₀ + t ∇_ξ ω_f(ξ) : ω_f(ξ) = ω }, from 3D ISC.
+//! The predicted out-of-plane front of a 3D wall (one block per cell or a cell of several
+//! blocks): the flexural branch is dispersive (ω grows like ξ² at long waves), so a pulse has no
+//! single front speed; its energy at frequency ω travels at the group velocity ∇_ξ ω on the
+//! iso-frequency contour ω_f(ξ) = ω. The wave surface at time t is
+//! { x₀ + t ∇_ξ ω_f(ξ) : ω_f(ξ) = ω }, from 3D ISC.
 //!
 //! # Method
-//! The flexural branch at ξ is the eigenvector of the mass-weighted 6 × 6 ISC matrix with the
-//! largest u3 weight. Along each of `n` directions of ξ, ξ with ω_f = ω is bracketed by
-//! doubling from a tiny ξ and found by bisection (to 1e-12 relative); ∇ω_f is the central
+//! The flexural branch at ξ: of one block per cell, the eigenvector of the mass-weighted 6 × 6
+//! ISC matrix with the largest u3 weight; of a cell, the lowest band whose kinetic energy is
+//! mostly u3 (label f). Along each of `n` directions of ξ, ξ with ω_f = ω is bracketed (around
+//! the previous direction's, else by doubling from a tiny ξ up to the zone's edge along the
+//! direction) and found by the Illinois method (to 1e-12 relative); ∇ω_f is the central
 //! difference at ±1e-5 ξ in both in-plane axes. Directions in which the band ends below ω
 //! (ω above the flexural branch's maximum) are left out.
 
+use continuumnize_runtime::any_dispersion::AnyDispersion;
+use continuumnize_runtime::any_dispersion::AnyDispersionError;
+use continuumnize_runtime::bond::{BondDispersion, BondError};
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
+use continuumnize_runtime::label::Label;
 use continuumnize_runtime::nalgebra::{Matrix6, SymmetricEigen, Vector3};
 
 /// ω (rad/s) of the flexural branch at ξ (rad/m): the mode with the largest u3 weight.
@@ -31,48 +38,178 @@ pub fn flexural_omega(disp: &Dispersion<'_>, xi: Vector3<f64>) -> Result<f64, Di
     Ok(e.eigenvalues[best].max(0.0).sqrt())
 }
 
+/// ω (rad/s) of a cell's flexural band at ξ (rad/m): the lowest band labelled f (most of its
+/// kinetic energy in u3), else the band with the largest u3 share.
+pub fn flexural_omega_cell(bond: &BondDispersion, xi: Vector3<f64>) -> Result<f64, BondError> {
+    let point = bond.solve_at(Model::Isc, xi)?;
+    let band = point
+        .branches
+        .iter()
+        .filter(|b| b.label == Label::F)
+        .min_by(|a, b| a.omega2.total_cmp(&b.omega2))
+        .or_else(|| {
+            point
+                .branches
+                .iter()
+                .max_by(|a, b| a.shares[2].total_cmp(&b.shares[2]))
+        });
+    Ok(band.map_or(0.0, |b| b.omega2.max(0.0).sqrt()))
+}
+
+/// ω_f at ξ (rad/m) for either kind of packing.
+fn omega_f(disp: &AnyDispersion<'_>, xi: Vector3<f64>) -> Result<f64, AnyDispersionError> {
+    Ok(match disp {
+        AnyDispersion::Block(d) => flexural_omega(d, xi)?,
+        AnyDispersion::Cell(b) => flexural_omega_cell(b, xi)?,
+    })
+}
+
+/// The edge of the first Brillouin zone along the in-plane unit vector `e`, rad/m: of one block
+/// per cell π/(2|r|) with |r| the longest contact half-vector (beyond, the branch folds back);
+/// of a cell, the nearest Bragg plane of the in-plane reciprocal lattice, min |G|²/(2 e·G).
+fn zone_edge(disp: &AnyDispersion<'_>, e: [f64; 2]) -> f64 {
+    match disp {
+        AnyDispersion::Block(d) => std::f64::consts::PI / (2.0 * d.discrete().max_r()),
+        AnyDispersion::Cell(b) => {
+            let l = &b.cell().lattice;
+            let (a1, a2) = ([l[0].x, l[0].y], [l[1].x, l[1].y]);
+            let det = a1[0] * a2[1] - a1[1] * a2[0];
+            let tau = std::f64::consts::TAU;
+            let b1 = [tau * a2[1] / det, -tau * a2[0] / det];
+            let b2 = [-tau * a1[1] / det, tau * a1[0] / det];
+            let mut edge = f64::INFINITY;
+            for m1 in -3i32..=3 {
+                for m2 in -3i32..=3 {
+                    let g = [
+                        f64::from(m1) * b1[0] + f64::from(m2) * b2[0],
+                        f64::from(m1) * b1[1] + f64::from(m2) * b2[1],
+                    ];
+                    let along = g[0] * e[0] + g[1] * e[1];
+                    if along > 1e-12 * g[0].hypot(g[1]) {
+                        edge = edge.min((g[0] * g[0] + g[1] * g[1]) / (2.0 * along));
+                    }
+                }
+            }
+            edge
+        }
+    }
+}
+
 /// The group velocities (m/s, in the wall plane) of the flexural branch at frequency `omega`
-/// (rad/s), one per direction of ξ (θ = 2πk/n): the wave surface at t is x₀ + t·v.
+/// (rad/s), one per direction of ξ (θ = 2πk/n) in which the branch reaches ω: the wave surface
+/// at t is x₀ + t·v. The directions are solved in parallel, in runs of consecutive directions
+/// (each run brackets from its previous direction's root).
 pub fn flexural_velocities(
-    disp: &Dispersion<'_>,
+    disp: &AnyDispersion<'_>,
     omega: f64,
     n: usize,
-) -> Result<Vec<[f64; 2]>, DispersionError> {
-    let reach = disp.discrete().max_r();
-    // The zone ends near ξ = π/(2|r|) along a contact; beyond, the branch folds back.
-    let xi_end = std::f64::consts::PI / (2.0 * reach);
-    let w = |xi: f64, e: [f64; 2]| flexural_omega(disp, Vector3::new(xi * e[0], xi * e[1], 0.0));
-    let mut out = Vec::with_capacity(n);
-    for k in 0..n {
-        let theta = std::f64::consts::TAU * k as f64 / n as f64;
-        let e = [theta.cos(), theta.sin()];
-        let (mut lo, mut hi) = (0.0, 1e-6 * xi_end);
-        while hi < xi_end && w(hi, e)? < omega {
-            (lo, hi) = (hi, 2.0 * hi);
+) -> Result<Vec<[f64; 2]>, AnyDispersionError> {
+    use rayon::prelude::*;
+    const RUN: usize = 24;
+    let runs: Vec<Vec<Option<[f64; 2]>>> = (0..n.div_ceil(RUN))
+        .into_par_iter()
+        .map(|r| {
+            let mut previous: Option<f64> = None;
+            (r * RUN..((r + 1) * RUN).min(n))
+                .map(|k| {
+                    let theta = std::f64::consts::TAU * k as f64 / n as f64;
+                    let v = velocity_along(disp, omega, [theta.cos(), theta.sin()], previous)?;
+                    previous = v.map(|(xi, _)| xi);
+                    Ok(v.map(|(_, g)| g))
+                })
+                .collect::<Result<Vec<_>, AnyDispersionError>>()
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(runs.into_iter().flatten().flatten().collect())
+}
+
+/// ξ (rad/m) on the contour ω_f = ω along the unit vector `e` and the group velocity there
+/// (m/s), or `None` when the branch stays below ω up to the zone's edge; `previous` is a nearby
+/// direction's ξ to bracket around.
+fn velocity_along(
+    disp: &AnyDispersion<'_>,
+    omega: f64,
+    e: [f64; 2],
+    previous: Option<f64>,
+) -> Result<Option<(f64, [f64; 2])>, AnyDispersionError> {
+    let w = |xi: f64| omega_f(disp, Vector3::new(xi * e[0], xi * e[1], 0.0));
+    let Some((lo, hi)) = bracket(&w, omega, zone_edge(disp, e), previous)? else {
+        return Ok(None);
+    };
+    let xi = illinois(&w, omega, lo, hi)?;
+    let at = [xi * e[0], xi * e[1]];
+    let h = 1e-5 * xi;
+    let g = |dx: f64, dy: f64| omega_f(disp, Vector3::new(at[0] + dx, at[1] + dy, 0.0));
+    let v = [
+        (g(h, 0.0)? - g(-h, 0.0)?) / (2.0 * h),
+        (g(0.0, h)? - g(0.0, -h)?) / (2.0 * h),
+    ];
+    Ok(Some((xi, v)))
+}
+
+/// An interval [lo, hi] of ξ (rad/m) with ω_f(lo) < ω ≤ ω_f(hi): around the previous
+/// direction's root when that brackets, else by doubling from 1e-6 of the zone's edge;
+/// `None` when the branch stays below ω up to the edge.
+fn bracket<E>(
+    w: &impl Fn(f64) -> Result<f64, E>,
+    omega: f64,
+    xi_end: f64,
+    previous: Option<f64>,
+) -> Result<Option<(f64, f64)>, E> {
+    if let Some(p) = previous {
+        let (lo, hi) = (0.8 * p, (1.25 * p).min(xi_end));
+        if lo < hi && w(lo)? < omega && w(hi)? >= omega {
+            return Ok(Some((lo, hi)));
         }
-        let hi_cap = hi.min(xi_end);
-        if w(hi_cap, e)? < omega {
-            continue;
-        }
-        hi = hi_cap;
-        while hi - lo > 1e-12 * hi {
-            let mid = 0.5 * (lo + hi);
-            if w(mid, e)? < omega {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let xi = [0.5 * (lo + hi) * e[0], 0.5 * (lo + hi) * e[1]];
-        let h = 1e-5 * (lo + hi) * 0.5;
-        let at = |dx: f64, dy: f64| flexural_omega(disp, Vector3::new(xi[0] + dx, xi[1] + dy, 0.0));
-        let g = [
-            (at(h, 0.0)? - at(-h, 0.0)?) / (2.0 * h),
-            (at(0.0, h)? - at(0.0, -h)?) / (2.0 * h),
-        ];
-        out.push(g);
     }
-    Ok(out)
+    let (mut lo, mut hi) = (0.0, 1e-6 * xi_end);
+    while hi < xi_end && w(hi)? < omega {
+        (lo, hi) = (hi, 2.0 * hi);
+    }
+    let hi = hi.min(xi_end);
+    Ok((w(hi)? >= omega).then_some((lo, hi)))
+}
+
+/// The root of ω_f(ξ) = ω in [lo, hi] (ω_f(lo) < ω ≤ ω_f(hi)) by the Illinois variant of
+/// regula falsi, to 1e-12 relative in ξ.
+fn illinois<E>(
+    w: &impl Fn(f64) -> Result<f64, E>,
+    omega: f64,
+    mut lo: f64,
+    mut hi: f64,
+) -> Result<f64, E> {
+    let (mut f_lo, mut f_hi) = (w(lo)? - omega, w(hi)? - omega);
+    let mut side = 0i8;
+    for _ in 0..200 {
+        if hi - lo <= 1e-12 * hi {
+            break;
+        }
+        let x = if f_hi > f_lo {
+            (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        } else {
+            0.5 * (lo + hi)
+        };
+        // A secant step onto an end (or outside, by rounding) bisects instead.
+        let x = if x > lo && x < hi { x } else { 0.5 * (lo + hi) };
+        let f = w(x)? - omega;
+        if f < 0.0 {
+            (lo, f_lo) = (x, f);
+            if side == -1 {
+                f_hi *= 0.5;
+            }
+            side = -1;
+        } else {
+            (hi, f_hi) = (x, f);
+            if side == 1 {
+                f_lo *= 0.5;
+            }
+            side = 1;
+        }
+        if f == 0.0 {
+            return Ok(x);
+        }
+    }
+    Ok(0.5 * (lo + hi))
 }
 
 /// A closed curve in the wall plane, points (x, y) in m.

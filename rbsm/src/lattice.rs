@@ -808,7 +808,7 @@ impl Lattice {
     }
 
     /// [`Lattice::block_at`] among the kinds `keep` marks (empty: every kind).
-    fn block_at_among(&self, p: [f64; 2], keep: &[bool]) -> Option<usize> {
+    pub fn block_at_among(&self, p: [f64; 2], keep: &[bool]) -> Option<usize> {
         self.candidates(p, 2, keep).into_iter().find(|&n| {
             let k = self.kind_of(n);
             let q = [p[0] - self.x[n], p[1] - self.y[n]];

@@ -33,13 +33,19 @@ pub struct Raster {
 impl Raster {
     /// The grid of `cells` over the lattice's domain.
     pub fn new(lat: &Lattice, cells: [usize; 2]) -> Self {
+        Self::among(lat, cells, &[])
+    }
+
+    /// [`Raster::new`] showing only the kinds of block `keep` marks (empty: every kind): a 3D
+    /// cell's front face.
+    pub fn among(lat: &Lattice, cells: [usize; 2], keep: &[bool]) -> Self {
         let size = lat.size();
         let spacing = [size[0] / cells[0] as f64, size[1] / cells[1] as f64];
         let mut block = Vec::with_capacity(cells[0] * cells[1]);
         for j in 0..cells[1] {
             for i in 0..cells[0] {
                 let p = [(i as f64 + 0.5) * spacing[0], (j as f64 + 0.5) * spacing[1]];
-                block.push(lat.block_at(p).map_or(u32::MAX, |n| n as u32));
+                block.push(lat.block_at_among(p, keep).map_or(u32::MAX, |n| n as u32));
             }
         }
         Raster {

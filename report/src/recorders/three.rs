@@ -188,7 +188,9 @@ impl<'p> Snapshots3<'p> {
         let i = match self.rasters.iter().position(|r| r.cells == snap.cells) {
             Some(i) => i,
             None => {
-                self.rasters.push(Raster::new(&lat.plane, snap.cells));
+                let front = continuumnize_rbsm::three::strips::front_kinds(lat);
+                self.rasters
+                    .push(Raster::among(&lat.plane, snap.cells, &front));
                 self.rasters.len() - 1
             }
         };
@@ -229,7 +231,7 @@ impl<'p> Snapshots3<'p> {
         color_map(
             &self.dir.join(format!("{stem}.png")),
             &ColorMap {
-                title: if lat.leaves > 1 {
+                title: if lat.leaves > 1 || lat.kinds.len() > 1 {
                     format!("{name} at t = {:.3} ms (front face)", t * 1e3)
                 } else {
                     format!("{name} at t = {:.3} ms", t * 1e3)

@@ -53,22 +53,39 @@ pub enum LatticeError {
         /// Blocks per cell.
         blocks: usize,
     },
-    /// A 3D cell that repeats through the thickness (a third lattice vector).
+    /// A cell's first or second lattice vector out of the wall plane.
     #[error(
-        "the 3D cell has {vectors} lattice vectors: the 3D simulator lays out cells one leaf thick (2 lattice vectors in the wall plane, open faces z = ±t/2); a cell repeating through the thickness is not laid out yet"
+        "lattice vector {index} of the 3D cell, ({}, {}, {}) m, leaves the wall plane: the first two vectors must lie in it (z = 0) and only a third may go through the thickness, straight (0, 0, h)",
+        vector[0], vector[1], vector[2]
     )]
-    CellThickness {
-        /// Lattice vectors of the cell.
-        vectors: usize,
+    CellPlane {
+        /// Which vector, 1 or 2.
+        index: usize,
+        /// The vector, m.
+        vector: [f64; 3],
     },
-    /// Several leaves of a cell one leaf thick.
+    /// A cell's third lattice vector with an in-plane component.
     #[error(
-        "{leaves} leaves asked: a 3D cell with several blocks is laid out one leaf (its own thickness) thick"
+        "the third lattice vector of the 3D cell, ({}, {}, {}) m, shifts the cell in the wall plane as it goes through the thickness: only a3 = (0, 0, h), straight through the thickness (a3_x = a3_y = 0, h ≠ 0), is laid out, as for the contacts through the thickness of a one-block packing",
+        vector[0], vector[1], vector[2]
+    )]
+    CellOblique {
+        /// The vector, m.
+        vector: [f64; 3],
+    },
+    /// Several leaves of a cell with two lattice vectors (nothing joins its leaves).
+    #[error(
+        "{leaves} leaves asked: a 3D cell with two lattice vectors (in the wall plane) is one leaf (its own thickness) thick, since no contact joins it to another leaf; a cell with a third vector (0, 0, h) repeats through the thickness"
     )]
     CellLeaves {
         /// Leaves asked.
         leaves: usize,
     },
+    /// A fixed face z = ±t/2 of a cell with two lattice vectors.
+    #[error(
+        "the faces z = ±t/2 of a 3D cell with two lattice vectors are open: no contact reaches them, so there is nothing to fix"
+    )]
+    CellFaces,
     /// The 3D simulator takes 3D packings.
     #[error("the 3D lattice needs a 3D packing (this packing is 2D in-plane)")]
     NotThreeD,

@@ -11,4 +11,5 @@ mod robustness;
 mod subnormal;
 mod three_d;
 mod three_d_cells;
+mod three_d_layers;
 mod three_d_scenes;

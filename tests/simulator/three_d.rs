@@ -20,7 +20,7 @@ fn lattice3(p: &dyn Packing, extent: Extent3) -> Lattice3 {
     Lattice3::new(p, &params, &d, extent).unwrap()
 }
 
-fn wall(w: f64, h: f64, boundary: Boundary3, leaves: usize) -> Extent3 {
+pub(crate) fn wall(w: f64, h: f64, boundary: Boundary3, leaves: usize) -> Extent3 {
     Extent3::Rect {
         width: w,
         height: h,

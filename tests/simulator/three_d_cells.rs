@@ -5,15 +5,16 @@
 //! modified energy on a free wall, and in-plane motion against the 2D Flemish bond.
 
 use super::three_d::{assert_minus_gradient, random_field};
+use super::three_d_layers::torus_matches_isc;
 use continuumnize::bond::{BondDispersion, Cell};
-use continuumnize::nalgebra::{DMatrix, SymmetricEigen, Vector3};
+use continuumnize::nalgebra::{DMatrix, Vector3};
 use continuumnize::packings::{FlemishBond, FlemishWall};
 use continuumnize::rbsm::lattice::{Boundary, EdgeKind, Extent, Lattice};
 use continuumnize::rbsm::packing::{half_thicknesses, outlines};
 use continuumnize::rbsm::source::{Component, Prescribed, Pulse};
 use continuumnize::rbsm::three::fields::DOFS;
 use continuumnize::rbsm::three::kernel::{StepCoef3, forces, potential_energy};
-use continuumnize::rbsm::three::reference::{dense_stiffness, stiffness_csr};
+use continuumnize::rbsm::three::reference::stiffness_csr;
 use continuumnize::rbsm::three::{Boundary3, Dofs6, Extent3, Lattice3, Simulation3};
 use continuumnize::{Material, Model};
 
@@ -71,41 +72,7 @@ fn the_wall_cell_is_laid_out_with_its_three_kinds() {
 fn periodic_flemish_wall_eigenfrequencies_are_3d_isc() {
     let (n1, n2) = (4, 3);
     let (lat, cell) = wall_cell(Extent3::Periodic { n1, n2, leaves: 1 });
-    let k = dense_stiffness(&lat);
-    let minv: Vec<f64> = lat.dof_masses().iter().map(|m| 1.0 / m).collect();
-    let n = DOFS * lat.len();
-    let a = DMatrix::from_fn(n, n, |i, j| k[(i, j)] * (minv[i] * minv[j]).sqrt());
-    assert!(
-        (&a - a.transpose()).amax() <= 1e-13 * a.amax(),
-        "K is symmetric"
-    );
-    let mut lattice_w2: Vec<f64> = SymmetricEigen::new(a).eigenvalues.iter().copied().collect();
-    lattice_w2.sort_by(f64::total_cmp);
-    let disp = BondDispersion::new(cell).unwrap();
-    let (rec, _) = lat.reciprocal();
-    let mut isc = Vec::new();
-    for m1 in 0..n1 {
-        for m2 in 0..n2 {
-            let (s1, s2) = (m1 as f64 / n1 as f64, m2 as f64 / n2 as f64);
-            let xi = Vector3::new(
-                s1 * rec[0][0] + s2 * rec[1][0],
-                s1 * rec[0][1] + s2 * rec[1][1],
-                0.0,
-            );
-            let p = disp.solve_at(Model::Isc, xi).unwrap();
-            isc.extend(p.branches.iter().map(|b| b.omega2));
-        }
-    }
-    isc.sort_by(f64::total_cmp);
-    assert_eq!(isc.len(), lattice_w2.len());
-    let top = isc.last().copied().unwrap();
-    let err = lattice_w2
-        .iter()
-        .zip(&isc)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max)
-        / top;
-    eprintln!("flemish-wall: {n} eigenvalues, max |Δω²| = {err:.2e} of ω²_max = {top:.4e}");
+    let err = torus_matches_isc(&lat, &cell, n1, n2);
     assert!(err <= 1e-10, "{err:e}");
 }
 
@@ -123,7 +90,7 @@ fn boundaries() -> Vec<Boundary> {
 /// The stiffness (6N × 6N, interleaved) from the spec's pair blocks k^{ii}, k^{jj}, k^{ij}
 /// of every contact (`continuumnize_spec::pair_blocks`), over the lattice's neighbours: a
 /// formula written apart from the simulator's law and from its Hessian.
-fn pair_block_stiffness(lat: &Lattice3, cell: &Cell) -> DMatrix<f64> {
+pub(crate) fn pair_block_stiffness(lat: &Lattice3, cell: &Cell) -> DMatrix<f64> {
     use continuumnize::rbsm::lattice::Target;
     use continuumnize::spec::pair_blocks::pair_blocks;
     let n = DOFS * lat.len();
@@ -402,7 +369,7 @@ fn in_plane_motion_of_the_flemish_wall_is_the_2d_flemish_bond() {
 }
 
 #[test]
-fn a_cell_through_the_thickness_or_of_several_leaves_is_refused() {
+fn a_cell_of_several_leaves_or_through_the_thickness_askew_is_refused() {
     use continuumnize::rbsm::error::LatticeError;
     let p = FlemishWall::packing();
     let params = p.default_params();
@@ -418,7 +385,8 @@ fn a_cell_through_the_thickness_or_of_several_leaves_is_refused() {
         Lattice3::from_cell(&cell, &o, &hz, two).unwrap_err(),
         LatticeError::CellLeaves { leaves: 2 }
     );
-    cell.lattice.push(Vector3::new(0.0, 0.0, 0.215));
+    // A third vector that shifts the next layer in the wall plane.
+    cell.lattice.push(Vector3::new(0.05, 0.0, 0.215));
     let one = Extent3::Periodic {
         n1: 2,
         n2: 2,
@@ -426,6 +394,8 @@ fn a_cell_through_the_thickness_or_of_several_leaves_is_refused() {
     };
     assert_eq!(
         Lattice3::from_cell(&cell, &o, &hz, one).unwrap_err(),
-        LatticeError::CellThickness { vectors: 3 }
+        LatticeError::CellOblique {
+            vector: [0.05, 0.0, 0.215]
+        }
     );
 }

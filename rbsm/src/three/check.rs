@@ -27,6 +27,7 @@
 //! default ([`super::static_solve`]). The active region is not used: a 3D run updates the whole
 //! wall.
 
+use super::cell_lattice::leaf_pitch;
 use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs, rotation_cutoffs_cell};
@@ -230,7 +231,9 @@ fn plan_any(
         Packing3::One(pk) => pk.description().name.clone(),
         Packing3::Cell(pk) => pk.description().name.clone(),
     };
-    // A cell is laid out one leaf (its own thickness) thick: nothing joins it to another leaf.
+    // A cell repeats through the thickness by a third lattice vector (0, 0, h); with two
+    // vectors in the wall plane it is one leaf (its own thickness) thick: nothing joins it to
+    // another leaf.
     let through = match &model {
         Model3::One(discrete) => {
             let scale = discrete.max_r();
@@ -239,17 +242,26 @@ fn plan_any(
                 .iter()
                 .any(|c| c.r.z.abs() > 1e-12 * scale)
         }
-        Model3::Cell(_) => false,
+        Model3::Cell(cell) => match leaf_pitch(cell) {
+            Ok(pitch) => pitch.is_some(),
+            Err(e) => {
+                p.push(Problem::new(
+                    "packing.name",
+                    format!("packing `{name}`: {e}"),
+                ));
+                return Err(fail(p));
+            }
+        },
     };
     let is_cell = matches!(model, Model3::Cell(_));
     let d = &scene.domain;
     let asked = d.leaves.unwrap_or(1);
     if asked == 0 {
         p.push(Problem::new("domain.leaves", "must be ≥ 1"));
-    } else if asked > 1 && is_cell {
+    } else if asked > 1 && is_cell && !through {
         p.push(Problem::new(
             "domain.leaves",
-            format!("{asked} leaves: packing `{name}` has several blocks per cell, which are laid out one leaf (the cell's own thickness) thick"),
+            format!("{asked} leaves: packing `{name}` has several blocks per cell and two lattice vectors in the wall plane, so it is laid out one leaf (the cell's own thickness) thick: no contact joins it to another leaf (a cell with a third lattice vector (0, 0, h) takes any number of leaves)"),
         ));
     } else if asked > 1 && !through {
         p.push(Problem::new(
@@ -262,10 +274,10 @@ fn plan_any(
     let leaves = if asked == 0 || !through { 1 } else { asked };
     let b = &scene.boundary;
     for (field, face) in [("boundary.back", b.back), ("boundary.front", b.front)] {
-        if face.is_some() && is_cell {
+        if face.is_some() && is_cell && !through {
             p.push(Problem::new(
                 field,
-                format!("packing `{name}` is laid out one cell thick: its faces z = ±t/2 are free and there is nothing to fix"),
+                format!("packing `{name}` is a cell with two lattice vectors, laid out one leaf thick: its faces z = ±t/2 are free and no contact reaches them, so there is nothing to fix"),
             ));
         } else if face.is_some() && !through {
             p.push(Problem::new(
@@ -282,6 +294,7 @@ fn plan_any(
             let (hx, hy) = (desc.block[0].eval(&value), desc.block[1].eval(&value));
             1.0 / (4.0 * hx * hy)
         }
+        // Per layer of cells: the leaves multiply it below.
         (Model3::Cell(cell), _) => {
             cell.blocks.len() as f64 / cell.lattice[0].cross(&cell.lattice[1]).norm()
         }

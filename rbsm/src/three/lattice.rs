@@ -26,12 +26,9 @@
 
 use super::fields::DOFS;
 use super::law::{Coeffs3, Law3};
-use super::lever::Lever3;
 use super::split::Kernel3;
 use crate::error::LatticeError;
 use crate::lattice::{Boundary, EdgeKind, Extent, Lattice, Target};
-use continuumnize_runtime::bond::{Cell, CellBlock, CellContact};
-use continuumnize_runtime::nalgebra::Vector3;
 use continuumnize_runtime::packing::{Dim, Discrete, Packing, Params};
 
 /// A face of the wall.
@@ -395,188 +392,6 @@ impl Lattice3 {
         })
     }
 
-    /// The lattice of a 3D cell with several blocks, one cell thick (two lattice vectors in the
-    /// wall plane, open faces z = ±t/2), over `extent` (one leaf). Block b of cell R sits at
-    /// o + R + x_b and is kept when its outline in the wall plane (`outlines[b]`, relative to
-    /// its centroid, counter-clockwise, m) lies wholly in the wall; `half_z[b]` is its half
-    /// thickness (m), which places the faces z = ±t/2; rows are per (j, kind) and
-    /// every contact gets the lever-arm law [`Lever3`] of its K, K̿ and lever arms ℓ_i = p,
-    /// ℓ_j = p − d.
-    ///
-    /// The in-plane layout is the 2D lattice of the cell's projection onto the wall plane
-    /// ([`Lattice::from_cell`]: the same basis, kinds, rows, segments and clipping), so a
-    /// contact through the thickness inside one cell (a collar joint) is a directed contact at
-    /// cell offset (0, 0) between two kinds; each block keeps its kind's z.
-    pub fn from_cell(
-        cell: &Cell,
-        outlines: &[Vec<[f64; 2]>],
-        half_z: &[f64],
-        extent: Extent3,
-    ) -> Result<Self, LatticeError> {
-        if cell.dim != Dim::Three {
-            return Err(LatticeError::NotThreeD);
-        }
-        if cell.lattice.len() != 2 {
-            return Err(LatticeError::CellThickness {
-                vectors: cell.lattice.len(),
-            });
-        }
-        cell.check()
-            .map_err(|e| LatticeError::Cell(e.to_string()))?;
-        let (leaves, plane_extent) = match extent {
-            Extent3::Rect {
-                width,
-                height,
-                anchor,
-                boundary,
-                leaves,
-            } => {
-                if boundary.back == EdgeKind::Fixed || boundary.front == EdgeKind::Fixed {
-                    return Err(LatticeError::Cell(
-                        "the faces z = ±t/2 of a cell one leaf thick are open: there is no contact to fix".into(),
-                    ));
-                }
-                (
-                    leaves,
-                    Extent::Rect {
-                        width,
-                        height,
-                        anchor,
-                        boundary: boundary.plane,
-                    },
-                )
-            }
-            Extent3::Periodic { n1, n2, leaves } => (leaves, Extent::Periodic { n1, n2 }),
-        };
-        if leaves != 1 {
-            return Err(LatticeError::CellLeaves { leaves });
-        }
-        let flat = |v: &Vector3<f64>| Vector3::new(v.x, v.y, 0.0);
-        let projected = Cell {
-            name: cell.name.clone(),
-            dim: Dim::Two,
-            lattice: cell.lattice.iter().map(flat).collect(),
-            volume: cell.volume,
-            blocks: cell
-                .blocks
-                .iter()
-                .map(|b| CellBlock {
-                    centroid: flat(&b.centroid),
-                    ..b.clone()
-                })
-                .collect(),
-            contacts: cell
-                .contacts
-                .iter()
-                .map(|c| CellContact {
-                    d: flat(&c.d),
-                    p: flat(&c.p),
-                    ..c.clone()
-                })
-                .collect(),
-            code: None,
-        };
-        let plane = Lattice::from_cell(&projected, outlines, plane_extent)?;
-        let mut contacts = Vec::with_capacity(2 * cell.contacts.len());
-        for (ci, c) in cell.contacts.iter().enumerate() {
-            let li: [f64; 3] = [c.p.x, c.p.y, c.p.z];
-            let lj = [c.p.x - c.d.x, c.p.y - c.d.y, c.p.z - c.d.z];
-            let d = [c.d.x, c.d.y, c.d.z];
-            for (sign, kind, step, a, b) in
-                [(1i8, c.from, d, li, lj), (-1, c.to, d.map(|v| -v), lj, li)]
-            {
-                let law = Lever3::new(&c.k, &c.k_bbar, a, b);
-                contacts.push(Contact3 {
-                    contact: ci,
-                    sign,
-                    step,
-                    leaf_step: 0,
-                    kind: kind as u16,
-                    law: Law3::Lever(law),
-                    kernel: Kernel3::Lever(law),
-                });
-            }
-        }
-        // The plane lattice's directed contacts are the cell's, in the same order, so its
-        // segments index these contacts as they are.
-        debug_assert!(
-            plane
-                .contacts
-                .iter()
-                .zip(&contacts)
-                .all(|(p, c)| p.contact == c.contact && p.sign == c.sign && p.kind == c.kind)
-        );
-        let rows: Vec<Row3> = plane
-            .rows
-            .iter()
-            .map(|r| Row3 {
-                leaf: 0,
-                j: r.j,
-                kind: r.kind,
-                start: r.start,
-                len: r.len,
-                segments: r.segments,
-            })
-            .collect();
-        let segments = plane
-            .segments
-            .iter()
-            .map(|g| Segment3 {
-                contact: g.contact,
-                lo: g.lo,
-                hi: g.hi,
-                target: g.target,
-            })
-            .collect();
-        let mut z = vec![0.0; plane.len()];
-        for r in &plane.rows {
-            z[r.start..r.start + r.len].fill(cell.blocks[usize::from(r.kind)].centroid.z);
-        }
-        let kinds: Vec<Kind3> = cell
-            .blocks
-            .iter()
-            .map(|b| Kind3 {
-                mass: b.mass,
-                inertia: [b.inertia.x, b.inertia.y, b.inertia.z],
-            })
-            .collect();
-        if half_z.len() != cell.blocks.len() || half_z.iter().any(|h| !(h.is_finite() && *h > 0.0))
-        {
-            return Err(LatticeError::Cell(format!(
-                "{} blocks need {} positive half thicknesses",
-                cell.blocks.len(),
-                cell.blocks.len()
-            )));
-        }
-        // The wall's thickness t: from the back of the deepest block to the front of the
-        // foremost.
-        let (lo, hi) = cell
-            .blocks
-            .iter()
-            .zip(half_z)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (b, h)| {
-                (lo.min(b.centroid.z - h), hi.max(b.centroid.z + h))
-            });
-        let thickness = hi - lo;
-        Ok(Lattice3 {
-            leaves: 1,
-            pitch: thickness,
-            through: false,
-            half: [plane.half[0], plane.half[1], 0.5 * thickness],
-            mass: kinds[0].mass,
-            inertia: kinds[0].inertia,
-            kinds,
-            extent,
-            contacts,
-            rows,
-            segments,
-            x: plane.x.clone(),
-            y: plane.y.clone(),
-            z,
-            plane,
-        })
-    }
-
     /// Number of blocks.
     pub fn len(&self) -> usize {
         self.x.len()
@@ -642,7 +457,8 @@ impl Lattice3 {
             return Some(b);
         }
         let (x, y) = (self.x[b], self.y[b]);
-        (0..self.len())
+        let n = self.per_leaf();
+        (leaf * n..(leaf + 1) * n)
             .filter(|&n| self.x[n] == x && self.y[n] == y)
             .max_by(|&m, &n| self.z[m].total_cmp(&self.z[n]))
     }

@@ -9,7 +9,8 @@
 //! compass search down to 1e-7 of the cell, as the 2D [`crate::limits`] does.
 //!
 //! Without contacts along z (an open single leaf) ξ3 does not enter the matrix, and the zone is
-//! the plane's. A finite wall (free or fixed faces, any number of leaves) cannot exceed the
+//! the plane's. A cell of several blocks is searched the same way on the general Bloch engine's
+//! ISC, over a 3D zone when a third lattice vector (0, 0, h) repeats it through the thickness. A finite wall (free or fixed faces, any number of leaves) cannot exceed the
 //! band maximum, by interlacing (its stiffness is the infinite lattice's restricted to its
 //! blocks, minus positive semi-definite contact terms).
 
@@ -55,74 +56,93 @@ pub fn all_omega2(disp: &Dispersion<'_>, xi: Vector3<f64>) -> Result<[f64; 6], D
 impl Limits3 {
     /// The limit of `lat` from the ISC dispersion `disp` of the same (3D, one-block) packing.
     pub fn of(lat: &Lattice3, disp: &Dispersion<'_>) -> Result<Self, DispersionError> {
-        let (rec, b3) = lat.reciprocal();
-        let dims = if b3.is_some() { 3 } else { 2 };
-        let at = |s: [f64; 3]| {
-            Vector3::new(
-                s[0] * rec[0][0] + s[1] * rec[1][0],
-                s[0] * rec[0][1] + s[1] * rec[1][1],
-                s[2] * b3.unwrap_or(0.0),
-            )
-        };
-        let f = |s: [f64; 3]| top_omega2(disp, at(s));
-        let nz = if dims == 3 { GRID_Z } else { 1 };
-        let mut samples: Vec<(f64, [f64; 3])> = (0..GRID * GRID * nz)
-            .into_par_iter()
-            .map(|i| {
-                let s = [
-                    (i / (GRID * nz)) as f64 / GRID as f64,
-                    ((i / nz) % GRID) as f64 / GRID as f64,
-                    (i % nz) as f64 / nz as f64,
-                ];
-                Ok((f(s)?, s))
-            })
-            .collect::<Result<_, DispersionError>>()?;
-        samples.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let mut best = f64::NEG_INFINITY;
-        for &(v0, s0) in samples.iter().take(6) {
-            best = best.max(refine(s0, v0, dims, &f)?);
-        }
-        let omega_max = best.max(0.0).sqrt();
-        // The group speeds on the same grid, refined the same way.
+        let (rec, _) = lat.reciprocal();
         let h = 1e-6 * rec[0][0].hypot(rec[0][1]).min(rec[1][0].hypot(rec[1][1]));
-        let g = |s: [f64; 3]| group_speed(disp, at(s), h);
-        let mut speeds: Vec<(f64, [f64; 3])> = (0..GRID * GRID * nz)
-            .into_par_iter()
-            .map(|i| {
-                let s = [
-                    (i / (GRID * nz)) as f64 / GRID as f64,
-                    ((i / nz) % GRID) as f64 / GRID as f64,
-                    (i % nz) as f64 / nz as f64,
-                ];
-                Ok((g(s)?, s))
-            })
-            .collect::<Result<_, DispersionError>>()?;
-        speeds.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let mut fastest = 0.0f64;
-        for &(v0, s0) in speeds.iter().take(6) {
-            fastest = fastest.max(refine(s0, v0, dims, &g)?);
-        }
-        Ok(Limits3 {
-            omega_max,
-            dt_limit: 2.0 / omega_max,
-            max_group_velocity: fastest,
+        search(lat, &|xi| top_omega2(disp, xi), &|xi| {
+            group_speed(disp, xi, h)
         })
+    }
+
+    /// The limit of a cell's lattice `lat` from the general Bloch engine's ISC `disp` of the
+    /// same cell. With two lattice vectors (one leaf) ξ3 does not enter its matrix, so the zone
+    /// is the plane's, searched as in 2D ([`crate::limits::Limits::of_cell`] over the six DOFs
+    /// of every block); with a third vector (0, 0, h) the zone is 3D, searched as for a
+    /// one-block packing with contacts along z (B3 = 2π/h ẑ), the group speeds those of the
+    /// Hermitian solve.
+    pub fn of_cell(lat: &Lattice3, disp: &BondDispersion) -> Result<Self, BondError> {
+        if !lat.through {
+            let l = crate::limits::Limits::of_cell(&lat.plane, disp)?;
+            return Ok(Limits3 {
+                omega_max: l.omega_max,
+                dt_limit: l.dt_limit,
+                max_group_velocity: l.max_group_velocity,
+            });
+        }
+        let omega2 = |xi: Vector3<f64>| -> Result<f64, BondError> {
+            let g = disp.bloch().graded(Model::Isc, &xi, false)?;
+            Ok(bond::hermitian_eigen(&g.a, false)?
+                .values
+                .iter()
+                .copied()
+                .fold(0.0, f64::max))
+        };
+        let speed = |xi: Vector3<f64>| -> Result<f64, BondError> {
+            Ok(disp
+                .solve_at(Model::Isc, xi)?
+                .branches
+                .iter()
+                .filter_map(|b| b.group_velocity)
+                .map(|g| g[0].hypot(g[1]))
+                .fold(0.0, f64::max))
+        };
+        search(lat, &omega2, &speed)
     }
 }
 
-impl Limits3 {
-    /// The limit of a cell's lattice `lat` (one leaf, two lattice vectors in the wall plane)
-    /// from the general Bloch engine's ISC `disp` of the same cell: ξ3 does not enter its
-    /// matrix, so the zone is the plane's, searched as in 2D ([`crate::limits::Limits::of_cell`]
-    /// over the six DOFs of every block).
-    pub fn of_cell(lat: &Lattice3, disp: &BondDispersion) -> Result<Self, BondError> {
-        let l = crate::limits::Limits::of_cell(&lat.plane, disp)?;
-        Ok(Limits3 {
-            omega_max: l.omega_max,
-            dt_limit: l.dt_limit,
-            max_group_velocity: l.max_group_velocity,
-        })
-    }
+/// The grid search and refinement of the largest ω² (rad²/s²) and in-plane group speed (m/s)
+/// at a wave vector ξ (rad/m) over the reciprocal cell of `lat` (3D with contacts along z).
+fn search<E: Send>(
+    lat: &Lattice3,
+    omega2_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
+    speed_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
+) -> Result<Limits3, E> {
+    let (rec, b3) = lat.reciprocal();
+    let dims = if b3.is_some() { 3 } else { 2 };
+    let at = |s: [f64; 3]| {
+        Vector3::new(
+            s[0] * rec[0][0] + s[1] * rec[1][0],
+            s[0] * rec[0][1] + s[1] * rec[1][1],
+            s[2] * b3.unwrap_or(0.0),
+        )
+    };
+    let nz = if dims == 3 { GRID_Z } else { 1 };
+    let grid = |i: usize| {
+        [
+            (i / (GRID * nz)) as f64 / GRID as f64,
+            ((i / nz) % GRID) as f64 / GRID as f64,
+            (i % nz) as f64 / nz as f64,
+        ]
+    };
+    let best_of = |f: &(dyn Fn([f64; 3]) -> Result<f64, E> + Sync)| -> Result<f64, E> {
+        let mut samples: Vec<(f64, [f64; 3])> = (0..GRID * GRID * nz)
+            .into_par_iter()
+            .map(|i| Ok((f(grid(i))?, grid(i))))
+            .collect::<Result<_, E>>()?;
+        samples.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut best = f64::NEG_INFINITY;
+        for &(v0, s0) in samples.iter().take(6) {
+            best = best.max(refine(s0, v0, dims, f)?);
+        }
+        Ok(best)
+    };
+    let omega_max = best_of(&|s| omega2_at(at(s)))?.max(0.0).sqrt();
+    // The group speeds on the same grid, refined the same way.
+    let fastest = best_of(&|s| speed_at(at(s)))?.max(0.0);
+    Ok(Limits3 {
+        omega_max,
+        dt_limit: 2.0 / omega_max,
+        max_group_velocity: fastest,
+    })
 }
 
 /// The largest in-plane group speed |(∂ω/∂ξ1, ∂ω/∂ξ2)| of the six branches at ξ, m/s, by
@@ -148,12 +168,12 @@ fn group_speed(disp: &Dispersion<'_>, xi: Vector3<f64>, h: f64) -> Result<f64, D
 }
 
 /// Compass search for the maximum of `f` from `s` (value `v`) over the first `dims` coordinates.
-fn refine(
+fn refine<E>(
     mut s: [f64; 3],
     mut v: f64,
     dims: usize,
-    f: &dyn Fn([f64; 3]) -> Result<f64, DispersionError>,
-) -> Result<f64, DispersionError> {
+    f: &dyn Fn([f64; 3]) -> Result<f64, E>,
+) -> Result<f64, E> {
     let mut h = 1.0 / GRID as f64;
     let mut moves = 0;
     while h > 1e-7 {

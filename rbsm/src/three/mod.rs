@@ -32,6 +32,7 @@
 //! several leaves, fixed faces z = ±t/2, and a third lattice vector.
 
 pub mod active;
+pub mod cell_lattice;
 pub mod check;
 pub mod fields;
 pub mod fronts;

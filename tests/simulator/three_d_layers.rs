@@ -125,6 +125,7 @@ fn one_brick_cell() -> (Cell, Vec<Vec<[f64; 2]>>, Vec<f64>) {
     let params = p.default_params();
     let [a1, a2, b] = ["a1", "a2", "b"].map(|n| params.get(n).unwrap());
     let mut cell = Cell::from_discrete(&p.discrete(&params, &Material::PAPER));
+    cell.name = "one-brick-cell".into();
     cell.lattice = vec![
         Vector3::new(2.0 * a1, 0.0, 0.0),
         Vector3::new(a1, 2.0 * a2, 0.0),
@@ -462,6 +463,22 @@ fn the_multi_leaf_wall_as_a_cell_is_the_one_block_simulation() {
             "{de:e} {dp:e} {dl:e}"
         );
     }
+    // The stability limit over the cell's 3D zone (folded through the thickness for the
+    // two-brick cell) is the one-block wall's.
+    let w_one = Limits3::of(&one, &disp).unwrap().omega_max;
+    for cell in [one_brick_cell(), cell_of(&MultiLeafCell::packing())] {
+        let lat = layered(&cell, wall(w, h, b, 2));
+        let bond = BondDispersion::new(cell.0.clone()).unwrap();
+        let w_cell = Limits3::of_cell(&lat, &bond).unwrap().omega_max;
+        eprintln!(
+            "{}: ω_max {w_cell:.9e} rad/s, one-block {w_one:.9e} rad/s",
+            cell.0.name
+        );
+        assert!(
+            (w_cell - w_one).abs() <= 1e-9 * w_one,
+            "{w_cell} vs {w_one}"
+        );
+    }
 }
 
 #[test]
@@ -609,6 +626,70 @@ fn a_layered_wall_on_a_fixed_back_face_solves_its_static_state_and_mode() {
     assert!(scale > 1e-12 && dev <= 1e-8, "{dev:e} of {scale:e}");
     assert!(moved <= 1e-9, "the static state moves by {moved:e}");
     assert!(dw <= 1e-9, "{} vs {}", mc.omega, mo.omega);
+    // The dampers' cut-offs: the cell's rotation branches at ξ = 0 are the one-block ones.
+    for i in 0..3 {
+        let (c, o) = (cell.omega_rotation[i], one.omega_rotation[i]);
+        assert!((c - o).abs() <= 1e-10 * o, "axis {i}: {c} vs {o}");
+    }
+}
+
+/// The stacked flemish wall as a scene: two wythes on a fixed base and a fixed back face, an
+/// out-of-plane hit on the front face; the modified energy is the sources' work.
+#[test]
+fn a_stacked_flemish_wall_runs_as_a_scene() {
+    use continuumnize::rbsm::three::run::run;
+    let text = r#"
+[packing]
+name = "flemish-stack"
+[domain]
+width = 1.35
+height = 0.9
+leaves = 2
+[boundary]
+bottom = "fixed"
+back = "fixed"
+[time]
+duration = 6e-4
+dt = 2e-6
+[[source]]
+at = [0.675, 0.45]
+component = "u3"
+amplitude = 1e-4
+omega = 2e4
+[output]
+energy_every = 5
+[[output.probe]]
+name = "p"
+at = [0.9, 0.6]
+"#;
+    let plan = cell_plan(text, &FlemishStack::packing());
+    let lat = &plan.lattice;
+    assert_eq!((lat.kinds.len(), lat.leaves), (3, 2));
+    assert!(plan.dt < plan.limits.dt_limit);
+    // The source and the probe are on the front face: the largest z.
+    let z_max = lat.z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(lat.z[plan.sources[0].blocks[0]], z_max);
+    assert_eq!(lat.z[plan.probes[0].block], z_max);
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let scale = r.energy.iter().map(|e| e.work.abs()).fold(0.0, f64::max);
+    let worst = r.energy.iter().fold(0.0f64, |m, e| {
+        m.max((e.modified_total - e.work).abs() / scale)
+    });
+    eprintln!(
+        "flemish-stack ×2: {} blocks, ω_max {:.6e} rad/s, |Ẽ − W| {worst:.1e} of W = {scale:.3e} J",
+        lat.len(),
+        plan.limits.omega_max
+    );
+    assert!(scale > 0.0 && worst <= 1e-10, "{worst:e}");
+    assert!(r.probes[0].u.iter().any(|u| u[2].abs() > 1e-9));
+    // Too many leaves for memory are refused before anything is built, at `domain`.
+    let file = Path::new("t.toml");
+    let huge = text.replace("leaves = 2", "leaves = 100000000");
+    let scene = continuumnize::rbsm::scene::parse(&huge, file).unwrap();
+    let e = plan_cell(scene, file, &FlemishStack::packing(), None)
+        .err()
+        .expect("refused");
+    assert!(e.problems.iter().any(|p| p.field == "domain"), "{e}");
 }
 
 /// The check refuses a third lattice vector with an in-plane component, naming the packing

@@ -1,11 +1,12 @@
-//! Checking a scene on a 3D packing (one block per cell, or a cell one leaf thick:
+//! Checking a scene on a 3D packing (one block per cell, or a cell of several blocks:
 //! [`plan_cell`]) and building its [`Plan3`]: the same scene format
 //! and the same treatment as in 2D — every problem collected, each naming its field, nothing
 //! built or written before the plan exists.
 //!
 //! What a 3D scene adds: `domain.leaves` (leaves through the thickness, for packings with
-//! contacts along z; default 1), `boundary.back` and `boundary.front` (the faces z < 0 and
-//! z > 0 of such packings; default free), and sources on every DOF (`u1`, `u2`, `u3`, `theta1`,
+//! contacts along z — a cell: layers of cells, for a cell with a third lattice vector
+//! (0, 0, h); default 1), `boundary.back` and `boundary.front` (the faces z < 0 and z > 0 of
+//! such packings; default free), and sources on every DOF (`u1`, `u2`, `u3`, `theta1`,
 //! `theta2`, `theta3`). Points (`source.at`, `source.region`, `probe.at`) lie on the wall's
 //! face: they name blocks of the front leaf (the last one, at the largest z), the face a
 //! hammer or a sensor touches.
@@ -138,7 +139,7 @@ impl Plan3 {
     }
 }
 
-/// A 3D packing a scene runs on: one block per cell, or a cell of several blocks one leaf thick.
+/// A 3D packing a scene runs on: one block per cell, or a cell of several blocks.
 #[derive(Clone, Copy)]
 pub enum Packing3<'a> {
     /// One block per cell (`running-bond-wall`, `multi-leaf-wall`).
@@ -163,8 +164,10 @@ pub fn plan(
     plan_any(scene, file, Packing3::One(packing), zetas)
 }
 
-/// The plan of a parsed scene on the 3D cell packing `packing` (several blocks per cell, two
-/// lattice vectors in the wall plane: one leaf, its own thickness); `zetas` is `--zeta`.
+/// The plan of a parsed scene on the 3D cell packing `packing` (several blocks per cell: two
+/// lattice vectors in the wall plane, one leaf of its own thickness; or a third vector
+/// (0, 0, h), `domain.leaves` layers of cells with back and front faces free or fixed);
+/// `zetas` is `--zeta`. A third vector with an in-plane component is refused (`packing.name`).
 ///
 /// Rotational dampers use the optical cut-off of each rotation of the cell
 /// ([`super::limits::rotation_cutoffs_cell`]), kind k's C̄_ii = 2ζ J_ii,k ω_i. Not yet for a

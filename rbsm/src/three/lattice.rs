@@ -1,6 +1,7 @@
 //! The blocks of a one-block 3D packing over a wall: width × height in the wall plane (x, y),
 //! one or more leaves through the thickness (z), stored as rows of a structure of arrays with
-//! every contact's neighbour a constant index offset over runs of blocks, as in 2D.
+//! every contact's neighbour a constant index offset over runs of blocks, as in 2D. A cell of
+//! several blocks is laid out into the same [`Lattice3`] by [`super::cell_lattice`].
 //!
 //! # Geometry
 //! The contacts with r_z = 0 lie in the wall plane: their 2r generate the plane lattice, and one
@@ -163,16 +164,17 @@ impl Kind3 {
 }
 
 /// The blocks and contacts of a 3D packing over a wall (one block per cell, or a cell of
-/// several blocks one leaf thick).
+/// several blocks: one leaf, or layers of cells through the thickness).
 #[derive(Clone, Debug)]
 pub struct Lattice3 {
     /// One leaf's layout in the wall plane (the block order of every leaf).
     pub plane: Lattice,
     /// Number of leaves.
     pub leaves: usize,
-    /// Leaf spacing along z, m (the block's thickness 2b_z without contacts along z).
+    /// Leaf spacing along z, m (the block's thickness 2b_z without contacts along z; a cell's
+    /// |h| of its third lattice vector, or its own thickness without one).
     pub pitch: f64,
-    /// Whether the packing has contacts along z.
+    /// Whether the packing has contacts along z (a cell: a third lattice vector).
     pub through: bool,
     /// Block half-sizes along x, y, z, m.
     pub half: [f64; 3],

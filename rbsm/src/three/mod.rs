@@ -1,8 +1,10 @@
 //! The RBSM simulator in three dimensions, for one-block 3D packings (`running-bond-wall`,
-//! `multi-leaf-wall`) and 3D cells of several blocks one leaf thick (`flemish-wall`): six DOFs per block (u1, u2, u3, θ1, θ2, θ3) from the same contact energy
-//! as in 2D (DERIVATION.md §1–3), over a wall of width × height in its plane and one or more
-//! leaves through its thickness, with a face-by-face boundary. A scene is dispatched here once,
-//! by the dimension of its packing; the 2D modules are untouched and a 2D scene pays nothing.
+//! `multi-leaf-wall`) and 3D cells of several blocks (`flemish-wall`, one leaf thick; a cell
+//! with a third lattice vector (0, 0, h), in `domain.leaves` layers through the thickness): six
+//! DOFs per block (u1, u2, u3, θ1, θ2, θ3) from the same contact energy as in 2D (DERIVATION.md
+//! §1–3), over a wall of width × height in its plane and one or more leaves through its
+//! thickness, with a face-by-face boundary. A scene is dispatched here once, by the dimension of
+//! its packing; the 2D modules are untouched and a 2D scene pays nothing.
 //!
 //! One module per job, mirroring the 2D simulator:
 //!
@@ -13,8 +15,11 @@
 //! - [`split`]: the same law with the in-plane/out-of-plane couplings dropped where they are
 //!   exact zeros (every contact of a single leaf), the form the kernel runs;
 //! - [`fields`]: six-DOF fields as a structure of arrays;
-//! - [`lattice`]: the wall's blocks (one leaf laid out as the 2D lattice of its in-plane
-//!   contacts, or of a cell's projection on the wall plane), kinds, rows, segments and faces;
+//! - [`lattice`]: the wall's blocks (each leaf laid out as the 2D lattice of its in-plane
+//!   contacts), kinds, rows, segments and faces;
+//! - [`cell_lattice`]: the same for a cell of several blocks (each leaf the 2D lattice of the
+//!   cell's projection on the wall plane, leaves joined by the contacts at a third lattice
+//!   offset);
 //! - [`kernel`]: the tiled, parallel, flush-to-zero leapfrog step;
 //! - [`integrator`]: sources on any DOF and the energy and momentum record;
 //! - [`active`]: the active region (the 2D one of the leaf's plane, for every leaf);
@@ -28,8 +33,9 @@
 //! - [`run`]: the time loop, probes, energy rows and summary of a 3D run, in memory (the
 //!   report crate writes the files).
 //!
-//! Not yet for a cell of several blocks (refused by the check with their field): strips,
-//! several leaves, fixed faces z = ±t/2, and a third lattice vector.
+//! Not yet for a cell of several blocks (refused by the check with their field): strips, and a
+//! third lattice vector with an in-plane component (a cell shifted as it repeats through the
+//! thickness); a cell with two lattice vectors is one leaf with open faces z = ±t/2.
 
 pub mod active;
 pub mod cell_lattice;

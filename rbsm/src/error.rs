@@ -73,17 +73,17 @@ pub enum LatticeError {
         /// The vector, m.
         vector: [f64; 3],
     },
-    /// Several leaves of a cell with two lattice vectors (nothing joins its leaves).
+    /// Several leaves of a cell one leaf thick (nothing joins its leaves).
     #[error(
-        "{leaves} leaves asked: a 3D cell with two lattice vectors (in the wall plane) is one leaf (its own thickness) thick, since no contact joins it to another leaf; a cell with a third vector (0, 0, h) repeats through the thickness"
+        "{leaves} leaves asked: no contact of this 3D cell joins it to another layer of cells (it has two lattice vectors in the wall plane, or no contact at an offset along a third), so it is one leaf (its own thickness) thick; a cell with a third vector (0, 0, h) and contacts across it repeats through the thickness"
     )]
     CellLeaves {
         /// Leaves asked.
         leaves: usize,
     },
-    /// A fixed face z = ±t/2 of a cell with two lattice vectors.
+    /// A fixed face z = ±t/2 of a cell one leaf thick.
     #[error(
-        "the faces z = ±t/2 of a 3D cell with two lattice vectors are open: no contact reaches them, so there is nothing to fix"
+        "the faces z = ±t/2 of a 3D cell one leaf thick are open: no contact reaches them, so there is nothing to fix"
     )]
     CellFaces,
     /// The 3D simulator takes 3D packings.

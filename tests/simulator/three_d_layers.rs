@@ -736,4 +736,13 @@ fn a_third_vector_out_of_the_thickness_is_refused_with_its_field() {
         Lattice3::from_cell(&cell, &o, &hz, wall(0.3, 0.2, fixed, 1)).unwrap_err(),
         LatticeError::CellFaces
     );
+    // A third vector with no contact across it joins nothing: one leaf, as two vectors.
+    let (mut cell, o, hz) = cell_of(&MultiLeafCell::packing());
+    cell.contacts.retain(|c| c.name != "collar_up");
+    assert_eq!(
+        Lattice3::from_cell(&cell, &o, &hz, torus).unwrap_err(),
+        LatticeError::CellLeaves { leaves: 2 }
+    );
+    let one = Lattice3::from_cell(&cell, &o, &hz, wall(0.3, 0.2, Boundary3::default(), 1)).unwrap();
+    assert!(!one.through && one.leaves == 1);
 }

@@ -31,9 +31,9 @@ use continuumnize_runtime::bond::{Cell, CellBlock, CellContact};
 use continuumnize_runtime::nalgebra::Vector3;
 use continuumnize_runtime::packing::Dim;
 
-/// How a cell repeats through the thickness: the leaf pitch h (m) of a third lattice vector
-/// (0, 0, ±h), or `None` for a cell of two vectors in the wall plane.
-pub fn leaf_pitch(cell: &Cell) -> Result<Option<f64>, LatticeError> {
+/// The leaf pitch |h| (m) of a cell's third lattice vector (0, 0, h), or `None` for a cell of
+/// two vectors in the wall plane; an error for a vector the layout does not take.
+fn leaf_pitch(cell: &Cell) -> Result<Option<f64>, LatticeError> {
     let scale = cell
         .lattice
         .iter()
@@ -55,6 +55,15 @@ pub fn leaf_pitch(cell: &Cell) -> Result<Option<f64>, LatticeError> {
         Some(a) if flat(a.x) && flat(a.y) && !flat(a.z) => Ok(Some(a.z.abs())),
         Some(a) => Err(LatticeError::CellOblique { vector: xyz(a) }),
     }
+}
+
+/// The leaf pitch (m) of a cell that repeats through the thickness: a third lattice vector
+/// (0, 0, ±h) and at least one contact to another layer of cells; `None` for a cell one leaf
+/// thick (two lattice vectors, or no contact along the third), whose faces are open.
+pub fn layer_pitch(cell: &Cell) -> Result<Option<f64>, LatticeError> {
+    let pitch = leaf_pitch(cell)?;
+    let steps = leaf_steps(cell, pitch)?;
+    Ok(pitch.filter(|_| steps.iter().any(|&n| n != 0)))
 }
 
 /// Leaves stepped by each contact of `cell` (n3 of its cell offset R = n1 a1 + n2 a2 + n3 a3,
@@ -82,7 +91,8 @@ fn leaf_steps(cell: &Cell, pitch: Option<f64>) -> Result<Vec<i64>, LatticeError>
 impl Lattice3 {
     /// The lattice of a 3D cell with several blocks over `extent`: two lattice vectors in the
     /// wall plane (one leaf; open faces z = ±t/2), or a third a3 = (0, 0, h) through the
-    /// thickness (`leaves` layers of cells, pitch |h|, faces z < 0 and z > 0 free or fixed).
+    /// thickness with contacts to the next layer (`leaves` layers of cells, pitch |h|, faces
+    /// z < 0 and z > 0 free or fixed; [`layer_pitch`]).
     /// Block b of cell R sits at o + R + x_b and is kept when its outline in the wall plane
     /// (`outlines[b]`, relative to its centroid, counter-clockwise, m) lies wholly in the wall;
     /// `half_z[b]` is its half thickness (m), which places the faces z = ±t/2 of one leaf; rows
@@ -99,8 +109,9 @@ impl Lattice3 {
         }
         cell.check()
             .map_err(|e| LatticeError::Cell(e.to_string()))?;
-        let pitch = leaf_pitch(cell)?;
-        let steps = leaf_steps(cell, pitch)?;
+        let steps = leaf_steps(cell, leaf_pitch(cell)?)?;
+        // Without a contact to another layer, nothing joins the leaves: one leaf, open faces.
+        let pitch = layer_pitch(cell)?;
         let (leaves, plane_extent, back, front, periodic) = match extent {
             Extent3::Rect {
                 width,

@@ -28,7 +28,7 @@
 //! default ([`super::static_solve`]). The active region is not used: a 3D run updates the whole
 //! wall.
 
-use super::cell_lattice::leaf_pitch;
+use super::cell_lattice::layer_pitch;
 use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs, rotation_cutoffs_cell};
@@ -234,8 +234,8 @@ fn plan_any(
         Packing3::One(pk) => pk.description().name.clone(),
         Packing3::Cell(pk) => pk.description().name.clone(),
     };
-    // A cell repeats through the thickness by a third lattice vector (0, 0, h); with two
-    // vectors in the wall plane it is one leaf (its own thickness) thick: nothing joins it to
+    // A cell repeats through the thickness by a third lattice vector (0, 0, h) with contacts
+    // across it; otherwise it is one leaf (its own thickness) thick: nothing joins it to
     // another leaf.
     let through = match &model {
         Model3::One(discrete) => {
@@ -245,7 +245,7 @@ fn plan_any(
                 .iter()
                 .any(|c| c.r.z.abs() > 1e-12 * scale)
         }
-        Model3::Cell(cell) => match leaf_pitch(cell) {
+        Model3::Cell(cell) => match layer_pitch(cell) {
             Ok(pitch) => pitch.is_some(),
             Err(e) => {
                 p.push(Problem::new(
@@ -264,7 +264,7 @@ fn plan_any(
     } else if asked > 1 && is_cell && !through {
         p.push(Problem::new(
             "domain.leaves",
-            format!("{asked} leaves: packing `{name}` has several blocks per cell and two lattice vectors in the wall plane, so it is laid out one leaf (the cell's own thickness) thick: no contact joins it to another leaf (a cell with a third lattice vector (0, 0, h) takes any number of leaves)"),
+            format!("{asked} leaves: packing `{name}` has several blocks per cell and no contact to another layer of cells (two lattice vectors in the wall plane), so it is laid out one leaf (the cell's own thickness) thick; a cell with a third lattice vector (0, 0, h) and contacts across it takes any number of leaves"),
         ));
     } else if asked > 1 && !through {
         p.push(Problem::new(
@@ -280,7 +280,7 @@ fn plan_any(
         if face.is_some() && is_cell && !through {
             p.push(Problem::new(
                 field,
-                format!("packing `{name}` is a cell with two lattice vectors, laid out one leaf thick: its faces z = ±t/2 are free and no contact reaches them, so there is nothing to fix"),
+                format!("packing `{name}` is a cell laid out one leaf thick (no contact to another layer of cells): its faces z = ±t/2 are free and no contact reaches them, so there is nothing to fix"),
             ));
         } else if face.is_some() && !through {
             p.push(Problem::new(

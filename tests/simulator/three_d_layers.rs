@@ -400,8 +400,8 @@ fn the_multi_leaf_wall_as_a_cell_is_the_one_block_simulation() {
         let map = same_blocks(&lat, &one);
         let mut u0c = Dofs6::zeros(lat.len());
         for c in 0..DOFS {
-            for n in 0..lat.len() {
-                u0c.c[c][n] = u0.c[c][map[n]];
+            for (n, &m) in map.iter().enumerate() {
+                u0c.c[c][n] = u0.c[c][m];
             }
         }
         assert_eq!(
@@ -420,9 +420,9 @@ fn the_multi_leaf_wall_as_a_cell_is_the_one_block_simulation() {
         for c in 0..DOFS {
             let su = u1.c[c].iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let sv = v1.c[c].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            for n in 0..lat.len() {
-                du = du.max((u2.c[c][n] - u1.c[c][map[n]]).abs() / su);
-                dv = dv.max((v2.c[c][n] - v1.c[c][map[n]]).abs() / sv);
+            for (n, &m) in map.iter().enumerate() {
+                du = du.max((u2.c[c][n] - u1.c[c][m]).abs() / su);
+                dv = dv.max((v2.c[c][n] - v1.c[c][m]).abs() / sv);
             }
         }
         let (mut de, mut dp) = (0.0f64, 0.0f64);

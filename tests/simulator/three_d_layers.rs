@@ -53,7 +53,7 @@ continuumnize::packing! {
 continuumnize::packing! {
     /// The flemish-wall stacked through the thickness: wythes 2b thick, each joined to the next
     /// by a collar joint between its z > 0 stretcher and the next wythe's z < 0 stretcher, and
-    /// header to header.
+    /// header to header. Its TOML twin is `tests/data/flemish-stack.toml`.
     FlemishStack {
         name: "flemish-stack",
         dim: 3,
@@ -745,4 +745,61 @@ fn a_third_vector_out_of_the_thickness_is_refused_with_its_field() {
     );
     let one = Lattice3::from_cell(&cell, &o, &hz, wall(0.3, 0.2, Boundary3::default(), 1)).unwrap();
     assert!(!one.through && one.leaves == 1);
+}
+
+/// The stacked flemish wall's TOML twin (`tests/data/flemish-stack.toml`, interpreted), named
+/// by a scene as a file beside it, is the compiled `FlemishStack`: the same blocks, and the
+/// same forces for a random field.
+#[test]
+fn the_stacked_flemish_toml_twin_is_the_compiled_packing() {
+    use continuumnize::packings;
+    use continuumnize::rbsm::check::{self, AnyPlan};
+    let text = r#"
+[packing]
+name = "flemish-stack.toml"
+[domain]
+width = 0.9
+height = 0.45
+leaves = 3
+[boundary]
+back = "fixed"
+[time]
+duration = 1e-5
+dt = 1e-6
+"#;
+    let file = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/scene.toml"
+    ));
+    let toml = match check::from_str_any(text, file, &packings::resolve_for_scene, None) {
+        Ok(AnyPlan::Three(p)) => p.lattice,
+        Ok(AnyPlan::Two(_)) => panic!("a 3D packing ran the 2D check"),
+        Err(e) => panic!("{e}"),
+    };
+    let fixed = Boundary3 {
+        back: EdgeKind::Fixed,
+        ..Boundary3::default()
+    };
+    let compiled = layered(
+        &cell_of(&FlemishStack::packing()),
+        wall(0.9, 0.45, fixed, 3),
+    );
+    let map = same_blocks(&toml, &compiled);
+    assert!(map.iter().enumerate().all(|(n, &m)| n == m), "same order");
+    let u = random_field(toml.len(), 5);
+    let (mut a, mut b) = (Dofs6::zeros(toml.len()), Dofs6::zeros(toml.len()));
+    forces(&toml, &u, &mut a);
+    forces(&compiled, &u, &mut b);
+    let (a, b) = (a.interleaved(), b.interleaved());
+    let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let dev = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale;
+    eprintln!(
+        "flemish-stack.toml vs compiled, {} blocks: |ΔF| {dev:.1e}",
+        toml.len()
+    );
+    assert!(dev <= 1e-13, "{dev:e}");
 }

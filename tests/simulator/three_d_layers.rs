@@ -261,6 +261,11 @@ fn a_layered_cell_is_laid_out_leaf_by_leaf_as_the_one_block_wall() {
         let (ca, cb) = (count(lat), count(&one));
         assert!((0..lat.len()).all(|n| ca[n] == cb[map[n]]));
     }
+    // A third vector pointing back, (0, 0, −2b), lays out the same wall.
+    let mut back = one_brick_cell();
+    back.0.lattice[2] = -back.0.lattice[2];
+    let flipped = layered(&back, wall(0.4, 0.3, b, 4));
+    assert_eq!((&flipped.z, &flipped.segments), (&brick.z, &brick.segments));
     // The thickness: 4 leaves of 2b.
     let bz = MultiLeafWall.default_params().get("b").unwrap();
     let (lo, hi) = two

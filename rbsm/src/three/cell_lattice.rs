@@ -33,7 +33,7 @@ use continuumnize_runtime::packing::Dim;
 
 /// The leaf pitch |h| (m) of a cell's third lattice vector (0, 0, h), or `None` for a cell of
 /// two vectors in the wall plane; an error for a vector the layout does not take.
-fn leaf_pitch(cell: &Cell) -> Result<Option<f64>, LatticeError> {
+fn third_vector_pitch(cell: &Cell) -> Result<Option<f64>, LatticeError> {
     let scale = cell
         .lattice
         .iter()
@@ -61,7 +61,7 @@ fn leaf_pitch(cell: &Cell) -> Result<Option<f64>, LatticeError> {
 /// (0, 0, ±h) and at least one contact to another layer of cells; `None` for a cell one leaf
 /// thick (two lattice vectors, or no contact along the third), whose faces are open.
 pub fn layer_pitch(cell: &Cell) -> Result<Option<f64>, LatticeError> {
-    let pitch = leaf_pitch(cell)?;
+    let pitch = third_vector_pitch(cell)?;
     let steps = leaf_steps(cell, pitch)?;
     Ok(pitch.filter(|_| steps.iter().any(|&n| n != 0)))
 }
@@ -73,17 +73,20 @@ fn leaf_steps(cell: &Cell, pitch: Option<f64>) -> Result<Vec<i64>, LatticeError>
         .iter()
         .map(|c| {
             let rz = c.d.z - (cell.blocks[c.to].centroid.z - cell.blocks[c.from].centroid.z);
-            let h = pitch.unwrap_or(f64::INFINITY);
-            let n = rz / h;
-            let near = n.round();
-            if (n - near).abs() > 1e-9 || (pitch.is_none() && rz.abs() > 1e-12 * c.d.norm()) {
-                return Err(LatticeError::Cell(format!(
-                    "contact `{}`: d − (x_to − x_from) has z = {rz} m, which is not a multiple of the third lattice vector's {} m",
-                    c.name,
-                    pitch.unwrap_or(0.0)
-                )));
-            }
-            Ok(near as i64)
+            let why = match pitch {
+                None if rz.abs() > 1e-12 * c.d.norm() => {
+                    "but a cell with two lattice vectors (in the wall plane) has no cell offset through the thickness".to_string()
+                }
+                None => return Ok(0),
+                Some(h) if ((rz / h) - (rz / h).round()).abs() <= 1e-9 => {
+                    return Ok((rz / h).round() as i64);
+                }
+                Some(h) => format!("which is not a multiple of the third lattice vector's {h} m"),
+            };
+            Err(LatticeError::Cell(format!(
+                "contact `{}`: d − (x_to − x_from) has z = {rz} m, {why}",
+                c.name
+            )))
         })
         .collect()
 }
@@ -109,7 +112,7 @@ impl Lattice3 {
         }
         cell.check()
             .map_err(|e| LatticeError::Cell(e.to_string()))?;
-        let steps = leaf_steps(cell, leaf_pitch(cell)?)?;
+        let steps = leaf_steps(cell, third_vector_pitch(cell)?)?;
         // Without a contact to another layer, nothing joins the leaves: one leaf, open faces.
         let pitch = layer_pitch(cell)?;
         let (leaves, plane_extent, back, front, periodic) = match extent {

@@ -1,11 +1,12 @@
-//! Checking a scene on a 3D packing (one block per cell, or a cell one leaf thick:
+//! Checking a scene on a 3D packing (one block per cell, or a cell of several blocks:
 //! [`plan_cell`]) and building its [`Plan3`]: the same scene format
 //! and the same treatment as in 2D — every problem collected, each naming its field, nothing
 //! built or written before the plan exists.
 //!
 //! What a 3D scene adds: `domain.leaves` (leaves through the thickness, for packings with
-//! contacts along z; default 1), `boundary.back` and `boundary.front` (the faces z < 0 and
-//! z > 0 of such packings; default free), and sources on every DOF (`u1`, `u2`, `u3`, `theta1`,
+//! contacts along z — a cell: layers of cells, for a cell with a third lattice vector
+//! (0, 0, h); default 1), `boundary.back` and `boundary.front` (the faces z < 0 and z > 0 of
+//! such packings; default free), and sources on every DOF (`u1`, `u2`, `u3`, `theta1`,
 //! `theta2`, `theta3`). Points (`source.at`, `source.region`, `probe.at`) lie on the wall's
 //! face: they name blocks of the front leaf (the last one, at the largest z), the face a
 //! hammer or a sensor touches.
@@ -27,6 +28,7 @@
 //! default ([`super::static_solve`]). The active region is not used: a 3D run updates the whole
 //! wall.
 
+use super::cell_lattice::layer_pitch;
 use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs, rotation_cutoffs_cell};
@@ -137,7 +139,7 @@ impl Plan3 {
     }
 }
 
-/// A 3D packing a scene runs on: one block per cell, or a cell of several blocks one leaf thick.
+/// A 3D packing a scene runs on: one block per cell, or a cell of several blocks.
 #[derive(Clone, Copy)]
 pub enum Packing3<'a> {
     /// One block per cell (`running-bond-wall`, `multi-leaf-wall`).
@@ -162,8 +164,10 @@ pub fn plan(
     plan_any(scene, file, Packing3::One(packing), zetas)
 }
 
-/// The plan of a parsed scene on the 3D cell packing `packing` (several blocks per cell, two
-/// lattice vectors in the wall plane: one leaf, its own thickness); `zetas` is `--zeta`.
+/// The plan of a parsed scene on the 3D cell packing `packing` (several blocks per cell: two
+/// lattice vectors in the wall plane, one leaf of its own thickness; or a third vector
+/// (0, 0, h), `domain.leaves` layers of cells with back and front faces free or fixed);
+/// `zetas` is `--zeta`. A third vector with an in-plane component is refused (`packing.name`).
 ///
 /// Rotational dampers use the optical cut-off of each rotation of the cell
 /// ([`super::limits::rotation_cutoffs_cell`]), kind k's C̄_ii = 2ζ J_ii,k ω_i. Strips record
@@ -222,7 +226,9 @@ fn plan_any(
         Packing3::One(pk) => pk.description().name.clone(),
         Packing3::Cell(pk) => pk.description().name.clone(),
     };
-    // A cell is laid out one leaf (its own thickness) thick: nothing joins it to another leaf.
+    // A cell repeats through the thickness by a third lattice vector (0, 0, h) with contacts
+    // across it; otherwise it is one leaf (its own thickness) thick: nothing joins it to
+    // another leaf.
     let through = match &model {
         Model3::One(discrete) => {
             let scale = discrete.max_r();
@@ -231,17 +237,26 @@ fn plan_any(
                 .iter()
                 .any(|c| c.r.z.abs() > 1e-12 * scale)
         }
-        Model3::Cell(_) => false,
+        Model3::Cell(cell) => match layer_pitch(cell) {
+            Ok(pitch) => pitch.is_some(),
+            Err(e) => {
+                p.push(Problem::new(
+                    "packing.name",
+                    format!("packing `{name}`: {e}"),
+                ));
+                return Err(fail(p));
+            }
+        },
     };
     let is_cell = matches!(model, Model3::Cell(_));
     let d = &scene.domain;
     let asked = d.leaves.unwrap_or(1);
     if asked == 0 {
         p.push(Problem::new("domain.leaves", "must be ≥ 1"));
-    } else if asked > 1 && is_cell {
+    } else if asked > 1 && is_cell && !through {
         p.push(Problem::new(
             "domain.leaves",
-            format!("{asked} leaves: packing `{name}` has several blocks per cell, which are laid out one leaf (the cell's own thickness) thick"),
+            format!("{asked} leaves: packing `{name}` has several blocks per cell and no contact to another layer of cells (two lattice vectors in the wall plane), so it is laid out one leaf (the cell's own thickness) thick; a cell with a third lattice vector (0, 0, h) and contacts across it takes any number of leaves"),
         ));
     } else if asked > 1 && !through {
         p.push(Problem::new(
@@ -254,10 +269,10 @@ fn plan_any(
     let leaves = if asked == 0 || !through { 1 } else { asked };
     let b = &scene.boundary;
     for (field, face) in [("boundary.back", b.back), ("boundary.front", b.front)] {
-        if face.is_some() && is_cell {
+        if face.is_some() && is_cell && !through {
             p.push(Problem::new(
                 field,
-                format!("packing `{name}` is laid out one cell thick: its faces z = ±t/2 are free and there is nothing to fix"),
+                format!("packing `{name}` is a cell laid out one leaf thick (no contact to another layer of cells): its faces z = ±t/2 are free and no contact reaches them, so there is nothing to fix"),
             ));
         } else if face.is_some() && !through {
             p.push(Problem::new(
@@ -274,6 +289,7 @@ fn plan_any(
             let (hx, hy) = (desc.block[0].eval(&value), desc.block[1].eval(&value));
             1.0 / (4.0 * hx * hy)
         }
+        // Per layer of cells: the leaves multiply it below.
         (Model3::Cell(cell), _) => {
             cell.blocks.len() as f64 / cell.lattice[0].cross(&cell.lattice[1]).norm()
         }

@@ -33,7 +33,7 @@
 //! - [`run`]: the time loop, probes, energy rows and summary of a 3D run, in memory (the
 //!   report crate writes the files).
 //!
-//! Not yet for a cell of several blocks (refused by the check with their field): strips, and a
+//! Not yet for a cell of several blocks (refused by the check with its field): a
 //! third lattice vector with an in-plane component (a cell shifted as it repeats through the
 //! thickness); a cell with two lattice vectors is one leaf with open faces z = ±t/2.
 

@@ -62,6 +62,60 @@ pub(crate) fn assert_minus_gradient(lat: &Lattice3, u: &Dofs6, f: &Dofs6) {
     assert!((fd - de).abs() <= 1e-10 * (ep + em), "{fd} vs {de}");
 }
 
+/// What a free wall keeps over `steps` steps of `dt` (s), started from a random state with a
+/// random velocity (seeds 21 and 22, so that it carries linear and angular momentum).
+pub(crate) struct FreeDrift {
+    /// Largest |Δp| of any component, N·s.
+    pub dp: f64,
+    /// Largest |ΔL| of any component, kg·m²/s.
+    pub dl: f64,
+    /// Largest |ΔẼ|/Ẽ of the modified energy.
+    pub de: f64,
+    /// |p| of the first row (summed components), N·s.
+    pub p0: f64,
+    /// |T + U − Ẽ|/(T + U) one step after the last.
+    pub fluctuation: f64,
+}
+
+/// [`FreeDrift`] of the lattice `lat` stepped at `dt` (s) for `steps` steps.
+pub(crate) fn free_wall_drift(lat: &Lattice3, dt: f64, steps: usize) -> FreeDrift {
+    let mut sim = Simulation3::new(
+        lat,
+        StepCoef3::new(lat, dt),
+        random_field(lat.len(), 21),
+        Vec::new(),
+    );
+    let v0 = random_field(lat.len(), 22);
+    for c in 0..DOFS {
+        for k in 0..lat.len() {
+            sim.v.c[c][k] += 1e3 * v0.c[c][k];
+        }
+    }
+    let sums = sim.advance::<true>();
+    let first = sim.energy_row(&sums);
+    sim.finish_step();
+    let max_diff =
+        |a: [f64; 3], b: [f64; 3]| (0..3).fold(0.0f64, |m, i| m.max((a[i] - b[i]).abs()));
+    let (mut dp, mut dl, mut de) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..steps {
+        let sums = sim.advance::<true>();
+        let r = sim.energy_row(&sums);
+        sim.finish_step();
+        dp = dp.max(max_diff([r.px, r.py, r.pz], [first.px, first.py, first.pz]));
+        dl = dl.max(max_diff([r.lx, r.ly, r.lz], [first.lx, first.ly, first.lz]));
+        de = de.max(((r.modified_total - first.modified_total) / first.modified_total).abs());
+    }
+    let sums = sim.advance::<true>();
+    let r = sim.energy_row(&sums);
+    FreeDrift {
+        dp,
+        dl,
+        de,
+        p0: first.px.abs() + first.py.abs() + first.pz.abs(),
+        fluctuation: ((r.total - r.modified_total) / r.total).abs(),
+    }
+}
+
 fn boundaries() -> Vec<Boundary3> {
     let fixed_base = Boundary {
         left: EdgeKind::Fixed,
@@ -314,41 +368,15 @@ fn a_free_wall_keeps_its_momentum_and_modified_energy() {
         let params = p.default_params();
         let disp = Dispersion::new(p, &params, &Material::PAPER).unwrap();
         let dt = 0.5 * Limits3::of(&lat, &disp).unwrap().dt_limit;
-        // A random initial state with a random initial velocity: momentum of both kinds.
-        let mut sim = Simulation3::new(
-            &lat,
-            StepCoef3::new(&lat, dt),
-            random_field(lat.len(), 21),
-            Vec::new(),
-        );
-        let v0 = random_field(lat.len(), 22);
-        for c in 0..DOFS {
-            for k in 0..lat.len() {
-                sim.v.c[c][k] += 1e3 * v0.c[c][k];
-            }
-        }
-        let sums = sim.advance::<true>();
-        let first = sim.energy_row(&sums);
-        sim.finish_step();
-        let (mut dp, mut dl, mut de) = (0.0f64, 0.0f64, 0.0f64);
+        let FreeDrift {
+            dp,
+            dl,
+            de,
+            fluctuation,
+            ..
+        } = free_wall_drift(&lat, dt, 400);
         let pscale = lat.mass * 1.0 * lat.len() as f64;
         let lscale = pscale * 0.6;
-        for _ in 0..400 {
-            let sums = sim.advance::<true>();
-            let r = sim.energy_row(&sums);
-            sim.finish_step();
-            dp = dp.max(
-                [r.px - first.px, r.py - first.py, r.pz - first.pz]
-                    .iter()
-                    .fold(0.0, |m, v| m.max(v.abs())),
-            );
-            dl = dl.max(
-                [r.lx - first.lx, r.ly - first.ly, r.lz - first.lz]
-                    .iter()
-                    .fold(0.0, |m, v| m.max(v.abs())),
-            );
-            de = de.max(((r.modified_total - first.modified_total) / first.modified_total).abs());
-        }
         eprintln!(
             "{} leaves: |Δp| = {dp:.2e} N·s (of {pscale:.2e}), |ΔL| = {dl:.2e} kg·m²/s, |ΔẼ|/Ẽ = {de:.2e}",
             leaves
@@ -357,9 +385,7 @@ fn a_free_wall_keeps_its_momentum_and_modified_energy() {
         assert!(dl <= 1e-12 * lscale, "angular momentum drifts by {dl:e}");
         assert!(de <= 1e-12, "modified energy drifts by {de:e}");
         // The total T + U only fluctuates by O((ωΔt)²) around it.
-        let sums = sim.advance::<true>();
-        let r = sim.energy_row(&sums);
-        assert!(((r.total - r.modified_total) / r.total).abs() < 0.5);
+        assert!(fluctuation < 0.5);
     }
 }
 

@@ -4,7 +4,7 @@
 //! an independent CSR assembly of the contact Hessians and against the energy, momentum and
 //! modified energy on a free wall, and in-plane motion against the 2D Flemish bond.
 
-use super::three_d::{assert_minus_gradient, random_field};
+use super::three_d::{FreeDrift, assert_minus_gradient, free_wall_drift, random_field};
 use super::three_d_layers::torus_matches_isc;
 use continuumnize::bond::{BondDispersion, Cell};
 use continuumnize::nalgebra::{DMatrix, Vector3};
@@ -195,45 +195,14 @@ fn a_free_wall_keeps_its_momentum_and_modified_energy() {
         }
     }
     let dt = 0.5 * 2.0 / w2max.sqrt();
-    let mut sim = Simulation3::new(
-        &lat,
-        StepCoef3::new(&lat, dt),
-        random_field(lat.len(), 21),
-        Vec::new(),
-    );
-    let v0 = random_field(lat.len(), 22);
-    for c in 0..DOFS {
-        for k in 0..lat.len() {
-            sim.v.c[c][k] += 1e3 * v0.c[c][k];
-        }
-    }
-    let sums = sim.advance::<true>();
-    let first = sim.energy_row(&sums);
-    sim.finish_step();
-    let (mut dp, mut dl, mut de) = (0.0f64, 0.0f64, 0.0f64);
+    let FreeDrift { dp, dl, de, p0, .. } = free_wall_drift(&lat, dt, 400);
     let mass: f64 = lat.dof_masses().iter().step_by(DOFS).sum();
     let (pscale, lscale) = (mass * 1.0, mass * 1.0 * 0.9);
-    for _ in 0..400 {
-        let sums = sim.advance::<true>();
-        let r = sim.energy_row(&sums);
-        sim.finish_step();
-        dp = dp.max(
-            [r.px - first.px, r.py - first.py, r.pz - first.pz]
-                .iter()
-                .fold(0.0, |m, v| m.max(v.abs())),
-        );
-        dl = dl.max(
-            [r.lx - first.lx, r.ly - first.ly, r.lz - first.lz]
-                .iter()
-                .fold(0.0, |m, v| m.max(v.abs())),
-        );
-        de = de.max(((r.modified_total - first.modified_total) / first.modified_total).abs());
-    }
     eprintln!(
         "flemish-wall, {} blocks: |Δp| = {dp:.2e} N·s (of {pscale:.2e}), |ΔL| = {dl:.2e} kg·m²/s, |ΔẼ|/Ẽ = {de:.2e}",
         lat.len()
     );
-    assert!(first.px.abs() + first.py.abs() + first.pz.abs() > 1e-3 * pscale);
+    assert!(p0 > 1e-3 * pscale);
     assert!(dp <= 1e-12 * pscale, "linear momentum drifts by {dp:e}");
     assert!(dl <= 1e-12 * lscale, "angular momentum drifts by {dl:e}");
     assert!(de <= 1e-12, "modified energy drifts by {de:e}");

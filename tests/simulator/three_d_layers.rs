@@ -6,7 +6,7 @@
 //! pair-block assemblies and −∇U, momentum and modified energy on a free wall, a static state on
 //! a fixed back face, and the check's refusals.
 
-use super::three_d::{assert_minus_gradient, random_field, wall};
+use super::three_d::{FreeDrift, assert_minus_gradient, free_wall_drift, random_field, wall};
 use super::three_d_cells::pair_block_stiffness;
 use continuumnize::bond::{BondDispersion, Cell};
 use continuumnize::nalgebra::{DMatrix, SymmetricEigen, Vector3};
@@ -492,35 +492,8 @@ fn a_free_stacked_flemish_wall_keeps_its_momentum_and_modified_energy() {
     let lat = layered(&stack, wall(0.9, 0.45, Boundary3::default(), 2));
     let disp = BondDispersion::new(stack.0.clone()).unwrap();
     let dt = 0.5 * Limits3::of_cell(&lat, &disp).unwrap().dt_limit;
-    let mut sim = Simulation3::new(
-        &lat,
-        StepCoef3::new(&lat, dt),
-        random_field(lat.len(), 21),
-        Vec::new(),
-    );
-    let v0 = random_field(lat.len(), 22);
-    for c in 0..DOFS {
-        for k in 0..lat.len() {
-            sim.v.c[c][k] += 1e3 * v0.c[c][k];
-        }
-    }
-    let sums = sim.advance::<true>();
-    let first = sim.energy_row(&sums);
-    sim.finish_step();
+    let FreeDrift { dp, dl, de, .. } = free_wall_drift(&lat, dt, 400);
     let mass: f64 = lat.dof_masses().iter().step_by(DOFS).sum();
-    let (mut dp, mut dl, mut de) = (0.0f64, 0.0f64, 0.0f64);
-    for _ in 0..400 {
-        let sums = sim.advance::<true>();
-        let r = sim.energy_row(&sums);
-        sim.finish_step();
-        for (a, b) in [(r.px, first.px), (r.py, first.py), (r.pz, first.pz)] {
-            dp = dp.max((a - b).abs());
-        }
-        for (a, b) in [(r.lx, first.lx), (r.ly, first.ly), (r.lz, first.lz)] {
-            dl = dl.max((a - b).abs());
-        }
-        de = de.max(((r.modified_total - first.modified_total) / first.modified_total).abs());
-    }
     eprintln!(
         "flemish-stack ×2, {} blocks: |Δp| = {dp:.2e} N·s, |ΔL| = {dl:.2e} kg·m²/s (of {mass:.2e} kg × 1 m/s), |ΔẼ|/Ẽ = {de:.2e}",
         lat.len()

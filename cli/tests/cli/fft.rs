@@ -938,6 +938,27 @@ direction = "vertical"
     strips::read(&dir.join(strips::header_file_name("vertical"))).expect("evenly spaced");
 }
 
+/// The f ridge of strip `name` lies on ISC's f branch (the first model of `a`): a ridge point in
+/// at least `share` of the columns, within 2 % beyond the resolution cell, none disagreeing.
+fn flexural_ridge_on_isc(name: &str, a: &StripAnalysis, share: f64) {
+    let f = primary(a, 0)
+        .into_iter()
+        .find(|b| b.branch == "f")
+        .expect("an f branch");
+    assert!(
+        f.points as f64 >= share * f.columns as f64,
+        "{name}: f ridge on {} of {} columns",
+        f.points,
+        f.columns
+    );
+    assert!(
+        f.max_counted_all.is_some_and(|d| d <= 0.02) && f.first_disagree.is_none(),
+        "{name}: ISC f departs by {:?} from ξa {:?}",
+        f.max_counted_all,
+        f.first_disagree
+    );
+}
+
 /// The out-of-plane motion of a single-leaf wall (3D, six DOFs per block) through `fft SCENE`:
 /// the flexural ridge lies on 3D ISC's f branch beyond the resolution cell (within 2 %) over the
 /// range where it is resolved, on both strips; OC's f branch is reported as departing.
@@ -982,22 +1003,7 @@ every = 4
         let a = analysis::analyse(&strip, wall.as_ref(), &models, &Options::default())
             .expect("analysed");
         show(&a);
-        let f = primary(&a, 0)
-            .into_iter()
-            .find(|b| b.branch == "f")
-            .expect("an f branch");
-        assert!(
-            f.points * 10 >= f.columns * 9,
-            "{name}: f ridge on {} of {} columns",
-            f.points,
-            f.columns
-        );
-        assert!(
-            f.max_counted_all.is_some_and(|d| d <= 0.02) && f.first_disagree.is_none(),
-            "{name}: ISC f departs by {:?} from ξa {:?}",
-            f.max_counted_all,
-            f.first_disagree
-        );
+        flexural_ridge_on_isc(name, &a, 0.9);
         let oc = primary(&a, 1)
             .into_iter()
             .find(|b| b.branch == "f")
@@ -1062,21 +1068,6 @@ direction = "vertical"
         )
         .expect("analysed");
         show(&a);
-        let f = primary(&a, 0)
-            .into_iter()
-            .find(|b| b.branch == "f")
-            .expect("an f band");
-        assert!(
-            f.points * 4 >= f.columns * 3,
-            "{name}: f ridge on {} of {} columns",
-            f.points,
-            f.columns
-        );
-        assert!(
-            f.max_counted_all.is_some_and(|d| d <= 0.02) && f.first_disagree.is_none(),
-            "{name}: ISC f departs by {:?} from ξa {:?}",
-            f.max_counted_all,
-            f.first_disagree
-        );
+        flexural_ridge_on_isc(name, &a, 0.75);
     }
 }

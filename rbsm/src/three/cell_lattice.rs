@@ -21,7 +21,7 @@
 //! absent (`free`) or tied to fixed ground (`fixed`) on the `back` (z < 0) or `front` (z > 0)
 //! face; a periodic lattice is a torus through the leaves too.
 
-use super::lattice::{Contact3, Extent3, Kind3, Lattice3, Row3, Segment3};
+use super::lattice::{Contact3, Extent3, Kind3, Lattice3, Row3, Segment3, Stack};
 use super::law::Law3;
 use super::lever::Lever3;
 use super::split::Kernel3;
@@ -236,23 +236,15 @@ impl Lattice3 {
         if total >= 1 << 31 {
             return Err(LatticeError::TooLarge(total));
         }
-        // The neighbour of a block of leaf `leaf` across `leaf_step` leaves, given its
-        // neighbour within the leaf: absent, ground, or a block (flat-index offset).
-        let across = |leaf: usize, leaf_step: i64, within: Target| -> Option<Target> {
-            let Target::Block(d) = within else {
-                return Some(within);
-            };
-            let to = leaf as i64 + leaf_step;
-            let shift = if (0..leaves as i64).contains(&to) {
-                leaf_step
-            } else if periodic {
-                to.rem_euclid(leaves as i64) - leaf as i64
-            } else {
-                let face = if to < 0 { back } else { front };
-                return (face == EdgeKind::Fixed).then_some(Target::Ground);
-            };
-            Some(Target::Block(d + shift as isize * n as isize))
+        let stack = Stack {
+            n,
+            leaves,
+            periodic,
+            back,
+            front,
         };
+        let across =
+            |leaf: usize, leaf_step: i64, within: Target| stack.across(leaf, leaf_step, within);
         let mut rows = Vec::with_capacity(plane.rows.len() * leaves);
         let mut segments = Vec::new();
         for leaf in 0..leaves {

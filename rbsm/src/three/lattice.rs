@@ -308,9 +308,21 @@ impl Lattice3 {
         if total >= 1 << 31 {
             return Err(LatticeError::TooLarge(total));
         }
-        let (periodic, back, front) = match extent {
-            Extent3::Rect { boundary, .. } => (false, boundary.back, boundary.front),
-            Extent3::Periodic { .. } => (true, EdgeKind::Free, EdgeKind::Free),
+        let stack = match extent {
+            Extent3::Rect { boundary, .. } => Stack {
+                n,
+                leaves,
+                periodic: false,
+                back: boundary.back,
+                front: boundary.front,
+            },
+            Extent3::Periodic { .. } => Stack {
+                n,
+                leaves,
+                periodic: true,
+                back: EdgeKind::Free,
+                front: EdgeKind::Free,
+            },
         };
         let mut rows = Vec::with_capacity(plane.rows.len() * leaves);
         let mut segments = Vec::new();
@@ -329,16 +341,7 @@ impl Lattice3 {
                     if c.leaf_step == 0 {
                         continue;
                     }
-                    let to = leaf as i64 + c.leaf_step;
-                    let target = if (0..leaves as i64).contains(&to) {
-                        Some(Target::Block(c.leaf_step as isize * n as isize))
-                    } else if periodic {
-                        let wrapped = to.rem_euclid(leaves as i64) - leaf as i64;
-                        Some(Target::Block(wrapped as isize * n as isize))
-                    } else {
-                        let face = if to < 0 { back } else { front };
-                        (face == EdgeKind::Fixed).then_some(Target::Ground)
-                    };
+                    let target = stack.across(leaf, c.leaf_step, Target::Block(0));
                     if let Some(target) = target {
                         segments.push(Segment3 {
                             contact: ci as u16,
@@ -472,5 +475,43 @@ impl Lattice3 {
             self.plane.reciprocal(),
             self.through.then(|| std::f64::consts::TAU / self.pitch),
         )
+    }
+}
+
+/// The leaves of a wall, laid out one after the other (`n` blocks each): a torus through the
+/// thickness, or ending at the back and front faces with their boundary.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Stack {
+    /// Blocks per leaf.
+    pub n: usize,
+    /// Number of leaves.
+    pub leaves: usize,
+    /// Whether the leaves wrap around (a periodic lattice).
+    pub periodic: bool,
+    /// The face z < 0 past the first leaf.
+    pub back: EdgeKind,
+    /// The face z > 0 past the last leaf.
+    pub front: EdgeKind,
+}
+
+impl Stack {
+    /// The neighbour of a block of leaf `leaf` across `leaf_step` leaves, given its neighbour
+    /// `within` the leaf's own layout: the same flat-index offset moved into the leaf it
+    /// reaches (wrapped on a torus); past the back or front face, ground if that face is fixed,
+    /// else `None` (the contact is absent). Ground within the leaf stays ground.
+    pub(super) fn across(&self, leaf: usize, leaf_step: i64, within: Target) -> Option<Target> {
+        let Target::Block(d) = within else {
+            return Some(within);
+        };
+        let to = leaf as i64 + leaf_step;
+        let shift = if (0..self.leaves as i64).contains(&to) {
+            leaf_step
+        } else if self.periodic {
+            to.rem_euclid(self.leaves as i64) - leaf as i64
+        } else {
+            let face = if to < 0 { self.back } else { self.front };
+            return (face == EdgeKind::Fixed).then_some(Target::Ground);
+        };
+        Some(Target::Block(d + shift as isize * self.n as isize))
     }
 }

@@ -66,7 +66,7 @@ pub enum LatticeError {
     },
     /// A cell's third lattice vector with an in-plane component.
     #[error(
-        "the third lattice vector of the 3D cell, ({}, {}, {}) m, shifts the cell in the wall plane as it goes through the thickness: only a3 = (0, 0, h), straight through the thickness (a3_x = a3_y = 0, h ≠ 0), is laid out, as for the contacts through the thickness of a one-block packing",
+        "the third lattice vector of the 3D cell, ({}, {}, {}) m, shifts the cell in the wall plane as it goes through the thickness, and no multiple of it up to 8 layers comes back onto the plane lattice: a cell is laid out over layers whose third vector goes straight through the thickness (a3 = (0, 0, h)), re-declared over k ≤ 8 layers when k·a3 is a plane lattice vector plus (0, 0, k h)",
         vector[0], vector[1], vector[2]
     )]
     CellOblique {

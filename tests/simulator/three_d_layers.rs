@@ -107,6 +107,32 @@ continuumnize::packing! {
     }
 }
 
+continuumnize::packing! {
+    /// The two-brick multi-leaf cell with every next layer shifted by half a brick along the
+    /// course (a3 = (a1, 0, 4b)): a front brick's top face meets two half bricks of the layer
+    /// above. It repeats straight through the thickness every 2 layers.
+    StaggeredLeaves {
+        name: "staggered-leaves",
+        dim: 3,
+        open: true,
+        params: { a1 = 0.03, a2 = 0.015, b = 0.02 },
+        blocks: {
+            back:  { shape: cuboid(a1, a2, b), at: [0, 0, -b] },
+            front: { shape: cuboid(a1, a2, b), at: [0, 0, b] },
+        },
+        lattice: [[2*a1, 0, 0], [a1, 2*a2, 0], [a1, 0, 4*b]],
+        contacts: {
+            head_b:   { from: back, to: back, cell: [1, 0, 0],    n: [1, 0, 0], t: [0, 1, 0],  half: [a2, b] },
+            head_f:   { from: front, to: front, cell: [1, 0, 0],  n: [1, 0, 0], t: [0, 1, 0],  half: [a2, b] },
+            bed_rb:   { from: back, to: back, cell: [0, 1, 0],    n: [0, 1, 0], t: [-1, 0, 0], half: [a1/2, b] },
+            bed_rf:   { from: front, to: front, cell: [0, 1, 0],  n: [0, 1, 0], t: [-1, 0, 0], half: [a1/2, b] },
+            collar:   { from: back, to: front, cell: [0, 0, 0],   n: [0, 0, 1], t: [1, 0, 0],  half: [a1, a2] },
+            up_right: { from: front, to: back, cell: [0, 0, 1],   at: [a1/2, 0, 2*b],  n: [0, 0, 1], t: [1, 0, 0], half: [a1/2, a2] },
+            up_left:  { from: front, to: back, cell: [-1, 0, 1],  at: [-a1/2, 0, 2*b], n: [0, 0, 1], t: [1, 0, 0], half: [a1/2, a2] },
+        },
+    }
+}
+
 /// The packing's cell, outlines and half thicknesses at its defaults.
 fn cell_of(p: &CellPacking) -> (Cell, Vec<Vec<[f64; 2]>>, Vec<f64>) {
     let (params, m) = (p.default_params(), Material::PAPER);
@@ -670,8 +696,10 @@ at = [0.9, 0.6]
     assert!(e.problems.iter().any(|p| p.field == "domain"), "{e}");
 }
 
-/// The check refuses a third lattice vector with an in-plane component, naming the packing
-/// and saying what is accepted; a two-vector cell still refuses several leaves and fixed faces.
+/// A third lattice vector with an in-plane component and no contact across it joins nothing:
+/// the check lays the cell out one leaf thick (refusing several leaves at their field); the
+/// lattice itself takes only a straight third vector, and a two-vector cell still refuses
+/// several leaves and fixed faces.
 #[test]
 fn a_third_vector_out_of_the_thickness_is_refused_with_its_field() {
     let text = gravity_scene("oblique-leaves", 2);
@@ -681,16 +709,11 @@ fn a_third_vector_out_of_the_thickness_is_refused_with_its_field() {
         Ok(_) => panic!("planned"),
         Err(e) => e,
     };
-    let p = e
-        .problems
-        .iter()
-        .find(|p| p.field == "packing.name")
-        .unwrap_or_else(|| panic!("no packing.name problem: {e}"));
     assert!(
-        p.message.contains("third lattice vector") && p.message.contains("(0, 0, h)"),
-        "{p}"
+        e.problems.iter().any(|p| p.field == "domain.leaves"),
+        "no domain.leaves problem: {e}"
     );
-    // The lattice refuses the same, and the two-vector cell's leaves and faces.
+    // The lattice refuses an oblique vector, and the two-vector cell's leaves and faces.
     let (mut cell, o, hz) = cell_of(&ObliqueLeaves::packing());
     let torus = Extent3::Periodic {
         n1: 2,
@@ -780,4 +803,93 @@ dt = 1e-6
         toml.len()
     );
     assert!(dev <= 1e-13, "{dev:e}");
+}
+
+/// A cell shifted by half a brick from one layer to the next (a3 = (a1, 0, 4b)) is laid out
+/// as the same packing over 2 layers, whose third vector (0, 0, 8b) goes straight through:
+/// `domain.leaves` counts the declared layers (a multiple of 2, else refused at its field); the
+/// supercell's ISC holds every band of the declared cell at the same ξ (folding), and the
+/// periodic torus's eigenfrequencies are that ISC.
+#[test]
+fn a_cell_shifted_from_layer_to_layer_runs_as_its_straight_supercell() {
+    use continuumnize::rbsm::three::cell_lattice::straight_through;
+    let (cell, o, hz) = cell_of(&StaggeredLeaves::packing());
+    let (sup, k) = straight_through(&cell).unwrap().expect("re-declared");
+    assert_eq!(k, 2);
+    assert_eq!(sup.blocks.len(), 4);
+    assert_eq!(sup.contacts.len(), 2 * cell.contacts.len());
+    let a3 = sup.lattice[2];
+    assert!(a3.x == 0.0 && a3.y == 0.0 && (a3.z - 2.0 * cell.lattice[2].z).abs() < 1e-15);
+    // Folding: every band of the declared cell at ξ is a band of the supercell at ξ.
+    let (one, two) = (
+        BondDispersion::new(cell.clone()).unwrap(),
+        BondDispersion::new(sup.clone()).unwrap(),
+    );
+    let mut worst = 0.0f64;
+    for xi in [
+        Vector3::new(3.0, 0.0, 0.0),
+        Vector3::new(10.0, -7.0, 4.0),
+        Vector3::new(-2.0, 30.0, 25.0),
+    ] {
+        let w1 = one.solve_at(Model::Isc, xi).unwrap();
+        let w2 = two.solve_at(Model::Isc, xi).unwrap();
+        let top = w2.branches.iter().map(|b| b.omega2).fold(0.0, f64::max);
+        for b in &w1.branches {
+            let near = w2
+                .branches
+                .iter()
+                .map(|c| (c.omega2 - b.omega2).abs())
+                .fold(f64::INFINITY, f64::min);
+            worst = worst.max(near / top);
+        }
+    }
+    eprintln!("declared bands in the supercell's: {worst:.1e} of ω²_max");
+    assert!(worst <= 1e-12, "{worst:e}");
+    // The torus of supercells.
+    let o2: Vec<_> = o.iter().chain(&o).cloned().collect();
+    let hz2: Vec<f64> = hz.iter().chain(&hz).copied().collect();
+    let torus = Extent3::Periodic {
+        n1: 3,
+        n2: 2,
+        leaves: 2,
+    };
+    let lat = Lattice3::from_cell(&sup, &o2, &hz2, torus).unwrap();
+    let err = torus_matches_isc(&lat, &sup, 3, 2);
+    eprintln!("staggered torus 3 × 2 × 2 supercells: max |Δω²|/ω²_max = {err:.1e}");
+    assert!(err <= 1e-10, "{err:e}");
+    // A scene counts the declared layers: 4 leaves are 2 supercells; 3 are refused.
+    let plan = cell_plan(
+        &gravity_scene("staggered-leaves", 4),
+        &StaggeredLeaves::packing(),
+    );
+    assert_eq!(plan.lattice.leaves, 2);
+    let z: std::collections::BTreeSet<i64> = plan
+        .lattice
+        .z
+        .iter()
+        .map(|v| (v * 1e9).round() as i64)
+        .collect();
+    assert_eq!(z.len(), 8, "4 layers of two bricks each: {z:?}");
+    let r = continuumnize::rbsm::three::run::run(&plan, 0.0, &mut ()).unwrap();
+    let st = r.summary.static_solve.as_ref().expect("a static solve");
+    assert!(st.relative_residual <= 1e-11, "{}", st.relative_residual);
+    let file = Path::new("t.toml");
+    let scene =
+        continuumnize::rbsm::scene::parse(&gravity_scene("staggered-leaves", 3), file).unwrap();
+    let e = plan_cell(scene, file, &StaggeredLeaves::packing(), None)
+        .err()
+        .expect("refused");
+    assert!(
+        e.problems
+            .iter()
+            .any(|p| p.field == "domain.leaves" && p.message.contains("multiple of 2")),
+        "{e}"
+    );
+    // A shift no multiple of which (up to 8 layers) is a plane lattice vector is refused.
+    let mut odd = cell.clone();
+    odd.lattice[2].x *= 0.37;
+    assert!(matches!(
+        straight_through(&odd),
+        Err(LatticeError::CellOblique { .. })
+    ));
 }

@@ -1,7 +1,8 @@
 //! The blocks of a 3D cell of several blocks over a wall ([`Lattice3::from_cell`]): one leaf
 //! when the cell has two lattice vectors in the wall plane (its faces z = ±t/2 open), or
 //! `leaves` layers of cells when a third vector a3 = (0, 0, h) repeats it through the
-//! thickness.
+//! thickness. A third vector that also shifts the cell in the plane is first made straight by
+//! re-declaring the cell over several layers ([`straight_through`]).
 //!
 //! # Layout
 //! The in-plane layout is the 2D lattice of the cell's projection onto the wall plane
@@ -30,6 +31,98 @@ use crate::lattice::{EdgeKind, Extent, Lattice, Target};
 use continuumnize_runtime::bond::{Cell, CellBlock, CellContact};
 use continuumnize_runtime::nalgebra::Vector3;
 use continuumnize_runtime::packing::Dim;
+
+/// The most layers a cell with an oblique third vector is re-declared over
+/// ([`straight_through`]).
+pub const MAX_LAYERS: usize = 8;
+
+/// A cell whose third lattice vector a3 shifts it in the wall plane as it repeats through the
+/// thickness (a3 = s + (0, 0, h), s ≠ 0), re-declared as the same packing over k layers of
+/// cells, whose third vector k·a3 − m1 a1 − m2 a2 = (0, 0, k h) goes straight through: k is the
+/// smallest (≤ [`MAX_LAYERS`]) for which k·s = m1 a1 + m2 a2 is a lattice vector of the plane.
+/// Block b of layer q is block b at x_b + q a3 (named `b@q`); every contact is repeated from
+/// each layer, to the layer its offset's n3 reaches (mod k), with the same d, p, K and K̿ —
+/// the physical contacts, so the supercell's ISC is the cell's, folded. Also returns k, by
+/// which every per-block list of the cell (outlines, half thicknesses) repeats. A cell with no
+/// contact across a3 is one leaf: it comes back with its two plane vectors (k = 1). `None`
+/// when the cell has no third vector or a straight one; an error when no k ≤ [`MAX_LAYERS`]
+/// fits.
+pub fn straight_through(cell: &Cell) -> Result<Option<(Cell, usize)>, LatticeError> {
+    let Some(a3) = cell.lattice.get(2).copied() else {
+        return Ok(None);
+    };
+    let scale = cell.lattice.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let tol = 1e-9 * scale;
+    if (a3.x.abs() <= 1e-12 * scale && a3.y.abs() <= 1e-12 * scale) || a3.z.abs() <= tol {
+        return Ok(None);
+    }
+    let n3 = |c: &CellContact| {
+        let r = c.d - (cell.blocks[c.to].centroid - cell.blocks[c.from].centroid);
+        (r.z / a3.z).round() as i64
+    };
+    if cell.contacts.iter().all(|c| n3(c) == 0) {
+        // Nothing crosses a3: the cell is one leaf whatever a3's shift (two vectors).
+        let mut one = cell.clone();
+        one.lattice.truncate(2);
+        one.code = None;
+        return Ok(Some((one, 1)));
+    }
+    let (a1, a2) = (cell.lattice[0], cell.lattice[1]);
+    let det = a1.x * a2.y - a1.y * a2.x;
+    let in_plane = |v: Vector3<f64>| {
+        let c1 = (v.x * a2.y - v.y * a2.x) / det;
+        let c2 = (a1.x * v.y - a1.y * v.x) / det;
+        let (m1, m2) = (c1.round(), c2.round());
+        let off = (v.x - m1 * a1.x - m2 * a2.x).hypot(v.y - m1 * a1.y - m2 * a2.y);
+        (off <= tol).then_some((m1, m2))
+    };
+    let Some((k, (m1, m2))) =
+        (1..=MAX_LAYERS).find_map(|k| in_plane(a3 * k as f64).map(|m| (k, m)))
+    else {
+        return Err(LatticeError::CellOblique {
+            vector: [a3.x, a3.y, a3.z],
+        });
+    };
+    let nb = cell.blocks.len();
+    let layers = k as i64;
+    let mut blocks = Vec::with_capacity(k * nb);
+    for q in 0..k {
+        for b in &cell.blocks {
+            blocks.push(CellBlock {
+                name: format!("{}@{q}", b.name),
+                centroid: b.centroid + a3 * q as f64,
+                ..b.clone()
+            });
+        }
+    }
+    let mut contacts = Vec::with_capacity(k * cell.contacts.len());
+    for q in 0..k {
+        for c in &cell.contacts {
+            // n3 of the contact's offset R = d − (x_to − x_from) = n1 a1 + n2 a2 + n3 a3.
+            let to_layer = (q as i64 + n3(c)).rem_euclid(layers) as usize;
+            contacts.push(CellContact {
+                name: format!("{}@{q}", c.name),
+                from: q * nb + c.from,
+                to: to_layer * nb + c.to,
+                ..c.clone()
+            });
+        }
+    }
+    let straight = a3 * k as f64 - a1 * m1 - a2 * m2;
+    let supercell = Cell {
+        name: cell.name.clone(),
+        dim: cell.dim,
+        lattice: vec![a1, a2, Vector3::new(0.0, 0.0, straight.z)],
+        volume: cell.volume * k as f64,
+        blocks,
+        contacts,
+        code: None,
+    };
+    supercell
+        .check()
+        .map_err(|e| LatticeError::Cell(e.to_string()))?;
+    Ok(Some((supercell, k)))
+}
 
 /// The leaf pitch |h| (m) of a cell's third lattice vector (0, 0, h), or `None` for a cell of
 /// two vectors in the wall plane; an error for a vector the layout does not take.

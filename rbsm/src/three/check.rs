@@ -28,7 +28,7 @@
 //! default ([`super::static_solve`]). The active region is not used: a 3D run updates the whole
 //! wall.
 
-use super::cell_lattice::layer_pitch;
+use super::cell_lattice::{layer_pitch, straight_through};
 use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs, rotation_cutoffs_cell};
@@ -167,7 +167,8 @@ pub fn plan(
 /// The plan of a parsed scene on the 3D cell packing `packing` (several blocks per cell: two
 /// lattice vectors in the wall plane, one leaf of its own thickness; or a third vector
 /// (0, 0, h), `domain.leaves` layers of cells with back and front faces free or fixed);
-/// `zetas` is `--zeta`. A third vector with an in-plane component is refused (`packing.name`).
+/// `zetas` is `--zeta`. A third vector with an in-plane component runs as the straight
+/// supercell of [`straight_through`] (`domain.leaves` counting the declared layers).
 ///
 /// Rotational dampers use the optical cut-off of each rotation of the cell
 /// ([`super::limits::rotation_cutoffs_cell`]), kind k's C̄_ii = 2ζ J_ii,k ω_i. Strips record
@@ -226,6 +227,23 @@ fn plan_any(
         Packing3::One(pk) => pk.description().name.clone(),
         Packing3::Cell(pk) => pk.description().name.clone(),
     };
+    // A cell shifted in the plane as it repeats through the thickness is laid out as the same
+    // packing over k layers whose third vector goes straight through; `domain.leaves` still
+    // counts the declared cell's layers.
+    let (model, layers) = match model {
+        Model3::Cell(cell) => match straight_through(&cell) {
+            Ok(Some((supercell, k))) => (Model3::Cell(supercell), k),
+            Ok(None) => (Model3::Cell(cell), 1),
+            Err(e) => {
+                p.push(Problem::new(
+                    "packing.name",
+                    format!("packing `{name}`: {e}"),
+                ));
+                return Err(fail(p));
+            }
+        },
+        one => (one, 1),
+    };
     // A cell repeats through the thickness by a third lattice vector (0, 0, h) with contacts
     // across it; otherwise it is one leaf (its own thickness) thick: nothing joins it to
     // another leaf.
@@ -264,9 +282,19 @@ fn plan_any(
             format!("{asked} leaves: packing `{name}` has no contact along z (through the thickness), so it is one leaf"),
         ));
     }
+    if through && layers > 1 && !asked.is_multiple_of(layers) {
+        p.push(Problem::new(
+            "domain.leaves",
+            format!("{asked} leaves: the cell of packing `{name}` is shifted in the wall plane from one layer to the next and repeats straight through the thickness only every {layers} layers, so the number of leaves must be a multiple of {layers}"),
+        ));
+    }
     // A bad number of leaves or a bad face is reported; the rest of the scene is still checked
     // on one leaf with free faces, so that every problem comes out at once.
-    let leaves = if asked == 0 || !through { 1 } else { asked };
+    let leaves = if asked == 0 || !through {
+        1
+    } else {
+        (asked / layers).max(1)
+    };
     let b = &scene.boundary;
     for (field, face) in [("boundary.back", b.back), ("boundary.front", b.front)] {
         if face.is_some() && is_cell && !through {
@@ -340,8 +368,13 @@ fn plan_any(
         (Model3::One(discrete), Packing3::One(pk)) => Lattice3::new(pk, &params, discrete, extent),
         (Model3::Cell(cell), Packing3::Cell(pk)) => Lattice3::from_cell(
             cell,
-            &outlines(pk, &params, &m),
-            &half_thicknesses(pk, &params, &m),
+            &outlines(pk, &params, &m)
+                .iter()
+                .cycle()
+                .take(cell.blocks.len())
+                .cloned()
+                .collect::<Vec<_>>(),
+            &half_thicknesses(pk, &params, &m).repeat(layers),
             extent,
         ),
         _ => unreachable!("the model is of its packing"),

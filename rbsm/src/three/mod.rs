@@ -33,9 +33,10 @@
 //! - [`run`]: the time loop, probes, energy rows and summary of a 3D run, in memory (the
 //!   report crate writes the files).
 //!
-//! Not yet for a cell of several blocks (refused by the check with its field): a
-//! third lattice vector with an in-plane component (a cell shifted as it repeats through the
-//! thickness); a cell with two lattice vectors is one leaf with open faces z = ±t/2.
+//! A cell whose third lattice vector also shifts it in the wall plane runs as its supercell of
+//! k layers with a straight third vector ([`cell_lattice::straight_through`]); a cell with two
+//! lattice vectors, or none of its contacts across the third, is one leaf with open faces
+//! z = ±t/2.
 
 pub mod active;
 pub mod cell_lattice;

@@ -13,6 +13,7 @@ use super::place::{self, Placed};
 use super::scene::{Direction, Field, LoadMode, SceneFile};
 use super::source::{Component, Prescribed};
 use super::three::check::Plan3;
+use super::three::lattice::Face;
 use continuumnize_runtime::AnyPacking;
 use continuumnize_runtime::packing::{Dim, Material, Params};
 use std::path::{Path, PathBuf};
@@ -345,6 +346,27 @@ fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
         || [scene.boundary.back, scene.boundary.front].contains(&Some(EdgeKind::Fixed));
     for (i, l) in scene.load.iter().enumerate() {
         let f = format!("load[{i}]");
+        match (l.edge, l.face) {
+            (None, None) => p.push(Problem::new(
+                f.clone(),
+                "give the `edge` it acts on (left, right, bottom, top) or, on a 3D wall, the `face` (front, back)",
+            )),
+            (Some(_), Some(_)) => p.push(Problem::new(
+                f.clone(),
+                "give `edge` or `face`, not both: a load acts on one of them",
+            )),
+            (None, Some(face)) if !matches!(face, Face::Front | Face::Back) => {
+                p.push(Problem::new(
+                    format!("{f}.face"),
+                    format!(
+                        "`{}` is an edge of the wall: write edge = \"{}\"; `face` takes front or back",
+                        face.name(),
+                        face.name()
+                    ),
+                ))
+            }
+            _ => {}
+        }
         if !(2..=3).contains(&l.force.len()) {
             p.push(Problem::new(
                 format!("{f}.force"),
@@ -592,6 +614,12 @@ fn check_plane_only(scene: &SceneFile, p: &mut Vec<Problem>) {
         }
     }
     for (i, l) in scene.load.iter().enumerate() {
+        if l.face.is_some() {
+            p.push(Problem::new(
+                format!("load[{i}].face"),
+                "a load on the front or back face needs a 3D packing; a 2D wall is loaded on its edges (`edge`)",
+            ));
+        }
         if l.force.len() == 3 {
             p.push(Problem::new(
                 format!("load[{i}].force"),

@@ -156,6 +156,19 @@ pub struct BlockKind {
 }
 
 impl BlockKind {
+    /// Its area in the plane, m²: of its outline, or of its box.
+    pub fn area(&self) -> f64 {
+        match &self.outline {
+            None => (self.hi[0] - self.lo[0]) * (self.hi[1] - self.lo[1]),
+            Some(v) => {
+                0.5 * (0..v.len())
+                    .map(|k| cross(v[k], v[(k + 1) % v.len()]))
+                    .sum::<f64>()
+                    .abs()
+            }
+        }
+    }
+
     /// Whether `q` (relative to the centroid, m) lies in the block (to `tol` m).
     fn contains(&self, q: [f64; 2], tol: f64) -> bool {
         match &self.outline {

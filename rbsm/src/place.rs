@@ -158,10 +158,11 @@ pub fn place(
     let loads: Vec<PlannedLoad> = scene
         .load
         .iter()
-        .map(|l| {
-            let blocks = edge_blocks(lattice, l.edge);
+        // A load without an edge (or on a face) is reported by the check.
+        .filter_map(|l| {
+            let blocks = edge_blocks(lattice, l.edge?);
             let n = blocks.len().max(1) as f64;
-            PlannedLoad {
+            Some(PlannedLoad {
                 blocks,
                 per_block: {
                     let f = l.force_xyz();
@@ -169,7 +170,7 @@ pub fn place(
                 },
                 mode: l.mode,
                 start_static: l.mode == LoadMode::Released || l.start_static.unwrap_or(true),
-            }
+            })
         })
         .collect();
     let size = [d.width, d.height];

@@ -10,6 +10,7 @@
 use super::error::{Problem, SceneError};
 use super::lattice::{Edge, EdgeKind};
 use super::source::Component;
+use super::three::lattice::Face;
 use continuumnize_runtime::toml_schema::{self, line_col};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -177,15 +178,22 @@ pub enum LoadMode {
     Held,
 }
 
-/// `[[load]]`: a force distributed equally over the blocks along an edge.
+/// `[[load]]`: a force distributed equally over the blocks along an edge, or (3D walls) as a
+/// uniform pressure over the blocks of the front or back face.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LoadSection {
     /// `top`, `bottom`, `left` or `right`: the outermost blocks on that side.
-    pub edge: Edge,
+    #[serde(default)]
+    pub edge: Option<Edge>,
+    /// `front` or `back` (3D walls): the blocks showing on that face, each loaded by its share
+    /// of the face's area.
+    #[serde(default)]
+    pub face: Option<Face>,
     /// Total force [Fx, Fy] (on a 3D packing also [Fx, Fy, Fz]), N, split equally over the
-    /// edge's blocks. A list rather than an enum of arrays: the schema of unknown fields is
-    /// read from these types, and an untagged enum would hide every table after it.
+    /// edge's blocks (or by area over the face's). A list rather than an enum of arrays: the
+    /// schema of unknown fields is read from these types, and an untagged enum would hide every
+    /// table after it.
     pub force: Vec<f64>,
     /// `released` (default) or `held`.
     #[serde(default)]

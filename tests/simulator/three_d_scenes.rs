@@ -408,10 +408,9 @@ fn a_released_out_of_plane_load_keeps_the_static_energy() {
         "[[load]]\nedge = \"top\"\nforce = [0, 0, 900]\nmode = \"released\"",
         0.05,
     ));
-    assert_eq!(
-        plan.loads[0].per_block,
-        [0.0, 0.0, 900.0 / plan.loads[0].blocks.len() as f64]
-    );
+    let on = plan.loads[0].on(0);
+    let want = 900.0 / plan.loads[0].blocks.len() as f64;
+    assert!(on[0] == 0.0 && on[1] == 0.0 && (on[2] - want).abs() <= 1e-15 * want);
     let r = run(&plan, 0.0, &mut ()).unwrap();
     assert!(!r.summary.active_region);
     let e0 = r.energy[0];
@@ -838,7 +837,12 @@ fn a_3d_cell_held_under_an_edge_load_from_its_static_state_stays_at_rest() {
     let load = &plan.loads[0];
     let n = load.blocks.len() as f64;
     assert!(n >= 3.0, "the top edge holds {n} blocks");
-    assert_eq!(load.per_block, [200.0 / n, -300.0 / n, 900.0 / n]);
+    let want = [200.0 / n, -300.0 / n, 900.0 / n];
+    assert!(
+        (0..3).all(|c| (load.on(0)[c] - want[c]).abs() <= 1e-15 * want[c].abs()),
+        "{:?}",
+        load.on(0)
+    );
     let r = run(&plan, 0.0, &mut ()).unwrap();
     let st = r.summary.static_solve.as_ref().expect("a static solve");
     assert!(st.relative_residual <= 1e-11, "{}", st.relative_residual);
@@ -852,21 +856,27 @@ fn a_3d_cell_held_under_an_edge_load_from_its_static_state_stays_at_rest() {
     let x = r.final_u.interleaved();
     let mut ku = vec![0.0; x.len()];
     k.mul(&x, &mut ku);
-    let mut want = vec![0.0; x.len()];
-    for &b in &load.blocks {
-        for c in 0..3 {
-            want[6 * b + c] = load.per_block[c];
-        }
-    }
-    let worst = ku
-        .iter()
-        .zip(&want)
-        .fold(0.0f64, |w, (a, b)| w.max((a - b).abs()));
+    let worst = load_residual(&ku, load);
     eprintln!(
         "held edge load on flemish-wall: {} CG iterations, K u − F = {:.1e} of {:.1e} N",
-        st.iterations, worst, load.per_block[2]
+        st.iterations,
+        worst,
+        load.on(0)[2]
     );
-    assert!(worst <= 1e-8 * load.per_block[2], "K u − F = {worst:e} N");
+    assert!(worst <= 1e-8 * load.on(0)[2], "K u − F = {worst:e} N");
+}
+
+/// The largest |K u − F| (N) over the DOFs, F the forces `load` puts on its blocks.
+fn load_residual(ku: &[f64], load: &continuumnize::rbsm::three::check::PlannedLoad3) -> f64 {
+    let mut want = vec![0.0; ku.len()];
+    for (k, &b) in load.blocks.iter().enumerate() {
+        for (c, f) in load.on(k).into_iter().enumerate() {
+            want[6 * b + c] = f;
+        }
+    }
+    ku.iter()
+        .zip(&want)
+        .fold(0.0f64, |w, (a, b)| w.max((a - b).abs()))
 }
 
 /// Released from an out-of-plane edge load, a 3D cell swings out of its plane and back with its
@@ -903,5 +913,118 @@ fn a_3d_cell_released_from_an_edge_load_keeps_the_static_energy() {
     assert!(
         in_plane <= 1e-9 * top,
         "in-plane motion {in_plane:e} of {top:e}"
+    );
+}
+
+/// A uniform pressure on the wall's front face: the blocks showing on it (on the flemish-wall
+/// the headers and front stretchers, not the back stretchers) each carry their share of the
+/// face's area, summing to the total; held from the static state, K u = F by the CSR
+/// stiffness and the wall stays at rest; the same pressure on the back face loads the back
+/// stretchers instead of the front ones.
+#[test]
+fn a_pressure_on_the_front_face_loads_its_blocks_by_area() {
+    use continuumnize::rbsm::three::reference::stiffness_csr;
+    let plan = plan3(
+        &cell_under_edge_load("force = [0, 0, -1200]\nmode = \"held\"", 2e-3)
+            .replace("edge = \"top\"", "face = \"front\""),
+    );
+    let load = &plan.loads[0];
+    let lat = &plan.lattice;
+    let kind = |b: usize| usize::from(lat.row_of_block(b).kind);
+    let total: f64 = (0..load.blocks.len()).map(|k| load.on(k)[2]).sum();
+    assert!((total + 1200.0).abs() <= 1e-9 * 1200.0, "Σ F = {total}");
+    // flemish-wall's kinds: front, back, header; a header face is half a stretcher's.
+    assert!(
+        load.blocks.iter().all(|&b| kind(b) != 1),
+        "no back stretcher"
+    );
+    let share_of = |k: usize| {
+        load.blocks
+            .iter()
+            .position(|&b| kind(b) == k)
+            .map(|i| load.shares[i])
+            .expect("the kind is on the face")
+    };
+    let ratio = share_of(2) / share_of(0);
+    assert!(
+        (ratio - 0.5).abs() < 1e-12,
+        "header over stretcher share {ratio}"
+    );
+    let r = run(&plan, 0.0, &mut ()).unwrap();
+    let st = r.summary.static_solve.as_ref().expect("a static solve");
+    assert!(st.relative_residual <= 1e-11, "{}", st.relative_residual);
+    let x = r.final_u.interleaved();
+    let mut ku = vec![0.0; x.len()];
+    stiffness_csr(lat).mul(&x, &mut ku);
+    let worst = load_residual(&ku, load);
+    let biggest = (0..load.blocks.len()).fold(0.0f64, |m, k| m.max(load.on(k)[2].abs()));
+    eprintln!("front-face pressure: K u − F = {worst:.1e} of {biggest:.1e} N");
+    assert!(worst <= 1e-8 * biggest, "K u − F = {worst:e} N");
+    let p = &r.probes[0];
+    let (first, last) = (p.u[0], *p.u.last().unwrap());
+    let scale = first.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let moved = (0..6).fold(0.0f64, |m, c| m.max((first[c] - last[c]).abs()));
+    assert!(
+        scale > 0.0 && moved <= 1e-9 * scale,
+        "moves by {moved:e} of {scale:e}"
+    );
+    let back = plan3(
+        &cell_under_edge_load("force = [0, 0, 1200]\nmode = \"held\"", 2e-5)
+            .replace("edge = \"top\"", "face = \"back\""),
+    );
+    assert!(
+        back.loads[0].blocks.iter().all(|&b| kind(b) != 0),
+        "no front stretcher"
+    );
+}
+
+/// A load names one edge or one face: neither, both, an edge as a face, or a face on a 2D wall
+/// is refused at its field, all at once.
+#[test]
+fn a_load_without_one_edge_or_face_is_refused_at_its_field() {
+    let text = cell_under_edge_load("force = [0, 0, 10]\nface = \"front\"", 1e-4)
+        + "[[load]]\nforce = [0, 0, 10]\n[[load]]\nface = \"left\"\nforce = [1, 0, 0]\n";
+    let e = match check::from_str_any(
+        &text,
+        Path::new("t.toml"),
+        &packings::resolve_for_scene,
+        None,
+    ) {
+        Ok(_) => panic!("planned"),
+        Err(e) => e,
+    };
+    let fields: Vec<&str> = e.problems.iter().map(|p| p.field.as_str()).collect();
+    for f in ["load[0]", "load[1]", "load[2].face"] {
+        assert!(fields.contains(&f), "{f} missing: {e}");
+    }
+    let two_d = r#"
+[packing]
+name = "running-bond"
+[domain]
+width = 1.0
+height = 1.0
+[boundary]
+bottom = "fixed"
+[time]
+duration = 1e-4
+dt = 1e-6
+[[load]]
+face = "front"
+force = [0, 10]
+"#;
+    let e = match check::from_str_any(
+        two_d,
+        Path::new("t.toml"),
+        &packings::resolve_for_scene,
+        None,
+    ) {
+        Ok(_) => panic!("planned"),
+        Err(e) => e,
+    };
+    assert!(
+        e.problems
+            .iter()
+            .any(|p| p.field == "load[0].face" && p.message.contains("3D")),
+        "{e}"
     );
 }

@@ -30,7 +30,7 @@
 
 use super::cell_lattice::{layer_pitch, straight_through};
 use super::fronts::{FlexuralFront, flexural_velocities};
-use super::lattice::{Boundary3, Extent3, Lattice3};
+use super::lattice::{Boundary3, Extent3, Face, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs, rotation_cutoffs_cell};
 use crate::check::edge_blocks;
 use crate::check::{PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list};
@@ -104,17 +104,27 @@ pub struct Plan3 {
     pub body: Option<([f64; 3], bool)>,
 }
 
-/// An edge load of a 3D wall placed on blocks.
+/// A load of a 3D wall placed on blocks: an edge's or a face's.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlannedLoad3 {
-    /// The edge's outermost blocks, in every leaf.
+    /// The edge's outermost blocks, in every leaf; or the blocks showing on the face.
     pub blocks: Vec<usize>,
-    /// Force on each, N (the total split equally).
-    pub per_block: [f64; 3],
+    /// Each block's share of the total (summing to 1): equal on an edge, by face area on a
+    /// face.
+    pub shares: Vec<f64>,
+    /// The total force, N.
+    pub total: [f64; 3],
     /// Released at t = 0 (static state first) or held.
     pub mode: LoadMode,
     /// Start from the static state (always for released loads).
     pub start_static: bool,
+}
+
+impl PlannedLoad3 {
+    /// The force on the `k`-th of its blocks, N.
+    pub fn on(&self, k: usize) -> [f64; 3] {
+        self.total.map(|f| f * self.shares[k])
+    }
 }
 
 impl Plan3 {
@@ -438,15 +448,25 @@ fn plan_any(
         .load
         .iter()
         .map(|l| {
-            let plane = edge_blocks(&lattice.plane, l.edge);
-            let blocks: Vec<usize> = (0..lattice.leaves)
-                .flat_map(|leaf| plane.iter().map(move |&b| (leaf, b)))
-                .map(|(leaf, b)| lattice.in_leaf(leaf, b))
-                .collect();
-            let n = blocks.len().max(1) as f64;
+            let (blocks, shares) = match (l.edge, l.face) {
+                (Some(edge), _) => {
+                    let plane = edge_blocks(&lattice.plane, edge);
+                    let blocks: Vec<usize> = (0..lattice.leaves)
+                        .flat_map(|leaf| plane.iter().map(move |&b| (leaf, b)))
+                        .map(|(leaf, b)| lattice.in_leaf(leaf, b))
+                        .collect();
+                    let n = blocks.len().max(1) as f64;
+                    let shares = vec![1.0 / n; blocks.len()];
+                    (blocks, shares)
+                }
+                (None, Some(face)) => face_blocks(&lattice, face == Face::Front),
+                // Reported by the check.
+                (None, None) => (Vec::new(), Vec::new()),
+            };
             PlannedLoad3 {
                 blocks,
-                per_block: l.force_xyz().map(|f| f / n),
+                shares,
+                total: l.force_xyz(),
                 mode: l.mode,
                 start_static: l.mode == LoadMode::Released || l.start_static.unwrap_or(true),
             }
@@ -686,4 +706,23 @@ fn place_probes(scene: &SceneFile, lat: &Lattice3, p: &mut Vec<Problem>) -> Vec<
         }
     }
     probes
+}
+
+/// The blocks showing on the wall's front (or back) face — of the front (back) leaf, the kinds
+/// of block not covered by another at the same plane position ([`super::strips::face_kinds`])
+/// — and each one's share of the face's area (summing to 1), as a uniform pressure loads them.
+fn face_blocks(lat: &Lattice3, front: bool) -> (Vec<usize>, Vec<f64>) {
+    let keep = super::strips::face_kinds(lat, front);
+    let leaf = if front { lat.leaves - 1 } else { 0 };
+    let mut blocks = Vec::new();
+    let mut areas = Vec::new();
+    for row in lat.plane.rows.iter().filter(|r| keep[usize::from(r.kind)]) {
+        let area = lat.plane.kinds[usize::from(row.kind)].area();
+        for b in row.start..row.start + row.len {
+            blocks.push(lat.in_leaf(leaf, b));
+            areas.push(area);
+        }
+    }
+    let sum: f64 = areas.iter().sum();
+    (blocks, areas.iter().map(|a| a / sum).collect())
 }

@@ -50,6 +50,20 @@ pub enum Face {
     Front,
 }
 
+impl Face {
+    /// The face's name as a scene writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Face::Left => "left",
+            Face::Right => "right",
+            Face::Bottom => "bottom",
+            Face::Top => "top",
+            Face::Back => "back",
+            Face::Front => "front",
+        }
+    }
+}
+
 /// How each of the six faces holds the blocks next to it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Boundary3 {

@@ -169,8 +169,8 @@ fn load_field(plan: &Plan3, keep: impl Fn(&PlannedLoad3) -> bool, body: bool) ->
     let mut any = false;
     for l in plan.loads.iter().filter(|l| keep(l)) {
         any = true;
-        for &b in &l.blocks {
-            for (fc, pc) in f.c.iter_mut().zip(l.per_block) {
+        for (k, &b) in l.blocks.iter().enumerate() {
+            for (fc, pc) in f.c.iter_mut().zip(l.on(k)) {
                 fc[b] += pc;
             }
         }

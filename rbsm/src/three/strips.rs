@@ -68,6 +68,13 @@ pub fn record(strip: &mut Strip, s: &PlannedStrip, u: &Dofs6) {
 /// Which of the lattice's kinds of block show on the wall's front face: all but those behind
 /// another kind at the same position in the wall plane (a larger z). One entry per kind.
 pub fn front_kinds(lat: &Lattice3) -> Vec<bool> {
+    face_kinds(lat, true)
+}
+
+/// Which of the lattice's kinds of block show on the wall's front face (`front`) or back face:
+/// all but those covered by another kind at the same position in the wall plane (at a larger
+/// z for the front, a smaller one for the back). One entry per kind.
+pub fn face_kinds(lat: &Lattice3, front: bool) -> Vec<bool> {
     let kinds = &lat.plane.kinds;
     let z_of = |k: usize| {
         lat.plane
@@ -85,7 +92,7 @@ pub fn front_kinds(lat: &Lattice3) -> Vec<bool> {
                 j != k
                     && (a[0] - b[0]).abs() <= tol
                     && (a[1] - b[1]).abs() <= tol
-                    && matches!((z[j], z[k]), (Some(zj), Some(zk)) if zj > zk)
+                    && matches!((z[j], z[k]), (Some(zj), Some(zk)) if (zj > zk) == front && zj != zk)
             })
         })
         .collect()

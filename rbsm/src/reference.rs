@@ -61,41 +61,62 @@ pub fn stiffness_csr(lat: &Lattice) -> Csr {
                     Target::Block(_) => continue,
                     Target::Ground => ([me, me], 3),
                 };
-                for a in 0..size {
-                    for b in 0..size {
-                        if h[a][b] != 0.0 {
-                            let ra = 3 * blocks[a / 3] + a % 3;
-                            let cb = 3 * blocks[b / 3] + b % 3;
-                            trip.push((ra as u32, cb as u32, h[a][b]));
-                        }
-                    }
-                }
+                push_hessian(&mut trip, &h, size, 3, blocks);
             }
         }
     }
-    trip.sort_by_key(|x| (x.0, x.1));
-    let mut row_ptr = vec![0usize; n + 1];
-    let mut cols = Vec::with_capacity(trip.len());
-    let mut vals: Vec<f64> = Vec::with_capacity(trip.len());
-    let mut last: Option<(u32, u32)> = None;
-    for (r, c, v) in trip {
-        if last == Some((r, c)) {
-            *vals.last_mut().expect("an entry") += v;
-        } else {
-            cols.push(c);
-            vals.push(v);
-            row_ptr[r as usize + 1] += 1;
-            last = Some((r, c));
+    Csr::from_triplets(n, trip)
+}
+
+/// Adds the first `size` rows and columns of a contact's Hessian `h` (both blocks' `dofs` DOFs
+/// each, interleaved, or the first block's alone for a contact to ground) to the triplets of
+/// the stiffness, at the DOFs of `blocks`.
+pub(crate) fn push_hessian<const S: usize>(
+    trip: &mut Vec<(u32, u32, f64)>,
+    h: &[[f64; S]; S],
+    size: usize,
+    dofs: usize,
+    blocks: [usize; 2],
+) {
+    for a in 0..size {
+        for b in 0..size {
+            if h[a][b] != 0.0 {
+                let ra = dofs * blocks[a / dofs] + a % dofs;
+                let cb = dofs * blocks[b / dofs] + b % dofs;
+                trip.push((ra as u32, cb as u32, h[a][b]));
+            }
         }
     }
-    for r in 0..n {
-        row_ptr[r + 1] += row_ptr[r];
-    }
-    Csr {
-        n,
-        row_ptr,
-        cols,
-        vals,
+}
+
+impl Csr {
+    /// The n × n matrix of the (row, column, value) triplets, the values of repeated entries
+    /// summed.
+    pub fn from_triplets(n: usize, mut trip: Vec<(u32, u32, f64)>) -> Self {
+        trip.sort_by_key(|x| (x.0, x.1));
+        let mut row_ptr = vec![0usize; n + 1];
+        let mut cols = Vec::with_capacity(trip.len());
+        let mut vals: Vec<f64> = Vec::with_capacity(trip.len());
+        let mut last: Option<(u32, u32)> = None;
+        for (r, c, v) in trip {
+            if last == Some((r, c)) {
+                *vals.last_mut().expect("an entry") += v;
+            } else {
+                cols.push(c);
+                vals.push(v);
+                row_ptr[r as usize + 1] += 1;
+                last = Some((r, c));
+            }
+        }
+        for r in 0..n {
+            row_ptr[r + 1] += row_ptr[r];
+        }
+        Csr {
+            n,
+            row_ptr,
+            cols,
+            vals,
+        }
     }
 }
 
@@ -115,13 +136,18 @@ pub struct CsrState {
 impl CsrState {
     /// At rest at u = 0, time step `dt` (s).
     pub fn new(lat: &Lattice, dt: f64) -> Self {
-        let n = 3 * lat.len();
-        let dt_m = lat.dof_masses().iter().map(|m| dt / m).collect();
+        Self::with_masses(&lat.dof_masses(), dt)
+    }
+
+    /// At rest at u = 0 for DOFs of masses (moments of inertia) `masses` (kg, kg·m²), time
+    /// step `dt` (s).
+    pub fn with_masses(masses: &[f64], dt: f64) -> Self {
+        let n = masses.len();
         CsrState {
             u: vec![0.0; n],
             v: vec![0.0; n],
             ku: vec![0.0; n],
-            dt_m,
+            dt_m: masses.iter().map(|m| dt / m).collect(),
             dt,
         }
     }

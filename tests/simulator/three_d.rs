@@ -10,7 +10,7 @@ use continuumnize::rbsm::source::{Component, Prescribed, Pulse};
 use continuumnize::rbsm::three::fields::DOFS;
 use continuumnize::rbsm::three::kernel::{StepCoef3, forces, potential_energy};
 use continuumnize::rbsm::three::limits::all_omega2;
-use continuumnize::rbsm::three::reference::{CsrState3, dense_stiffness, stiffness_csr};
+use continuumnize::rbsm::three::reference::{csr_state, dense_stiffness, stiffness_csr};
 use continuumnize::rbsm::three::{Boundary3, Dofs6, Extent3, Lattice3, Limits3, Simulation3};
 use continuumnize::{Dispersion, Material, Packing};
 
@@ -344,7 +344,7 @@ fn the_3d_kernel_steps_like_the_csr_reference() {
     let u0 = random_field(lat.len(), 5);
     let mut sim = Simulation3::new(&lat, StepCoef3::new(&lat, dt), u0.clone(), Vec::new());
     let k = stiffness_csr(&lat);
-    let mut csr = CsrState3::new(&lat, dt);
+    let mut csr = csr_state(&lat, dt);
     csr.u = u0.interleaved();
     csr.v = sim.v.interleaved();
     for _ in 0..200 {

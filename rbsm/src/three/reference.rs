@@ -7,7 +7,7 @@ use super::fields::{DOFS, Dofs6};
 use super::kernel::forces;
 use super::lattice::Lattice3;
 use crate::lattice::Target;
-use crate::reference::Csr;
+use crate::reference::{Csr, CsrState, push_hessian};
 
 /// The lattice stiffness K (6N × 6N, DOFs interleaved u1, u2, u3, θ1, θ2, θ3 per block) from
 /// the contact Hessians: each contact once, fixed faces on the block's own DOFs only.
@@ -25,76 +25,17 @@ pub fn stiffness_csr(lat: &Lattice3) -> Csr {
                     Target::Block(_) => continue,
                     Target::Ground => ([me, me], 6),
                 };
-                for a in 0..size {
-                    for b in 0..size {
-                        if h[a][b] != 0.0 {
-                            let ra = DOFS * blocks[a / DOFS] + a % DOFS;
-                            let cb = DOFS * blocks[b / DOFS] + b % DOFS;
-                            trip.push((ra as u32, cb as u32, h[a][b]));
-                        }
-                    }
-                }
+                push_hessian(&mut trip, &h, size, DOFS, blocks);
             }
         }
     }
-    trip.sort_by_key(|x| (x.0, x.1));
-    let mut row_ptr = vec![0usize; n + 1];
-    let mut cols = Vec::with_capacity(trip.len());
-    let mut vals: Vec<f64> = Vec::with_capacity(trip.len());
-    let mut last: Option<(u32, u32)> = None;
-    for (r, c, v) in trip {
-        if last == Some((r, c)) {
-            *vals.last_mut().expect("an entry") += v;
-        } else {
-            cols.push(c);
-            vals.push(v);
-            row_ptr[r as usize + 1] += 1;
-            last = Some((r, c));
-        }
-    }
-    for r in 0..n {
-        row_ptr[r + 1] += row_ptr[r];
-    }
-    Csr {
-        n,
-        row_ptr,
-        cols,
-        vals,
-    }
+    Csr::from_triplets(n, trip)
 }
 
-/// State of the CSR reference integrator (interleaved DOFs).
-pub struct CsrState3 {
-    /// u^n.
-    pub u: Vec<f64>,
-    /// v^{n−½}.
-    pub v: Vec<f64>,
-    ku: Vec<f64>,
-    dt_m: Vec<f64>,
-    dt: f64,
-}
-
-impl CsrState3 {
-    /// At rest at u = 0, time step `dt` (s).
-    pub fn new(lat: &Lattice3, dt: f64) -> Self {
-        let n = DOFS * lat.len();
-        CsrState3 {
-            u: vec![0.0; n],
-            v: vec![0.0; n],
-            ku: vec![0.0; n],
-            dt_m: lat.dof_masses().iter().map(|m| dt / m).collect(),
-            dt,
-        }
-    }
-
-    /// One leapfrog step: v += Δt M⁻¹ (−K u), u += Δt v.
-    pub fn step(&mut self, k: &Csr) {
-        k.mul(&self.u, &mut self.ku);
-        for i in 0..self.u.len() {
-            self.v[i] -= self.dt_m[i] * self.ku[i];
-            self.u[i] += self.dt * self.v[i];
-        }
-    }
+/// The CSR reference integrator (leapfrog on the CSR stiffness) of `lat` at rest, time step
+/// `dt` (s).
+pub fn csr_state(lat: &Lattice3, dt: f64) -> CsrState {
+    CsrState::with_masses(&lat.dof_masses(), dt)
 }
 
 /// The dense stiffness (6N × 6N, interleaved) from the force kernel applied to unit vectors.

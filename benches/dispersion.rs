@@ -8,7 +8,8 @@ use continuumnize::bond::BondDispersion;
 use continuumnize::nalgebra::{Matrix3, Matrix6, Vector3};
 use continuumnize::packings::{FlemishBond, MultiLeafWall, RunningBond};
 use continuumnize::{
-    AssemblyPath, CellPacking, Direction, Dispersion, Material, Model, Packing, eigen,
+    AssemblyPath, CellPacking, Direction, Dispersion, EigenSolver, Material, Model, Packing,
+    cubic_eigen, eigen,
 };
 use divan::black_box;
 use std::time::Instant;
@@ -133,6 +134,61 @@ fn piece_eigen_2d_of_point(b: divan::Bencher, dir: &str) {
     b.bench(|| eigen::sym_eigen(black_box(&a)).unwrap());
 }
 
+/// The mass-scaled matrix of the point bench (or the graded one, ξ = 1e-5 rad/m).
+fn point_matrix(dir: &str) -> Matrix3<f64> {
+    let s = solver(&RunningBond, AssemblyPath::Auto);
+    let xi = if dir == "graded" { 1e-5 } else { 25.0 };
+    let k = Direction::radians(theta_of(dir)).unit() * xi;
+    let r = s.assemble2(Model::Isc, &k, false).unwrap().r;
+    let m = s.discrete().dof_masses();
+    Matrix3::from_fn(|i, j| r[(i, j)] / (m[i] * m[j]).sqrt())
+}
+
+/// Pieces: the certified cubic alone on the same matrices as `piece_eigen_2d_of_point`.
+#[divan::bench(args = ["general", "0deg", "graded"])]
+fn piece_eigen_2d_certified(b: divan::Bencher, dir: &str) {
+    let a = point_matrix(dir);
+    assert!(cubic_eigen::certified3(&a).is_some(), "{dir} not certified");
+    b.bench(|| cubic_eigen::certified3(black_box(&a)).unwrap());
+}
+
+/// Pieces: a matrix the certificate refuses (two close acoustic eigenvalues): the cubic, its
+/// refusal and the Jacobi fallback, as a point pays them.
+#[divan::bench]
+fn piece_eigen_2d_forced_fallback(b: divan::Bencher) {
+    let a = Matrix3::new(
+        1e-6,
+        0.0,
+        3e-4,
+        0.0,
+        1e-6 * (1.0 - 0.09),
+        0.0,
+        3e-4,
+        0.0,
+        1.0,
+    );
+    assert_eq!(
+        cubic_eigen::sym_eigen3(&a).unwrap().1,
+        cubic_eigen::EigenPath::Jacobi
+    );
+    b.bench(|| cubic_eigen::sym_eigen3(black_box(&a)).unwrap());
+}
+
+/// A full point with the Jacobi solver only (the path before the certified cubic).
+#[divan::bench(args = DIRECTIONS)]
+fn isc_point_2d_jacobi_only(b: divan::Bencher, dir: &str) {
+    let s = solver(&RunningBond, AssemblyPath::Auto).with_solver(EigenSolver::Jacobi);
+    let theta = theta_of(dir);
+    b.bench(|| {
+        s.solve(
+            Model::Isc,
+            Direction::radians(black_box(theta)),
+            black_box(25.0),
+        )
+        .unwrap()
+    });
+}
+
 #[divan::bench(args = [AssemblyPath::Specialised, AssemblyPath::Generic])]
 fn isc_omega2_2d(b: divan::Bencher, path: AssemblyPath) {
     let s = solver(&RunningBond, path);
@@ -163,6 +219,14 @@ fn isc_point_3d_with_labels(b: divan::Bencher) {
 #[divan::bench]
 fn sweep_301_points_isc(b: divan::Bencher) {
     let s = solver(&RunningBond, AssemblyPath::Auto);
+    let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
+    b.bench(|| s.sweep(Model::Isc, Direction::X, black_box(&xis)).unwrap());
+}
+
+/// The same sweep with the Jacobi solver only.
+#[divan::bench]
+fn sweep_301_points_isc_jacobi_only(b: divan::Bencher) {
+    let s = solver(&RunningBond, AssemblyPath::Auto).with_solver(EigenSolver::Jacobi);
     let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
     b.bench(|| s.sweep(Model::Isc, Direction::X, black_box(&xis)).unwrap());
 }
@@ -271,6 +335,85 @@ fn main() {
     println!(
         "2D ISC point with labels and group velocities: specialised {p:.1} ns, generic {q:.1} ns ({:.2}×); target ≤ 150 ns (issue 14)",
         q / p
+    );
+    let jac = solver(&RunningBond, AssemblyPath::Specialised).with_solver(EigenSolver::Jacobi);
+    for (name, theta) in [("general", 0.6), ("0deg", 0.0)] {
+        let f = median_ns(
+            || {
+                black_box(
+                    fast.solve(Model::Isc, Direction::radians(theta), black_box(25.0))
+                        .unwrap(),
+                );
+            },
+            20000,
+            15,
+        );
+        let j = median_ns(
+            || {
+                black_box(
+                    jac.solve(Model::Isc, Direction::radians(theta), black_box(25.0))
+                        .unwrap(),
+                );
+            },
+            20000,
+            15,
+        );
+        println!(
+            "2D ISC point ({name}): certified fast path {f:.1} ns, Jacobi only {j:.1} ns ({:.2}×)",
+            j / f
+        );
+    }
+    for (name, g) in [
+        ("general", "general"),
+        ("0deg", "0deg"),
+        ("graded", "graded"),
+    ] {
+        let a = point_matrix(g);
+        let f = median_ns(
+            || {
+                black_box(cubic_eigen::certified3(black_box(&a)));
+            },
+            20000,
+            15,
+        );
+        let j = median_ns(
+            || {
+                black_box(eigen::sym_eigen(black_box(&a)).unwrap());
+            },
+            20000,
+            15,
+        );
+        println!(
+            "3×3 eigen-solve ({name}): certified cubic {f:.1} ns, Jacobi {j:.1} ns ({:.2}×)",
+            j / f
+        );
+    }
+    let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
+    let sf = median_ns(
+        || {
+            black_box(
+                fast.sweep(Model::Isc, Direction::X, black_box(&xis))
+                    .unwrap(),
+            );
+        },
+        200,
+        15,
+    );
+    let sj = median_ns(
+        || {
+            black_box(
+                jac.sweep(Model::Isc, Direction::X, black_box(&xis))
+                    .unwrap(),
+            );
+        },
+        200,
+        15,
+    );
+    println!(
+        "Sweep of 301 points: certified fast path {:.1} µs, Jacobi only {:.1} µs ({:.2}×); target ≤ 40 µs",
+        sf / 1e3,
+        sj / 1e3,
+        sj / sf
     );
     let (c, i) = (flemish("compiled"), flemish("interpreted"));
     let xi = Vector3::new(9.0, 6.0, 0.0);

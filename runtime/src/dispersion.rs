@@ -8,12 +8,13 @@
 //! by recurrence) and Jacobi does not mix the scales.
 
 use crate::characteristic::{Assembly, Model, assemble_into};
+use crate::cubic_eigen::{EigenPath, certified3};
 use crate::direction::Direction;
-use crate::eigen::{EigenError, sym_eigen};
+use crate::eigen::{EigenError, SymEigen, sym_eigen};
 use crate::label::{Label, dominant, shares};
 use crate::packing::{Dim, Discrete, Material, Packing, PackingError, Params, dof_map};
 use crate::velocities::{VelocityError, direction, long_waves};
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 
 /// Which code assembles the characteristic matrix.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -25,6 +26,17 @@ pub enum AssemblyPath {
     Generic,
     /// Only specialised code (an error where there is none).
     Specialised,
+}
+
+/// Which eigen-solver the one-block engine uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EigenSolver {
+    /// 2D: the certified cubic ([`crate::cubic_eigen`]), Jacobi where it does not certify;
+    /// 3D: Jacobi.
+    #[default]
+    Auto,
+    /// Always the Jacobi solver ([`crate::eigen::sym_eigen`]).
+    Jacobi,
 }
 
 /// Whether a branch is physically admissible.
@@ -176,6 +188,7 @@ pub struct Dispersion<'a> {
     /// Axes k with some contact r_k ≠ 0: ∂R/∂ξ_k is identically zero on the others.
     grad_axes: [bool; 3],
     path: AssemblyPath,
+    solver: EigenSolver,
 }
 
 impl<'a> Dispersion<'a> {
@@ -201,12 +214,19 @@ impl<'a> Dispersion<'a> {
             map,
             grad_axes,
             path: AssemblyPath::Auto,
+            solver: EigenSolver::Auto,
         })
     }
 
     /// Chooses the assembly path.
     pub fn with_path(mut self, path: AssemblyPath) -> Self {
         self.path = path;
+        self
+    }
+
+    /// Chooses the eigen-solver (the default tries the certified fast path first).
+    pub fn with_solver(mut self, solver: EigenSolver) -> Self {
+        self.solver = solver;
         self
     }
 
@@ -335,18 +355,64 @@ impl<'a> Dispersion<'a> {
             Dim::Two => {
                 let mut a = Assembly::<3>::zeros();
                 self.assemble2_into(model, &k, false, &mut a)?;
-                sym_eigen(&self.scaled::<3>(model, &a.r, xi)?)?
+                self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?)?
+                    .0
                     .values
                     .to_vec()
             }
             Dim::Three => {
                 let mut a = Assembly::<6>::zeros();
                 self.assemble3_into(model, &k, false, &mut a)?;
-                sym_eigen(&self.scaled::<6>(model, &a.r, xi)?)?
+                self.eigen::<6>(&self.scaled::<6>(model, &a.r, xi)?)?
+                    .0
                     .values
                     .to_vec()
             }
         })
+    }
+
+    /// Which eigen-solver answers at ξ (rad/m) along `direction`: the certified fast path or
+    /// the Jacobi fallback (for statistics such as `continuumnize cost`).
+    pub fn eigen_path(
+        &self,
+        model: Model,
+        direction: Direction,
+        xi: f64,
+    ) -> Result<EigenPath, DispersionError> {
+        let theta = direction.as_radians();
+        if !(xi.is_finite() && theta.is_finite()) {
+            return Err(DispersionError::NotFinite { xi, theta });
+        }
+        let k = direction.unit() * xi;
+        Ok(match self.discrete.dim {
+            Dim::Two => {
+                let mut a = Assembly::<3>::zeros();
+                self.assemble2_into(model, &k, false, &mut a)?;
+                self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?)?.1
+            }
+            Dim::Three => EigenPath::Jacobi,
+        })
+    }
+
+    /// The eigen-decomposition of the scaled matrix: the certified cubic for 3×3 (unless
+    /// [`EigenSolver::Jacobi`] is chosen), Jacobi otherwise and wherever it does not certify.
+    #[inline(always)]
+    fn eigen<const N: usize>(
+        &self,
+        a: &SMatrix<f64, N, N>,
+    ) -> Result<(SymEigen<N>, EigenPath), EigenError> {
+        if N == 3 && self.solver == EigenSolver::Auto {
+            let a3 = Matrix3::from_fn(|i, j| a[(i, j)]);
+            if let Some(e) = certified3(&a3) {
+                let fast = SymEigen {
+                    values: std::array::from_fn(|i| e.values[i]),
+                    vectors: SMatrix::from_fn(|i, j| e.vectors[(i, j)]),
+                    sweeps: 0,
+                };
+                return Ok((fast, EigenPath::Fast));
+            }
+        }
+        Ok((sym_eigen(a)?, EigenPath::Jacobi))
     }
 
     #[inline(always)]
@@ -375,7 +441,7 @@ impl<'a> Dispersion<'a> {
         xi: f64,
     ) -> Result<Vec<Branch>, DispersionError> {
         let scaled = self.scaled::<N>(model, &a.r, xi)?;
-        let eig = sym_eigen(&scaled)?;
+        let (eig, _) = self.eigen::<N>(&scaled)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut out = Vec::with_capacity(N);
         let mut any_acoustic_at_zero = false;
@@ -436,7 +502,13 @@ impl<'a> Dispersion<'a> {
             Status::Stable
         };
         let group_velocity = (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
-            let omega = lambda.sqrt();
+            // Hellmann–Feynman: ∂ω/∂ξ_k = yᵀ ∂R/∂ξ_k y / 2ω (0 at ω = 0), one division for
+            // every axis, and the symmetric quadratic form over one triangle.
+            let half_inv_omega = if lambda > 0.0 {
+                0.5 / lambda.sqrt()
+            } else {
+                0.0
+            };
             std::array::from_fn(|k| {
                 if !self.grad_axes[k] {
                     // ∂R/∂ξ_k is identically zero: the sum below is +0.
@@ -445,11 +517,13 @@ impl<'a> Dispersion<'a> {
                 let g = &a.grad[k];
                 let mut q = 0.0;
                 for i in 0..N {
-                    for j in 0..N {
-                        q += yy[i] * g[(i, j)] * yy[j];
+                    let mut row = 0.5 * g[(i, i)] * yy[i];
+                    for j in i + 1..N {
+                        row += g[(i, j)] * yy[j];
                     }
+                    q += row * yy[i];
                 }
-                if omega > 0.0 { q / (2.0 * omega) } else { 0.0 }
+                2.0 * q * half_inv_omega
             })
         });
         Branch {
@@ -722,6 +796,57 @@ mod tests {
             assert!(matches!(e, DispersionError::NotFinite { .. }), "{e}");
             let s = d.solve(Model::Isc, dir, xi).unwrap_err();
             assert_eq!(e.to_string(), s.to_string());
+        }
+    }
+
+    #[test]
+    fn the_fallback_is_taken_at_zero_and_at_a_crossing() {
+        let p = running_bond();
+        let params = p.default_params();
+        let s = Dispersion::new(&p, &params, &Material::PAPER).unwrap();
+        // ξ = 0: the two acoustic ω² are exactly zero (a double root).
+        let path = s
+            .eigen_path(Model::Isc, Direction::radians(0.4), 0.0)
+            .unwrap();
+        assert_eq!(path, EigenPath::Jacobi);
+        let jacobi = Dispersion::new(&p, &params, &Material::PAPER)
+            .unwrap()
+            .with_solver(EigenSolver::Jacobi);
+        let gap = |xi: f64| {
+            let w = jacobi.omega2(Model::Isc, Direction::X, xi).unwrap();
+            ((w[1] - w[0]) / w[1]).min((w[2] - w[1]) / w[2])
+        };
+        // Along x the p motion decouples, and beyond the zone edge (at ξa₁ ≈ 2.4) its branch
+        // crosses the s branch: find the crossing on a grid, then by ternary search.
+        let edge = 4.0 / s.discrete().max_r();
+        let n = 400;
+        let grid: Vec<f64> = (1..=n).map(|i| edge * i as f64 / n as f64).collect();
+        let k = (0..n)
+            .min_by(|&i, &j| gap(grid[i]).total_cmp(&gap(grid[j])))
+            .unwrap();
+        let (mut lo, mut hi) = (grid[k - 1], grid[k + 1]);
+        for _ in 0..200 {
+            let (x1, x2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+            if gap(x1) < gap(x2) {
+                hi = x2;
+            } else {
+                lo = x1;
+            }
+        }
+        let crossing = 0.5 * (lo + hi);
+        assert!(
+            gap(crossing) < 1e-8,
+            "gap {:e} at {crossing}",
+            gap(crossing)
+        );
+        let path = s.eigen_path(Model::Isc, Direction::X, crossing).unwrap();
+        assert_eq!(path, EigenPath::Jacobi, "crossing at ξ = {crossing}");
+        // Away from it the fast path answers again.
+        for f in [0.95, 1.05] {
+            let path = s
+                .eigen_path(Model::Isc, Direction::X, f * crossing)
+                .unwrap();
+            assert_eq!(path, EigenPath::Fast, "at {f} × the crossing");
         }
     }
 }

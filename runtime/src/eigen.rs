@@ -319,4 +319,4 @@ fn jacobi<const N: usize>(
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -66,7 +66,8 @@ pub fn shares(u: &Vector3<f64>, w: &Vector3<f64>, along: &Vector3<f64>) -> [f64;
     if total == 0.0 {
         return [0.0; 5];
     }
-    [p / total, s / total, f / total, r / total, t / total]
+    let inv = 1.0 / total;
+    [p * inv, s * inv, f * inv, r * inv, t * inv]
 }
 
 /// The label with the largest share, for shares in the order of [`Label::ALL`] (five for one

@@ -6,6 +6,7 @@ pub mod bond;
 pub mod cell_packing;
 pub mod characteristic;
 pub mod closed_forms;
+pub mod cubic_eigen;
 pub mod direction;
 pub mod discrete;
 pub mod dispersion;
@@ -21,8 +22,11 @@ pub mod velocities;
 pub use cell_packing::{AnyPacking, CellPacking};
 pub use characteristic::{Assembly, EvenOrder, Model, ModelError, Specialised};
 pub use continuumnize_spec as spec;
+pub use cubic_eigen::EigenPath;
 pub use direction::Direction;
-pub use dispersion::{AssemblyPath, Branch, Dispersion, DispersionError, Point, Status};
+pub use dispersion::{
+    AssemblyPath, Branch, Dispersion, DispersionError, EigenSolver, Point, Status,
+};
 pub use label::Label;
 pub use nalgebra;
 pub use packing::{

@@ -7,6 +7,7 @@ mod bloch;
 mod bond_lattice;
 mod compile_fail;
 mod compiled_cells;
+mod fast_eigen;
 mod flemish_wall;
 mod joints;
 mod pair_tensors;

@@ -11,23 +11,23 @@ use proptest::test_runner::{Config as ProptestConfig, RngSeed};
 
 // ----------------------------------------------------------------------------------------
 // Seeded random numbers for the non-proptest tests.
-struct Rng(fastrand::Rng);
+pub(crate) struct Rng(fastrand::Rng);
 impl Rng {
-    fn new(seed: u64) -> Self {
+    pub(crate) fn new(seed: u64) -> Self {
         Rng(fastrand::Rng::with_seed(seed))
     }
     /// Uniform in [0, 1).
-    fn unif(&mut self) -> f64 {
+    pub(crate) fn unif(&mut self) -> f64 {
         self.0.f64()
     }
     /// Uniform in [-1, 1).
-    fn sym(&mut self) -> f64 {
+    pub(crate) fn sym(&mut self) -> f64 {
         2.0 * self.unif() - 1.0
     }
 }
 
 /// Random orthogonal matrix (Gram–Schmidt, applied twice, on a random matrix).
-fn random_orthogonal<const N: usize>(rng: &mut Rng) -> SMatrix<f64, N, N> {
+pub(crate) fn random_orthogonal<const N: usize>(rng: &mut Rng) -> SMatrix<f64, N, N> {
     let mut g = SMatrix::<f64, N, N>::from_fn(|_, _| rng.sym());
     for j in 0..N {
         for _ in 0..2 {
@@ -45,7 +45,7 @@ fn random_orthogonal<const N: usize>(rng: &mut Rng) -> SMatrix<f64, N, N> {
 
 /// Random symmetric positive definite matrix with eigenvalues log-uniform in `[1, kappa]`
 /// (both ends included).
-fn random_spd<const N: usize>(rng: &mut Rng, kappa: f64) -> SMatrix<f64, N, N> {
+pub(crate) fn random_spd<const N: usize>(rng: &mut Rng, kappa: f64) -> SMatrix<f64, N, N> {
     let q = random_orthogonal::<N>(rng);
     let mut mu = [0.0; N];
     for (i, m) in mu.iter_mut().enumerate() {
@@ -62,7 +62,7 @@ fn random_spd<const N: usize>(rng: &mut Rng, kappa: f64) -> SMatrix<f64, N, N> {
 }
 
 /// `A_ij = d_i B_ij d_j`, exactly symmetric.
-fn graded<const N: usize>(b: &SMatrix<f64, N, N>, d: &[f64; N]) -> SMatrix<f64, N, N> {
+pub(crate) fn graded<const N: usize>(b: &SMatrix<f64, N, N>, d: &[f64; N]) -> SMatrix<f64, N, N> {
     SMatrix::<f64, N, N>::from_fn(|i, j| {
         let (i, j) = if i <= j { (i, j) } else { (j, i) };
         d[i] * b[(i, j)] * d[j]
@@ -174,7 +174,7 @@ impl Dd {
 
 /// Eigenvalues (ascending) of the f64 matrix `a` by cyclic Jacobi in double-double with the
 /// relative criterion at tolerance 1e-30 (Demmel–Veselić: relative accuracy ~1e-30·κ(B̃)).
-fn dd_reference<const N: usize>(a: &SMatrix<f64, N, N>) -> [f64; N] {
+pub(crate) fn dd_reference<const N: usize>(a: &SMatrix<f64, N, N>) -> [f64; N] {
     let mut m = [[Dd::ZERO; N]; N];
     for i in 0..N {
         for j in 0..N {
@@ -239,7 +239,7 @@ fn max_rel_err<const N: usize>(got: &[f64; N], reference: &[f64; N]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn proptest_config(seed: u64, cases: u32) -> ProptestConfig {
+pub(crate) fn proptest_config(seed: u64, cases: u32) -> ProptestConfig {
     ProptestConfig {
         cases,
         rng_seed: RngSeed::Fixed(seed),
@@ -331,7 +331,7 @@ proptest! {
 /// `κ(B̃)` for the unit-diagonal scaling `B̃ = diag(A)^{-1/2} A diag(A)^{-1/2}` of an SPD `A`:
 /// the relative condition number of the eigenvalues of `A` under relative perturbations of
 /// its entries. `B̃` is not graded, so nalgebra's absolute accuracy is enough here.
-fn kappa_scaled<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
+pub(crate) fn kappa_scaled<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
     let d: [f64; N] = std::array::from_fn(|i| 1.0 / a[(i, i)].sqrt());
     let ev = nalgebra_sorted(&graded(a, &d));
     ev[N - 1] / ev[0]

@@ -1,0 +1,246 @@
+//! A fast 3×3 symmetric eigen-solve from the characteristic cubic, certified a posteriori by a
+//! root-inclusion theorem, with the Jacobi solver of [`crate::eigen`] as its fallback.
+//!
+//! # Method
+//!
+//! The coefficients of `det(λI − A) = λ³ − t λ² + m λ − d` are formed from the entries as sums
+//! of principal minors (`m`) and the six-term determinant (`d`). On the graded matrices of the
+//! dispersion engine (`A = D B D`, translations `~ξ²`, coupling `~ξ`, rotation `~1`) each
+//! coefficient then carries only the cancellation that is inherent in the entries (the Schur
+//! complement of the rotation), never a subtraction of `O(1)` numbers for an `O(ξ⁴)` result.
+//! The largest root (the spin branch) is found by Halley's iteration from
+//! `a₂₂ + (a₂₀² + a₂₁²)/a₂₂`; the other two are the roots of `z² − s z + q` with `q = d/λ₃` and
+//! `s = (m − q)/λ₃` (no cancellation for a positive definite matrix), the smaller one as
+//! `q/λ_big`. Every step keeps each root to a relative error of `O(ε)` times the conditioning of
+//! its coefficients, whatever the grading.
+//!
+//! Eigenvectors: for each root `z`, the largest of the three cross products of the rows of
+//! `A − zI`. On a graded matrix that is the Schur-complement null vector (translations from
+//! the 2×2 condensed block, rotation by back-substitution), accurate componentwise to
+//! `O(ε)·κ/gap`.
+//!
+//! # Certificate
+//!
+//! Braess–Hadeler (a Gershgorin theorem for polynomials): for a monic cubic `p` and distinct
+//! `z₁, z₂, z₃`, every root lies in the union of the disks `|z − zᵢ| ≤ 3|p(zᵢ)|/∏_{j≠i}|zᵢ − zⱼ|`,
+//! and a disk disjoint from the others holds exactly one root. `p(zᵢ)` is bounded by its
+//! computed value plus a rounding bound that covers the forming of the coefficients from the
+//! entries and the Horner evaluation (twice the first-order error terms, so that the bound's
+//! own rounding is covered). The fast result is returned only if every radius is at most
+//! [`CERT_TOL`]`·|zᵢ|` and the roots are separated by [`MIN_REL_GAP`] relatively (so the disks
+//! are disjoint and the real roots, sorted, are matched to the right eigenvalues). The
+//! eigenvalues are then certified to `1e-10` relative to the exact eigenvalues of the given
+//! (floating-point) matrix; Jacobi's own error is `O(ε·κ(B̃))` of the same. The eigenvectors
+//! are not bounded by a theorem: their componentwise error is `O(ε κ / gap)` (first order,
+//! as Jacobi's), which the gap condition keeps below `~1e-11 κ`, and the tests compare them
+//! and the group velocities with Jacobi's.
+//!
+//! Refusals (any non-finite value, a largest entry outside `[2^-300, 2^300]`, a Halley
+//! iteration that does not settle, a near-double root, a radius above the tolerance) give `None` from
+//! [`certified3`]; [`sym_eigen3`] then runs [`crate::eigen::sym_eigen`].
+
+// `!(x > y)` is the refusal that also catches NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::eigen::{EigenError, SymEigen, sym_eigen};
+use nalgebra::Matrix3;
+
+/// Relative radius that each eigenvalue's inclusion disk must not exceed.
+pub const CERT_TOL: f64 = 1e-10;
+
+/// Smallest relative separation `|zᵢ − zⱼ|/max(|zᵢ|, |zⱼ|)` accepted (branch crossings fall
+/// back: there the eigenvectors, the labels and the group velocities are ill-determined).
+pub const MIN_REL_GAP: f64 = 1e-4;
+
+/// Halley iterations before the fast path gives up.
+const MAX_HALLEY: u32 = 8;
+
+/// Entries must lie in `[SMALL, BIG]` (or be zero) so that no triple product over- or
+/// underflows.
+const BIG: f64 = 2.037035976334486e90; // 2^300
+const SMALL: f64 = 4.909093465297727e-91; // 2^-300
+
+/// Which solver produced an eigen-decomposition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EigenPath {
+    /// The certified cubic ([`certified3`]).
+    Fast,
+    /// The Jacobi solver ([`crate::eigen::sym_eigen`]).
+    Jacobi,
+}
+
+/// The fast path and, where it does not certify, Jacobi; with which one answered.
+///
+/// Only the lower triangle of `a` is read, as by [`sym_eigen`]. Eigenvalues ascending,
+/// eigenvectors orthonormal to `O(ε/gap)`.
+pub fn sym_eigen3(a: &Matrix3<f64>) -> Result<(SymEigen<3>, EigenPath), EigenError> {
+    match certified3(a) {
+        Some(e) => Ok((e, EigenPath::Fast)),
+        None => Ok((sym_eigen(a)?, EigenPath::Jacobi)),
+    }
+}
+
+/// The certified cubic solve alone: `None` where the certificate does not hold (see the module
+/// documentation). `sweeps` is 0.
+pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
+    let (a00, a10, a11) = (a[(0, 0)], a[(1, 0)], a[(1, 1)]);
+    let (a20, a21, a22) = (a[(2, 0)], a[(2, 1)], a[(2, 2)]);
+    let amax = a00
+        .abs()
+        .max(a11.abs())
+        .max(a22.abs())
+        .max(a10.abs())
+        .max(a20.abs())
+        .max(a21.abs());
+    // `contains` and `!(x <= y)` are also refusals for NaN: every test below is written so.
+    if !(SMALL..=BIG).contains(&amax) {
+        return None;
+    }
+
+    let t = a00 + a11 + a22;
+    let m01 = a00 * a11 - a10 * a10;
+    let m02 = a00 * a22 - a20 * a20;
+    let m12 = a11 * a22 - a21 * a21;
+    let m = m01 + m02 + m12;
+    let d = a22 * m01 - (a00 * (a21 * a21) + a11 * (a20 * a20)) + 2.0 * (a10 * a20 * a21);
+    // Rounding of the coefficients (first order, with a factor two for the bound itself).
+    let eps = f64::EPSILON;
+    let et = 2.0 * eps * (a00.abs() + a11.abs() + a22.abs());
+    let em = 8.0
+        * eps
+        * ((a00 * a11).abs()
+            + a10 * a10
+            + (a00 * a22).abs()
+            + a20 * a20
+            + (a11 * a22).abs()
+            + a21 * a21);
+    let ed = 12.0
+        * eps
+        * (a22 * m01.abs()
+            + a22 * ((a00 * a11).abs() + a10 * a10)
+            + (a00 * (a21 * a21)).abs()
+            + (a11 * (a20 * a20)).abs()
+            + 2.0 * (a10 * a20 * a21).abs());
+
+    // The spin root by Halley's iteration (cubic convergence). On a graded matrix (rotation
+    // diagonal dominant) the start is within O(ξ⁴) relative; otherwise it is Gershgorin's upper
+    // bound, from which the iteration descends onto the largest root.
+    let p = |z: f64| ((t - z) * z - m) * z + d;
+    let mut z3 = if a22 > a00.abs() + a11.abs() {
+        a22 + (a20 * a20 + a21 * a21) / a22
+    } else {
+        (a00 + a10.abs() + a20.abs())
+            .max(a11 + a10.abs() + a21.abs())
+            .max(a22 + a20.abs() + a21.abs())
+    };
+    let mut settled = false;
+    for _ in 0..MAX_HALLEY {
+        let pz = p(z3);
+        let dp = (2.0 * t - 3.0 * z3) * z3 - m;
+        let ddp = 2.0 * t - 6.0 * z3;
+        let step = 2.0 * pz * dp / (2.0 * dp * dp - pz * ddp);
+        z3 -= step;
+        // Cubic convergence: a step of 1e-6 leaves an error of order 1e-18 (the certificate
+        // checks it).
+        if step.abs() <= 1e-6 * z3.abs() {
+            settled = true;
+            break;
+        }
+    }
+    if !settled {
+        return None;
+    }
+    // Deflation: the two other roots solve z² − s z + q = 0.
+    let q = d / z3;
+    let s = (m - q) / z3;
+    let disc = s * s - 4.0 * q;
+    if !(disc > 0.0) {
+        return None;
+    }
+    let r = disc.sqrt();
+    let (lo, hi) = if s >= 0.0 {
+        let hi = 0.5 * (s + r);
+        (q / hi, hi)
+    } else {
+        let lo = 0.5 * (s - r);
+        (lo, q / lo)
+    };
+    let mut z = [lo, hi, z3];
+    // Halley may have settled on another root; the deflation then gives the other two.
+    if z[1] > z[2] {
+        z.swap(1, 2);
+    }
+    if z[0] > z[1] {
+        z.swap(0, 1);
+    }
+    if z[1] > z[2] {
+        z.swap(1, 2);
+    }
+
+    // Gaps: relative separation, and the products for the inclusion radii.
+    let g01 = z[1] - z[0];
+    let g12 = z[2] - z[1];
+    let g02 = z[2] - z[0];
+    let sep = |g: f64, x: f64, y: f64| g >= MIN_REL_GAP * x.abs().max(y.abs());
+    if !(sep(g01, z[0], z[1]) && sep(g12, z[1], z[2])) {
+        return None;
+    }
+    let prods = [g01 * g02, g01 * g12, g02 * g12];
+    for (zi, prod) in z.iter().zip(prods) {
+        let zi = *zi;
+        let za = zi.abs();
+        let horner = 4.0 * eps * (((za + t.abs()) * za + m.abs()) * za + d.abs());
+        // The last term covers underflow in the products (never reached by dispersion input).
+        let bound = p(zi).abs() + horner + ed + za * (em + za * et) + 16.0 * f64::MIN_POSITIVE;
+        // Radius 3·bound/prod ≤ CERT_TOL·|zᵢ|, with 2 for the rounding of this test.
+        if !(6.0 * bound <= CERT_TOL * za * prod) {
+            return None;
+        }
+    }
+
+    let mut vectors = Matrix3::zeros();
+    for (col, &zi) in z.iter().enumerate() {
+        let v = null_vector(a00 - zi, a10, a11 - zi, a20, a21, a22 - zi)?;
+        vectors.set_column(col, &v);
+    }
+    Some(SymEigen {
+        values: z,
+        vectors,
+        sweeps: 0,
+    })
+}
+
+/// Unit null vector of the symmetric `[[x00, x10, x20], [x10, x11, x21], [x20, x21, x22]]`
+/// (singular to working precision): the largest cross product of two rows.
+#[inline(always)]
+fn null_vector(
+    x00: f64,
+    x10: f64,
+    x11: f64,
+    x20: f64,
+    x21: f64,
+    x22: f64,
+) -> Option<nalgebra::Vector3<f64>> {
+    use nalgebra::Vector3;
+    let r0 = Vector3::new(x00, x10, x20);
+    let r1 = Vector3::new(x10, x11, x21);
+    let r2 = Vector3::new(x20, x21, x22);
+    let c01 = r0.cross(&r1);
+    let c02 = r0.cross(&r2);
+    let c12 = r1.cross(&r2);
+    let (n01, n02, n12) = (c01.norm_squared(), c02.norm_squared(), c12.norm_squared());
+    let (c, n) = if n01 >= n02 && n01 >= n12 {
+        (c01, n01)
+    } else if n02 >= n12 {
+        (c02, n02)
+    } else {
+        (c12, n12)
+    };
+    if !(n > 0.0 && n.is_finite()) {
+        return None;
+    }
+    Some(c * (1.0 / n.sqrt()))
+}
+
+#[cfg(test)]
+mod tests;

@@ -156,22 +156,32 @@ fn piece_eigen_2d_certified(b: divan::Bencher, dir: &str) {
 /// refusal and the Jacobi fallback, as a point pays them.
 #[divan::bench]
 fn piece_eigen_2d_forced_fallback(b: divan::Bencher) {
-    let a = Matrix3::new(
-        1e-6,
-        0.0,
-        3e-4,
-        0.0,
-        1e-6 * (1.0 - 0.09),
-        0.0,
-        3e-4,
-        0.0,
-        1.0,
-    );
+    // Translation block rotated by 45° so that no DOF decouples.
+    let (t, o, c) = (0.955e-6, 0.045e-6, 0.212_132_034_355_964_26e-3);
+    let a = Matrix3::new(t, o, c, o, t, c, c, c, 1.0);
     assert_eq!(
         cubic_eigen::sym_eigen3(&a).unwrap().1,
         cubic_eigen::EigenPath::Jacobi
     );
     b.bench(|| cubic_eigen::sym_eigen3(black_box(&a)).unwrap());
+}
+
+/// A full point written into a reused `Point` (`solve_into`: no allocation).
+#[divan::bench(args = DIRECTIONS)]
+fn isc_point_2d_into(b: divan::Bencher, dir: &str) {
+    let s = solver(&RunningBond, AssemblyPath::Auto);
+    let theta = theta_of(dir);
+    let mut out = s.solve(Model::Isc, Direction::X, 1.0).unwrap();
+    b.bench_local(|| {
+        s.solve_into(
+            Model::Isc,
+            Direction::radians(black_box(theta)),
+            black_box(25.0),
+            &mut out,
+        )
+        .unwrap();
+        black_box(&out);
+    });
 }
 
 /// A full point with the Jacobi solver only (the path before the certified cubic).

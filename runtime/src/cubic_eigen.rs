@@ -65,15 +65,29 @@ const SMALL: f64 = 4.909093465297727e-91; // 2^-300
 pub enum EigenPath {
     /// The certified cubic ([`certified3`]).
     Fast,
-    /// The Jacobi solver ([`crate::eigen::sym_eigen`]).
+    /// Jacobi on a matrix with an exactly decoupled DOF (the 0° and 90° rays of symmetric
+    /// packings): one rotation, cheaper than the cubic.
+    Decoupled,
+    /// Jacobi because the certificate did not hold (or Jacobi was asked for).
     Jacobi,
 }
 
-/// The fast path and, where it does not certify, Jacobi; with which one answered.
+/// Whether some row of `a` has both off-diagonal entries exactly zero (lower triangle read).
+#[inline(always)]
+pub fn has_decoupled_dof(a: &Matrix3<f64>) -> bool {
+    let (z10, z20, z21) = (a[(1, 0)] == 0.0, a[(2, 0)] == 0.0, a[(2, 1)] == 0.0);
+    (z10 & z20) | (z10 & z21) | (z20 & z21)
+}
+
+/// Jacobi where a DOF decouples, else the fast path and, where it does not certify, Jacobi;
+/// with which one answered.
 ///
 /// Only the lower triangle of `a` is read, as by [`sym_eigen`]. Eigenvalues ascending,
 /// eigenvectors orthonormal to `O(ε/gap)`.
 pub fn sym_eigen3(a: &Matrix3<f64>) -> Result<(SymEigen<3>, EigenPath), EigenError> {
+    if has_decoupled_dof(a) {
+        return Ok((sym_eigen(a)?, EigenPath::Decoupled));
+    }
     match certified3(a) {
         Some(e) => Ok((e, EigenPath::Fast)),
         None => Ok((sym_eigen(a)?, EigenPath::Jacobi)),
@@ -122,12 +136,16 @@ pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
             + (a11 * (a20 * a20)).abs()
             + 2.0 * (a10 * a20 * a21).abs());
 
-    // The spin root by Halley's iteration (cubic convergence). On a graded matrix (rotation
-    // diagonal dominant) the start is within O(ξ⁴) relative; otherwise it is Gershgorin's upper
+    // The spin root by Halley's iteration (cubic convergence). Where the rotation diagonal
+    // dominates, the start is one secular step λ₃ ≈ c + bᵀ(c − T)⁻¹b (c = a₂₂, b the coupling,
+    // T the translation block), within O(|b|⁴/c³) of the root; otherwise Gershgorin's upper
     // bound, from which the iteration descends onto the largest root.
     let p = |z: f64| ((t - z) * z - m) * z + d;
-    let mut z3 = if a22 > a00.abs() + a11.abs() {
-        a22 + (a20 * a20 + a21 * a21) / a22
+    let (c0, c1) = (a22 - a00, a22 - a11);
+    let det_c = c0 * c1 - a10 * a10;
+    let mut z3 = if a22 > a00.abs() + a11.abs() && det_c > 0.0 {
+        let num = a20 * a20 * c1 + 2.0 * (a20 * a21 * a10) + a21 * a21 * c0;
+        a22 + num / det_c
     } else {
         (a00 + a10.abs() + a20.abs())
             .max(a11 + a10.abs() + a21.abs())
@@ -151,8 +169,9 @@ pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
         return None;
     }
     // Deflation: the two other roots solve z² − s z + q = 0.
-    let q = d / z3;
-    let s = (m - q) / z3;
+    let inv3 = 1.0 / z3;
+    let q = d * inv3;
+    let s = (m - q) * inv3;
     let disc = s * s - 4.0 * q;
     if !(disc > 0.0) {
         return None;

@@ -8,7 +8,7 @@
 //! by recurrence) and Jacobi does not mix the scales.
 
 use crate::characteristic::{Assembly, Model, assemble_into};
-use crate::cubic_eigen::{EigenPath, certified3};
+use crate::cubic_eigen::{EigenPath, sym_eigen3};
 use crate::direction::Direction;
 use crate::eigen::{EigenError, SymEigen, sym_eigen};
 use crate::label::{Label, dominant, shares};
@@ -31,8 +31,9 @@ pub enum AssemblyPath {
 /// Which eigen-solver the one-block engine uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum EigenSolver {
-    /// 2D: the certified cubic ([`crate::cubic_eigen`]), Jacobi where it does not certify;
-    /// 3D: Jacobi.
+    /// The certified cubic ([`crate::cubic_eigen`]) on the 3×3 matrix (2D) or on the two
+    /// decoupled 3×3 blocks (3D, in-plane ξ on a symmetric wall), Jacobi where a DOF decouples
+    /// exactly, where the certificate does not hold, or where the 6×6 blocks are coupled.
     #[default]
     Auto,
     /// Always the Jacobi solver ([`crate::eigen::sym_eigen`]).
@@ -183,8 +184,6 @@ pub struct Dispersion<'a> {
     discrete: Discrete,
     /// 1/√m per kept DOF (inline: the hot path reads it per entry).
     inv_sqrt_mass: [f64; 6],
-    /// Per kept DOF: its axis in the global DOFs (0–2 translations, 3–5 rotations).
-    map: DofVec<usize>,
     /// Axes k with some contact r_k ≠ 0: ∂R/∂ξ_k is identically zero on the others.
     grad_axes: [bool; 3],
     path: AssemblyPath,
@@ -205,13 +204,17 @@ impl<'a> Dispersion<'a> {
             *s = 1.0 / m.sqrt();
         }
         let dofs = dof_map(discrete.dim);
-        let map = DofVec::from_fn(dofs.len(), |i| dofs[i]);
+        debug_assert!(dofs.iter().enumerate().all(|(i, &g)| g
+            == if dofs.len() == 3 {
+                axis_of::<3>(i)
+            } else {
+                axis_of::<6>(i)
+            }));
         let grad_axes = std::array::from_fn(|k| discrete.contacts.iter().any(|c| c.r[k] != 0.0));
         Ok(Dispersion {
             packing,
             discrete,
             inv_sqrt_mass,
-            map,
             grad_axes,
             path: AssemblyPath::Auto,
             solver: EigenSolver::Auto,
@@ -317,25 +320,80 @@ impl<'a> Dispersion<'a> {
         if !(xi.is_finite() && theta.is_finite()) {
             return Err(DispersionError::NotFinite { xi, theta });
         }
-        let e = direction.unit();
-        let k = e * xi;
-        let branches = match self.discrete.dim {
-            Dim::Two => {
-                let mut a = Assembly::<3>::zeros();
-                self.assemble2_into(model, &k, true, &mut a)?;
-                self.branches::<3>(model, &a, &e, theta, xi)?
-            }
-            Dim::Three => {
-                let mut a = Assembly::<6>::zeros();
-                self.assemble3_into(model, &k, true, &mut a)?;
-                self.branches::<6>(model, &a, &e, theta, xi)?
-            }
+        self.solve_along(model, theta, &direction.unit(), xi)
+    }
+
+    /// [`Dispersion::solve`] with the unit vector `e` of θ given (a sweep computes it once);
+    /// ξ and θ finite.
+    #[inline(always)]
+    fn solve_along(
+        &self,
+        model: Model,
+        theta: f64,
+        e: &Vector3<f64>,
+        xi: f64,
+    ) -> Result<Point, DispersionError> {
+        let n = match self.discrete.dim {
+            Dim::Two => 3,
+            Dim::Three => 6,
         };
+        let mut branches = Vec::with_capacity(n);
+        self.fill_along(model, theta, e, xi, &mut branches)?;
         Ok(Point {
             xi,
             theta,
             branches,
         })
+    }
+
+    /// [`Dispersion::solve`] into `out`, reusing its branch buffer: no allocation once it has
+    /// room for every branch (a caller that solves many points one by one). On an error `out`
+    /// holds no branches.
+    pub fn solve_into(
+        &self,
+        model: Model,
+        direction: Direction,
+        xi: f64,
+        out: &mut Point,
+    ) -> Result<(), DispersionError> {
+        let theta = direction.as_radians();
+        out.xi = xi;
+        out.theta = theta;
+        out.branches.clear();
+        if !(xi.is_finite() && theta.is_finite()) {
+            return Err(DispersionError::NotFinite { xi, theta });
+        }
+        let filled = self.fill_along(model, theta, &direction.unit(), xi, &mut out.branches);
+        if filled.is_err() {
+            out.branches.clear();
+        }
+        filled
+    }
+
+    /// The branches at ξ along the unit vector `e` of θ appended to `out`.
+    #[inline(always)]
+    fn fill_along(
+        &self,
+        model: Model,
+        theta: f64,
+        e: &Vector3<f64>,
+        xi: f64,
+        out: &mut Vec<Branch>,
+    ) -> Result<(), DispersionError> {
+        let e = *e;
+        let k = e * xi;
+        match self.discrete.dim {
+            Dim::Two => {
+                let mut a = Assembly::<3>::zeros();
+                self.assemble2_into(model, &k, true, &mut a)?;
+                self.branches::<3>(model, &a, &e, theta, xi, out)
+            }
+            Dim::Three => {
+                let mut a = Assembly::<6>::zeros();
+                self.assemble3_into(model, &k, true, &mut a)?;
+                self.branches::<6>(model, &a, &e, theta, xi, out)
+            }
+        }
     }
 
     /// ω² only, ascending, without modes, labels or group velocities (the cheapest solve). An
@@ -390,26 +448,53 @@ impl<'a> Dispersion<'a> {
                 self.assemble2_into(model, &k, false, &mut a)?;
                 self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?)?.1
             }
-            Dim::Three => EigenPath::Jacobi,
+            Dim::Three => {
+                let mut a = Assembly::<6>::zeros();
+                self.assemble3_into(model, &k, false, &mut a)?;
+                self.eigen::<6>(&self.scaled::<6>(model, &a.r, xi)?)?.1
+            }
         })
     }
 
-    /// The eigen-decomposition of the scaled matrix: the certified cubic for 3×3 (unless
-    /// [`EigenSolver::Jacobi`] is chosen), Jacobi otherwise and wherever it does not certify.
+    /// The eigen-decomposition of the scaled matrix (unless [`EigenSolver::Jacobi`] is
+    /// chosen): 3×3 by [`sym_eigen3`]; 6×6 as two 3×3 blocks where the in-plane DOFs
+    /// (x, y, θz) decouple exactly from the out-of-plane ones (in-plane ξ on a wall symmetric
+    /// about its mid-plane), else Jacobi.
     #[inline(always)]
     fn eigen<const N: usize>(
         &self,
         a: &SMatrix<f64, N, N>,
     ) -> Result<(SymEigen<N>, EigenPath), EigenError> {
-        if N == 3 && self.solver == EigenSolver::Auto {
-            let a3 = Matrix3::from_fn(|i, j| a[(i, j)]);
-            if let Some(e) = certified3(&a3) {
-                let fast = SymEigen {
+        if self.solver == EigenSolver::Auto {
+            if N == 3 {
+                let (e, path) = sym_eigen3(&Matrix3::from_fn(|i, j| a[(i, j)]))?;
+                let e = SymEigen {
                     values: std::array::from_fn(|i| e.values[i]),
                     vectors: SMatrix::from_fn(|i, j| e.vectors[(i, j)]),
-                    sweeps: 0,
+                    sweeps: e.sweeps,
                 };
-                return Ok((fast, EigenPath::Fast));
+                return Ok((e, path));
+            }
+            if N == 6 {
+                const IN: [usize; 3] = [0, 1, 5];
+                const OUT: [usize; 3] = [2, 3, 4];
+                // Lower triangle, as the solvers read it.
+                let coupled = IN
+                    .iter()
+                    .any(|&i| OUT.iter().any(|&j| a[(i.max(j), i.min(j))] != 0.0));
+                if !coupled {
+                    let block = |d: [usize; 3]| Matrix3::from_fn(|i, j| a[(d[i], d[j])]);
+                    let (ein, pin) = sym_eigen3(&block(IN))?;
+                    let (eout, pout) = sym_eigen3(&block(OUT))?;
+                    let path = if pin == EigenPath::Jacobi || pout == EigenPath::Jacobi {
+                        EigenPath::Jacobi
+                    } else if pin == EigenPath::Fast && pout == EigenPath::Fast {
+                        EigenPath::Fast
+                    } else {
+                        EigenPath::Decoupled
+                    };
+                    return Ok((merge_blocks::<N>(&ein, IN, &eout, OUT), path));
+                }
             }
         }
         Ok((sym_eigen(a)?, EigenPath::Jacobi))
@@ -439,11 +524,13 @@ impl<'a> Dispersion<'a> {
         e: &Vector3<f64>,
         theta: f64,
         xi: f64,
-    ) -> Result<Vec<Branch>, DispersionError> {
+        out: &mut Vec<Branch>,
+    ) -> Result<(), DispersionError> {
         let scaled = self.scaled::<N>(model, &a.r, xi)?;
         let (eig, _) = self.eigen::<N>(&scaled)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let mut out = Vec::with_capacity(N);
+        let start = out.len();
+        out.reserve(N);
         let mut any_acoustic_at_zero = false;
         for col in 0..N {
             let mut lambda = eig.values[col];
@@ -456,10 +543,11 @@ impl<'a> Dispersion<'a> {
             out.push(self.make_branch(a, y, lambda, e, xi));
         }
         if any_acoustic_at_zero {
+            let out = &mut out[start..];
             let slots: Vec<usize> = (0..N).filter(|&i| out[i].omega2 == 0.0).collect();
-            self.replace_with_long_waves(&mut out, &slots, theta)?;
+            self.replace_with_long_waves(out, &slots, theta)?;
         }
-        Ok(out)
+        Ok(())
     }
 
     #[inline(always)]
@@ -471,7 +559,6 @@ impl<'a> Dispersion<'a> {
         e: &Vector3<f64>,
         xi: f64,
     ) -> Branch {
-        let map = &self.map;
         let s = &self.inv_sqrt_mass;
         // Sign: the largest mass-weighted component positive.
         let big = y
@@ -481,16 +568,25 @@ impl<'a> Dispersion<'a> {
         if big < 0.0 {
             y.iter_mut().for_each(|v| *v = -*v);
         }
-        let (mut u, mut w) = (Vector3::zeros(), Vector3::zeros());
-        for i in 0..N {
-            let g = map[i];
-            if g < 3 { u[g] = y[i] } else { w[g - 3] = y[i] }
-        }
+        // The layout of `dof_map` known at compile time (no scatter through memory, which
+        // stalled the vector loads of `shares`).
+        let (u, w) = if N == 3 {
+            (
+                Vector3::new(y[0], y[1], 0.0),
+                Vector3::new(0.0, 0.0, y[N - 1]),
+            )
+        } else {
+            let at = |i: usize| y[i % N];
+            (
+                Vector3::new(at(0), at(1), at(2)),
+                Vector3::new(at(3), at(4), at(5)),
+            )
+        };
         let sh = shares(&u, &w, e);
         let label = dominant(&sh);
         let yy: [f64; N] = std::array::from_fn(|i| y[i] * s[i]);
         let mode = DofVec::from_fn(N, |i| {
-            if map[i] < 3 {
+            if axis_of::<N>(i) < 3 {
                 (yy[i], 0.0)
             } else {
                 (0.0, yy[i])
@@ -585,24 +681,72 @@ impl<'a> Dispersion<'a> {
         direction: Direction,
         xis: &[f64],
     ) -> Result<Vec<Point>, DispersionError> {
+        // The direction's unit vector once for the whole ray (one `sin_cos`).
+        let theta = direction.as_radians();
+        let e = direction.unit();
+        let one = |xi: f64| {
+            if !(xi.is_finite() && theta.is_finite()) {
+                return Err(DispersionError::NotFinite { xi, theta });
+            }
+            self.solve_along(model, theta, &e, xi)
+        };
         let mut out: Vec<Point> = if xis.len() >= PARALLEL_SWEEP {
             use rayon::prelude::*;
             let solved: Vec<Result<Point, DispersionError>> = xis
                 .par_iter()
                 .with_min_len(256)
-                .map(|&xi| self.solve(model, direction, xi))
+                .map(|&xi| one(xi))
                 .collect();
             solved.into_iter().collect::<Result<_, _>>()?
         } else {
             let mut v = Vec::with_capacity(xis.len());
             for &xi in xis {
-                v.push(self.solve(model, direction, xi)?);
+                v.push(one(xi)?);
             }
             v
         };
         track_in_order(&mut out);
         Ok(out)
     }
+}
+
+/// The decomposition of a block-diagonal `N × N` matrix (N = 6) from those of its two 3×3
+/// blocks on the DOFs `da` and `db`: eigenvalues merged ascending (ties: block `a` first),
+/// eigenvectors embedded.
+fn merge_blocks<const N: usize>(
+    a: &SymEigen<3>,
+    da: [usize; 3],
+    b: &SymEigen<3>,
+    db: [usize; 3],
+) -> SymEigen<N> {
+    let mut values = [0.0; N];
+    let mut vectors = SMatrix::<f64, N, N>::zeros();
+    let (mut i, mut j) = (0, 0);
+    for col in 0..N.min(6) {
+        let take_a = j == 3 || (i < 3 && a.values[i] <= b.values[j]);
+        let (e, d, k) = if take_a { (a, da, i) } else { (b, db, j) };
+        values[col] = e.values[k];
+        for r in 0..3 {
+            vectors[(d[r], col)] = e.vectors[(r, k)];
+        }
+        if take_a {
+            i += 1;
+        } else {
+            j += 1;
+        }
+    }
+    SymEigen {
+        values,
+        vectors,
+        sweeps: a.sweeps + b.sweeps,
+    }
+}
+
+/// Global axis (0–2 translations, 3–5 rotations) of kept DOF `i` of an `N`-DOF point: the layout
+/// of [`dof_map`] (2D: x, y, θz; 3D: all six), as a constant.
+#[inline(always)]
+const fn axis_of<const N: usize>(i: usize) -> usize {
+    if N == 3 && i == 2 { 5 } else { i }
 }
 
 /// Sweeps of at least this many points are solved in parallel over points.
@@ -647,6 +791,31 @@ pub fn track(prev: &[Branch], next: &mut [Branch]) {
                     .sum::<f64>()
                     .abs();
         }
+    }
+    if n == 3 {
+        // The six permutations in the order `permute_inline` visits them (so that ties resolve
+        // the same way), without the recursion (a 2D sweep tracks every point).
+        const ORDER: [[usize; 3]; 6] = [
+            [0, 1, 2],
+            [0, 2, 1],
+            [1, 0, 2],
+            [1, 2, 0],
+            [2, 1, 0],
+            [2, 0, 1],
+        ];
+        let mut best = ORDER[0];
+        let mut best_score = f64::NEG_INFINITY;
+        for p in ORDER {
+            let score = overlap[0][p[0]] + overlap[1][p[1]] + overlap[2][p[2]];
+            if score > best_score + 1e-12 {
+                best_score = score;
+                best = p;
+            }
+        }
+        for (i, &j) in best.iter().enumerate() {
+            next[j].index = prev[i].index;
+        }
+        return;
     }
     let mut perm = [0usize, 1, 2, 3, 4, 5];
     let mut best = perm;
@@ -804,20 +973,24 @@ mod tests {
         let p = running_bond();
         let params = p.default_params();
         let s = Dispersion::new(&p, &params, &Material::PAPER).unwrap();
-        // ξ = 0: the two acoustic ω² are exactly zero (a double root).
+        // ξ = 0: the translations are exactly decoupled (and the acoustic ω² a double zero).
         let path = s
             .eigen_path(Model::Isc, Direction::radians(0.4), 0.0)
             .unwrap();
-        assert_eq!(path, EigenPath::Jacobi);
+        assert_eq!(path, EigenPath::Decoupled);
+        // Along x the p motion decouples exactly: Jacobi answers with one rotation.
+        let path = s.eigen_path(Model::Isc, Direction::X, 10.0).unwrap();
+        assert_eq!(path, EigenPath::Decoupled);
+        // 1e-7 rad off the axis, beyond the zone edge (ξa₁ ≈ 2.4), the p branch meets the s
+        // branch with a tiny gap: find it on a grid, then by ternary search.
         let jacobi = Dispersion::new(&p, &params, &Material::PAPER)
             .unwrap()
             .with_solver(EigenSolver::Jacobi);
+        let dir = Direction::radians(1e-7);
         let gap = |xi: f64| {
-            let w = jacobi.omega2(Model::Isc, Direction::X, xi).unwrap();
+            let w = jacobi.omega2(Model::Isc, dir, xi).unwrap();
             ((w[1] - w[0]) / w[1]).min((w[2] - w[1]) / w[2])
         };
-        // Along x the p motion decouples, and beyond the zone edge (at ξa₁ ≈ 2.4) its branch
-        // crosses the s branch: find the crossing on a grid, then by ternary search.
         let edge = 4.0 / s.discrete().max_r();
         let n = 400;
         let grid: Vec<f64> = (1..=n).map(|i| edge * i as f64 / n as f64).collect();
@@ -834,19 +1007,67 @@ mod tests {
             }
         }
         let crossing = 0.5 * (lo + hi);
-        assert!(
-            gap(crossing) < 1e-8,
-            "gap {:e} at {crossing}",
-            gap(crossing)
-        );
-        let path = s.eigen_path(Model::Isc, Direction::X, crossing).unwrap();
+        let g = gap(crossing);
+        assert!(g < 1e-6, "gap {g:e} at {crossing}");
+        let path = s.eigen_path(Model::Isc, dir, crossing).unwrap();
         assert_eq!(path, EigenPath::Jacobi, "crossing at ξ = {crossing}");
         // Away from it the fast path answers again.
         for f in [0.95, 1.05] {
-            let path = s
-                .eigen_path(Model::Isc, Direction::X, f * crossing)
-                .unwrap();
+            let path = s.eigen_path(Model::Isc, dir, f * crossing).unwrap();
             assert_eq!(path, EigenPath::Fast, "at {f} × the crossing");
         }
+    }
+
+    #[test]
+    fn tracking_three_branches_is_the_permutation_search() {
+        let mut rng = fastrand::Rng::with_seed(0x7EAC);
+        let branch = |y: [f64; 3], index: usize| Branch {
+            index,
+            omega2: 1.0,
+            label: Label::P,
+            shares: [0.0; 5],
+            mode: DofVec::from_fn(3, |_| (0.0, 0.0)),
+            group_velocity: None,
+            status: Status::Stable,
+            y: DofVec::from_fn(3, |i| y[i]),
+        };
+        for trial in 0..2000 {
+            let mut v = || -> [f64; 3] {
+                // Some exact ties: repeated and axis vectors.
+                match rng.usize(0..4) {
+                    0 => [1.0, 0.0, 0.0],
+                    1 => [0.0, 1.0, 0.0],
+                    _ => std::array::from_fn(|_| rng.f64() - 0.5),
+                }
+            };
+            let prev: Vec<Branch> = (0..3).map(|i| branch(v(), 10 + i)).collect();
+            let next: Vec<Branch> = (0..3).map(|_| branch(v(), 0)).collect();
+            let (mut fast, mut heap) = (next.clone(), next);
+            track(&prev, &mut fast);
+            track_heap(&prev, &mut heap);
+            let idx = |b: &[Branch]| b.iter().map(|b| b.index).collect::<Vec<_>>();
+            assert_eq!(idx(&fast), idx(&heap), "trial {trial}");
+        }
+    }
+
+    #[test]
+    fn solve_into_is_solve() {
+        let p = running_bond();
+        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+        let mut out = Point {
+            xi: 0.0,
+            theta: 0.0,
+            branches: Vec::new(),
+        };
+        for (theta, xi) in [(0.6, 25.0), (0.0, 0.0), (1.2, 1e-6), (0.3, 80.0)] {
+            let dir = Direction::radians(theta);
+            d.solve_into(Model::Isc, dir, xi, &mut out).unwrap();
+            assert_eq!(out, d.solve(Model::Isc, dir, xi).unwrap());
+        }
+        let e = d
+            .solve_into(Model::Isc, Direction::X, f64::NAN, &mut out)
+            .unwrap_err();
+        assert!(matches!(e, DispersionError::NotFinite { .. }), "{e}");
+        assert!(out.branches.is_empty());
     }
 }

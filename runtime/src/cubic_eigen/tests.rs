@@ -116,7 +116,7 @@ fn near_double_roots_fall_back() {
     let a = Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 3.0);
     assert!(certified3(&a).is_none());
     let (e, path) = sym_eigen3(&a).unwrap();
-    assert_eq!((e.values, path), ([0.0, 0.0, 3.0], EigenPath::Jacobi));
+    assert_eq!((e.values, path), ([0.0, 0.0, 3.0], EigenPath::Decoupled));
 }
 
 #[test]
@@ -146,5 +146,57 @@ fn decoupled_graded_blocks_are_certified_exactly_enough() {
     let r = dd_reference(&a);
     for (z, r) in e.values.iter().zip(&r) {
         assert!((z - r).abs() <= 1e-14 * r.abs(), "{z:e} vs {r:e}");
+    }
+}
+
+/// The mass-scaled running-bond ISC matrix at ξ = 25 rad/m along θ (the bench point).
+fn bench_matrix(theta: f64, xi: f64) -> Matrix3<f64> {
+    use crate::{Direction, Dispersion, Material, Model, Packing, packing_file};
+    let text = include_str!("../../../packings/toml/running-bond.toml");
+    let p = packing_file::from_str(text, std::path::Path::new("running-bond.toml")).unwrap();
+    let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+    let k = Direction::radians(theta).unit() * xi;
+    let r = d.assemble2(Model::Isc, &k, false).unwrap().r;
+    let m = d.discrete().dof_masses();
+    Matrix3::from_fn(|i, j| r[(i, j)] / (m[i] * m[j]).sqrt())
+}
+
+/// Timing of the certified cubic against Jacobi (best of 40 runs; the machine is shared):
+/// `cargo test --release -p continuumnize-runtime cubic_eigen::tests::timing -- --ignored
+/// --nocapture`.
+#[test]
+#[ignore]
+fn timing() {
+    use std::hint::black_box;
+    use std::time::Instant;
+    let best = |f: &dyn Fn(&Matrix3<f64>) -> f64, mats: &[Matrix3<f64>]| {
+        let mut best = f64::INFINITY;
+        let mut acc = 0.0;
+        for _ in 0..40 {
+            let t0 = Instant::now();
+            for _ in 0..200 {
+                for a in mats {
+                    acc += f(black_box(a));
+                }
+            }
+            best = best.min(t0.elapsed().as_nanos() as f64 / (200 * mats.len()) as f64);
+        }
+        black_box(acc);
+        best
+    };
+    let fast = |a: &Matrix3<f64>| certified3(a).map_or(0.0, |e| e.values[0]);
+    let jacobi = |a: &Matrix3<f64>| sym_eigen(a).unwrap().values[0];
+    for (name, theta, xi) in [
+        ("general", 0.6, 25.0),
+        ("graded", 0.6, 1e-5),
+        ("edge", 0.6, 50.0),
+    ] {
+        let a = [bench_matrix(theta, xi)];
+        assert!(certified3(&a[0]).is_some(), "{name}");
+        eprintln!(
+            "{name}: certified cubic {:.1} ns, Jacobi {:.1} ns",
+            best(&fast, &a),
+            best(&jacobi, &a)
+        );
     }
 }

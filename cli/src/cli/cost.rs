@@ -9,7 +9,7 @@ use continuumnize::formats::output::{CsvRows, write_atomic};
 use continuumnize::report::figures::{self, CostPoint};
 use continuumnize::validity;
 use continuumnize::velocities::long_waves;
-use continuumnize::{AssemblyPath, Direction, Dispersion, Model};
+use continuumnize::{AssemblyPath, Direction, Dispersion, EigenPath, EigenSolver, Model};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -176,6 +176,98 @@ pub fn measure(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<Vec<Row>, 
         long_waves(&d, Direction::degrees(t)).map_err(|x| InputError::one(x.to_string()))
     })?);
     Ok(rows)
+}
+
+/// A general direction added to the eigen-path sweep (the 0° and 90° rays of a symmetric
+/// packing decouple a DOF, where Jacobi answers without the cubic), degrees (0.6 rad).
+const GENERAL_THETA: f64 = 34.377_467_707_849_39;
+
+/// How the eigen-solve of ISC points went on a sweep of 301 log-spaced ξa from 1e-8 to 1.5
+/// per direction: the points split by which solver answered, the time per point of each group
+/// (and of the same points with Jacobi only), and the counts.
+pub struct EigenSplit {
+    /// Rows `certified fast path`, `Jacobi only (fast-path points)` (the same points with the
+    /// Jacobi solver alone), `decoupled: Jacobi` and `fallback to Jacobi`, each timed on its
+    /// points (a row without points is left out).
+    pub rows: Vec<Row>,
+    /// Points per path: fast, decoupled, fallback.
+    pub counts: [usize; 3],
+    /// Directions swept, degrees.
+    pub thetas: Vec<f64>,
+}
+
+/// Path names of the eigen-split rows (kept out of the Pareto figure: ISC timings only).
+const EIGEN_PATHS: [&str; 4] = [
+    "certified fast path",
+    "decoupled: Jacobi",
+    "fallback to Jacobi",
+    "Jacobi only (fast-path points)",
+];
+
+/// Times ISC points by eigen-path (see [`EigenSplit`]).
+pub fn eigen_rows(r: &Resolved, thetas: &[f64], rounds: usize) -> Result<EigenSplit, InputError> {
+    let e = |e: continuumnize::DispersionError| InputError::one(e.to_string());
+    let auto = Dispersion::new(r.packing.as_ref(), &r.params, &r.material).map_err(e)?;
+    let jacobi = Dispersion::new(r.packing.as_ref(), &r.params, &r.material)
+        .map_err(e)?
+        .with_solver(EigenSolver::Jacobi);
+    let mut dirs = thetas.to_vec();
+    if !dirs.contains(&GENERAL_THETA) {
+        dirs.push(GENERAL_THETA);
+    }
+    let mut groups: [Vec<(f64, f64)>; 3] = Default::default();
+    for &t in &dirs {
+        let len = super::dispersion::length_for(&r.params, t, None)?.1;
+        for i in 0..=300 {
+            let xia = 10f64.powf(-8.0 + (1.5f64.log10() + 8.0) * i as f64 / 300.0);
+            let pt = (t, xia / len);
+            let k = match auto
+                .eigen_path(Model::Isc, Direction::degrees(t), pt.1)
+                .map_err(e)?
+            {
+                EigenPath::Fast => 0,
+                EigenPath::Decoupled => 1,
+                EigenPath::Jacobi => 2,
+            };
+            groups[k].push(pt);
+        }
+    }
+    let time = |solver: &Dispersion, pts: &[(f64, f64)]| {
+        time_per_point(rounds, pts.len(), || {
+            for &(t, xi) in pts {
+                std::hint::black_box(solver.solve(Model::Isc, Direction::degrees(t), xi).ok());
+            }
+        })
+    };
+    let mut rows = Vec::new();
+    for (name, pts) in EIGEN_PATHS.iter().zip(&groups) {
+        if pts.is_empty() {
+            continue;
+        }
+        let (med, lo, hi) = time(&auto, pts);
+        rows.push(eigen_row(name, med, lo, hi));
+    }
+    if !groups[0].is_empty() {
+        let (med, lo, hi) = time(&jacobi, &groups[0]);
+        rows.insert(1, eigen_row(EIGEN_PATHS[3], med, lo, hi));
+    }
+    Ok(EigenSplit {
+        rows,
+        counts: [groups[0].len(), groups[1].len(), groups[2].len()],
+        thetas: dirs,
+    })
+}
+
+/// An ISC timing row of the eigen-path split (its error is ISC's own: zero).
+fn eigen_row(path: &str, median_ns: f64, lo: f64, hi: f64) -> Row {
+    Row {
+        model: Model::Isc.to_string(),
+        path: path.into(),
+        median_ns,
+        spread_ns: (lo, hi),
+        error_05: 0.0,
+        error_15: 0.0,
+    }
 }
 
 /// Measures every model through the general Bloch engine of a several-block cell: with the
@@ -383,6 +475,13 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         Target::One(r) => (measure(r, thetas, args.rounds)?, Some(r)),
         Target::Cell(c) => (measure_cell(c, thetas, args.rounds)?, None),
     };
+    let split = match one {
+        Some(r) => Some(eigen_rows(r, thetas, args.rounds)?),
+        None => None,
+    };
+    if let Some(s) = &split {
+        rows.extend(s.rows.iter().cloned());
+    }
     let name = target.name().to_string();
     let sim = if name == "running-bond" && one.is_some() && args.simulator {
         let (row, agree) = simulator_row(args.rounds)?;
@@ -450,6 +549,24 @@ pub fn run(args: &Args) -> Result<(), InputError> {
             speedups.join(", ")
         );
     }
+    if let Some(s) = &split {
+        let total: usize = s.counts.iter().sum();
+        let pct = |n: usize| 100.0 * n as f64 / total.max(1) as f64;
+        md += &format!(
+            "\nThe rows `certified fast path`, `decoupled: Jacobi` and `fallback to Jacobi` are ISC points on 301 log-spaced ξa from 1e-8 to 1.5 per direction (θ = {}°), split by which eigen-solver answered: the certified cubic; Jacobi where a DOF decouples exactly (one rotation, cheaper than the cubic); Jacobi because the certificate refused (the time includes the refused attempt). `Jacobi only (fast-path points)` times the fast path's points with the Jacobi solver alone. Of {total} points: fast {} ({:.1} %), decoupled {} ({:.1} %), fallback {} ({:.1} %).\n",
+            s.thetas
+                .iter()
+                .map(|t| format!("{t:.2}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            s.counts[0],
+            pct(s.counts[0]),
+            s.counts[1],
+            pct(s.counts[1]),
+            s.counts[2],
+            pct(s.counts[2]),
+        );
+    }
     if let Some(agree) = sim {
         md += &format!(
             "\nThe simulator row is one whole scene (`scenes/rotation-small.toml`: 4 m × 3 m, 1 ms, simulated and both strips analysed), not a point; its error is the largest deviation of the s and r ridges from ISC beyond the FFT's resolution cell, and they agree within 2 % up to ξa = {agree:.3} on both strips.\n"
@@ -462,7 +579,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
     // floor); the simulator's scene in a panel of its own.
     let points: Vec<CostPoint<'_>> = rows
         .iter()
-        .filter(|r| r.path != "rotation-small scene")
+        .filter(|r| r.path != "rotation-small scene" && !EIGEN_PATHS.contains(&r.path.as_str()))
         .map(|r| CostPoint {
             model: &r.model,
             path: &r.path,

@@ -88,3 +88,30 @@ fn polar_alone_needs_no_wave_numbers() {
     assert!(o.status.success(), "{err}");
     assert!(out.lines().nth(1).unwrap().starts_with("soc,"), "{out}");
 }
+
+#[test]
+fn cost_splits_isc_points_by_eigen_path_and_counts_the_fallback() {
+    let dir = tempfile::TempDir::new().unwrap();
+    let out = dir.path().join("cost");
+    let o = run(&[
+        "cost",
+        "--packing",
+        "running-bond",
+        "--rounds",
+        "1",
+        "--no-simulator",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = text(&o);
+    assert!(o.status.success(), "{stderr}");
+    let csv = std::fs::read_to_string(out.join("cost.csv")).unwrap();
+    for row in [
+        "isc,certified fast path,",
+        "isc,Jacobi only (fast-path points),",
+        "isc,decoupled: Jacobi,",
+    ] {
+        assert!(csv.lines().any(|l| l.starts_with(row)), "{row}\n{csv}");
+    }
+    assert!(stdout.contains("fallback 0 (0.0 %)"), "{stdout}");
+}

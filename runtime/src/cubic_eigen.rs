@@ -230,7 +230,8 @@ pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
 }
 
 /// Unit null vector of the symmetric `[[x00, x10, x20], [x10, x11, x21], [x20, x21, x22]]`
-/// (singular to working precision): the largest cross product of two rows.
+/// (singular to working precision): the largest column of its adjugate, i.e. the largest cross
+/// product of two rows.
 #[inline(always)]
 fn null_vector(
     x00: f64,
@@ -241,19 +242,24 @@ fn null_vector(
     x22: f64,
 ) -> Option<nalgebra::Vector3<f64>> {
     use nalgebra::Vector3;
-    let r0 = Vector3::new(x00, x10, x20);
-    let r1 = Vector3::new(x10, x11, x21);
-    let r2 = Vector3::new(x20, x21, x22);
-    let c01 = r0.cross(&r1);
-    let c02 = r0.cross(&r2);
-    let c12 = r1.cross(&r2);
-    let (n01, n02, n12) = (c01.norm_squared(), c02.norm_squared(), c12.norm_squared());
-    let (c, n) = if n01 >= n02 && n01 >= n12 {
-        (c01, n01)
-    } else if n02 >= n12 {
-        (c02, n02)
+    // The adjugate is symmetric: six distinct cofactors.
+    let a00 = x11 * x22 - x21 * x21;
+    let a11 = x00 * x22 - x20 * x20;
+    let a22 = x00 * x11 - x10 * x10;
+    let a01 = x20 * x21 - x10 * x22;
+    let a02 = x10 * x21 - x11 * x20;
+    let a12 = x10 * x20 - x00 * x21;
+    // Columns: r1 × r2, r2 × r0, r0 × r1.
+    let c0 = Vector3::new(a00, a01, a02);
+    let c1 = Vector3::new(a01, a11, a12);
+    let c2 = Vector3::new(a02, a12, a22);
+    let (n0, n1, n2) = (c0.norm_squared(), c1.norm_squared(), c2.norm_squared());
+    let (c, n) = if n2 >= n1 && n2 >= n0 {
+        (c2, n2)
+    } else if n1 >= n0 {
+        (c1, n1)
     } else {
-        (c12, n12)
+        (c0, n0)
     };
     if !(n > 0.0 && n.is_finite()) {
         return None;

@@ -225,6 +225,35 @@ fn isc_point_3d_with_labels(b: divan::Bencher) {
     });
 }
 
+/// The 3D point with the Jacobi solver only (the 6×6 solve before the block split).
+#[divan::bench]
+fn isc_point_3d_jacobi_only(b: divan::Bencher) {
+    let s = solver(&MultiLeafWall, AssemblyPath::Auto).with_solver(EigenSolver::Jacobi);
+    b.bench(|| {
+        s.solve(
+            Model::Isc,
+            Direction::radians(black_box(0.6)),
+            black_box(25.0),
+        )
+        .unwrap()
+    });
+}
+
+/// The sweep of 301 points along θ = 0.6 rad (no DOF decouples: the certified cubic answers),
+/// with the default solver and with Jacobi only.
+#[divan::bench(args = ["auto", "jacobi"])]
+fn sweep_301_points_isc_general(b: divan::Bencher, which: &str) {
+    let mut s = solver(&RunningBond, AssemblyPath::Auto);
+    if which == "jacobi" {
+        s = s.with_solver(EigenSolver::Jacobi);
+    }
+    let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
+    b.bench(|| {
+        s.sweep(Model::Isc, Direction::radians(0.6), black_box(&xis))
+            .unwrap()
+    });
+}
+
 /// A sweep of 301 points from ξ = 0 to the zone edge (ξa = 1.5) along x, tracked.
 #[divan::bench]
 fn sweep_301_points_isc(b: divan::Bencher) {

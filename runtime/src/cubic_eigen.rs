@@ -37,7 +37,16 @@
 //!
 //! Refusals (any non-finite value, a largest entry outside `[2^-300, 2^300]`, a Halley
 //! iteration that does not settle, a near-double root, a radius above the tolerance) give `None` from
-//! [`certified3`]; [`sym_eigen3`] then runs [`crate::eigen::sym_eigen`].
+//! [`certified3`]; [`sym_eigen3`] then runs [`crate::eigen::sym_eigen`]. It also sends a matrix
+//! with an exactly decoupled DOF (the 0° and 90° rays of symmetric packings, ξ = 0) straight to
+//! Jacobi, which needs one rotation there and is cheaper than the cubic.
+//!
+//! # Performance
+//!
+//! About 96 ns on the running bond's ISC matrix at θ = 0.6 rad, ξa = 0.75 (Jacobi: 160 ns), 76 ns
+//! at ξ = 1e-5 rad/m (Jacobi: 78 ns); a refusal plus Jacobi 66 ns (`benches/dispersion.rs`,
+//! `piece_eigen_2d_*`). The cost is one chain of divisions and square roots: three Halley
+//! steps, the deflation, the eigenvectors.
 
 // `!(x > y)` is the refusal that also catches NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -208,7 +217,8 @@ pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
     for (zi, prod) in z.iter().zip(prods) {
         let zi = *zi;
         let za = zi.abs();
-        let horner = 4.0 * eps * (((za + t.abs()) * za + m.abs()) * za + d.abs());
+        // Horner: γ₆ = 6ε times the sum of the absolute terms.
+        let horner = 6.0 * eps * (((za + t.abs()) * za + m.abs()) * za + d.abs());
         // The last term covers underflow in the products (never reached by dispersion input).
         let bound = p(zi).abs() + horner + ed + za * (em + za * et) + 16.0 * f64::MIN_POSITIVE;
         // Radius 3·bound/prod ≤ CERT_TOL·|zᵢ|, with 2 for the rounding of this test.

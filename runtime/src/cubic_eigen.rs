@@ -8,14 +8,15 @@
 //! dispersion engine (`A = D B D`, translations `~ξ²`, coupling `~ξ`, rotation `~1`) each
 //! coefficient then carries only the cancellation that is inherent in the entries (the Schur
 //! complement of the rotation), never a subtraction of `O(1)` numbers for an `O(ξ⁴)` result.
-//! The largest root (the spin branch) is found by Halley's iteration from
-//! `a₂₂ + (a₂₀² + a₂₁²)/a₂₂`; the other two are the roots of `z² − s z + q` with `q = d/λ₃` and
+//! The largest root (the spin branch) is found by Halley's iteration from one secular step
+//! `c + bᵀ(c − T)⁻¹b` (c = a₂₂, b the coupling, T the translation block; Gershgorin's bound
+//! where the rotation diagonal does not dominate); the other two are the roots of `z² − s z + q` with `q = d/λ₃` and
 //! `s = (m − q)/λ₃` (no cancellation for a positive definite matrix), the smaller one as
 //! `q/λ_big`. Every step keeps each root to a relative error of `O(ε)` times the conditioning of
 //! its coefficients, whatever the grading.
 //!
-//! Eigenvectors: for each root `z`, the largest of the three cross products of the rows of
-//! `A − zI`. On a graded matrix that is the Schur-complement null vector (translations from
+//! Eigenvectors: for each root `z`, the largest column of the adjugate of `A − zI` (the largest
+//! of the three cross products of its rows). On a graded matrix that is the Schur-complement null vector (translations from
 //! the 2×2 condensed block, rotation by back-substitution), accurate componentwise to
 //! `O(ε)·κ/gap`.
 //!
@@ -64,8 +65,8 @@ pub const MIN_REL_GAP: f64 = 1e-4;
 /// Halley iterations before the fast path gives up.
 const MAX_HALLEY: u32 = 8;
 
-/// Entries must lie in `[SMALL, BIG]` (or be zero) so that no triple product over- or
-/// underflows.
+/// The largest entry must lie in `[SMALL, BIG]` so that no triple product overflows and the
+/// products that matter do not underflow (the bound's absolute term covers the rest).
 const BIG: f64 = 2.037035976334486e90; // 2^300
 const SMALL: f64 = 4.909093465297727e-91; // 2^-300
 

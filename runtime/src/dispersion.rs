@@ -8,12 +8,13 @@
 //! by recurrence) and Jacobi does not mix the scales.
 
 use crate::characteristic::{Assembly, Model, assemble_into};
+use crate::cubic_eigen::{EigenPath, sym_eigen3};
 use crate::direction::Direction;
-use crate::eigen::{EigenError, sym_eigen};
+use crate::eigen::{EigenError, SymEigen, sym_eigen};
 use crate::label::{Label, dominant, shares};
 use crate::packing::{Dim, Discrete, Material, Packing, PackingError, Params, dof_map};
 use crate::velocities::{VelocityError, direction, long_waves};
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 
 /// Which code assembles the characteristic matrix.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -25,6 +26,18 @@ pub enum AssemblyPath {
     Generic,
     /// Only specialised code (an error where there is none).
     Specialised,
+}
+
+/// Which eigen-solver the one-block engine uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EigenSolver {
+    /// The certified cubic ([`crate::cubic_eigen`]) on the 3×3 matrix (2D) or on the two
+    /// decoupled 3×3 blocks (3D, in-plane ξ on a symmetric wall), Jacobi where a DOF decouples
+    /// exactly, where the certificate does not hold, or where the 6×6 blocks are coupled.
+    #[default]
+    Auto,
+    /// Always the Jacobi solver ([`crate::eigen::sym_eigen`]).
+    Jacobi,
 }
 
 /// Whether a branch is physically admissible.
@@ -171,11 +184,10 @@ pub struct Dispersion<'a> {
     discrete: Discrete,
     /// 1/√m per kept DOF (inline: the hot path reads it per entry).
     inv_sqrt_mass: [f64; 6],
-    /// Per kept DOF: its axis in the global DOFs (0–2 translations, 3–5 rotations).
-    map: DofVec<usize>,
     /// Axes k with some contact r_k ≠ 0: ∂R/∂ξ_k is identically zero on the others.
     grad_axes: [bool; 3],
     path: AssemblyPath,
+    solver: EigenSolver,
 }
 
 impl<'a> Dispersion<'a> {
@@ -192,21 +204,32 @@ impl<'a> Dispersion<'a> {
             *s = 1.0 / m.sqrt();
         }
         let dofs = dof_map(discrete.dim);
-        let map = DofVec::from_fn(dofs.len(), |i| dofs[i]);
+        debug_assert!(dofs.iter().enumerate().all(|(i, &g)| g
+            == if dofs.len() == 3 {
+                axis_of::<3>(i)
+            } else {
+                axis_of::<6>(i)
+            }));
         let grad_axes = std::array::from_fn(|k| discrete.contacts.iter().any(|c| c.r[k] != 0.0));
         Ok(Dispersion {
             packing,
             discrete,
             inv_sqrt_mass,
-            map,
             grad_axes,
             path: AssemblyPath::Auto,
+            solver: EigenSolver::Auto,
         })
     }
 
     /// Chooses the assembly path.
     pub fn with_path(mut self, path: AssemblyPath) -> Self {
         self.path = path;
+        self
+    }
+
+    /// Chooses the eigen-solver (the default tries the certified fast path first).
+    pub fn with_solver(mut self, solver: EigenSolver) -> Self {
+        self.solver = solver;
         self
     }
 
@@ -297,25 +320,80 @@ impl<'a> Dispersion<'a> {
         if !(xi.is_finite() && theta.is_finite()) {
             return Err(DispersionError::NotFinite { xi, theta });
         }
-        let e = direction.unit();
-        let k = e * xi;
-        let branches = match self.discrete.dim {
-            Dim::Two => {
-                let mut a = Assembly::<3>::zeros();
-                self.assemble2_into(model, &k, true, &mut a)?;
-                self.branches::<3>(model, &a, &e, theta, xi)?
-            }
-            Dim::Three => {
-                let mut a = Assembly::<6>::zeros();
-                self.assemble3_into(model, &k, true, &mut a)?;
-                self.branches::<6>(model, &a, &e, theta, xi)?
-            }
+        self.solve_along(model, theta, &direction.unit(), xi)
+    }
+
+    /// [`Dispersion::solve`] with the unit vector `e` of θ given (a sweep computes it once);
+    /// ξ and θ finite.
+    #[inline(always)]
+    fn solve_along(
+        &self,
+        model: Model,
+        theta: f64,
+        e: &Vector3<f64>,
+        xi: f64,
+    ) -> Result<Point, DispersionError> {
+        let n = match self.discrete.dim {
+            Dim::Two => 3,
+            Dim::Three => 6,
         };
+        let mut branches = Vec::with_capacity(n);
+        self.fill_along(model, theta, e, xi, &mut branches)?;
         Ok(Point {
             xi,
             theta,
             branches,
         })
+    }
+
+    /// [`Dispersion::solve`] into `out`, reusing its branch buffer: no allocation once it has
+    /// room for every branch (a caller that solves many points one by one). On an error `out`
+    /// holds no branches.
+    pub fn solve_into(
+        &self,
+        model: Model,
+        direction: Direction,
+        xi: f64,
+        out: &mut Point,
+    ) -> Result<(), DispersionError> {
+        let theta = direction.as_radians();
+        out.xi = xi;
+        out.theta = theta;
+        out.branches.clear();
+        if !(xi.is_finite() && theta.is_finite()) {
+            return Err(DispersionError::NotFinite { xi, theta });
+        }
+        let filled = self.fill_along(model, theta, &direction.unit(), xi, &mut out.branches);
+        if filled.is_err() {
+            out.branches.clear();
+        }
+        filled
+    }
+
+    /// The branches at ξ along the unit vector `e` of θ appended to `out`.
+    #[inline(always)]
+    fn fill_along(
+        &self,
+        model: Model,
+        theta: f64,
+        e: &Vector3<f64>,
+        xi: f64,
+        out: &mut Vec<Branch>,
+    ) -> Result<(), DispersionError> {
+        let e = *e;
+        let k = e * xi;
+        match self.discrete.dim {
+            Dim::Two => {
+                let mut a = Assembly::<3>::zeros();
+                self.assemble2_into(model, &k, true, &mut a)?;
+                self.branches::<3>(model, &a, &e, theta, xi, out)
+            }
+            Dim::Three => {
+                let mut a = Assembly::<6>::zeros();
+                self.assemble3_into(model, &k, true, &mut a)?;
+                self.branches::<6>(model, &a, &e, theta, xi, out)
+            }
+        }
     }
 
     /// ω² only, ascending, without modes, labels or group velocities (the cheapest solve). An
@@ -335,18 +413,91 @@ impl<'a> Dispersion<'a> {
             Dim::Two => {
                 let mut a = Assembly::<3>::zeros();
                 self.assemble2_into(model, &k, false, &mut a)?;
-                sym_eigen(&self.scaled::<3>(model, &a.r, xi)?)?
+                self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?)?
+                    .0
                     .values
                     .to_vec()
             }
             Dim::Three => {
                 let mut a = Assembly::<6>::zeros();
                 self.assemble3_into(model, &k, false, &mut a)?;
-                sym_eigen(&self.scaled::<6>(model, &a.r, xi)?)?
+                self.eigen::<6>(&self.scaled::<6>(model, &a.r, xi)?)?
+                    .0
                     .values
                     .to_vec()
             }
         })
+    }
+
+    /// Which eigen-solver answers at ξ (rad/m) along `direction`: the certified fast path or
+    /// the Jacobi fallback (for statistics such as `continuumnize cost`).
+    pub fn eigen_path(
+        &self,
+        model: Model,
+        direction: Direction,
+        xi: f64,
+    ) -> Result<EigenPath, DispersionError> {
+        let theta = direction.as_radians();
+        if !(xi.is_finite() && theta.is_finite()) {
+            return Err(DispersionError::NotFinite { xi, theta });
+        }
+        let k = direction.unit() * xi;
+        Ok(match self.discrete.dim {
+            Dim::Two => {
+                let mut a = Assembly::<3>::zeros();
+                self.assemble2_into(model, &k, false, &mut a)?;
+                self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?)?.1
+            }
+            Dim::Three => {
+                let mut a = Assembly::<6>::zeros();
+                self.assemble3_into(model, &k, false, &mut a)?;
+                self.eigen::<6>(&self.scaled::<6>(model, &a.r, xi)?)?.1
+            }
+        })
+    }
+
+    /// The eigen-decomposition of the scaled matrix (unless [`EigenSolver::Jacobi`] is
+    /// chosen): 3×3 by [`sym_eigen3`]; 6×6 as two 3×3 blocks where the in-plane DOFs
+    /// (x, y, θz) decouple exactly from the out-of-plane ones (in-plane ξ on a wall symmetric
+    /// about its mid-plane), else Jacobi.
+    #[inline(always)]
+    fn eigen<const N: usize>(
+        &self,
+        a: &SMatrix<f64, N, N>,
+    ) -> Result<(SymEigen<N>, EigenPath), EigenError> {
+        if self.solver == EigenSolver::Auto {
+            if N == 3 {
+                let (e, path) = sym_eigen3(&Matrix3::from_fn(|i, j| a[(i, j)]))?;
+                let e = SymEigen {
+                    values: std::array::from_fn(|i| e.values[i]),
+                    vectors: SMatrix::from_fn(|i, j| e.vectors[(i, j)]),
+                    sweeps: e.sweeps,
+                };
+                return Ok((e, path));
+            }
+            if N == 6 {
+                const IN: [usize; 3] = [0, 1, 5];
+                const OUT: [usize; 3] = [2, 3, 4];
+                // Lower triangle, as the solvers read it.
+                let coupled = IN
+                    .iter()
+                    .any(|&i| OUT.iter().any(|&j| a[(i.max(j), i.min(j))] != 0.0));
+                if !coupled {
+                    let block = |d: [usize; 3]| Matrix3::from_fn(|i, j| a[(d[i], d[j])]);
+                    let (ein, pin) = sym_eigen3(&block(IN))?;
+                    let (eout, pout) = sym_eigen3(&block(OUT))?;
+                    let path = if pin == EigenPath::Jacobi || pout == EigenPath::Jacobi {
+                        EigenPath::Jacobi
+                    } else if pin == EigenPath::Fast && pout == EigenPath::Fast {
+                        EigenPath::Fast
+                    } else {
+                        EigenPath::Decoupled
+                    };
+                    return Ok((merge_blocks::<N>(&ein, IN, &eout, OUT), path));
+                }
+            }
+        }
+        Ok((sym_eigen(a)?, EigenPath::Jacobi))
     }
 
     #[inline(always)]
@@ -373,11 +524,13 @@ impl<'a> Dispersion<'a> {
         e: &Vector3<f64>,
         theta: f64,
         xi: f64,
-    ) -> Result<Vec<Branch>, DispersionError> {
+        out: &mut Vec<Branch>,
+    ) -> Result<(), DispersionError> {
         let scaled = self.scaled::<N>(model, &a.r, xi)?;
-        let eig = sym_eigen(&scaled)?;
+        let (eig, _) = self.eigen::<N>(&scaled)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let mut out = Vec::with_capacity(N);
+        let start = out.len();
+        out.reserve(N);
         let mut any_acoustic_at_zero = false;
         for col in 0..N {
             let mut lambda = eig.values[col];
@@ -390,10 +543,11 @@ impl<'a> Dispersion<'a> {
             out.push(self.make_branch(a, y, lambda, e, xi));
         }
         if any_acoustic_at_zero {
+            let out = &mut out[start..];
             let slots: Vec<usize> = (0..N).filter(|&i| out[i].omega2 == 0.0).collect();
-            self.replace_with_long_waves(&mut out, &slots, theta)?;
+            self.replace_with_long_waves(out, &slots, theta)?;
         }
-        Ok(out)
+        Ok(())
     }
 
     #[inline(always)]
@@ -405,7 +559,6 @@ impl<'a> Dispersion<'a> {
         e: &Vector3<f64>,
         xi: f64,
     ) -> Branch {
-        let map = &self.map;
         let s = &self.inv_sqrt_mass;
         // Sign: the largest mass-weighted component positive.
         let big = y
@@ -415,16 +568,25 @@ impl<'a> Dispersion<'a> {
         if big < 0.0 {
             y.iter_mut().for_each(|v| *v = -*v);
         }
-        let (mut u, mut w) = (Vector3::zeros(), Vector3::zeros());
-        for i in 0..N {
-            let g = map[i];
-            if g < 3 { u[g] = y[i] } else { w[g - 3] = y[i] }
-        }
+        // The layout of `dof_map` known at compile time (no scatter through memory, which
+        // stalled the vector loads of `shares`).
+        let (u, w) = if N == 3 {
+            (
+                Vector3::new(y[0], y[1], 0.0),
+                Vector3::new(0.0, 0.0, y[N - 1]),
+            )
+        } else {
+            let at = |i: usize| y[i % N];
+            (
+                Vector3::new(at(0), at(1), at(2)),
+                Vector3::new(at(3), at(4), at(5)),
+            )
+        };
         let sh = shares(&u, &w, e);
         let label = dominant(&sh);
         let yy: [f64; N] = std::array::from_fn(|i| y[i] * s[i]);
         let mode = DofVec::from_fn(N, |i| {
-            if map[i] < 3 {
+            if axis_of::<N>(i) < 3 {
                 (yy[i], 0.0)
             } else {
                 (0.0, yy[i])
@@ -436,7 +598,13 @@ impl<'a> Dispersion<'a> {
             Status::Stable
         };
         let group_velocity = (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
-            let omega = lambda.sqrt();
+            // Hellmann–Feynman: ∂ω/∂ξ_k = yᵀ ∂R/∂ξ_k y / 2ω (0 at ω = 0), one division for
+            // every axis, and the symmetric quadratic form over one triangle.
+            let half_inv_omega = if lambda > 0.0 {
+                0.5 / lambda.sqrt()
+            } else {
+                0.0
+            };
             std::array::from_fn(|k| {
                 if !self.grad_axes[k] {
                     // ∂R/∂ξ_k is identically zero: the sum below is +0.
@@ -445,11 +613,13 @@ impl<'a> Dispersion<'a> {
                 let g = &a.grad[k];
                 let mut q = 0.0;
                 for i in 0..N {
-                    for j in 0..N {
-                        q += yy[i] * g[(i, j)] * yy[j];
+                    let mut row = 0.5 * g[(i, i)] * yy[i];
+                    for j in i + 1..N {
+                        row += g[(i, j)] * yy[j];
                     }
+                    q += row * yy[i];
                 }
-                if omega > 0.0 { q / (2.0 * omega) } else { 0.0 }
+                2.0 * q * half_inv_omega
             })
         });
         Branch {
@@ -511,24 +681,72 @@ impl<'a> Dispersion<'a> {
         direction: Direction,
         xis: &[f64],
     ) -> Result<Vec<Point>, DispersionError> {
+        // The direction's unit vector once for the whole ray (one `sin_cos`).
+        let theta = direction.as_radians();
+        let e = direction.unit();
+        let one = |xi: f64| {
+            if !(xi.is_finite() && theta.is_finite()) {
+                return Err(DispersionError::NotFinite { xi, theta });
+            }
+            self.solve_along(model, theta, &e, xi)
+        };
         let mut out: Vec<Point> = if xis.len() >= PARALLEL_SWEEP {
             use rayon::prelude::*;
             let solved: Vec<Result<Point, DispersionError>> = xis
                 .par_iter()
                 .with_min_len(256)
-                .map(|&xi| self.solve(model, direction, xi))
+                .map(|&xi| one(xi))
                 .collect();
             solved.into_iter().collect::<Result<_, _>>()?
         } else {
             let mut v = Vec::with_capacity(xis.len());
             for &xi in xis {
-                v.push(self.solve(model, direction, xi)?);
+                v.push(one(xi)?);
             }
             v
         };
         track_in_order(&mut out);
         Ok(out)
     }
+}
+
+/// The decomposition of a block-diagonal `N × N` matrix (N = 6) from those of its two 3×3
+/// blocks on the DOFs `da` and `db`: eigenvalues merged ascending (ties: block `a` first),
+/// eigenvectors embedded.
+fn merge_blocks<const N: usize>(
+    a: &SymEigen<3>,
+    da: [usize; 3],
+    b: &SymEigen<3>,
+    db: [usize; 3],
+) -> SymEigen<N> {
+    let mut values = [0.0; N];
+    let mut vectors = SMatrix::<f64, N, N>::zeros();
+    let (mut i, mut j) = (0, 0);
+    for col in 0..N.min(6) {
+        let take_a = j == 3 || (i < 3 && a.values[i] <= b.values[j]);
+        let (e, d, k) = if take_a { (a, da, i) } else { (b, db, j) };
+        values[col] = e.values[k];
+        for r in 0..3 {
+            vectors[(d[r], col)] = e.vectors[(r, k)];
+        }
+        if take_a {
+            i += 1;
+        } else {
+            j += 1;
+        }
+    }
+    SymEigen {
+        values,
+        vectors,
+        sweeps: a.sweeps + b.sweeps,
+    }
+}
+
+/// Global axis (0–2 translations, 3–5 rotations) of kept DOF `i` of an `N`-DOF point: the layout
+/// of [`dof_map`] (2D: x, y, θz; 3D: all six), as a constant.
+#[inline(always)]
+const fn axis_of<const N: usize>(i: usize) -> usize {
+    if N == 3 && i == 2 { 5 } else { i }
 }
 
 /// Sweeps of at least this many points are solved in parallel over points.
@@ -573,6 +791,31 @@ pub fn track(prev: &[Branch], next: &mut [Branch]) {
                     .sum::<f64>()
                     .abs();
         }
+    }
+    if n == 3 {
+        // The six permutations in the order `permute_inline` visits them (so that ties resolve
+        // the same way), without the recursion (a 2D sweep tracks every point).
+        const ORDER: [[usize; 3]; 6] = [
+            [0, 1, 2],
+            [0, 2, 1],
+            [1, 0, 2],
+            [1, 2, 0],
+            [2, 1, 0],
+            [2, 0, 1],
+        ];
+        let mut best = ORDER[0];
+        let mut best_score = f64::NEG_INFINITY;
+        for p in ORDER {
+            let score = overlap[0][p[0]] + overlap[1][p[1]] + overlap[2][p[2]];
+            if score > best_score + 1e-12 {
+                best_score = score;
+                best = p;
+            }
+        }
+        for (i, &j) in best.iter().enumerate() {
+            next[j].index = prev[i].index;
+        }
+        return;
     }
     let mut perm = [0usize, 1, 2, 3, 4, 5];
     let mut best = perm;
@@ -723,5 +966,108 @@ mod tests {
             let s = d.solve(Model::Isc, dir, xi).unwrap_err();
             assert_eq!(e.to_string(), s.to_string());
         }
+    }
+
+    #[test]
+    fn the_fallback_is_taken_at_zero_and_at_a_crossing() {
+        let p = running_bond();
+        let params = p.default_params();
+        let s = Dispersion::new(&p, &params, &Material::PAPER).unwrap();
+        // ξ = 0: the translations are exactly decoupled (and the acoustic ω² a double zero).
+        let path = s
+            .eigen_path(Model::Isc, Direction::radians(0.4), 0.0)
+            .unwrap();
+        assert_eq!(path, EigenPath::Decoupled);
+        // Along x the p motion decouples exactly: Jacobi answers with one rotation.
+        let path = s.eigen_path(Model::Isc, Direction::X, 10.0).unwrap();
+        assert_eq!(path, EigenPath::Decoupled);
+        // 1e-7 rad off the axis, beyond the zone edge (ξa₁ ≈ 2.4), the p branch meets the s
+        // branch with a tiny gap: find it on a grid, then by ternary search.
+        let jacobi = Dispersion::new(&p, &params, &Material::PAPER)
+            .unwrap()
+            .with_solver(EigenSolver::Jacobi);
+        let dir = Direction::radians(1e-7);
+        let gap = |xi: f64| {
+            let w = jacobi.omega2(Model::Isc, dir, xi).unwrap();
+            ((w[1] - w[0]) / w[1]).min((w[2] - w[1]) / w[2])
+        };
+        let edge = 4.0 / s.discrete().max_r();
+        let n = 400;
+        let grid: Vec<f64> = (1..=n).map(|i| edge * i as f64 / n as f64).collect();
+        let k = (0..n)
+            .min_by(|&i, &j| gap(grid[i]).total_cmp(&gap(grid[j])))
+            .unwrap();
+        let (mut lo, mut hi) = (grid[k - 1], grid[k + 1]);
+        for _ in 0..200 {
+            let (x1, x2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+            if gap(x1) < gap(x2) {
+                hi = x2;
+            } else {
+                lo = x1;
+            }
+        }
+        let crossing = 0.5 * (lo + hi);
+        let g = gap(crossing);
+        assert!(g < 1e-6, "gap {g:e} at {crossing}");
+        let path = s.eigen_path(Model::Isc, dir, crossing).unwrap();
+        assert_eq!(path, EigenPath::Jacobi, "crossing at ξ = {crossing}");
+        // Away from it the fast path answers again.
+        for f in [0.95, 1.05] {
+            let path = s.eigen_path(Model::Isc, dir, f * crossing).unwrap();
+            assert_eq!(path, EigenPath::Fast, "at {f} × the crossing");
+        }
+    }
+
+    #[test]
+    fn tracking_three_branches_is_the_permutation_search() {
+        let mut rng = fastrand::Rng::with_seed(0x7EAC);
+        let branch = |y: [f64; 3], index: usize| Branch {
+            index,
+            omega2: 1.0,
+            label: Label::P,
+            shares: [0.0; 5],
+            mode: DofVec::from_fn(3, |_| (0.0, 0.0)),
+            group_velocity: None,
+            status: Status::Stable,
+            y: DofVec::from_fn(3, |i| y[i]),
+        };
+        for trial in 0..2000 {
+            let mut v = || -> [f64; 3] {
+                // Some exact ties: repeated and axis vectors.
+                match rng.usize(0..4) {
+                    0 => [1.0, 0.0, 0.0],
+                    1 => [0.0, 1.0, 0.0],
+                    _ => std::array::from_fn(|_| rng.f64() - 0.5),
+                }
+            };
+            let prev: Vec<Branch> = (0..3).map(|i| branch(v(), 10 + i)).collect();
+            let next: Vec<Branch> = (0..3).map(|_| branch(v(), 0)).collect();
+            let (mut fast, mut heap) = (next.clone(), next);
+            track(&prev, &mut fast);
+            track_heap(&prev, &mut heap);
+            let idx = |b: &[Branch]| b.iter().map(|b| b.index).collect::<Vec<_>>();
+            assert_eq!(idx(&fast), idx(&heap), "trial {trial}");
+        }
+    }
+
+    #[test]
+    fn solve_into_is_solve() {
+        let p = running_bond();
+        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+        let mut out = Point {
+            xi: 0.0,
+            theta: 0.0,
+            branches: Vec::new(),
+        };
+        for (theta, xi) in [(0.6, 25.0), (0.0, 0.0), (1.2, 1e-6), (0.3, 80.0)] {
+            let dir = Direction::radians(theta);
+            d.solve_into(Model::Isc, dir, xi, &mut out).unwrap();
+            assert_eq!(out, d.solve(Model::Isc, dir, xi).unwrap());
+        }
+        let e = d
+            .solve_into(Model::Isc, Direction::X, f64::NAN, &mut out)
+            .unwrap_err();
+        assert!(matches!(e, DispersionError::NotFinite { .. }), "{e}");
+        assert!(out.branches.is_empty());
     }
 }

@@ -241,20 +241,30 @@ fn paths_agree(p: &CellPacking, params: &Params, m: &Material) -> Result<(), Str
                 dc.omega2(model, dir, xa / a).map_err(|e| e.to_string())?,
                 dp.omega2(model, dir, xa / a).map_err(|e| e.to_string())?,
             );
-            // Each ω² to 1e-12 of itself (the acoustic ones at ξa = 1e-8 included), or of the
-            // largest for a truncated model's ω² near zero.
+            // Each ω² to 1e-12 of itself (ISC's acoustic ones at ξa = 1e-8 included); a
+            // truncated model's ω² (not graded as ISC's: its small and negative ones far below
+            // ω²_max) to 10 ε ω²_max at least, the rounding of H's entries.
             let top = max_abs(wp.iter());
             let loss = if three {
                 (1.0 / (xa * xa)).max(1.0)
             } else {
                 1.0
             };
+            // A 3D cell's flexural ω² can sit far below ω²_max (soft shear: η = h/k down to
+            // 1e-3), where both paths keep only an absolute accuracy of a few ε·ω²_max (the
+            // rounding of H's entries, which the ungraded flexural block does not scale):
+            // compared to 10 ε ω²_max at least.
+            let floor = if three {
+                10.0 * f64::EPSILON * top / 1e-12
+            } else {
+                0.0
+            };
             for (x, y) in wc.iter().zip(&wp) {
-                let own = y.abs() * loss;
+                let own = (y.abs() * loss).max(floor);
                 let s = if model == Model::Isc {
                     own
                 } else {
-                    own.max(1e-9 * top)
+                    own.max(10.0 * f64::EPSILON * top / 1e-12)
                 };
                 if !rel(*x, *y, s) {
                     return Err(format!("ω² {model} ξa {xa} θ {deg}°: {x} vs {y}"));

@@ -404,29 +404,7 @@ impl<'a> Dispersion<'a> {
         direction: Direction,
         xi: f64,
     ) -> Result<Vec<f64>, DispersionError> {
-        let theta = direction.as_radians();
-        if !(xi.is_finite() && theta.is_finite()) {
-            return Err(DispersionError::NotFinite { xi, theta });
-        }
-        let k = direction.unit() * xi;
-        Ok(match self.discrete.dim {
-            Dim::Two => {
-                let mut a = Assembly::<3>::zeros();
-                self.assemble2_into(model, &k, false, &mut a)?;
-                self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?)?
-                    .0
-                    .values
-                    .to_vec()
-            }
-            Dim::Three => {
-                let mut a = Assembly::<6>::zeros();
-                self.assemble3_into(model, &k, false, &mut a)?;
-                self.eigen::<6>(&self.scaled::<6>(model, &a.r, xi)?)?
-                    .0
-                    .values
-                    .to_vec()
-            }
-        })
+        self.values_at(model, direction, xi).map(|(w, _)| w)
     }
 
     /// Which eigen-solver answers at ξ (rad/m) along `direction`: the certified fast path or
@@ -437,6 +415,17 @@ impl<'a> Dispersion<'a> {
         direction: Direction,
         xi: f64,
     ) -> Result<EigenPath, DispersionError> {
+        self.values_at(model, direction, xi).map(|(_, path)| path)
+    }
+
+    /// ω² ascending at ξ (rad/m) along `direction`, from the matrix without gradients, and
+    /// which eigen-solver answered.
+    fn values_at(
+        &self,
+        model: Model,
+        direction: Direction,
+        xi: f64,
+    ) -> Result<(Vec<f64>, EigenPath), DispersionError> {
         let theta = direction.as_radians();
         if !(xi.is_finite() && theta.is_finite()) {
             return Err(DispersionError::NotFinite { xi, theta });
@@ -446,12 +435,14 @@ impl<'a> Dispersion<'a> {
             Dim::Two => {
                 let mut a = Assembly::<3>::zeros();
                 self.assemble2_into(model, &k, false, &mut a)?;
-                self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?)?.1
+                let (e, path) = self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?)?;
+                (e.values.to_vec(), path)
             }
             Dim::Three => {
                 let mut a = Assembly::<6>::zeros();
                 self.assemble3_into(model, &k, false, &mut a)?;
-                self.eigen::<6>(&self.scaled::<6>(model, &a.r, xi)?)?.1
+                let (e, path) = self.eigen::<6>(&self.scaled::<6>(model, &a.r, xi)?)?;
+                (e.values.to_vec(), path)
             }
         })
     }

@@ -75,17 +75,20 @@ const SMALL: f64 = 4.909093465297727e-91; // 2^-300
 pub enum EigenPath {
     /// The certified cubic ([`certified3`]).
     Fast,
-    /// Jacobi on a matrix with an exactly decoupled DOF (the 0° and 90° rays of symmetric
-    /// packings): one rotation, cheaper than the cubic.
+    /// Jacobi on a matrix with a DOF decoupled to Jacobi's tolerance (the 0° and 90° rays of
+    /// symmetric packings): one rotation, cheaper than the cubic.
     Decoupled,
     /// Jacobi because the certificate did not hold (or Jacobi was asked for).
     Jacobi,
 }
 
-/// Whether some row of `a` has both off-diagonal entries exactly zero (lower triangle read).
+/// Whether some row of `a` has both off-diagonal entries zero to Jacobi's own tolerance
+/// (`|a_ij| ≤ ε √|a_ii a_jj|`, which Jacobi skips: exactly zero on the 0° ray, 1e-17 of the
+/// diagonal on the 90° ray, where cos 90° rounds to 6e-17). Lower triangle read.
 #[inline(always)]
 pub fn has_decoupled_dof(a: &Matrix3<f64>) -> bool {
-    let (z10, z20, z21) = (a[(1, 0)] == 0.0, a[(2, 0)] == 0.0, a[(2, 1)] == 0.0);
+    let off = |i: usize, j: usize| crate::eigen::negligible(a[(i, j)], a[(i, i)], a[(j, j)]);
+    let (z10, z20, z21) = (off(1, 0), off(2, 0), off(2, 1));
     (z10 & z20) | (z10 & z21) | (z20 & z21)
 }
 

@@ -972,6 +972,12 @@ mod tests {
         // Along x the p motion decouples exactly: Jacobi answers with one rotation.
         let path = s.eigen_path(Model::Isc, Direction::X, 10.0).unwrap();
         assert_eq!(path, EigenPath::Decoupled);
+        // Along y it decouples to rounding (cos 90° = 6e-17): below Jacobi's tolerance, so
+        // Jacobi answers there too, with one rotation.
+        let path = s
+            .eigen_path(Model::Isc, Direction::degrees(90.0), 10.0)
+            .unwrap();
+        assert_eq!(path, EigenPath::Decoupled);
         // 1e-7 rad off the axis, beyond the zone edge (ξa₁ ≈ 2.4), the p branch meets the s
         // branch with a tiny gap: find it on a grid, then by ternary search.
         let jacobi = Dispersion::new(&p, &params, &Material::PAPER)

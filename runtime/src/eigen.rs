@@ -102,7 +102,7 @@ pub fn sym_eigen<const N: usize>(a: &SMatrix<f64, N, N>) -> Result<SymEigen<N>, 
 /// `|b| ≤ TOL·sqrt(|app·aqq|)`, evaluated without a square root where that is safe. Requires the
 /// entries to be at most `~2^500` in magnitude (guaranteed by the rescaling in [`jacobi`]).
 #[inline(always)]
-fn negligible(b: f64, app: f64, aqq: f64) -> bool {
+pub(crate) fn negligible(b: f64, app: f64, aqq: f64) -> bool {
     let b2 = b * b;
     if b2 >= f64::MIN_POSITIVE {
         // `app·aqq` cannot overflow; if it underflows the test answers "not negligible", which

@@ -553,7 +553,7 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         let total: usize = s.counts.iter().sum();
         let pct = |n: usize| 100.0 * n as f64 / total.max(1) as f64;
         md += &format!(
-            "\nThe rows `certified fast path`, `decoupled: Jacobi` and `fallback to Jacobi` are ISC points on 301 log-spaced ξa from 1e-8 to 1.5 per direction (θ = {}°), split by which eigen-solver answered: the certified cubic; Jacobi where a DOF decouples exactly (one rotation, cheaper than the cubic); Jacobi because the certificate refused (the time includes the refused attempt). `Jacobi only (fast-path points)` times the fast path's points with the Jacobi solver alone. Of {total} points: fast {} ({:.1} %), decoupled {} ({:.1} %), fallback {} ({:.1} %).\n",
+            "\nThe rows `certified fast path`, `decoupled: Jacobi` and `fallback to Jacobi` are ISC points on 301 log-spaced ξa from 1e-8 to 1.5 per direction (θ = {}°), split by which eigen-solver answered: the certified cubic; Jacobi where a DOF decouples to Jacobi's tolerance (one rotation, cheaper than the cubic); Jacobi because the certificate refused (the time includes the refused attempt). `Jacobi only (fast-path points)` times the fast path's points with the Jacobi solver alone. Of {total} points: fast {} ({:.1} %), decoupled {} ({:.1} %), fallback {} ({:.1} %).\n",
             s.thetas
                 .iter()
                 .map(|t| format!("{t:.2}"))

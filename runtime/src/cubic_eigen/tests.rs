@@ -200,3 +200,16 @@ fn timing() {
         );
     }
 }
+
+/// A DOF counts as decoupled when both its couplings are below Jacobi's own tolerance
+/// (ε √|a_ii a_jj|), not only when they are exactly zero; a coupling above it does not.
+#[test]
+fn a_dof_decoupled_to_jacobi_tolerance_goes_to_jacobi() {
+    let a = Matrix3::new(2.0, 1e-17, 0.5, 1e-17, 1.0, 3e-18, 0.5, 3e-18, 4.0);
+    assert!(has_decoupled_dof(&a));
+    let (e, path) = sym_eigen3(&a).unwrap();
+    assert_eq!(path, EigenPath::Decoupled);
+    assert_eq!(e, sym_eigen(&a).unwrap());
+    let b = Matrix3::new(2.0, 1e-7, 0.5, 1e-7, 1.0, 3e-8, 0.5, 3e-8, 4.0);
+    assert!(!has_decoupled_dof(&b));
+}

@@ -33,13 +33,7 @@ pub enum ScenePacking {
 
 /// Every block's outline relative to its centroid (m) at these parameters and material.
 pub fn outlines(packing: &CellPacking, params: &Params, material: &Material) -> Vec<Vec<[f64; 2]>> {
-    let value = |n: &str| match n {
-        "k" => material.k,
-        "h" => material.h,
-        "rho" => material.rho,
-        _ => params.get(n).unwrap_or(f64::NAN),
-    };
-    let g = packing.description().geometry(&value);
+    let g = packing.geometry(params, material);
     g.blocks
         .iter()
         .map(|b| {
@@ -54,13 +48,7 @@ pub fn outlines(packing: &CellPacking, params: &Params, material: &Material) -> 
 /// Every block's half thickness along z (m) at these parameters and material (a 3D cell's
 /// blocks: the wall's faces are at the extremes of z_b ± this).
 pub fn half_thicknesses(packing: &CellPacking, params: &Params, material: &Material) -> Vec<f64> {
-    let value = |n: &str| match n {
-        "k" => material.k,
-        "h" => material.h,
-        "rho" => material.rho,
-        _ => params.get(n).unwrap_or(f64::NAN),
-    };
-    let g = packing.description().geometry(&value);
+    let g = packing.geometry(params, material);
     g.blocks.iter().map(|b| b.half_z).collect()
 }
 

@@ -100,15 +100,16 @@ impl CellPacking {
         }
     }
 
+    /// The blocks' and contacts' geometry at these parameters and material (m): the
+    /// description evaluated, every name read from `params` or the material (k, h, rho).
+    pub fn geometry(&self, params: &Params, material: &Material) -> spec::cell::CellGeometry {
+        self.desc.geometry(&value_of(params, material))
+    }
+
     /// The numeric cell evaluated from the description (no checks; the compiled code is not
     /// used): the interpreter that TOML packings run and that compiled code is tested against.
     pub fn interpreted_cell(&self, params: &Params, material: &Material) -> Cell {
-        let value = |n: &str| match n {
-            "k" => material.k,
-            "h" => material.h,
-            "rho" => material.rho,
-            _ => params.get(n).unwrap_or(f64::NAN),
-        };
+        let value = value_of(params, material);
         let g = self.desc.geometry(&value);
         let blocks = self
             .desc
@@ -185,5 +186,15 @@ impl AnyPacking {
             AnyPacking::Block(p) => p.default_params(),
             AnyPacking::Cell(c) => c.default_params(),
         }
+    }
+}
+
+/// The value of a name of a description: a parameter, or the material's k, h, rho.
+fn value_of<'a>(params: &'a Params, material: &'a Material) -> impl Fn(&str) -> f64 + 'a {
+    move |n: &str| match n {
+        "k" => material.k,
+        "h" => material.h,
+        "rho" => material.rho,
+        _ => params.get(n).unwrap_or(f64::NAN),
     }
 }

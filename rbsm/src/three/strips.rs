@@ -12,49 +12,35 @@ use super::check::Plan3;
 use super::fields::{Dofs6, NAMES};
 use super::lattice::Lattice3;
 use crate::check::PlannedStrip;
-use continuumnize_formats::strips::{Direction, Strip, StripHeader};
-use std::collections::BTreeMap;
+use crate::strips::Recording;
+use continuumnize_formats::strips::Strip;
 
 /// An empty strip for `s`, ready to receive samples.
 pub fn start(plan: &Plan3, s: &PlannedStrip) -> Strip {
     let lat = &plan.lattice;
-    let horizontal = s.direction == Direction::Horizontal;
-    let centroids: Vec<[f64; 2]> = s.blocks.iter().map(|&b| [lat.x[b], lat.y[b]]).collect();
-    let positions = centroids
-        .iter()
-        .map(|p| if horizontal { p[0] } else { p[1] })
-        .collect();
-    let samples = (plan.steps.saturating_sub(s.start_step)) / s.every + 1;
-    let params: BTreeMap<String, f64> = plan.params.pairs().into_iter().collect();
-    let mut h = StripHeader::new(
-        &s.name,
-        &plan.scene.packing.name,
-        params,
-        plan.material,
-        s.direction,
-        positions,
-        0,
-        s.every as f64 * plan.dt,
-        s.start_step as f64 * plan.dt,
+    let mut strip = crate::strips::empty(
+        &Recording {
+            file: &plan.file,
+            packing: &plan.scene.packing.name,
+            params: &plan.params,
+            material: plan.material,
+            dt: plan.dt,
+            steps: plan.steps,
+            source: plan.sources.first(),
+            centroids: (&lat.x, &lat.y),
+            half: [lat.half[0], lat.half[1]],
+        },
+        s,
         &NAMES,
     );
-    h.centroids = Some(centroids);
-    h.a = Some(if horizontal { lat.half[0] } else { lat.half[1] });
-    h.source = plan.sources.first().map(|src| {
-        serde_json::json!({ "component": src.component.name(), "omega": src.pulse.omega, "amplitude": src.pulse.amplitude })
-    });
-    h.kinds = s.kinds.clone();
     let mut notes = serde_json::json!({
         "leaf": format!("the front leaf ({} of {})", lat.leaves, lat.leaves),
     });
     if let Some(t) = &s.sampling {
         notes["sampling"] = serde_json::json!(format!("{t}; on the front face"));
     }
-    h.notes = Some(notes);
-    Strip {
-        header: h,
-        data: Vec::with_capacity(samples * s.blocks.len() * NAMES.len()),
-    }
+    strip.header.notes = Some(notes);
+    strip
 }
 
 /// Appends one sample of the six DOFs of the strip's blocks.

@@ -13,7 +13,7 @@ use crate::direction::Direction;
 use crate::eigen::{EigenError, SymEigen, sym_eigen};
 use crate::label::{Label, dominant, shares};
 use crate::packing::{Dim, Discrete, Material, Packing, PackingError, Params, dof_map};
-use crate::velocities::{VelocityError, direction, long_waves};
+use crate::velocities::{VelocityError, direction, long_waves_with_slopes};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
 /// Which code assembles the characteristic matrix.
@@ -633,15 +633,12 @@ impl<'a> Dispersion<'a> {
         slots: &[usize],
         theta: f64,
     ) -> Result<(), DispersionError> {
-        let waves = long_waves(&self.discrete, Direction::radians(theta))?;
+        let waves = long_waves_with_slopes(&self.discrete, Direction::radians(theta))?;
         let map = dof_map(self.discrete.dim);
-        let h = 1e-5;
-        let plus = long_waves(&self.discrete, Direction::radians(theta + h))?;
-        let minus = long_waves(&self.discrete, Direction::radians(theta - h))?;
         let e = direction(theta);
         let across = Vector3::new(-e.y, e.x, 0.0);
         let m = self.discrete.mass;
-        for (slot, (k, w)) in slots.iter().zip(waves.iter().enumerate()) {
+        for (slot, (w, dc)) in slots.iter().zip(&waves) {
             let b = &mut out[*slot];
             let ntr = map.iter().filter(|g| **g < 3).count();
             let y = DofVec::from_fn(map.len(), |i| if i < ntr { w.mode[i] } else { 0.0 });
@@ -652,8 +649,7 @@ impl<'a> Dispersion<'a> {
             b.shares = shares(&u, &Vector3::zeros(), &e);
             b.label = w.label;
             b.mode = DofVec::from_fn(map.len(), |i| (y[i] / m.sqrt(), 0.0));
-            let dc = (plus[k].velocity - minus[k].velocity) / (2.0 * h);
-            let v = w.velocity * e + dc * across;
+            let v = w.velocity * e + *dc * across;
             b.group_velocity = Some([v.x, v.y, v.z]);
             b.y = y;
         }

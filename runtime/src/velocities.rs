@@ -17,7 +17,7 @@
 use crate::discrete::{Dim, Discrete};
 use crate::label::Label;
 use crate::tensors::Tensors;
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{Const, DMatrix, DVector, DimMin, SMatrix, Vector3};
 
 /// One long-wave (acoustic) branch in a direction.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -91,34 +91,67 @@ pub fn acoustic_tensor_exact(
     m: &Discrete,
     e: &Vector3<f64>,
 ) -> Result<DMatrix<f64>, VelocityError> {
+    acoustic_tensor_with_slope(m, e, &Vector3::zeros()).map(|(g, _)| g)
+}
+
+/// Γ(ê) as [`acoustic_tensor_exact`] and its derivative along `de` (dΓ/dθ for de = dê/dθ),
+/// N/m², both by Cauchy–Binet: the minors are linear in ê (their first column is (ê·r) m),
+/// so dΓ_ab = (4/V) Σ_S w_S (M_a(de) M_b(ê) + M_a(ê) M_b(de)) / det D exactly, with no
+/// difference quotient.
+pub fn acoustic_tensor_with_slope(
+    m: &Discrete,
+    e: &Vector3<f64>,
+    de: &Vector3<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), VelocityError> {
+    // The minors on the stack, of the fixed size of each dimension (q rotations, q + 1 for
+    // the mixed minors): no allocation per subset, the same determinant formulas.
+    match m.dim {
+        Dim::Two => cauchy_binet::<2, 1, 2>(m, e, de),
+        Dim::Three => cauchy_binet::<3, 3, 4>(m, e, de),
+    }
+}
+
+/// One spring's row of the long-wave Gram matrix: weight, translational parts (ê·r) m and
+/// (de·r) m, rotational part r × m.
+struct SpringRow<const T: usize, const Q: usize> {
+    w: f64,
+    f: [f64; T],
+    df: [f64; T],
+    g: [f64; Q],
+}
+
+/// [`acoustic_tensor_with_slope`] for `T` translations, `Q` rotations and `Q1` = Q + 1.
+fn cauchy_binet<const T: usize, const Q: usize, const Q1: usize>(
+    m: &Discrete,
+    e: &Vector3<f64>,
+    de: &Vector3<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), VelocityError>
+where
+    Const<Q>: DimMin<Const<Q>, Output = Const<Q>>,
+    Const<Q1>: DimMin<Const<Q1>, Output = Const<Q1>>,
+{
     let (tr, rot) = axes(m.dim);
-    let q = rot.len();
-    // Spring rows: weight, translational part (ê·r) m, rotational part r × m.
-    let mut rows: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+    debug_assert!(tr.len() == T && rot.len() == Q && Q1 == Q + 1);
+    let mut rows: Vec<SpringRow<T, Q>> = Vec::with_capacity(3 * m.contacts.len());
     for c in &m.contacts {
-        let er = e.dot(&c.r);
+        let (er, der) = (e.dot(&c.r), de.dot(&c.r));
         for (dir, &w) in c.frame.iter().zip(&c.springs) {
-            let f: Vec<f64> = tr.iter().map(|&a| er * dir[a]).collect();
+            let f: [f64; T] = std::array::from_fn(|a| er * dir[tr[a]]);
+            let df: [f64; T] = std::array::from_fn(|a| der * dir[tr[a]]);
             let rm = c.r.cross(dir);
-            let g: Vec<f64> = rot.iter().map(|&b| rm[b]).collect();
-            if w != 0.0 && (f.iter().any(|v| *v != 0.0) || g.iter().any(|v| *v != 0.0)) {
-                rows.push((w, f, g));
+            let g: [f64; Q] = std::array::from_fn(|b| rm[rot[b]]);
+            let moves = f.iter().chain(&df).chain(&g).any(|v| *v != 0.0);
+            if w != 0.0 && moves {
+                rows.push(SpringRow { w, f, df, g });
             }
         }
     }
-    let mut gamma = DMatrix::zeros(tr.len(), tr.len());
     let mut det_d = 0.0;
-    let mut subset: Vec<usize> = Vec::new();
+    let mut subset: Vec<usize> = Vec::with_capacity(Q1);
     // det D = Σ_T w_T det(G_T)², |T| = q.
-    for_subsets(rows.len(), q, &mut subset, &mut |t| {
-        let mut g = DMatrix::zeros(q, q);
-        let mut w = 1.0;
-        for (i, &r) in t.iter().enumerate() {
-            w *= rows[r].0;
-            for j in 0..q {
-                g[(i, j)] = rows[r].2[j];
-            }
-        }
+    for_subsets(rows.len(), Q, &mut subset, &mut |t| {
+        let g = SMatrix::<f64, Q, Q>::from_fn(|i, j| rows[t[i]].g[j]);
+        let w: f64 = t.iter().map(|&r| rows[r].w).product();
         let dt = g.determinant();
         det_d += w * dt * dt;
     });
@@ -126,30 +159,29 @@ pub fn acoustic_tensor_exact(
         return Err(VelocityError::SingularD);
     }
     // Γ_ab = Σ_S w_S det[f_a | G]_S det[f_b | G]_S / det D, |S| = q + 1.
-    for_subsets(rows.len(), q + 1, &mut subset, &mut |s| {
-        let mut w = 1.0;
-        for &r in s {
-            w *= rows[r].0;
-        }
-        let minors: Vec<f64> = (0..tr.len())
-            .map(|a| {
-                let mut mm = DMatrix::zeros(q + 1, q + 1);
-                for (i, &r) in s.iter().enumerate() {
-                    mm[(i, 0)] = rows[r].1[a];
-                    for j in 0..q {
-                        mm[(i, j + 1)] = rows[r].2[j];
-                    }
-                }
-                mm.determinant()
+    let mut gamma = SMatrix::<f64, T, T>::zeros();
+    let mut slope = SMatrix::<f64, T, T>::zeros();
+    for_subsets(rows.len(), Q1, &mut subset, &mut |s| {
+        let w: f64 = s.iter().map(|&r| rows[r].w).product();
+        let minor = |first: &dyn Fn(&SpringRow<T, Q>) -> f64| {
+            SMatrix::<f64, Q1, Q1>::from_fn(|i, j| {
+                let row = &rows[s[i]];
+                if j == 0 { first(row) } else { row.g[j - 1] }
             })
-            .collect();
-        for a in 0..tr.len() {
-            for b in 0..tr.len() {
+            .determinant()
+        };
+        let minors: [f64; T] = std::array::from_fn(|a| minor(&|r| r.f[a]));
+        let dminors: [f64; T] = std::array::from_fn(|a| minor(&|r| r.df[a]));
+        for a in 0..T {
+            for b in 0..T {
                 gamma[(a, b)] += w * minors[a] * minors[b];
+                slope[(a, b)] += w * (dminors[a] * minors[b] + minors[a] * dminors[b]);
             }
         }
     });
-    Ok(gamma * (4.0 / (m.volume * det_d)))
+    let scale = 4.0 / (m.volume * det_d);
+    let dynamic = |x: SMatrix<f64, T, T>| DMatrix::from_fn(T, T, |i, j| x[(i, j)] * scale);
+    Ok((dynamic(gamma), dynamic(slope)))
 }
 
 fn for_subsets(n: usize, k: usize, cur: &mut Vec<usize>, f: &mut dyn FnMut(&[usize])) {
@@ -170,11 +202,38 @@ fn for_subsets(n: usize, k: usize, cur: &mut Vec<usize>, f: &mut dyn FnMut(&[usi
 
 /// The long-wave branches in direction θ, slowest first.
 pub fn long_waves(m: &Discrete, direction: crate::Direction) -> Result<Vec<Wave>, VelocityError> {
+    long_waves_with_slopes(m, direction).map(|w| w.into_iter().map(|(w, _)| w).collect())
+}
+
+/// The long-wave branches in direction θ, slowest first, each with dc/dθ, m/s per radian:
+/// by Hellmann–Feynman on Γ, dc/dθ = Uᵀ (dΓ/dθ) U / (2ρc) (0 where c = 0), with dΓ/dθ exact
+/// ([`acoustic_tensor_with_slope`]). The group velocity at ξ → 0 is c ê + (dc/dθ) ê⊥.
+pub fn long_waves_with_slopes(
+    m: &Discrete,
+    direction: crate::Direction,
+) -> Result<Vec<(Wave, f64)>, VelocityError> {
     let t = Tensors::of(m);
     let e = direction.unit();
+    let across = Vector3::new(-e.y, e.x, 0.0);
     let (_, beta) = acoustic_tensor(&t, m.dim, &e)?;
-    let gamma = acoustic_tensor_exact(m, &e)?;
-    Ok(waves_of(&gamma, &beta, &e, m.dim, m.mass / m.volume))
+    let (gamma, slope) = acoustic_tensor_with_slope(m, &e, &across)?;
+    let rho = m.mass / m.volume;
+    let n = gamma.nrows();
+    Ok(waves_of(&gamma, &beta, &e, m.dim, rho)
+        .into_iter()
+        .map(|w| {
+            let u = &w.mode[..n];
+            let dlambda: f64 = (0..n)
+                .map(|a| (0..n).map(|b| u[a] * slope[(a, b)] * u[b]).sum::<f64>())
+                .sum();
+            let dc = if w.velocity > 0.0 {
+                dlambda / (2.0 * rho * w.velocity)
+            } else {
+                0.0
+            };
+            (w, dc)
+        })
+        .collect())
 }
 
 /// The long-wave branches of an acoustic tensor Γ (translations × translations) with the

@@ -126,6 +126,72 @@ fn xi_zero_gives_exact_zeros_and_the_spin() {
 }
 
 #[test]
+fn the_group_velocity_at_zero_is_the_limit_of_small_wave_numbers() {
+    // At ξ = 0 the acoustic group velocity is c ê + (dc/dθ) ê⊥ with dc/dθ exact (Cauchy–Binet);
+    // at ξa = 1e-6 Hellmann–Feynman on ISC gives the same to O((ξa)²) = 1e-12, so the two
+    // agree to rounding. dc/dθ is also the slope of long_waves' velocities (a Richardson
+    // difference, itself good to ~1e-9).
+    for p in [
+        &RunningBond as &dyn Packing,
+        &RunningBondWall,
+        &MultiLeafWall,
+    ] {
+        let params = p.default_params();
+        let solver = Dispersion::new(p, &params, &Material::PAPER).unwrap();
+        let d = p.discrete(&params, &Material::PAPER);
+        let a = d.max_r();
+        let mut worst = 0.0f64;
+        for deg in [0.0, 17.0, 30.0, 45.0, 61.0, 90.0, 133.0] {
+            let dir = Direction::degrees(deg);
+            let at0 = solver.solve(Model::Isc, dir, 0.0).unwrap();
+            let near = solver.solve(Model::Isc, dir, 1e-6 / a).unwrap();
+            let n_acoustic = at0.branches.iter().filter(|b| b.omega2 == 0.0).count();
+            let speed = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let fastest = near.branches[..n_acoustic]
+                .iter()
+                .map(|b| speed(b.group_velocity.unwrap()))
+                .fold(0.0, f64::max);
+            for (b0, b1) in at0.branches.iter().zip(&near.branches).take(n_acoustic) {
+                let (v0, v1) = (b0.group_velocity.unwrap(), b1.group_velocity.unwrap());
+                let name = &p.description().name;
+                if speed(v0) <= 1e-9 * fastest {
+                    // A flexural branch of an open wall: ω ∝ ξ², so its group velocity is O(ξ).
+                    assert!(speed(v1) < 1e-5 * fastest, "{name} at {deg}°: {v1:?}");
+                    continue;
+                }
+                let err = (0..3).map(|k| (v0[k] - v1[k]).abs()).fold(0.0, f64::max) / speed(v1);
+                worst = worst.max(err);
+                assert!(err < 1e-9, "{name} at {deg}°: {v0:?} vs {v1:?} ({err:e})");
+            }
+            // The slope against a Richardson difference of the velocities.
+            let c = |t: f64| -> Vec<f64> {
+                long_waves(&d, Direction::degrees(deg + t.to_degrees()))
+                    .unwrap()
+                    .iter()
+                    .map(|w| w.velocity)
+                    .collect()
+            };
+            let h = 1e-3;
+            let (p1, m1, p2, m2) = (c(h), c(-h), c(2.0 * h), c(-2.0 * h));
+            let slopes = continuumnize::velocities::long_waves_with_slopes(&d, dir).unwrap();
+            let c_max = slopes.iter().map(|(w, _)| w.velocity).fold(0.0, f64::max);
+            for (k, (_, dc)) in slopes.iter().enumerate() {
+                let fd = (8.0 * (p1[k] - m1[k]) - (p2[k] - m2[k])) / (12.0 * h);
+                assert!(
+                    (dc - fd).abs() <= 1e-9 * c_max,
+                    "{} at {deg}°, wave {k}: dc/dθ {dc} vs {fd}",
+                    p.description().name
+                );
+            }
+        }
+        eprintln!(
+            "{}: ξ = 0 group velocity vs ξa = 1e-6: {worst:.1e}",
+            p.description().name
+        );
+    }
+}
+
+#[test]
 fn exact_p_branch_at_extreme_ratios() {
     // a2/a1 from 1e-3 to 1e3 and h/k from 1e-8 to 1e4, stiff and soft materials: the decoupled
     // ISC p-branch at 0° and 90° to 1e-10 relative, from ξa = 1e-8 to the zone edge.

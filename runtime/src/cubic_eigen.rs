@@ -171,9 +171,10 @@ pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
         let ddp = 2.0 * t - 6.0 * z3;
         let step = 2.0 * pz * dp / (2.0 * dp * dp - pz * ddp);
         z3 -= step;
-        // Cubic convergence: a step of 1e-6 leaves an error of order 1e-18 (the certificate
-        // checks it).
-        if step.abs() <= 1e-6 * z3.abs() {
+        // Cubic convergence: a step of 1e-5 leaves an error of order K·1e-15 (K = 4 on the
+        // running bond at ξa = 0.75, where this saves the third of three iterations); the
+        // certificate checks it, and refuses where a large K leaves more.
+        if step.abs() <= 1e-5 * z3.abs() {
             settled = true;
             break;
         }

@@ -67,6 +67,20 @@ pub struct DofVec<T: Copy + Default> {
     len: usize,
 }
 
+impl DofVec<f64> {
+    /// The dot product over the kept DOFs, summed in order (three for 2D, else all six slots:
+    /// those past `len` are zero).
+    #[inline(always)]
+    pub fn dot(&self, other: &Self) -> f64 {
+        let (a, b) = (&self.values, &other.values);
+        if self.len == 3 {
+            a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+        } else {
+            (0..6).fold(0.0, |s, k| s + a[k] * b[k])
+        }
+    }
+}
+
 impl<T: Copy + Default> DofVec<T> {
     /// From the first `len` values produced by `f`.
     pub fn from_fn(len: usize, mut f: impl FnMut(usize) -> T) -> Self {
@@ -754,7 +768,10 @@ fn track_in_order(points: &mut [Point]) {
                 .for_each(|(i, b)| b.index = i),
             Some(prev) => track(&prev.branches, &mut p.branches),
         }
-        p.branches.sort_by_key(|b| b.index);
+        // Mostly in order already along a ray: no moves of the (large) branches then.
+        if !p.branches.is_sorted_by_key(|b| b.index) {
+            p.branches.sort_by_key(|b| b.index);
+        }
     }
 }
 
@@ -768,18 +785,7 @@ pub fn track(prev: &[Branch], next: &mut [Branch]) {
     if n > 6 {
         return track_heap(prev, next);
     }
-    let mut overlap = [[0.0f64; 6]; 6];
-    for (i, p) in prev.iter().enumerate() {
-        for (j, q) in next.iter().enumerate().take(6) {
-            overlap[i][j] =
-                p.y.iter()
-                    .zip(q.y.iter())
-                    .map(|(a, b)| a * b)
-                    .sum::<f64>()
-                    .abs();
-        }
-    }
-    if n == 3 {
+    if n == 3 && next.len() == 3 {
         // The six permutations in the order `permute_inline` visits them (so that ties resolve
         // the same way), without the recursion (a 2D sweep tracks every point).
         const ORDER: [[usize; 3]; 6] = [
@@ -790,19 +796,32 @@ pub fn track(prev: &[Branch], next: &mut [Branch]) {
             [2, 1, 0],
             [2, 0, 1],
         ];
-        let mut best = ORDER[0];
+        let o = |i: usize, j: usize| prev[i].y.dot(&next[j].y).abs();
+        let overlap = [
+            [o(0, 0), o(0, 1), o(0, 2)],
+            [o(1, 0), o(1, 1), o(1, 2)],
+            [o(2, 0), o(2, 1), o(2, 2)],
+        ];
+        let mut best = 0;
         let mut best_score = f64::NEG_INFINITY;
-        for p in ORDER {
+        for (k, p) in ORDER.iter().enumerate() {
             let score = overlap[0][p[0]] + overlap[1][p[1]] + overlap[2][p[2]];
             if score > best_score + 1e-12 {
                 best_score = score;
-                best = p;
+                best = k;
             }
         }
-        for (i, &j) in best.iter().enumerate() {
-            next[j].index = prev[i].index;
+        let indices = [prev[0].index, prev[1].index, prev[2].index];
+        for (i, &j) in ORDER[best].iter().enumerate() {
+            next[j].index = indices[i];
         }
         return;
+    }
+    let mut overlap = [[0.0f64; 6]; 6];
+    for (i, p) in prev.iter().enumerate() {
+        for (j, q) in next.iter().enumerate().take(6) {
+            overlap[i][j] = p.y.dot(&q.y).abs();
+        }
     }
     let mut perm = [0usize, 1, 2, 3, 4, 5];
     let mut best = perm;

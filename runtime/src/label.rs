@@ -74,11 +74,14 @@ pub fn shares(u: &Vector3<f64>, w: &Vector3<f64>, along: &Vector3<f64>) -> [f64;
 /// block, six with o; at most six are read).
 pub fn dominant(shares: &[f64]) -> Label {
     // The best value kept in a register (the same strict `>`: the first of equal largest wins).
-    let n = shares.len().min(Label::ALL.len());
-    let (mut best, mut value) = (0, shares.first().copied().unwrap_or(f64::NAN));
-    for (i, &v) in shares.iter().enumerate().take(n).skip(1) {
+    let shares = &shares[..shares.len().min(Label::ALL.len())];
+    let Some((&first, rest)) = shares.split_first() else {
+        return Label::ALL[0];
+    };
+    let (mut best, mut value) = (0, first);
+    for (i, &v) in rest.iter().enumerate() {
         if v > value {
-            best = i;
+            best = i + 1;
             value = v;
         }
     }

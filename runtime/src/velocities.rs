@@ -217,9 +217,28 @@ pub fn long_waves_with_slopes(
     let across = Vector3::new(-e.y, e.x, 0.0);
     let (_, beta) = acoustic_tensor(&t, m.dim, &e)?;
     let (gamma, slope) = acoustic_tensor_with_slope(m, &e, &across)?;
-    let rho = m.mass / m.volume;
+    Ok(waves_with_slopes(
+        &gamma,
+        &slope,
+        &beta,
+        &e,
+        m.dim,
+        m.mass / m.volume,
+    ))
+}
+
+/// [`waves_of`] with each wave's dc/dθ, m/s per radian, from `slope` = dΓ/dθ (in Γ's units):
+/// Hellmann–Feynman on Γ, dc/dθ = Uᵀ (dΓ/dθ) U / (2 `inertia` c), 0 where c = 0.
+pub fn waves_with_slopes(
+    gamma: &DMatrix<f64>,
+    slope: &DMatrix<f64>,
+    beta: &DMatrix<f64>,
+    e: &Vector3<f64>,
+    dim: Dim,
+    inertia: f64,
+) -> Vec<(Wave, f64)> {
     let n = gamma.nrows();
-    Ok(waves_of(&gamma, &beta, &e, m.dim, rho)
+    waves_of(gamma, beta, e, dim, inertia)
         .into_iter()
         .map(|w| {
             let u = &w.mode[..n];
@@ -227,13 +246,13 @@ pub fn long_waves_with_slopes(
                 .map(|a| (0..n).map(|b| u[a] * slope[(a, b)] * u[b]).sum::<f64>())
                 .sum();
             let dc = if w.velocity > 0.0 {
-                dlambda / (2.0 * rho * w.velocity)
+                dlambda / (2.0 * inertia * w.velocity)
             } else {
                 0.0
             };
             (w, dc)
         })
-        .collect())
+        .collect()
 }
 
 /// The long-wave branches of an acoustic tensor Γ (translations × translations) with the

@@ -2,7 +2,10 @@
 //! wave numbers, the zone edge and beyond, extreme aspect and stiffness ratios, high orders,
 //! branch crossings, invariants, and truncated models that lose positive definiteness.
 
-use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall};
+use continuumnize::bond::{self, BondDispersion};
+use continuumnize::packings::{
+    FlemishBond, FlemishWall, MultiLeafWall, RunningBond, RunningBondWall,
+};
 use continuumnize::velocities::{long_waves, spin_frequency};
 use continuumnize::{
     Direction, Dispersion, Label, Material, Model, Packing, Params, Status, packing_file,
@@ -125,12 +128,63 @@ fn xi_zero_gives_exact_zeros_and_the_spin() {
     }
 }
 
+/// The acoustic group velocities at ξ = 0 (`at0`), at ξa = 1e-6 (`near`), and the long-wave
+/// velocities (`c`) of one engine, per direction (degrees).
+struct ZeroLimit<'a> {
+    name: &'a str,
+    at0: &'a dyn Fn(f64) -> Vec<[f64; 3]>,
+    near: &'a dyn Fn(f64) -> Vec<[f64; 3]>,
+    c: &'a dyn Fn(f64) -> Vec<f64>,
+}
+
+/// At ξ = 0 the acoustic group velocity is c ê + (dc/dθ) ê⊥ with dc/dθ exact; at ξa = 1e-6
+/// Hellmann–Feynman on ISC gives the same to O((ξa)²) = 1e-12, so the two agree to rounding;
+/// and its component across ê is the slope of the long-wave velocities (a Richardson
+/// difference, itself good to ~1e-10). Returns the worst relative difference to ξa = 1e-6.
+fn check_zero_limit(z: &ZeroLimit) -> f64 {
+    let speed = |v: &[f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let mut worst = 0.0f64;
+    for deg in [0.0, 17.0, 30.0, 45.0, 61.0, 90.0, 133.0] {
+        let (at0, near) = ((z.at0)(deg), (z.near)(deg));
+        let fastest = near.iter().map(speed).fold(0.0, f64::max);
+        for (v0, v1) in at0.iter().zip(&near) {
+            if speed(v0) <= 1e-6 * fastest {
+                // A flexural branch of an open wall: ω ∝ ξ², so its group velocity is O(ξ) (and
+                // its long-wave velocity zero, to the rounding of Γ: 3e-8 of c_p on a cell).
+                assert!(speed(v1) < 1e-5 * fastest, "{} at {deg}°: {v1:?}", z.name);
+                continue;
+            }
+            let err = (0..3).map(|k| (v0[k] - v1[k]).abs()).fold(0.0, f64::max) / speed(v1);
+            worst = worst.max(err);
+            assert!(
+                err < 1e-9,
+                "{} at {deg}°: {v0:?} vs {v1:?} ({err:e})",
+                z.name
+            );
+        }
+        let h = 1e-3f64;
+        let c = |t: f64| (z.c)(deg + t.to_degrees());
+        let (p1, m1, p2, m2) = (c(h), c(-h), c(2.0 * h), c(-2.0 * h));
+        let c_max = c(0.0).iter().copied().fold(0.0, f64::max);
+        let (s, co) = deg.to_radians().sin_cos();
+        for (k, v0) in at0.iter().enumerate() {
+            if speed(v0) <= 1e-6 * fastest {
+                continue;
+            }
+            let fd = (8.0 * (p1[k] - m1[k]) - (p2[k] - m2[k])) / (12.0 * h);
+            let across = -s * v0[0] + co * v0[1];
+            assert!(
+                (across - fd).abs() <= 1e-9 * c_max,
+                "{} at {deg}°, wave {k}: dc/dθ {across} vs {fd}",
+                z.name
+            );
+        }
+    }
+    worst
+}
+
 #[test]
 fn the_group_velocity_at_zero_is_the_limit_of_small_wave_numbers() {
-    // At ξ = 0 the acoustic group velocity is c ê + (dc/dθ) ê⊥ with dc/dθ exact (Cauchy–Binet);
-    // at ξa = 1e-6 Hellmann–Feynman on ISC gives the same to O((ξa)²) = 1e-12, so the two
-    // agree to rounding. dc/dθ is also the slope of long_waves' velocities (a Richardson
-    // difference, itself good to ~1e-9).
     for p in [
         &RunningBond as &dyn Packing,
         &RunningBondWall,
@@ -140,52 +194,75 @@ fn the_group_velocity_at_zero_is_the_limit_of_small_wave_numbers() {
         let solver = Dispersion::new(p, &params, &Material::PAPER).unwrap();
         let d = p.discrete(&params, &Material::PAPER);
         let a = d.max_r();
-        let mut worst = 0.0f64;
-        for deg in [0.0, 17.0, 30.0, 45.0, 61.0, 90.0, 133.0] {
-            let dir = Direction::degrees(deg);
-            let at0 = solver.solve(Model::Isc, dir, 0.0).unwrap();
-            let near = solver.solve(Model::Isc, dir, 1e-6 / a).unwrap();
-            let n_acoustic = at0.branches.iter().filter(|b| b.omega2 == 0.0).count();
-            let speed = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-            let fastest = near.branches[..n_acoustic]
-                .iter()
-                .map(|b| speed(b.group_velocity.unwrap()))
-                .fold(0.0, f64::max);
-            for (b0, b1) in at0.branches.iter().zip(&near.branches).take(n_acoustic) {
-                let (v0, v1) = (b0.group_velocity.unwrap(), b1.group_velocity.unwrap());
-                let name = &p.description().name;
-                if speed(v0) <= 1e-9 * fastest {
-                    // A flexural branch of an open wall: ω ∝ ξ², so its group velocity is O(ξ).
-                    assert!(speed(v1) < 1e-5 * fastest, "{name} at {deg}°: {v1:?}");
-                    continue;
-                }
-                let err = (0..3).map(|k| (v0[k] - v1[k]).abs()).fold(0.0, f64::max) / speed(v1);
-                worst = worst.max(err);
-                assert!(err < 1e-9, "{name} at {deg}°: {v0:?} vs {v1:?} ({err:e})");
-            }
-            // The slope against a Richardson difference of the velocities.
-            let c = |t: f64| -> Vec<f64> {
-                long_waves(&d, Direction::degrees(deg + t.to_degrees()))
-                    .unwrap()
+        // The acoustic branches: those at exactly ω² = 0 at ξ = 0, the lowest ones.
+        let n = solver
+            .solve(Model::Isc, Direction::X, 0.0)
+            .unwrap()
+            .branches
+            .iter()
+            .filter(|b| b.omega2 == 0.0)
+            .count();
+        let gv = |xi: f64| {
+            let solver = &solver;
+            move |deg: f64| -> Vec<[f64; 3]> {
+                let pt = solver
+                    .solve(Model::Isc, Direction::degrees(deg), xi)
+                    .unwrap();
+                pt.branches[..n]
                     .iter()
-                    .map(|w| w.velocity)
+                    .map(|b| b.group_velocity.unwrap())
                     .collect()
-            };
-            let h = 1e-3;
-            let (p1, m1, p2, m2) = (c(h), c(-h), c(2.0 * h), c(-2.0 * h));
-            let slopes = continuumnize::velocities::long_waves_with_slopes(&d, dir).unwrap();
-            let c_max = slopes.iter().map(|(w, _)| w.velocity).fold(0.0, f64::max);
-            for (k, (_, dc)) in slopes.iter().enumerate() {
-                let fd = (8.0 * (p1[k] - m1[k]) - (p2[k] - m2[k])) / (12.0 * h);
-                assert!(
-                    (dc - fd).abs() <= 1e-9 * c_max,
-                    "{} at {deg}°, wave {k}: dc/dθ {dc} vs {fd}",
-                    p.description().name
-                );
             }
-        }
+        };
+        let worst = check_zero_limit(&ZeroLimit {
+            name: &p.description().name,
+            at0: &gv(0.0),
+            near: &gv(1e-6 / a),
+            c: &|deg| {
+                let waves = long_waves(&d, Direction::degrees(deg)).unwrap();
+                waves.iter().map(|w| w.velocity).collect()
+            },
+        });
         eprintln!(
-            "{}: ξ = 0 group velocity vs ξa = 1e-6: {worst:.1e}",
+            "{}: ξ = 0 against ξa = 1e-6: {worst:.1e}",
+            p.description().name
+        );
+    }
+    let m = Material::PAPER;
+    for p in [FlemishBond::packing(), FlemishWall::packing()] {
+        let cell = p.cell(&p.default_params(), &m).unwrap();
+        let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
+        let solver = BondDispersion::new(cell.clone()).unwrap();
+        let n = solver
+            .solve(Model::Isc, Direction::X, 0.0)
+            .unwrap()
+            .branches
+            .iter()
+            .filter(|b| b.omega2 == 0.0)
+            .count();
+        let gv = |xi: f64| {
+            let solver = &solver;
+            move |deg: f64| -> Vec<[f64; 3]> {
+                let pt = solver
+                    .solve(Model::Isc, Direction::degrees(deg), xi)
+                    .unwrap();
+                pt.branches[..n]
+                    .iter()
+                    .map(|b| b.group_velocity.unwrap())
+                    .collect()
+            }
+        };
+        let worst = check_zero_limit(&ZeroLimit {
+            name: &p.description().name,
+            at0: &gv(0.0),
+            near: &gv(1e-6 / a),
+            c: &|deg| {
+                let waves = bond::long_waves(&cell, Direction::degrees(deg)).unwrap();
+                waves.iter().map(|w| w.velocity).collect()
+            },
+        });
+        eprintln!(
+            "{}: ξ = 0 against ξa = 1e-6: {worst:.1e}",
             p.description().name
         );
     }

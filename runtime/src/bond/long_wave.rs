@@ -34,30 +34,51 @@ pub fn acoustic_tensor(cell: &Cell, direction: Direction) -> Result<DMatrix<f64>
 
 /// Γ/ξ² (N·m) and the map U ↦ β (n_dof × nt, m).
 fn condensed(bloch: &Bloch, e: &Vector3<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), BondError> {
+    condensed_with_slope(bloch, e, &Vector3::zeros()).map(|(g, b, _)| (g, b))
+}
+
+/// Γ/ξ² and β as [`condensed`], and the derivative of Γ/ξ² along `de` (dΓ/dθ for
+/// de = dê/dθ), N·m, exactly: Tᵀ H2' T is quadratic in ê per contact and F = Tᵀ G Q linear,
+/// so d(Γ/ξ²) = d(TᵀH2'T) − dF Z − (dF Z)ᵀ with Z = (QᵀH0Q)⁻¹ Fᵀ.
+fn condensed_with_slope(
+    bloch: &Bloch,
+    e: &Vector3<f64>,
+    de: &Vector3<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>), BondError> {
     let n = bloch.masses.len();
     let (nt, dofs) = (bloch.nt, bloch.dofs);
     let mut g = DMatrix::<f64>::zeros(n, n);
+    let mut dg = DMatrix::<f64>::zeros(n, n);
     let mut tt = DMatrix::<f64>::zeros(nt, nt);
+    let mut dtt = DMatrix::<f64>::zeros(nt, nt);
     for c in &bloch.contacts {
-        let ed = e.dot(&c.d);
+        let (ed, ded) = (e.dot(&c.d), de.dot(&c.d));
         let k_ij = &c.k_ij_rest + &c.k_ij_lever;
         for r in 0..dofs {
             for s in 0..dofs {
-                g[(c.from * dofs + r, c.to * dofs + s)] += ed * k_ij[(r, s)];
-                g[(c.to * dofs + s, c.from * dofs + r)] -= ed * k_ij[(r, s)];
+                let (i, j) = (c.from * dofs + r, c.to * dofs + s);
+                g[(i, j)] += ed * k_ij[(r, s)];
+                g[(j, i)] -= ed * k_ij[(r, s)];
+                dg[(i, j)] += ded * k_ij[(r, s)];
+                dg[(j, i)] -= ded * k_ij[(r, s)];
             }
         }
         tt += &c.k_tt * (ed * ed);
+        dtt += &c.k_tt * (2.0 * ed * ded);
     }
     let t = DMatrix::from_fn(n, nt, |i, a| f64::from(u8::from(i % dofs == a)));
     let q = bloch.w.columns(nt, n - nt).into_owned();
     let q0 = bloch.a0.view((nt, nt), (n - nt, n - nt)).into_owned();
     let f = t.transpose() * &g * &q;
+    let df = t.transpose() * &dg * &q;
     let chol = q0.cholesky().ok_or(BondError::Mechanism)?;
     let z = chol.solve(&f.transpose()); // (QᵀH0Q)⁻¹ Fᵀ
     let gamma = &tt - &f * &z;
     let gamma = (&gamma + gamma.transpose()) * 0.5;
-    Ok((gamma, &q * z))
+    let dfz = &df * &z;
+    let slope = &dtt - &dfz - dfz.transpose();
+    let slope = (&slope + slope.transpose()) * 0.5;
+    Ok((gamma, &q * z, slope))
 }
 
 /// Effective density Σ m_b / cell volume, kg/m³.
@@ -80,6 +101,27 @@ pub fn long_waves(cell: &Cell, direction: Direction) -> Result<Vec<Wave>, BondEr
         &beta,
         &e,
         cell.dim,
+        bloch.total_mass,
+    ))
+}
+
+/// The acoustic branches of [`long_waves`] from a built `bloch` of the cell, each with dc/dθ,
+/// m/s per radian (exact: [`crate::velocities::waves_with_slopes`] on d(Γ/ξ²)/dθ). The
+/// group velocity at ξ → 0 is c ê + (dc/dθ) ê⊥.
+pub(crate) fn long_waves_with_slopes(
+    bloch: &Bloch,
+    dim: crate::discrete::Dim,
+    direction: Direction,
+) -> Result<Vec<(Wave, f64)>, BondError> {
+    let e = direction.unit();
+    let across = Vector3::new(-e.y, e.x, 0.0);
+    let (gamma, beta, slope) = condensed_with_slope(bloch, &e, &across)?;
+    Ok(crate::velocities::waves_with_slopes(
+        &gamma,
+        &slope,
+        &beta,
+        &e,
+        dim,
         bloch.total_mass,
     ))
 }

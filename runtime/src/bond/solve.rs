@@ -5,7 +5,7 @@ use super::BondError;
 use super::bloch::{Bloch, Graded};
 use super::cell::Cell;
 use super::hermitian::{C64, hermitian_eigen};
-use super::long_wave::long_waves;
+use super::long_wave::long_waves_with_slopes;
 use crate::characteristic::Model;
 use crate::direction::Direction;
 use crate::dispersion::Status;
@@ -262,16 +262,13 @@ impl BondDispersion {
         slots: &[usize],
         theta: f64,
     ) -> Result<(), BondError> {
-        let waves = long_waves(&self.cell, Direction::radians(theta))?;
-        let h = 1e-5;
-        let plus = long_waves(&self.cell, Direction::radians(theta + h))?;
-        let minus = long_waves(&self.cell, Direction::radians(theta - h))?;
+        let waves = long_waves_with_slopes(&self.bloch, self.cell.dim, Direction::radians(theta))?;
         let e = Direction::radians(theta).unit();
         let across = Vector3::new(-e.y, e.x, 0.0);
         let nt = self.bloch.nt;
         let dofs = self.bloch.dofs;
         let scale = 1.0 / self.bloch.total_mass.sqrt();
-        for (slot, (k, w)) in slots.iter().zip(waves.iter().enumerate()) {
+        for (slot, (w, dc)) in slots.iter().zip(&waves) {
             let b = &mut out[*slot];
             let x: Vec<C64> = (0..self.bloch.masses.len())
                 .map(|i| {
@@ -282,8 +279,7 @@ impl BondDispersion {
             b.shares = shares(&self.cell, &x, &e);
             b.label = w.label;
             b.mode = x.iter().map(|z| (z.re, z.im)).collect();
-            let dc = (plus[k].velocity - minus[k].velocity) / (2.0 * h);
-            let v = w.velocity * e + dc * across;
+            let v = w.velocity * e + *dc * across;
             b.group_velocity = Some([v.x, v.y, v.z]);
         }
         Ok(())

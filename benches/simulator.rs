@@ -385,3 +385,69 @@ mod three_d {
             });
     }
 }
+
+/// The stacked flemish wall (`tests/data/flemish-stack.toml`, interpreted, three blocks per
+/// cell repeating through the thickness) on a small two-wythe wall, and its Bloch engine.
+fn flemish_stack() -> &'static (
+    continuumnize::rbsm::three::Lattice3,
+    continuumnize::bond::BondDispersion,
+) {
+    use continuumnize::rbsm::packing::{half_thicknesses, outlines};
+    use continuumnize::rbsm::three::{Boundary3, Extent3, Lattice3};
+    use continuumnize::{AnyPacking, Material, packing_file};
+    static STACK: OnceLock<(Lattice3, continuumnize::bond::BondDispersion)> = OnceLock::new();
+    STACK.get_or_init(|| {
+        let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/flemish-stack.toml");
+        let Ok(AnyPacking::Cell(p)) = packing_file::load_any(&file) else {
+            panic!("flemish-stack.toml is a cell packing file");
+        };
+        let (params, m) = (p.default_params(), Material::PAPER);
+        let cell = p.cell(&params, &m).unwrap_or_else(|e| panic!("{e}"));
+        let extent = Extent3::Rect {
+            width: 0.9,
+            height: 0.45,
+            anchor: [0.45, 0.225],
+            boundary: Boundary3::default(),
+            leaves: 2,
+        };
+        let lat = Lattice3::from_cell(
+            &cell,
+            &outlines(&p, &params, &m),
+            &half_thicknesses(&p, &params, &m),
+            extent,
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert!(lat.through, "the stack repeats through the thickness");
+        let disp = continuumnize::bond::BondDispersion::new(cell).unwrap_or_else(|e| panic!("{e}"));
+        (lat, disp)
+    })
+}
+
+mod limits {
+    use super::*;
+    use continuumnize::rbsm::three::Limits3;
+
+    /// The stability limit and fastest in-plane group speed of the stacked flemish wall: the
+    /// search over its 3D Brillouin zone that planning a layered scene runs.
+    #[divan::bench(sample_count = 3, sample_size = 1)]
+    fn layered_cell(b: Bencher) {
+        let (lat, disp) = flemish_stack();
+        b.bench(|| {
+            let l = Limits3::of_cell(lat, disp).unwrap();
+            eprintln!("layered_cell: {l:?}");
+            divan::black_box(l)
+        });
+    }
+
+    /// The same search by [`Limits3::of_cell_reference`] (two solves per point, the full
+    /// `solve_at` for the speeds): what `layered_cell` took before it shared one solve.
+    #[divan::bench(sample_count = 3, sample_size = 1)]
+    fn layered_cell_reference(b: Bencher) {
+        let (lat, disp) = flemish_stack();
+        b.bench(|| {
+            let l = Limits3::of_cell_reference(lat, disp).unwrap();
+            eprintln!("layered_cell_reference: {l:?}");
+            divan::black_box(l)
+        });
+    }
+}

@@ -40,7 +40,7 @@ pub use long_wave::{
     PairTensor, acoustic_tensor, long_waves, optical_frequencies, pair_tensors, rho_eff,
     rotation_frequency, spin_frequency,
 };
-pub use solve::{BondBranch, BondDispersion, BondPoint};
+pub use solve::{BondBranch, BondDispersion, BondPoint, BranchSpeeds};
 
 use crate::characteristic::Model;
 use crate::eigen::EigenError;

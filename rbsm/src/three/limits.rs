@@ -58,9 +58,9 @@ impl Limits3 {
     pub fn of(lat: &Lattice3, disp: &Dispersion<'_>) -> Result<Self, DispersionError> {
         let (rec, _) = lat.reciprocal();
         let h = 1e-6 * rec[0][0].hypot(rec[0][1]).min(rec[1][0].hypot(rec[1][1]));
-        search(lat, &|xi| top_omega2(disp, xi), &|xi| {
-            group_speed(disp, xi, h)
-        })
+        let omega2 = |xi| top_omega2(disp, xi);
+        let speed = |xi| group_speed(disp, xi, h);
+        search(lat, &|xi| Ok((omega2(xi)?, speed(xi)?)), &omega2, &speed)
     }
 
     /// The limit of a cell's lattice `lat` from the general Bloch engine's ISC `disp` of the
@@ -69,23 +69,36 @@ impl Limits3 {
     /// of every block); with a third vector (0, 0, h) the zone is 3D, searched as for a
     /// one-block packing with contacts along z (B3 = 2π/h ẑ), the group speeds those of the
     /// Hermitian solve.
+    ///
+    /// # Performance
+    /// Each grid point takes one eigen-solve for both searches ([`BondDispersion::speeds_at`]:
+    /// the largest ω² and the in-plane group speeds, no modes, shares or labels), and the
+    /// twelve refinements run in parallel; [`Self::of_cell_reference`] is the same search on
+    /// two solves per point. Measured on the stacked flemish wall (three blocks, 18 DOFs,
+    /// `cargo bench --bench simulator -- limits`): see the bench.
     pub fn of_cell(lat: &Lattice3, disp: &BondDispersion) -> Result<Self, BondError> {
         if !lat.through {
-            let l = crate::limits::Limits::of_cell(&lat.plane, disp)?;
-            return Ok(Limits3 {
-                omega_max: l.omega_max,
-                dt_limit: l.dt_limit,
-                max_group_velocity: l.max_group_velocity,
-            });
+            return Self::of_plane(lat, disp);
         }
-        let omega2 = |xi: Vector3<f64>| -> Result<f64, BondError> {
-            let g = disp.bloch().graded(Model::Isc, &xi, false)?;
-            Ok(bond::hermitian_eigen(&g.a, false)?
-                .values
-                .iter()
-                .copied()
-                .fold(0.0, f64::max))
+        let both = |xi: Vector3<f64>| -> Result<(f64, f64), BondError> {
+            let s = disp.speeds_at(Model::Isc, xi)?;
+            Ok((
+                s.omega2.iter().copied().fold(0.0, f64::max),
+                s.in_plane.iter().flatten().copied().fold(0.0, f64::max),
+            ))
         };
+        let speed = |xi: Vector3<f64>| -> Result<f64, BondError> { Ok(both(xi)?.1) };
+        search(lat, &both, &|xi| cell_top_omega2(disp, xi), &speed)
+    }
+
+    /// [`Self::of_cell`] by the straightforward route, kept as its reference: at every point
+    /// the largest ω² of an eigenvalue-only solve, and the fastest in-plane group velocity of
+    /// the full [`BondDispersion::solve_at`] (modes, shares and labels of every branch).
+    pub fn of_cell_reference(lat: &Lattice3, disp: &BondDispersion) -> Result<Self, BondError> {
+        if !lat.through {
+            return Self::of_plane(lat, disp);
+        }
+        let omega2 = |xi| cell_top_omega2(disp, xi);
         let speed = |xi: Vector3<f64>| -> Result<f64, BondError> {
             Ok(disp
                 .solve_at(Model::Isc, xi)?
@@ -95,14 +108,37 @@ impl Limits3 {
                 .map(|g| g[0].hypot(g[1]))
                 .fold(0.0, f64::max))
         };
-        search(lat, &omega2, &speed)
+        search(lat, &|xi| Ok((omega2(xi)?, speed(xi)?)), &omega2, &speed)
+    }
+
+    /// A single leaf of a cell: the plane's zone, as the 2D search.
+    fn of_plane(lat: &Lattice3, disp: &BondDispersion) -> Result<Self, BondError> {
+        let l = crate::limits::Limits::of_cell(&lat.plane, disp)?;
+        Ok(Limits3 {
+            omega_max: l.omega_max,
+            dt_limit: l.dt_limit,
+            max_group_velocity: l.max_group_velocity,
+        })
     }
 }
 
+/// The largest ω² (rad²/s²) of a cell's ISC at ξ (rad/m), eigenvalues only.
+fn cell_top_omega2(disp: &BondDispersion, xi: Vector3<f64>) -> Result<f64, BondError> {
+    let g = disp.bloch().graded(Model::Isc, &xi, false)?;
+    Ok(bond::hermitian_eigen(&g.a, false)?
+        .values
+        .iter()
+        .copied()
+        .fold(0.0, f64::max))
+}
+
 /// The grid search and refinement of the largest ω² (rad²/s²) and in-plane group speed (m/s)
-/// at a wave vector ξ (rad/m) over the reciprocal cell of `lat` (3D with contacts along z).
+/// at a wave vector ξ (rad/m) over the reciprocal cell of `lat` (3D with contacts along z):
+/// `both_at` gives the two at a grid point (one solve, when it can share one), `omega2_at` and
+/// `speed_at` each alone for the refinement.
 fn search<E: Send>(
     lat: &Lattice3,
+    both_at: &(dyn Fn(Vector3<f64>) -> Result<(f64, f64), E> + Sync),
     omega2_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
     speed_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
 ) -> Result<Limits3, E> {
@@ -123,21 +159,45 @@ fn search<E: Send>(
             (i % nz) as f64 / nz as f64,
         ]
     };
-    let best_of = |f: &(dyn Fn([f64; 3]) -> Result<f64, E> + Sync)| -> Result<f64, E> {
-        let mut samples: Vec<(f64, [f64; 3])> = (0..GRID * GRID * nz)
-            .into_par_iter()
-            .map(|i| Ok((f(grid(i))?, grid(i))))
-            .collect::<Result<_, E>>()?;
-        samples.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let mut best = f64::NEG_INFINITY;
-        for &(v0, s0) in samples.iter().take(6) {
-            best = best.max(refine(s0, v0, dims, f)?);
-        }
-        Ok(best)
+    let samples: Vec<(f64, f64)> = (0..GRID * GRID * nz)
+        .into_par_iter()
+        .map(|i| both_at(at(grid(i))))
+        .collect::<Result<_, E>>()?;
+    // The six largest samples of each, ties in grid order (a stable sort).
+    let top = |pick: fn(&(f64, f64)) -> f64| -> Vec<(f64, [f64; 3])> {
+        let mut v: Vec<(f64, [f64; 3])> = samples
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (pick(p), grid(i)))
+            .collect();
+        v.sort_by(|a, b| b.0.total_cmp(&a.0));
+        v.truncate(6);
+        v
     };
-    let omega_max = best_of(&|s| omega2_at(at(s)))?.max(0.0).sqrt();
-    // The group speeds on the same grid, refined the same way.
-    let fastest = best_of(&|s| speed_at(at(s)))?.max(0.0);
+    let omega2_s = |s: [f64; 3]| omega2_at(at(s));
+    let speed_s = |s: [f64; 3]| speed_at(at(s));
+    // Twelve independent compass searches: ω² from its six best samples, the speed from its.
+    let starts: Vec<(bool, f64, [f64; 3])> = top(|p| p.0)
+        .into_iter()
+        .map(|(v, s)| (true, v, s))
+        .chain(top(|p| p.1).into_iter().map(|(v, s)| (false, v, s)))
+        .collect();
+    let refined: Vec<(bool, f64)> = starts
+        .into_par_iter()
+        .map(|(is_omega, v0, s0)| {
+            let f: &dyn Fn([f64; 3]) -> Result<f64, E> =
+                if is_omega { &omega2_s } else { &speed_s };
+            Ok((is_omega, refine(s0, v0, dims, f)?))
+        })
+        .collect::<Result<_, E>>()?;
+    let best = |which: bool| {
+        refined
+            .iter()
+            .filter(|r| r.0 == which)
+            .fold(f64::NEG_INFINITY, |m, r| m.max(r.1))
+    };
+    let omega_max = best(true).max(0.0).sqrt();
+    let fastest = best(false).max(0.0);
     Ok(Limits3 {
         omega_max,
         dt_limit: 2.0 / omega_max,

@@ -76,6 +76,17 @@ pub struct BondPoint {
     pub branches: Vec<BondBranch>,
 }
 
+/// ω² and in-plane group speed of every branch at one wave vector: what a search for the
+/// fastest wave needs of [`BondDispersion::solve_at`], without modes, shares or labels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BranchSpeeds {
+    /// ω² of every branch, ascending, rad²/s² (as [`BondBranch::omega2`]).
+    pub omega2: Vec<f64>,
+    /// |(∂ω/∂ξ_x, ∂ω/∂ξ_y)| of every branch in the order of `omega2`, m/s; `None` where
+    /// [`BondBranch::group_velocity`] is.
+    pub in_plane: Vec<Option<f64>>,
+}
+
 /// A dispersion solver for one cell.
 ///
 /// # Accuracy
@@ -138,6 +149,53 @@ impl BondDispersion {
         self.point(model, e, xi_vec.y.atan2(xi_vec.x), xi)
     }
 
+    /// ω² and the in-plane group speed of every branch at the wave vector ξ (rad/m): the
+    /// branches of [`Self::solve_at`] reduced to `omega2` and |(g_x, g_y)| of their group
+    /// velocity g, from the same eigen-solve and the same Hellmann–Feynman gradient
+    /// ∂ω/∂ξ_k = yᴴ (∂A/∂ξ_k) y / 2ω (at ξ = 0 the same long-wave velocities), equal to them to
+    /// rounding (the modes' phase is not fixed here).
+    ///
+    /// # Performance
+    /// One graded matrix with its gradient and one eigen-solve with vectors, as `solve_at`,
+    /// without the per-branch modes, shares and labels.
+    pub fn speeds_at(&self, model: Model, xi_vec: Vector3<f64>) -> Result<BranchSpeeds, BondError> {
+        if !xi_vec.iter().all(|v| v.is_finite()) {
+            return Err(BondError::NotFiniteWave {
+                xi: xi_vec.norm(),
+                theta: f64::NAN,
+            });
+        }
+        let xi = xi_vec.norm();
+        // The wave vector exactly as `solve_at` forms it, so that both solve the same matrix.
+        let e = if xi > 0.0 { xi_vec / xi } else { Vector3::x() };
+        let g = self.bloch.graded(model, &(e * xi), true)?;
+        let eig = hermitian_eigen(&g.a, true)?;
+        let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let n = eig.values.len();
+        let mut omega2 = Vec::with_capacity(n);
+        let mut in_plane = Vec::with_capacity(n);
+        let mut acoustic_at_zero = Vec::new();
+        let mut y = vec![C64::new(0.0, 0.0); n];
+        for (col, &value) in eig.values.iter().enumerate() {
+            let lambda = clamped(model, value, largest);
+            if xi == 0.0 && lambda == 0.0 {
+                acoustic_at_zero.push(col);
+            }
+            y.iter_mut()
+                .zip(eig.vectors.column(col).iter())
+                .for_each(|(a, b)| *a = *b);
+            omega2.push(lambda);
+            in_plane.push(group_velocity(lambda, xi, &g, &y, 2).map(|v| v[0].hypot(v[1])));
+        }
+        if !acoustic_at_zero.is_empty() {
+            let (_, velocities) = self.long_wave_velocities(xi_vec.y.atan2(xi_vec.x))?;
+            for (slot, v) in acoustic_at_zero.iter().zip(&velocities) {
+                in_plane[*slot] = Some(v.x.hypot(v.y));
+            }
+        }
+        Ok(BranchSpeeds { omega2, in_plane })
+    }
+
     /// ω² only, ascending (no modes, labels or group velocities).
     pub fn omega2(
         &self,
@@ -183,11 +241,7 @@ impl BondDispersion {
         let mut branches = Vec::with_capacity(eig.values.len());
         let mut acoustic_at_zero = Vec::new();
         for (col, &value) in eig.values.iter().enumerate() {
-            let mut lambda = value;
-            // A PSD model is negative only by rounding of an exact zero.
-            if model.is_psd() && lambda < 0.0 && -lambda <= 64.0 * f64::EPSILON * largest {
-                lambda = 0.0;
-            }
+            let lambda = clamped(model, value, largest);
             if xi == 0.0 && lambda == 0.0 {
                 acoustic_at_zero.push(col);
             }
@@ -233,16 +287,7 @@ impl BondDispersion {
         } else {
             Status::Stable
         };
-        let group_velocity = (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
-            let omega = lambda.sqrt();
-            std::array::from_fn(|k| {
-                if omega > 0.0 {
-                    quadratic(&g.grad[k], &y) / (2.0 * omega)
-                } else {
-                    0.0
-                }
-            })
-        });
+        let group_velocity = group_velocity(lambda, xi, g, &y, 3);
         BondBranch {
             index,
             omega2: lambda,
@@ -262,16 +307,12 @@ impl BondDispersion {
         slots: &[usize],
         theta: f64,
     ) -> Result<(), BondError> {
-        let waves = long_waves(&self.cell, Direction::radians(theta))?;
-        let h = 1e-5;
-        let plus = long_waves(&self.cell, Direction::radians(theta + h))?;
-        let minus = long_waves(&self.cell, Direction::radians(theta - h))?;
+        let (waves, velocities) = self.long_wave_velocities(theta)?;
         let e = Direction::radians(theta).unit();
-        let across = Vector3::new(-e.y, e.x, 0.0);
         let nt = self.bloch.nt;
         let dofs = self.bloch.dofs;
         let scale = 1.0 / self.bloch.total_mass.sqrt();
-        for (slot, (k, w)) in slots.iter().zip(waves.iter().enumerate()) {
+        for (slot, (w, v)) in slots.iter().zip(waves.iter().zip(&velocities)) {
             let b = &mut out[*slot];
             let x: Vec<C64> = (0..self.bloch.masses.len())
                 .map(|i| {
@@ -282,11 +323,30 @@ impl BondDispersion {
             b.shares = shares(&self.cell, &x, &e);
             b.label = w.label;
             b.mode = x.iter().map(|z| (z.re, z.im)).collect();
-            let dc = (plus[k].velocity - minus[k].velocity) / (2.0 * h);
-            let v = w.velocity * e + dc * across;
             b.group_velocity = Some([v.x, v.y, v.z]);
         }
         Ok(())
+    }
+
+    /// The long waves in direction θ (radians from x) and their group velocities
+    /// c ê + (dc/dθ) ê⊥, m/s, dc/dθ by central differences of 1e-5 rad.
+    fn long_wave_velocities(
+        &self,
+        theta: f64,
+    ) -> Result<(Vec<crate::velocities::Wave>, Vec<Vector3<f64>>), BondError> {
+        let waves = long_waves(&self.cell, Direction::radians(theta))?;
+        let h = 1e-5;
+        let plus = long_waves(&self.cell, Direction::radians(theta + h))?;
+        let minus = long_waves(&self.cell, Direction::radians(theta - h))?;
+        let e = Direction::radians(theta).unit();
+        let across = Vector3::new(-e.y, e.x, 0.0);
+        let velocities = (0..waves.len())
+            .map(|k| {
+                let dc = (plus[k].velocity - minus[k].velocity) / (2.0 * h);
+                waves[k].velocity * e + dc * across
+            })
+            .collect();
+        Ok((waves, velocities))
     }
 }
 
@@ -296,6 +356,33 @@ fn check_wave(xi: f64, theta: f64) -> Result<(), BondError> {
     } else {
         Err(BondError::NotFiniteWave { xi, theta })
     }
+}
+
+/// An eigenvalue λ of `model`'s graded matrix (rad²/s²) with a PSD model's rounding of an exact
+/// zero (negative by at most 64 ε of the `largest` |λ|) set to zero.
+fn clamped(model: Model, lambda: f64, largest: f64) -> f64 {
+    if model.is_psd() && lambda < 0.0 && -lambda <= 64.0 * f64::EPSILON * largest {
+        0.0
+    } else {
+        lambda
+    }
+}
+
+/// The first `axes` components of the group velocity ∂ω/∂ξ_k = yᴴ (∂A/∂ξ_k) y / 2ω (m/s, the
+/// rest zero) of the branch with eigenvalue λ (rad²/s²) and unit eigenvector y of the graded
+/// matrix `g` at |ξ| = `xi` (rad/m): `None` when λ ≤ 0 away from ξ = 0; zero for λ = 0 at
+/// ξ = 0, where the caller puts the long-wave velocity.
+fn group_velocity(lambda: f64, xi: f64, g: &Graded, y: &[C64], axes: usize) -> Option<[f64; 3]> {
+    (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
+        let omega = lambda.sqrt();
+        std::array::from_fn(|k| {
+            if omega > 0.0 && k < axes {
+                quadratic(&g.grad[k], y) / (2.0 * omega)
+            } else {
+                0.0
+            }
+        })
+    })
 }
 
 /// Re(yᴴ A y).

@@ -630,6 +630,64 @@ fn group_velocities_are_the_gradient_of_omega() {
     }
 }
 
+/// The lean speeds of a search are the full solve's ω² and in-plane group speeds, at ξ = 0
+/// (the long-wave velocities) and away from it, in 2D and on a 3D cell through the thickness.
+#[test]
+fn speeds_at_are_the_solves_in_plane_group_speeds() {
+    let (_, two, four) = running_bond_supercells();
+    let (b, a2) = (0.02, 0.015);
+    let v = Vector3::new;
+    let (_, leaf) = one_block("multi-leaf-wall");
+    let leaves = supercell_of(
+        &leaf,
+        &[
+            v(2.0 * A1, 0.0, 0.0),
+            v(A1, 2.0 * a2, 0.0),
+            v(0.0, 0.0, 4.0 * b),
+        ],
+        &[v(0.0, 0.0, 0.0), v(0.0, 0.0, 2.0 * b)],
+    );
+    let mut worst = 0.0f64;
+    for cell in [two, four, leaves] {
+        let d = BondDispersion::new(cell.clone()).unwrap();
+        for model in [Model::Isc, Model::Oc, Model::order_const(4)] {
+            for xi in [
+                v(0.0, 0.0, 0.0),
+                v(1e-8, 0.0, 0.0),
+                v(0.37, -0.81, 0.0),
+                v(0.2, 0.5, 0.7),
+                v(-2.9, 1.3, -0.4),
+            ] {
+                let xi = xi / A1;
+                let p = d.solve_at(model, xi).unwrap();
+                let s = d.speeds_at(model, xi).unwrap();
+                assert_eq!(s.omega2.len(), p.branches.len());
+                let top = p.branches.iter().fold(0.0f64, |m, b| {
+                    m.max(b.group_velocity.map_or(0.0, |g| g[0].hypot(g[1])))
+                });
+                for (k, b) in p.branches.iter().enumerate() {
+                    assert_eq!(s.omega2[k], b.omega2, "{} {model} {xi:?}", cell.name);
+                    let want = b.group_velocity.map(|g| g[0].hypot(g[1]));
+                    match (s.in_plane[k], want) {
+                        (Some(got), Some(want)) => {
+                            let e = (got - want).abs() / top.max(f64::MIN_POSITIVE);
+                            worst = worst.max(e);
+                            assert!(
+                                e <= 1e-12,
+                                "{} {model} {xi:?} branch {k}: {got} vs {want}",
+                                cell.name
+                            );
+                        }
+                        (None, None) => {}
+                        other => panic!("{} {model} {xi:?} branch {k}: {other:?}", cell.name),
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("speeds_at vs solve_at: largest |Δ| {worst:.1e} of the fastest branch");
+}
+
 #[test]
 fn three_d_supercells_fold_the_one_block_spectrum() {
     let (b, a2) = (0.02, 0.015);

@@ -512,6 +512,32 @@ fn the_multi_leaf_wall_as_a_cell_is_the_one_block_simulation() {
     }
 }
 
+/// The stacked flemish wall's limit by the fast search (half the grid mirrored, one solve per
+/// point for ω² and the group speeds) is the reference search's (the whole grid, an
+/// eigenvalue-only solve and the full solve per point).
+#[test]
+fn a_layered_cells_limit_is_its_reference_searchs() {
+    let stack = cell_of(&FlemishStack::packing());
+    let lat = layered(&stack, wall(0.9, 0.45, Boundary3::default(), 2));
+    let disp = BondDispersion::new(stack.0.clone()).unwrap();
+    let fast = Limits3::of_cell(&lat, &disp).unwrap();
+    let reference = Limits3::of_cell_reference(&lat, &disp).unwrap();
+    eprintln!("flemish-stack: {fast:?}, reference {reference:?}");
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    assert!(
+        rel(fast.omega_max, reference.omega_max) <= 1e-12,
+        "{fast:?} {reference:?}"
+    );
+    assert!(
+        rel(fast.dt_limit, reference.dt_limit) <= 1e-12,
+        "{fast:?} {reference:?}"
+    );
+    assert!(
+        rel(fast.max_group_velocity, reference.max_group_velocity) <= 1e-12,
+        "{fast:?} {reference:?}"
+    );
+}
+
 #[test]
 fn a_free_stacked_flemish_wall_keeps_its_momentum_and_modified_energy() {
     let stack = cell_of(&FlemishStack::packing());

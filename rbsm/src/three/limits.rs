@@ -7,6 +7,9 @@
 //! 6 × 6 mass-weighted characteristic matrix is sampled on a 64 × 64 grid in the plane (× 8
 //! through the thickness with contacts along z) and the six largest samples are refined by a
 //! compass search down to 1e-7 of the cell, as the 2D [`crate::limits`] does.
+//! ISC is symmetric under time reversal (ω(−ξ) = ω(ξ), the group velocity reversed), and −ξ
+//! is again a grid point of the reciprocal cell, so only half the grid is solved; a cell's
+//! grid point takes one eigen-solve for both its largest ω² and its in-plane group speeds.
 //!
 //! Without contacts along z (an open single leaf) ξ3 does not enter the matrix, and the zone is
 //! the plane's. A cell of several blocks is searched the same way on the general Bloch engine's
@@ -60,7 +63,13 @@ impl Limits3 {
         let h = 1e-6 * rec[0][0].hypot(rec[0][1]).min(rec[1][0].hypot(rec[1][1]));
         let omega2 = |xi| top_omega2(disp, xi);
         let speed = |xi| group_speed(disp, xi, h);
-        search(lat, &|xi| Ok((omega2(xi)?, speed(xi)?)), &omega2, &speed)
+        search(
+            lat,
+            Grid::Mirrored,
+            &|xi| Ok((omega2(xi)?, speed(xi)?)),
+            &omega2,
+            &speed,
+        )
     }
 
     /// The limit of a cell's lattice `lat` from the general Bloch engine's ISC `disp` of the
@@ -88,12 +97,19 @@ impl Limits3 {
             ))
         };
         let speed = |xi: Vector3<f64>| -> Result<f64, BondError> { Ok(both(xi)?.1) };
-        search(lat, &both, &|xi| cell_top_omega2(disp, xi), &speed)
+        search(
+            lat,
+            Grid::Mirrored,
+            &both,
+            &|xi| cell_top_omega2(disp, xi),
+            &speed,
+        )
     }
 
     /// [`Self::of_cell`] by the straightforward route, kept as its reference: at every point
-    /// the largest ω² of an eigenvalue-only solve, and the fastest in-plane group velocity of
-    /// the full [`BondDispersion::solve_at`] (modes, shares and labels of every branch).
+    /// of the whole grid (no mirrored half) the largest ω² of an eigenvalue-only solve, and
+    /// the fastest in-plane group velocity of the full [`BondDispersion::solve_at`] (modes,
+    /// shares and labels of every branch).
     pub fn of_cell_reference(lat: &Lattice3, disp: &BondDispersion) -> Result<Self, BondError> {
         if !lat.through {
             return Self::of_plane(lat, disp);
@@ -108,7 +124,13 @@ impl Limits3 {
                 .map(|g| g[0].hypot(g[1]))
                 .fold(0.0, f64::max))
         };
-        search(lat, &|xi| Ok((omega2(xi)?, speed(xi)?)), &omega2, &speed)
+        search(
+            lat,
+            Grid::Whole,
+            &|xi| Ok((omega2(xi)?, speed(xi)?)),
+            &omega2,
+            &speed,
+        )
     }
 
     /// A single leaf of a cell: the plane's zone, as the 2D search.
@@ -132,12 +154,22 @@ fn cell_top_omega2(disp: &BondDispersion, xi: Vector3<f64>) -> Result<f64, BondE
         .fold(0.0, f64::max))
 }
 
+/// Which grid points the search solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Grid {
+    /// Every point.
+    Whole,
+    /// Half of them, the others taken from their time-reversed twin −ξ.
+    Mirrored,
+}
+
 /// The grid search and refinement of the largest ω² (rad²/s²) and in-plane group speed (m/s)
 /// at a wave vector ξ (rad/m) over the reciprocal cell of `lat` (3D with contacts along z):
 /// `both_at` gives the two at a grid point (one solve, when it can share one), `omega2_at` and
 /// `speed_at` each alone for the refinement.
 fn search<E: Send>(
     lat: &Lattice3,
+    solve: Grid,
     both_at: &(dyn Fn(Vector3<f64>) -> Result<(f64, f64), E> + Sync),
     omega2_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
     speed_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
@@ -159,10 +191,26 @@ fn search<E: Send>(
             (i % nz) as f64 / nz as f64,
         ]
     };
-    let samples: Vec<(f64, f64)> = (0..GRID * GRID * nz)
-        .into_par_iter()
-        .map(|i| both_at(at(grid(i))))
+    // ISC is symmetric under time reversal (H(−ξ) is the conjugate of H(ξ): the same ω², and
+    // group velocities of opposite sign), and −ξ is the grid point −i mod the grid of the same
+    // reciprocal cell: half the grid is solved, the other half is its mirror.
+    let n = GRID * GRID * nz;
+    let mirror = |i: usize| {
+        let (i1, i2, i3) = (i / (GRID * nz), (i / nz) % GRID, i % nz);
+        (((GRID - i1) % GRID) * GRID + (GRID - i2) % GRID) * nz + (nz - i3) % nz
+    };
+    let solved: Vec<usize> = (0..n)
+        .filter(|&i| solve == Grid::Whole || i <= mirror(i))
+        .collect();
+    let values: Vec<(f64, f64)> = solved
+        .par_iter()
+        .map(|&i| both_at(at(grid(i))))
         .collect::<Result<_, E>>()?;
+    let mut samples = vec![(0.0, 0.0); n];
+    for (&i, v) in solved.iter().zip(values) {
+        samples[i] = v;
+        samples[mirror(i)] = v;
+    }
     // The six largest samples of each, ties in grid order (a stable sort).
     let top = |pick: fn(&(f64, f64)) -> f64| -> Vec<(f64, [f64; 3])> {
         let mut v: Vec<(f64, [f64; 3])> = samples

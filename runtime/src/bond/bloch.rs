@@ -228,13 +228,14 @@ impl Bloch {
         })
     }
 
-    /// H_ψ(ξ) = H(ξ) − H(0) in the original DOFs as (re, im), and ∂H/∂ξ_k if `grad`.
-    fn psi_parts(&self, model: Model, xi: &Vector3<f64>, grad: bool) -> (ReIm, Vec<ReIm>) {
+    /// H_ψ(ξ) = H(ξ) − H(0) in the original DOFs as (re, im), and ∂H/∂ξ_k for the first
+    /// `axes` of x, y, z.
+    fn psi_parts(&self, model: Model, xi: &Vector3<f64>, axes: usize) -> (ReIm, Vec<ReIm>) {
         let n = self.masses.len();
         let (main, lever) = truncations(model);
         let mut re = DMatrix::zeros(n, n);
         let mut im = DMatrix::zeros(n, n);
-        let mut g = vec![(DMatrix::zeros(n, n), DMatrix::zeros(n, n)); if grad { 3 } else { 0 }];
+        let mut g = vec![(DMatrix::zeros(n, n), DMatrix::zeros(n, n)); axes];
         if let Some(code) = &self.code {
             // The compiled accumulation: per contact the phase of each part, then one
             // straight-line pass per matrix (ψ, and dφ/dy · d_k for each gradient).
@@ -295,7 +296,7 @@ impl Bloch {
     /// The Bloch matrix H(ξ) = H(0) + H_ψ(ξ) in the original DOFs (block after block), N/m,
     /// N, N·m.
     pub fn matrix(&self, model: Model, xi: &Vector3<f64>) -> DMatrix<C64> {
-        let ((re, im), _) = self.psi_parts(model, xi, false);
+        let ((re, im), _) = self.psi_parts(model, xi, 0);
         DMatrix::from_fn(re.nrows(), re.ncols(), |i, j| {
             C64::new(self.h0[(i, j)] + re[(i, j)], im[(i, j)])
         })
@@ -303,7 +304,7 @@ impl Bloch {
 
     /// ∂H/∂ξ_k, k = x, y, z, in the original DOFs, N, N·m, N·m².
     pub fn gradient(&self, model: Model, xi: &Vector3<f64>) -> [DMatrix<C64>; 3] {
-        let (_, g) = self.psi_parts(model, xi, true);
+        let (_, g) = self.psi_parts(model, xi, 3);
         std::array::from_fn(|k| {
             let (r, i) = &g[k];
             DMatrix::from_fn(r.nrows(), r.ncols(), |a, b| C64::new(r[(a, b)], i[(a, b)]))
@@ -313,7 +314,18 @@ impl Bloch {
     /// The graded matrix A = Wᴴ H W (and ∂A/∂ξ_k if `grad`), built without cancellation (see
     /// the module doc). An error if it is not finite (a Taylor polynomial overflowing).
     pub fn graded(&self, model: Model, xi: &Vector3<f64>, grad: bool) -> Result<Graded, BondError> {
-        let ((re, im), g) = self.psi_parts(model, xi, grad);
+        self.graded_axes(model, xi, if grad { 3 } else { 0 })
+    }
+
+    /// [`Self::graded`] with ∂A/∂ξ_k for the first `axes` of x, y, z only (`grad` holds
+    /// `axes` matrices): 2 for the in-plane group velocities.
+    pub(crate) fn graded_axes(
+        &self,
+        model: Model,
+        xi: &Vector3<f64>,
+        axes: usize,
+    ) -> Result<Graded, BondError> {
+        let ((re, im), g) = self.psi_parts(model, xi, axes);
         let (main, _) = truncations(model);
         let wt = self.w.transpose();
         let nt = self.nt;
@@ -380,11 +392,16 @@ fn add_phased(
     m: &DMatrix<f64>,
     z: C64,
 ) {
-    let mt = m.transpose();
     add(re, c.from, c.to, dofs, m, z.re);
     add(im, c.from, c.to, dofs, m, z.im);
-    add(re, c.to, c.from, dofs, &mt, z.re);
-    add(im, c.to, c.from, dofs, &mt, -z.im);
+    // mᵀ read in place (no transposed copy per contact and matrix).
+    for r in 0..dofs {
+        for col in 0..dofs {
+            let (i, j) = (c.to * dofs + r, c.from * dofs + col);
+            re[(i, j)] += z.re * m[(col, r)];
+            im[(i, j)] += -z.im * m[(col, r)];
+        }
+    }
 }
 
 /// W = M^{-1/2} V: V's first nt columns are the rigid translation per axis (√m_b/√Σm on each

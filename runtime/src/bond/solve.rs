@@ -168,7 +168,8 @@ impl BondDispersion {
         let xi = xi_vec.norm();
         // The wave vector exactly as `solve_at` forms it, so that both solve the same matrix.
         let e = if xi > 0.0 { xi_vec / xi } else { Vector3::x() };
-        let g = self.bloch.graded(model, &(e * xi), true)?;
+        // Only the in-plane gradients: ∂A/∂ξ_z is not needed.
+        let g = self.bloch.graded_axes(model, &(e * xi), 2)?;
         let eig = hermitian_eigen(&g.a, true)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let n = eig.values.len();

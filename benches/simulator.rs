@@ -20,6 +20,11 @@
 //! - `precursor`: steps of the real scene at t = 0.25 ms, when the numerical precursor ahead of
 //!   the front holds thousands of subnormal numbers, with flush-to-zero (the default) and
 //!   without; compare with `step::plain` (a smooth bump, no subnormals).
+//! - `limits`: the stability limit and fastest in-plane group speed of a cell repeating through
+//!   the thickness (the stacked flemish wall, `tests/data/flemish-stack.toml`, 18 DOFs): the
+//!   search over its 3D Brillouin zone that planning such a scene runs (`Limits3::of_cell`),
+//!   beside its reference route (`Limits3::of_cell_reference`: the whole grid, two solves per
+//!   point); each prints the `Limits3` it found.
 
 use continuumnize::packings;
 use continuumnize::rbsm::active::ActiveRegion;

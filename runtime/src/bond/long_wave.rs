@@ -34,7 +34,17 @@ pub fn acoustic_tensor(cell: &Cell, direction: Direction) -> Result<DMatrix<f64>
 
 /// Γ/ξ² (N·m) and the map U ↦ β (n_dof × nt, m).
 fn condensed(bloch: &Bloch, e: &Vector3<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), BondError> {
-    condensed_with_slope(bloch, e, &Vector3::zeros()).map(|(g, b, _)| (g, b))
+    condensed_with_slope(bloch, e, &Vector3::zeros()).map(|c| (c.gamma, c.beta))
+}
+
+/// The condensed long-wave quantities of one direction.
+struct Condensed {
+    /// Γ/ξ², N·m.
+    gamma: DMatrix<f64>,
+    /// The map U ↦ β (n_dof × nt), m.
+    beta: DMatrix<f64>,
+    /// d(Γ/ξ²) along the given `de`, N·m.
+    slope: DMatrix<f64>,
 }
 
 /// Γ/ξ² and β as [`condensed`], and the derivative of Γ/ξ² along `de` (dΓ/dθ for
@@ -44,7 +54,7 @@ fn condensed_with_slope(
     bloch: &Bloch,
     e: &Vector3<f64>,
     de: &Vector3<f64>,
-) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>), BondError> {
+) -> Result<Condensed, BondError> {
     let n = bloch.masses.len();
     let (nt, dofs) = (bloch.nt, bloch.dofs);
     let mut g = DMatrix::<f64>::zeros(n, n);
@@ -78,7 +88,11 @@ fn condensed_with_slope(
     let dfz = &df * &z;
     let slope = &dtt - &dfz - dfz.transpose();
     let slope = (&slope + slope.transpose()) * 0.5;
-    Ok((gamma, &q * z, slope))
+    Ok(Condensed {
+        gamma,
+        beta: &q * z,
+        slope,
+    })
 }
 
 /// Effective density Σ m_b / cell volume, kg/m³.
@@ -115,11 +129,11 @@ pub(crate) fn long_waves_with_slopes(
 ) -> Result<Vec<(Wave, f64)>, BondError> {
     let e = direction.unit();
     let across = Vector3::new(-e.y, e.x, 0.0);
-    let (gamma, beta, slope) = condensed_with_slope(bloch, &e, &across)?;
+    let c = condensed_with_slope(bloch, &e, &across)?;
     Ok(crate::velocities::waves_with_slopes(
-        &gamma,
-        &slope,
-        &beta,
+        &c.gamma,
+        &c.slope,
+        &c.beta,
         &e,
         dim,
         bloch.total_mass,

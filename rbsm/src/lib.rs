@@ -60,6 +60,7 @@ pub mod strips;
 pub mod subnormal;
 pub mod summary;
 pub mod three;
+pub mod zone;
 
 pub use check::{Plan, Resolver};
 pub use collect::{Collector, RunResult};

@@ -5,11 +5,10 @@
 //!
 //! # Method
 //! ISC is periodic over the reciprocal lattice of the block lattice, so one reciprocal cell
-//! ξ = s1 B1 + s2 B2, (s1, s2) ∈ [0, 1)², covers the Brillouin zone. ω² of every branch is
-//! sampled on a 64 × 64 grid of that cell; the largest samples are refined by a compass search
-//! (step halving down to 1e-7 of the cell) on the largest eigenvalue. The group velocity |∇ω| of
-//! every branch is sampled on the same grid (analytic ∂R/∂ξ from the dispersion engine) and its
-//! maximum refined the same way.
+//! ξ = s1 B1 + s2 B2, (s1, s2) ∈ [0, 1)², covers the Brillouin zone: [`crate::zone::search`]
+//! samples it on a 64 × 64 grid (half of it solved, the other half its time-reversed twin) and
+//! refines the largest ω² and the largest group speed |∇ω| of every branch (analytic ∂R/∂ξ
+//! from the dispersion engine) by a compass search, both from one solve per grid point.
 //!
 //! A finite lattice (free or fixed edges) cannot exceed ω_max: its stiffness is the infinite
 //! lattice's restricted to its blocks (fixed edges) minus positive semi-definite contact terms
@@ -33,147 +32,80 @@ pub struct Limits {
     pub max_group_velocity: f64,
 }
 
-const GRID: usize = 64;
-
-/// Compass-search moves per step length before the step is halved.
-const MAX_MOVES: usize = 16;
-
 fn polar(xi: [f64; 2]) -> (f64, f64) {
     (xi[1].atan2(xi[0]), xi[0].hypot(xi[1]))
-}
-
-fn at(rec: &[[f64; 2]; 2], s: [f64; 2]) -> [f64; 2] {
-    [
-        s[0] * rec[0][0] + s[1] * rec[1][0],
-        s[0] * rec[0][1] + s[1] * rec[1][1],
-    ]
-}
-
-/// Maximises `f` from each start by compass search over the reciprocal cell coordinates.
-fn refine<E>(starts: &[[f64; 2]], f: &dyn Fn([f64; 2]) -> Result<f64, E>) -> Result<f64, E> {
-    let mut best = f64::NEG_INFINITY;
-    for &s0 in starts {
-        let mut s = s0;
-        let mut v = f(s)?;
-        let mut h = 1.0 / GRID as f64;
-        // Moves at one step length, at most MAX_MOVES: along a ridge that rises slowly (a group
-        // speed along a zone boundary) the walk would otherwise take distance/h tiny steps.
-        let mut moves = 0;
-        while h > 1e-7 {
-            let mut moved = false;
-            for d in [
-                [h, 0.0],
-                [-h, 0.0],
-                [0.0, h],
-                [0.0, -h],
-                [h, h],
-                [-h, -h],
-                [h, -h],
-                [-h, h],
-            ] {
-                let t = [s[0] + d[0], s[1] + d[1]];
-                let w = f(t)?;
-                if w > v {
-                    (s, v, moved) = (t, w, true);
-                }
-            }
-            if moved {
-                moves += 1;
-            }
-            if !moved || moves >= MAX_MOVES {
-                h *= 0.5;
-                moves = 0;
-            }
-        }
-        best = best.max(v);
-    }
-    Ok(best)
-}
-
-fn top_starts(samples: &mut [(f64, [f64; 2])]) -> Vec<[f64; 2]> {
-    samples.sort_by(|a, b| b.0.total_cmp(&a.0));
-    samples.iter().take(6).map(|s| s.1).collect()
 }
 
 impl Limits {
     /// The limits of `lat` from the ISC dispersion `disp` of the same (one-block) packing.
     pub fn of(lat: &Lattice, disp: &Dispersion<'_>) -> Result<Self, DispersionError> {
-        let omega2 = |xi: [f64; 2]| -> Result<f64, DispersionError> {
-            let (theta, xi) = polar(xi);
+        let omega2 = |xi: Vector3<f64>| -> Result<f64, DispersionError> {
+            let (theta, xi) = polar([xi.x, xi.y]);
             Ok(disp
                 .omega2(Model::Isc, Direction::radians(theta), xi)?
                 .iter()
                 .copied()
                 .fold(0.0, f64::max))
         };
-        let group = |xi: [f64; 2]| -> Result<f64, DispersionError> {
-            let (theta, xi) = polar(xi);
+        // ω² and group speeds from one solve (the same matrix as `omega2`'s).
+        let both = |xi: Vector3<f64>| -> Result<(f64, f64), DispersionError> {
+            let (theta, xi) = polar([xi.x, xi.y]);
             let p = disp.solve(Model::Isc, Direction::radians(theta), xi)?;
-            Ok(p.branches
-                .iter()
-                .filter_map(|b| b.group_velocity)
-                .map(|g| g[0].hypot(g[1]))
-                .fold(0.0, f64::max))
+            Ok((
+                p.branches.iter().map(|b| b.omega2).fold(0.0, f64::max),
+                p.branches
+                    .iter()
+                    .filter_map(|b| b.group_velocity)
+                    .map(|g| g[0].hypot(g[1]))
+                    .fold(0.0, f64::max),
+            ))
         };
-        Self::search(lat, &omega2, &group)
+        let group = |xi: Vector3<f64>| Ok(both(xi)?.1);
+        Self::search(lat, &both, &omega2, &group)
     }
 
     /// The limits of `lat` from the ISC dispersion `disp` of the same cell (several blocks).
     pub fn of_cell(lat: &Lattice, disp: &BondDispersion) -> Result<Self, BondError> {
-        let omega2 = |xi: [f64; 2]| -> Result<f64, BondError> {
-            let (theta, xi) = polar(xi);
+        let omega2 = |xi: Vector3<f64>| -> Result<f64, BondError> {
+            let (theta, xi) = polar([xi.x, xi.y]);
             Ok(disp
                 .omega2(Model::Isc, Direction::radians(theta), xi)?
                 .iter()
                 .copied()
                 .fold(0.0, f64::max))
         };
-        let group = |xi: [f64; 2]| -> Result<f64, BondError> {
-            let p = disp.solve_at(Model::Isc, Vector3::new(xi[0], xi[1], 0.0))?;
-            Ok(p.branches
-                .iter()
-                .filter_map(|b| b.group_velocity)
-                .map(|g| g[0].hypot(g[1]))
-                .fold(0.0, f64::max))
+        // ω² and in-plane group speeds from one solve without modes, shares or labels.
+        let both = |xi: Vector3<f64>| -> Result<(f64, f64), BondError> {
+            let s = disp.speeds_at(Model::Isc, xi)?;
+            Ok((
+                s.omega2.iter().copied().fold(0.0, f64::max),
+                s.in_plane.iter().flatten().copied().fold(0.0, f64::max),
+            ))
         };
-        Self::search(lat, &omega2, &group)
+        let group = |xi: Vector3<f64>| Ok(both(xi)?.1);
+        Self::search(lat, &both, &omega2, &group)
     }
 
-    /// The grid search and refinement over the reciprocal cell of `lat`, from the largest ω²
-    /// and the largest group speed at a wave vector ξ (rad/m).
+    /// The zone search of `lat` ([`crate::zone::search`], half the grid solved) as limits.
     fn search<E: Send>(
         lat: &Lattice,
-        omega2_at: &(dyn Fn([f64; 2]) -> Result<f64, E> + Sync),
-        group_at: &(dyn Fn([f64; 2]) -> Result<f64, E> + Sync),
+        both_at: &(dyn Fn(Vector3<f64>) -> Result<(f64, f64), E> + Sync),
+        omega2_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
+        group_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
     ) -> Result<Self, E> {
-        let rec = lat.reciprocal();
-        let omega2 = |s: [f64; 2]| omega2_at(at(&rec, s));
-        let group = |s: [f64; 2]| group_at(at(&rec, s));
-        // The grid in parallel over points (rayon), collected in grid order, so the samples and
-        // hence the refined limits are those of the sequential loop.
-        use rayon::prelude::*;
-        // (ω², point) and (group speed, point) at one grid point.
-        type Sample = ((f64, [f64; 2]), (f64, [f64; 2]));
-        let samples: Vec<Sample> = (0..GRID * GRID)
-            .into_par_iter()
-            .map(|i| {
-                let s = [
-                    (i / GRID) as f64 / GRID as f64,
-                    (i % GRID) as f64 / GRID as f64,
-                ];
-                Ok(((omega2(s)?, s), (group(s)?, s)))
-            })
-            .collect::<Result<_, E>>()?;
-        let (mut w_samples, mut g_samples): (Vec<_>, Vec<_>) = samples.into_iter().unzip();
-        let w2 = refine(&top_starts(&mut w_samples), &omega2)?;
-        // Away from ξ = 0 (the long-wave point, where the solver's branches are replaced by the
-        // long-wave modes), group velocities are those of the Hermitian solve.
-        let g = refine(&top_starts(&mut g_samples), &group)?;
-        let omega_max = w2.max(0.0).sqrt();
+        let found = crate::zone::search(
+            lat.reciprocal(),
+            None,
+            crate::zone::Grid::Mirrored,
+            both_at,
+            omega2_at,
+            group_at,
+        )?;
+        let omega_max = found.omega2.max(0.0).sqrt();
         Ok(Limits {
             omega_max,
             dt_limit: 2.0 / omega_max,
-            max_group_velocity: g,
+            max_group_velocity: found.speed,
         })
     }
 }

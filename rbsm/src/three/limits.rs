@@ -18,12 +18,12 @@
 //! blocks, minus positive semi-definite contact terms).
 
 use super::lattice::Lattice3;
+use crate::zone::{self, Grid};
 use continuumnize_runtime::bond::{self, BondDispersion, BondError, Cell};
 use continuumnize_runtime::characteristic::Model;
 use continuumnize_runtime::dispersion::{Dispersion, DispersionError};
 use continuumnize_runtime::nalgebra::{Matrix6, SymmetricEigen, Vector3};
 use continuumnize_runtime::packing::Discrete;
-use rayon::prelude::*;
 
 /// The frequency and speed limits of a 3D lattice.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -36,10 +36,6 @@ pub struct Limits3 {
     /// disturbance can have travelled in the plane: the active region).
     pub max_group_velocity: f64,
 }
-
-const GRID: usize = 64;
-const GRID_Z: usize = 8;
-const MAX_MOVES: usize = 16;
 
 /// The largest ω² (rad²/s²) of the ISC matrix of `disp` at ξ (rad/m), mass-weighted.
 pub fn top_omega2(disp: &Dispersion<'_>, xi: Vector3<f64>) -> Result<f64, DispersionError> {
@@ -154,105 +150,6 @@ fn cell_top_omega2(disp: &BondDispersion, xi: Vector3<f64>) -> Result<f64, BondE
         .fold(0.0, f64::max))
 }
 
-/// Which grid points the search solves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Grid {
-    /// Every point.
-    Whole,
-    /// Half of them, the others taken from their time-reversed twin −ξ.
-    Mirrored,
-}
-
-/// The grid search and refinement of the largest ω² (rad²/s²) and in-plane group speed (m/s)
-/// at a wave vector ξ (rad/m) over the reciprocal cell of `lat` (3D with contacts along z):
-/// `both_at` gives the two at a grid point (one solve, when it can share one), `omega2_at` and
-/// `speed_at` each alone for the refinement.
-fn search<E: Send>(
-    lat: &Lattice3,
-    solve: Grid,
-    both_at: &(dyn Fn(Vector3<f64>) -> Result<(f64, f64), E> + Sync),
-    omega2_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
-    speed_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
-) -> Result<Limits3, E> {
-    let (rec, b3) = lat.reciprocal();
-    let dims = if b3.is_some() { 3 } else { 2 };
-    let at = |s: [f64; 3]| {
-        Vector3::new(
-            s[0] * rec[0][0] + s[1] * rec[1][0],
-            s[0] * rec[0][1] + s[1] * rec[1][1],
-            s[2] * b3.unwrap_or(0.0),
-        )
-    };
-    let nz = if dims == 3 { GRID_Z } else { 1 };
-    let grid = |i: usize| {
-        [
-            (i / (GRID * nz)) as f64 / GRID as f64,
-            ((i / nz) % GRID) as f64 / GRID as f64,
-            (i % nz) as f64 / nz as f64,
-        ]
-    };
-    // ISC is symmetric under time reversal (H(−ξ) is the conjugate of H(ξ): the same ω², and
-    // group velocities of opposite sign), and −ξ is the grid point −i mod the grid of the same
-    // reciprocal cell: half the grid is solved, the other half is its mirror.
-    let n = GRID * GRID * nz;
-    let mirror = |i: usize| {
-        let (i1, i2, i3) = (i / (GRID * nz), (i / nz) % GRID, i % nz);
-        (((GRID - i1) % GRID) * GRID + (GRID - i2) % GRID) * nz + (nz - i3) % nz
-    };
-    let solved: Vec<usize> = (0..n)
-        .filter(|&i| solve == Grid::Whole || i <= mirror(i))
-        .collect();
-    let values: Vec<(f64, f64)> = solved
-        .par_iter()
-        .map(|&i| both_at(at(grid(i))))
-        .collect::<Result<_, E>>()?;
-    let mut samples = vec![(0.0, 0.0); n];
-    for (&i, v) in solved.iter().zip(values) {
-        samples[i] = v;
-        samples[mirror(i)] = v;
-    }
-    // The six largest samples of each, ties in grid order (a stable sort).
-    let top = |pick: fn(&(f64, f64)) -> f64| -> Vec<(f64, [f64; 3])> {
-        let mut v: Vec<(f64, [f64; 3])> = samples
-            .iter()
-            .enumerate()
-            .map(|(i, p)| (pick(p), grid(i)))
-            .collect();
-        v.sort_by(|a, b| b.0.total_cmp(&a.0));
-        v.truncate(6);
-        v
-    };
-    let omega2_s = |s: [f64; 3]| omega2_at(at(s));
-    let speed_s = |s: [f64; 3]| speed_at(at(s));
-    // Twelve independent compass searches: ω² from its six best samples, the speed from its.
-    let starts: Vec<(bool, f64, [f64; 3])> = top(|p| p.0)
-        .into_iter()
-        .map(|(v, s)| (true, v, s))
-        .chain(top(|p| p.1).into_iter().map(|(v, s)| (false, v, s)))
-        .collect();
-    let refined: Vec<(bool, f64)> = starts
-        .into_par_iter()
-        .map(|(is_omega, v0, s0)| {
-            let f: &dyn Fn([f64; 3]) -> Result<f64, E> =
-                if is_omega { &omega2_s } else { &speed_s };
-            Ok((is_omega, refine(s0, v0, dims, f)?))
-        })
-        .collect::<Result<_, E>>()?;
-    let best = |which: bool| {
-        refined
-            .iter()
-            .filter(|r| r.0 == which)
-            .fold(f64::NEG_INFINITY, |m, r| m.max(r.1))
-    };
-    let omega_max = best(true).max(0.0).sqrt();
-    let fastest = best(false).max(0.0);
-    Ok(Limits3 {
-        omega_max,
-        dt_limit: 2.0 / omega_max,
-        max_group_velocity: fastest,
-    })
-}
-
 /// The largest in-plane group speed |(∂ω/∂ξ1, ∂ω/∂ξ2)| of the six branches at ξ, m/s, by
 /// central differences of step `h` (rad/m) on the sorted frequencies: where branches cross, the
 /// sorted ones are still Lipschitz with the crossing branches' slopes, so the maximum is kept.
@@ -273,46 +170,6 @@ fn group_speed(disp: &Dispersion<'_>, xi: Vector3<f64>, h: f64) -> Result<f64, D
     Ok((0..6)
         .map(|k| ((xp[k] - xm[k]) / (2.0 * h)).hypot((yp[k] - ym[k]) / (2.0 * h)))
         .fold(0.0, f64::max))
-}
-
-/// Compass search for the maximum of `f` from `s` (value `v`) over the first `dims` coordinates.
-fn refine<E>(
-    mut s: [f64; 3],
-    mut v: f64,
-    dims: usize,
-    f: &dyn Fn([f64; 3]) -> Result<f64, E>,
-) -> Result<f64, E> {
-    let mut h = 1.0 / GRID as f64;
-    let mut moves = 0;
-    while h > 1e-7 {
-        let mut moved = false;
-        for axis in 0..dims {
-            for sign in [1.0, -1.0] {
-                let mut t = s;
-                t[axis] += sign * h;
-                let w = f(t)?;
-                if w > v {
-                    (s, v, moved) = (t, w, true);
-                }
-            }
-        }
-        // Diagonals in the plane, where the 2D search finds the zone's corners.
-        for d in [[h, h], [-h, -h], [h, -h], [-h, h]] {
-            let t = [s[0] + d[0], s[1] + d[1], s[2]];
-            let w = f(t)?;
-            if w > v {
-                (s, v, moved) = (t, w, true);
-            }
-        }
-        if moved {
-            moves += 1;
-        }
-        if !moved || moves >= MAX_MOVES {
-            h *= 0.5;
-            moves = 0;
-        }
-    }
-    Ok(v)
 }
 
 /// The optical cut-off of each rotation axis at ξ = 0, rad/s: ω_i² = (4 Σ_γ K̄)_ii / J_ii, the
@@ -342,4 +199,22 @@ pub fn rotation_cutoffs_cell(cell: &Cell) -> Result<[f64; 3], BondError> {
         bond::rotation_frequency(cell, 1)?,
         bond::rotation_frequency(cell, 2)?,
     ])
+}
+
+/// The zone search of `lat` ([`zone::search`]) as limits.
+fn search<E: Send>(
+    lat: &Lattice3,
+    solve: Grid,
+    both_at: &(dyn Fn(Vector3<f64>) -> Result<(f64, f64), E> + Sync),
+    omega2_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
+    speed_at: &(dyn Fn(Vector3<f64>) -> Result<f64, E> + Sync),
+) -> Result<Limits3, E> {
+    let (rec, b3) = lat.reciprocal();
+    let found = zone::search(rec, b3, solve, both_at, omega2_at, speed_at)?;
+    let omega_max = found.omega2.max(0.0).sqrt();
+    Ok(Limits3 {
+        omega_max,
+        dt_limit: 2.0 / omega_max,
+        max_group_velocity: found.speed.max(0.0),
+    })
 }

@@ -80,7 +80,7 @@ impl Limits3 {
     /// both searches ([`BondDispersion::speeds_at`]: the largest ω² and the in-plane group
     /// speeds, no modes, shares or labels), and the twelve refinements run in parallel. On the
     /// stacked flemish wall (three blocks, 18 DOFs; `cargo bench --bench simulator -- limits`,
-    /// 2 shared cores) 2.0 s against 8.4 s for [`Self::of_cell_reference`], the same result.
+    /// 2 cores) about 3× faster than [`Self::of_cell_reference`], the same result.
     pub fn of_cell(lat: &Lattice3, disp: &BondDispersion) -> Result<Self, BondError> {
         if !lat.through {
             return Self::of_plane(lat, disp);

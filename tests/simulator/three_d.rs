@@ -519,6 +519,59 @@ fn the_kernel_runs_the_decoupled_law_where_it_is_exact() {
     }
 }
 
+/// The predicted front's group velocity is Hellmann–Feynman's on the flexural mode: equal to a
+/// central difference of ω_f at the contour point (dispersive ω, both engines), and the point
+/// is on the contour ω_f = ω.
+#[test]
+fn the_flexural_group_velocity_is_the_slope_of_the_branch() {
+    use continuumnize::any_dispersion::AnyDispersion;
+    use continuumnize::bond::BondDispersion;
+    use continuumnize::rbsm::three::fronts::{
+        flexural_omega, flexural_omega_cell, flexural_velocities,
+    };
+    let p = RunningBondWall;
+    let block =
+        AnyDispersion::Block(Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap());
+    let wall = continuumnize::packings::FlemishWall::packing();
+    let cell = wall.cell(&wall.default_params(), &Material::PAPER).unwrap();
+    let cell = AnyDispersion::Cell(Box::new(BondDispersion::new(cell).unwrap()));
+    for (name, disp, omega) in [
+        ("running-bond-wall", &block, 2e4),
+        ("flemish-wall", &cell, 2e4),
+    ] {
+        let w = |k: Vector3<f64>| match disp {
+            AnyDispersion::Block(d) => flexural_omega(d, k).unwrap(),
+            AnyDispersion::Cell(b) => flexural_omega_cell(b, k).unwrap(),
+        };
+        let n = 12;
+        let v = flexural_velocities(disp, omega, n).unwrap();
+        assert_eq!(v.len(), n, "{name}");
+        for (k, g) in v.iter().enumerate() {
+            let theta = std::f64::consts::TAU * k as f64 / n as f64;
+            let e = Vector3::new(theta.cos(), theta.sin(), 0.0);
+            let (mut lo, mut hi) = (0.0, 200.0);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if w(e * mid) < omega {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let at = e * lo;
+            let h = 1e-4 * lo;
+            let fd = |d: Vector3<f64>| (w(at + d * h) - w(at - d * h)) / (2.0 * h);
+            let (gx, gy) = (fd(Vector3::x()), fd(Vector3::y()));
+            let size = gx.hypot(gy);
+            let err = (g[0] - gx).hypot(g[1] - gy) / size;
+            assert!(
+                err < 1e-6,
+                "{name}, θ = {theta}: {g:?} vs ({gx}, {gy}): {err:e}"
+            );
+        }
+    }
+}
+
 /// The flexural branch at long waves: ω ∝ ξ², so its group velocity is twice its phase
 /// velocity; and the predicted front is the group velocity on the iso-frequency contour — of a
 /// one-block wall and of a cell (flemish-wall, its lowest f band).

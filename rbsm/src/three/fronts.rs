@@ -9,8 +9,9 @@
 //! ISC matrix with the largest u3 weight; of a cell, the lowest band whose kinetic energy is
 //! mostly u3 (label f). Along each of `n` directions of ξ, ξ with ω_f = ω is bracketed (around
 //! the previous direction's, else by doubling from a tiny ξ up to the zone's edge along the
-//! direction) and found by the Illinois method (to 1e-12 relative); ∇ω_f is the central
-//! difference at ±1e-5 ξ in both in-plane axes. Directions in which the band ends below ω
+//! direction) and found by Newton's method on dω_f/dξ = ∇ω_f·ê, safeguarded by the bracket (to
+//! 1e-12 relative); ∇ω_f is Hellmann–Feynman's on the same mode (for a cell, the solver's group
+//! velocity of the band), from the same solve. Directions in which the band ends below ω
 //! (ω above the flexural branch's maximum) are left out.
 
 use continuumnize_runtime::any_dispersion::AnyDispersion;
@@ -23,7 +24,16 @@ use continuumnize_runtime::nalgebra::{Matrix6, SymmetricEigen, Vector3};
 
 /// ω (rad/s) of the flexural branch at ξ (rad/m): the mode with the largest u3 weight.
 pub fn flexural_omega(disp: &Dispersion<'_>, xi: Vector3<f64>) -> Result<f64, DispersionError> {
-    let a = disp.assemble3(Model::Isc, &xi, false)?;
+    flexural_wave(disp, xi).map(|(omega, _)| omega)
+}
+
+/// ω (rad/s) of the flexural branch at ξ (rad/m), the mode of [`flexural_omega`], and its
+/// in-plane group velocity (m/s) by Hellmann–Feynman, yᵀ (∂A/∂ξ_k) y / 2ω (0 at ω = 0).
+pub fn flexural_wave(
+    disp: &Dispersion<'_>,
+    xi: Vector3<f64>,
+) -> Result<(f64, [f64; 2]), DispersionError> {
+    let a = disp.assemble3(Model::Isc, &xi, true)?;
     let m = disp.discrete().dof_masses();
     let s: Vec<f64> = m.iter().map(|v| 1.0 / v.sqrt()).collect();
     let scaled = Matrix6::from_fn(|i, j| a.r[(i, j)] * s[i] * s[j]);
@@ -35,12 +45,33 @@ pub fn flexural_omega(disp: &Dispersion<'_>, xi: Vector3<f64>) -> Result<f64, Di
                 .total_cmp(&e.eigenvectors[(2, j)].abs())
         })
         .expect("six modes");
-    Ok(e.eigenvalues[best].max(0.0).sqrt())
+    let omega = e.eigenvalues[best].max(0.0).sqrt();
+    let y: [f64; 6] = std::array::from_fn(|i| e.eigenvectors[(i, best)] * s[i]);
+    let slope = |k: usize| -> f64 {
+        if omega == 0.0 {
+            return 0.0;
+        }
+        let g = &a.grad[k];
+        let q: f64 = (0..6)
+            .map(|i| (0..6).map(|j| y[i] * g[(i, j)] * y[j]).sum::<f64>())
+            .sum();
+        q / (2.0 * omega)
+    };
+    Ok((omega, [slope(0), slope(1)]))
 }
 
 /// ω (rad/s) of a cell's flexural band at ξ (rad/m): the lowest band labelled f (most of its
 /// kinetic energy in u3), else the band with the largest u3 share.
 pub fn flexural_omega_cell(bond: &BondDispersion, xi: Vector3<f64>) -> Result<f64, BondError> {
+    flexural_wave_cell(bond, xi).map(|(omega, _)| omega)
+}
+
+/// ω (rad/s) of a cell's flexural band at ξ (rad/m), the band of [`flexural_omega_cell`], and
+/// its in-plane group velocity (m/s; the solver's Hellmann–Feynman, 0 where it has none).
+pub fn flexural_wave_cell(
+    bond: &BondDispersion,
+    xi: Vector3<f64>,
+) -> Result<(f64, [f64; 2]), BondError> {
     let point = bond.solve_at(Model::Isc, xi)?;
     let band = point
         .branches
@@ -53,14 +84,20 @@ pub fn flexural_omega_cell(bond: &BondDispersion, xi: Vector3<f64>) -> Result<f6
                 .iter()
                 .max_by(|a, b| a.shares[2].total_cmp(&b.shares[2]))
         });
-    Ok(band.map_or(0.0, |b| b.omega2.max(0.0).sqrt()))
+    Ok(band.map_or((0.0, [0.0; 2]), |b| {
+        let g = b.group_velocity.unwrap_or([0.0; 3]);
+        (b.omega2.max(0.0).sqrt(), [g[0], g[1]])
+    }))
 }
 
-/// ω_f at ξ (rad/m) for either kind of packing.
-fn omega_f(disp: &AnyDispersion<'_>, xi: Vector3<f64>) -> Result<f64, AnyDispersionError> {
+/// ω_f at ξ (rad/m) and its in-plane group velocity for either kind of packing.
+fn wave_f(
+    disp: &AnyDispersion<'_>,
+    xi: Vector3<f64>,
+) -> Result<(f64, [f64; 2]), AnyDispersionError> {
     Ok(match disp {
-        AnyDispersion::Block(d) => flexural_omega(d, xi)?,
-        AnyDispersion::Cell(b) => flexural_omega_cell(b, xi)?,
+        AnyDispersion::Block(d) => flexural_wave(d, xi)?,
+        AnyDispersion::Cell(b) => flexural_wave_cell(b, xi)?,
     })
 }
 
@@ -132,19 +169,12 @@ fn velocity_along(
     e: [f64; 2],
     previous: Option<f64>,
 ) -> Result<Option<(f64, [f64; 2])>, AnyDispersionError> {
-    let w = |xi: f64| omega_f(disp, Vector3::new(xi * e[0], xi * e[1], 0.0));
+    let wave = |xi: f64| wave_f(disp, Vector3::new(xi * e[0], xi * e[1], 0.0));
+    let w = |xi: f64| wave(xi).map(|(omega, _)| omega);
     let Some((lo, hi)) = bracket(&w, omega, zone_edge(disp, e), previous)? else {
         return Ok(None);
     };
-    let xi = illinois(&w, omega, lo, hi)?;
-    let at = [xi * e[0], xi * e[1]];
-    let h = 1e-5 * xi;
-    let g = |dx: f64, dy: f64| omega_f(disp, Vector3::new(at[0] + dx, at[1] + dy, 0.0));
-    let v = [
-        (g(h, 0.0)? - g(-h, 0.0)?) / (2.0 * h),
-        (g(0.0, h)? - g(0.0, -h)?) / (2.0 * h),
-    ];
-    Ok(Some((xi, v)))
+    Ok(Some(newton(&wave, e, omega, lo, hi)?))
 }
 
 /// An interval [lo, hi] of ξ (rad/m) with ω_f(lo) < ω ≤ ω_f(hi): around the previous
@@ -170,46 +200,41 @@ fn bracket<E>(
     Ok((w(hi)? >= omega).then_some((lo, hi)))
 }
 
-/// The root of ω_f(ξ) = ω in [lo, hi] (ω_f(lo) < ω ≤ ω_f(hi)) by the Illinois variant of
-/// regula falsi, to 1e-12 relative in ξ.
-fn illinois<E>(
-    w: &impl Fn(f64) -> Result<f64, E>,
+/// The root ξ of ω_f(ξ) = ω in [lo, hi] (ω_f(lo) < ω ≤ ω_f(hi)) and the group velocity there:
+/// Newton's method on the slope dω_f/dξ = ∇ω_f·ê (Hellmann–Feynman, from the same solve as
+/// ω_f), kept inside the bracket, which every evaluation shrinks (a step out of it, or a slope
+/// that is not positive, bisects), to 1e-12 relative in ξ.
+fn newton<E>(
+    wave: &impl Fn(f64) -> Result<(f64, [f64; 2]), E>,
+    e: [f64; 2],
     omega: f64,
     mut lo: f64,
     mut hi: f64,
-) -> Result<f64, E> {
-    let (mut f_lo, mut f_hi) = (w(lo)? - omega, w(hi)? - omega);
-    let mut side = 0i8;
+) -> Result<(f64, [f64; 2]), E> {
+    let mut x = 0.5 * (lo + hi);
     for _ in 0..200 {
-        if hi - lo <= 1e-12 * hi {
-            break;
+        let (w, g) = wave(x)?;
+        let f = w - omega;
+        if f < 0.0 {
+            lo = x;
+        } else {
+            hi = x;
         }
-        let x = if f_hi > f_lo {
-            (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        let slope = g[0] * e[0] + g[1] * e[1];
+        let step = f / slope;
+        // Converged: the next step (Newton's estimate of the error) is below 1e-12 of ξ, or
+        // the bracket is.
+        if f == 0.0 || (slope > 0.0 && step.abs() <= 1e-12 * x) || hi - lo <= 1e-12 * hi {
+            return Ok((x, g));
+        }
+        let next = x - step;
+        x = if slope > 0.0 && next > lo && next < hi {
+            next
         } else {
             0.5 * (lo + hi)
         };
-        // A secant step onto an end (or outside, by rounding) bisects instead.
-        let x = if x > lo && x < hi { x } else { 0.5 * (lo + hi) };
-        let f = w(x)? - omega;
-        if f < 0.0 {
-            (lo, f_lo) = (x, f);
-            if side == -1 {
-                f_hi *= 0.5;
-            }
-            side = -1;
-        } else {
-            (hi, f_hi) = (x, f);
-            if side == 1 {
-                f_lo *= 0.5;
-            }
-            side = 1;
-        }
-        if f == 0.0 {
-            return Ok(x);
-        }
     }
-    Ok(0.5 * (lo + hi))
+    Ok((x, wave(x)?.1))
 }
 
 /// A closed curve in the wall plane, points (x, y) in m.

@@ -2,6 +2,7 @@
 //! wave numbers, the zone edge and beyond, extreme aspect and stiffness ratios, high orders,
 //! branch crossings, invariants, and truncated models that lose positive definiteness.
 
+use continuumnize::any_dispersion::AnyDispersion;
 use continuumnize::bond::{self, BondDispersion};
 use continuumnize::packings::{
     FlemishBond, FlemishWall, MultiLeafWall, RunningBond, RunningBondWall,
@@ -185,15 +186,46 @@ fn check_zero_limit(z: &ZeroLimit) -> f64 {
 
 #[test]
 fn the_group_velocity_at_zero_is_the_limit_of_small_wave_numbers() {
+    // Each engine: its name, its solver, its longest contact half-vector a (m) and its
+    // long-wave velocities per direction (degrees).
+    type Velocities = Box<dyn Fn(f64) -> Vec<f64>>;
+    let mut engines: Vec<(String, AnyDispersion, f64, Velocities)> = Vec::new();
     for p in [
-        &RunningBond as &dyn Packing,
+        &RunningBond as &'static dyn Packing,
         &RunningBondWall,
         &MultiLeafWall,
     ] {
         let params = p.default_params();
-        let solver = Dispersion::new(p, &params, &Material::PAPER).unwrap();
         let d = p.discrete(&params, &Material::PAPER);
+        let solver = Dispersion::new(p, &params, &Material::PAPER).unwrap();
         let a = d.max_r();
+        let c: Velocities = Box::new(move |deg| {
+            let waves = long_waves(&d, Direction::degrees(deg)).unwrap();
+            waves.iter().map(|w| w.velocity).collect()
+        });
+        engines.push((
+            p.description().name.clone(),
+            AnyDispersion::Block(solver),
+            a,
+            c,
+        ));
+    }
+    for p in [FlemishBond::packing(), FlemishWall::packing()] {
+        let cell = p.cell(&p.default_params(), &Material::PAPER).unwrap();
+        let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
+        let solver = BondDispersion::new(cell.clone()).unwrap();
+        let c: Velocities = Box::new(move |deg| {
+            let waves = bond::long_waves(&cell, Direction::degrees(deg)).unwrap();
+            waves.iter().map(|w| w.velocity).collect()
+        });
+        engines.push((
+            p.description().name.clone(),
+            AnyDispersion::Cell(Box::new(solver)),
+            a,
+            c,
+        ));
+    }
+    for (name, solver, a, c) in &engines {
         // The acoustic branches: those at exactly ω² = 0 at ξ = 0, the lowest ones.
         let n = solver
             .solve(Model::Isc, Direction::X, 0.0)
@@ -203,7 +235,6 @@ fn the_group_velocity_at_zero_is_the_limit_of_small_wave_numbers() {
             .filter(|b| b.omega2 == 0.0)
             .count();
         let gv = |xi: f64| {
-            let solver = &solver;
             move |deg: f64| -> Vec<[f64; 3]> {
                 let pt = solver
                     .solve(Model::Isc, Direction::degrees(deg), xi)
@@ -215,56 +246,12 @@ fn the_group_velocity_at_zero_is_the_limit_of_small_wave_numbers() {
             }
         };
         let worst = check_zero_limit(&ZeroLimit {
-            name: &p.description().name,
+            name,
             at0: &gv(0.0),
             near: &gv(1e-6 / a),
-            c: &|deg| {
-                let waves = long_waves(&d, Direction::degrees(deg)).unwrap();
-                waves.iter().map(|w| w.velocity).collect()
-            },
+            c,
         });
-        eprintln!(
-            "{}: ξ = 0 against ξa = 1e-6: {worst:.1e}",
-            p.description().name
-        );
-    }
-    let m = Material::PAPER;
-    for p in [FlemishBond::packing(), FlemishWall::packing()] {
-        let cell = p.cell(&p.default_params(), &m).unwrap();
-        let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
-        let solver = BondDispersion::new(cell.clone()).unwrap();
-        let n = solver
-            .solve(Model::Isc, Direction::X, 0.0)
-            .unwrap()
-            .branches
-            .iter()
-            .filter(|b| b.omega2 == 0.0)
-            .count();
-        let gv = |xi: f64| {
-            let solver = &solver;
-            move |deg: f64| -> Vec<[f64; 3]> {
-                let pt = solver
-                    .solve(Model::Isc, Direction::degrees(deg), xi)
-                    .unwrap();
-                pt.branches[..n]
-                    .iter()
-                    .map(|b| b.group_velocity.unwrap())
-                    .collect()
-            }
-        };
-        let worst = check_zero_limit(&ZeroLimit {
-            name: &p.description().name,
-            at0: &gv(0.0),
-            near: &gv(1e-6 / a),
-            c: &|deg| {
-                let waves = bond::long_waves(&cell, Direction::degrees(deg)).unwrap();
-                waves.iter().map(|w| w.velocity).collect()
-            },
-        });
-        eprintln!(
-            "{}: ξ = 0 against ξa = 1e-6: {worst:.1e}",
-            p.description().name
-        );
+        eprintln!("{name}: ξ = 0 against ξa = 1e-6: {worst:.1e}");
     }
 }
 

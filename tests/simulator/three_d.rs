@@ -3,11 +3,16 @@
 //! 3D ISC, momentum and modified energy on a free wall, and the in-plane motion of a single
 //! leaf against the 2D simulator.
 
+use continuumnize::any_dispersion::AnyDispersion;
+use continuumnize::bond::BondDispersion;
 use continuumnize::nalgebra::{DMatrix, SymmetricEigen, Vector3};
 use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall};
 use continuumnize::rbsm::lattice::{Boundary, EdgeKind, Extent, Lattice};
 use continuumnize::rbsm::source::{Component, Prescribed, Pulse};
 use continuumnize::rbsm::three::fields::DOFS;
+use continuumnize::rbsm::three::fronts::{
+    flexural_omega, flexural_omega_cell, flexural_velocities,
+};
 use continuumnize::rbsm::three::kernel::{StepCoef3, forces, potential_energy};
 use continuumnize::rbsm::three::limits::all_omega2;
 use continuumnize::rbsm::three::reference::{csr_state, dense_stiffness, stiffness_csr};
@@ -519,30 +524,41 @@ fn the_kernel_runs_the_decoupled_law_where_it_is_exact() {
     }
 }
 
+/// The engines of the flexural front tests: a one-block wall (running-bond-wall) and a cell
+/// (flemish-wall, its lowest f band).
+fn flexural_engines() -> [AnyDispersion<'static>; 2] {
+    let block = Dispersion::new(
+        &RunningBondWall,
+        &RunningBondWall.default_params(),
+        &Material::PAPER,
+    );
+    let wall = continuumnize::packings::FlemishWall::packing();
+    let cell = wall.cell(&wall.default_params(), &Material::PAPER).unwrap();
+    [
+        AnyDispersion::Block(block.unwrap()),
+        AnyDispersion::Cell(Box::new(BondDispersion::new(cell).unwrap())),
+    ]
+}
+
+/// ω_f (rad/s) at the wave vector `k` (rad/m) of either engine.
+fn omega_f(disp: &AnyDispersion<'_>, k: Vector3<f64>) -> f64 {
+    match disp {
+        AnyDispersion::Block(d) => flexural_omega(d, k).unwrap(),
+        AnyDispersion::Cell(b) => flexural_omega_cell(b, k).unwrap(),
+    }
+}
+
 /// The predicted front's group velocity is Hellmann–Feynman's on the flexural mode: equal to a
 /// central difference of ω_f at the contour point (dispersive ω, both engines), and the point
 /// is on the contour ω_f = ω.
 #[test]
 fn the_flexural_group_velocity_is_the_slope_of_the_branch() {
-    use continuumnize::any_dispersion::AnyDispersion;
-    use continuumnize::bond::BondDispersion;
-    use continuumnize::rbsm::three::fronts::{
-        flexural_omega, flexural_omega_cell, flexural_velocities,
-    };
-    let p = RunningBondWall;
-    let block =
-        AnyDispersion::Block(Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap());
-    let wall = continuumnize::packings::FlemishWall::packing();
-    let cell = wall.cell(&wall.default_params(), &Material::PAPER).unwrap();
-    let cell = AnyDispersion::Cell(Box::new(BondDispersion::new(cell).unwrap()));
+    let [block, cell] = flexural_engines();
     for (name, disp, omega) in [
         ("running-bond-wall", &block, 2e4),
         ("flemish-wall", &cell, 2e4),
     ] {
-        let w = |k: Vector3<f64>| match disp {
-            AnyDispersion::Block(d) => flexural_omega(d, k).unwrap(),
-            AnyDispersion::Cell(b) => flexural_omega_cell(b, k).unwrap(),
-        };
+        let w = |k: Vector3<f64>| omega_f(disp, k);
         let n = 12;
         let v = flexural_velocities(disp, omega, n).unwrap();
         assert_eq!(v.len(), n, "{name}");
@@ -577,30 +593,14 @@ fn the_flexural_group_velocity_is_the_slope_of_the_branch() {
 /// one-block wall and of a cell (flemish-wall, its lowest f band).
 #[test]
 fn the_flexural_front_moves_at_twice_the_phase_velocity_at_long_waves() {
-    use continuumnize::any_dispersion::AnyDispersion;
-    use continuumnize::bond::BondDispersion;
-    use continuumnize::rbsm::three::fronts::{
-        flexural_omega, flexural_omega_cell, flexural_velocities,
-    };
-    let p = RunningBondWall;
-    let block =
-        AnyDispersion::Block(Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap());
-    let wall = continuumnize::packings::FlemishWall::packing();
-    let cell = wall.cell(&wall.default_params(), &Material::PAPER).unwrap();
-    let cell = AnyDispersion::Cell(Box::new(BondDispersion::new(cell).unwrap()));
+    let [block, cell] = flexural_engines();
     // ω low enough for ω ∝ ξ² to 1e-3 (the thick flemish-wall's shear and rotary inertia show
     // at ξ·t ≈ 0.05), high enough for ω_f's rounding (ε/(ξa)², both engines) to stay small.
     for (name, disp, omega) in [
         ("running-bond-wall", &block, 20.0),
         ("flemish-wall", &cell, 5.0),
     ] {
-        let w = |xi: f64, e: [f64; 2]| {
-            let k = Vector3::new(xi * e[0], xi * e[1], 0.0);
-            match disp {
-                AnyDispersion::Block(d) => flexural_omega(d, k).unwrap(),
-                AnyDispersion::Cell(b) => flexural_omega_cell(b, k).unwrap(),
-            }
-        };
+        let w = |xi: f64, e: [f64; 2]| omega_f(disp, Vector3::new(xi * e[0], xi * e[1], 0.0));
         // ω ∝ ξ²: halving ξ quarters ω along x and along y.
         for e in [[1.0, 0.0], [0.0, 1.0]] {
             let ratio = w(0.1, e) / w(0.05, e);

@@ -138,14 +138,7 @@ impl BondDispersion {
     /// ξ/|ξ|, along x at ξ = 0), ascending ω²; `xi` and `theta` of the point are |ξ| and the
     /// in-plane angle of ξ.
     pub fn solve_at(&self, model: Model, xi_vec: Vector3<f64>) -> Result<BondPoint, BondError> {
-        if !xi_vec.iter().all(|v| v.is_finite()) {
-            return Err(BondError::NotFiniteWave {
-                xi: xi_vec.norm(),
-                theta: f64::NAN,
-            });
-        }
-        let xi = xi_vec.norm();
-        let e = if xi > 0.0 { xi_vec / xi } else { Vector3::x() };
+        let (xi, e) = wave_vector(xi_vec)?;
         self.point(model, e, xi_vec.y.atan2(xi_vec.x), xi)
     }
 
@@ -159,15 +152,8 @@ impl BondDispersion {
     /// One graded matrix with its gradient and one eigen-solve with vectors, as `solve_at`,
     /// without the per-branch modes, shares and labels.
     pub fn speeds_at(&self, model: Model, xi_vec: Vector3<f64>) -> Result<BranchSpeeds, BondError> {
-        if !xi_vec.iter().all(|v| v.is_finite()) {
-            return Err(BondError::NotFiniteWave {
-                xi: xi_vec.norm(),
-                theta: f64::NAN,
-            });
-        }
-        let xi = xi_vec.norm();
         // The wave vector exactly as `solve_at` forms it, so that both solve the same matrix.
-        let e = if xi > 0.0 { xi_vec / xi } else { Vector3::x() };
+        let (xi, e) = wave_vector(xi_vec)?;
         // Only the in-plane gradients: ∂A/∂ξ_z is not needed.
         let g = self.bloch.graded_axes(model, &(e * xi), 2)?;
         let eig = hermitian_eigen(&g.a, true)?;
@@ -346,6 +332,18 @@ impl BondDispersion {
             })
             .unzip())
     }
+}
+
+/// |ξ| (rad/m) and the unit vector of a finite wave vector ξ (along x at ξ = 0).
+fn wave_vector(xi_vec: Vector3<f64>) -> Result<(f64, Vector3<f64>), BondError> {
+    if !xi_vec.iter().all(|v| v.is_finite()) {
+        return Err(BondError::NotFiniteWave {
+            xi: xi_vec.norm(),
+            theta: f64::NAN,
+        });
+    }
+    let xi = xi_vec.norm();
+    Ok((xi, if xi > 0.0 { xi_vec / xi } else { Vector3::x() }))
 }
 
 fn check_wave(xi: f64, theta: f64) -> Result<(), BondError> {

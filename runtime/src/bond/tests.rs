@@ -630,11 +630,9 @@ fn group_velocities_are_the_gradient_of_omega() {
     }
 }
 
-/// The lean speeds of a search are the full solve's ω² and in-plane group speeds, at ξ = 0
-/// (the long-wave velocities) and away from it, in 2D and on a 3D cell through the thickness.
-#[test]
-fn speeds_at_are_the_solves_in_plane_group_speeds() {
-    let (_, two, four) = running_bond_supercells();
+/// Two leaves of the multi-leaf wall per cell (the one-block cell doubled through the
+/// thickness, a 3D cell with a third lattice vector).
+fn two_leaves() -> (Cell, Cell) {
     let (b, a2) = (0.02, 0.015);
     let v = Vector3::new;
     let (_, leaf) = one_block("multi-leaf-wall");
@@ -647,6 +645,16 @@ fn speeds_at_are_the_solves_in_plane_group_speeds() {
         ],
         &[v(0.0, 0.0, 0.0), v(0.0, 0.0, 2.0 * b)],
     );
+    (leaf, leaves)
+}
+
+/// The lean speeds of a search are the full solve's ω² and in-plane group speeds, at ξ = 0
+/// (the long-wave velocities) and away from it, in 2D and on a 3D cell through the thickness.
+#[test]
+fn speeds_at_are_the_solves_in_plane_group_speeds() {
+    let (_, two, four) = running_bond_supercells();
+    let v = Vector3::new;
+    let (_, leaves) = two_leaves();
     let mut worst = 0.0f64;
     for cell in [two, four, leaves] {
         let d = BondDispersion::new(cell.clone()).unwrap();
@@ -690,20 +698,11 @@ fn speeds_at_are_the_solves_in_plane_group_speeds() {
 
 #[test]
 fn three_d_supercells_fold_the_one_block_spectrum() {
-    let (b, a2) = (0.02, 0.015);
+    let a2 = 0.015;
     let v = Vector3::new;
     // Two leaves of the multi-leaf wall per cell (doubled through the thickness), and the
     // open running-bond wall doubled along x.
-    let (_, leaf) = one_block("multi-leaf-wall");
-    let leaves = supercell_of(
-        &leaf,
-        &[
-            v(2.0 * A1, 0.0, 0.0),
-            v(A1, 2.0 * a2, 0.0),
-            v(0.0, 0.0, 4.0 * b),
-        ],
-        &[v(0.0, 0.0, 0.0), v(0.0, 0.0, 2.0 * b)],
-    );
+    let (leaf, leaves) = two_leaves();
     let (_, wall) = one_block("running-bond-wall");
     let walls = supercell_of(
         &wall,

@@ -5,6 +5,7 @@
 use super::common::{self, InputError, PackingArgs, TableFormat, Target};
 use continuumnize::any_dispersion::AnyDispersion;
 use continuumnize::bond::{self, BondPoint};
+use continuumnize::dispersion::PARALLEL_SWEEP;
 use continuumnize::formats::output::CsvRows;
 use continuumnize::report::figures::{self, DispersionRay};
 use continuumnize::report::plot;
@@ -190,7 +191,10 @@ fn sweep_ray(
     }
 }
 
-/// Computes every (model, θ) ray over the wave numbers.
+/// Computes every (model, θ) ray over the wave numbers: every ray's wave numbers checked
+/// first (the first bad θ named), then the rays solved, in parallel (rayon, one ray a task)
+/// when the request holds [`PARALLEL_SWEEP`] points or more; the rays and the error reported
+/// (the first in θ, then model order) are those of the sequential loop.
 pub fn sweep(
     r: &Target,
     models: &[Model],
@@ -200,7 +204,7 @@ pub fn sweep(
     length: Option<&str>,
 ) -> Result<Vec<Ray>, InputError> {
     let solver = r.solver()?;
-    let mut rays = Vec::new();
+    let mut directions = Vec::with_capacity(thetas.len());
     for &theta_deg in thetas {
         let len = length_for(r.params(), theta_deg, length)?;
         let xis: Vec<f64> = match (xi, xia) {
@@ -232,20 +236,33 @@ pub fn sweep(
                 "{given}, out of range: |ξa| must be at most {MAX_XIA} (the Brillouin zone ends near ξa = π)"
             )));
         }
-        for &model in models {
-            let (points, cell_points) =
-                sweep_ray(&solver, model, Direction::degrees(theta_deg), &xis)
-                    .map_err(|e| InputError::one(format!("{model} at θ = {theta_deg}°: {e}")))?;
-            rays.push(Ray {
-                model,
-                theta_deg,
-                length: len.clone(),
-                points,
-                cell_points,
-            });
-        }
+        directions.push((theta_deg, len, xis));
     }
-    Ok(rays)
+    let jobs: Vec<(&(f64, (String, f64), Vec<f64>), Model)> = directions
+        .iter()
+        .flat_map(|d| models.iter().map(move |&m| (d, m)))
+        .collect();
+    let ray = |&(direction, model): &(&(f64, (String, f64), Vec<f64>), Model)| {
+        let (theta_deg, len, xis) = (direction.0, &direction.1, &direction.2);
+        let (points, cell_points) =
+            sweep_ray(&solver, model, Direction::degrees(theta_deg), xis)
+                .map_err(|e| InputError::one(format!("{model} at θ = {theta_deg}°: {e}")))?;
+        Ok(Ray {
+            model,
+            theta_deg,
+            length: len.clone(),
+            points,
+            cell_points,
+        })
+    };
+    let total: usize = jobs.iter().map(|(d, _)| d.2.len()).sum();
+    let solved: Vec<Result<Ray, InputError>> = if total >= PARALLEL_SWEEP {
+        use rayon::prelude::*;
+        jobs.par_iter().map(ray).collect()
+    } else {
+        jobs.iter().map(ray).collect()
+    };
+    solved.into_iter().collect()
 }
 
 /// One CSV line: one branch at one wave number of one ray (the columns are a stable interface).
@@ -599,6 +616,38 @@ mod tests {
         }
         One::try_parse_from(std::iter::once("dispersion").chain(args.iter().copied()))
             .map(|o| o.args)
+    }
+
+    #[test]
+    fn a_large_request_solves_its_rays_in_parallel_as_one_by_one() {
+        // 2 models × 3 directions × 1700 points ≥ PARALLEL_SWEEP: the rays in parallel; each
+        // ray alone (1700 points) is solved sequentially. Both engines.
+        let xia: Vec<f64> = (0..1700).map(|i| 1.5 * i as f64 / 1699.0).collect();
+        assert!(2 * 3 * xia.len() >= PARALLEL_SWEEP);
+        let (models, thetas) = ([Model::Isc, Model::Oc], [0.0, 30.0, 90.0]);
+        for packing in ["running-bond", "flemish-bond"] {
+            let target = parse(&["--packing", packing])
+                .unwrap()
+                .packing
+                .resolve_any()
+                .unwrap();
+            let all = sweep(&target, &models, &thetas, None, Some(&xia), None).unwrap();
+            assert_eq!(all.len(), 6);
+            let mut k = 0;
+            for &theta in &thetas {
+                for &model in &models {
+                    let one = sweep(&target, &[model], &[theta], None, Some(&xia), None).unwrap();
+                    let (a, b) = (&all[k], &one[0]);
+                    assert_eq!((a.model, a.theta_deg), (model, theta), "{packing}");
+                    assert!(a.points == b.points, "{packing} {model} at {theta}°");
+                    assert_eq!(
+                        a.cell_points, b.cell_points,
+                        "{packing} {model} at {theta}°"
+                    );
+                    k += 1;
+                }
+            }
+        }
     }
 
     #[test]

@@ -191,6 +191,14 @@ fn sweep_ray(
     }
 }
 
+/// One direction of a request: θ (degrees), the length of ξa (name, m) and the wave numbers
+/// (rad/m).
+struct Along {
+    theta_deg: f64,
+    length: (String, f64),
+    xis: Vec<f64>,
+}
+
 /// Computes every (model, θ) ray over the wave numbers: every ray's wave numbers checked
 /// first (the first bad θ named), then the rays solved, in parallel (rayon, one ray a task)
 /// when the request holds [`PARALLEL_SWEEP`] points or more; the rays and the error reported
@@ -236,14 +244,18 @@ pub fn sweep(
                 "{given}, out of range: |ξa| must be at most {MAX_XIA} (the Brillouin zone ends near ξa = π)"
             )));
         }
-        directions.push((theta_deg, len, xis));
+        directions.push(Along {
+            theta_deg,
+            length: len,
+            xis,
+        });
     }
-    let jobs: Vec<(&(f64, (String, f64), Vec<f64>), Model)> = directions
+    let jobs: Vec<(&Along, Model)> = directions
         .iter()
         .flat_map(|d| models.iter().map(move |&m| (d, m)))
         .collect();
-    let ray = |&(direction, model): &(&(f64, (String, f64), Vec<f64>), Model)| {
-        let (theta_deg, len, xis) = (direction.0, &direction.1, &direction.2);
+    let ray = |&(along, model): &(&Along, Model)| {
+        let (theta_deg, len, xis) = (along.theta_deg, &along.length, &along.xis);
         let (points, cell_points) =
             sweep_ray(&solver, model, Direction::degrees(theta_deg), xis)
                 .map_err(|e| InputError::one(format!("{model} at θ = {theta_deg}°: {e}")))?;
@@ -255,7 +267,7 @@ pub fn sweep(
             cell_points,
         })
     };
-    let total: usize = jobs.iter().map(|(d, _)| d.2.len()).sum();
+    let total: usize = jobs.iter().map(|(d, _)| d.xis.len()).sum();
     let solved: Vec<Result<Ray, InputError>> = if total >= PARALLEL_SWEEP {
         use rayon::prelude::*;
         jobs.par_iter().map(ray).collect()

@@ -147,7 +147,7 @@ fn refine<E>(
                 }
             }
         }
-        // Diagonals in the plane, where the 2D search finds the zone's corners.
+        // Diagonals in the plane, where the zone's corners lie.
         for d in [[h, h], [-h, -h], [h, -h], [-h, h]] {
             let t = [s[0] + d[0], s[1] + d[1], s[2]];
             let w = f(t)?;

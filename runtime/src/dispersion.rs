@@ -811,9 +811,8 @@ pub fn track(prev: &[Branch], next: &mut [Branch]) {
                 best = k;
             }
         }
-        let indices = [prev[0].index, prev[1].index, prev[2].index];
         for (i, &j) in ORDER[best].iter().enumerate() {
-            next[j].index = indices[i];
+            next[j].index = prev[i].index;
         }
         return;
     }

@@ -2,20 +2,17 @@
 //! symbol of the infinite lattice): ω_max over the 3D Brillouin zone, and Δt < 2/ω_max.
 //!
 //! # Method
-//! ISC is periodic over the reciprocal lattice, so one reciprocal cell ξ = s1 B1 + s2 B2 (+ s3 B3
-//! with contacts along z, B3 = 2π/pitch ẑ), s ∈ [0, 1)^d, covers the zone. The largest ω² of the
-//! 6 × 6 mass-weighted characteristic matrix is sampled on a 64 × 64 grid in the plane (× 8
-//! through the thickness with contacts along z) and the six largest samples are refined by a
-//! compass search down to 1e-7 of the cell, as the 2D [`crate::limits`] does.
-//! ISC is symmetric under time reversal (ω(−ξ) = ω(ξ), the group velocity reversed), and −ξ
-//! is again a grid point of the reciprocal cell, so only half the grid is solved; a cell's
-//! grid point takes one eigen-solve for both its largest ω² and its in-plane group speeds.
+//! [`crate::zone::search`], as in 2D, over one reciprocal cell ξ = s1 B1 + s2 B2 (+ s3 B3 with
+//! contacts along z, B3 = 2π/pitch ẑ) of the 6 × 6 mass-weighted characteristic matrix (of a
+//! cell, the general Bloch engine's); a cell's grid point takes one eigen-solve for both its
+//! largest ω² and its in-plane group speeds.
 //!
 //! Without contacts along z (an open single leaf) ξ3 does not enter the matrix, and the zone is
 //! the plane's. A cell of several blocks is searched the same way on the general Bloch engine's
-//! ISC, over a 3D zone when a third lattice vector (0, 0, h) repeats it through the thickness. A finite wall (free or fixed faces, any number of leaves) cannot exceed the
-//! band maximum, by interlacing (its stiffness is the infinite lattice's restricted to its
-//! blocks, minus positive semi-definite contact terms).
+//! ISC, over a 3D zone when a third lattice vector (0, 0, h) repeats it through the thickness.
+//! A finite wall (free or fixed faces, any number of leaves) cannot exceed the band maximum,
+//! by interlacing (its stiffness is the infinite lattice's restricted to its blocks, minus
+//! positive semi-definite contact terms).
 
 use super::lattice::Lattice3;
 use crate::zone::{self, Grid};

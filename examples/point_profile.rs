@@ -1,0 +1,45 @@
+//! A fixed workload of the dispersion engine's hot path, for an instruction profiler: the
+//! running bond's ISC point of `benches/dispersion.rs` (θ = 0.6 rad, ξ = 25 rad/m, labels and
+//! group velocities), the long-wave point ξ = 0, or its 301-point tracked sweep, repeated.
+//!
+//! `cargo build --release --example point_profile`, then
+//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep]`
+//! (instruction counts repeat exactly, whatever else the machine does; divide by the calls
+//! printed). Times come from `cargo bench --bench dispersion`, not from here.
+
+use continuumnize::packings::RunningBond;
+use continuumnize::{Direction, Dispersion, Material, Model, Packing};
+use std::hint::black_box;
+
+fn main() {
+    let p = &RunningBond;
+    let s = Dispersion::new(p, &p.default_params(), &Material::PAPER).expect("the defaults");
+    let what = std::env::args().nth(1).unwrap_or_else(|| "point".into());
+    let dir = Direction::radians(0.6);
+    let calls = match what.as_str() {
+        "point" => {
+            for _ in 0..100_000 {
+                black_box(s.solve(Model::Isc, dir, black_box(25.0)).expect("solved"));
+            }
+            100_000
+        }
+        "zero" => {
+            for _ in 0..2_000 {
+                black_box(s.solve(Model::Isc, dir, black_box(0.0)).expect("solved"));
+            }
+            2_000
+        }
+        "sweep" => {
+            let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
+            for _ in 0..300 {
+                black_box(s.sweep(Model::Isc, dir, black_box(&xis)).expect("swept"));
+            }
+            300
+        }
+        other => {
+            eprintln!("point_profile: unknown workload `{other}` (point, zero or sweep)");
+            std::process::exit(2);
+        }
+    };
+    println!("{what}: {calls} calls");
+}

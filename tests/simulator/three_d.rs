@@ -548,9 +548,10 @@ fn omega_f(disp: &AnyDispersion<'_>, k: Vector3<f64>) -> f64 {
     }
 }
 
-/// The predicted front's group velocity is Hellmann–Feynman's on the flexural mode: equal to a
-/// central difference of ω_f at the contour point (dispersive ω, both engines), and the point
-/// is on the contour ω_f = ω.
+/// The predicted front's group velocity is Hellmann–Feynman's on the flexural mode at the
+/// contour point: equal to a central difference of ω_f at the point of the contour ω_f = ω
+/// found independently by bisection (dispersive ω, both engines; a root off the contour would
+/// show as a different slope).
 #[test]
 fn the_flexural_group_velocity_is_the_slope_of_the_branch() {
     let [block, cell] = flexural_engines();

@@ -199,36 +199,33 @@ fn same_walls(zeta: f64) {
     );
 }
 
-/// Eigenvalues of M^{-1/2} K M^{-1/2} of a periodic cell lattice against the general Bloch
-/// engine's ISC at the allowed wave vectors.
-fn periodic_cell_spectrum_matches_isc(name: &str, n1: usize, n2: usize) {
-    let (lat, cell) = cell_lattice(name, Extent::Periodic { n1, n2 });
-    assert_eq!(lat.len(), n1 * n2 * cell.blocks.len());
-    let k = dense_stiffness(&lat);
-    let minv: Vec<f64> = lat.dof_masses().iter().map(|m| 1.0 / m).collect();
-    let n = 3 * lat.len();
+/// The sorted eigenvalues ω² of M^{-1/2} K M^{-1/2} (`k` the dense stiffness of a periodic
+/// lattice, symmetric to `symmetric` of its largest entry; `masses` per DOF) against the
+/// general Bloch engine's ISC ω² at the lattice's allowed wave vectors `xis` (rad/m): the
+/// largest |Δω²| over ω²_max, and the lattice's largest ω² (rad²/s²).
+pub(crate) fn spectrum_against_isc(
+    k: &DMatrix<f64>,
+    masses: &[f64],
+    symmetric: f64,
+    disp: &BondDispersion,
+    xis: &[Vector3<f64>],
+) -> (f64, f64) {
+    let minv: Vec<f64> = masses.iter().map(|m| 1.0 / m).collect();
+    let n = masses.len();
     let a = DMatrix::from_fn(n, n, |i, j| k[(i, j)] * (minv[i] * minv[j]).sqrt());
     assert!(
-        (&a - a.transpose()).amax() <= 1e-14 * a.amax(),
-        "{name}: K is symmetric"
+        (&a - a.transpose()).amax() <= symmetric * a.amax(),
+        "K is symmetric"
     );
     let mut lattice_w2: Vec<f64> = SymmetricEigen::new(a).eigenvalues.iter().copied().collect();
     lattice_w2.sort_by(f64::total_cmp);
-    let disp = BondDispersion::new(cell).unwrap();
-    let rec = lat.reciprocal();
-    let mut isc = Vec::new();
-    for m1 in 0..n1 {
-        for m2 in 0..n2 {
-            let (s1, s2) = (m1 as f64 / n1 as f64, m2 as f64 / n2 as f64);
-            let xi = Vector3::new(
-                s1 * rec[0][0] + s2 * rec[1][0],
-                s1 * rec[0][1] + s2 * rec[1][1],
-                0.0,
-            );
+    let mut isc: Vec<f64> = xis
+        .iter()
+        .flat_map(|&xi| {
             let p = disp.solve_at(Model::Isc, xi).unwrap();
-            isc.extend(p.branches.iter().map(|b| b.omega2));
-        }
-    }
+            p.branches.into_iter().map(|b| b.omega2)
+        })
+        .collect();
     isc.sort_by(f64::total_cmp);
     assert_eq!(isc.len(), lattice_w2.len());
     let top = isc.last().copied().unwrap();
@@ -238,6 +235,35 @@ fn periodic_cell_spectrum_matches_isc(name: &str, n1: usize, n2: usize) {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max)
         / top;
+    (err, lattice_w2.last().copied().unwrap())
+}
+
+/// Eigenvalues of M^{-1/2} K M^{-1/2} of a periodic cell lattice against the general Bloch
+/// engine's ISC at the allowed wave vectors.
+fn periodic_cell_spectrum_matches_isc(name: &str, n1: usize, n2: usize) {
+    let (lat, cell) = cell_lattice(name, Extent::Periodic { n1, n2 });
+    assert_eq!(lat.len(), n1 * n2 * cell.blocks.len());
+    let disp = BondDispersion::new(cell).unwrap();
+    let rec = lat.reciprocal();
+    let mut xis = Vec::new();
+    for m1 in 0..n1 {
+        for m2 in 0..n2 {
+            let (s1, s2) = (m1 as f64 / n1 as f64, m2 as f64 / n2 as f64);
+            xis.push(Vector3::new(
+                s1 * rec[0][0] + s2 * rec[1][0],
+                s1 * rec[0][1] + s2 * rec[1][1],
+                0.0,
+            ));
+        }
+    }
+    let n = 3 * lat.len();
+    let (err, _) = spectrum_against_isc(
+        &dense_stiffness(&lat),
+        &lat.dof_masses(),
+        1e-14,
+        &disp,
+        &xis,
+    );
     println!("{name}: {n} eigenvalues, max |Δω²| = {err:.2e} of ω²_max");
     assert!(err <= 1e-10, "{name}: {err:e}");
 }

@@ -6,10 +6,11 @@
 //! pair-block assemblies and −∇U, momentum and modified energy on a free wall, a static state on
 //! a fixed back face, and the check's refusals.
 
+use super::cells::spectrum_against_isc;
 use super::three_d::{FreeDrift, assert_minus_gradient, free_wall_drift, random_field, wall};
 use super::three_d_cells::pair_block_stiffness;
 use continuumnize::bond::{BondDispersion, Cell};
-use continuumnize::nalgebra::{DMatrix, SymmetricEigen, Vector3};
+use continuumnize::nalgebra::{DMatrix, Vector3};
 use continuumnize::packings::MultiLeafWall;
 use continuumnize::rbsm::error::LatticeError;
 use continuumnize::rbsm::lattice::{Boundary, EdgeKind};
@@ -187,20 +188,11 @@ fn same_blocks(a: &Lattice3, b: &Lattice3) -> Vec<usize> {
 /// The torus's ω² (dense stiffness from the force code) against the Bloch engine's 3D ISC at
 /// its n1 × n2 × leaves allowed wave vectors: the largest |Δω²| over ω²_max.
 pub(crate) fn torus_matches_isc(lat: &Lattice3, cell: &Cell, n1: usize, n2: usize) -> f64 {
-    let k = dense_stiffness(lat);
-    let minv: Vec<f64> = lat.dof_masses().iter().map(|m| 1.0 / m).collect();
     let n = DOFS * lat.len();
-    let a = DMatrix::from_fn(n, n, |i, j| k[(i, j)] * (minv[i] * minv[j]).sqrt());
-    assert!(
-        (&a - a.transpose()).amax() <= 1e-13 * a.amax(),
-        "K is symmetric"
-    );
-    let mut lattice_w2: Vec<f64> = SymmetricEigen::new(a).eigenvalues.iter().copied().collect();
-    lattice_w2.sort_by(f64::total_cmp);
     let disp = BondDispersion::new(cell.clone()).unwrap();
     let (rec, b3) = lat.reciprocal();
     let nz = if b3.is_some() { lat.leaves } else { 1 };
-    let mut isc = Vec::new();
+    let mut xis = Vec::new();
     for m1 in 0..n1 {
         for m2 in 0..n2 {
             for m3 in 0..nz {
@@ -209,34 +201,26 @@ pub(crate) fn torus_matches_isc(lat: &Lattice3, cell: &Cell, n1: usize, n2: usiz
                     m2 as f64 / n2 as f64,
                     m3 as f64 / nz as f64,
                 ];
-                let xi = Vector3::new(
+                xis.push(Vector3::new(
                     s[0] * rec[0][0] + s[1] * rec[1][0],
                     s[0] * rec[0][1] + s[1] * rec[1][1],
                     s[2] * b3.unwrap_or(0.0),
-                );
-                let p = disp.solve_at(Model::Isc, xi).unwrap();
-                isc.extend(p.branches.iter().map(|b| b.omega2));
+                ));
             }
         }
     }
-    isc.sort_by(f64::total_cmp);
-    assert_eq!(isc.len(), lattice_w2.len());
-    let top = isc.last().copied().unwrap();
-    let err = lattice_w2
-        .iter()
-        .zip(&isc)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
-        / top;
+    let (err, lattice_top) =
+        spectrum_against_isc(&dense_stiffness(lat), &lat.dof_masses(), 1e-13, &disp, &xis);
     // The stability limit's ω_max, over the 3D zone, bounds them all.
     let lim = Limits3::of_cell(lat, &disp).unwrap();
     assert!(
-        lattice_w2.last().unwrap().sqrt() <= lim.omega_max * (1.0 + 1e-12),
+        lattice_top.sqrt() <= lim.omega_max * (1.0 + 1e-12),
         "{} above ω_max {}",
-        lattice_w2.last().unwrap().sqrt(),
+        lattice_top.sqrt(),
         lim.omega_max
     );
     eprintln!(
-        "{} {n1}×{n2}×{}: {n} eigenvalues, max |Δω²| = {err:.2e} of ω²_max = {top:.4e}; ω_max {:.6e} rad/s",
+        "{} {n1}×{n2}×{}: {n} eigenvalues, max |Δω²| = {err:.2e} of ω²_max; ω_max {:.6e} rad/s",
         cell.name, lat.leaves, lim.omega_max
     );
     err

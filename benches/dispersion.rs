@@ -152,6 +152,33 @@ fn piece_eigen_2d_certified(b: divan::Bencher, dir: &str) {
     b.bench(|| cubic_eigen::certified3(black_box(&a)).unwrap());
 }
 
+/// Four matrices of a sweep (0.6 rad, ξ = 20, 25, 30, 35 rad/m), one at a time or in lanes.
+fn four_sweep_matrices() -> [Matrix3<f64>; 4] {
+    let s = solver(&RunningBond, AssemblyPath::Auto);
+    let m = s.discrete().dof_masses();
+    std::array::from_fn(|l| {
+        let k = Direction::radians(0.6).unit() * (20.0 + 5.0 * l as f64);
+        let r = s.assemble2(Model::Isc, &k, false).unwrap().r;
+        Matrix3::from_fn(|i, j| r[(i, j)] / (m[i] * m[j]).sqrt())
+    })
+}
+
+/// Pieces: the eigen-solves of four sweep points, one by one (`sym_eigen3`) or with the cubic
+/// in vector lanes (`sym_eigen3_lanes`, as `sweep` runs them).
+#[divan::bench(args = ["one_by_one", "lanes"])]
+fn piece_eigen_2d_four(b: divan::Bencher, how: &str) {
+    let four = four_sweep_matrices();
+    if how == "lanes" {
+        b.bench(|| cubic_eigen::sym_eigen3_lanes(black_box(&four)));
+    } else {
+        b.bench(|| {
+            black_box(&four)
+                .each_ref()
+                .map(|a| cubic_eigen::sym_eigen3(a))
+        });
+    }
+}
+
 /// Pieces: a matrix the certificate refuses (two close acoustic eigenvalues): the cubic, its
 /// refusal and the Jacobi fallback, as a point pays them.
 #[divan::bench]
@@ -240,18 +267,27 @@ fn isc_point_3d_jacobi_only(b: divan::Bencher) {
 }
 
 /// The sweep of 301 points along θ = 0.6 rad (no DOF decouples: the certified cubic answers),
-/// with the default solver and with Jacobi only.
-#[divan::bench(args = ["auto", "jacobi"])]
+/// with the default solver (four points at a time, the cubic in lanes) and with Jacobi only
+/// (point by point); and its 301 points solved one by one (`solve`, untracked: the per-point
+/// path that the sweep batches).
+#[divan::bench(args = ["auto", "jacobi", "one_by_one"])]
 fn sweep_301_points_isc_general(b: divan::Bencher, which: &str) {
     let mut s = solver(&RunningBond, AssemblyPath::Auto);
     if which == "jacobi" {
         s = s.with_solver(EigenSolver::Jacobi);
     }
     let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
-    b.bench(|| {
-        s.sweep(Model::Isc, Direction::radians(0.6), black_box(&xis))
-            .unwrap()
-    });
+    let dir = Direction::radians(0.6);
+    if which == "one_by_one" {
+        b.bench(|| {
+            black_box(&xis)
+                .iter()
+                .map(|&xi| s.solve(Model::Isc, dir, xi).unwrap())
+                .collect::<Vec<_>>()
+        });
+    } else {
+        b.bench(|| s.sweep(Model::Isc, dir, black_box(&xis)).unwrap());
+    }
 }
 
 /// A sweep of 301 points from ξ = 0 to the zone edge (ξa = 1.5) along x, tracked.
@@ -427,30 +463,55 @@ fn main() {
             j / f
         );
     }
-    let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
-    let sf = median_ns(
+    let four = four_sweep_matrices();
+    let one = median_ns(
         || {
             black_box(
-                fast.sweep(Model::Isc, Direction::X, black_box(&xis))
-                    .unwrap(),
+                black_box(&four)
+                    .each_ref()
+                    .map(|a| cubic_eigen::sym_eigen3(a)),
             );
         },
-        200,
+        20000,
         15,
     );
-    let sj = median_ns(
+    let lanes = median_ns(
         || {
-            black_box(
-                jac.sweep(Model::Isc, Direction::X, black_box(&xis))
-                    .unwrap(),
-            );
+            black_box(cubic_eigen::sym_eigen3_lanes(black_box(&four)));
+        },
+        20000,
+        15,
+    );
+    println!(
+        "Four sweep points' 3×3 eigen-solves: one by one {one:.1} ns, in lanes {lanes:.1} ns ({:.2}×)",
+        one / lanes
+    );
+    let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
+    let general = Direction::radians(0.6);
+    let sweep_of = |d: &Dispersion| {
+        median_ns(
+            || {
+                black_box(d.sweep(Model::Isc, general, black_box(&xis)).unwrap());
+            },
+            200,
+            15,
+        )
+    };
+    let (sf, sj) = (sweep_of(&fast), sweep_of(&jac));
+    let so = median_ns(
+        || {
+            for &xi in black_box(&xis) {
+                black_box(fast.solve(Model::Isc, general, xi).unwrap());
+            }
         },
         200,
         15,
     );
     println!(
-        "Sweep of 301 points: certified fast path {:.1} µs, Jacobi only {:.1} µs ({:.2}×); target ≤ 40 µs",
+        "Sweep of 301 points along 0.6 rad: {:.1} µs (four at a time, the cubic in lanes); its points one by one {:.1} µs ({:.2}×); Jacobi only {:.1} µs ({:.2}×); target ≤ 40 µs",
         sf / 1e3,
+        so / 1e3,
+        so / sf,
         sj / 1e3,
         sj / sf
     );

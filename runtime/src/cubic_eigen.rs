@@ -53,6 +53,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::eigen::{EigenError, SymEigen, sym_eigen};
+use crate::lanes::{F4, Lane};
 use nalgebra::Matrix3;
 
 /// Relative radius that each eigenvalue's inclusion disk must not exceed.
@@ -110,8 +111,78 @@ pub fn sym_eigen3(a: &Matrix3<f64>) -> Result<(SymEigen<3>, EigenPath), EigenErr
 /// The certified cubic solve alone: `None` where the certificate does not hold (see the module
 /// documentation). `sweeps` is 0.
 pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
-    let (a00, a10, a11) = (a[(0, 0)], a[(1, 0)], a[(1, 1)]);
-    let (a20, a21, a22) = (a[(2, 0)], a[(2, 1)], a[(2, 2)]);
+    let c = cubic::<f64>(&lower(|i, j| a[(i, j)]));
+    c.certified.then(|| SymEigen {
+        values: c.values,
+        vectors: Matrix3::from_fn(|i, j| c.vectors[j][i]),
+        sweeps: 0,
+    })
+}
+
+/// [`sym_eigen3`] of four matrices at once: the same decompositions and paths, bit for bit,
+/// with the cubic solved in four vector lanes (AVX2 where the processor has it).
+pub fn sym_eigen3_lanes(
+    a: &[Matrix3<f64>; 4],
+) -> [Result<(SymEigen<3>, EigenPath), EigenError>; 4] {
+    let c = cubic4(&lower(|i, j| {
+        F4([a[0][(i, j)], a[1][(i, j)], a[2][(i, j)], a[3][(i, j)]])
+    }));
+    std::array::from_fn(|l| {
+        if has_decoupled_dof(&a[l]) {
+            return Ok((sym_eigen(&a[l])?, EigenPath::Decoupled));
+        }
+        if !c.certified.get(l) {
+            return Ok((sym_eigen(&a[l])?, EigenPath::Jacobi));
+        }
+        Ok((
+            SymEigen {
+                values: c.values.map(|v| v.0[l]),
+                vectors: Matrix3::from_fn(|i, j| c.vectors[j][i].0[l]),
+                sweeps: 0,
+            },
+            EigenPath::Fast,
+        ))
+    })
+}
+
+/// The lower triangle (a00, a10, a11, a20, a21, a22) of `a`, each entry through `at`.
+#[inline(always)]
+fn lower<L>(at: impl Fn(usize, usize) -> L) -> [L; 6] {
+    [at(0, 0), at(1, 0), at(1, 1), at(2, 0), at(2, 1), at(2, 2)]
+}
+
+/// The cubic of four matrices, compiled for AVX2 when the processor has it (the same
+/// operations, so the same bits, either way).
+fn cubic4(a: &[F4; 6]) -> Cubic<F4> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn wide(a: &[F4; 6]) -> Cubic<F4> {
+            cubic::<F4>(a)
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2 (checked on the line above).
+            return unsafe { wide(a) };
+        }
+    }
+    cubic::<F4>(a)
+}
+
+/// What the cubic gives: eigenvalues ascending, unit eigenvectors (as columns), and whether the
+/// certificate holds (per lane).
+struct Cubic<L: Lane> {
+    values: [L; 3],
+    vectors: [[L; 3]; 3],
+    certified: L::Mask,
+}
+
+/// The certified cubic of a symmetric matrix given by its lower triangle (see the module
+/// documentation), branch-free so that it runs in lanes: every refusal clears the lane's
+/// `certified`, and a refused lane's numbers are meaningless.
+#[inline(always)]
+fn cubic<L: Lane>(a: &[L; 6]) -> Cubic<L> {
+    let [a00, a10, a11, a20, a21, a22] = *a;
+    let k = L::splat;
     let amax = a00
         .abs()
         .max(a11.abs())
@@ -119,144 +190,121 @@ pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
         .max(a10.abs())
         .max(a20.abs())
         .max(a21.abs());
-    // `contains` and `!(x <= y)` are also refusals for NaN: every test below is written so.
-    if !(SMALL..=BIG).contains(&amax) {
-        return None;
-    }
+    // Every test is written so that NaN fails it.
+    let mut ok = amax.ge(k(SMALL)) & k(BIG).ge(amax);
 
     let t = a00 + a11 + a22;
     let m01 = a00 * a11 - a10 * a10;
     let m02 = a00 * a22 - a20 * a20;
     let m12 = a11 * a22 - a21 * a21;
     let m = m01 + m02 + m12;
-    let d = a22 * m01 - (a00 * (a21 * a21) + a11 * (a20 * a20)) + 2.0 * (a10 * a20 * a21);
+    let d = a22 * m01 - (a00 * (a21 * a21) + a11 * (a20 * a20)) + k(2.0) * (a10 * a20 * a21);
     // Rounding of the coefficients (first order, with a factor two for the bound itself).
     let eps = f64::EPSILON;
-    let et = 2.0 * eps * (a00.abs() + a11.abs() + a22.abs());
-    let em = 8.0
-        * eps
+    let et = k(2.0 * eps) * (a00.abs() + a11.abs() + a22.abs());
+    let em = k(8.0 * eps)
         * ((a00 * a11).abs()
             + a10 * a10
             + (a00 * a22).abs()
             + a20 * a20
             + (a11 * a22).abs()
             + a21 * a21);
-    let ed = 12.0
-        * eps
+    let ed = k(12.0 * eps)
         * (a22 * m01.abs()
             + a22 * ((a00 * a11).abs() + a10 * a10)
             + (a00 * (a21 * a21)).abs()
             + (a11 * (a20 * a20)).abs()
-            + 2.0 * (a10 * a20 * a21).abs());
+            + k(2.0) * (a10 * a20 * a21).abs());
 
     // The spin root by Halley's iteration (cubic convergence). Where the rotation diagonal
     // dominates, the start is one secular step λ₃ ≈ c + bᵀ(c − T)⁻¹b (c = a₂₂, b the coupling,
     // T the translation block), within O(|b|⁴/c³) of the root; otherwise Gershgorin's upper
     // bound, from which the iteration descends onto the largest root.
-    let p = |z: f64| ((t - z) * z - m) * z + d;
+    let p = |z: L| ((t - z) * z - m) * z + d;
     let (c0, c1) = (a22 - a00, a22 - a11);
     let det_c = c0 * c1 - a10 * a10;
-    let mut z3 = if a22 > a00.abs() + a11.abs() && det_c > 0.0 {
-        let num = a20 * a20 * c1 + 2.0 * (a20 * a21 * a10) + a21 * a21 * c0;
-        a22 + num / det_c
-    } else {
-        (a00 + a10.abs() + a20.abs())
-            .max(a11 + a10.abs() + a21.abs())
-            .max(a22 + a20.abs() + a21.abs())
-    };
-    let mut settled = false;
+    let secular = a22.gt(a00.abs() + a11.abs()) & det_c.gt(k(0.0));
+    let num = a20 * a20 * c1 + k(2.0) * (a20 * a21 * a10) + a21 * a21 * c0;
+    let gershgorin = (a00 + a10.abs() + a20.abs())
+        .max(a11 + a10.abs() + a21.abs())
+        .max(a22 + a20.abs() + a21.abs());
+    let mut z3 = L::select(secular, a22 + num / det_c, gershgorin);
+    let mut settled = L::none();
     for _ in 0..MAX_HALLEY {
         let pz = p(z3);
-        let dp = (2.0 * t - 3.0 * z3) * z3 - m;
-        let ddp = 2.0 * t - 6.0 * z3;
-        let step = 2.0 * pz * dp / (2.0 * dp * dp - pz * ddp);
-        z3 -= step;
+        let dp = (k(2.0) * t - k(3.0) * z3) * z3 - m;
+        let ddp = k(2.0) * t - k(6.0) * z3;
+        let step = k(2.0) * pz * dp / (k(2.0) * dp * dp - pz * ddp);
+        let next = z3 - step;
         // Cubic convergence: a step of 1e-5 leaves an error of order K·1e-15 (K = 4 on the
         // running bond at ξa = 0.75, where this saves the third of three iterations); the
         // certificate checks it, and refuses where a large K leaves more.
-        if step.abs() <= 1e-5 * z3.abs() {
-            settled = true;
+        let now = !settled & (k(1e-5) * next.abs()).ge(step.abs());
+        z3 = L::select(settled, z3, next);
+        settled = settled | now;
+        if L::all(settled) {
             break;
         }
     }
-    if !settled {
-        return None;
-    }
+    ok = ok & settled;
     // Deflation: the two other roots solve z² − s z + q = 0.
-    let inv3 = 1.0 / z3;
+    let inv3 = k(1.0) / z3;
     let q = d * inv3;
     let s = (m - q) * inv3;
-    let disc = s * s - 4.0 * q;
-    if !(disc > 0.0) {
-        return None;
-    }
+    let disc = s * s - k(4.0) * q;
+    ok = ok & disc.gt(k(0.0));
     let r = disc.sqrt();
-    let (lo, hi) = if s >= 0.0 {
-        let hi = 0.5 * (s + r);
-        (q / hi, hi)
-    } else {
-        let lo = 0.5 * (s - r);
-        (lo, q / lo)
-    };
-    let mut z = [lo, hi, z3];
+    let positive = s.ge(k(0.0));
+    let big = L::select(positive, k(0.5) * (s + r), k(0.5) * (s - r));
+    let small = q / big;
+    let (lo, hi) = (
+        L::select(positive, small, big),
+        L::select(positive, big, small),
+    );
     // Halley may have settled on another root; the deflation then gives the other two.
-    if z[1] > z[2] {
-        z.swap(1, 2);
-    }
-    if z[0] > z[1] {
-        z.swap(0, 1);
-    }
-    if z[1] > z[2] {
-        z.swap(1, 2);
-    }
+    let sort = |x: L, y: L| {
+        let swap = x.gt(y);
+        (L::select(swap, y, x), L::select(swap, x, y))
+    };
+    let (z0, z1, z2) = (lo, hi, z3);
+    let (z1, z2) = sort(z1, z2);
+    let (z0, z1) = sort(z0, z1);
+    let (z1, z2) = sort(z1, z2);
+    let z = [z0, z1, z2];
 
     // Gaps: relative separation, and the products for the inclusion radii.
     let g01 = z[1] - z[0];
     let g12 = z[2] - z[1];
     let g02 = z[2] - z[0];
-    let sep = |g: f64, x: f64, y: f64| g >= MIN_REL_GAP * x.abs().max(y.abs());
-    if !(sep(g01, z[0], z[1]) && sep(g12, z[1], z[2])) {
-        return None;
-    }
+    let sep = |g: L, x: L, y: L| g.ge(k(MIN_REL_GAP) * x.abs().max(y.abs()));
+    ok = ok & sep(g01, z[0], z[1]) & sep(g12, z[1], z[2]);
     let prods = [g01 * g02, g01 * g12, g02 * g12];
     for (zi, prod) in z.iter().zip(prods) {
         let zi = *zi;
         let za = zi.abs();
         // Horner: γ₆ = 6ε times the sum of the absolute terms.
-        let horner = 6.0 * eps * (((za + t.abs()) * za + m.abs()) * za + d.abs());
+        let horner = k(6.0 * eps) * (((za + t.abs()) * za + m.abs()) * za + d.abs());
         // The last term covers underflow in the products (never reached by dispersion input).
-        let bound = p(zi).abs() + horner + ed + za * (em + za * et) + 16.0 * f64::MIN_POSITIVE;
+        let bound = p(zi).abs() + horner + ed + za * (em + za * et) + k(16.0 * f64::MIN_POSITIVE);
         // Radius 3·bound/prod ≤ CERT_TOL·|zᵢ|, with 2 for the rounding of this test.
-        if !(6.0 * bound <= CERT_TOL * za * prod) {
-            return None;
-        }
+        ok = ok & (k(CERT_TOL) * za * prod).ge(k(6.0) * bound);
     }
 
-    let mut vectors = Matrix3::zeros();
-    for (col, &zi) in z.iter().enumerate() {
-        let v = null_vector(a00 - zi, a10, a11 - zi, a20, a21, a22 - zi)?;
-        vectors.set_column(col, &v);
-    }
-    Some(SymEigen {
+    let (v0, f0) = null_vector(a00 - z0, a10, a11 - z0, a20, a21, a22 - z0);
+    let (v1, f1) = null_vector(a00 - z1, a10, a11 - z1, a20, a21, a22 - z1);
+    let (v2, f2) = null_vector(a00 - z2, a10, a11 - z2, a20, a21, a22 - z2);
+    Cubic {
         values: z,
-        vectors,
-        sweeps: 0,
-    })
+        vectors: [v0, v1, v2],
+        certified: ok & f0 & f1 & f2,
+    }
 }
 
 /// Unit null vector of the symmetric `[[x00, x10, x20], [x10, x11, x21], [x20, x21, x22]]`
 /// (singular to working precision): the largest column of its adjugate, i.e. the largest cross
-/// product of two rows.
+/// product of two rows; and whether that column is non-zero and finite.
 #[inline(always)]
-fn null_vector(
-    x00: f64,
-    x10: f64,
-    x11: f64,
-    x20: f64,
-    x21: f64,
-    x22: f64,
-) -> Option<nalgebra::Vector3<f64>> {
-    use nalgebra::Vector3;
+fn null_vector<L: Lane>(x00: L, x10: L, x11: L, x20: L, x21: L, x22: L) -> ([L; 3], L::Mask) {
     // The adjugate is symmetric: six distinct cofactors.
     let a00 = x11 * x22 - x21 * x21;
     let a11 = x00 * x22 - x20 * x20;
@@ -265,21 +313,16 @@ fn null_vector(
     let a02 = x10 * x21 - x11 * x20;
     let a12 = x10 * x20 - x00 * x21;
     // Columns: r1 × r2, r2 × r0, r0 × r1.
-    let c0 = Vector3::new(a00, a01, a02);
-    let c1 = Vector3::new(a01, a11, a12);
-    let c2 = Vector3::new(a02, a12, a22);
-    let (n0, n1, n2) = (c0.norm_squared(), c1.norm_squared(), c2.norm_squared());
-    let (c, n) = if n2 >= n1 && n2 >= n0 {
-        (c2, n2)
-    } else if n1 >= n0 {
-        (c1, n1)
-    } else {
-        (c0, n0)
-    };
-    if !(n > 0.0 && n.is_finite()) {
-        return None;
-    }
-    Some(c * (1.0 / n.sqrt()))
+    let norm2 = |c: [L; 3]| c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+    let (c0, c1, c2) = ([a00, a01, a02], [a01, a11, a12], [a02, a12, a22]);
+    let (n0, n1, n2) = (norm2(c0), norm2(c1), norm2(c2));
+    let take2 = n2.ge(n1) & n2.ge(n0);
+    let take1 = n1.ge(n0);
+    let pick = |i: usize| L::select(take2, c2[i], L::select(take1, c1[i], c0[i]));
+    let n = L::select(take2, n2, L::select(take1, n1, n0));
+    let found = n.gt(L::splat(0.0)) & n.is_finite();
+    let scale = L::splat(1.0) / n.sqrt();
+    ([pick(0) * scale, pick(1) * scale, pick(2) * scale], found)
 }
 
 #[cfg(test)]

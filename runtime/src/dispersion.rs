@@ -8,7 +8,7 @@
 //! by recurrence) and Jacobi does not mix the scales.
 
 use crate::characteristic::{Assembly, Model, assemble_into};
-use crate::cubic_eigen::{EigenPath, sym_eigen3};
+use crate::cubic_eigen::{EigenPath, sym_eigen3, sym_eigen3_lanes};
 use crate::direction::Direction;
 use crate::eigen::{EigenError, SymEigen, sym_eigen};
 use crate::label::{Label, dominant, shares};
@@ -533,6 +533,23 @@ impl<'a> Dispersion<'a> {
     ) -> Result<(), DispersionError> {
         let scaled = self.scaled::<N>(model, &a.r, xi)?;
         let (eig, _) = self.eigen::<N>(&scaled)?;
+        self.branches_of(model, a, &eig, e, theta, xi, out)
+    }
+
+    /// The branches of the eigen-decomposition `eig` of the scaled matrix of `a` appended to
+    /// `out`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn branches_of<const N: usize>(
+        &self,
+        model: Model,
+        a: &Assembly<N>,
+        eig: &SymEigen<N>,
+        e: &Vector3<f64>,
+        theta: f64,
+        xi: f64,
+        out: &mut Vec<Branch>,
+    ) -> Result<(), DispersionError> {
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let start = out.len();
         out.reserve(N);
@@ -691,14 +708,29 @@ impl<'a> Dispersion<'a> {
             }
             self.solve_along(model, theta, &e, xi)
         };
+        let in_fours = self.discrete.dim == Dim::Two && self.solver == EigenSolver::Auto;
         let mut out: Vec<Point> = if xis.len() >= PARALLEL_SWEEP {
             use rayon::prelude::*;
-            let solved: Vec<Result<Point, DispersionError>> = xis
-                .par_iter()
-                .with_min_len(256)
-                .map(|&xi| one(xi))
-                .collect();
-            solved.into_iter().collect::<Result<_, _>>()?
+            if in_fours {
+                let solved: Vec<Result<Vec<Point>, DispersionError>> = xis
+                    .par_chunks(256)
+                    .map(|xis| self.points_in_fours(model, theta, &e, xis))
+                    .collect();
+                let mut v = Vec::with_capacity(xis.len());
+                for part in solved {
+                    v.append(&mut part?);
+                }
+                v
+            } else {
+                let solved: Vec<Result<Point, DispersionError>> = xis
+                    .par_iter()
+                    .with_min_len(256)
+                    .map(|&xi| one(xi))
+                    .collect();
+                solved.into_iter().collect::<Result<_, _>>()?
+            }
+        } else if in_fours {
+            self.points_in_fours(model, theta, &e, xis)?
         } else {
             let mut v = Vec::with_capacity(xis.len());
             for &xi in xis {
@@ -707,6 +739,57 @@ impl<'a> Dispersion<'a> {
             v
         };
         track_in_order(&mut out);
+        Ok(out)
+    }
+}
+
+impl Dispersion<'_> {
+    /// The points of a 2D ray at `xis`, four at a time with their 3×3 eigen-solves in vector
+    /// lanes ([`sym_eigen3_lanes`]); the same points, bit for bit, and the same first error as
+    /// solving them one by one.
+    fn points_in_fours(
+        &self,
+        model: Model,
+        theta: f64,
+        e: &Vector3<f64>,
+        xis: &[f64],
+    ) -> Result<Vec<Point>, DispersionError> {
+        let mut out = Vec::with_capacity(xis.len());
+        let mut fours = xis.chunks_exact(4);
+        for four in fours.by_ref() {
+            let mut assembled: [Assembly<3>; 4] = std::array::from_fn(|_| Assembly::zeros());
+            // Each lane's matrix or its error; a failed lane solves a zero matrix (refused by
+            // the cubic) whose result is never read.
+            let scaled: [Result<Matrix3<f64>, DispersionError>; 4] = std::array::from_fn(|l| {
+                let xi = four[l];
+                if !(xi.is_finite() && theta.is_finite()) {
+                    return Err(DispersionError::NotFinite { xi, theta });
+                }
+                self.assemble2_into(model, &(e * xi), true, &mut assembled[l])?;
+                self.scaled::<3>(model, &assembled[l].r, xi)
+            });
+            let matrices = std::array::from_fn(|l| {
+                scaled[l].as_ref().map_or_else(|_| Matrix3::zeros(), |m| *m)
+            });
+            let eigen = sym_eigen3_lanes(&matrices);
+            for (l, (scaled, eig)) in scaled.into_iter().zip(eigen).enumerate() {
+                scaled?;
+                let (eig, _) = eig?;
+                let mut branches = Vec::with_capacity(3);
+                self.branches_of(model, &assembled[l], &eig, e, theta, four[l], &mut branches)?;
+                out.push(Point {
+                    xi: four[l],
+                    theta,
+                    branches,
+                });
+            }
+        }
+        for &xi in fours.remainder() {
+            if !(xi.is_finite() && theta.is_finite()) {
+                return Err(DispersionError::NotFinite { xi, theta });
+            }
+            out.push(self.solve_along(model, theta, e, xi)?);
+        }
         Ok(out)
     }
 }
@@ -926,16 +1009,62 @@ mod tests {
 
     #[test]
     fn a_parallel_sweep_is_the_sequential_one() {
-        let p = running_bond();
-        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
         let n = PARALLEL_SWEEP + 7;
         let edge = std::f64::consts::PI / 0.03;
         let xis: Vec<f64> = (0..n).map(|i| i as f64 * 1.2 * edge / n as f64).collect();
-        let dir = Direction::degrees(30.0);
-        let got = d.sweep(Model::Isc, dir, &xis).unwrap();
-        // The sequential loop: solve, track against the previous point, sort.
+        sweep_is_solve_by_solve(Direction::degrees(30.0), &xis);
+        // The first error in order, as sequentially.
+        let mut bad = xis.clone();
+        bad[PARALLEL_SWEEP / 2] = f64::NAN;
+        bad[PARALLEL_SWEEP - 3] = f64::INFINITY;
+        let p = running_bond();
+        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+        let e = d
+            .sweep(Model::Isc, Direction::degrees(30.0), &bad)
+            .unwrap_err();
+        assert!(
+            matches!(e, DispersionError::NotFinite { xi, .. } if xi.is_nan()),
+            "{e}"
+        );
+    }
+
+    /// A sweep (four points at a time, their eigen-solves in lanes) equals solving its points one
+    /// by one and tracking them, on rays where the cubic answers (0.6 rad, 30°), where a DOF
+    /// decouples (0°, 90°: Jacobi) and through ξ = 0 (long waves); a count that leaves a
+    /// remainder; and the first error is that of the first bad point within a four.
+    #[test]
+    fn a_sweep_in_fours_is_the_points_solved_one_by_one() {
+        let edge = std::f64::consts::PI / 0.03;
+        let xis: Vec<f64> = (0..=302).map(|i| i as f64 * 1.3 * edge / 302.0).collect();
+        for dir in [
+            Direction::radians(0.6),
+            Direction::degrees(30.0),
+            Direction::X,
+            Direction::degrees(90.0),
+        ] {
+            sweep_is_solve_by_solve(dir, &xis);
+        }
+        let p = running_bond();
+        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+        let mut bad = xis.clone();
+        bad[6] = f64::NAN;
+        bad[5] = f64::INFINITY;
+        let e = d
+            .sweep(Model::Isc, Direction::radians(0.6), &bad)
+            .unwrap_err();
+        assert!(
+            matches!(e, DispersionError::NotFinite { xi, .. } if xi == f64::INFINITY),
+            "{e}"
+        );
+    }
+
+    /// `sweep` against the sequential loop: solve, track against the previous point, sort.
+    fn sweep_is_solve_by_solve(dir: Direction, xis: &[f64]) {
+        let p = running_bond();
+        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+        let got = d.sweep(Model::Isc, dir, xis).unwrap();
         let mut want: Vec<Point> = Vec::new();
-        for &xi in &xis {
+        for &xi in xis {
             let mut p = d.solve(Model::Isc, dir, xi).unwrap();
             match want.last() {
                 None => p
@@ -948,16 +1077,7 @@ mod tests {
             p.branches.sort_by_key(|b| b.index);
             want.push(p);
         }
-        assert_eq!(got, want);
-        // The first error in order, as sequentially.
-        let mut bad = xis.clone();
-        bad[PARALLEL_SWEEP / 2] = f64::NAN;
-        bad[PARALLEL_SWEEP - 3] = f64::INFINITY;
-        let e = d.sweep(Model::Isc, dir, &bad).unwrap_err();
-        assert!(
-            matches!(e, DispersionError::NotFinite { xi, .. } if xi.is_nan()),
-            "{e}"
-        );
+        assert_eq!(got, want, "{dir:?}");
     }
 
     #[test]

@@ -12,6 +12,7 @@ pub mod discrete;
 pub mod dispersion;
 pub mod eigen;
 pub mod label;
+pub mod lanes;
 pub mod packing;
 pub mod packing_file;
 pub mod tensors;

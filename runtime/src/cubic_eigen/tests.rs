@@ -213,3 +213,63 @@ fn a_dof_decoupled_to_jacobi_tolerance_goes_to_jacobi() {
     let b = Matrix3::new(2.0, 1e-7, 0.5, 1e-7, 1.0, 3e-8, 0.5, 3e-8, 4.0);
     assert!(!has_decoupled_dof(&b));
 }
+
+/// Bitwise equality of two decompositions (or of the same error).
+fn same_bits(
+    a: &Result<(SymEigen<3>, EigenPath), EigenError>,
+    b: &Result<(SymEigen<3>, EigenPath), EigenError>,
+) -> bool {
+    match (a, b) {
+        (Ok((x, px)), Ok((y, py))) => {
+            px == py
+                && x.sweeps == y.sweeps
+                && x.values
+                    .iter()
+                    .zip(&y.values)
+                    .all(|(u, v)| u.to_bits() == v.to_bits())
+                && x.vectors
+                    .iter()
+                    .zip(y.vectors.iter())
+                    .all(|(u, v)| u.to_bits() == v.to_bits())
+        }
+        (Err(x), Err(y)) => x == y,
+        _ => false,
+    }
+}
+
+proptest! {
+    #![proptest_config(proptest_config(0x1A4E_5000, 512))]
+    /// Four matrices in lanes give, lane by lane, the bits and the path of one at a time:
+    /// certified graded ones, near double roots (refused: Jacobi), a decoupled DOF (the 0° ray),
+    /// and a non-finite entry (the error), in every lane position.
+    #[test]
+    fn four_in_lanes_are_four_one_at_a_time(
+        seed in any::<u64>(),
+        s_exp in 0.0f64..8.0,
+        log_kappa in 0.0f64..6.0,
+        rotate in 0usize..4,
+    ) {
+        let mut rng = Rng::new(seed);
+        let s = 10f64.powf(-s_exp);
+        let b = random_spd::<3>(&mut rng, 10f64.powf(log_kappa));
+        let mut decoupled = graded(&b, &[s, s, 1.0]);
+        decoupled[(1, 0)] = 0.0;
+        decoupled[(0, 1)] = 0.0;
+        decoupled[(2, 1)] = 0.0;
+        decoupled[(1, 2)] = 0.0;
+        let mut broken = graded(&b, &[s, s, 1.0]);
+        broken[(2, 0)] = f64::NAN;
+        let mut four = [
+            graded(&b, &[s, s, 1.0]),
+            with_eigenvalues(&mut rng, [1.0, 1.0 + 1e-9, 2.0]),
+            decoupled,
+            broken,
+        ];
+        four.rotate_left(rotate);
+        let lanes = sym_eigen3_lanes(&four);
+        for (a, got) in four.iter().zip(&lanes) {
+            let want = sym_eigen3(a);
+            prop_assert!(same_bits(got, &want), "{a}: {got:?} against {want:?}");
+        }
+    }
+}

@@ -171,11 +171,7 @@ fn piece_eigen_2d_four(b: divan::Bencher, how: &str) {
     if how == "lanes" {
         b.bench(|| cubic_eigen::sym_eigen3_lanes(black_box(&four)));
     } else {
-        b.bench(|| {
-            black_box(&four)
-                .each_ref()
-                .map(|a| cubic_eigen::sym_eigen3(a))
-        });
+        b.bench(|| black_box(&four).each_ref().map(cubic_eigen::sym_eigen3));
     }
 }
 
@@ -268,9 +264,9 @@ fn isc_point_3d_jacobi_only(b: divan::Bencher) {
 
 /// The sweep of 301 points along θ = 0.6 rad (no DOF decouples: the certified cubic answers),
 /// with the default solver (four points at a time, the cubic in lanes) and with Jacobi only
-/// (point by point); and its 301 points solved one by one (`solve`, untracked: the per-point
-/// path that the sweep batches).
-#[divan::bench(args = ["auto", "jacobi", "one_by_one"])]
+/// (point by point), into a reused buffer (`sweep_into`); and its 301 points solved one by one
+/// (`solve`, untracked: the per-point path that the sweep batches).
+#[divan::bench(args = ["auto", "reused", "jacobi", "one_by_one"])]
 fn sweep_301_points_isc_general(b: divan::Bencher, which: &str) {
     let mut s = solver(&RunningBond, AssemblyPath::Auto);
     if which == "jacobi" {
@@ -278,7 +274,14 @@ fn sweep_301_points_isc_general(b: divan::Bencher, which: &str) {
     }
     let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
     let dir = Direction::radians(0.6);
-    if which == "one_by_one" {
+    if which == "reused" {
+        let mut out = Vec::new();
+        b.bench_local(|| {
+            s.sweep_into(Model::Isc, dir, black_box(&xis), &mut out)
+                .unwrap();
+            black_box(&out);
+        });
+    } else if which == "one_by_one" {
         b.bench(|| {
             black_box(&xis)
                 .iter()
@@ -466,18 +469,14 @@ fn main() {
     let four = four_sweep_matrices();
     let one = median_ns(
         || {
-            black_box(
-                black_box(&four)
-                    .each_ref()
-                    .map(|a| cubic_eigen::sym_eigen3(a)),
-            );
+            let _ = black_box(black_box(&four).each_ref().map(cubic_eigen::sym_eigen3));
         },
         20000,
         15,
     );
     let lanes = median_ns(
         || {
-            black_box(cubic_eigen::sym_eigen3_lanes(black_box(&four)));
+            let _ = black_box(cubic_eigen::sym_eigen3_lanes(black_box(&four)));
         },
         20000,
         15,
@@ -507,9 +506,21 @@ fn main() {
         200,
         15,
     );
+    let mut reuse = Vec::new();
+    let sr = median_ns(
+        || {
+            fast.sweep_into(Model::Isc, general, black_box(&xis), &mut reuse)
+                .unwrap();
+            black_box(&reuse);
+        },
+        200,
+        15,
+    );
     println!(
-        "Sweep of 301 points along 0.6 rad: {:.1} µs (four at a time, the cubic in lanes); its points one by one {:.1} µs ({:.2}×); Jacobi only {:.1} µs ({:.2}×); target ≤ 40 µs",
+        "Sweep of 301 points along 0.6 rad: {:.1} µs (four at a time, the cubic in lanes), {:.1} µs into a reused buffer ({:.2}×); its points one by one {:.1} µs ({:.2}×); Jacobi only {:.1} µs ({:.2}×); target ≤ 40 µs",
         sf / 1e3,
+        sr / 1e3,
+        sf / sr,
         so / 1e3,
         so / sf,
         sj / 1e3,

@@ -699,98 +699,117 @@ impl<'a> Dispersion<'a> {
         direction: Direction,
         xis: &[f64],
     ) -> Result<Vec<Point>, DispersionError> {
+        let mut out = Vec::new();
+        self.sweep_into(model, direction, xis, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Dispersion::sweep`] into `out`, reusing its points and their branch buffers: no
+    /// allocation when `out` already holds as many points as `xis` (a caller that sweeps again
+    /// and again, such as a parameter study). On an error `out` is empty.
+    pub fn sweep_into(
+        &self,
+        model: Model,
+        direction: Direction,
+        xis: &[f64],
+        out: &mut Vec<Point>,
+    ) -> Result<(), DispersionError> {
         // The direction's unit vector once for the whole ray (one `sin_cos`).
         let theta = direction.as_radians();
         let e = direction.unit();
-        let one = |xi: f64| {
-            if !(xi.is_finite() && theta.is_finite()) {
-                return Err(DispersionError::NotFinite { xi, theta });
-            }
-            self.solve_along(model, theta, &e, xi)
+        let n = match self.discrete.dim {
+            Dim::Two => 3,
+            Dim::Three => 6,
         };
-        let in_fours = self.discrete.dim == Dim::Two && self.solver == EigenSolver::Auto;
-        let mut out: Vec<Point> = if xis.len() >= PARALLEL_SWEEP {
+        out.truncate(xis.len());
+        out.resize_with(xis.len(), || Point {
+            xi: 0.0,
+            theta,
+            branches: Vec::with_capacity(n),
+        });
+        let solved = if xis.len() >= PARALLEL_SWEEP {
             use rayon::prelude::*;
-            if in_fours {
-                let solved: Vec<Result<Vec<Point>, DispersionError>> = xis
-                    .par_chunks(256)
-                    .map(|xis| self.points_in_fours(model, theta, &e, xis))
-                    .collect();
-                let mut v = Vec::with_capacity(xis.len());
-                for part in solved {
-                    v.append(&mut part?);
-                }
-                v
-            } else {
-                let solved: Vec<Result<Point, DispersionError>> = xis
-                    .par_iter()
-                    .with_min_len(256)
-                    .map(|&xi| one(xi))
-                    .collect();
-                solved.into_iter().collect::<Result<_, _>>()?
-            }
-        } else if in_fours {
-            self.points_in_fours(model, theta, &e, xis)?
+            // Chunks of 256 points (a multiple of four); the first error in `xis` order.
+            let parts: Vec<Result<(), DispersionError>> = xis
+                .par_chunks(256)
+                .zip(out.par_chunks_mut(256))
+                .map(|(xis, out)| self.points_into(model, theta, &e, xis, out))
+                .collect();
+            parts.into_iter().collect()
         } else {
-            let mut v = Vec::with_capacity(xis.len());
-            for &xi in xis {
-                v.push(one(xi)?);
-            }
-            v
+            self.points_into(model, theta, &e, xis, out)
         };
-        track_in_order(&mut out);
-        Ok(out)
+        if let Err(err) = solved {
+            out.clear();
+            return Err(err);
+        }
+        track_in_order(out);
+        Ok(())
     }
 }
 
 impl Dispersion<'_> {
-    /// The points of a 2D ray at `xis`, four at a time with their 3×3 eigen-solves in vector
-    /// lanes ([`sym_eigen3_lanes`]); the same points, bit for bit, and the same first error as
-    /// solving them one by one.
-    fn points_in_fours(
+    /// The points of a ray at `xis` written into `out` (as many points), untracked: for a 2D
+    /// packing with the default solver four at a time, their 3×3 eigen-solves in vector lanes
+    /// ([`sym_eigen3_lanes`]); the same points, bit for bit, and the same first error as solving
+    /// them one by one.
+    fn points_into(
         &self,
         model: Model,
         theta: f64,
         e: &Vector3<f64>,
         xis: &[f64],
-    ) -> Result<Vec<Point>, DispersionError> {
-        let mut out = Vec::with_capacity(xis.len());
-        let mut fours = xis.chunks_exact(4);
-        for four in fours.by_ref() {
-            let mut assembled: [Assembly<3>; 4] = std::array::from_fn(|_| Assembly::zeros());
-            // Each lane's matrix or its error; a failed lane solves a zero matrix (refused by
-            // the cubic) whose result is never read.
-            let scaled: [Result<Matrix3<f64>, DispersionError>; 4] = std::array::from_fn(|l| {
-                let xi = four[l];
-                if !(xi.is_finite() && theta.is_finite()) {
-                    return Err(DispersionError::NotFinite { xi, theta });
-                }
-                self.assemble2_into(model, &(e * xi), true, &mut assembled[l])?;
-                self.scaled::<3>(model, &assembled[l].r, xi)
-            });
-            let matrices = std::array::from_fn(|l| {
-                scaled[l].as_ref().map_or_else(|_| Matrix3::zeros(), |m| *m)
-            });
-            let eigen = sym_eigen3_lanes(&matrices);
-            for (l, (scaled, eig)) in scaled.into_iter().zip(eigen).enumerate() {
-                scaled?;
-                let (eig, _) = eig?;
-                let mut branches = Vec::with_capacity(3);
-                self.branches_of(model, &assembled[l], &eig, e, theta, four[l], &mut branches)?;
-                out.push(Point {
-                    xi: four[l],
-                    theta,
-                    branches,
+        out: &mut [Point],
+    ) -> Result<(), DispersionError> {
+        let finite = |xi: f64| {
+            if xi.is_finite() && theta.is_finite() {
+                Ok(())
+            } else {
+                Err(DispersionError::NotFinite { xi, theta })
+            }
+        };
+        let mut start = 0;
+        if self.discrete.dim == Dim::Two && self.solver == EigenSolver::Auto {
+            start = xis.len() - xis.len() % 4;
+            for (four, points) in xis.chunks_exact(4).zip(out.chunks_exact_mut(4)) {
+                let mut assembled: [Assembly<3>; 4] = std::array::from_fn(|_| Assembly::zeros());
+                // Each lane's matrix or its error; a failed lane solves a zero matrix (refused
+                // by the cubic) whose result is never read.
+                let scaled: [Result<Matrix3<f64>, DispersionError>; 4] = std::array::from_fn(|l| {
+                    let xi = four[l];
+                    finite(xi)?;
+                    self.assemble2_into(model, &(e * xi), true, &mut assembled[l])?;
+                    self.scaled::<3>(model, &assembled[l].r, xi)
                 });
+                let matrices = std::array::from_fn(|l| {
+                    scaled[l].as_ref().map_or_else(|_| Matrix3::zeros(), |m| *m)
+                });
+                let eigen = sym_eigen3_lanes(&matrices);
+                for (l, (scaled, eig)) in scaled.into_iter().zip(eigen).enumerate() {
+                    scaled?;
+                    let (eig, _) = eig?;
+                    let p = &mut points[l];
+                    (p.xi, p.theta) = (four[l], theta);
+                    p.branches.clear();
+                    self.branches_of(
+                        model,
+                        &assembled[l],
+                        &eig,
+                        e,
+                        theta,
+                        four[l],
+                        &mut p.branches,
+                    )?;
+                }
             }
         }
-        for &xi in fours.remainder() {
-            if !(xi.is_finite() && theta.is_finite()) {
-                return Err(DispersionError::NotFinite { xi, theta });
-            }
-            out.push(self.solve_along(model, theta, e, xi)?);
+        for (&xi, p) in xis[start..].iter().zip(&mut out[start..]) {
+            finite(xi)?;
+            (p.xi, p.theta) = (xi, theta);
+            p.branches.clear();
+            self.fill_along(model, theta, e, xi, &mut p.branches)?;
         }
-        Ok(out)
+        Ok(())
     }
 }
 
@@ -1056,6 +1075,26 @@ mod tests {
             matches!(e, DispersionError::NotFinite { xi, .. } if xi == f64::INFINITY),
             "{e}"
         );
+    }
+
+    #[test]
+    fn sweep_into_is_sweep_whatever_the_buffer_held() {
+        let p = running_bond();
+        let d = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
+        let dir = Direction::radians(0.6);
+        let xis: Vec<f64> = (0..=40).map(|i| i as f64 * 2.5).collect();
+        let want = d.sweep(Model::Isc, dir, &xis).unwrap();
+        // A buffer from a longer sweep along another ray, then from a shorter one.
+        let mut out = d.sweep(Model::Isc, Direction::X, &[1.0; 57]).unwrap();
+        d.sweep_into(Model::Isc, dir, &xis, &mut out).unwrap();
+        assert_eq!(out, want);
+        out.truncate(5);
+        d.sweep_into(Model::Isc, dir, &xis, &mut out).unwrap();
+        assert_eq!(out, want);
+        let mut bad = xis.clone();
+        bad[9] = f64::NAN;
+        assert!(d.sweep_into(Model::Isc, dir, &bad, &mut out).is_err());
+        assert!(out.is_empty());
     }
 
     /// `sweep` against the sequential loop: solve, track against the previous point, sort.

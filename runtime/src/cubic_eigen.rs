@@ -124,25 +124,56 @@ pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
 pub fn sym_eigen3_lanes(
     a: &[Matrix3<f64>; 4],
 ) -> [Result<(SymEigen<3>, EigenPath), EigenError>; 4] {
-    let c = cubic4(&lower(|i, j| {
-        F4([a[0][(i, j)], a[1][(i, j)], a[2][(i, j)], a[3][(i, j)]])
-    }));
-    std::array::from_fn(|l| {
-        if has_decoupled_dof(&a[l]) {
-            return Ok((sym_eigen(&a[l])?, EigenPath::Decoupled));
+    let lanes = CubicLanes::of(a);
+    std::array::from_fn(|l| lanes.solve(l, &a[l]))
+}
+
+/// The certified cubics of four matrices, solved together in vector lanes; each lane's
+/// decomposition is then taken with [`CubicLanes::solve`].
+pub struct CubicLanes {
+    cubic: Option<Cubic<F4>>,
+    decoupled: [bool; 4],
+}
+
+impl CubicLanes {
+    /// The cubics of `a` (skipped when every matrix has a decoupled DOF: Jacobi answers those).
+    #[inline]
+    pub fn of(a: &[Matrix3<f64>; 4]) -> CubicLanes {
+        let decoupled = [0, 1, 2, 3].map(|l| has_decoupled_dof(&a[l]));
+        let cubic = (!decoupled.iter().all(|&d| d)).then(|| {
+            cubic4(&lower(|i, j| {
+                F4([a[0][(i, j)], a[1][(i, j)], a[2][(i, j)], a[3][(i, j)]])
+            }))
+        });
+        CubicLanes { cubic, decoupled }
+    }
+
+    /// [`sym_eigen3`] of lane `l`, whose matrix is `a` (the one given to [`CubicLanes::of`]).
+    #[inline(always)]
+    pub fn solve(
+        &self,
+        l: usize,
+        a: &Matrix3<f64>,
+    ) -> Result<(SymEigen<3>, EigenPath), EigenError> {
+        match &self.cubic {
+            Some(c) if !self.decoupled[l] && c.certified.get(l) => Ok((
+                SymEigen {
+                    values: [c.values[0].0[l], c.values[1].0[l], c.values[2].0[l]],
+                    vectors: Matrix3::from_fn(|i, j| c.vectors[j][i].0[l]),
+                    sweeps: 0,
+                },
+                EigenPath::Fast,
+            )),
+            _ => {
+                let path = if self.decoupled[l] {
+                    EigenPath::Decoupled
+                } else {
+                    EigenPath::Jacobi
+                };
+                Ok((sym_eigen(a)?, path))
+            }
         }
-        if !c.certified.get(l) {
-            return Ok((sym_eigen(&a[l])?, EigenPath::Jacobi));
-        }
-        Ok((
-            SymEigen {
-                values: c.values.map(|v| v.0[l]),
-                vectors: Matrix3::from_fn(|i, j| c.vectors[j][i].0[l]),
-                sweeps: 0,
-            },
-            EigenPath::Fast,
-        ))
-    })
+    }
 }
 
 /// The lower triangle (a00, a10, a11, a20, a21, a22) of `a`, each entry through `at`.

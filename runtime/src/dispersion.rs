@@ -8,7 +8,7 @@
 //! by recurrence) and Jacobi does not mix the scales.
 
 use crate::characteristic::{Assembly, Model, assemble_into};
-use crate::cubic_eigen::{EigenPath, sym_eigen3, sym_eigen3_lanes};
+use crate::cubic_eigen::{CubicLanes, EigenPath, sym_eigen3};
 use crate::direction::Direction;
 use crate::eigen::{EigenError, SymEigen, sym_eigen};
 use crate::label::{Label, dominant, shares};
@@ -751,7 +751,7 @@ impl<'a> Dispersion<'a> {
 impl Dispersion<'_> {
     /// The points of a ray at `xis` written into `out` (as many points), untracked: for a 2D
     /// packing with the default solver four at a time, their 3×3 eigen-solves in vector lanes
-    /// ([`sym_eigen3_lanes`]); the same points, bit for bit, and the same first error as solving
+    /// ([`CubicLanes`]); the same points, bit for bit, and the same first error as solving
     /// them one by one.
     fn points_into(
         &self,
@@ -771,24 +771,39 @@ impl Dispersion<'_> {
         let mut start = 0;
         if self.discrete.dim == Dim::Two && self.solver == EigenSolver::Auto {
             start = xis.len() - xis.len() % 4;
+            let zero = Assembly::<3>::zeros();
+            let mut assembled = [zero.clone(), zero.clone(), zero.clone(), zero];
+            let mut matrices = [Matrix3::zeros(); 4];
             for (four, points) in xis.chunks_exact(4).zip(out.chunks_exact_mut(4)) {
-                let mut assembled: [Assembly<3>; 4] = std::array::from_fn(|_| Assembly::zeros());
-                // Each lane's matrix or its error; a failed lane solves a zero matrix (refused
-                // by the cubic) whose result is never read.
-                let scaled: [Result<Matrix3<f64>, DispersionError>; 4] = std::array::from_fn(|l| {
+                // A four with a bad point is solved point by point (the same first
+                // error, in order).
+                let mut assembled_all = true;
+                for l in 0..4 {
                     let xi = four[l];
-                    finite(xi)?;
-                    self.assemble2_into(model, &(e * xi), true, &mut assembled[l])?;
-                    self.scaled::<3>(model, &assembled[l].r, xi)
-                });
-                let matrices = std::array::from_fn(|l| {
-                    scaled[l].as_ref().map_or_else(|_| Matrix3::zeros(), |m| *m)
-                });
-                let eigen = sym_eigen3_lanes(&matrices);
-                for (l, (scaled, eig)) in scaled.into_iter().zip(eigen).enumerate() {
-                    scaled?;
-                    let (eig, _) = eig?;
-                    let p = &mut points[l];
+                    let ok = finite(xi).is_ok()
+                        && self
+                            .assemble2_into(model, &(e * xi), true, &mut assembled[l])
+                            .is_ok();
+                    match self.scaled::<3>(model, &assembled[l].r, xi) {
+                        Ok(m) if ok => matrices[l] = m,
+                        _ => {
+                            assembled_all = false;
+                            break;
+                        }
+                    }
+                }
+                if !assembled_all {
+                    for (&xi, p) in four.iter().zip(points) {
+                        finite(xi)?;
+                        (p.xi, p.theta) = (xi, theta);
+                        p.branches.clear();
+                        self.fill_along(model, theta, e, xi, &mut p.branches)?;
+                    }
+                    continue;
+                }
+                let lanes = CubicLanes::of(&matrices);
+                for (l, p) in points.iter_mut().enumerate() {
+                    let (eig, _) = lanes.solve(l, &matrices[l])?;
                     (p.xi, p.theta) = (four[l], theta);
                     p.branches.clear();
                     self.branches_of(

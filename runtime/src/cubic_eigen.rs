@@ -42,12 +42,20 @@
 //! with an exactly decoupled DOF (the 0° and 90° rays of symmetric packings, ξ = 0) straight to
 //! Jacobi, which needs one rotation there and is cheaper than the cubic.
 //!
+//! # Lanes
+//!
+//! The kernel is written once over [`Lane`] and branch-free (a refusal clears a mask): as
+//! `f64` it is [`certified3`], as [`F4`] it solves four matrices in vector lanes
+//! ([`CubicLanes`], compiled for AVX2 where the processor has it), with the same bits lane by
+//! lane. A sweep solves its points four at a time this way.
+//!
 //! # Performance
 //!
-//! About 96 ns on the running bond's ISC matrix at θ = 0.6 rad, ξa = 0.75 (Jacobi: 160 ns), 76 ns
-//! at ξ = 1e-5 rad/m (Jacobi: 78 ns); a refusal plus Jacobi 66 ns (`benches/dispersion.rs`,
-//! `piece_eigen_2d_*`). The cost is one chain of divisions and square roots: three Halley
-//! steps, the deflation, the eigenvectors.
+//! `cargo bench --bench dispersion -- piece_eigen_2d` (2026-12-23): about 106 ns on the running
+//! bond's ISC matrix at θ = 0.6 rad, ξa = 0.75 (Jacobi: 219 ns), 91 ns at ξ = 1e-5 rad/m (Jacobi:
+//! 92 ns); a refusal plus Jacobi 153 ns; four sweep matrices 276 ns in lanes against 523 ns one
+//! at a time. The cost is one chain of divisions and square roots: two or three Halley steps,
+//! the deflation, the eigenvectors.
 
 // `!(x > y)` is the refusal that also catches NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

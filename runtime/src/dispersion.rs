@@ -690,9 +690,12 @@ impl<'a> Dispersion<'a> {
     /// Tracked dispersion along a ray θ over the wave numbers `xis` (rad/m): branch indices
     /// follow the mode shape by continuity, not by sorting.
     ///
-    /// From [`PARALLEL_SWEEP`] points on, the points are solved in parallel (rayon) and tracked
-    /// afterwards in one sequential pass; the result is the same (each point is solved
-    /// independently, tracking runs in order), and so is the error: the first in `xis` order.
+    /// A 2D ray is solved four points at a time, their 3×3 cubics in vector lanes
+    /// ([`CubicLanes`]; the same bits as point by point). From [`PARALLEL_SWEEP`] points on,
+    /// chunks of points are solved in parallel (rayon) and tracked afterwards in one sequential
+    /// pass; the result is the same (each point is solved independently, tracking runs in
+    /// order), and so is the error: the first in `xis` order. A caller that sweeps repeatedly
+    /// saves the allocations with [`Dispersion::sweep_into`].
     pub fn sweep(
         &self,
         model: Model,
@@ -768,6 +771,15 @@ impl Dispersion<'_> {
                 Err(DispersionError::NotFinite { xi, theta })
             }
         };
+        let one_by_one = |xis: &[f64], out: &mut [Point]| {
+            for (&xi, p) in xis.iter().zip(out) {
+                finite(xi)?;
+                (p.xi, p.theta) = (xi, theta);
+                p.branches.clear();
+                self.fill_along(model, theta, e, xi, &mut p.branches)?;
+            }
+            Ok(())
+        };
         let mut start = 0;
         if self.discrete.dim == Dim::Two && self.solver == EigenSolver::Auto {
             start = xis.len() - xis.len() % 4;
@@ -793,12 +805,7 @@ impl Dispersion<'_> {
                     }
                 }
                 if !assembled_all {
-                    for (&xi, p) in four.iter().zip(points) {
-                        finite(xi)?;
-                        (p.xi, p.theta) = (xi, theta);
-                        p.branches.clear();
-                        self.fill_along(model, theta, e, xi, &mut p.branches)?;
-                    }
+                    one_by_one(four, points)?;
                     continue;
                 }
                 let lanes = CubicLanes::of(&matrices);
@@ -818,13 +825,7 @@ impl Dispersion<'_> {
                 }
             }
         }
-        for (&xi, p) in xis[start..].iter().zip(&mut out[start..]) {
-            finite(xi)?;
-            (p.xi, p.theta) = (xi, theta);
-            p.branches.clear();
-            self.fill_along(model, theta, e, xi, &mut p.branches)?;
-        }
-        Ok(())
+        one_by_one(&xis[start..], &mut out[start..])
     }
 }
 

@@ -1,13 +1,14 @@
 //! A fixed workload of the dispersion engine's hot path, for an instruction profiler: the
 //! running bond's ISC point of `benches/dispersion.rs` (θ = 0.6 rad, ξ = 25 rad/m, labels and
-//! group velocities), the long-wave point ξ = 0, or its 301-point tracked sweep, repeated.
+//! group velocities), the long-wave point ξ = 0, its 301-point tracked sweep, or the multi-leaf
+//! wall's 3D point at the same ξ (`point3d`), repeated.
 //!
 //! `cargo build --release --example point_profile`, then
-//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep]`
+//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep|point3d]`
 //! (instruction counts repeat exactly, whatever else the machine does; divide by the calls
 //! printed). Times come from `cargo bench --bench dispersion`, not from here.
 
-use continuumnize::packings::RunningBond;
+use continuumnize::packings::{MultiLeafWall, RunningBond};
 use continuumnize::{Direction, Dispersion, Material, Model, Packing};
 use std::hint::black_box;
 
@@ -36,8 +37,17 @@ fn main() {
             }
             300
         }
+        "point3d" => {
+            let p = &MultiLeafWall;
+            let s =
+                Dispersion::new(p, &p.default_params(), &Material::PAPER).expect("the defaults");
+            for _ in 0..20_000 {
+                black_box(s.solve(Model::Isc, dir, black_box(25.0)).expect("solved"));
+            }
+            20_000
+        }
         other => {
-            eprintln!("point_profile: unknown workload `{other}` (point, zero or sweep)");
+            eprintln!("point_profile: unknown workload `{other}` (point, zero, sweep or point3d)");
             std::process::exit(2);
         }
     };

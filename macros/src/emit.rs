@@ -216,26 +216,31 @@ fn horner(coeffs: &[f64], z: &TokenStream) -> TokenStream {
     }
 }
 
-/// The phases of the Taylor truncation of degree `n` at `x` as code: Horner polynomials in
-/// z = x² whose coefficients are the IR's exact ones rounded once: 1 − C_N = z Σ_j a_j z^j,
-/// S_N = x Σ_j b_j z^j. (The exact phases are the runtime's, four contacts at a time.)
-fn taylor_phases_code(n: u32, krate: &syn::Path) -> TokenStream {
+/// The phases of one truncation at `x` as code: exact ones by the runtime, Taylor ones as
+/// Horner polynomials in z = x² whose coefficients are the IR's exact ones rounded once:
+/// 1 − C_N = z Σ_j a_j z^j, S_N = x Σ_j b_j z^j.
+fn phases_code(t: Truncation, krate: &syn::Path) -> TokenStream {
     let phases = quote!(#krate::characteristic::Phases);
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    for (term, c) in taylor_coefficients(n) {
-        match term.sum {
-            TaylorSum::OneMinusCos => a.push(rational_to_f64(&c)),
-            TaylorSum::Sin => b.push(rational_to_f64(&c)),
+    match t {
+        Truncation::Exact => quote!(#phases::exact(x)),
+        Truncation::Degree(n) => {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for (term, c) in taylor_coefficients(n) {
+                match term.sum {
+                    TaylorSum::OneMinusCos => a.push(rational_to_f64(&c)),
+                    TaylorSum::Sin => b.push(rational_to_f64(&c)),
+                }
+            }
+            let z = quote!(z);
+            let omc = horner(&a, &z);
+            let s = horner(&b, &z);
+            let omc_lower = horner(&a[..a.len().saturating_sub(1)], &z);
+            quote! {{
+                let z = x * x;
+                #phases::from_taylor_sums(#n, z * #omc, x * #s, z * #omc_lower)
+            }}
         }
     }
-    let z = quote!(z);
-    let omc = horner(&a, &z);
-    let s = horner(&b, &z);
-    let omc_lower = horner(&a[..a.len().saturating_sub(1)], &z);
-    quote! {{
-        let z = x * x;
-        #phases::from_taylor_sums(#n, z * #omc, x * #s, z * #omc_lower)
-    }}
 }
 
 fn model_code(m: Model, krate: &syn::Path) -> TokenStream {
@@ -268,10 +273,9 @@ fn factor_fn_name(m: Model) -> syn::Ident {
     }
 }
 
-/// The factor function of one model at every contact's x: the exact phases four at a time by
-/// the runtime, the Taylor ones specialised per truncation, combined by the runtime's
-/// interpreter of the IR's weight rules (inlined, so the rules fold away).
-fn factor_fn(m: Model, contacts: usize, krate: &syn::Path) -> TokenStream {
+/// The factor function of one model: its phases specialised per truncation, combined by the
+/// runtime's interpreter of the IR's weight rules (inlined, so the rules fold away).
+fn factor_fn(m: Model, krate: &syn::Path) -> TokenStream {
     let name = factor_fn_name(m);
     let model = model_code(m, krate);
     let mut truncations: Vec<Truncation> = Vec::new();
@@ -283,18 +287,19 @@ fn factor_fn(m: Model, contacts: usize, krate: &syn::Path) -> TokenStream {
     }
     let arms: Vec<TokenStream> = truncations
         .iter()
-        .filter_map(|&t| match t {
-            Truncation::Exact => None,
-            Truncation::Degree(n) => {
-                let code = taylor_phases_code(n, krate);
-                Some(quote!(#krate::spec::ir::Truncation::Degree(#n) => { let x = __x; #code }))
-            }
+        .map(|&t| {
+            let pattern = match t {
+                Truncation::Exact => quote!(#krate::spec::ir::Truncation::Exact),
+                Truncation::Degree(n) => quote!(#krate::spec::ir::Truncation::Degree(#n)),
+            };
+            let code = phases_code(t, krate);
+            quote!(#pattern => #code)
         })
         .collect();
     quote! {
         #[inline(always)]
-        fn #name(x: &[f64; #contacts]) -> [#krate::characteristic::Factors; #contacts] {
-            #krate::characteristic::factors_all(#model, x, |__t, __x| match __t {
+        fn #name(x: f64) -> #krate::characteristic::Factors {
+            #krate::characteristic::Factors::of(#model, |t| match t {
                 #(#arms,)*
                 _ => ::std::unreachable!("a truncation {} does not use", #model),
             })
@@ -370,6 +375,7 @@ fn accumulate_fn(ir: &Ir, krate: &syn::Path) -> TokenStream {
     for (g, c) in ir.contacts.iter().enumerate() {
         let cg = format_ident!("c{}", g);
         let xg = format_ident!("x{}", g);
+        let fg = format_ident!("f{}", g);
         let parts: Vec<TokenStream> = (0..3)
             .filter(|&k| !c.r[k].is_zero())
             .map(|k| quote!(xi[#k] * #cg.r[#k]))
@@ -382,18 +388,9 @@ fn accumulate_fn(ir: &Ir, krate: &syn::Path) -> TokenStream {
         prelude.push(quote! {
             let #cg = &d.contacts[#g];
             let #xg: f64 = #x;
+            let #fg = f(#xg);
         });
     }
-    let xs: Vec<syn::Ident> = (0..ir.contacts.len())
-        .map(|g| format_ident!("x{}", g))
-        .collect();
-    let fs: Vec<syn::Ident> = (0..ir.contacts.len())
-        .map(|g| format_ident!("f{}", g))
-        .collect();
-    let contacts = ir.contacts.len();
-    prelude.push(quote! {
-        let [#(#fs),*] = f(&[#(#xs),*]);
-    });
     let fill = |entries: &[Entry], deriv: Option<usize>, target: TokenStream| -> TokenStream {
         let stmts = entries.iter().map(|e| {
             let (i, j) = (e.row, e.col);
@@ -412,7 +409,7 @@ fn accumulate_fn(ir: &Ir, krate: &syn::Path) -> TokenStream {
     let g2 = fill(&ir.gradient[2], Some(2), quote!(grad[2]));
     quote! {
         #[inline(always)]
-        fn __accumulate<F: Fn(&[f64; #contacts]) -> [#krate::characteristic::Factors; #contacts]>(
+        fn __accumulate<F: Fn(f64) -> #krate::characteristic::Factors>(
             d: &#krate::Discrete,
             xi: &#krate::nalgebra::Vector3<f64>,
             want_grad: bool,
@@ -519,11 +516,7 @@ pub fn expand(input: &crate::parse::Input, p: &Description) -> TokenStream {
         .collect();
     let accumulate = accumulate_fn(&ir, krate);
     let orders = &p.orders;
-    let factor_fns: Vec<TokenStream> = ir
-        .models
-        .iter()
-        .map(|&m| factor_fn(m, ir.contacts.len(), krate))
-        .collect();
+    let factor_fns: Vec<TokenStream> = ir.models.iter().map(|&m| factor_fn(m, krate)).collect();
     let model_arms: Vec<TokenStream> = ir
         .models
         .iter()

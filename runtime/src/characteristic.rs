@@ -18,7 +18,6 @@
 //! `packing!` prints the same data as specialised code.
 
 use crate::discrete::{ContactBlocks, Discrete, dof_map};
-use crate::lanes::F4;
 use continuumnize_spec::ir::{
     BlockKind, MATRIX_TERMS, MatrixTerm, Phase, TaylorSum, Truncation, Weight, axis, is_rotation,
     taylor_term,
@@ -57,28 +56,7 @@ impl Phases {
     /// so that neither cancels.
     #[inline(always)]
     pub fn exact(x: f64) -> Self {
-        Self::of_sin_cos(crate::trig::sin_cos(x))
-    }
-
-    /// [`Phases::exact`] at every x, the sines and cosines four at a time in vector lanes
-    /// ([`crate::trig::sin_cos4`]: the same bits as one by one).
-    #[inline(always)]
-    pub fn exact_all<const G: usize>(x: &[f64; G]) -> [Self; G] {
-        let mut out = [Phases::default(); G];
-        let mut start = 0;
-        while start < G {
-            let lane = |l: usize| if start + l < G { x[start + l] } else { 0.0 };
-            let (s, c) = crate::trig::sin_cos4(F4([lane(0), lane(1), lane(2), lane(3)]));
-            for l in 0..4.min(G - start) {
-                out[start + l] = Self::of_sin_cos((s.0[l], c.0[l]));
-            }
-            start += 4;
-        }
-        out
-    }
-
-    #[inline(always)]
-    fn of_sin_cos((s, c): (f64, f64)) -> Self {
+        let (s, c) = x.sin_cos();
         Phases {
             one_minus_cos: 2.0 * s * s,
             one_plus_cos: 2.0 * c * c,
@@ -226,30 +204,6 @@ impl Factors {
 /// The factors of a model at x = ξ·r.
 pub fn factors(model: Model, x: f64) -> Factors {
     Factors::of(model, |t| Phases::at(x, t))
-}
-
-/// The factors of a model at every contact's x = ξ·r: the exact phases by
-/// [`Phases::exact_all`] (four at a time), those of a Taylor truncation by `taylor(t, x)`.
-#[inline(always)]
-pub fn factors_all<const G: usize>(
-    model: Model,
-    x: &[f64; G],
-    taylor: impl Fn(Truncation, f64) -> Phases,
-) -> [Factors; G] {
-    let exact = if Weight::ALL
-        .iter()
-        .any(|&w| model.truncation(w) == Truncation::Exact)
-    {
-        Phases::exact_all(x)
-    } else {
-        [Phases::default(); G]
-    };
-    std::array::from_fn(|g| {
-        Factors::of(model, |t| match t {
-            Truncation::Exact => exact[g],
-            _ => taylor(t, x[g]),
-        })
-    })
 }
 
 /// The characteristic matrix R(ξ) (N×N over the kept DOFs) and, if asked, ∂R/∂ξ_k.

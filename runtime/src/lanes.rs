@@ -30,10 +30,6 @@ pub trait Lane:
     fn gt(self, o: Self) -> Self::Mask;
     /// `self >= o` per lane (false with NaN).
     fn ge(self, o: Self) -> Self::Mask;
-    /// Whether `bit` is set in the lane's IEEE representation.
-    fn bit(self, bit: u64) -> Self::Mask;
-    /// −x per lane (exact, the sign of zero included).
-    fn neg(self) -> Self;
     /// Finite per lane.
     fn is_finite(self) -> Self::Mask;
     /// `a` where `m`, else `b`.
@@ -69,14 +65,6 @@ impl Lane for f64 {
     #[inline(always)]
     fn ge(self, o: Self) -> bool {
         self >= o
-    }
-    #[inline(always)]
-    fn bit(self, bit: u64) -> bool {
-        self.to_bits() & bit != 0
-    }
-    #[inline(always)]
-    fn neg(self) -> Self {
-        -self
     }
     #[inline(always)]
     fn is_finite(self) -> bool {
@@ -191,16 +179,6 @@ impl Lane for F4 {
     #[inline(always)]
     fn ge(self, o: Self) -> M4 {
         self.test(o, |a, b| a >= b)
-    }
-    #[inline(always)]
-    fn bit(self, bit: u64) -> M4 {
-        let a = self.0;
-        let m = |v: f64| ((v.to_bits() & bit != 0) as u64).wrapping_neg();
-        M4([m(a[0]), m(a[1]), m(a[2]), m(a[3])])
-    }
-    #[inline(always)]
-    fn neg(self) -> Self {
-        self.map(|v| -v)
     }
     #[inline(always)]
     fn is_finite(self) -> M4 {

@@ -17,7 +17,6 @@ pub mod packing;
 pub mod packing_file;
 pub mod tensors;
 pub mod toml_schema;
-pub mod trig;
 pub mod validity;
 pub mod velocities;
 

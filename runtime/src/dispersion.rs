@@ -749,9 +749,7 @@ impl<'a> Dispersion<'a> {
         track_in_order(out);
         Ok(())
     }
-}
 
-impl Dispersion<'_> {
     /// The points of a ray at `xis` written into `out` (as many points), untracked: for a 2D
     /// packing with the default solver four at a time, their 3×3 eigen-solves in vector lanes
     /// ([`CubicLanes`]); the same points, bit for bit, and the same first error as solving

@@ -107,10 +107,21 @@ pub fn has_decoupled_dof(a: &Matrix3<f64>) -> bool {
 /// Only the lower triangle of `a` is read, as by [`sym_eigen`]. Eigenvalues ascending,
 /// eigenvectors orthonormal to `O(ε/gap)`.
 pub fn sym_eigen3(a: &Matrix3<f64>) -> Result<(SymEigen<3>, EigenPath), EigenError> {
-    if has_decoupled_dof(a) {
+    choose(a, has_decoupled_dof(a), || certified3(a))
+}
+
+/// The rule of [`sym_eigen3`] for `a`: Jacobi where a DOF decouples (the cubic is then not
+/// asked), the cubic's result where it is certified, else Jacobi.
+#[inline(always)]
+fn choose(
+    a: &Matrix3<f64>,
+    decoupled: bool,
+    certified: impl FnOnce() -> Option<SymEigen<3>>,
+) -> Result<(SymEigen<3>, EigenPath), EigenError> {
+    if decoupled {
         return Ok((sym_eigen(a)?, EigenPath::Decoupled));
     }
-    match certified3(a) {
+    match certified() {
         Some(e) => Ok((e, EigenPath::Fast)),
         None => Ok((sym_eigen(a)?, EigenPath::Jacobi)),
     }
@@ -163,24 +174,14 @@ impl CubicLanes {
         l: usize,
         a: &Matrix3<f64>,
     ) -> Result<(SymEigen<3>, EigenPath), EigenError> {
-        match &self.cubic {
-            Some(c) if !self.decoupled[l] && c.certified.get(l) => Ok((
-                SymEigen {
-                    values: [c.values[0].0[l], c.values[1].0[l], c.values[2].0[l]],
-                    vectors: Matrix3::from_fn(|i, j| c.vectors[j][i].0[l]),
-                    sweeps: 0,
-                },
-                EigenPath::Fast,
-            )),
-            _ => {
-                let path = if self.decoupled[l] {
-                    EigenPath::Decoupled
-                } else {
-                    EigenPath::Jacobi
-                };
-                Ok((sym_eigen(a)?, path))
-            }
-        }
+        choose(a, self.decoupled[l], || {
+            let c = self.cubic.as_ref().filter(|c| c.certified.get(l))?;
+            Some(SymEigen {
+                values: [c.values[0].0[l], c.values[1].0[l], c.values[2].0[l]],
+                vectors: Matrix3::from_fn(|i, j| c.vectors[j][i].0[l]),
+                sweeps: 0,
+            })
+        })
     }
 }
 

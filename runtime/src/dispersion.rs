@@ -790,13 +790,14 @@ impl<'a> Dispersion<'a> {
                 let mut assembled_all = true;
                 for l in 0..4 {
                     let xi = four[l];
-                    let ok = finite(xi).is_ok()
-                        && self
-                            .assemble2_into(model, &(e * xi), true, &mut assembled[l])
-                            .is_ok();
-                    match self.scaled::<3>(model, &assembled[l].r, xi) {
-                        Ok(m) if ok => matrices[l] = m,
-                        _ => {
+                    let scaled = finite(xi)
+                        .and_then(|()| {
+                            self.assemble2_into(model, &(e * xi), true, &mut assembled[l])
+                        })
+                        .and_then(|()| self.scaled::<3>(model, &assembled[l].r, xi));
+                    match scaled {
+                        Ok(m) => matrices[l] = m,
+                        Err(_) => {
                             assembled_all = false;
                             break;
                         }

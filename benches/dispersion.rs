@@ -165,11 +165,14 @@ fn four_sweep_matrices() -> [Matrix3<f64>; 4] {
 
 /// Pieces: the eigen-solves of four sweep points, one by one (`sym_eigen3`) or with the cubic
 /// in vector lanes (`sym_eigen3_lanes`, as `sweep` runs them).
-#[divan::bench(args = ["one_by_one", "lanes"])]
+#[divan::bench(args = ["one_by_one", "lanes", "eight_lanes"])]
 fn piece_eigen_2d_four(b: divan::Bencher, how: &str) {
     let four = four_sweep_matrices();
     if how == "lanes" {
         b.bench(|| cubic_eigen::sym_eigen3_lanes(black_box(&four)));
+    } else if how == "eight_lanes" {
+        let eight: [Matrix3<f64>; 8] = std::array::from_fn(|l| four[l % 4]);
+        b.bench(|| cubic_eigen::sym_eigen3_lanes(black_box(&eight)));
     } else {
         b.bench(|| black_box(&four).each_ref().map(cubic_eigen::sym_eigen3));
     }

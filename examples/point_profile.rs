@@ -4,7 +4,7 @@
 //! wall's 3D point at the same ξ (`point3d`), repeated.
 //!
 //! `cargo build --release --example point_profile`, then
-//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep|point3d]`
+//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep|sweep_into|point3d]`
 //! (instruction counts repeat exactly, whatever else the machine does; divide by the calls
 //! printed). Times come from `cargo bench --bench dispersion`, not from here.
 
@@ -37,6 +37,16 @@ fn main() {
             }
             300
         }
+        "sweep_into" => {
+            let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
+            let mut out = Vec::new();
+            for _ in 0..3_000 {
+                s.sweep_into(Model::Isc, dir, black_box(&xis), &mut out)
+                    .expect("swept");
+                black_box(&out);
+            }
+            3_000
+        }
         "point3d" => {
             let p = &MultiLeafWall;
             let s =
@@ -47,7 +57,9 @@ fn main() {
             20_000
         }
         other => {
-            eprintln!("point_profile: unknown workload `{other}` (point, zero, sweep or point3d)");
+            eprintln!(
+                "point_profile: unknown workload `{other}` (point, zero, sweep, sweep_into or point3d)"
+            );
             std::process::exit(2);
         }
     };

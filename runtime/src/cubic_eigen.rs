@@ -45,9 +45,10 @@
 //! # Lanes
 //!
 //! The kernel is written once over [`Lane`] and branch-free (a refusal clears a mask): as
-//! `f64` it is [`certified3`], as [`F4`] it solves four matrices in vector lanes
+//! `f64` it is [`certified3`], as [`Wide`] it solves several matrices in vector lanes
 //! ([`CubicLanes`], compiled for AVX2 where the processor has it), with the same bits lane by
-//! lane. A sweep solves its points four at a time this way.
+//! lane. A sweep solves its points eight at a time this way, and a 3D point its two decoupled
+//! 3×3 blocks together.
 //!
 //! # Performance
 //!
@@ -61,7 +62,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::eigen::{EigenError, SymEigen, sym_eigen};
-use crate::lanes::{F4, Lane};
+use crate::lanes::{Lane, Wide};
 use nalgebra::Matrix3;
 
 /// Relative radius that each eigenvalue's inclusion disk must not exceed.
@@ -138,32 +139,29 @@ pub fn certified3(a: &Matrix3<f64>) -> Option<SymEigen<3>> {
     })
 }
 
-/// [`sym_eigen3`] of four matrices at once: the same decompositions and paths, bit for bit,
-/// with the cubic solved in four vector lanes (AVX2 where the processor has it).
-pub fn sym_eigen3_lanes(
-    a: &[Matrix3<f64>; 4],
-) -> [Result<(SymEigen<3>, EigenPath), EigenError>; 4] {
+/// [`sym_eigen3`] of `W` matrices at once: the same decompositions and paths, bit for bit,
+/// with the cubic solved in `W` vector lanes (AVX2 where the processor has it).
+pub fn sym_eigen3_lanes<const W: usize>(
+    a: &[Matrix3<f64>; W],
+) -> [Result<(SymEigen<3>, EigenPath), EigenError>; W] {
     let lanes = CubicLanes::of(a);
     std::array::from_fn(|l| lanes.solve(l, &a[l]))
 }
 
-/// The certified cubics of four matrices, solved together in vector lanes; each lane's
-/// decomposition is then taken with [`CubicLanes::solve`].
-pub struct CubicLanes {
-    cubic: Option<Cubic<F4>>,
-    decoupled: [bool; 4],
+/// The certified cubics of `W` matrices (four or eight), solved together in vector lanes; each
+/// lane's decomposition is then taken with [`CubicLanes::solve`].
+pub struct CubicLanes<const W: usize> {
+    cubic: Option<Cubic<Wide<W>>>,
+    decoupled: [bool; W],
 }
 
-impl CubicLanes {
+impl<const W: usize> CubicLanes<W> {
     /// The cubics of `a` (skipped when every matrix has a decoupled DOF: Jacobi answers those).
     #[inline]
-    pub fn of(a: &[Matrix3<f64>; 4]) -> CubicLanes {
-        let decoupled = [0, 1, 2, 3].map(|l| has_decoupled_dof(&a[l]));
-        let cubic = (!decoupled.iter().all(|&d| d)).then(|| {
-            cubic4(&lower(|i, j| {
-                F4([a[0][(i, j)], a[1][(i, j)], a[2][(i, j)], a[3][(i, j)]])
-            }))
-        });
+    pub fn of(a: &[Matrix3<f64>; W]) -> CubicLanes<W> {
+        let decoupled: [bool; W] = std::array::from_fn(|l| has_decoupled_dof(&a[l]));
+        let cubic = (!decoupled.iter().all(|&d| d))
+            .then(|| cubic_wide(&lower(|i, j| Wide(std::array::from_fn(|l| a[l][(i, j)])))));
         CubicLanes { cubic, decoupled }
     }
 
@@ -191,21 +189,21 @@ fn lower<L>(at: impl Fn(usize, usize) -> L) -> [L; 6] {
     [at(0, 0), at(1, 0), at(1, 1), at(2, 0), at(2, 1), at(2, 2)]
 }
 
-/// The cubic of four matrices, compiled for AVX2 when the processor has it (the same
+/// The cubic of `W` matrices, compiled for AVX2 when the processor has it (the same
 /// operations, so the same bits, either way).
-fn cubic4(a: &[F4; 6]) -> Cubic<F4> {
+fn cubic_wide<const W: usize>(a: &[Wide<W>; 6]) -> Cubic<Wide<W>> {
     #[cfg(target_arch = "x86_64")]
     {
         #[target_feature(enable = "avx2")]
-        fn wide(a: &[F4; 6]) -> Cubic<F4> {
-            cubic::<F4>(a)
+        fn wide<const W: usize>(a: &[Wide<W>; 6]) -> Cubic<Wide<W>> {
+            cubic::<Wide<W>>(a)
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2 (checked on the line above).
             return unsafe { wide(a) };
         }
     }
-    cubic::<F4>(a)
+    cubic::<Wide<W>>(a)
 }
 
 /// What the cubic gives: eigenvalues ascending, unit eigenvectors (as columns), and whether the

@@ -12,6 +12,7 @@ use crate::cubic_eigen::{CubicLanes, EigenPath, sym_eigen3};
 use crate::direction::Direction;
 use crate::eigen::{EigenError, SymEigen, sym_eigen};
 use crate::label::{Label, dominant, shares};
+use crate::lanes::{F4, Lane};
 use crate::packing::{Dim, Discrete, Material, Packing, PackingError, Params, dof_map};
 use crate::velocities::{VelocityError, direction, long_waves_with_slopes};
 use nalgebra::{Matrix3, SMatrix, Vector3};
@@ -331,9 +332,7 @@ impl<'a> Dispersion<'a> {
         xi: f64,
     ) -> Result<Point, DispersionError> {
         let theta = direction.as_radians();
-        if !(xi.is_finite() && theta.is_finite()) {
-            return Err(DispersionError::NotFinite { xi, theta });
-        }
+        finite(xi, theta)?;
         self.solve_along(model, theta, &direction.unit(), xi)
     }
 
@@ -374,9 +373,7 @@ impl<'a> Dispersion<'a> {
         out.xi = xi;
         out.theta = theta;
         out.branches.clear();
-        if !(xi.is_finite() && theta.is_finite()) {
-            return Err(DispersionError::NotFinite { xi, theta });
-        }
+        finite(xi, theta)?;
         let filled = self.fill_along(model, theta, &direction.unit(), xi, &mut out.branches);
         if filled.is_err() {
             out.branches.clear();
@@ -441,9 +438,7 @@ impl<'a> Dispersion<'a> {
         xi: f64,
     ) -> Result<(Vec<f64>, EigenPath), DispersionError> {
         let theta = direction.as_radians();
-        if !(xi.is_finite() && theta.is_finite()) {
-            return Err(DispersionError::NotFinite { xi, theta });
-        }
+        finite(xi, theta)?;
         let k = direction.unit() * xi;
         Ok(match self.discrete.dim {
             Dim::Two => {
@@ -489,8 +484,11 @@ impl<'a> Dispersion<'a> {
                     .any(|&i| OUT.iter().any(|&j| a[(i.max(j), i.min(j))] != 0.0));
                 if !coupled {
                     let block = |d: [usize; 3]| Matrix3::from_fn(|i, j| a[(d[i], d[j])]);
-                    let (ein, pin) = sym_eigen3(&block(IN))?;
-                    let (eout, pout) = sym_eigen3(&block(OUT))?;
+                    // Both blocks' cubics in two vector lanes: one chain of divisions for two.
+                    let blocks = [block(IN), block(OUT)];
+                    let lanes = CubicLanes::of(&blocks);
+                    let (ein, pin) = lanes.solve(0, &blocks[0])?;
+                    let (eout, pout) = lanes.solve(1, &blocks[1])?;
                     let path = if pin == EigenPath::Jacobi || pout == EigenPath::Jacobi {
                         EigenPath::Jacobi
                     } else if pin == EigenPath::Fast && pout == EigenPath::Fast {
@@ -515,7 +513,7 @@ impl<'a> Dispersion<'a> {
         let s = &self.inv_sqrt_mass;
         let a = SMatrix::<f64, N, N>::from_fn(|i, j| r[(i, j)] * s[i] * s[j]);
         // Branch-free scan (`fold` with `&`).
-        if !a.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        if !a.as_slice().iter().fold(true, |ok, v| ok & v.is_finite()) {
             return Err(DispersionError::Overflow { model, xi });
         }
         Ok(a)
@@ -553,6 +551,12 @@ impl<'a> Dispersion<'a> {
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let start = out.len();
         out.reserve(N);
+        // ∂R/∂ξ_k interleaved by axis once for all branches (lane k: axis k).
+        let grads: [[F4; N]; N] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                F4::from([a.grad[0][(i, j)], a.grad[1][(i, j)], a.grad[2][(i, j)], 0.0])
+            })
+        });
         let mut any_acoustic_at_zero = false;
         for col in 0..N {
             let mut lambda = eig.values[col];
@@ -562,7 +566,7 @@ impl<'a> Dispersion<'a> {
             }
             any_acoustic_at_zero |= xi == 0.0 && lambda == 0.0;
             let y: [f64; N] = std::array::from_fn(|i| eig.vectors[(i, col)]);
-            out.push(self.make_branch(a, y, lambda, e, xi));
+            out.push(self.make_branch(&grads, y, lambda, e, xi));
         }
         if any_acoustic_at_zero {
             let out = &mut out[start..];
@@ -575,7 +579,7 @@ impl<'a> Dispersion<'a> {
     #[inline(always)]
     fn make_branch<const N: usize>(
         &self,
-        a: &Assembly<N>,
+        grads: &[[F4; N]; N],
         mut y: [f64; N],
         lambda: f64,
         e: &Vector3<f64>,
@@ -627,22 +631,20 @@ impl<'a> Dispersion<'a> {
             } else {
                 0.0
             };
-            std::array::from_fn(|k| {
-                if !self.grad_axes[k] {
-                    // ∂R/∂ξ_k is identically zero: the sum below is +0.
-                    return 0.0;
+            // The three axes in vector lanes (lane k: axis k; the same operations in the same
+            // order as one axis at a time).
+            let mut q = F4::splat(0.0);
+            for i in 0..N {
+                let y_i = F4::splat(yy[i]);
+                let mut row = F4::splat(0.5) * grads[i][i] * y_i;
+                for (&g_ij, &y_j) in grads[i][i + 1..].iter().zip(&yy[i + 1..]) {
+                    row = row + g_ij * F4::splat(y_j);
                 }
-                let g = &a.grad[k];
-                let mut q = 0.0;
-                for i in 0..N {
-                    let mut row = 0.5 * g[(i, i)] * yy[i];
-                    for j in i + 1..N {
-                        row += g[(i, j)] * yy[j];
-                    }
-                    q += row * yy[i];
-                }
-                2.0 * q * half_inv_omega
-            })
+                q = q + row * y_i;
+            }
+            let v = F4::splat(2.0) * q * F4::splat(half_inv_omega);
+            // ∂R/∂ξ_k is identically zero: +0, whatever the signs of the zero terms.
+            std::array::from_fn(|k| if self.grad_axes[k] { v.0[k] } else { 0.0 })
         });
         Branch {
             index: 0,
@@ -690,7 +692,7 @@ impl<'a> Dispersion<'a> {
     /// Tracked dispersion along a ray θ over the wave numbers `xis` (rad/m): branch indices
     /// follow the mode shape by continuity, not by sorting.
     ///
-    /// A 2D ray is solved four points at a time, their 3×3 cubics in vector lanes
+    /// A 2D ray is solved eight points at a time, their 3×3 cubics in vector lanes
     /// ([`CubicLanes`]; the same bits as point by point). From [`PARALLEL_SWEEP`] points on,
     /// chunks of points are solved in parallel (rayon) and tracked afterwards in one sequential
     /// pass; the result is the same (each point is solved independently, tracking runs in
@@ -751,9 +753,9 @@ impl<'a> Dispersion<'a> {
     }
 
     /// The points of a ray at `xis` written into `out` (as many points), untracked: for a 2D
-    /// packing with the default solver four at a time, their 3×3 eigen-solves in vector lanes
-    /// ([`CubicLanes`]); the same points, bit for bit, and the same first error as solving
-    /// them one by one.
+    /// packing with the default solver eight (then four) at a time, their 3×3 eigen-solves in
+    /// vector lanes ([`CubicLanes`]); the same points, bit for bit, and the same first error as
+    /// solving them one by one.
     fn points_into(
         &self,
         model: Model,
@@ -762,69 +764,101 @@ impl<'a> Dispersion<'a> {
         xis: &[f64],
         out: &mut [Point],
     ) -> Result<(), DispersionError> {
-        let finite = |xi: f64| {
-            if xi.is_finite() && theta.is_finite() {
-                Ok(())
-            } else {
-                Err(DispersionError::NotFinite { xi, theta })
-            }
-        };
-        let one_by_one = |xis: &[f64], out: &mut [Point]| {
-            for (&xi, p) in xis.iter().zip(out) {
-                finite(xi)?;
-                (p.xi, p.theta) = (xi, theta);
-                p.branches.clear();
-                self.fill_along(model, theta, e, xi, &mut p.branches)?;
-            }
-            Ok(())
-        };
         let mut start = 0;
         if self.discrete.dim == Dim::Two && self.solver == EigenSolver::Auto {
+            // Eight at a time (two vector registers per value keep the cubic's chain of
+            // divisions busy), the rest four at a time, the last few one by one.
+            let eights = xis.len() - xis.len() % 8;
+            self.lanes_into::<8>(model, theta, e, &xis[..eights], &mut out[..eights])?;
             start = xis.len() - xis.len() % 4;
-            let zero = Assembly::<3>::zeros();
-            let mut assembled = [zero.clone(), zero.clone(), zero.clone(), zero];
-            let mut matrices = [Matrix3::zeros(); 4];
-            for (four, points) in xis.chunks_exact(4).zip(out.chunks_exact_mut(4)) {
-                // A four with a bad point is solved point by point (the same first
-                // error, in order).
-                let mut assembled_all = true;
-                for l in 0..4 {
-                    let xi = four[l];
-                    let scaled = finite(xi)
-                        .and_then(|()| {
-                            self.assemble2_into(model, &(e * xi), true, &mut assembled[l])
-                        })
-                        .and_then(|()| self.scaled::<3>(model, &assembled[l].r, xi));
-                    match scaled {
-                        Ok(m) => matrices[l] = m,
-                        Err(_) => {
-                            assembled_all = false;
-                            break;
-                        }
+            self.lanes_into::<4>(
+                model,
+                theta,
+                e,
+                &xis[eights..start],
+                &mut out[eights..start],
+            )?;
+        }
+        self.one_by_one_into(model, theta, e, &xis[start..], &mut out[start..])
+    }
+
+    /// [`Dispersion::points_into`] of a 2D ray, `xis.len()` a multiple of `W`: `W` points at a
+    /// time, their cubics in vector lanes ([`CubicLanes`]); a group with a bad point is solved
+    /// point by point (the same first error, in order).
+    fn lanes_into<const W: usize>(
+        &self,
+        model: Model,
+        theta: f64,
+        e: &Vector3<f64>,
+        xis: &[f64],
+        out: &mut [Point],
+    ) -> Result<(), DispersionError> {
+        let mut assembled: [Assembly<3>; W] = std::array::from_fn(|_| Assembly::zeros());
+        let mut matrices = [Matrix3::zeros(); W];
+        for (group, points) in xis.chunks_exact(W).zip(out.chunks_exact_mut(W)) {
+            let mut assembled_all = true;
+            for l in 0..W {
+                let xi = group[l];
+                let scaled = finite(xi, theta)
+                    .and_then(|()| self.assemble2_into(model, &(e * xi), true, &mut assembled[l]))
+                    .and_then(|()| self.scaled::<3>(model, &assembled[l].r, xi));
+                match scaled {
+                    Ok(m) => matrices[l] = m,
+                    Err(_) => {
+                        assembled_all = false;
+                        break;
                     }
                 }
-                if !assembled_all {
-                    one_by_one(four, points)?;
-                    continue;
-                }
-                let lanes = CubicLanes::of(&matrices);
-                for (l, p) in points.iter_mut().enumerate() {
-                    let (eig, _) = lanes.solve(l, &matrices[l])?;
-                    (p.xi, p.theta) = (four[l], theta);
-                    p.branches.clear();
-                    self.branches_of(
-                        model,
-                        &assembled[l],
-                        &eig,
-                        e,
-                        theta,
-                        four[l],
-                        &mut p.branches,
-                    )?;
-                }
+            }
+            if !assembled_all {
+                self.one_by_one_into(model, theta, e, group, points)?;
+                continue;
+            }
+            let lanes = CubicLanes::of(&matrices);
+            for (l, p) in points.iter_mut().enumerate() {
+                let (eig, _) = lanes.solve(l, &matrices[l])?;
+                (p.xi, p.theta) = (group[l], theta);
+                p.branches.clear();
+                self.branches_of(
+                    model,
+                    &assembled[l],
+                    &eig,
+                    e,
+                    theta,
+                    group[l],
+                    &mut p.branches,
+                )?;
             }
         }
-        one_by_one(&xis[start..], &mut out[start..])
+        Ok(())
+    }
+
+    /// The points of a ray at `xis` into `out` one by one, stopping at the first error.
+    fn one_by_one_into(
+        &self,
+        model: Model,
+        theta: f64,
+        e: &Vector3<f64>,
+        xis: &[f64],
+        out: &mut [Point],
+    ) -> Result<(), DispersionError> {
+        for (&xi, p) in xis.iter().zip(out) {
+            finite(xi, theta)?;
+            (p.xi, p.theta) = (xi, theta);
+            p.branches.clear();
+            self.fill_along(model, theta, e, xi, &mut p.branches)?;
+        }
+        Ok(())
+    }
+}
+
+/// Ok if ξ and θ are finite, else the error [`Dispersion::solve`] gives.
+#[inline(always)]
+fn finite(xi: f64, theta: f64) -> Result<(), DispersionError> {
+    if xi.is_finite() && theta.is_finite() {
+        Ok(())
+    } else {
+        Err(DispersionError::NotFinite { xi, theta })
     }
 }
 
@@ -1062,12 +1096,13 @@ mod tests {
         );
     }
 
-    /// A sweep (four points at a time, their eigen-solves in lanes) equals solving its points one
-    /// by one and tracking them, on rays where the cubic answers (0.6 rad, 30°), where a DOF
-    /// decouples (0°, 90°: Jacobi) and through ξ = 0 (long waves); a count that leaves a
-    /// remainder; and the first error is that of the first bad point within a four.
+    /// A sweep (eight, then four points at a time, their eigen-solves in lanes) equals solving
+    /// its points one by one and tracking them, on rays where the cubic answers (0.6 rad, 30°),
+    /// where a DOF decouples (0°, 90°: Jacobi) and through ξ = 0 (long waves); 303 points go
+    /// through all three paths (37 eights, a four, three alone); and the first error is that of
+    /// the first bad point within an eight and within a four.
     #[test]
-    fn a_sweep_in_fours_is_the_points_solved_one_by_one() {
+    fn a_sweep_in_lanes_is_the_points_solved_one_by_one() {
         let edge = std::f64::consts::PI / 0.03;
         let xis: Vec<f64> = (0..=302).map(|i| i as f64 * 1.3 * edge / 302.0).collect();
         for dir in [
@@ -1088,6 +1123,16 @@ mod tests {
             .unwrap_err();
         assert!(
             matches!(e, DispersionError::NotFinite { xi, .. } if xi == f64::INFINITY),
+            "{e}"
+        );
+        let mut bad = xis.clone();
+        bad[299] = f64::NAN;
+        bad[298] = -f64::INFINITY;
+        let e = d
+            .sweep(Model::Isc, Direction::radians(0.6), &bad)
+            .unwrap_err();
+        assert!(
+            matches!(e, DispersionError::NotFinite { xi, .. } if xi == -f64::INFINITY),
             "{e}"
         );
     }

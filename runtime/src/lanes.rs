@@ -1,15 +1,16 @@
-//! One numeric kernel for one value or four at once: the [`Lane`] trait over `f64` and [`F4`]
-//! (four `f64` lanes). A kernel written once against [`Lane`] gives, lane by lane, the same
-//! bits as its scalar instance: every operation is the same IEEE operation in the same order
-//! (Rust never fuses a multiply and an add), branches become masks and selects.
+//! One numeric kernel for one value or several at once: the [`Lane`] trait over `f64` and
+//! [`Wide`] (`W` `f64` lanes: [`F4`], two or eight). A kernel written once against [`Lane`]
+//! gives, lane by lane, the same bits as its scalar instance: every operation is the same IEEE
+//! operation in the same order (Rust never fuses a multiply and an add), branches become masks
+//! and selects.
 //!
-//! [`F4`]'s operations are loops over four lanes that the compiler turns into 256-bit vector
-//! instructions where the caller is compiled for AVX2 (see [`crate::cubic_eigen`]'s dispatch),
-//! into two 128-bit ones otherwise.
+//! [`Wide`]'s operations are loops over the lanes that the compiler turns into vector
+//! instructions: 256-bit ones where the caller is compiled for AVX2 (see
+//! [`crate::cubic_eigen`]'s dispatch), 128-bit ones otherwise.
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
-/// A value (or four) with the operations of a branch-free numeric kernel.
+/// A value (or several) with the operations of a branch-free numeric kernel.
 pub trait Lane:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
 {
@@ -84,17 +85,27 @@ impl Lane for f64 {
     }
 }
 
-/// Four `f64` lanes.
+/// `W` `f64` lanes (four or eight: one or two 256-bit vectors).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(align(32))]
-pub struct F4(pub [f64; 4]);
+pub struct Wide<const W: usize>(pub [f64; W]);
 
-/// Four truth values as bit masks (all ones or zero), the form vector compares produce.
+/// Four `f64` lanes.
+pub type F4 = Wide<4>;
+
+impl<const W: usize> From<[f64; W]> for Wide<W> {
+    #[inline(always)]
+    fn from(v: [f64; W]) -> Self {
+        Wide(v)
+    }
+}
+
+/// `W` truth values as bit masks (all ones or zero), the form vector compares produce.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(align(32))]
-pub struct M4(pub [u64; 4]);
+pub struct WideMask<const W: usize>(pub [u64; W]);
 
-impl M4 {
+impl<const W: usize> WideMask<W> {
     /// Lane `l` as a bool.
     #[inline(always)]
     pub fn get(self, l: usize) -> bool {
@@ -103,56 +114,52 @@ impl M4 {
 }
 
 macro_rules! lanewise {
-    ($trait:ident, $f:ident, $t:ty, $op:tt) => {
-        impl $trait for $t {
-            type Output = $t;
+    ($trait:ident, $f:ident, $t:ident, $op:tt) => {
+        impl<const W: usize> $trait for $t<W> {
+            type Output = $t<W>;
             #[inline(always)]
-            fn $f(self, o: $t) -> $t {
+            fn $f(self, o: $t<W>) -> $t<W> {
                 let (a, b) = (self.0, o.0);
-                Self([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
+                Self(std::array::from_fn(|l| a[l] $op b[l]))
             }
         }
     };
 }
-lanewise!(Add, add, F4, +);
-lanewise!(Sub, sub, F4, -);
-lanewise!(Mul, mul, F4, *);
-lanewise!(Div, div, F4, /);
-lanewise!(BitAnd, bitand, M4, &);
-lanewise!(BitOr, bitor, M4, |);
+lanewise!(Add, add, Wide, +);
+lanewise!(Sub, sub, Wide, -);
+lanewise!(Mul, mul, Wide, *);
+lanewise!(Div, div, Wide, /);
+lanewise!(BitAnd, bitand, WideMask, &);
+lanewise!(BitOr, bitor, WideMask, |);
 
-impl Not for M4 {
-    type Output = M4;
+impl<const W: usize> Not for WideMask<W> {
+    type Output = WideMask<W>;
     #[inline(always)]
-    fn not(self) -> M4 {
-        M4(self.0.map(|m| !m))
+    fn not(self) -> WideMask<W> {
+        WideMask(self.0.map(|m| !m))
     }
 }
 
-impl F4 {
+impl<const W: usize> Wide<W> {
     #[inline(always)]
-    fn map(self, f: impl Fn(f64) -> f64) -> F4 {
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
         let a = self.0;
-        F4([f(a[0]), f(a[1]), f(a[2]), f(a[3])])
+        Wide(std::array::from_fn(|l| f(a[l])))
     }
     #[inline(always)]
-    fn test(self, o: F4, f: impl Fn(f64, f64) -> bool) -> M4 {
+    fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> WideMask<W> {
         let (a, b) = (self.0, o.0);
-        let m = |t: bool| (t as u64).wrapping_neg();
-        M4([
-            m(f(a[0], b[0])),
-            m(f(a[1], b[1])),
-            m(f(a[2], b[2])),
-            m(f(a[3], b[3])),
-        ])
+        WideMask(std::array::from_fn(|l| {
+            (f(a[l], b[l]) as u64).wrapping_neg()
+        }))
     }
 }
 
-impl Lane for F4 {
-    type Mask = M4;
+impl<const W: usize> Lane for Wide<W> {
+    type Mask = WideMask<W>;
     #[inline(always)]
     fn splat(v: f64) -> Self {
-        F4([v; 4])
+        Wide([v; W])
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -161,47 +168,38 @@ impl Lane for F4 {
     #[inline(always)]
     fn max(self, o: Self) -> Self {
         let (a, b) = (self.0, o.0);
-        F4([
-            a[0].max(b[0]),
-            a[1].max(b[1]),
-            a[2].max(b[2]),
-            a[3].max(b[3]),
-        ])
+        Wide(std::array::from_fn(|l| a[l].max(b[l])))
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
         self.map(f64::sqrt)
     }
     #[inline(always)]
-    fn gt(self, o: Self) -> M4 {
+    fn gt(self, o: Self) -> WideMask<W> {
         self.test(o, |a, b| a > b)
     }
     #[inline(always)]
-    fn ge(self, o: Self) -> M4 {
+    fn ge(self, o: Self) -> WideMask<W> {
         self.test(o, |a, b| a >= b)
     }
     #[inline(always)]
-    fn is_finite(self) -> M4 {
+    fn is_finite(self) -> WideMask<W> {
         // |x| < ∞ is false for ±∞ and NaN.
-        self.abs().test(F4::splat(f64::INFINITY), |a, b| a < b)
+        self.abs().test(Wide::splat(f64::INFINITY), |a, b| a < b)
     }
     #[inline(always)]
-    fn select(m: M4, a: Self, b: Self) -> Self {
+    fn select(m: WideMask<W>, a: Self, b: Self) -> Self {
         let (m, a, b) = (m.0, a.0, b.0);
-        let pick = |m: u64, a: f64, b: f64| f64::from_bits((a.to_bits() & m) | (b.to_bits() & !m));
-        F4([
-            pick(m[0], a[0], b[0]),
-            pick(m[1], a[1], b[1]),
-            pick(m[2], a[2], b[2]),
-            pick(m[3], a[3], b[3]),
-        ])
+        Wide(std::array::from_fn(|l| {
+            f64::from_bits((a[l].to_bits() & m[l]) | (b[l].to_bits() & !m[l]))
+        }))
     }
     #[inline(always)]
-    fn all(m: M4) -> bool {
-        m.0[0] & m.0[1] & m.0[2] & m.0[3] != 0
+    fn all(m: WideMask<W>) -> bool {
+        m.0.iter().fold(u64::MAX, |acc, &x| acc & x) != 0
     }
     #[inline(always)]
-    fn none() -> M4 {
-        M4([0; 4])
+    fn none() -> WideMask<W> {
+        WideMask([0; W])
     }
 }

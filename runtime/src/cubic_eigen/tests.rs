@@ -239,7 +239,8 @@ fn same_bits(
 
 proptest! {
     #![proptest_config(proptest_config(0x1A4E_5000, 512))]
-    /// Four matrices in lanes give, lane by lane, the bits and the path of one at a time:
+    /// Four (eight, two) matrices in lanes give, lane by lane, the bits and the path of one at a
+    /// time:
     /// certified graded ones, near double roots (refused: Jacobi), a decoupled DOF (the 0° ray),
     /// and a non-finite entry (the error), in every lane position.
     #[test]
@@ -270,6 +271,15 @@ proptest! {
         for (a, got) in four.iter().zip(&lanes) {
             let want = sym_eigen3(a);
             prop_assert!(same_bits(got, &want), "{a}: {got:?} against {want:?}");
+        }
+        // Eight lanes (a sweep) and two (a 3D point's blocks): the same, lane by lane.
+        let eight: [Matrix3<f64>; 8] = std::array::from_fn(|l| four[(l * 3 + rotate) % 4]);
+        for (a, got) in eight.iter().zip(&sym_eigen3_lanes(&eight)) {
+            prop_assert!(same_bits(got, &sym_eigen3(a)), "{a}: eight lanes");
+        }
+        let two = [four[0], four[1]];
+        for (a, got) in two.iter().zip(&sym_eigen3_lanes(&two)) {
+            prop_assert!(same_bits(got, &sym_eigen3(a)), "{a}: two lanes");
         }
     }
 }

@@ -152,8 +152,8 @@ fn piece_eigen_2d_certified(b: divan::Bencher, dir: &str) {
     b.bench(|| cubic_eigen::certified3(black_box(&a)).unwrap());
 }
 
-/// Four matrices of a sweep (0.6 rad, ξ = 20, 25, 30, 35 rad/m), one at a time or in lanes.
-fn four_sweep_matrices() -> [Matrix3<f64>; 4] {
+/// Eight matrices of a sweep (0.6 rad, ξ = 20, 25, …, 55 rad/m).
+fn eight_sweep_matrices() -> [Matrix3<f64>; 8] {
     let s = solver(&RunningBond, AssemblyPath::Auto);
     let m = s.discrete().dof_masses();
     std::array::from_fn(|l| {
@@ -163,18 +163,23 @@ fn four_sweep_matrices() -> [Matrix3<f64>; 4] {
     })
 }
 
-/// Pieces: the eigen-solves of four sweep points, one by one (`sym_eigen3`) or with the cubic
-/// in vector lanes (`sym_eigen3_lanes`, as `sweep` runs them).
-#[divan::bench(args = ["one_by_one", "lanes", "eight_lanes"])]
-fn piece_eigen_2d_four(b: divan::Bencher, how: &str) {
-    let four = four_sweep_matrices();
-    if how == "lanes" {
-        b.bench(|| cubic_eigen::sym_eigen3_lanes(black_box(&four)));
-    } else if how == "eight_lanes" {
-        let eight: [Matrix3<f64>; 8] = std::array::from_fn(|l| four[l % 4]);
-        b.bench(|| cubic_eigen::sym_eigen3_lanes(black_box(&eight)));
-    } else {
-        b.bench(|| black_box(&four).each_ref().map(cubic_eigen::sym_eigen3));
+/// The eight matrices' eigen-solves in vector lanes of `W` (`sym_eigen3_lanes`).
+fn eight_in_lanes_of<const W: usize>(eight: &[Matrix3<f64>; 8]) {
+    for group in eight.chunks_exact(W) {
+        let group: &[Matrix3<f64>; W] = group.try_into().unwrap();
+        black_box(cubic_eigen::sym_eigen3_lanes(black_box(group)));
+    }
+}
+
+/// Pieces: the eigen-solves of eight sweep points, one by one (`sym_eigen3`), as two fours or
+/// as one eight in vector lanes (as `sweep` runs them).
+#[divan::bench(args = ["one_by_one", "fours", "eight"])]
+fn piece_eigen_2d_eight(b: divan::Bencher, how: &str) {
+    let eight = eight_sweep_matrices();
+    match how {
+        "fours" => b.bench(|| eight_in_lanes_of::<4>(&eight)),
+        "eight" => b.bench(|| eight_in_lanes_of::<8>(&eight)),
+        _ => b.bench(|| black_box(&eight).each_ref().map(cubic_eigen::sym_eigen3)),
     }
 }
 
@@ -266,7 +271,7 @@ fn isc_point_3d_jacobi_only(b: divan::Bencher) {
 }
 
 /// The sweep of 301 points along θ = 0.6 rad (no DOF decouples: the certified cubic answers),
-/// with the default solver (four points at a time, the cubic in lanes) and with Jacobi only
+/// with the default solver (eight points at a time, the cubic in lanes) and with Jacobi only
 /// (point by point), into a reused buffer (`sweep_into`); and its 301 points solved one by one
 /// (`solve`, untracked: the per-point path that the sweep batches).
 #[divan::bench(args = ["auto", "reused", "jacobi", "one_by_one"])]
@@ -469,23 +474,19 @@ fn main() {
             j / f
         );
     }
-    let four = four_sweep_matrices();
+    let eight = eight_sweep_matrices();
     let one = median_ns(
         || {
-            let _ = black_box(black_box(&four).each_ref().map(cubic_eigen::sym_eigen3));
+            let _ = black_box(black_box(&eight).each_ref().map(cubic_eigen::sym_eigen3));
         },
         20000,
         15,
     );
-    let lanes = median_ns(
-        || {
-            let _ = black_box(cubic_eigen::sym_eigen3_lanes(black_box(&four)));
-        },
-        20000,
-        15,
-    );
+    let fours = median_ns(|| eight_in_lanes_of::<4>(&eight), 20000, 15);
+    let lanes = median_ns(|| eight_in_lanes_of::<8>(&eight), 20000, 15);
     println!(
-        "Four sweep points' 3×3 eigen-solves: one by one {one:.1} ns, in lanes {lanes:.1} ns ({:.2}×)",
+        "Eight sweep points' 3×3 eigen-solves: one by one {one:.1} ns, as two fours in lanes {fours:.1} ns ({:.2}×), as one eight {lanes:.1} ns ({:.2}×)",
+        one / fours,
         one / lanes
     );
     let xis: Vec<f64> = (0..=300).map(|i| i as f64 * 1.5 / 300.0 / 0.03).collect();
@@ -520,7 +521,7 @@ fn main() {
         15,
     );
     println!(
-        "Sweep of 301 points along 0.6 rad: {:.1} µs (four at a time, the cubic in lanes), {:.1} µs into a reused buffer ({:.2}×); its points one by one {:.1} µs ({:.2}×); Jacobi only {:.1} µs ({:.2}×); target ≤ 40 µs",
+        "Sweep of 301 points along 0.6 rad: {:.1} µs (eight at a time, the cubic in lanes), {:.1} µs into a reused buffer ({:.2}×); its points one by one {:.1} µs ({:.2}×); Jacobi only {:.1} µs ({:.2}×); target ≤ 40 µs",
         sf / 1e3,
         sr / 1e3,
         sf / sr,

@@ -936,7 +936,7 @@ pub fn track(prev: &[Branch], next: &mut [Branch]) {
     if n > 6 {
         return track_heap(prev, next);
     }
-    if n == 3 && next.len() == 3 {
+    if n == 3 && next.len() == 3 && prev.iter().chain(next.iter()).all(|b| b.y.len == 3) {
         // The six permutations in the order `permute_inline` visits them (so that ties resolve
         // the same way), without the recursion (a 2D sweep tracks every point).
         const ORDER: [[usize; 3]; 6] = [
@@ -947,7 +947,19 @@ pub fn track(prev: &[Branch], next: &mut [Branch]) {
             [2, 1, 0],
             [2, 0, 1],
         ];
-        let o = |i: usize, j: usize| prev[i].y.dot(&next[j].y).abs();
+        // The six modes read once (three DOFs each), each overlap summed in DOF order as
+        // `DofVec::dot` sums it.
+        let m = |b: &Branch| {
+            let v = &b.y.values;
+            [v[0], v[1], v[2]]
+        };
+        let (yp, yq) = (
+            [m(&prev[0]), m(&prev[1]), m(&prev[2])],
+            [m(&next[0]), m(&next[1]), m(&next[2])],
+        );
+        let o = |i: usize, j: usize| {
+            (yp[i][0] * yq[j][0] + yp[i][1] * yq[j][1] + yp[i][2] * yq[j][2]).abs()
+        };
         let overlap = [
             [o(0, 0), o(0, 1), o(0, 2)],
             [o(1, 0), o(1, 1), o(1, 2)],

@@ -732,17 +732,18 @@ impl<'a> Dispersion<'a> {
             theta,
             branches: Vec::with_capacity(n),
         });
+        let ray = Ray { model, theta, e };
         let solved = if xis.len() >= PARALLEL_SWEEP {
             use rayon::prelude::*;
-            // Chunks of 256 points (a multiple of four); the first error in `xis` order.
+            // Chunks of 256 points (a multiple of eight); the first error in `xis` order.
             let parts: Vec<Result<(), DispersionError>> = xis
                 .par_chunks(256)
                 .zip(out.par_chunks_mut(256))
-                .map(|(xis, out)| self.points_into(model, theta, &e, xis, out))
+                .map(|(xis, out)| self.points_into(&ray, xis, out))
                 .collect();
             parts.into_iter().collect()
         } else {
-            self.points_into(model, theta, &e, xis, out)
+            self.points_into(&ray, xis, out)
         };
         if let Err(err) = solved {
             out.clear();
@@ -752,15 +753,13 @@ impl<'a> Dispersion<'a> {
         Ok(())
     }
 
-    /// The points of a ray at `xis` written into `out` (as many points), untracked: for a 2D
+    /// The points of `ray` at `xis` written into `out` (as many points), untracked: for a 2D
     /// packing with the default solver eight (then four) at a time, their 3×3 eigen-solves in
     /// vector lanes ([`CubicLanes`]); the same points, bit for bit, and the same first error as
     /// solving them one by one.
     fn points_into(
         &self,
-        model: Model,
-        theta: f64,
-        e: &Vector3<f64>,
+        ray: &Ray,
         xis: &[f64],
         out: &mut [Point],
     ) -> Result<(), DispersionError> {
@@ -769,17 +768,11 @@ impl<'a> Dispersion<'a> {
             // Eight at a time (two vector registers per value keep the cubic's chain of
             // divisions busy), the rest four at a time, the last few one by one.
             let eights = xis.len() - xis.len() % 8;
-            self.lanes_into::<8>(model, theta, e, &xis[..eights], &mut out[..eights])?;
+            self.lanes_into::<8>(ray, &xis[..eights], &mut out[..eights])?;
             start = xis.len() - xis.len() % 4;
-            self.lanes_into::<4>(
-                model,
-                theta,
-                e,
-                &xis[eights..start],
-                &mut out[eights..start],
-            )?;
+            self.lanes_into::<4>(ray, &xis[eights..start], &mut out[eights..start])?;
         }
-        self.one_by_one_into(model, theta, e, &xis[start..], &mut out[start..])
+        self.one_by_one_into(ray, &xis[start..], &mut out[start..])
     }
 
     /// [`Dispersion::points_into`] of a 2D ray, `xis.len()` a multiple of `W`: `W` points at a
@@ -787,12 +780,11 @@ impl<'a> Dispersion<'a> {
     /// point by point (the same first error, in order).
     fn lanes_into<const W: usize>(
         &self,
-        model: Model,
-        theta: f64,
-        e: &Vector3<f64>,
+        ray: &Ray,
         xis: &[f64],
         out: &mut [Point],
     ) -> Result<(), DispersionError> {
+        let Ray { model, theta, e } = *ray;
         let mut assembled: [Assembly<3>; W] = std::array::from_fn(|_| Assembly::zeros());
         let mut matrices = [Matrix3::zeros(); W];
         for (group, points) in xis.chunks_exact(W).zip(out.chunks_exact_mut(W)) {
@@ -811,7 +803,7 @@ impl<'a> Dispersion<'a> {
                 }
             }
             if !assembled_all {
-                self.one_by_one_into(model, theta, e, group, points)?;
+                self.one_by_one_into(ray, group, points)?;
                 continue;
             }
             let lanes = CubicLanes::of(&matrices);
@@ -823,7 +815,7 @@ impl<'a> Dispersion<'a> {
                     model,
                     &assembled[l],
                     &eig,
-                    e,
+                    &e,
                     theta,
                     group[l],
                     &mut p.branches,
@@ -833,23 +825,29 @@ impl<'a> Dispersion<'a> {
         Ok(())
     }
 
-    /// The points of a ray at `xis` into `out` one by one, stopping at the first error.
+    /// The points of `ray` at `xis` into `out` one by one, stopping at the first error.
     fn one_by_one_into(
         &self,
-        model: Model,
-        theta: f64,
-        e: &Vector3<f64>,
+        ray: &Ray,
         xis: &[f64],
         out: &mut [Point],
     ) -> Result<(), DispersionError> {
         for (&xi, p) in xis.iter().zip(out) {
-            finite(xi, theta)?;
-            (p.xi, p.theta) = (xi, theta);
+            finite(xi, ray.theta)?;
+            (p.xi, p.theta) = (xi, ray.theta);
             p.branches.clear();
-            self.fill_along(model, theta, e, xi, &mut p.branches)?;
+            self.fill_along(ray.model, ray.theta, &ray.e, xi, &mut p.branches)?;
         }
         Ok(())
     }
+}
+
+/// The ray of a sweep: the model, the direction θ (radians) and its unit vector.
+#[derive(Clone, Copy)]
+struct Ray {
+    model: Model,
+    theta: f64,
+    e: Vector3<f64>,
 }
 
 /// Ok if ξ and θ are finite, else the error [`Dispersion::solve`] gives.

@@ -171,8 +171,8 @@ fn eight_in_lanes_of<const W: usize>(eight: &[Matrix3<f64>; 8]) {
     }
 }
 
-/// Pieces: the eigen-solves of eight sweep points, one by one (`sym_eigen3`), as two fours or
-/// as one eight in vector lanes (as `sweep` runs them).
+/// Pieces: the eigen-solves of eight sweep points, one by one (`sym_eigen3`), as two fours in
+/// vector lanes (as `sweep` runs them) or as one eight.
 #[divan::bench(args = ["one_by_one", "fours", "eight"])]
 fn piece_eigen_2d_eight(b: divan::Bencher, how: &str) {
     let eight = eight_sweep_matrices();
@@ -271,7 +271,7 @@ fn isc_point_3d_jacobi_only(b: divan::Bencher) {
 }
 
 /// The sweep of 301 points along θ = 0.6 rad (no DOF decouples: the certified cubic answers),
-/// with the default solver (eight points at a time, the cubic in lanes) and with Jacobi only
+/// with the default solver (four points at a time, the cubic in lanes) and with Jacobi only
 /// (point by point), into a reused buffer (`sweep_into`); and its 301 points solved one by one
 /// (`solve`, untracked: the per-point path that the sweep batches).
 #[divan::bench(args = ["auto", "reused", "jacobi", "one_by_one"])]
@@ -521,7 +521,7 @@ fn main() {
         15,
     );
     println!(
-        "Sweep of 301 points along 0.6 rad: {:.1} µs (eight at a time, the cubic in lanes), {:.1} µs into a reused buffer ({:.2}×); its points one by one {:.1} µs ({:.2}×); Jacobi only {:.1} µs ({:.2}×); target ≤ 40 µs",
+        "Sweep of 301 points along 0.6 rad: {:.1} µs (four at a time, the cubic in lanes), {:.1} µs into a reused buffer ({:.2}×); its points one by one {:.1} µs ({:.2}×); Jacobi only {:.1} µs ({:.2}×); target ≤ 40 µs",
         sf / 1e3,
         sr / 1e3,
         sf / sr,

@@ -47,7 +47,7 @@
 //! The kernel is written once over [`Lane`] and branch-free (a refusal clears a mask): as
 //! `f64` it is [`certified3`], as [`Wide`] it solves several matrices in vector lanes
 //! ([`CubicLanes`], compiled for AVX2 where the processor has it), with the same bits lane by
-//! lane. A sweep solves its points eight at a time this way, and a 3D point its two decoupled
+//! lane. A sweep solves its points four at a time this way, and a 3D point its two decoupled
 //! 3×3 blocks together.
 //!
 //! # Performance

@@ -692,7 +692,7 @@ impl<'a> Dispersion<'a> {
     /// Tracked dispersion along a ray θ over the wave numbers `xis` (rad/m): branch indices
     /// follow the mode shape by continuity, not by sorting.
     ///
-    /// A 2D ray is solved eight points at a time, their 3×3 cubics in vector lanes
+    /// A 2D ray is solved four points at a time, their 3×3 cubics in vector lanes
     /// ([`CubicLanes`]; the same bits as point by point). From [`PARALLEL_SWEEP`] points on,
     /// chunks of points are solved in parallel (rayon) and tracked afterwards in one sequential
     /// pass; the result is the same (each point is solved independently, tracking runs in
@@ -735,7 +735,7 @@ impl<'a> Dispersion<'a> {
         let ray = Ray { model, theta, e };
         let solved = if xis.len() >= PARALLEL_SWEEP {
             use rayon::prelude::*;
-            // Chunks of 256 points (a multiple of eight); the first error in `xis` order.
+            // Chunks of 256 points (a multiple of four); the first error in `xis` order.
             let parts: Vec<Result<(), DispersionError>> = xis
                 .par_chunks(256)
                 .zip(out.par_chunks_mut(256))
@@ -754,9 +754,9 @@ impl<'a> Dispersion<'a> {
     }
 
     /// The points of `ray` at `xis` written into `out` (as many points), untracked: for a 2D
-    /// packing with the default solver eight (then four) at a time, their 3×3 eigen-solves in
-    /// vector lanes ([`CubicLanes`]); the same points, bit for bit, and the same first error as
-    /// solving them one by one.
+    /// packing with the default solver four at a time, their 3×3 eigen-solves in vector lanes
+    /// ([`CubicLanes`]); the same points, bit for bit, and the same first error as solving them
+    /// one by one.
     fn points_into(
         &self,
         ray: &Ray,
@@ -765,12 +765,10 @@ impl<'a> Dispersion<'a> {
     ) -> Result<(), DispersionError> {
         let mut start = 0;
         if self.discrete.dim == Dim::Two && self.solver == EigenSolver::Auto {
-            // Eight at a time (two vector registers per value keep the cubic's chain of
-            // divisions busy), the rest four at a time, the last few one by one.
-            let eights = xis.len() - xis.len() % 8;
-            self.lanes_into::<8>(ray, &xis[..eights], &mut out[..eights])?;
+            // Four at a time: eight lanes solve eight cubics faster than two fours, but a sweep
+            // in eights was no faster (faster in one binary, slower in another).
             start = xis.len() - xis.len() % 4;
-            self.lanes_into::<4>(ray, &xis[eights..start], &mut out[eights..start])?;
+            self.lanes_into::<4>(ray, &xis[..start], &mut out[..start])?;
         }
         self.one_by_one_into(ray, &xis[start..], &mut out[start..])
     }
@@ -1106,11 +1104,11 @@ mod tests {
         );
     }
 
-    /// A sweep (eight, then four points at a time, their eigen-solves in lanes) equals solving
-    /// its points one by one and tracking them, on rays where the cubic answers (0.6 rad, 30°),
-    /// where a DOF decouples (0°, 90°: Jacobi) and through ξ = 0 (long waves); 303 points go
-    /// through all three paths (37 eights, a four, three alone); and the first error is that of
-    /// the first bad point within an eight and within a four.
+    /// A sweep (four points at a time, their eigen-solves in lanes) equals solving its points one
+    /// by one and tracking them, on rays where the cubic answers (0.6 rad, 30°), where a DOF
+    /// decouples (0°, 90°: Jacobi) and through ξ = 0 (long waves); 303 points leave three alone;
+    /// and the first error is that of the first bad point within a four (the first one, and one
+    /// near the end).
     #[test]
     fn a_sweep_in_lanes_is_the_points_solved_one_by_one() {
         let edge = std::f64::consts::PI / 0.03;

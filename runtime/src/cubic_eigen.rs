@@ -148,8 +148,8 @@ pub fn sym_eigen3_lanes<const W: usize>(
     std::array::from_fn(|l| lanes.solve(l, &a[l]))
 }
 
-/// The certified cubics of `W` matrices (four or eight), solved together in vector lanes; each
-/// lane's decomposition is then taken with [`CubicLanes::solve`].
+/// The certified cubics of `W` matrices (two: a 3D point's blocks; four: a sweep), solved
+/// together in vector lanes; each lane's decomposition is then taken with [`CubicLanes::solve`].
 pub struct CubicLanes<const W: usize> {
     cubic: Option<Cubic<Wide<W>>>,
     decoupled: [bool; W],

@@ -2,6 +2,7 @@
 //! lattice that cannot be built, and a run that fails (a static solve that does not converge, a
 //! field that blows up, or an observer that stops it).
 
+use continuumnize_runtime::message::one_line;
 use std::path::PathBuf;
 
 /// One problem of a scene, naming the field it is about (`time.dt`, `source[0].at`, ...).
@@ -14,11 +15,12 @@ pub struct Problem {
 }
 
 impl Problem {
-    /// A problem with a field.
+    /// A problem with a field, on one line (the control characters of quoted user text
+    /// escaped: [`one_line`]).
     pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
         Problem {
-            field: field.into(),
-            message: message.into(),
+            field: one_line(field),
+            message: one_line(message),
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod dispersion;
 pub mod eigen;
 pub mod label;
 pub mod lanes;
+pub mod message;
 pub mod packing;
 pub mod packing_file;
 pub mod tensors;

@@ -2,6 +2,7 @@
 //! interpreted by the generic path.
 
 use crate::cell_packing::AnyPacking;
+use crate::message::one_line;
 use crate::packing::Interpreted;
 use crate::toml_schema;
 use continuumnize_spec as spec;
@@ -16,6 +17,16 @@ pub struct PackingFileError {
     pub file: PathBuf,
     /// One line per problem.
     pub problems: Vec<String>,
+}
+
+impl PackingFileError {
+    /// The problems of `file`, each on one line ([`one_line`]).
+    fn new(file: &Path, problems: impl IntoIterator<Item = String>) -> Self {
+        PackingFileError {
+            file: file.to_path_buf(),
+            problems: problems.into_iter().map(one_line).collect(),
+        }
+    }
 }
 
 /// An expression: a string, or a TOML number.
@@ -119,27 +130,21 @@ fn texts(v: &[ExprText], place: &str, problems: &mut Vec<String>) -> Vec<String>
 
 /// Parses TOML text into the raw description (no validation yet).
 pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawDescription, PackingFileError> {
-    let err = |m: String| PackingFileError {
-        file: source.to_path_buf(),
-        problems: vec![m],
-    };
+    let err = |m: String| PackingFileError::new(source, [m]);
     let root = toml::de::DeTable::parse(text).map_err(|e| err(toml_message(text, &e)))?;
     // serde stops at the first unknown key; the schema walk finds them all, each at its place.
     let unknown = toml_schema::unknown_keys(&toml_schema::fields_of::<File>(), root.get_ref());
     if !unknown.is_empty() {
-        return Err(PackingFileError {
-            file: source.to_path_buf(),
-            problems: unknown
-                .iter()
-                .map(|u| {
-                    format!(
-                        "invalid TOML at {}: {}",
-                        place(text, u.span.start),
-                        u.message()
-                    )
-                })
-                .collect(),
-        });
+        return Err(PackingFileError::new(
+            source,
+            unknown.iter().map(|u| {
+                format!(
+                    "invalid TOML at {}: {}",
+                    place(text, u.span.start),
+                    u.message()
+                )
+            }),
+        ));
     }
     let file: File = toml::from_str(text).map_err(|e| err(toml_message(text, &e)))?;
     let mut params = Vec::new();
@@ -268,10 +273,7 @@ pub fn parse_raw(text: &str, source: &Path) -> Result<spec::RawDescription, Pack
         })
         .collect();
     if !problems.is_empty() {
-        return Err(PackingFileError {
-            file: source.to_path_buf(),
-            problems,
-        });
+        return Err(PackingFileError::new(source, problems));
     }
     Ok(spec::RawDescription {
         name: file.name,
@@ -306,12 +308,10 @@ pub fn from_str(text: &str, source: &Path) -> Result<Interpreted, PackingFileErr
     let raw = parse_raw(text, source)?;
     match spec::validate_any(&raw).map_err(|v| problems_of(v, source))? {
         spec::Validated::Block(d) => Ok(Interpreted::new(d)),
-        spec::Validated::Cell(_) => Err(PackingFileError {
-            file: source.to_path_buf(),
-            problems: vec![
-                "this packing has several blocks per cell (or faces away from the midpoint); the one-block engine cannot take it".into(),
-            ],
-        }),
+        spec::Validated::Cell(_) => Err(PackingFileError::new(
+            source,
+            ["this packing has several blocks per cell (or faces away from the midpoint); the one-block engine cannot take it".into()],
+        )),
     }
 }
 
@@ -324,17 +324,12 @@ pub fn from_str_any(text: &str, source: &Path) -> Result<AnyPacking, PackingFile
 }
 
 fn problems_of(v: spec::Violations, source: &Path) -> PackingFileError {
-    PackingFileError {
-        file: source.to_path_buf(),
-        problems: v.0.iter().map(|p| p.to_string()).collect(),
-    }
+    PackingFileError::new(source, v.0.iter().map(|p| p.to_string()))
 }
 
 fn read(path: &Path) -> Result<String, PackingFileError> {
-    std::fs::read_to_string(path).map_err(|e| PackingFileError {
-        file: path.to_path_buf(),
-        problems: vec![format!("cannot read: {e}")],
-    })
+    std::fs::read_to_string(path)
+        .map_err(|e| PackingFileError::new(path, [format!("cannot read: {e}")]))
 }
 
 /// Reads, parses and validates a one-block packing file.

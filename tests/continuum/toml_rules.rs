@@ -608,6 +608,19 @@ fn bad_expression_syntax() {
         rejected(&edit(BOND, "a1 = 0.03", r#"a1 = "0.0.3""#)),
         lines(&["field `params.a1`: cannot parse expression `0.0.3`: bad number `0.0.3`"])
     );
+    // A TOML escape puts a line break into the expression: the problem stays one line, the
+    // break shown as `\n` (found by `the_loader_never_panics_and_always_says_why`).
+    assert_eq!(
+        rejected(&edit_contact(
+            BOND,
+            "head",
+            r#"half = ["a2", "b"]"#,
+            r#"half = ["\n1e-3(sqrt(", "b"]"#
+        )),
+        lines(&[
+            r"contact `head`, field `half` component 1: cannot parse expression `\n1e-3(sqrt(`: unexpected `(`"
+        ])
+    );
 }
 
 #[test]

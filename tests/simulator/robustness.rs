@@ -125,6 +125,33 @@ fn the_valid_scene_is_accepted() {
     .unwrap();
 }
 
+/// A TOML escape that puts a line break or a tab into a quoted name: every problem still one
+/// line, naming the file, the break shown as `\n`.
+#[test]
+fn a_quoted_line_break_stays_on_one_line() {
+    for (from, to) in [
+        (r#"name = "running-bond""#, r#"name = "running-\nbond""#),
+        (r#"component = "u2""#, r#"component = "u\t2""#),
+    ] {
+        let text = VALID.replace(from, to);
+        let parsed = check::from_str(
+            &text,
+            Path::new("fuzz.toml"),
+            &packings::resolve_for_scene,
+            None,
+        );
+        let Err(e) = parsed else {
+            panic!("accepted: {text}");
+        };
+        let e = e.to_string();
+        assert!(
+            !e.is_empty() && e.lines().all(|l| l.starts_with("fuzz.toml: ")),
+            "{e}"
+        );
+        assert!(e.contains(r"\n") || e.contains(r"\t"), "{e}");
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 1500, failure_persistence: None, ..ProptestConfig::default() })]
 

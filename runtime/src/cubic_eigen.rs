@@ -55,8 +55,8 @@
 //! `cargo bench --bench dispersion -- piece_eigen_2d` (2026-12-23 17:03): about 106 ns on the
 //! running bond's ISC matrix at θ = 0.6 rad, ξa = 0.75 (Jacobi: 220 ns), 90 ns at ξ = 1e-5 rad/m
 //! (Jacobi: 92 ns); a refusal plus Jacobi 150 ns; eight sweep matrices 596 ns as two fours in
-//! lanes, 460 ns as one eight, 1026 ns one at a time. The cost is one chain of divisions and square
-//! roots: two or three Halley steps, the deflation, the eigenvectors.
+//! lanes, 460 ns as one eight, 1026 ns one at a time. The cost is one chain of divisions and
+//! square roots: two or three Halley steps, the deflation, the eigenvectors.
 
 // `!(x > y)` is the refusal that also catches NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

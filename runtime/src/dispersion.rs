@@ -346,11 +346,7 @@ impl<'a> Dispersion<'a> {
         e: &Vector3<f64>,
         xi: f64,
     ) -> Result<Point, DispersionError> {
-        let n = match self.discrete.dim {
-            Dim::Two => 3,
-            Dim::Three => 6,
-        };
-        let mut branches = Vec::with_capacity(n);
+        let mut branches = Vec::with_capacity(self.discrete.dof_map().len());
         self.fill_along(model, theta, e, xi, &mut branches)?;
         Ok(Point {
             xi,
@@ -722,11 +718,7 @@ impl<'a> Dispersion<'a> {
         // The direction's unit vector once for the whole ray (one `sin_cos`).
         let theta = direction.as_radians();
         let e = direction.unit();
-        let n = match self.discrete.dim {
-            Dim::Two => 3,
-            Dim::Three => 6,
-        };
-        out.truncate(xis.len());
+        let n = self.discrete.dof_map().len();
         out.resize_with(xis.len(), || Point {
             xi: 0.0,
             theta,
@@ -735,7 +727,7 @@ impl<'a> Dispersion<'a> {
         let ray = Ray { model, theta, e };
         let solved = if xis.len() >= PARALLEL_SWEEP {
             use rayon::prelude::*;
-            // Chunks of 256 points (a multiple of four); the first error in `xis` order.
+            // Chunks of 256 points (a multiple of `SWEEP_LANES`); the first error in `xis` order.
             let parts: Vec<Result<(), DispersionError>> = xis
                 .par_chunks(256)
                 .zip(out.par_chunks_mut(256))
@@ -767,22 +759,18 @@ impl<'a> Dispersion<'a> {
         if self.discrete.dim == Dim::Two && self.solver == EigenSolver::Auto {
             // Four at a time: eight lanes solve eight cubics faster than two fours, but a sweep
             // in eights was no faster (faster in one binary, slower in another).
-            start = xis.len() - xis.len() % 4;
-            self.lanes_into::<4>(ray, &xis[..start], &mut out[..start])?;
+            start = xis.len() - xis.len() % SWEEP_LANES;
+            self.lanes_into(ray, &xis[..start], &mut out[..start])?;
         }
         self.one_by_one_into(ray, &xis[start..], &mut out[start..])
     }
 
-    /// [`Dispersion::points_into`] of a 2D ray, `xis.len()` a multiple of `W`: `W` points at a
-    /// time, their cubics in vector lanes ([`CubicLanes`]); a group with a bad point is solved
-    /// point by point (the same first error, in order).
-    fn lanes_into<const W: usize>(
-        &self,
-        ray: &Ray,
-        xis: &[f64],
-        out: &mut [Point],
-    ) -> Result<(), DispersionError> {
+    /// [`Dispersion::points_into`] of a 2D ray, `xis.len()` a multiple of [`SWEEP_LANES`]:
+    /// that many points at a time, their cubics in vector lanes ([`CubicLanes`]); a group with a
+    /// bad point is solved point by point (the same first error, in order).
+    fn lanes_into(&self, ray: &Ray, xis: &[f64], out: &mut [Point]) -> Result<(), DispersionError> {
         let Ray { model, theta, e } = *ray;
+        const W: usize = SWEEP_LANES;
         let mut assembled: [Assembly<3>; W] = std::array::from_fn(|_| Assembly::zeros());
         let mut matrices = [Matrix3::zeros(); W];
         for (group, points) in xis.chunks_exact(W).zip(out.chunks_exact_mut(W)) {
@@ -896,6 +884,9 @@ fn merge_blocks<const N: usize>(
 const fn axis_of<const N: usize>(i: usize) -> usize {
     if N == 3 && i == 2 { 5 } else { i }
 }
+
+/// Points of a 2D sweep solved together, their cubics in vector lanes.
+const SWEEP_LANES: usize = 4;
 
 /// Sweeps of at least this many points are solved in parallel over points.
 pub const PARALLEL_SWEEP: usize = 10_000;

@@ -678,7 +678,7 @@ pub fn load_any(
 ) -> Result<AnyPlan, SceneError> {
     let text = std::fs::read_to_string(file).map_err(|e| SceneError {
         file: file.to_path_buf(),
-        problems: vec![Problem::new("(file)", format!("cannot read: {e}"))],
+        problems: vec![Problem::new("", format!("cannot read: {e}"))],
     })?;
     from_str_any(&text, file, resolve, zetas)
 }
@@ -717,7 +717,7 @@ pub fn load(
 ) -> Result<Plan, SceneError> {
     let text = std::fs::read_to_string(file).map_err(|e| SceneError {
         file: file.to_path_buf(),
-        problems: vec![Problem::new("(file)", format!("cannot read: {e}"))],
+        problems: vec![Problem::new("", format!("cannot read: {e}"))],
     })?;
     let scene = super::scene::parse(&text, file)?;
     plan(scene, file, resolve, zetas)

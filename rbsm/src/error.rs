@@ -8,7 +8,7 @@ use std::path::PathBuf;
 /// One problem of a scene, naming the field it is about (`time.dt`, `source[0].at`, ...).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Problem {
-    /// The field's path in the scene, as written in TOML.
+    /// The field's path in the scene, as written in TOML; empty for a problem of the whole file.
     pub field: String,
     /// What is wrong with it.
     pub message: String,
@@ -27,7 +27,12 @@ impl Problem {
 
 impl std::fmt::Display for Problem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "`{}`: {}", self.field, self.message)
+        if self.field.is_empty() {
+            // A problem of the whole file (unreadable, not TOML): no field to name.
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "`{}`: {}", self.field, self.message)
+        }
     }
 }
 

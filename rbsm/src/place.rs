@@ -246,7 +246,8 @@ pub fn plan_strip(
     p: &mut Vec<Problem>,
 ) -> PlannedStrip {
     use continuumnize_formats::strips::{MIN_BLOCKS, MIN_TIMES};
-    let every = spec.every.unwrap_or(1);
+    // 0 is reported by the scene's check; the plan goes on (to collect every problem) as if 1.
+    let every = spec.every.unwrap_or(1).max(1);
     let start_step = (spec.start.unwrap_or(0.0) / dt).round() as usize;
     let samples = (steps.saturating_sub(start_step)) / every + 1;
     let bytes = samples as f64 * blocks.len() as f64 * (8 * values) as f64;
@@ -272,7 +273,8 @@ pub fn plan_strip(
         p.push(Problem::new(
             format!("output.strip[{i}].every"),
             format!(
-                "the strip would have {samples} samples; the strip format needs at least {MIN_TIMES}"
+                "the strip would have {samples} sample{}; the strip format needs at least {MIN_TIMES} (record more often or run longer)",
+                if samples == 1 { "" } else { "s" }
             ),
         ));
     }

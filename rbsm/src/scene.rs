@@ -379,8 +379,8 @@ pub fn parse(text: &str, file: &Path) -> Result<SceneFile, SceneError> {
     let root = toml::de::DeTable::parse(text).map_err(|e| {
         let (line, col) = e.span().map_or((0, 0), |s| line_col(text, s.start));
         fail(vec![Problem::new(
-            format!("line {line}, column {col}"),
-            format!("not valid TOML: {}", e.message()),
+            "",
+            format!("line {line}, column {col}: not valid TOML: {}", e.message()),
         )])
     })?;
     let schema = toml_schema::fields_of::<SceneFile>();

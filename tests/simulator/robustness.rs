@@ -109,9 +109,11 @@ energy_every = 5
 [[output.probe]]
 name = "A"
 at = [0.5, 0.55]
+every = 2
 [[output.strip]]
 name = "h"
 direction = "horizontal"
+every = 2
 "#;
 
 #[test]
@@ -149,6 +151,54 @@ fn a_quoted_line_break_stays_on_one_line() {
             "{e}"
         );
         assert!(e.contains(r"\n") || e.contains(r"\t"), "{e}");
+    }
+}
+
+#[test]
+fn a_zero_cadence_is_refused_not_divided_by() {
+    // `every = 0` on a strip divided by zero while the plan estimated the strip's size (the
+    // check had already noted the problem); 2D and 3D, strips, probes and the energy log.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let cases = [
+        (
+            "rotation-small.toml",
+            "every = 2",
+            "every = 0",
+            "output.strip[0].every",
+        ),
+        (
+            "rotation-small.toml",
+            "energy_every = 10",
+            "energy_every = 0",
+            "output.energy_every",
+        ),
+        (
+            "out-of-plane-fft.toml",
+            "every = 4",
+            "every = 0",
+            "output.strip[0].every",
+        ),
+        (
+            "out-of-plane-small.toml",
+            "name = \"right\"",
+            "name = \"right\"\nevery = 0",
+            "output.probe[1].every",
+        ),
+    ];
+    for (file, from, to, field) in cases {
+        let text = std::fs::read_to_string(root.join(file)).unwrap();
+        assert!(text.contains(from), "{file}: {from}");
+        let parsed = check::from_str_any(
+            &text.replacen(from, to, 1),
+            Path::new(file),
+            &packings::resolve_for_scene,
+            None,
+        );
+        let Err(e) = parsed else {
+            panic!("{file}: `{to}` accepted");
+        };
+        let e = e.to_string();
+        assert!(e.contains(&format!("{file}: `{field}`")), "{file}: {e}");
     }
 }
 

@@ -139,11 +139,22 @@ impl PackingArgs {
     fn resolve_any_of(&self, packing: AnyPacking) -> Result<Target, InputError> {
         let mut params = packing.default_params();
         let mut problems = Vec::new();
+        let mut given: Vec<(&str, &str)> = Vec::new();
         for p in &self.params {
             let Some((name, value)) = p.split_once('=') else {
                 problems.push(format!("--param `{p}`: expected NAME=VALUE"));
                 continue;
             };
+            // Which of two values was meant is the user's to say, not the order's.
+            if let Some((_, first)) = given.iter().find(|(n, _)| *n == name.trim()) {
+                problems.push(format!(
+                    "--param {p}: `{}` is given twice (first as {})",
+                    name.trim(),
+                    first.trim()
+                ));
+                continue;
+            }
+            given.push((name.trim(), value));
             match value.trim().parse::<f64>() {
                 Ok(v) => {
                     if let Err(e) = params.set(name.trim(), v) {

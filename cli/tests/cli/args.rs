@@ -152,6 +152,41 @@ fn out_of_range_values_name_the_value_and_the_range() {
 }
 
 #[test]
+fn a_parameter_given_twice_is_refused() {
+    // The last one silently won before.
+    refused(
+        &[
+            "tensors",
+            "--param",
+            "a1=0.06",
+            "--param",
+            "a2=0.03",
+            "--param",
+            "a1 = 0.07",
+        ],
+        "--param a1 = 0.07: `a1` is given twice (first as 0.06)",
+    );
+}
+
+#[test]
+fn a_scene_file_that_cannot_be_read_or_parsed_says_so_plainly() {
+    let dir = tempfile::TempDir::new().unwrap();
+    let missing = dir.path().join("missing.toml");
+    let m = missing.to_str().unwrap();
+    refused(
+        &["simulate", m, "--quiet"],
+        &format!("error: {m}: cannot read: "),
+    );
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "title = \"x\"\nwidth = \n").unwrap();
+    let b = bad.to_str().unwrap();
+    refused(
+        &["simulate", b, "--quiet"],
+        &format!("error: {b}: line 2, column 9: not valid TOML: "),
+    );
+}
+
+#[test]
 fn scene_amplitude_and_zeta_out_of_range_are_named() {
     let dir = tempfile::TempDir::new().unwrap();
     let scene = std::fs::read_to_string(concat!(

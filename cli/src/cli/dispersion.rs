@@ -153,6 +153,10 @@ pub fn length_for(
 /// Largest |ξa| accepted (about 300 Brillouin zones).
 pub const MAX_XIA: f64 = 1000.0;
 
+/// Smallest non-zero |ξa| accepted: above it ω² ≈ (c ξ)² is a normal double (by 18 orders of
+/// magnitude for the paper's bricks).
+pub const MIN_XIA: f64 = 1e-150;
+
 /// One swept ray of one model.
 pub struct Ray {
     /// The model.
@@ -222,9 +226,12 @@ pub fn sweep(
         };
         // ξa beyond a few Brillouin zones (ξa ≈ π at the zone edge) describes nothing the
         // models resolve, and overflows their polynomials long before f64 does.
+        // A non-zero ξa below MIN_XIA gives ω² ∝ ξ² below the smallest normal double: ω would
+        // print as 0 (or lose digits in subnormals) and the group velocity would be missing.
         let n = continuumnize::formats::output::number;
+        let outside = |xia: f64| xia.abs() > MAX_XIA || (xia != 0.0 && xia.abs() < MIN_XIA);
         let bad = match (xi, xia) {
-            (Some(x), _) => x.iter().find(|&&v| (v * len.1).abs() > MAX_XIA).map(|&v| {
+            (Some(x), _) => x.iter().find(|&&v| outside(v * len.1)).map(|&v| {
                 format!(
                     "--xi: ξ = {} rad/m gives ξa = {} (a = {} = {} m)",
                     n(v),
@@ -235,13 +242,13 @@ pub fn sweep(
             }),
             (None, Some(x)) => x
                 .iter()
-                .find(|&&v| v.abs() > MAX_XIA)
+                .find(|&&v| outside(v))
                 .map(|&v| format!("--xia: ξa = {}", n(v))),
             _ => None,
         };
         if let Some(given) = bad {
             return Err(InputError::one(format!(
-                "{given}, out of range: |ξa| must be at most {MAX_XIA} (the Brillouin zone ends near ξa = π)"
+                "{given}, out of range: |ξa| must be at most {MAX_XIA} (the Brillouin zone ends near ξa = π), and 0 or at least {MIN_XIA:e} (below, ω² underflows)"
             )));
         }
         directions.push(Along {

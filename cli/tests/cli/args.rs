@@ -127,6 +127,15 @@ fn out_of_range_values_name_the_value_and_the_range() {
         &["dispersion", "--xia", "1e308"],
         "--xia: ξa = 1e308, out of range: |ξa| must be at most 1000",
     );
+    // ω² would underflow (ω printed as 0, no group velocity): refused, 0 accepted.
+    refused(
+        &["dispersion", "--xia", "0,1e-200"],
+        "--xia: ξa = 1e-200, out of range: |ξa| must be at most 1000 (the Brillouin zone ends near ξa = π), and 0 or at least 1e-150",
+    );
+    refused(
+        &["dispersion", "--xi", "1e-200"],
+        "--xi: ξ = 1e-200 rad/m gives ξa = 2.9999999999999997e-202 (a = a1 = 0.03 m), out of range",
+    );
     refused(
         &["dispersion", "--xi", "1e308"],
         "--xi: ξ = 1e308 rad/m gives ξa = 3e306 (a = a1 = 0.03 m), out of range",

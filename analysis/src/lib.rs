@@ -256,12 +256,20 @@ pub fn xi_length(header: &StripHeader, params: &Params) -> (String, f64) {
     }
 }
 
-fn check_options(opts: &Options) -> Result<(), AnalysisError> {
+/// Largest `xia_max` accepted (a few hundred Brillouin zones; no strip resolves more).
+pub const MAX_XIA_MAX: f64 = 1000.0;
+
+/// The first option out of its range, named by its field ([`AnalysisError::Option`]); every
+/// analysis checks them first, and a caller that analyses several strips can check once.
+pub fn check_options(opts: &Options) -> Result<(), AnalysisError> {
     let bad = |option, message: String| Err(AnalysisError::Option { option, message });
-    if !(opts.xia_max.is_finite() && opts.xia_max > 0.0) {
+    if !(opts.xia_max.is_finite() && opts.xia_max > 0.0 && opts.xia_max <= MAX_XIA_MAX) {
         return bad(
             "xia_max",
-            format!("must be a positive number, got {}", opts.xia_max),
+            format!(
+                "must be a positive number at most {MAX_XIA_MAX}, got {}",
+                continuumnize_formats::output::number(opts.xia_max)
+            ),
         );
     }
     if opts.spectrum.pad == 0 || opts.spectrum.pad > 16 {

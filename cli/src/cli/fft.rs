@@ -32,22 +32,22 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', value_parser = strip_name)]
     pub strips: Option<Vec<String>>,
     /// Upper end of the analysed range of ξa (a = a1 horizontally, a2 vertically).
-    #[arg(long, default_value_t = 1.5)]
+    #[arg(long, default_value_t = 1.5, allow_hyphen_values = true)]
     pub xia_max: f64,
     /// Zero-padding factor of the FFT in each dimension (1 = none).
     #[arg(long, default_value_t = 2)]
     pub pad: usize,
     /// Peaks must exceed this many times their column's median.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     pub floor_median: f64,
     /// Peaks must exceed this fraction of the spectrum's maximum.
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, default_value_t = 1e-4, allow_hyphen_values = true)]
     pub floor_dynamic: f64,
     /// Relative deviation (beyond resolution) above which a ridge point disagrees.
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
     pub tolerance: f64,
     /// Periods of the slowest branch at ξa_max the record must hold.
-    #[arg(long, default_value_t = analysis::checks::MIN_PERIODS)]
+    #[arg(long, default_value_t = analysis::checks::MIN_PERIODS, allow_hyphen_values = true)]
     pub min_periods: f64,
     /// Do not add the folded images of the branches.
     #[arg(long)]
@@ -177,6 +177,30 @@ fn recorded(dir: &Path, names: &[String], scene: &Path) -> bool {
 
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
+    let opts = Options {
+        xia_max: args.xia_max,
+        spectrum: analysis::SpectrumOptions { pad: args.pad },
+        ridge: analysis::RidgeOptions {
+            floor_median: args.floor_median,
+            floor_dynamic: args.floor_dynamic,
+        },
+        compare: analysis::CompareOptions {
+            tolerance: args.tolerance,
+            ..Default::default()
+        },
+        images: !args.no_images,
+        min_periods: args.min_periods,
+    };
+    // Once for all strips and before a scene is run, named as the user typed it (each strip's
+    // analysis would repeat it).
+    if let Err(e) = analysis::check_options(&opts) {
+        return Err(InputError::one(match e {
+            analysis::AnalysisError::Option { option, message } => {
+                format!("--{}: {message}", option.replace('_', "-"))
+            }
+            other => other.to_string(),
+        }));
+    }
     let models = args.models.clone();
     let wanted: Option<Vec<String>> = args.strips.clone();
     let (dir, out) = match (&args.scene, &args.from) {
@@ -240,20 +264,6 @@ pub fn run(args: &Args) -> Result<(), InputError> {
             dir.display()
         )));
     }
-    let opts = Options {
-        xia_max: args.xia_max,
-        spectrum: analysis::SpectrumOptions { pad: args.pad },
-        ridge: analysis::RidgeOptions {
-            floor_median: args.floor_median,
-            floor_dynamic: args.floor_dynamic,
-        },
-        compare: analysis::CompareOptions {
-            tolerance: args.tolerance,
-            ..Default::default()
-        },
-        images: !args.no_images,
-        min_periods: args.min_periods,
-    };
     let specs: Vec<ModelSpec> = models.into_iter().map(ModelSpec::new).collect();
     let mut all: Vec<StripAnalysis> = Vec::new();
     let mut problems = Vec::new();

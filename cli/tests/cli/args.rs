@@ -178,6 +178,44 @@ fn a_parameter_given_twice_is_refused() {
 }
 
 #[test]
+fn fft_options_are_refused_once_by_their_flag_before_a_scene_runs() {
+    let dir = tempfile::TempDir::new().unwrap();
+    let out = dir.path().join("out");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/rotation-small.toml");
+    for (flag, value, says) in [
+        (
+            "--xia-max",
+            "-1",
+            "--xia-max: must be a positive number at most 1000, got -1",
+        ),
+        (
+            "--xia-max",
+            "1e300",
+            "--xia-max: must be a positive number at most 1000, got 1e300",
+        ),
+        (
+            "--floor-median",
+            "-1",
+            "--floor-median: must be ≥ 0, got -1",
+        ),
+        ("--tolerance", "0", "--tolerance: must be positive, got 0"),
+    ] {
+        let args = ["fft", scene, "--out", out.to_str().unwrap(), flag, value];
+        refused(&args, says);
+        // One line (the scene has two strips, each analysis checked the options).
+        assert_eq!(
+            text(&run(&args).stderr).lines().count(),
+            1,
+            "{flag} {value}"
+        );
+    }
+    assert!(
+        !out.exists(),
+        "the scene ran before the options were checked"
+    );
+}
+
+#[test]
 fn a_scene_file_that_cannot_be_read_or_parsed_says_so_plainly() {
     let dir = tempfile::TempDir::new().unwrap();
     let missing = dir.path().join("missing.toml");

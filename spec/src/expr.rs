@@ -37,11 +37,20 @@ pub enum Op {
     Div,
 }
 
+/// The text of an expression as a message quotes it: the first 60 characters of a long one.
+fn shown(text: &str) -> String {
+    const SHOWN: usize = 60;
+    match text.char_indices().nth(SHOWN) {
+        Some((end, _)) => format!("{}… ({} characters)", &text[..end], text.chars().count()),
+        None => text.to_string(),
+    }
+}
+
 /// Why an expression is not valid.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum ExprError {
     /// The text is not an expression.
-    #[error("cannot parse expression `{text}`: {reason}")]
+    #[error("cannot parse expression `{}`: {reason}", shown(text))]
     Syntax {
         /// The whole expression text.
         text: String,
@@ -64,7 +73,16 @@ impl Expr {
             tokens,
             pos: 0,
             text,
+            depth: 0,
         };
+        // Parsing, lowering, evaluating and dropping recurse over the tree: its size is bounded
+        // so that no input can overflow the stack.
+        if p.tokens.len() > MAX_TOKENS {
+            return Err(p.error(format!(
+                "too long: {} tokens (at most {MAX_TOKENS})",
+                p.tokens.len()
+            )));
+        }
         let e = p.expr()?;
         if p.pos != p.tokens.len() {
             return Err(p.error(format!("unexpected `{}`", p.tokens[p.pos])));
@@ -306,10 +324,18 @@ pub fn parse_decimal(lit: &str) -> Option<BigRational> {
     })
 }
 
+/// Most tokens in one expression (a packing's expressions have tens).
+pub const MAX_TOKENS: usize = 1000;
+
+/// Most nested parentheses, `sqrt`s and signs in one expression.
+pub const MAX_DEPTH: usize = 64;
+
 struct Parser<'a> {
     tokens: Vec<Tok>,
     pos: usize,
     text: &'a str,
+    /// Nesting of parentheses, `sqrt` and unary signs around the current position.
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -363,12 +389,28 @@ impl Parser<'_> {
         }
     }
 
+    /// `inner` one level deeper, refused beyond [`MAX_DEPTH`].
+    fn nested<T>(
+        &mut self,
+        inner: impl FnOnce(&mut Self) -> Result<T, ExprError>,
+    ) -> Result<T, ExprError> {
+        if self.depth >= MAX_DEPTH {
+            return Err(self.error(format!(
+                "nested more than {MAX_DEPTH} levels deep (parentheses, sqrt and signs)"
+            )));
+        }
+        self.depth += 1;
+        let r = inner(self);
+        self.depth -= 1;
+        r
+    }
+
     fn unary(&mut self) -> Result<Expr, ExprError> {
         if self.eat('-') {
-            return Ok(Expr::Neg(Box::new(self.unary()?)));
+            return self.nested(|p| Ok(Expr::Neg(Box::new(p.unary()?))));
         }
         if self.eat('+') {
-            return self.unary();
+            return self.nested(Self::unary);
         }
         self.power()
     }
@@ -411,7 +453,7 @@ impl Parser<'_> {
                         )));
                     }
                     self.pos += 1;
-                    let inner = self.expr()?;
+                    let inner = self.nested(Self::expr)?;
                     if !self.eat(')') {
                         return Err(self.error("missing `)`".into()));
                     }
@@ -421,7 +463,7 @@ impl Parser<'_> {
             }
             Some(Tok::Sym('(')) => {
                 self.pos += 1;
-                let inner = self.expr()?;
+                let inner = self.nested(Self::expr)?;
                 if !self.eat(')') {
                     return Err(self.error("missing `)`".into()));
                 }
@@ -474,5 +516,35 @@ mod tests {
         assert_eq!(e, Err(ExprError::UnknownParameter("a3".into())));
         let z = Expr::parse("1/(a1 - a1)").unwrap().lower(&|n| n == "a1");
         assert_eq!(z, Err(ExprError::Algebra(AlgebraError::DivisionByZero)));
+    }
+
+    #[test]
+    fn no_expression_overflows_the_stack() {
+        // 20 000 parentheses overflowed the stack (an abort, not an error).
+        let reason = |text: &str| match Expr::parse(text) {
+            Err(ExprError::Syntax { reason, .. }) => reason,
+            other => panic!("{other:?}"),
+        };
+        let deep = format!("{}a1{}", "(".repeat(200_000), ")".repeat(200_000));
+        assert_eq!(reason(&deep), "too long: 400001 tokens (at most 1000)");
+        assert_eq!(
+            Expr::parse(&deep).unwrap_err().to_string(),
+            format!(
+                "cannot parse expression `{}… (400002 characters)`: too long: 400001 tokens (at most 1000)",
+                "(".repeat(60)
+            )
+        );
+        let nested = format!("{}a1{}", "(".repeat(65), ")".repeat(65));
+        assert_eq!(
+            reason(&nested),
+            "nested more than 64 levels deep (parentheses, sqrt and signs)"
+        );
+        assert!(reason(&format!("{}a1", "-".repeat(65))).starts_with("nested more than 64"));
+        assert!(reason(&format!("{}a1)", "sqrt(".repeat(70))).starts_with("nested more than 64"));
+        // Within the limits: parsed and evaluated.
+        let ok = format!("{}a1{}", "(".repeat(64), ")".repeat(64));
+        assert_eq!(val(&ok, 0.5), Some(0.5));
+        let long = vec!["a1"; 500].join("+");
+        assert_eq!(val(&long, 0.5), Some(250.0));
     }
 }

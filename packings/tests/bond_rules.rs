@@ -198,3 +198,21 @@ fn a_block_touching_itself_needs_an_offset() {
         "does not touch itself",
     );
 }
+
+#[test]
+fn a_lattice_offset_beyond_a_thousand_is_refused_whatever_its_size() {
+    // i64::MIN has no absolute value in i64: it slipped past `|n| ≤ 1000` (and panicked where
+    // overflow is checked).
+    for n in [
+        "1001",
+        "-1001",
+        "9223372036854775807",
+        "-9223372036854775808",
+    ] {
+        expect(
+            &edit(FLEMISH, "cell = [1, 0]", &format!("cell = [{n}, 0]")),
+            "contact `head_hs`, field `cell` component 1",
+            &format!("`{n}` is not an integer lattice offset (|n| ≤ 1000)"),
+        );
+    }
+}

@@ -299,7 +299,7 @@ pub fn parse_decimal(lit: &str) -> Option<BigRational> {
             lit[p + 1..]
                 .parse::<i32>()
                 .ok()
-                .filter(|e| e.abs() <= 400)?,
+                .filter(|e| e.unsigned_abs() <= 400)?,
         ),
         None => (lit, 0),
     };
@@ -313,7 +313,7 @@ pub fn parse_decimal(lit: &str) -> Option<BigRational> {
     let digits = format!("{int}{frac}");
     let n: BigInt = digits.parse().ok()?;
     let scale = exp.checked_sub(i32::try_from(frac.len()).ok()?)?;
-    if scale.abs() > 1000 {
+    if scale.unsigned_abs() > 1000 {
         return None;
     }
     let ten = BigInt::from(10);
@@ -516,6 +516,15 @@ mod tests {
         assert_eq!(e, Err(ExprError::UnknownParameter("a3".into())));
         let z = Expr::parse("1/(a1 - a1)").unwrap().lower(&|n| n == "a1");
         assert_eq!(z, Err(ExprError::Algebra(AlgebraError::DivisionByZero)));
+    }
+
+    #[test]
+    fn decimal_exponents_beyond_the_range_are_refused_not_overflowed() {
+        assert!(parse_decimal("1e400").is_some());
+        // i32::MIN has no absolute value in i32 (an overflow where it is checked).
+        for lit in ["1e401", "1e-2147483648", "1e2147483647", "1e-99999999999"] {
+            assert_eq!(parse_decimal(lit), None, "{lit}");
+        }
     }
 
     #[test]

@@ -272,7 +272,7 @@ pub(super) fn validate_cell(raw: &RawDescription) -> Result<Validated, Violation
                     let mut ok = true;
                     for (k, text) in cell.iter().enumerate() {
                         match text.trim().parse::<i64>() {
-                            Ok(v) if v.abs() <= 1000 => out[k] = v,
+                            Ok(v) if v.unsigned_abs() <= 1000 => out[k] = v,
                             _ => {
                                 ok = false;
                                 push(

@@ -16,6 +16,7 @@ use super::three::check::Plan3;
 use super::three::lattice::Face;
 use continuumnize_runtime::AnyPacking;
 use continuumnize_runtime::packing::{Dim, Material, Params};
+use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 pub use super::place::{MAX_STRIP_BYTES, edge_blocks};
@@ -331,6 +332,20 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
             ));
         }
         finite_pos(p, &format!("{f}.omega"), s.omega, "rad/s");
+        // Sampled every Δt, a source above π/Δt is another (aliased) frequency; and since
+        // Δt < 2/ω_max, it lies above every frequency the lattice carries.
+        let dt = scene.time.dt;
+        if s.omega.is_finite() && dt.is_finite() && dt > 0.0 && s.omega * dt > PI {
+            let n = continuumnize_formats::output::number;
+            p.push(Problem::new(
+                format!("{f}.omega"),
+                format!(
+                    "{} rad/s is above the Nyquist frequency π/Δt = {} rad/s of the time step: the source would be sampled as another frequency",
+                    n(s.omega),
+                    n(PI / dt)
+                ),
+            ));
+        }
     }
 }
 

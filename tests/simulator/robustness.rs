@@ -202,6 +202,42 @@ fn a_zero_cadence_is_refused_not_divided_by() {
     }
 }
 
+#[test]
+fn a_source_above_the_nyquist_frequency_is_refused() {
+    // ω = 1e300 rad/s ran, sampled as some other frequency every Δt.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    for (file, from, to, says) in [
+        (
+            "rotation-small.toml",
+            "omega = 2.11e5",
+            "omega = 1e300",
+            "1e300 rad/s is above the Nyquist frequency π/Δt = 3141592.6535897935 rad/s",
+        ),
+        (
+            "out-of-plane-small.toml",
+            "omega = 8.0e3",
+            "omega = 8.0e5",
+            "800000 rad/s is above the Nyquist frequency π/Δt = 785398.1633974484 rad/s",
+        ),
+    ] {
+        let text = std::fs::read_to_string(root.join(file)).unwrap();
+        assert!(text.contains(from), "{file}: {from}");
+        let e = check::from_str_any(
+            &text.replacen(from, to, 1),
+            Path::new(file),
+            &packings::resolve_for_scene,
+            None,
+        )
+        .err()
+        .unwrap_or_else(|| panic!("{file}: `{to}` accepted"))
+        .to_string();
+        assert!(
+            e.contains(&format!("{file}: `source[0].omega`: {says}")),
+            "{e}"
+        );
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 1500, failure_persistence: None, ..ProptestConfig::default() })]
 

@@ -104,8 +104,8 @@ pub fn build(
             "domain",
             format!(
                 "{} m × {} m holds about {:.3e} blocks, which need about {} of memory; {} is available ({}). Use a smaller domain or larger blocks",
-                d.width,
-                d.height,
+                crate::check::num(d.width),
+                crate::check::num(d.height),
                 est.blocks,
                 super::estimate::bytes(est.bytes),
                 super::estimate::bytes(avail),
@@ -158,7 +158,9 @@ pub fn build(
             "time.dt",
             format!(
                 "{} s is not below the stability limit 2/ω_max = {:.6e} s (ω_max = {:.6e} rad/s, the ISC maximum over the Brillouin zone)",
-                t.dt, limits.dt_limit, limits.omega_max
+                crate::check::num(t.dt),
+                limits.dt_limit,
+                limits.omega_max
             ),
         ));
     }

@@ -140,7 +140,7 @@ fn finite_pos(p: &mut Vec<Problem>, field: &str, v: f64, unit: &str) {
     if !(v.is_finite() && v > 0.0) {
         p.push(Problem::new(
             field,
-            format!("must be a positive number ({unit}), got {v}"),
+            format!("must be a positive number ({unit}), got {}", num(v)),
         ));
     }
 }
@@ -175,7 +175,7 @@ impl Bounds {
         Bounds {
             width,
             height,
-            text: format!("{width} m × {height} m"),
+            text: format!("{} m × {} m", num(width), num(height)),
         }
     }
 
@@ -247,7 +247,9 @@ fn check_domain(scene: &SceneFile, p: &mut Vec<Problem>) -> Bounds {
             "domain.anchor",
             format!(
                 "point ({}, {}) m is outside the domain {}",
-                a[0], a[1], bounds.text
+                num(a[0]),
+                num(a[1]),
+                bounds.text
             ),
         ));
     }
@@ -264,7 +266,7 @@ fn check_time(scene: &SceneFile, p: &mut Vec<Problem>) -> f64 {
             "time.dt",
             format!(
                 "{} steps is more than the {MAX_STEPS:e} allowed",
-                t.duration / t.dt
+                num((t.duration / t.dt).round())
             ),
         ));
     }
@@ -272,7 +274,7 @@ fn check_time(scene: &SceneFile, p: &mut Vec<Problem>) -> f64 {
     if !(margin.is_finite() && margin >= 0.0) {
         p.push(Problem::new(
             "time.margin",
-            format!("must be a number ≥ 0, got {margin}"),
+            format!("must be a number ≥ 0, got {}", num(margin)),
         ));
     }
     margin
@@ -293,7 +295,11 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
             )),
             (Some(a), None) if !inside(a) => p.push(Problem::new(
                 format!("{f}.at"),
-                format!("point ({}, {}) m is outside the domain {dom}", a[0], a[1]),
+                format!(
+                    "point ({}, {}) m is outside the domain {dom}",
+                    num(a[0]),
+                    num(a[1])
+                ),
             )),
             (None, Some(r)) => {
                 for (name, v) in [("x", r.x), ("y", r.y)] {
@@ -320,7 +326,10 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
         if !s.amplitude.is_finite() {
             p.push(Problem::new(
                 format!("{f}.amplitude"),
-                format!("must be a finite number (m or rad), got {}", s.amplitude),
+                format!(
+                    "must be a finite number (m or rad), got {}",
+                    num(s.amplitude)
+                ),
             ));
         } else if s.amplitude.abs() > MAX_AMPLITUDE {
             p.push(Problem::new(
@@ -336,7 +345,7 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
         // Δt < 2/ω_max, it lies above every frequency the lattice carries.
         let dt = scene.time.dt;
         if s.omega.is_finite() && dt.is_finite() && dt > 0.0 && s.omega * dt > PI {
-            let n = continuumnize_formats::output::number;
+            let n = num;
             p.push(Problem::new(
                 format!("{f}.omega"),
                 format!(
@@ -420,7 +429,10 @@ pub const MAX_ZETA: f64 = 10.0;
 /// What is wrong with one damping ratio, if anything.
 fn zeta_problem(z: f64) -> Option<String> {
     if !(z.is_finite() && z >= 0.0) {
-        Some(format!("damping ratio must be a number ≥ 0, got {z}"))
+        Some(format!(
+            "damping ratio must be a number ≥ 0, got {}",
+            num(z)
+        ))
     } else if z > MAX_ZETA {
         Some(format!(
             "damping ratio ζ = {z:e} is out of range: at most {MAX_ZETA} (ζ = 1 damps the spin critically; far beyond, the explicit dampers need ever smaller time steps)"
@@ -478,7 +490,8 @@ fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
                 format!("{f}.time"),
                 format!(
                     "must be within [0, time.duration = {} s], got {}",
-                    t.duration, s.time
+                    num(t.duration),
+                    num(s.time)
                 ),
             ));
         }
@@ -503,7 +516,8 @@ fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
                 format!("{f}.at"),
                 format!(
                     "point ({}, {}) m is outside the domain {dom}",
-                    pr.at[0], pr.at[1]
+                    num(pr.at[0]),
+                    num(pr.at[1])
                 ),
             ));
         }
@@ -518,7 +532,11 @@ fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
         match s.through {
             Some(q) if !inside(q) => p.push(Problem::new(
                 format!("{f}.through"),
-                format!("point ({}, {}) m is outside the domain {dom}", q[0], q[1]),
+                format!(
+                    "point ({}, {}) m is outside the domain {dom}",
+                    num(q[0]),
+                    num(q[1])
+                ),
             )),
             None if scene.source.is_empty() => p.push(Problem::new(
                 format!("{f}.through"),
@@ -534,7 +552,7 @@ fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
         {
             p.push(Problem::new(
                 format!("{f}.start"),
-                format!("must be within [0, time.duration], got {st}"),
+                format!("must be within [0, time.duration], got {}", num(st)),
             ));
         }
     }
@@ -783,7 +801,13 @@ pub fn from_str(
 }
 
 /// A list of numbers as written in a scene file: `[1, 2.5]`.
+/// A number as every output file writes it (an exponent outside 1e-5 … 1e16: a scene's 1e300
+/// is quoted as `1e300`, not as 301 digits).
+pub(crate) fn num(v: f64) -> String {
+    continuumnize_formats::output::number(v)
+}
+
 pub(crate) fn list(v: &[f64]) -> String {
-    let items: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+    let items: Vec<String> = v.iter().map(|&x| num(x)).collect();
     format!("[{}]", items.join(", "))
 }

@@ -2,6 +2,7 @@
 //! lattice that cannot be built, and a run that fails (a static solve that does not converge, a
 //! field that blows up, or an observer that stops it).
 
+use continuumnize_formats::output::number;
 use continuumnize_runtime::message::one_line;
 use std::path::PathBuf;
 
@@ -121,7 +122,13 @@ pub enum LatticeError {
     #[error("the packing's cell cannot be laid out: {0}")]
     Cell(String),
     /// No block fits in the domain.
-    #[error("no block of {hx2} m × {hy2} m fits in the domain {width} m × {height} m")]
+    #[error(
+        "no block of {} m × {} m fits in the domain {} m × {} m",
+        number(*.hx2),
+        number(*.hy2),
+        number(*.width),
+        number(*.height)
+    )]
     Empty {
         /// Block width, m.
         hx2: f64,

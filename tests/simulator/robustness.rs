@@ -203,6 +203,46 @@ fn a_zero_cadence_is_refused_not_divided_by() {
 }
 
 #[test]
+fn far_out_values_are_quoted_as_numbers_not_hundreds_of_digits() {
+    // Rust's `{}` writes 1e300 as 301 digits and 1e-300 as 302 characters.
+    for (from, to, says) in [
+        (
+            "dt = 1.0e-6",
+            "dt = 1e-300",
+            "`time.dt`: 1e297 steps is more than",
+        ),
+        (
+            "width = 4.0",
+            "width = 1e-300",
+            "fits in the domain 1e-300 m × 3 m",
+        ),
+        ("every = 2", "every = 2\nstart = 1e300", "got 1e300"),
+        (
+            "at = [2.0, 1.5]",
+            "at = [2e300, 1.5]",
+            "point (2e300, 1.5) m is outside the domain 4 m × 3 m",
+        ),
+    ] {
+        let text = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rotation-small.toml"),
+        )
+        .unwrap();
+        assert!(text.contains(from), "{from}");
+        let e = check::from_str_any(
+            &text.replacen(from, to, 1),
+            Path::new("s.toml"),
+            &packings::resolve_for_scene,
+            None,
+        )
+        .err()
+        .unwrap_or_else(|| panic!("`{to}` accepted"))
+        .to_string();
+        assert!(e.contains(says), "{to}: {e}");
+        assert!(e.lines().all(|l| l.len() < 400), "{to}: {e}");
+    }
+}
+
+#[test]
 fn a_source_above_the_nyquist_frequency_is_refused() {
     // ω = 1e300 rad/s ran, sampled as some other frequency every Δt.
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");

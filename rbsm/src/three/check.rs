@@ -33,7 +33,7 @@ use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Face, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs, rotation_cutoffs_cell};
 use crate::check::edge_blocks;
-use crate::check::{PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list};
+use crate::check::{PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list, num};
 use crate::error::{LatticeError, Problem, SceneError};
 use crate::estimate::{available_memory, bytes};
 use crate::lattice::Boundary;
@@ -342,8 +342,8 @@ fn plan_any(
             "domain",
             format!(
                 "{} m × {} m × {leaves} {} holds about {blocks:.3e} blocks, which need about {} of memory ({BYTES_PER_BLOCK} B per block); {} is available (MemAvailable in /proc/meminfo). Use a smaller wall or larger blocks",
-                d.width,
-                d.height,
+                num(d.width),
+                num(d.height),
                 if leaves == 1 { "leaf" } else { "leaves" },
                 bytes(need),
                 bytes(avail)
@@ -437,7 +437,9 @@ fn plan_any(
             "time.dt",
             format!(
                 "{} s is not below the 3D stability limit 2/ω_max = {:.6e} s (ω_max = {:.6e} rad/s, the ISC maximum over the 3D Brillouin zone)",
-                t.dt, limits.dt_limit, limits.omega_max
+                num(t.dt),
+                limits.dt_limit,
+                limits.omega_max
             ),
         ));
     }

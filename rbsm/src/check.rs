@@ -442,8 +442,37 @@ fn zeta_problem(z: f64) -> Option<String> {
     }
 }
 
-/// Checks the damping ratios (`zetas` from `--zeta` overrides `damping.zeta`).
+/// The name of ζ's run (its folder `zeta-<label>`, its columns and figures): the number as
+/// output files write it, so that ζ = 1e-300 is `1e-300` (and −0 is 0).
+pub fn zeta_label(z: f64) -> String {
+    num(if z == 0.0 { 0.0 } else { z })
+}
+
+/// Checks the damping ratios (`zetas` from `--zeta` overrides `damping.zeta`); each ζ is one
+/// run, so one given twice (as the same number, however written) is refused.
 fn check_damping(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>) -> Vec<f64> {
+    let field = if zetas.is_some() {
+        "--zeta"
+    } else {
+        "damping.zeta"
+    };
+    let v = damping_ratios(scene, zetas, p);
+    for (i, z) in v.iter().enumerate() {
+        if v[..i].iter().any(|w| zeta_label(*w) == zeta_label(*z)) && z.is_finite() {
+            p.push(Problem::new(
+                field,
+                format!(
+                    "ζ = {} is given twice (each ζ is one run, into zeta-{}/)",
+                    zeta_label(*z),
+                    zeta_label(*z)
+                ),
+            ));
+        }
+    }
+    v
+}
+
+fn damping_ratios(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>) -> Vec<f64> {
     match (zetas, &scene.damping) {
         (Some(z), _) => {
             for v in z {

@@ -243,6 +243,34 @@ fn far_out_values_are_quoted_as_numbers_not_hundreds_of_digits() {
 }
 
 #[test]
+fn a_damping_ratio_given_twice_is_refused_and_each_names_its_folder_compactly() {
+    // Twice the same ζ ran twice into one folder (duplicate rows and columns); 0 and −0 made
+    // `zeta-0/` and `zeta--0/`; ζ = 1e-300 made a folder name of 300 zeros, too long to write.
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rotation-small.toml"),
+    )
+    .unwrap();
+    let text = format!("{text}\n[damping]\nzeta = [0.1, 0.10000000000000001, 0.0, -0.0, 1e-300]\n");
+    let e = check::from_str_any(
+        &text,
+        Path::new("z.toml"),
+        &packings::resolve_for_scene,
+        None,
+    )
+    .err()
+    .expect("duplicates accepted")
+    .to_string();
+    assert_eq!(
+        e,
+        "z.toml: `damping.zeta`: ζ = 0.1 is given twice (each ζ is one run, into zeta-0.1/)\n\
+         z.toml: `damping.zeta`: ζ = 0 is given twice (each ζ is one run, into zeta-0/)"
+    );
+    assert_eq!(check::zeta_label(1e-300), "1e-300");
+    assert_eq!(check::zeta_label(-0.0), "0");
+    assert_eq!(check::zeta_label(0.05), "0.05");
+}
+
+#[test]
 fn a_source_above_the_nyquist_frequency_is_refused() {
     // ω = 1e300 rad/s ran, sampled as some other frequency every Δt.
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");

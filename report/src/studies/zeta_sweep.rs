@@ -46,6 +46,7 @@ use crate::ReportError;
 use crate::plot::{LinePlot, LineStyle, Series, line_plot};
 use continuumnize_analysis::damping::{self, DampingEstimate};
 use continuumnize_formats::output::{Csv, CsvRows, CsvValue, OutputError, write_atomic};
+use continuumnize_rbsm::check::zeta_label;
 use continuumnize_rbsm::probes::ProbeSeries;
 use continuumnize_rbsm::run::RunResult;
 use continuumnize_rbsm::three::run::RunResult3;
@@ -643,7 +644,7 @@ pub fn damping_markdown(rows: &[ZetaRow], title: Option<&str>, duration: f64) ->
         };
         s += &format!(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {mono} |\n",
-            r.zeta,
+            zeta_label(r.zeta),
             e.map_or("—".into(), |e| format!("{:.3}", e.frequency_hz)),
             e.map_or_else(
                 || format!("— ({})", r.estimate_error.clone().unwrap_or_default()),
@@ -686,7 +687,7 @@ pub fn damping_markdown(rows: &[ZetaRow], title: Option<&str>, duration: f64) ->
                 format!(
                     "{} (ζ = {})",
                     r.balance_spread.map_or("—".into(), sci),
-                    r.zeta
+                    zeta_label(r.zeta)
                 )
             })
             .collect::<Vec<_>>()
@@ -721,7 +722,7 @@ pub fn write_damping(
 }
 
 fn label(z: f64) -> String {
-    format!("ζ = {z}")
+    format!("ζ = {}", zeta_label(z))
 }
 
 /// At most `bins` pairs of points: the minimum and maximum of each time bin, in time order —
@@ -753,7 +754,10 @@ fn merged(
     y: impl Fn(&SweepRun) -> Vec<f64>,
 ) -> Result<Csv, OutputError> {
     let names: Vec<String> = std::iter::once("t".to_string())
-        .chain(runs.iter().map(|(z, _)| format!("{prefix}_zeta-{z}")))
+        .chain(
+            runs.iter()
+                .map(|(z, _)| format!("{prefix}_zeta-{}", zeta_label(*z))),
+        )
         .collect();
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut csv = Csv::new(&refs);
@@ -846,9 +850,12 @@ pub fn write_sweep(
         let what = capitalised(signal.direction);
         let panel = |i: usize, z: f64| LinePlot {
             title: if name == "A" {
-                format!("{what} acceleration at point A, ζ = {z}")
+                format!("{what} acceleration at point A, ζ = {}", zeta_label(z))
             } else {
-                format!("{what} acceleration at point A (probe {name}), ζ = {z}")
+                format!(
+                    "{what} acceleration at point A (probe {name}), ζ = {}",
+                    zeta_label(z)
+                )
             },
             x_label: "t (s)".into(),
             y_label: format!("{} (m/s²)", signal.a),
@@ -859,7 +866,7 @@ pub fn write_sweep(
         };
         for (i, (z, _)) in runs.iter().enumerate() {
             line_plot(
-                &dir.join(format!("acceleration-A-zeta-{z}.png")),
+                &dir.join(format!("acceleration-A-zeta-{}.png", zeta_label(*z))),
                 &panel(i, *z),
             )?;
         }

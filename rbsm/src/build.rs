@@ -84,7 +84,7 @@ pub fn build(
     let packing = match evaluated {
         Ok(pk) => pk,
         Err(e) => {
-            p.push(Problem::new("packing.params", e.to_string()));
+            p.extend(packing_problems(&e));
             return Err(std::mem::take(p));
         }
     };
@@ -196,4 +196,21 @@ pub fn area_estimate(scene: &SceneFile, packing: &ScenePacking, params: &Params)
     };
     let steps = (scene.time.duration / scene.time.dt).round() as usize;
     Estimate::new(blocks, steps, solves_static(scene), 0.0)
+}
+
+/// The problems of a packing that cannot be evaluated at the scene's parameters and material:
+/// a material constant under `material.<name>`, else one problem per line of the packing's
+/// message under `packing.params` (a geometry check lists several).
+pub(crate) fn packing_problems(e: &continuumnize_runtime::PackingError) -> Vec<Problem> {
+    use continuumnize_runtime::PackingError::{Material, MaterialRange};
+    match e {
+        Material { name, .. } | MaterialRange { name, .. } => {
+            vec![Problem::new(format!("material.{name}"), e.to_string())]
+        }
+        _ => e
+            .to_string()
+            .lines()
+            .map(|l| Problem::new("packing.params", l))
+            .collect(),
+    }
 }

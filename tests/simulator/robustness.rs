@@ -271,6 +271,51 @@ fn a_damping_ratio_given_twice_is_refused_and_each_names_its_folder_compactly() 
 }
 
 #[test]
+fn a_packing_that_fails_at_the_scene_values_names_each_problem_on_its_line() {
+    // The packing's several problems were one line joined by `\n` (escaped), and a material
+    // constant was blamed on `packing.params`.
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rotation-small.toml"),
+    )
+    .unwrap();
+    let text = base.replacen(
+        "name = \"running-bond\"",
+        "name = \"running-bond\"\nparams = { a1 = 0.0 }",
+        1,
+    );
+    let e = check::from_str_any(
+        &text,
+        Path::new("p.toml"),
+        &packings::resolve_for_scene,
+        None,
+    )
+    .err()
+    .expect("a1 = 0 accepted")
+    .to_string();
+    assert!(e.lines().count() >= 4, "{e}");
+    assert!(
+        e.lines()
+            .all(|l| l.starts_with("p.toml: `packing.params`: ")),
+        "{e}"
+    );
+    assert!(!e.contains("\\n"), "{e}");
+    let text = format!("{base}\n[material]\nrho = 1e-300\nk = 5e11\nh = 2e11\n");
+    let e = check::from_str_any(
+        &text,
+        Path::new("p.toml"),
+        &packings::resolve_for_scene,
+        None,
+    )
+    .err()
+    .expect("rho = 1e-300 accepted")
+    .to_string();
+    assert!(
+        e.starts_with("p.toml: `material.rho`: material constant `rho` = 1e-300"),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_source_above_the_nyquist_frequency_is_refused() {
     // ω = 1e300 rad/s ran, sampled as some other frequency every Δt.
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");

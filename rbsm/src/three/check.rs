@@ -229,7 +229,7 @@ fn plan_any(
     let model = match model {
         Ok(d) => d,
         Err(e) => {
-            p.push(Problem::new("packing.params", e.to_string()));
+            p.extend(crate::build::packing_problems(&e));
             return Err(fail(p));
         }
     };

@@ -145,6 +145,12 @@ fn finite_pos(p: &mut Vec<Problem>, field: &str, v: f64, unit: &str) {
     }
 }
 
+/// Most cells of a snapshot's raster.
+pub const MAX_RASTER: usize = 2048 * 2048;
+
+/// Longest probe or strip name (ASCII characters).
+pub const MAX_NAME: usize = 64;
+
 fn valid_name(p: &mut Vec<Problem>, field: &str, name: &str, seen: &mut Vec<String>) {
     if name.is_empty()
         || !name
@@ -154,6 +160,16 @@ fn valid_name(p: &mut Vec<Problem>, field: &str, name: &str, seen: &mut Vec<Stri
         p.push(Problem::new(
             field,
             format!("`{name}` is not a valid name (letters, digits, `-`, `_`)"),
+        ));
+    } else if name.len() > MAX_NAME {
+        // A file name of its own (`probe-NAME.csv`, `strip-NAME.json`) must fit the file
+        // system's 255 bytes; refused here, not after the run.
+        p.push(Problem::new(
+            field,
+            format!(
+                "a name of {} characters is too long (at most {MAX_NAME})",
+                name.len()
+            ),
         ));
     } else if seen.iter().any(|s| s == name) {
         p.push(Problem::new(field, format!("`{name}` is used twice")));
@@ -524,16 +540,28 @@ fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
                 ),
             ));
         }
-        if let Some(c) = s.cells
-            && !(2..=8192).contains(&c[0].min(c[1]))
-        {
-            p.push(Problem::new(
-                format!("{f}.cells"),
-                format!(
-                    "must be between 2 and 8192 each way, got [{}, {}]",
-                    c[0], c[1]
-                ),
-            ));
+        if let Some(c) = s.cells {
+            // Each way, not only the smaller one (which let [2, 10⁹] through).
+            if !(c.iter().all(|n| (2..=8192).contains(n))) {
+                p.push(Problem::new(
+                    format!("{f}.cells"),
+                    format!(
+                        "must be between 2 and 8192 each way, got [{}, {}]",
+                        c[0], c[1]
+                    ),
+                ));
+            } else if c[0] * c[1] > MAX_RASTER {
+                // 8192 × 8192 wrote a 2.7 GB image after a minute.
+                p.push(Problem::new(
+                    format!("{f}.cells"),
+                    format!(
+                        "[{}, {}] is {} cells; a snapshot holds at most {MAX_RASTER} (2048 × 2048)",
+                        c[0],
+                        c[1],
+                        c[0] * c[1]
+                    ),
+                ));
+            }
         }
     }
     let mut names = Vec::new();

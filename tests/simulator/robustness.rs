@@ -316,6 +316,46 @@ fn a_packing_that_fails_at_the_scene_values_names_each_problem_on_its_line() {
 }
 
 #[test]
+fn outputs_too_big_or_names_too_long_are_refused_before_the_run() {
+    // A 260-character probe name failed only when its file was written, after the run; a
+    // raster of 8192 × 8192 ran a minute and wrote 2.7 GB; [2, 10000] passed the 8192 limit.
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rotation-small.toml"),
+    )
+    .unwrap();
+    let long = "a".repeat(65);
+    for (from, to, says) in [
+        (
+            "name = \"vertical\"",
+            format!("name = \"{long}\""),
+            "`output.strip[1].name`: a name of 65 characters is too long (at most 64)".to_string(),
+        ),
+        (
+            "field = \"rotation\"",
+            "field = \"rotation\"\ncells = [8192, 8192]".to_string(),
+            "`output.snapshot[0].cells`: [8192, 8192] is 67108864 cells; a snapshot holds at most 4194304 (2048 × 2048)".to_string(),
+        ),
+        (
+            "field = \"rotation\"",
+            "field = \"rotation\"\ncells = [2, 10000]".to_string(),
+            "`output.snapshot[0].cells`: must be between 2 and 8192 each way, got [2, 10000]".to_string(),
+        ),
+    ] {
+        assert!(base.contains(from), "{from}");
+        let e = check::from_str_any(
+            &base.replacen(from, &to, 1),
+            Path::new("o.toml"),
+            &packings::resolve_for_scene,
+            None,
+        )
+        .err()
+        .unwrap_or_else(|| panic!("`{to}` accepted"))
+        .to_string();
+        assert!(e.contains(&says), "{e}");
+    }
+}
+
+#[test]
 fn a_source_above_the_nyquist_frequency_is_refused() {
     // ω = 1e300 rad/s ran, sampled as some other frequency every Δt.
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");

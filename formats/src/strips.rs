@@ -346,10 +346,11 @@ pub enum StripError {
         /// From the header.
         n_components: usize,
     },
-    /// A value in the data is NaN or infinite.
+    /// A value in the data is NaN, infinite or beyond [`MAX_VALUE`] in magnitude.
     #[error(
-        "{}: value {value} at time index {time}, block {block}, component `{component}` is not finite",
-        path.display()
+        "{}: value {} at time index {time}, block {block}, component `{component}` is not a finite number of at most {MAX_VALUE:e} in magnitude",
+        path.display(),
+        crate::output::number(*value)
     )]
     NonFinite {
         /// The data file.
@@ -604,8 +605,12 @@ pub fn check_header(h: &StripHeader, path: &Path) -> Result<(), StripError> {
     Ok(())
 }
 
+/// Largest |value| a strip may hold: the double FFT squares sums of up to 10⁹ of them.
+pub const MAX_VALUE: f64 = 1e100;
+
 fn check_values(h: &StripHeader, data: &[f64], path: &Path) -> Result<(), StripError> {
-    if let Some(k) = data.iter().position(|v| !v.is_finite()) {
+    // 1e308 passed as finite and made the whole power spectrum NaN.
+    if let Some(k) = data.iter().position(|v| !(v.abs() <= MAX_VALUE)) {
         let nc = h.components.len();
         return Err(StripError::NonFinite {
             path: path.to_path_buf(),

@@ -626,6 +626,14 @@ fn malformed_strips_are_rejected_naming_file_and_field() {
             && msg.contains("theta3"),
         "{msg}"
     );
+    // Finite but huge: squared in the power spectrum, it made every value NaN.
+    bad[8 * k..8 * k + 8].copy_from_slice(&1e308f64.to_le_bytes());
+    std::fs::write(&data, &bad).unwrap();
+    let msg = strips::read(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("value 1e308 at time index 3, block 2, component `theta3` is not a finite number of at most 1e100 in magnitude"),
+        "{msg}"
+    );
     std::fs::remove_file(&data).unwrap();
     let e = strips::read(&path).unwrap_err();
     assert!(

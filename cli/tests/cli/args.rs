@@ -127,11 +127,34 @@ fn out_of_range_values_name_the_value_and_the_range() {
         &["dispersion", "--xia", "1e308"],
         "--xia: ξa = 1e308, out of range: |ξa| must be at most 1000",
     );
-    // ω² would underflow (ω printed as 0, no group velocity): refused, 0 accepted.
+    // ω² would underflow (ω printed as 0, no group velocity), and the several-block solvers did
+    // not converge below ξa ≈ 1e-90: refused, 0 accepted.
     refused(
         &["dispersion", "--xia", "0,1e-200"],
-        "--xia: ξa = 1e-200, out of range: |ξa| must be at most 1000 (the Brillouin zone ends near ξa = π), and 0 or at least 1e-150",
+        "--xia: ξa = 1e-200, out of range: |ξa| must be at most 1000 (the Brillouin zone ends near ξa = π), and 0 or at least 1e-50",
     );
+    refused(
+        &[
+            "dispersion",
+            "--packing",
+            "flemish-bond",
+            "--theta",
+            "30",
+            "--xia",
+            "1e-100",
+        ],
+        "--xia: ξa = 1e-100, out of range",
+    );
+    let o = run(&[
+        "dispersion",
+        "--packing",
+        "flemish-bond",
+        "--theta",
+        "30",
+        "--xia",
+        "1e-50",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
     refused(
         &["dispersion", "--xi", "1e-200"],
         "--xi: ξ = 1e-200 rad/m gives ξa = 2.9999999999999997e-202 (a = a1 = 0.03 m), out of range",

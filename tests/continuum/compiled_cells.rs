@@ -10,6 +10,7 @@ use continuumnize::packings::{
 };
 use continuumnize::{CellPacking, Direction, Material, Model, Params};
 use proptest::prelude::*;
+use std::f64::consts::PI;
 
 continuumnize::packing! {
     /// A 3D wall of two aligned running-bond leaves joined by a collar joint: two blocks per
@@ -340,4 +341,66 @@ proptest! {
                 .map_err(|e| TestCaseError::fail(format!("{}: {e}", p.description().name)))?;
         }
     }
+}
+
+/// At the zone edge of the herringbone three pairs of branches are degenerate (ξa = π along
+/// −45°): the solver's basis of each pair is arbitrary, and Hellmann–Feynman in it gave group
+/// velocities that changed with θ → θ + 360° (502 against 106 m/s for a slope of 509). In the
+/// basis that diagonalises ∂A/∂ξ along the ray they are the branches' slopes, whatever θ's
+/// turn.
+#[test]
+fn group_velocities_at_a_degeneracy_are_the_slopes_of_the_branches_along_the_ray() {
+    let p = Herringbone::packing();
+    let params = p.default_params();
+    let a = params.get("w").unwrap();
+    let solver = BondDispersion::new(p.cell(&params, &Material::PAPER).unwrap()).unwrap();
+    let xi = PI / a;
+    let along = |theta: f64| -> Vec<(f64, f64)> {
+        let pt = solver
+            .solve(Model::Isc, Direction::degrees(theta), xi)
+            .unwrap();
+        let e = Direction::degrees(theta).unit();
+        pt.branches
+            .iter()
+            .map(|b| {
+                let v = b.group_velocity.expect("stable");
+                (b.omega2, v[0] * e.x + v[1] * e.y)
+            })
+            .collect()
+    };
+    let (minus, plus) = (along(-45.0), along(315.0));
+    // The slopes either side of the edge, by central differences of ω along the ray.
+    let h = 1e-4 / a;
+    let omegas = |x: f64| -> Vec<f64> {
+        let pt = solver
+            .solve(Model::Isc, Direction::degrees(-45.0), x)
+            .unwrap();
+        pt.branches.iter().map(|b| b.omega2.sqrt()).collect()
+    };
+    let (below, at) = (omegas(xi - h), omegas(xi));
+    let mut degenerate = 0;
+    for (i, ((w2, v), (w2b, vb))) in minus.iter().zip(&plus).enumerate() {
+        assert!((w2 - w2b).abs() <= 1e-12 * w2, "{i}");
+        assert!(
+            (v - vb).abs() <= 1e-6 * v.abs().max(1.0),
+            "branch {i}: {v} against {vb}"
+        );
+        let paired = minus
+            .iter()
+            .enumerate()
+            .any(|(j, (x, _))| j != i && (x - w2).abs() <= 1e-10 * w2);
+        if paired {
+            degenerate += 1;
+            // One branch of the pair arrives with slope +s, the other leaves with −s: the
+            // slope below the edge of one of them is |v|.
+            let slopes: Vec<f64> = (0..at.len()).map(|j| (at[j] - below[j]) / h).collect();
+            assert!(
+                slopes
+                    .iter()
+                    .any(|s| (s.abs() - v.abs()).abs() <= 2e-3 * v.abs()),
+                "branch {i}: v = {v}, slopes below the edge {slopes:?}"
+            );
+        }
+    }
+    assert!(degenerate >= 6, "{degenerate} degenerate branches");
 }

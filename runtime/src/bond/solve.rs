@@ -154,10 +154,13 @@ impl BondDispersion {
     pub fn speeds_at(&self, model: Model, xi_vec: Vector3<f64>) -> Result<BranchSpeeds, BondError> {
         // The wave vector exactly as `solve_at` forms it, so that both solve the same matrix.
         let (xi, e) = wave_vector(xi_vec)?;
-        // Only the in-plane gradients: ∂A/∂ξ_z is not needed.
-        let g = self.bloch.graded_axes(model, &(e * xi), 2)?;
-        let eig = hermitian_eigen(&g.a, true)?;
+        // Only the in-plane gradients, unless the ray leaves the plane (a degenerate
+        // eigenvalue's basis is chosen by ∂A/∂ξ along the ray, as in `solve_at`).
+        let axes = if e.z == 0.0 { 2 } else { 3 };
+        let g = self.bloch.graded_axes(model, &(e * xi), axes)?;
+        let mut eig = hermitian_eigen(&g.a, true)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        along_the_ray(&mut eig, &g, &e, largest)?;
         let n = eig.values.len();
         let mut omega2 = Vec::with_capacity(n);
         let mut in_plane = Vec::with_capacity(n);
@@ -223,8 +226,9 @@ impl BondDispersion {
         xi: f64,
     ) -> Result<BondPoint, BondError> {
         let g = self.bloch.graded(model, &(e * xi), true)?;
-        let eig = hermitian_eigen(&g.a, true)?;
+        let mut eig = hermitian_eigen(&g.a, true)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        along_the_ray(&mut eig, &g, &e, largest)?;
         let mut branches = Vec::with_capacity(eig.values.len());
         let mut acoustic_at_zero = Vec::new();
         for (col, &value) in eig.values.iter().enumerate() {
@@ -362,6 +366,48 @@ fn clamped(model: Model, lambda: f64, largest: f64) -> f64 {
     } else {
         lambda
     }
+}
+
+/// Relative width (of the largest |eigenvalue|) within which eigenvalues count as one degenerate
+/// eigenvalue: a symmetry's exact degeneracy computes to a few ε apart.
+const DEGENERATE: f64 = 1e-12;
+
+/// Within each degenerate eigenvalue, the basis that diagonalises ∂A/∂ξ along the ray `e`:
+/// the solver's basis of the eigenspace is arbitrary, and the group velocities of
+/// Hellmann–Feynman (`yᴴ ∂A y / 2ω`) are those of the branches only in this one (first-order
+/// degenerate perturbation theory: the branches leaving the point along the ray). Outside a
+/// degeneracy nothing changes.
+fn along_the_ray(
+    eig: &mut crate::bond::hermitian::HermitianEigen,
+    g: &Graded,
+    e: &Vector3<f64>,
+    largest: f64,
+) -> Result<(), BondError> {
+    let n = eig.values.len();
+    let mut start = 0;
+    while start < n {
+        let mut end = start + 1;
+        while end < n && eig.values[end] - eig.values[start] <= DEGENERATE * largest {
+            end += 1;
+        }
+        if end - start > 1 && !g.grad.is_empty() {
+            let y = eig.vectors.columns(start, end - start).into_owned();
+            // The axes given (the ray's components on the others are zero).
+            let d = (0..g.grad.len().min(3)).fold(DMatrix::<C64>::zeros(n, n), |d, k| {
+                d + &g.grad[k] * C64::new(e[k], 0.0)
+            });
+            let mut proj = y.adjoint() * d * &y;
+            // Hermitian to the last bit (the solver reads one triangle).
+            proj = (&proj + proj.adjoint()) * C64::new(0.5, 0.0);
+            let rot = hermitian_eigen(&proj, true)?;
+            let rotated = y * rot.vectors;
+            eig.vectors
+                .columns_mut(start, end - start)
+                .copy_from(&rotated);
+        }
+        start = end;
+    }
+    Ok(())
 }
 
 /// The first `axes` components of the group velocity ∂ω/∂ξ_k = yᴴ (∂A/∂ξ_k) y / 2ω (m/s, the

@@ -610,7 +610,10 @@ pub const MAX_VALUE: f64 = 1e100;
 
 fn check_values(h: &StripHeader, data: &[f64], path: &Path) -> Result<(), StripError> {
     // 1e308 passed as finite and made the whole power spectrum NaN.
-    if let Some(k) = data.iter().position(|v| !(v.abs() <= MAX_VALUE)) {
+    if let Some(k) = data
+        .iter()
+        .position(|v| !v.is_finite() || v.abs() > MAX_VALUE)
+    {
         let nc = h.components.len();
         return Err(StripError::NonFinite {
             path: path.to_path_buf(),

@@ -154,11 +154,28 @@ fn a_quoted_line_break_stays_on_one_line() {
     }
 }
 
+/// An example scene's text (`scenes/NAME`).
+fn example(name: &str) -> String {
+    std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name),
+    )
+    .unwrap()
+}
+
+/// The problems of scene `text` (named `file`), which must be refused.
+fn refusal(text: &str, file: &str) -> String {
+    match check::from_str_any(text, Path::new(file), &packings::resolve_for_scene, None) {
+        Ok(_) => panic!("{file} accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
 #[test]
 fn a_zero_cadence_is_refused_not_divided_by() {
     // `every = 0` on a strip divided by zero while the plan estimated the strip's size (the
     // check had already noted the problem); 2D and 3D, strips, probes and the energy log.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let cases = [
         (
             "rotation-small.toml",
@@ -186,18 +203,9 @@ fn a_zero_cadence_is_refused_not_divided_by() {
         ),
     ];
     for (file, from, to, field) in cases {
-        let text = std::fs::read_to_string(root.join(file)).unwrap();
+        let text = example(file);
         assert!(text.contains(from), "{file}: {from}");
-        let parsed = check::from_str_any(
-            &text.replacen(from, to, 1),
-            Path::new(file),
-            &packings::resolve_for_scene,
-            None,
-        );
-        let Err(e) = parsed else {
-            panic!("{file}: `{to}` accepted");
-        };
-        let e = e.to_string();
+        let e = refusal(&text.replacen(from, to, 1), file);
         assert!(e.contains(&format!("{file}: `{field}`")), "{file}: {e}");
     }
 }
@@ -223,20 +231,9 @@ fn far_out_values_are_quoted_as_numbers_not_hundreds_of_digits() {
             "point (2e300, 1.5) m is outside the domain 4 m × 3 m",
         ),
     ] {
-        let text = std::fs::read_to_string(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rotation-small.toml"),
-        )
-        .unwrap();
+        let text = example("rotation-small.toml");
         assert!(text.contains(from), "{from}");
-        let e = check::from_str_any(
-            &text.replacen(from, to, 1),
-            Path::new("s.toml"),
-            &packings::resolve_for_scene,
-            None,
-        )
-        .err()
-        .unwrap_or_else(|| panic!("`{to}` accepted"))
-        .to_string();
+        let e = refusal(&text.replacen(from, to, 1), "s.toml");
         assert!(e.contains(says), "{to}: {e}");
         assert!(e.lines().all(|l| l.len() < 400), "{to}: {e}");
     }
@@ -246,20 +243,9 @@ fn far_out_values_are_quoted_as_numbers_not_hundreds_of_digits() {
 fn a_damping_ratio_given_twice_is_refused_and_each_names_its_folder_compactly() {
     // Twice the same ζ ran twice into one folder (duplicate rows and columns); 0 and −0 made
     // `zeta-0/` and `zeta--0/`; ζ = 1e-300 made a folder name of 300 zeros, too long to write.
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rotation-small.toml"),
-    )
-    .unwrap();
+    let text = example("rotation-small.toml");
     let text = format!("{text}\n[damping]\nzeta = [0.1, 0.10000000000000001, 0.0, -0.0, 1e-300]\n");
-    let e = check::from_str_any(
-        &text,
-        Path::new("z.toml"),
-        &packings::resolve_for_scene,
-        None,
-    )
-    .err()
-    .expect("duplicates accepted")
-    .to_string();
+    let e = refusal(&text, "z.toml");
     assert_eq!(
         e,
         "z.toml: `damping.zeta`: ζ = 0.1 is given twice (each ζ is one run, into zeta-0.1/)\n\
@@ -274,24 +260,13 @@ fn a_damping_ratio_given_twice_is_refused_and_each_names_its_folder_compactly() 
 fn a_packing_that_fails_at_the_scene_values_names_each_problem_on_its_line() {
     // The packing's several problems were one line joined by `\n` (escaped), and a material
     // constant was blamed on `packing.params`.
-    let base = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rotation-small.toml"),
-    )
-    .unwrap();
+    let base = example("rotation-small.toml");
     let text = base.replacen(
         "name = \"running-bond\"",
         "name = \"running-bond\"\nparams = { a1 = 0.0 }",
         1,
     );
-    let e = check::from_str_any(
-        &text,
-        Path::new("p.toml"),
-        &packings::resolve_for_scene,
-        None,
-    )
-    .err()
-    .expect("a1 = 0 accepted")
-    .to_string();
+    let e = refusal(&text, "p.toml");
     assert!(e.lines().count() >= 4, "{e}");
     assert!(
         e.lines()
@@ -300,15 +275,7 @@ fn a_packing_that_fails_at_the_scene_values_names_each_problem_on_its_line() {
     );
     assert!(!e.contains("\\n"), "{e}");
     let text = format!("{base}\n[material]\nrho = 1e-300\nk = 5e11\nh = 2e11\n");
-    let e = check::from_str_any(
-        &text,
-        Path::new("p.toml"),
-        &packings::resolve_for_scene,
-        None,
-    )
-    .err()
-    .expect("rho = 1e-300 accepted")
-    .to_string();
+    let e = refusal(&text, "p.toml");
     assert!(
         e.starts_with("p.toml: `material.rho`: material constant `rho` = 1e-300"),
         "{e}"
@@ -319,10 +286,7 @@ fn a_packing_that_fails_at_the_scene_values_names_each_problem_on_its_line() {
 fn outputs_too_big_or_names_too_long_are_refused_before_the_run() {
     // A 260-character probe name failed only when its file was written, after the run; a
     // raster of 8192 × 8192 ran a minute and wrote 2.7 GB; [2, 10000] passed the 8192 limit.
-    let base = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rotation-small.toml"),
-    )
-    .unwrap();
+    let base = example("rotation-small.toml");
     let long = "a".repeat(65);
     for (from, to, says) in [
         (
@@ -342,15 +306,7 @@ fn outputs_too_big_or_names_too_long_are_refused_before_the_run() {
         ),
     ] {
         assert!(base.contains(from), "{from}");
-        let e = check::from_str_any(
-            &base.replacen(from, &to, 1),
-            Path::new("o.toml"),
-            &packings::resolve_for_scene,
-            None,
-        )
-        .err()
-        .unwrap_or_else(|| panic!("`{to}` accepted"))
-        .to_string();
+        let e = refusal(&base.replacen(from, &to, 1), "o.toml");
         assert!(e.contains(&says), "{e}");
     }
 }
@@ -358,7 +314,6 @@ fn outputs_too_big_or_names_too_long_are_refused_before_the_run() {
 #[test]
 fn a_source_above_the_nyquist_frequency_is_refused() {
     // ω = 1e300 rad/s ran, sampled as some other frequency every Δt.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     for (file, from, to, says) in [
         (
             "rotation-small.toml",
@@ -373,17 +328,9 @@ fn a_source_above_the_nyquist_frequency_is_refused() {
             "800000 rad/s is above the Nyquist frequency π/Δt = 785398.1633974484 rad/s",
         ),
     ] {
-        let text = std::fs::read_to_string(root.join(file)).unwrap();
+        let text = example(file);
         assert!(text.contains(from), "{file}: {from}");
-        let e = check::from_str_any(
-            &text.replacen(from, to, 1),
-            Path::new(file),
-            &packings::resolve_for_scene,
-            None,
-        )
-        .err()
-        .unwrap_or_else(|| panic!("{file}: `{to}` accepted"))
-        .to_string();
+        let e = refusal(&text.replacen(from, to, 1), file);
         assert!(
             e.contains(&format!("{file}: `source[0].omega`: {says}")),
             "{e}"

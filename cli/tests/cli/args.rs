@@ -133,27 +133,21 @@ fn out_of_range_values_name_the_value_and_the_range() {
         &["dispersion", "--xia", "0,1e-200"],
         "--xia: ξa = 1e-200, out of range: |ξa| must be at most 1000 (the Brillouin zone ends near ξa = π), and 0 or at least 1e-50",
     );
-    refused(
-        &[
+    let flemish = |xia: &str| {
+        run(&[
             "dispersion",
             "--packing",
             "flemish-bond",
             "--theta",
             "30",
             "--xia",
-            "1e-100",
-        ],
-        "--xia: ξa = 1e-100, out of range",
-    );
-    let o = run(&[
-        "dispersion",
-        "--packing",
-        "flemish-bond",
-        "--theta",
-        "30",
-        "--xia",
-        "1e-50",
-    ]);
+            xia,
+        ])
+    };
+    let o = flemish("1e-100");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--xia: ξa = 1e-100, out of range"));
+    let o = flemish("1e-50");
     assert!(o.status.success(), "{}", text(&o.stderr));
     refused(
         &["dispersion", "--xi", "1e-200"],

@@ -117,6 +117,22 @@ impl Target {
     }
 }
 
+/// Refuses a list option that names one item twice (`--model isc,isc` computed and wrote
+/// every row twice): the first repeated item, as the option shows it.
+pub fn each_once<T: PartialEq + std::fmt::Display>(
+    flag: &str,
+    items: &[T],
+) -> Result<(), InputError> {
+    match items
+        .iter()
+        .enumerate()
+        .find(|(i, x)| items[..*i].contains(x))
+    {
+        Some((_, x)) => Err(InputError::one(format!("{flag}: `{x}` is given twice"))),
+        None => Ok(()),
+    }
+}
+
 /// Finds a packing of either kind by built-in name or file path (relative to the working
 /// directory).
 pub fn load_any(spec: &str) -> Result<AnyPacking, InputError> {

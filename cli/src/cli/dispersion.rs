@@ -426,6 +426,8 @@ pub fn draw_polar(path: &Path, r: &Target) -> Result<(), InputError> {
 pub fn run(args: &Args) -> Result<(), InputError> {
     let models = &args.model;
     let thetas = &args.theta;
+    super::common::each_once("--model", models)?;
+    super::common::each_once("--theta", thetas)?;
     let xi = args.xi.as_deref().map(|s| expand(s, "--xi")).transpose()?;
     let xia = args
         .xia

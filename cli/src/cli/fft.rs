@@ -202,7 +202,11 @@ pub fn run(args: &Args) -> Result<(), InputError> {
         }));
     }
     let models = args.models.clone();
+    super::common::each_once("--models", &models)?;
     let wanted: Option<Vec<String>> = args.strips.clone();
+    if let Some(w) = &wanted {
+        super::common::each_once("--strips", w)?;
+    }
     let (dir, out) = match (&args.scene, &args.from) {
         (Some(scene), _) => {
             let stem = scene

@@ -178,6 +178,32 @@ fn out_of_range_values_name_the_value_and_the_range() {
 }
 
 #[test]
+fn a_list_that_names_an_item_twice_is_refused() {
+    // Every row was computed and written twice; order:2 is soc.
+    refused(
+        &["dispersion", "--xia", "1", "--model", "isc,isc"],
+        "--model: `isc` is given twice",
+    );
+    refused(
+        &["dispersion", "--xia", "1", "--model", "soc,order:2"],
+        "--model: `soc` is given twice",
+    );
+    refused(
+        &["dispersion", "--xia", "1", "--theta", "30,0,30"],
+        "--theta: `30` is given twice",
+    );
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/rotation-small.toml");
+    refused(
+        &["fft", scene, "--models", "isc,oc,isc"],
+        "--models: `isc` is given twice",
+    );
+    refused(
+        &["fft", scene, "--strips", "horizontal,horizontal"],
+        "--strips: `horizontal` is given twice",
+    );
+}
+
+#[test]
 fn a_parameter_given_twice_is_refused() {
     // The last one silently won before.
     refused(

@@ -180,27 +180,23 @@ fn out_of_range_values_name_the_value_and_the_range() {
 #[test]
 fn a_list_that_names_an_item_twice_is_refused() {
     // Every row was computed and written twice; order:2 is soc.
-    refused(
-        &["dispersion", "--xia", "1", "--model", "isc,isc"],
-        "--model: `isc` is given twice",
-    );
-    refused(
-        &["dispersion", "--xia", "1", "--model", "soc,order:2"],
-        "--model: `soc` is given twice",
-    );
-    refused(
-        &["dispersion", "--xia", "1", "--theta", "30,0,30"],
-        "--theta: `30` is given twice",
-    );
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/rotation-small.toml");
-    refused(
-        &["fft", scene, "--models", "isc,oc,isc"],
-        "--models: `isc` is given twice",
-    );
-    refused(
-        &["fft", scene, "--strips", "horizontal,horizontal"],
-        "--strips: `horizontal` is given twice",
-    );
+    let d = |flag: &'static str, list: &'static str| vec!["dispersion", "--xia", "1", flag, list];
+    for (args, says) in [
+        (d("--model", "isc,isc"), "--model: `isc` is given twice"),
+        (d("--model", "soc,order:2"), "--model: `soc` is given twice"),
+        (d("--theta", "30,0,30"), "--theta: `30` is given twice"),
+        (
+            vec!["fft", scene, "--models", "isc,oc,isc"],
+            "--models: `isc` is given twice",
+        ),
+        (
+            vec!["fft", scene, "--strips", "horizontal,horizontal"],
+            "--strips: `horizontal` is given twice",
+        ),
+    ] {
+        refused(&args, says);
+    }
 }
 
 #[test]

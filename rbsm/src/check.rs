@@ -14,6 +14,9 @@ use super::scene::{Direction, Field, LoadMode, SceneFile};
 use super::source::{Component, Prescribed};
 use super::three::check::Plan3;
 use super::three::lattice::Face;
+/// A number as every output file writes it (an exponent outside 1e-5 … 1e16: a scene's 1e300
+/// is quoted as `1e300`, not as 301 digits).
+pub(crate) use continuumnize_formats::output::number as num;
 use continuumnize_runtime::AnyPacking;
 use continuumnize_runtime::packing::{Dim, Material, Params};
 use std::f64::consts::PI;
@@ -361,13 +364,12 @@ fn check_sources(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
         // Δt < 2/ω_max, it lies above every frequency the lattice carries.
         let dt = scene.time.dt;
         if s.omega.is_finite() && dt.is_finite() && dt > 0.0 && s.omega * dt > PI {
-            let n = num;
             p.push(Problem::new(
                 format!("{f}.omega"),
                 format!(
                     "{} rad/s is above the Nyquist frequency π/Δt = {} rad/s of the time step: the source would be sampled as another frequency",
-                    n(s.omega),
-                    n(PI / dt)
+                    num(s.omega),
+                    num(PI / dt)
                 ),
             ));
         }
@@ -474,14 +476,12 @@ fn check_damping(scene: &SceneFile, zetas: Option<&[f64]>, p: &mut Vec<Problem>)
     };
     let v = damping_ratios(scene, zetas, p);
     for (i, z) in v.iter().enumerate() {
-        if v[..i].iter().any(|w| zeta_label(*w) == zeta_label(*z)) && z.is_finite() {
+        // A non-finite ζ is reported by its own check.
+        let label = zeta_label(*z);
+        if z.is_finite() && v[..i].iter().any(|w| zeta_label(*w) == label) {
             p.push(Problem::new(
                 field,
-                format!(
-                    "ζ = {} is given twice (each ζ is one run, into zeta-{}/)",
-                    zeta_label(*z),
-                    zeta_label(*z)
-                ),
+                format!("ζ = {label} is given twice (each ζ is one run, into zeta-{label}/)"),
             ));
         }
     }
@@ -542,7 +542,7 @@ fn check_outputs(scene: &SceneFile, bounds: &Bounds, p: &mut Vec<Problem>) {
         }
         if let Some(c) = s.cells {
             // Each way, not only the smaller one (which let [2, 10⁹] through).
-            if !(c.iter().all(|n| (2..=8192).contains(n))) {
+            if !c.iter().all(|n| (2..=8192).contains(n)) {
                 p.push(Problem::new(
                     format!("{f}.cells"),
                     format!(
@@ -858,12 +858,6 @@ pub fn from_str(
 }
 
 /// A list of numbers as written in a scene file: `[1, 2.5]`.
-/// A number as every output file writes it (an exponent outside 1e-5 … 1e16: a scene's 1e300
-/// is quoted as `1e300`, not as 301 digits).
-pub(crate) fn num(v: f64) -> String {
-    continuumnize_formats::output::number(v)
-}
-
 pub(crate) fn list(v: &[f64]) -> String {
     let items: Vec<String> = v.iter().map(|&x| num(x)).collect();
     format!("[{}]", items.join(", "))

@@ -313,19 +313,20 @@ fn outputs_too_big_or_names_too_long_are_refused_before_the_run() {
 
 #[test]
 fn a_source_above_the_nyquist_frequency_is_refused() {
-    // ω = 1e300 rad/s ran, sampled as some other frequency every Δt.
+    // ω = 1e300 rad/s ran, sampled as some other frequency every Δt. The limits quoted to
+    // 15 digits of π/Δt (10⁶ π and π/4·10⁶), whatever the last bit of the division.
     for (file, from, to, says) in [
         (
             "rotation-small.toml",
             "omega = 2.11e5",
             "omega = 1e300",
-            "1e300 rad/s is above the Nyquist frequency π/Δt = 3141592.6535897935 rad/s",
+            "1e300 rad/s is above the Nyquist frequency π/Δt = 3141592.65358979",
         ),
         (
             "out-of-plane-small.toml",
             "omega = 8.0e3",
             "omega = 8.0e5",
-            "800000 rad/s is above the Nyquist frequency π/Δt = 785398.1633974484 rad/s",
+            "800000 rad/s is above the Nyquist frequency π/Δt = 785398.163397448",
         ),
     ] {
         let text = example(file);

@@ -18,7 +18,7 @@
 
 use super::common::InputError;
 use continuumnize::packings;
-use continuumnize::rbsm::check::AnyPlan;
+use continuumnize::rbsm::check::{AnyPlan, zeta_label};
 use continuumnize::rbsm::estimate::duration;
 use continuumnize::rbsm::observe::OnProgress;
 use continuumnize::rbsm::run::{Progress, RunOptions, RunResult, run_observed};
@@ -94,7 +94,7 @@ fn bar(steps: usize, estimate: f64) -> ProgressBar {
 
 fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<RunResult, InputError> {
     if plan.damped {
-        println!("ζ = {}:", continuumnize::rbsm::check::zeta_label(zeta));
+        println!("ζ = {}:", zeta_label(zeta));
     }
     let estimate = plan.estimate().seconds;
     let terminal = std::io::stderr().is_terminal();
@@ -188,7 +188,7 @@ fn print_sweep(rows: &[sweep::ZetaRow]) {
         match &r.estimate {
             Some(e) => println!(
                 "ζ = {}: f₁ = {:.3} Hz, translational damping ratio {:.5} ({} at {}), E(end)/E₀ = {:.4}",
-                continuumnize::rbsm::check::zeta_label(r.zeta),
+                zeta_label(r.zeta),
                 e.frequency_hz,
                 e.damping_ratio,
                 r.signal,
@@ -197,7 +197,7 @@ fn print_sweep(rows: &[sweep::ZetaRow]) {
             ),
             None => println!(
                 "ζ = {}: no damping estimate ({}), E(end)/E₀ = {:.4}",
-                continuumnize::rbsm::check::zeta_label(r.zeta),
+                zeta_label(r.zeta),
                 r.estimate_error.as_deref().unwrap_or("-"),
                 r.e_end / r.e0
             ),
@@ -292,11 +292,8 @@ fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
         let mut results = Vec::new();
         for &zeta in &plan.zetas {
             let dir = if plan.damped {
-                println!("ζ = {}:", continuumnize::rbsm::check::zeta_label(zeta));
-                out.join(format!(
-                    "zeta-{}",
-                    continuumnize::rbsm::check::zeta_label(zeta)
-                ))
+                println!("ζ = {}:", zeta_label(zeta));
+                out.join(format!("zeta-{}", zeta_label(zeta)))
             } else {
                 out.to_path_buf()
             };
@@ -386,10 +383,7 @@ fn run_all(plan: &Plan, out: &Path, quiet: bool) -> Result<(), InputError> {
     }
     let mut results = Vec::new();
     for &z in &plan.zetas {
-        let dir = out.join(format!(
-            "zeta-{}",
-            continuumnize::rbsm::check::zeta_label(z)
-        ));
+        let dir = out.join(format!("zeta-{}", zeta_label(z)));
         results.push(run_one(plan, z, &dir, quiet)?);
     }
     let runs: Vec<(f64, &RunResult)> = plan.zetas.iter().copied().zip(&results).collect();

@@ -4,7 +4,7 @@
 use super::BondError;
 use super::bloch::{Bloch, Graded};
 use super::cell::Cell;
-use super::hermitian::{C64, hermitian_eigen};
+use super::hermitian::{C64, HermitianEigen, hermitian_eigen};
 use super::long_wave::long_waves_with_slopes;
 use crate::characteristic::Model;
 use crate::direction::Direction;
@@ -378,12 +378,15 @@ const DEGENERATE: f64 = 1e-12;
 /// degenerate perturbation theory: the branches leaving the point along the ray). Outside a
 /// degeneracy nothing changes.
 fn along_the_ray(
-    eig: &mut crate::bond::hermitian::HermitianEigen,
+    eig: &mut HermitianEigen,
     g: &Graded,
     e: &Vector3<f64>,
     largest: f64,
 ) -> Result<(), BondError> {
     let n = eig.values.len();
+    // ∂A/∂ξ along the ray over the axes given (the ray's other components are zero), built
+    // at the first degeneracy only.
+    let mut along: Option<DMatrix<C64>> = None;
     let mut start = 0;
     while start < n {
         let mut end = start + 1;
@@ -392,11 +395,12 @@ fn along_the_ray(
         }
         if end - start > 1 && !g.grad.is_empty() {
             let y = eig.vectors.columns(start, end - start).into_owned();
-            // The axes given (the ray's components on the others are zero).
-            let d = (0..g.grad.len().min(3)).fold(DMatrix::<C64>::zeros(n, n), |d, k| {
-                d + &g.grad[k] * C64::new(e[k], 0.0)
+            let d = along.get_or_insert_with(|| {
+                (0..g.grad.len().min(3)).fold(DMatrix::<C64>::zeros(n, n), |d, k| {
+                    d + &g.grad[k] * C64::new(e[k], 0.0)
+                })
             });
-            let mut proj = y.adjoint() * d * &y;
+            let mut proj = y.adjoint() * &*d * &y;
             // Hermitian to the last bit (the solver reads one triangle).
             proj = (&proj + proj.adjoint()) * C64::new(0.5, 0.0);
             let rot = hermitian_eigen(&proj, true)?;

@@ -417,10 +417,14 @@ fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
                     list(&l.force)
                 ),
             ));
-        } else if !l.force.iter().all(|v| v.is_finite()) {
+        } else if !l.force.iter().all(|v| v.abs() <= MAX_LOAD) {
             p.push(Problem::new(
                 format!("{f}.force"),
-                format!("must be finite numbers (N), got {}", list(&l.force)),
+                format!(
+                    "must be finite numbers of at most {} N in magnitude, got {}",
+                    num(MAX_LOAD),
+                    list(&l.force)
+                ),
             ));
         }
         let wants_static = l.mode == LoadMode::Released || l.start_static.unwrap_or(true);
@@ -439,6 +443,9 @@ fn check_loads(scene: &SceneFile, p: &mut Vec<Problem>) {
     }
 }
 
+/// Largest magnitude of a load's force component (N) and of a body acceleration (m/s²): the
+/// squares in the static solve's norms stay finite below it.
+pub const MAX_LOAD: f64 = 1e100;
 /// Largest source amplitude, m or rad.
 pub const MAX_AMPLITUDE: f64 = 1.0;
 /// Largest damping ratio ζ (ζ = 1 damps the spin critically).

@@ -160,13 +160,15 @@ pub enum RunError {
     Observer(crate::observe::ObserverError),
     /// The static solve did not converge.
     #[error(
-        "static solve: conjugate gradient stopped after {iterations} iterations at relative residual {residual:e} (asked {tolerance:e})"
+        "static solve: conjugate gradient stopped after {iterations} iterations at relative residual {residual:e}, backward error {backward_error:e} (asked {tolerance:e} of either)"
     )]
     StaticSolve {
         /// Iterations run.
         iterations: usize,
         /// ‖F − K u‖ / ‖F‖ reached.
         residual: f64,
+        /// ‖F − K u‖ / (‖K‖ ‖u‖ + ‖F‖) reached.
+        backward_error: f64,
         /// The tolerance asked.
         tolerance: f64,
     },

@@ -36,6 +36,7 @@ pub mod active;
 pub mod build;
 pub mod check;
 pub mod collect;
+pub mod conjugate_gradient;
 pub mod effects;
 pub mod error;
 pub mod estimate;

@@ -23,7 +23,8 @@ use super::static_solve::{self, StaticSolution};
 use super::summary::{AxisVelocities, Summary};
 use std::time::Instant;
 
-/// Relative residual the static solve must reach.
+/// The static solve's tolerance, as a relative residual or a backward error
+/// ([`StaticSolution::converged`]).
 pub const STATIC_TOLERANCE: f64 = 1e-12;
 
 /// How to run a plan.
@@ -107,13 +108,7 @@ fn initial_state(plan: &Plan) -> Result<(Dofs, Option<StaticSolution>), RunError
         }
     }
     let sol = static_solve::solve(&plan.lattice, &f, STATIC_TOLERANCE, 200 * n + 1000);
-    if sol.relative_residual.is_nan() || sol.relative_residual > 10.0 * STATIC_TOLERANCE {
-        return Err(RunError::StaticSolve {
-            iterations: sol.iterations,
-            residual: sol.relative_residual,
-            tolerance: STATIC_TOLERANCE,
-        });
-    }
+    sol.check(STATIC_TOLERANCE)?;
     let u = sol.u.clone();
     Ok((
         u,

@@ -121,10 +121,7 @@ impl Summary {
         );
         s += &self.energy_line();
         if let Some(st) = &self.static_solve {
-            s += &format!(
-                "static solve: {} CG iterations, relative residual {:.3e}\n",
-                st.iterations, st.relative_residual
-            );
+            s += &st.text();
         }
         if let Some(fr) = &self.fronts {
             for f in fr {

@@ -8,6 +8,7 @@ mod energy;
 mod fronts;
 mod lattice;
 mod robustness;
+mod static_solve;
 mod subnormal;
 mod three_d;
 mod three_d_cells;

@@ -33,7 +33,9 @@ use super::fronts::{FlexuralFront, flexural_velocities};
 use super::lattice::{Boundary3, Extent3, Face, Lattice3};
 use super::limits::{Limits3, rotation_cutoffs, rotation_cutoffs_cell};
 use crate::check::edge_blocks;
-use crate::check::{PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list, num};
+use crate::check::{
+    MAX_LOAD, PlannedProbe, PlannedSnapshot, PlannedStrip, check_values, list, num,
+};
 use crate::error::{LatticeError, Problem, SceneError};
 use crate::estimate::{available_memory, bytes};
 use crate::lattice::Boundary;
@@ -549,11 +551,12 @@ fn plan_any(
 /// The body force's own checks: finite, and a fixed face for its static state.
 fn check_body(scene: &SceneFile, p: &mut Vec<Problem>) {
     let Some(b) = scene.body else { return };
-    if !b.acceleration.iter().all(|v| v.is_finite()) {
+    if !b.acceleration.iter().all(|v| v.abs() <= MAX_LOAD) {
         p.push(Problem::new(
             "body.acceleration",
             format!(
-                "must be finite numbers (m/s²), got {}",
+                "must be finite numbers of at most {} m/s² in magnitude, got {}",
+                num(MAX_LOAD),
                 list(&b.acceleration)
             ),
         ));

@@ -105,12 +105,10 @@ pub struct Summary3 {
 impl Summary3 {
     /// A few lines for the terminal.
     pub fn text(&self) -> String {
-        let solve = self.static_solve.as_ref().map_or(String::new(), |st| {
-            format!(
-                "static solve: {} CG iterations, relative residual {:.3e}\n",
-                st.iterations, st.relative_residual
-            )
-        });
+        let solve = self
+            .static_solve
+            .as_ref()
+            .map_or(String::new(), StaticSolution::text);
         solve
             + &format!(
                 "{} blocks ({} {}, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\n{}: {:.3e} (T + U), {:.3e} (modified energy){}\n",
@@ -159,8 +157,7 @@ pub struct RunResult3 {
     pub final_u: Dofs6,
 }
 
-/// Relative residual the static solve must reach.
-pub const STATIC_TOLERANCE: f64 = 1e-12;
+pub use crate::run::STATIC_TOLERANCE;
 
 /// The force of `loads` that pass `keep` and, with `body`, of the body force (N, N·m per block).
 fn load_field(plan: &Plan3, keep: impl Fn(&PlannedLoad3) -> bool, body: bool) -> Option<Dofs6> {
@@ -198,13 +195,7 @@ fn initial_state(plan: &Plan3) -> Result<(Dofs6, Option<StaticSolution>), RunErr
         return Ok((Dofs6::zeros(n), None));
     };
     let (sol, u) = static_solve::solve(&plan.lattice, &f, STATIC_TOLERANCE, 200 * n + 1000);
-    if sol.relative_residual.is_nan() || sol.relative_residual > 10.0 * STATIC_TOLERANCE {
-        return Err(RunError::StaticSolve {
-            iterations: sol.iterations,
-            residual: sol.relative_residual,
-            tolerance: STATIC_TOLERANCE,
-        });
-    }
+    sol.check(STATIC_TOLERANCE)?;
     Ok((u, Some(sol)))
 }
 

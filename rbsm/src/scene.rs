@@ -353,7 +353,10 @@ pub struct OutputSection {
 
 /// The table a byte offset is in, as a field path (`source[1]`, `domain`, or `` at the root).
 fn table_at(text: &str, at: usize) -> String {
-    let before = &text[..at.min(text.len())];
+    // Through the end of `at`'s line: a missing field's span is its table's header.
+    let at = at.min(text.len());
+    let end = text[at..].find('\n').map_or(text.len(), |i| at + i);
+    let before = &text[..end];
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut current = String::new();
     for line in before.lines() {

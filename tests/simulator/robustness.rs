@@ -381,3 +381,30 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_missing_field_is_named_in_its_own_table() {
+    // serde's span for a missing field is its table's header; it used to be read as the end
+    // of the table before (`domain.dt`).
+    for (line, field) in [
+        ("dt = ", "`time.dt`"),
+        ("height = ", "`domain.height`"),
+        ("omega = ", "`source[0].omega`"),
+    ] {
+        let text: String = scene(1e-7, 10)
+            .lines()
+            .filter(|l| !l.starts_with(line))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let err = match check::from_str(
+            &text,
+            Path::new("s.toml"),
+            &packings::resolve_for_scene,
+            None,
+        ) {
+            Ok(_) => panic!("accepted without `{line}`"),
+            Err(e) => e.to_string(),
+        };
+        assert!(err.contains(&format!("{field}: missing field")), "{err}");
+    }
+}

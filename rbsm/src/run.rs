@@ -20,7 +20,7 @@ use super::observe::{
 use super::probes::ProbeSampler;
 use super::scene::LoadMode;
 use super::static_solve::{self, StaticSolution};
-use super::summary::{AxisVelocities, Summary};
+use super::summary::{AxisVelocities, Summary, energy_drift};
 use std::time::Instant;
 
 /// The static solve's tolerance, as a relative residual or a backward error
@@ -317,7 +317,7 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<Summary, RunError> {
         });
     }
 
-    let rel = |a: f64, b: f64| if a == 0.0 { 0.0 } else { (b - a) / a.abs() };
+    let held_work = e_end.work - e_src.work;
     let (p0, s0) = long_wave(&plan.packing, 0.0);
     let (p90, s90) = long_wave(&plan.packing, 0.5 * std::f64::consts::PI);
     let wall = started.elapsed().as_secs_f64();
@@ -338,8 +338,9 @@ fn run_loop<F: RunFx>(job: Job<'_, '_>) -> Result<Summary, RunError> {
         updated_block_steps: sim.updated,
         threads: rayon::current_num_threads(),
         effects: set.names(),
-        energy_drift: rel(e_src.total, e_end.total),
-        modified_energy_drift: rel(e_src.modified_total, e_end.modified_total),
+        energy_drift: energy_drift(e_src.total, e_end.total, held_work),
+        modified_energy_drift: energy_drift(e_src.modified_total, e_end.modified_total, held_work),
+        held_load_work: F::LOAD.then_some(held_work),
         sources_end: src_end as f64 * dt,
         energy_at_sources_end: e_src.total,
         energy_at_end: e_end.total,

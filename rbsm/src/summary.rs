@@ -1,12 +1,50 @@
 //! `summary.json`: what was run, how fast, how well energy was kept, and the fronts.
 //!
 //! Stable keys (an interface): `blocks`, `steps`, `dt` (s), `wall_seconds`,
-//! `block_steps_per_second` (blocks × steps / wall_seconds), `energy_drift` (relative change of
-//! T + U from the end of the sources to the end of the run), and `fronts` when snapshots asked
-//! for them (see [`super::fronts::Front`]). The other keys are documented on the fields.
+//! `block_steps_per_second` (blocks × steps / wall_seconds), `energy_drift` (change of T + U from
+//! the end of the sources to the end of the run, net of a held load's work, see [`energy_drift`]),
+//! and `fronts` when snapshots asked for them (see [`super::fronts::Front`]). The other keys are
+//! documented on the fields.
 
 use super::fronts::Front;
 use super::static_solve::StaticSolution;
+
+/// The change of E − W from the end of the sources to the end of the run, relative to the largest
+/// of |E_s|, |E_end| and |W| (1): `work` is what held loads did meanwhile (J), so a wall loaded
+/// from rest, whose E_s is 0, has a finite drift; 0 when nothing moved.
+pub fn energy_drift(e_start: f64, e_end: f64, work: f64) -> f64 {
+    let scale = e_start.abs().max(e_end.abs()).max(work.abs());
+    if scale == 0.0 {
+        0.0
+    } else {
+        (e_end - e_start - work) / scale
+    }
+}
+
+/// The terminal's energy line, shared by the 2D and 3D summaries: the drifts (with dampers, the
+/// change is mostly what they took, and is named so), net of the held loads' work if any.
+/// `dissipated` (J) is named where known.
+pub fn energy_text(
+    drift: f64,
+    modified: f64,
+    zeta: f64,
+    held_work: Option<f64>,
+    dissipated: Option<f64>,
+) -> String {
+    let net = held_work.map_or(String::new(), |w| {
+        format!(", net of the {w:.3e} J the held loads did")
+    });
+    if zeta > 0.0 {
+        let taken = dissipated.map_or(String::new(), |d| format!("{d:.3e} J "));
+        format!(
+            "energy change after the sources: {drift:.3e} (T + U), {modified:.3e} (modified energy){net}: with dampers (ζ = {zeta}) this is mostly the {taken}energy they dissipated, not integration drift\n"
+        )
+    } else {
+        format!(
+            "energy drift after the sources: {drift:.3e} (T + U), {modified:.3e} (modified energy){net}\n"
+        )
+    }
+}
 
 /// Long-wave velocities on the axes, m/s.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -54,10 +92,13 @@ pub struct Summary {
     pub threads: usize,
     /// Effects the kernel was compiled for.
     pub effects: Vec<&'static str>,
-    /// (E_end − E_s) / |E_s| for E = T + U, E_s at the end of the sources (t = 0 without any).
+    /// [`energy_drift`] of E = T + U, E_s at the end of the sources (t = 0 without any).
     pub energy_drift: f64,
     /// The same for the modified energy (conserved exactly by Verlet, see energy.csv).
     pub modified_energy_drift: f64,
+    /// Work of the held loads from the end of the sources to the end, J (with a held load).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub held_load_work: Option<f64>,
     /// Time the sources end, s.
     pub sources_end: f64,
     /// T + U when the sources end, J.
@@ -92,17 +133,13 @@ impl Summary {
     /// after the sources is the integrator's drift; with dampers it is mostly the energy they
     /// dissipated, and is named so (the `energy_drift` key is the same number either way).
     pub fn energy_line(&self) -> String {
-        if self.zeta > 0.0 {
-            format!(
-                "energy change after the sources: {:.3e} (T + U), {:.3e} (modified energy): with dampers (ζ = {}) this is mostly the energy they dissipated, not integration drift\n",
-                self.energy_drift, self.modified_energy_drift, self.zeta
-            )
-        } else {
-            format!(
-                "energy drift after the sources: {:.3e} (T + U), {:.3e} (modified energy)\n",
-                self.energy_drift, self.modified_energy_drift
-            )
-        }
+        energy_text(
+            self.energy_drift,
+            self.modified_energy_drift,
+            self.zeta,
+            self.held_load_work,
+            None,
+        )
     }
 
     /// A few lines for the terminal.

@@ -271,3 +271,36 @@ fn a_released_load_conserves_energy() {
     assert!(spread_t < 1e-5, "{spread_t:e}");
     assert!(r.energy.iter().all(|r| r.work == 0.0));
 }
+
+#[test]
+fn a_held_load_from_rest_reports_its_drift_net_of_its_work() {
+    // From rest E_s = 0 (Ẽ_s is −(Δt²/8) a·M a, a rounding-size number): the drift used to be
+    // 0 for T + U and 1e5 for Ẽ. Net of the load's work, on the scale of that work, it is the
+    // integrator's: rounding for Ẽ, O((ω Δt)²) for T + U.
+    let p = plan(&wall("held", "").replace("mode = \"held\"", "mode = \"held\"\nstatic = false"));
+    let r = run_plan(&p, RunOptions::default()).unwrap();
+    let s = &r.summary;
+    let w = s.held_load_work.expect("a held load reports its work");
+    let last = r.energy.last().unwrap();
+    assert_eq!(last.t, s.duration);
+    assert_eq!(w, last.work - r.energy[0].work);
+    println!(
+        "held from rest: W = {w:.3e} J, drift {:.2e} (T + U), {:.2e} (modified)",
+        s.energy_drift, s.modified_energy_drift
+    );
+    assert!(w > 0.0);
+    assert!(s.modified_energy_drift.abs() <= 1e-12, "{s:?}");
+    assert!(
+        s.energy_drift.abs() <= 1e-3 && s.energy_drift != 0.0,
+        "{}",
+        s.energy_drift
+    );
+    assert!(
+        s.energy_line().contains("net of the"),
+        "{}",
+        s.energy_line()
+    );
+    // Without a held load, nothing is netted.
+    let released = run_plan(&plan(&wall("released", "")), RunOptions::default()).unwrap();
+    assert_eq!(released.summary.held_load_work, None);
+}

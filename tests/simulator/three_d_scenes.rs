@@ -457,6 +457,11 @@ fn a_held_load_from_rest_does_the_work_of_its_displacement() {
         / scale;
     eprintln!("held load: Ẽ − W constant to {worst:.2e} of W");
     assert!(worst <= 1e-12, "Ẽ − W off by {worst:e}");
+    // The summary's drift is that balance, not (Ẽ_end − Ẽ_0) / |Ẽ_0| (1e5 from rest).
+    let s = &r.summary;
+    assert!(s.held_load_work.is_some_and(|w| w > 0.0), "{s:?}");
+    assert!(s.modified_energy_drift.abs() <= 1e-12, "{s:?}");
+    assert!(s.text().contains("net of the"), "{}", s.text());
 }
 
 /// The 3D stone wall (scenes/stone-wall-3d.toml, 165 blocks on a fixed base) released from an

@@ -14,6 +14,7 @@ use crate::error::RunError;
 use crate::observe::ObserverError;
 use crate::scene::LoadMode;
 use crate::static_solve::StaticSolution;
+use crate::summary::{energy_drift, energy_text};
 use continuumnize_formats::strips::Strip;
 use std::time::Instant;
 
@@ -68,10 +69,14 @@ pub struct Summary3 {
     pub stepping_block_steps_per_second: f64,
     /// Threads used.
     pub threads: usize,
-    /// (E_end − E_s) / |E_s| for E = T + U, E_s at the end of the sources (t = 0 without any).
+    /// [`energy_drift`] of E = T + U, E_s at the end of the sources (t = 0 without any).
     pub energy_drift: f64,
     /// The same for the modified energy (conserved exactly by Verlet).
     pub modified_energy_drift: f64,
+    /// Work of the held loads and the body force from the end of the sources to the end, J
+    /// (with either).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub held_load_work: Option<f64>,
     /// Time the sources end, s.
     pub sources_end: f64,
     /// T + U when the sources end, J.
@@ -111,7 +116,7 @@ impl Summary3 {
             .map_or(String::new(), StaticSolution::text);
         solve
             + &format!(
-                "{} blocks ({} {}, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\n{}: {:.3e} (T + U), {:.3e} (modified energy){}\n",
+                "{} blocks ({} {}, 6 DOFs each), {} steps of {:e} s ({:.6} ms simulated)\nwall time {:.3} s (stepping {:.3} s): {:.3e} block-steps/s ({:.3e} while stepping), {} thread(s)\n",
                 self.blocks,
                 self.leaves,
                 if self.leaves == 1 { "leaf" } else { "leaves" },
@@ -123,21 +128,13 @@ impl Summary3 {
                 self.block_steps_per_second,
                 self.stepping_block_steps_per_second,
                 self.threads,
-                if self.zeta > 0.0 {
-                    "energy change after the sources"
-                } else {
-                    "energy drift after the sources"
-                },
+            )
+            + &energy_text(
                 self.energy_drift,
                 self.modified_energy_drift,
-                if self.zeta > 0.0 {
-                    format!(
-                        ": with dampers (ζ = {}) this is mostly the {:.3e} J they dissipated, not integration drift",
-                        self.zeta, self.dissipated
-                    )
-                } else {
-                    String::new()
-                },
+                self.zeta,
+                self.held_load_work,
+                Some(self.dissipated),
             )
     }
 }
@@ -226,7 +223,8 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
     let (n, dt, steps) = (lat.len(), plan.dt, plan.steps);
     let (u0, static_info) = initial_state(plan)?;
     let held = held_load(plan);
-    let loaded = held.is_some() || static_info.is_some();
+    let holds = held.is_some();
+    let loaded = holds || static_info.is_some();
     let mut sim = Simulation3::new(
         lat,
         StepCoef3::damped(lat, dt, plan.dampers(zeta)),
@@ -324,7 +322,7 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
             step: steps,
         });
     }
-    let rel = |a: f64, b: f64| if a == 0.0 { 0.0 } else { (b - a) / a.abs() };
+    let held_work = e_end.work - e_src.work;
     let wall = started.elapsed().as_secs_f64();
     let summary = Summary3 {
         scene: plan.file.display().to_string(),
@@ -342,8 +340,9 @@ pub fn run(plan: &Plan3, zeta: f64, hooks: &mut dyn Hooks3) -> Result<RunResult3
         block_steps_per_second: (n * steps) as f64 / wall,
         stepping_block_steps_per_second: (n * steps) as f64 / stepping_seconds,
         threads: rayon::current_num_threads(),
-        energy_drift: rel(e_src.total, e_end.total),
-        modified_energy_drift: rel(e_src.modified_total, e_end.modified_total),
+        energy_drift: energy_drift(e_src.total, e_end.total, held_work),
+        modified_energy_drift: energy_drift(e_src.modified_total, e_end.modified_total, held_work),
+        held_load_work: holds.then_some(held_work),
         sources_end: src_end as f64 * dt,
         energy_at_sources_end: e_src.total,
         energy_at_end: e_end.total,

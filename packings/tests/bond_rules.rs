@@ -216,3 +216,42 @@ fn a_lattice_offset_beyond_a_thousand_is_refused_whatever_its_size() {
         );
     }
 }
+
+#[test]
+fn a_joint_stiffness_beyond_the_material_range_is_refused_with_the_material() {
+    use continuumnize_runtime::cell_packing::AnyPacking;
+    use continuumnize_runtime::packing::Material;
+    // Validated with k = h = 1 these pass; with the paper's k = 5.12e11 N/m³ one is inf and
+    // one 5e21 N/m³, which used to reach the models as "d is singular" or a p wave of 1e145 m/s.
+    let weak = include_str!("../toml/running-bond-weak-head.toml");
+    for (factor, rule) in [
+        ("1e300", "must be positive and finite; it is [inf,"),
+        (
+            "1e10",
+            "= [5.12e21, 4.44e10] N/m³ (k = 5.12e11, h = 2.22e11) is out of range",
+        ),
+    ] {
+        let one = edit(weak, "\"0.2*k\"", &format!("\"{factor}*k\""));
+        let cell = edit(
+            FLEMISH,
+            "half = [\"a3\", \"b\"]",
+            &format!("half = [\"a3\", \"b\"]\nstiffness = [\"{factor}*k\", \"0.2*h\"]"),
+        );
+        for (text, contact) in [(one, "head"), (cell, "bed_sh")] {
+            let packing = from_str_any(&text, Path::new("bond.toml")).expect("valid at k = h = 1");
+            let err = match &packing {
+                AnyPacking::Block(p) => p
+                    .checked_discrete(&p.default_params(), &Material::PAPER)
+                    .map(|_| ()),
+                AnyPacking::Cell(c) => c.check(&c.default_params(), &Material::PAPER),
+            }
+            .expect_err("refused with the material")
+            .to_string();
+            assert!(
+                err.contains(&format!("contact `{contact}`, field `stiffness`"))
+                    && err.contains(rule),
+                "{err}"
+            );
+        }
+    }
+}

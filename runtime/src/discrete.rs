@@ -32,8 +32,18 @@ impl Material {
     /// models overflow or underflow in f64 long before anything physical is described.
     pub const RANGES: [(&'static str, f64, f64, &'static str); 3] = [
         ("rho", 1e-3, 1e5, "kg/m³"),
-        ("k", 1e-3, 1e20, "N/m³"),
-        ("h", 1e-3, 1e20, "N/m³"),
+        (
+            "k",
+            spec::STIFFNESS_RANGE.0,
+            spec::STIFFNESS_RANGE.1,
+            "N/m³",
+        ),
+        (
+            "h",
+            spec::STIFFNESS_RANGE.0,
+            spec::STIFFNESS_RANGE.1,
+            "N/m³",
+        ),
     ];
 
     /// Checks that every constant is positive, finite and within [`Material::RANGES`].

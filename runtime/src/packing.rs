@@ -44,7 +44,10 @@ pub trait Packing: Send + Sync {
         material: &Material,
     ) -> Result<Discrete, PackingError> {
         material.check()?;
-        let problems = spec::check_geometry(self.description(), &params.pairs());
+        // With the material, a joint's own stiffness is checked at its real value.
+        let mut values = params.pairs();
+        values.extend([("k".to_string(), material.k), ("h".to_string(), material.h)]);
+        let problems = spec::check_geometry(self.description(), &values);
         if !problems.is_empty() {
             return Err(PackingError::Geometry(spec::Violations(problems)));
         }

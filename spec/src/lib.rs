@@ -24,4 +24,6 @@ pub use model::{
     Contact, Description, Dim, FieldName, Param, Place, RawBlock, RawContact, RawDescription,
     RawShape, Violation, Violations,
 };
-pub use validate::{Validated, check_cell, check_geometry, validate, validate_any};
+pub use validate::{
+    STIFFNESS_RANGE, Validated, check_cell, check_geometry, validate, validate_any,
+};

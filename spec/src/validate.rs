@@ -380,8 +380,14 @@ pub(crate) fn lower_stiffness(
     (out.len() == 2).then(|| [out[0].clone(), out[1].clone()])
 }
 
+/// The accepted range of a spring stiffness per unit area, N/m³: of the material's k and h and
+/// of a joint's own k_n, k_t (wide around real mortars and joints, 1e6 … 1e14). Beyond it the
+/// models' numbers overflow, underflow, or (for a joint 1e25 times stiffer than its neighbours)
+/// lose every digit of the slow waves to the fast one.
+pub const STIFFNESS_RANGE: (f64, f64) = (1e-3, 1e20);
+
 /// Why a joint stiffness is not positive at these values (k, h default to 1 where the values
-/// do not give the material), if it is not.
+/// do not give the material), or, where they give it, not within [`STIFFNESS_RANGE`], if so.
 pub(crate) fn stiffness_problem(stiffness: &[Poly; 2], values: &[(String, f64)]) -> Option<String> {
     let value = |n: &str| {
         values
@@ -393,9 +399,21 @@ pub(crate) fn stiffness_problem(stiffness: &[Poly; 2], values: &[(String, f64)])
     let v = [stiffness[0].eval(&value), stiffness[1].eval(&value)];
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     let bad = v.iter().any(|x| !(x.is_finite() && *x > 0.0));
-    bad.then(|| {
+    if bad {
+        return Some(format!(
+            "the joint stiffness [k_n, k_t] must be positive and finite; it is [{}, {}] here (k = {}, h = {})",
+            v[0],
+            v[1],
+            value("k"),
+            value("h")
+        ));
+    }
+    let material = values.iter().any(|(n, _)| n == "k" || n == "h");
+    let (low, high) = STIFFNESS_RANGE;
+    let out = v.iter().any(|x| !(low..=high).contains(x));
+    (material && out).then(|| {
         format!(
-            "the joint stiffness [k_n, k_t] must be positive; it is [{}, {}] here (k = {}, h = {})",
+            "the joint stiffness [k_n, k_t] = [{:e}, {:e}] N/m³ (k = {:e}, h = {:e}) is out of range: each must lie between {low:e} and {high:e} N/m³, as the material's k and h",
             v[0],
             v[1],
             value("k"),

@@ -373,7 +373,8 @@ fn table_at(text: &str, at: usize) -> String {
     current
 }
 
-/// Parses scene text: every unknown field, or the first type error, each naming its field.
+/// Parses scene text: every unknown field and array of the wrong length, or else the first
+/// type error, each naming its field and its line.
 pub fn parse(text: &str, file: &Path) -> Result<SceneFile, SceneError> {
     let fail = |problems: Vec<Problem>| SceneError {
         file: file.to_path_buf(),
@@ -387,19 +388,30 @@ pub fn parse(text: &str, file: &Path) -> Result<SceneFile, SceneError> {
         )])
     })?;
     let schema = toml_schema::fields_of::<SceneFile>();
-    let unknown = toml_schema::unknown_keys(&schema, root.get_ref());
-    if !unknown.is_empty() {
-        return Err(fail(
-            unknown
-                .into_iter()
-                .map(|u| {
-                    Problem::new(
-                        u.path,
-                        format!("unknown field (expected one of: {})", u.expected.join(", ")),
-                    )
-                })
-                .collect(),
-        ));
+    // Each problem with its place, as serde's own errors have it.
+    let placed = |at: usize, field: String, m: String| {
+        let (line, col) = line_col(text, at);
+        (
+            at,
+            Problem::new(field, format!("{m} (line {line}, column {col})")),
+        )
+    };
+    let mut problems: Vec<(usize, Problem)> = toml_schema::unknown_keys(&schema, root.get_ref())
+        .into_iter()
+        .map(|u| {
+            let m = format!("unknown field (expected one of: {})", u.expected.join(", "));
+            placed(u.span.start, u.path, m)
+        })
+        .collect();
+    // serde fills `at = [x, y]` from `[x, y, z]` and drops z without a word.
+    problems.extend(
+        toml_schema::wrong_lengths(&schema, root.get_ref())
+            .into_iter()
+            .map(|w| placed(w.span.start, w.path.clone(), w.message())),
+    );
+    if !problems.is_empty() {
+        problems.sort_by_key(|p| p.0);
+        return Err(fail(problems.into_iter().map(|p| p.1).collect()));
     }
     toml::from_str::<SceneFile>(text).map_err(|e| {
         let start = e.span().map_or(0, |s| s.start);

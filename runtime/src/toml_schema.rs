@@ -5,7 +5,9 @@
 //!
 //! [`fields_of`] drives a type's `Deserialize` with a probing deserializer that records the
 //! `fields` list serde passes to `deserialize_struct` at each path, and answers every leaf with
-//! a dummy value so the walk reaches every nested struct. Elements of arrays are at `path[]`.
+//! a dummy value so the walk reaches every nested struct, and the length serde asks of every
+//! fixed-size array (`[f64; 2]`): the toml reader fills one from a longer array and drops the
+//! rest without a word, so [`wrong_lengths`] finds them. Elements of arrays are at `path[]`.
 
 use serde::de::{
     self, DeserializeSeed, Deserializer, IntoDeserializer, MapAccess, SeqAccess, Visitor,
@@ -13,8 +15,21 @@ use serde::de::{
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 
-/// Field names of every struct reachable from `T`, by dotted path (`""` is the root).
-pub type Schema = BTreeMap<String, Vec<&'static str>>;
+/// What [`fields_of`] reads from a type, by dotted path (`""` is the root).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Schema {
+    /// Field names of every struct reachable from the type.
+    pub fields: BTreeMap<String, Vec<&'static str>>,
+    /// Length of every fixed-size array (or tuple) reachable from the type.
+    pub lengths: BTreeMap<String, usize>,
+}
+
+impl Schema {
+    /// The field names of the struct at `path`.
+    pub fn get(&self, path: &str) -> Option<&Vec<&'static str>> {
+        self.fields.get(path)
+    }
+}
 
 type Err = de::value::Error;
 
@@ -198,6 +213,7 @@ impl<'de> Deserializer<'de> for Probe<'_> {
         })
     }
     fn deserialize_tuple<V: Visitor<'de>>(self, len: usize, v: V) -> Result<V::Value, Err> {
+        self.out.borrow_mut().lengths.insert(self.path.clone(), len);
         v.visit_seq(Elements {
             probe: self,
             left: len,
@@ -229,6 +245,7 @@ impl<'de> Deserializer<'de> for Probe<'_> {
     ) -> Result<V::Value, Err> {
         self.out
             .borrow_mut()
+            .fields
             .insert(self.path.clone(), fields.to_vec());
         v.visit_map(Fields {
             probe: self,
@@ -254,7 +271,7 @@ impl<'de> Deserializer<'de> for Probe<'_> {
 
 /// The schema of `T` (see the module documentation).
 pub fn fields_of<'de, T: serde::Deserialize<'de>>() -> Schema {
-    let out = RefCell::new(Schema::new());
+    let out = RefCell::new(Schema::default());
     // The dummy values may fail a type's own validation; the fields seen so far are what counts.
     let _ = T::deserialize(Probe {
         path: String::new(),
@@ -306,7 +323,7 @@ fn walk(
     table: &toml::de::DeTable<'_>,
     out: &mut Vec<UnknownKey>,
 ) {
-    let Some(fields) = schema.get(key) else {
+    let Some(fields) = schema.fields.get(key) else {
         return;
     };
     for (k, v) in table {
@@ -336,6 +353,93 @@ fn walk(
             }
             _ => {}
         }
+    }
+}
+
+/// An array whose length is not the fixed one its field takes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct WrongLength {
+    /// Dotted path of the array, with array indices (`source[0].at`).
+    pub path: String,
+    /// The length the field takes.
+    pub expected: usize,
+    /// The length given.
+    pub found: usize,
+    /// Byte range of the array in the text.
+    pub span: std::ops::Range<usize>,
+}
+
+impl WrongLength {
+    /// What is wrong, in words.
+    pub fn message(&self) -> String {
+        let s = |n: usize| if n == 1 { "" } else { "s" };
+        format!(
+            "must have {} element{}, has {}",
+            self.expected,
+            s(self.expected),
+            self.found
+        )
+    }
+}
+
+/// Every array of the parsed document, at a path the schema knows, whose length is not the
+/// schema's, in document order.
+pub fn wrong_lengths(schema: &Schema, root: &toml::de::DeTable<'_>) -> Vec<WrongLength> {
+    let mut out = Vec::new();
+    lengths_in_table(schema, "", "", root, &mut out);
+    out.sort_by_key(|w| w.span.start);
+    out
+}
+
+fn lengths_in_table(
+    schema: &Schema,
+    key: &str,
+    shown: &str,
+    table: &toml::de::DeTable<'_>,
+    out: &mut Vec<WrongLength>,
+) {
+    for (k, v) in table {
+        let name: &str = k.get_ref();
+        let (sk, sh) = if key.is_empty() {
+            (name.to_string(), name.to_string())
+        } else {
+            (format!("{key}.{name}"), format!("{shown}.{name}"))
+        };
+        lengths_in_value(schema, &sk, &sh, v, out);
+    }
+}
+
+fn lengths_in_value(
+    schema: &Schema,
+    key: &str,
+    shown: &str,
+    value: &toml::Spanned<toml::de::DeValue<'_>>,
+    out: &mut Vec<WrongLength>,
+) {
+    match value.get_ref() {
+        toml::de::DeValue::Table(t) => lengths_in_table(schema, key, shown, t, out),
+        toml::de::DeValue::Array(items) => {
+            if let Some(&expected) = schema.lengths.get(key)
+                && items.len() != expected
+            {
+                out.push(WrongLength {
+                    path: shown.to_string(),
+                    expected,
+                    found: items.len(),
+                    span: value.span(),
+                });
+            }
+            for (i, item) in items.iter().enumerate() {
+                lengths_in_value(
+                    schema,
+                    &format!("{key}[]"),
+                    &format!("{shown}[{i}]"),
+                    item,
+                    out,
+                );
+            }
+        }
+        _ => {}
     }
 }
 
@@ -370,6 +474,21 @@ mod tests {
         free: toml::Table,
     }
 
+    #[derive(serde::Deserialize)]
+    #[allow(dead_code)]
+    struct Point {
+        at: [f64; 2],
+        near: Option<[f64; 3]>,
+        any: Vec<f64>,
+    }
+
+    #[derive(serde::Deserialize)]
+    #[allow(dead_code)]
+    struct Points {
+        origin: [f64; 2],
+        point: Vec<Point>,
+    }
+
     #[test]
     fn every_unknown_key_with_its_place() {
         let text = "name = 'a'\nbad = 1\nfree = { anything = 2 }\n[inner]\nx = 1\ny = 2\n\
@@ -400,6 +519,41 @@ mod tests {
                 <de::value::Error as de::Error>::unknown_field(&u.key, u.expected.clone().leak());
             assert_eq!(u.message(), serde_says.to_string());
         }
+    }
+
+    #[test]
+    fn every_fixed_array_of_the_wrong_length_with_its_place() {
+        let text = "origin = [0, 0]\n[[point]]\nat = [1, 2]\nany = [1, 2, 3, 4]\n\
+                    [[point]]\nat = [1, 2, 3]\nnear = [1, 2]\nany = []\n";
+        let schema = fields_of::<Points>();
+        assert_eq!(schema.lengths.get("origin"), Some(&2));
+        assert_eq!(schema.lengths.get("point[].near"), Some(&3));
+        assert_eq!(schema.lengths.get("point[].any"), None);
+        let root = toml::de::DeTable::parse(text).unwrap();
+        let found = wrong_lengths(&schema, root.get_ref());
+        let shown: Vec<(String, (usize, usize), String)> = found
+            .iter()
+            .map(|w| (w.path.clone(), line_col(text, w.span.start), w.message()))
+            .collect();
+        assert_eq!(
+            shown,
+            [
+                (
+                    "point[1].at".to_string(),
+                    (6, 6),
+                    "must have 2 elements, has 3".to_string()
+                ),
+                (
+                    "point[1].near".to_string(),
+                    (7, 8),
+                    "must have 3 elements, has 2".to_string()
+                ),
+            ]
+        );
+        // What the check guards against: serde refuses too few, but takes the first two of
+        // too many and says nothing.
+        let read: Points = toml::from_str("origin = [0, 0, 9]\npoint = []\n").unwrap();
+        assert_eq!(read.origin, [0.0, 0.0]);
     }
 
     #[test]

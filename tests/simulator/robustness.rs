@@ -408,3 +408,28 @@ fn a_missing_field_is_named_in_its_own_table() {
         assert!(err.contains(&format!("{field}: missing field")), "{err}");
     }
 }
+
+#[test]
+fn a_point_with_too_many_coordinates_is_refused_at_its_field() {
+    // The TOML reader fills `at: [f64; 2]` from the first two elements and drops the rest: a 3D
+    // position in a 2D scene ran at the wrong place without a word.
+    let text = scene(1e-7, 10).replace("at = [0.75, 0.5]", "at = [0.75, 0.5, 0.1]")
+        + "[[output.probe]]\nname = \"p\"\nat = [0.2]\n";
+    let err = match check::from_str(
+        &text,
+        Path::new("s.toml"),
+        &packings::resolve_for_scene,
+        None,
+    ) {
+        Ok(_) => panic!("accepted `at = [0.75, 0.5, 0.1]`"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        err.contains("`source[0].at`: must have 2 elements, has 3"),
+        "{err}"
+    );
+    assert!(
+        err.contains("`output.probe[0].at`: must have 2 elements, has 1"),
+        "{err}"
+    );
+}

@@ -178,6 +178,16 @@ pub(crate) fn header(raw: &RawDescription, push: &dyn Fn(Place, String)) -> (Dim
             "the packing needs a name".into(),
         );
     }
+    // The name heads every table, report and CSV header: a line break in it would split them.
+    if let Some(c) = raw.name.chars().find(|c| c.is_control()) {
+        push(
+            Place::top(FieldName::Name),
+            format!(
+                "the packing's name `{}` holds the control character U+{:04X}; a name is printed in headers and reports",
+                raw.name, c as u32
+            ),
+        );
+    }
     let dim = match raw.dim {
         2 => Dim::Two,
         3 => Dim::Three,

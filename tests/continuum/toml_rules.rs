@@ -657,6 +657,13 @@ fn invalid_names() {
         rejected(&edit(BOND, r#"name = "running-bond""#, r#"name = " ""#)),
         lines(&["field `name`: the packing needs a name"])
     );
+    // A line break in the name would split the headers and reports that print it.
+    assert_eq!(
+        rejected(&edit(BOND, r#"name = "running-bond""#, r#"name = "running\nbond""#)),
+        lines(&[
+            "field `name`: the packing's name `running\\nbond` holds the control character U+000A; a name is printed in headers and reports"
+        ])
+    );
     assert_eq!(
         rejected(&edit(BOND, "b = 0.02", "b = 0.02\n\"2b\" = 0.04")),
         lines(&["field `params.2b`: `2b` is not a valid parameter name"])

@@ -659,7 +659,11 @@ fn invalid_names() {
     );
     // A line break in the name would split the headers and reports that print it.
     assert_eq!(
-        rejected(&edit(BOND, r#"name = "running-bond""#, r#"name = "running\nbond""#)),
+        rejected(&edit(
+            BOND,
+            r#"name = "running-bond""#,
+            r#"name = "running\nbond""#
+        )),
         lines(&[
             "field `name`: the packing's name `running\\nbond` holds the control character U+000A; a name is printed in headers and reports"
         ])

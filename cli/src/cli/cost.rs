@@ -466,6 +466,7 @@ pub fn simulator_row(rounds: usize) -> Result<(Row, f64), InputError> {
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
     let thetas = &args.theta;
+    super::common::each_once("--theta", thetas)?;
     if args.rounds == 0 {
         return Err(InputError::one("--rounds: must be at least 1"));
     }

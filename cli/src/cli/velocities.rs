@@ -143,6 +143,7 @@ pub fn optical_text(optical: &[(f64, continuumnize::Label)]) -> String {
 /// Runs the subcommand.
 pub fn run(args: &Args) -> Result<(), InputError> {
     let thetas = args.theta.clone();
+    super::common::each_once("--theta", &thetas)?;
     match args.packing.resolve_any()? {
         Target::One(r) => run_one(args, &r, &thetas),
         Target::Cell(c) => {

@@ -187,6 +187,14 @@ fn a_list_that_names_an_item_twice_is_refused() {
         (d("--model", "soc,order:2"), "--model: `soc` is given twice"),
         (d("--theta", "30,0,30"), "--theta: `30` is given twice"),
         (
+            vec!["velocities", "--theta", "0,90,0"],
+            "--theta: `0` is given twice",
+        ),
+        (
+            vec!["cost", "--theta", "45,45"],
+            "--theta: `45` is given twice",
+        ),
+        (
             vec!["fft", scene, "--models", "isc,oc,isc"],
             "--models: `isc` is given twice",
         ),

@@ -14,6 +14,10 @@ pub const STATIC_BYTES_PER_BLOCK: f64 = 150.0;
 /// about the rate of the 165-block stone wall, where per-step overheads dominate. The run's
 /// measured rate replaces it as soon as the run has stepped for a quarter second.
 pub const ASSUMED_RATE: f64 = 5.0e7;
+/// Assumed speed of the six-DOF (3D) time loop, block-steps per second: a quarter of the
+/// benchmarked plain step of the paper-size single leaf (40 M, README "In three dimensions"),
+/// half that of the flemish-wall cell (20 M). As in 2D, the measured rate replaces it.
+pub const ASSUMED_RATE_3D: f64 = 1.0e7;
 
 /// A run's estimated cost.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,8 +26,10 @@ pub struct Estimate {
     pub blocks: f64,
     /// Peak memory, bytes.
     pub bytes: f64,
-    /// Run time of one run (one ζ) at [`ASSUMED_RATE`], s.
+    /// Run time of one run (one ζ) at [`Estimate::rate`], s.
     pub seconds: f64,
+    /// The assumed rate, block-steps/s ([`ASSUMED_RATE`] or [`ASSUMED_RATE_3D`]).
+    pub rate: f64,
 }
 
 impl Estimate {
@@ -40,17 +46,36 @@ impl Estimate {
             blocks,
             bytes: blocks * per_block + 8.0 * samples,
             seconds: blocks * steps as f64 / ASSUMED_RATE,
+            rate: ASSUMED_RATE,
+        }
+    }
+
+    /// The cost of a six-DOF run of `blocks` blocks over `steps` steps, its memory `bytes`.
+    pub fn three(blocks: f64, steps: usize, bytes: f64) -> Self {
+        Estimate {
+            blocks,
+            bytes,
+            seconds: blocks * steps as f64 / ASSUMED_RATE_3D,
+            rate: ASSUMED_RATE_3D,
         }
     }
 
     /// One line for stderr: blocks, memory, time.
     pub fn text(&self) -> String {
         format!(
-            "estimate: {} blocks, about {} of memory, about {} per run (at an assumed {:.0e} block-steps/s)",
+            "estimate: {} blocks, {}",
             self.blocks.round(),
+            self.cost_text()
+        )
+    }
+
+    /// Memory and time, as [`Estimate::text`] words them after the blocks.
+    pub fn cost_text(&self) -> String {
+        format!(
+            "about {} of memory, about {} per run (at an assumed {:.0e} block-steps/s)",
             bytes(self.bytes),
             duration(self.seconds),
-            ASSUMED_RATE
+            self.rate
         )
     }
 }
@@ -104,5 +129,10 @@ mod tests {
         assert_eq!(duration(30.0), "30 s");
         let e = Estimate::new(1e6, 1000, false, 0.0);
         assert_eq!((e.bytes, e.seconds), (1e8, 20.0));
+        assert_eq!(
+            e.text(),
+            "estimate: 1000000 blocks, about 100.0 MB of memory, about 20 s per run (at an assumed 5e7 block-steps/s)"
+        );
+        assert_eq!(Estimate::three(1e6, 1000, 1e8).seconds, 100.0);
     }
 }

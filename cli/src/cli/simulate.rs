@@ -92,53 +92,96 @@ fn bar(steps: usize, estimate: f64) -> ProgressBar {
     pb
 }
 
-fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<RunResult, InputError> {
-    if plan.damped {
-        println!("ζ = {}:", zeta_label(zeta));
+/// How a run shows its progress on stderr: a bar on a terminal; else a line every 10 % of the
+/// steps or every minute, whichever is first; and, once the measured rate is fair, the forecast
+/// of a long run. 2D and 3D runs alike.
+struct Ticker {
+    blocks: usize,
+    steps: usize,
+    estimate: f64,
+    quiet: bool,
+    bar: Option<ProgressBar>,
+    forecast: bool,
+    next_step: usize,
+    next_time: f64,
+}
+
+impl Ticker {
+    /// The progress of a run of `blocks` blocks over `steps` steps, estimated at `estimate` s.
+    fn new(blocks: usize, steps: usize, estimate: f64, quiet: bool) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        Ticker {
+            blocks,
+            steps,
+            estimate,
+            quiet,
+            bar: (!quiet && terminal).then(|| bar(steps, estimate)),
+            forecast: false,
+            next_step: steps / 10,
+            next_time: 60.0,
+        }
     }
-    let estimate = plan.estimate().seconds;
-    let terminal = std::io::stderr().is_terminal();
-    let pb = (!quiet && terminal).then(|| bar(plan.steps, estimate));
-    let mut forecast = false;
-    // Without a terminal: a line every 10 % of the steps or every minute, whichever is first.
-    let (mut next_step, mut next_time) = (plan.steps / 10, 60.0);
-    let mut progress = |p: &Progress| {
-        if quiet {
+
+    /// `step` steps are done, `elapsed` s after the start.
+    fn update(&mut self, step: usize, elapsed: f64) {
+        if self.quiet {
             return;
         }
-        let left = eta(p.elapsed, p.step, p.steps, estimate);
-        if let Some(pb) = &pb {
-            pb.set_position(p.step as u64);
-        } else if p.step > 0 && (p.step >= next_step || p.elapsed >= next_time) && p.step < p.steps
+        let left = eta(elapsed, step, self.steps, self.estimate);
+        if let Some(pb) = &self.bar {
+            pb.set_position(step as u64);
+        } else if step > 0
+            && (step >= self.next_step || elapsed >= self.next_time)
+            && step < self.steps
         {
             eprintln!(
                 "step {}/{} ({:.0} %), {} elapsed, about {} left",
-                p.step,
-                p.steps,
-                100.0 * p.step as f64 / p.steps.max(1) as f64,
-                duration(p.elapsed),
+                step,
+                self.steps,
+                100.0 * step as f64 / self.steps.max(1) as f64,
+                duration(elapsed),
                 duration(left)
             );
-            next_step = p.step + plan.steps.div_ceil(10).max(1);
-            next_time = p.elapsed + 60.0;
+            self.next_step = step + self.steps.div_ceil(10).max(1);
+            self.next_time = elapsed + 60.0;
         }
         // A long run says how long it expects to take, once the measured rate is fair.
-        if !forecast && p.step > 0 && p.elapsed > 2.0 {
-            let total = p.elapsed + left;
+        if !self.forecast && step > 0 && elapsed > 2.0 {
+            let total = elapsed + left;
             if total > 60.0 {
                 let line = format!(
                     "measured {:.2e} block-steps/s: this run will take about {} in all",
-                    plan.lattice.len() as f64 * p.step as f64 / p.elapsed,
+                    self.blocks as f64 * step as f64 / elapsed,
                     duration(total)
                 );
-                match &pb {
+                match &self.bar {
                     Some(pb) => pb.println(line),
                     None => eprintln!("{line}"),
                 }
             }
-            forecast = true;
+            self.forecast = true;
         }
-    };
+    }
+
+    /// The run is over: the bar goes.
+    fn finish(&self) {
+        if let Some(pb) = &self.bar {
+            pb.finish_and_clear();
+        }
+    }
+}
+
+fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<RunResult, InputError> {
+    if plan.damped {
+        println!("ζ = {}:", zeta_label(zeta));
+    }
+    let mut ticker = Ticker::new(
+        plan.lattice.len(),
+        plan.steps,
+        plan.estimate().seconds,
+        quiet,
+    );
+    let mut progress = |p: &Progress| ticker.update(p.step, p.elapsed);
     // The sweep needs the energy and probes only; the strips go straight to their files.
     let mut collector = Collector::new().without_strips();
     let mut files = RunFiles::new(plan, dir);
@@ -150,9 +193,7 @@ fn run_one(plan: &Plan, zeta: f64, dir: &Path, quiet: bool) -> Result<RunResult,
         },
         &mut (&mut files, &mut collector, OnProgress(&mut progress)),
     );
-    if let Some(pb) = &pb {
-        pb.finish_and_clear();
-    }
+    ticker.finish();
     let r = collector.into_result(result.map_err(|e| InputError::one(e.to_string()))?);
     print!("{}", r.summary.text());
     println!("wrote {}", dir.display());
@@ -267,7 +308,7 @@ fn out_dir(args: &Args) -> PathBuf {
 fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
     super::common::check_out_dir("--out", out)?;
     eprintln!(
-        "estimate: {} blocks ({} {}, 6 DOFs each), about {} of memory",
+        "estimate: {} blocks ({} {}, 6 DOFs each), {}",
         plan.lattice.len(),
         plan.lattice.leaves,
         if plan.lattice.leaves == 1 {
@@ -275,7 +316,7 @@ fn run_three(plan: &Plan3, out: &Path, quiet: bool) -> Result<(), InputError> {
         } else {
             "leaves"
         },
-        continuumnize::rbsm::estimate::bytes(plan.bytes())
+        plan.estimate().cost_text()
     );
     let manifest =
         Manifest::begin(out).map_err(|e| InputError::one(format!("{}: {e}", out.display())))?;
@@ -332,9 +373,14 @@ fn run_three_one(
     dir: &Path,
     quiet: bool,
 ) -> Result<sweep::SweepRun, InputError> {
-    let pb = (!quiet && std::io::stderr().is_terminal()).then(|| bar(plan.steps, 0.0));
+    let mut ticker = Ticker::new(
+        plan.lattice.len(),
+        plan.steps,
+        plan.estimate().seconds,
+        quiet,
+    );
     let mut hooks = Hooks3 {
-        bar: pb.as_ref(),
+        ticker: &mut ticker,
         snapshots: three_files::Snapshots3::new(plan, dir),
     };
     let result = three_run::run(plan, zeta, &mut hooks)
@@ -344,26 +390,22 @@ fn run_three_one(
                 .map_err(|e| InputError::one(e.to_string()))?;
             Ok(r)
         });
-    if let Some(pb) = &pb {
-        pb.finish_and_clear();
-    }
+    ticker.finish();
     let r = result?;
     print!("{}", r.summary.text());
     println!("wrote {}", dir.display());
     Ok(sweep::SweepRun::from(&r))
 }
 
-/// What `simulate` does as a 3D run goes: the progress bar and the snapshots.
+/// What `simulate` does as a 3D run goes: the progress and the snapshots.
 struct Hooks3<'a, 'p> {
-    bar: Option<&'a ProgressBar>,
+    ticker: &'a mut Ticker,
     snapshots: three_files::Snapshots3<'p>,
 }
 
 impl three_run::Hooks3 for Hooks3<'_, '_> {
-    fn progress(&mut self, step: usize, _: usize, _: f64) {
-        if let Some(pb) = self.bar {
-            pb.set_position(step as u64);
-        }
+    fn progress(&mut self, step: usize, _: usize, elapsed: f64) {
+        self.ticker.update(step, elapsed);
     }
 
     fn snapshot(

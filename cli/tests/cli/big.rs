@@ -78,3 +78,23 @@ fn the_estimate_and_progress_are_printed_without_a_terminal() {
     assert!(err.contains("block-steps/s"), "{err}");
     assert!(err.contains("step ") && err.contains(" left"), "{err}");
 }
+
+#[test]
+fn a_3d_run_prints_its_time_estimate_and_progress_too() {
+    // It printed its memory only, and no progress without a terminal.
+    let text = scene(1.5, 1.0, 2e-3)
+        .replace("running-bond", "running-bond-wall")
+        .replace("\"u1\"", "\"u3\"")
+        .replace("dt = 1.0e-6", "dt = 4.0e-6");
+    let (code, err, _, _dir) = simulate(&text, false);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("(1 leaf, 6 DOFs each), about ")
+            && err.contains(" per run (at an assumed 1e7 block-steps/s)"),
+        "{err}"
+    );
+    assert!(
+        err.contains("step 64/500 (13 %)") && err.contains(" left"),
+        "{err}"
+    );
+}

@@ -149,6 +149,11 @@ impl Plan3 {
                 .map_or(0.0, |e| 12.0 * (self.steps / e.max(1) + 1) as f64);
         self.lattice.len() as f64 * BYTES_PER_BLOCK + 8.0 * samples
     }
+
+    /// Estimated cost of one run: memory ([`Plan3::bytes`]) and time at the assumed 3D rate.
+    pub fn estimate(&self) -> crate::estimate::Estimate {
+        crate::estimate::Estimate::three(self.lattice.len() as f64, self.steps, self.bytes())
+    }
 }
 
 /// A 3D packing a scene runs on: one block per cell, or a cell of several blocks.

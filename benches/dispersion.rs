@@ -6,7 +6,7 @@
 
 use continuumnize::bond::BondDispersion;
 use continuumnize::nalgebra::{Matrix3, Matrix6, Vector3};
-use continuumnize::packings::{FlemishBond, MultiLeafWall, RunningBond};
+use continuumnize::packings::{FlemishBond, MultiLeafWall, RunningBond, RunningBondWall};
 use continuumnize::{
     AssemblyPath, CellPacking, Direction, Dispersion, EigenSolver, Material, Model, Packing,
     cubic_eigen, eigen,
@@ -246,6 +246,20 @@ fn isc_omega2_2d(b: divan::Bencher, path: AssemblyPath) {
 #[divan::bench]
 fn isc_point_3d_with_labels(b: divan::Bencher) {
     let s = solver(&MultiLeafWall, AssemblyPath::Auto);
+    b.bench(|| {
+        s.solve(
+            Model::Isc,
+            Direction::radians(black_box(0.6)),
+            black_box(25.0),
+        )
+        .unwrap()
+    });
+}
+
+/// The 3D point of a single leaf, whose flexural block is condensed (`runtime/src/plate.rs`).
+#[divan::bench]
+fn isc_point_3d_single_leaf(b: divan::Bencher) {
+    let s = solver(&RunningBondWall, AssemblyPath::Auto);
     b.bench(|| {
         s.solve(
             Model::Isc,

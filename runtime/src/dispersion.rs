@@ -14,6 +14,7 @@ use crate::eigen::{EigenError, SymEigen, sym_eigen};
 use crate::label::{Label, dominant, shares};
 use crate::lanes::{F4, Lane};
 use crate::packing::{Dim, Discrete, Material, Packing, PackingError, Params, dof_map};
+use crate::plate::{self, Plate};
 use crate::velocities::{VelocityError, direction, long_waves_with_slopes};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
@@ -201,6 +202,8 @@ pub struct Dispersion<'a> {
     inv_sqrt_mass: [f64; 6],
     /// Axes k with some contact r_k ≠ 0: ∂R/∂ξ_k is identically zero on the others.
     grad_axes: [bool; 3],
+    /// A single-leaf wall: its flexural block is condensed ([`crate::plate`]).
+    plate: bool,
     path: AssemblyPath,
     solver: EigenSolver,
 }
@@ -226,11 +229,13 @@ impl<'a> Dispersion<'a> {
                 axis_of::<6>(i)
             }));
         let grad_axes = std::array::from_fn(|k| discrete.contacts.iter().any(|c| c.r[k] != 0.0));
+        let plate = plate::applies(&discrete);
         Ok(Dispersion {
             packing,
             discrete,
             inv_sqrt_mass,
             grad_axes,
+            plate,
             path: AssemblyPath::Auto,
             solver: EigenSolver::Auto,
         })
@@ -393,12 +398,13 @@ impl<'a> Dispersion<'a> {
             Dim::Two => {
                 let mut a = Assembly::<3>::zeros();
                 self.assemble2_into(model, &k, true, &mut a)?;
-                self.branches::<3>(model, &a, &e, theta, xi, out)
+                self.branches::<3>(model, &a, &e, theta, xi, None, out)
             }
             Dim::Three => {
                 let mut a = Assembly::<6>::zeros();
                 self.assemble3_into(model, &k, true, &mut a)?;
-                self.branches::<6>(model, &a, &e, theta, xi, out)
+                let plate = self.plate_at(model, &k, &a, true);
+                self.branches::<6>(model, &a, &e, theta, xi, plate.as_ref(), out)
             }
         }
     }
@@ -440,13 +446,15 @@ impl<'a> Dispersion<'a> {
             Dim::Two => {
                 let mut a = Assembly::<3>::zeros();
                 self.assemble2_into(model, &k, false, &mut a)?;
-                let (e, path) = self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?)?;
+                let (e, path, _) = self.eigen::<3>(&self.scaled::<3>(model, &a.r, xi)?, None)?;
                 (e.values.to_vec(), path)
             }
             Dim::Three => {
                 let mut a = Assembly::<6>::zeros();
                 self.assemble3_into(model, &k, false, &mut a)?;
-                let (e, path) = self.eigen::<6>(&self.scaled::<6>(model, &a.r, xi)?)?;
+                let plate = self.plate_at(model, &k, &a, false);
+                let (e, path, _) =
+                    self.eigen::<6>(&self.scaled::<6>(model, &a.r, xi)?, plate.as_ref())?;
                 (e.values.to_vec(), path)
             }
         })
@@ -455,12 +463,14 @@ impl<'a> Dispersion<'a> {
     /// The eigen-decomposition of the scaled matrix (unless [`EigenSolver::Jacobi`] is
     /// chosen): 3×3 by [`sym_eigen3`]; 6×6 as two 3×3 blocks where the in-plane DOFs
     /// (x, y, θz) decouple exactly from the out-of-plane ones (in-plane ξ on a wall symmetric
-    /// about its mid-plane), else Jacobi.
+    /// about its mid-plane), else Jacobi. With `plate`, the out-of-plane block is its condensed
+    /// form, whose own decomposition is returned beside (for the group velocities).
     #[inline(always)]
     fn eigen<const N: usize>(
         &self,
         a: &SMatrix<f64, N, N>,
-    ) -> Result<(SymEigen<N>, EigenPath), EigenError> {
+        plate: Option<&Plate>,
+    ) -> Result<(SymEigen<N>, EigenPath, Option<SymEigen<3>>), EigenError> {
         if self.solver == EigenSolver::Auto {
             if N == 3 {
                 let (e, path) = sym_eigen3(&Matrix3::from_fn(|i, j| a[(i, j)]))?;
@@ -469,11 +479,11 @@ impl<'a> Dispersion<'a> {
                     vectors: SMatrix::from_fn(|i, j| e.vectors[(i, j)]),
                     sweeps: e.sweeps,
                 };
-                return Ok((e, path));
+                return Ok((e, path, None));
             }
             if N == 6 {
                 const IN: [usize; 3] = [0, 1, 5];
-                const OUT: [usize; 3] = [2, 3, 4];
+                const OUT: [usize; 3] = plate::OUT;
                 // Lower triangle, as the solvers read it.
                 let coupled = IN
                     .iter()
@@ -481,10 +491,24 @@ impl<'a> Dispersion<'a> {
                 if !coupled {
                     let block = |d: [usize; 3]| Matrix3::from_fn(|i, j| a[(d[i], d[j])]);
                     // Both blocks' cubics in two vector lanes: one chain of divisions for two.
-                    let blocks = [block(IN), block(OUT)];
+                    let blocks = [block(IN), plate.map_or_else(|| block(OUT), |p| p.a)];
                     let lanes = CubicLanes::of(&blocks);
                     let (ein, pin) = lanes.solve(0, &blocks[0])?;
-                    let (eout, pout) = lanes.solve(1, &blocks[1])?;
+                    let (raw, pout) = lanes.solve(1, &blocks[1])?;
+                    // The condensed block's eigenvectors back to modes of the scaled matrix.
+                    let (eout, raw) = match plate {
+                        Some(p) => (
+                            SymEigen {
+                                values: raw.values,
+                                vectors: Matrix3::from_columns(&std::array::from_fn::<_, 3, _>(
+                                    |c| p.z(&p.w(&raw.vectors.column(c).into_owned())),
+                                )),
+                                sweeps: raw.sweeps,
+                            },
+                            Some(raw),
+                        ),
+                        None => (raw, None),
+                    };
                     let path = if pin == EigenPath::Jacobi || pout == EigenPath::Jacobi {
                         EigenPath::Jacobi
                     } else if pin == EigenPath::Fast && pout == EigenPath::Fast {
@@ -492,11 +516,12 @@ impl<'a> Dispersion<'a> {
                     } else {
                         EigenPath::Decoupled
                     };
-                    return Ok((merge_blocks::<N>(&ein, IN, &eout, OUT), path));
+                    let merged = merge_blocks::<N>(&ein, IN, &eout, OUT);
+                    return Ok((merged, path, raw));
                 }
             }
         }
-        Ok((sym_eigen(a)?, EigenPath::Jacobi))
+        Ok((sym_eigen(a)?, EigenPath::Jacobi, None))
     }
 
     #[inline(always)]
@@ -515,6 +540,27 @@ impl<'a> Dispersion<'a> {
         Ok(a)
     }
 
+    /// The condensed flexural block at ξ = `k` ([`crate::plate`]): for a single-leaf wall, at
+    /// in-plane ξ ≠ 0, under the default solver.
+    #[inline(always)]
+    fn plate_at(
+        &self,
+        model: Model,
+        k: &Vector3<f64>,
+        a: &Assembly<6>,
+        grad: bool,
+    ) -> Option<Plate> {
+        let applies = self.plate
+            && self.solver == EigenSolver::Auto
+            && k.z == 0.0
+            && (k.x, k.y) != (0.0, 0.0);
+        if !applies {
+            return None;
+        }
+        Plate::new(&self.discrete, model, k, a, &self.inv_sqrt_mass, grad)
+    }
+
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn branches<const N: usize>(
         &self,
@@ -523,11 +569,51 @@ impl<'a> Dispersion<'a> {
         e: &Vector3<f64>,
         theta: f64,
         xi: f64,
+        plate: Option<&Plate>,
         out: &mut Vec<Branch>,
     ) -> Result<(), DispersionError> {
         let scaled = self.scaled::<N>(model, &a.r, xi)?;
-        let (eig, _) = self.eigen::<N>(&scaled)?;
-        self.branches_of(model, a, &eig, e, theta, xi, out)
+        let (eig, _, raw) = self.eigen::<N>(&scaled, plate)?;
+        let start = out.len();
+        self.branches_of(model, a, &eig, e, theta, xi, out)?;
+        if let (Some(p), Some(raw)) = (plate, raw) {
+            self.plate_group_velocities(p, &raw, &eig, &mut out[start..]);
+        }
+        Ok(())
+    }
+
+    /// The group velocities of the out-of-plane branches from the condensed block: the
+    /// Hellmann–Feynman form of the full matrix cancels as its entries do.
+    fn plate_group_velocities<const N: usize>(
+        &self,
+        p: &Plate,
+        raw: &SymEigen<3>,
+        eig: &SymEigen<N>,
+        out: &mut [Branch],
+    ) {
+        // The out-of-plane columns, in merged order, are the block's own in its order.
+        let mut k = 0;
+        for (col, b) in out.iter_mut().enumerate() {
+            let out_of_plane = [0, 1, 5].iter().all(|&i| eig.vectors[(i, col)] == 0.0);
+            if !out_of_plane || k == 3 {
+                continue;
+            }
+            let lambda = raw.values[k];
+            let w = p.w(&raw.vectors.column(k).into_owned());
+            k += 1;
+            if b.group_velocity.is_none() || lambda <= 0.0 {
+                continue;
+            }
+            let d = p.d_lambda(lambda, &w);
+            let half_inv_omega = 0.5 / lambda.sqrt();
+            b.group_velocity = Some(std::array::from_fn(|a| {
+                if self.grad_axes[a] {
+                    d[a] * half_inv_omega
+                } else {
+                    0.0
+                }
+            }));
+        }
     }
 
     /// The branches of the eigen-decomposition `eig` of the scaled matrix of `a` appended to

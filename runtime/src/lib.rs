@@ -16,6 +16,7 @@ pub mod lanes;
 pub mod message;
 pub mod packing;
 pub mod packing_file;
+pub mod plate;
 pub mod tensors;
 pub mod toml_schema;
 pub mod validity;

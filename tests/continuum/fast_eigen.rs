@@ -168,9 +168,10 @@ fn the_fast_path_agrees_with_jacobi_on_every_one_block_packing_and_model() {
     // Shares to 1e-8: the worst (1.5e-9) is order 4 at ξa = 6.25, far beyond the zone, where
     // the truncated model's eigenvectors are determined only to ε·κ/gap by either solver.
     report("2D", &worst, 1e-8);
-    // 3D walls, in-plane ξ: two decoupled 3×3 blocks. Jacobi's own flexural error grows like
-    // ε/(ξa)² (README, Accuracy), so the comparison starts at ξa = 1e-3, with 1e-9 on ω² and
-    // 1e-8 on the shares.
+    // 3D walls, in-plane ξ: two decoupled 3×3 blocks (a single leaf's out-of-plane one
+    // condensed, `runtime/src/plate.rs`). The plain 6×6 Jacobi solve's flexural error grows
+    // like ε/(ξa)² (README, Accuracy), so the comparison starts at ξa = 1e-3, with 1e-9 on ω²
+    // and 1e-8 on the shares.
     let mut worst = Worst::default();
     for p in [&RunningBondWall as &dyn Packing, &MultiLeafWall] {
         compare(p, &p.default_params(), &mat, 1e-9, 1e-3, &mut worst);

@@ -103,6 +103,65 @@ fn tiny_wave_numbers_keep_full_relative_accuracy() {
 }
 
 #[test]
+fn the_flexural_branch_keeps_full_relative_accuracy_at_tiny_wave_numbers() {
+    // ω² ∝ ξ⁴ of a single leaf came out of entries ∝ ξ² that cancel: 3e-3 wrong at ξa = 1e-6,
+    // 7 % at 1e-7. The reference is independent of the condensed block: ω²/ξ⁴ of the plain 6×6
+    // Jacobi solve at ξa = 0.01, 0.02, 0.04 (its error there ≤ 1e-11), extrapolated to ξ = 0
+    // (Richardson in ξ², error O(ξa⁶)).
+    let p = &RunningBondWall;
+    let params = p.default_params();
+    let fast = Dispersion::new(p, &params, &Material::PAPER).unwrap();
+    let plain = Dispersion::new(p, &params, &Material::PAPER)
+        .unwrap()
+        .with_solver(continuumnize::EigenSolver::Jacobi);
+    let a = fast.discrete().max_r();
+    let flexural = |d: &Dispersion, model: Model, dir: Direction, xi: f64| {
+        let point = d.solve(model, dir, xi).unwrap();
+        let b = point
+            .branches
+            .iter()
+            .min_by(|x, y| x.omega2.total_cmp(&y.omega2))
+            .unwrap()
+            .clone();
+        assert_eq!(b.label, Label::F, "{model} {dir:?} ξ = {xi}");
+        b
+    };
+    for model in [Model::Isc, Model::order_const(8)] {
+        for deg in [0.0, 30.0, 90.0, 137.0] {
+            let dir = Direction::degrees(deg);
+            let f = |xia: f64| {
+                let xi = xia / a;
+                flexural(&plain, model, dir, xi).omega2 / xi.powi(4)
+            };
+            let (f1, f2, f4) = (f(0.01), f(0.02), f(0.04));
+            // Two Richardson steps in h = ξ² (h, 4h, 16h): the h and h² terms out.
+            let (g1, g2) = ((4.0 * f1 - f2) / 3.0, (4.0 * f2 - f4) / 3.0);
+            let limit = (16.0 * g1 - g2) / 15.0;
+            for xia in [1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5] {
+                let xi = xia / a;
+                let b = flexural(&fast, model, dir, xi);
+                let e = rel(b.omega2 / xi.powi(4), limit);
+                // The ξ² dispersion term is 0.5 (ξa)² relative: 5e-11 at ξa = 1e-5.
+                assert!(
+                    e <= 1e-9,
+                    "{model} θ = {deg}° ξa = {xia:e}: ω²/ξ⁴ {e:e} off"
+                );
+                // ω ∝ ξ²: the group velocity along the ray is 2ω/ξ.
+                let v = b.group_velocity.unwrap();
+                let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
+                let along = v[0] * c + v[1] * s;
+                let omega = b.omega2.sqrt();
+                assert!(
+                    rel(along, 2.0 * omega / xi) <= 1e-8,
+                    "{model} θ = {deg}° ξa = {xia:e}: group velocity {along} vs 2ω/ξ {}",
+                    2.0 * omega / xi
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn xi_zero_gives_exact_zeros_and_the_spin() {
     for p in [
         &RunningBond as &dyn Packing,

@@ -84,7 +84,7 @@ pub fn build(
     let packing = match evaluated {
         Ok(pk) => pk,
         Err(e) => {
-            p.extend(packing_problems(&e));
+            p.extend(packing_problems(&e, scene.material.is_some()));
             return Err(std::mem::take(p));
         }
     };
@@ -199,14 +199,37 @@ pub fn area_estimate(scene: &SceneFile, packing: &ScenePacking, params: &Params)
 }
 
 /// The problems of a packing that cannot be evaluated at the scene's parameters and material:
-/// a material constant under `material.<name>`, else one problem per line of the packing's
-/// message under `packing.params` (a geometry check lists several).
-pub(crate) fn packing_problems(e: &continuumnize_runtime::PackingError) -> Vec<Problem> {
-    use continuumnize_runtime::PackingError::{Material, MaterialRange};
+/// a material constant under `material.<name>`; a joint stiffness out of range under
+/// `material` where the scene gives one (its k and h scale the joint), else under
+/// `packing.name` (the packing's own joint is out of range at the default material); any
+/// other line of the packing's message under `packing.params` (a geometry check lists
+/// several).
+pub(crate) fn packing_problems(
+    e: &continuumnize_runtime::PackingError,
+    material_given: bool,
+) -> Vec<Problem> {
+    use continuumnize_runtime::PackingError::{Geometry, Material, MaterialRange};
     match e {
         Material { name, .. } | MaterialRange { name, .. } => {
             vec![Problem::new(format!("material.{name}"), e.to_string())]
         }
+        Geometry(v) => v
+            .0
+            .iter()
+            .flat_map(|v| {
+                let field = if v.place.field != continuumnize_runtime::spec::FieldName::Stiffness {
+                    "packing.params"
+                } else if material_given {
+                    "material"
+                } else {
+                    "packing.name"
+                };
+                let text = v.to_string();
+                text.lines()
+                    .map(|l| Problem::new(field, l))
+                    .collect::<Vec<_>>()
+            })
+            .collect(),
         _ => e
             .to_string()
             .lines()

@@ -433,3 +433,45 @@ fn a_point_with_too_many_coordinates_is_refused_at_its_field() {
         "{err}"
     );
 }
+
+#[test]
+fn a_joint_out_of_range_is_blamed_on_the_material_or_the_packing_that_makes_it() {
+    // Both were reported under `packing.params`, which neither scene sets.
+    let base = example("weak-head-small.toml");
+    let soft = base.replacen(
+        "[domain]",
+        "[material]\nrho = 1850.0\nk = 2e-3\nh = 2.22e11\n\n[domain]",
+        1,
+    );
+    let e = refusal(&soft, "soft.toml");
+    assert!(
+        e.starts_with("soft.toml: `material`: contact `head`, field `stiffness`: the joint stiffness [k_n, k_t] = [4e-4, 4.44e10]"),
+        "{e}"
+    );
+    // The packing's own joint out of range at the default material: the packing is named.
+    let dir = tempfile::TempDir::new().unwrap();
+    let packing = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("packings/toml/running-bond-weak-head.toml"),
+    )
+    .unwrap();
+    assert!(packing.contains("\"0.2*k\""));
+    std::fs::write(
+        dir.path().join("stiff.toml"),
+        packing.replacen("\"0.2*k\"", "\"1e10*k\"", 1),
+    )
+    .unwrap();
+    let scene = base.replacen(
+        "name = \"running-bond-weak-head\"",
+        "name = \"stiff.toml\"",
+        1,
+    );
+    let path = dir.path().join("scene.toml");
+    let e = match check::from_str_any(&scene, &path, &packings::resolve_for_scene, None) {
+        Ok(_) => panic!("accepted"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        e.contains("`packing.name`: contact `head`, field `stiffness`: the joint stiffness [k_n, k_t] = [5.12e21,"),
+        "{e}"
+    );
+}

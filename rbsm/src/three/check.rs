@@ -236,7 +236,7 @@ fn plan_any(
     let model = match model {
         Ok(d) => d,
         Err(e) => {
-            p.extend(crate::build::packing_problems(&e));
+            p.extend(crate::build::packing_problems(&e, scene.material.is_some()));
             return Err(fail(p));
         }
     };

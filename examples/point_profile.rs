@@ -1,14 +1,15 @@
 //! A fixed workload of the dispersion engine's hot path, for an instruction profiler: the
 //! running bond's ISC point of `benches/dispersion.rs` (θ = 0.6 rad, ξ = 25 rad/m, labels and
-//! group velocities), the long-wave point ξ = 0, its 301-point tracked sweep, or the multi-leaf
-//! wall's 3D point at the same ξ (`point3d`), repeated.
+//! group velocities), the long-wave point ξ = 0, its 301-point tracked sweep, the multi-leaf
+//! wall's 3D point at the same ξ (`point3d`) or the single leaf's, whose flexural block is
+//! condensed (`leaf3d`), repeated.
 //!
 //! `cargo build --release --example point_profile`, then
-//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep|sweep_into|point3d]`
+//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep|sweep_into|point3d|leaf3d]`
 //! (instruction counts repeat exactly, whatever else the machine does; divide by the calls
 //! printed). Times come from `cargo bench --bench dispersion`, not from here.
 
-use continuumnize::packings::{MultiLeafWall, RunningBond};
+use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall};
 use continuumnize::{Direction, Dispersion, Material, Model, Packing};
 use std::hint::black_box;
 
@@ -47,8 +48,12 @@ fn main() {
             }
             3_000
         }
-        "point3d" => {
-            let p = &MultiLeafWall;
+        "point3d" | "leaf3d" => {
+            let p: &dyn Packing = if what == "point3d" {
+                &MultiLeafWall
+            } else {
+                &RunningBondWall
+            };
             let s =
                 Dispersion::new(p, &p.default_params(), &Material::PAPER).expect("the defaults");
             for _ in 0..20_000 {
@@ -58,7 +63,7 @@ fn main() {
         }
         other => {
             eprintln!(
-                "point_profile: unknown workload `{other}` (point, zero, sweep, sweep_into or point3d)"
+                "point_profile: unknown workload `{other}` (point, zero, sweep, sweep_into, point3d or leaf3d)"
             );
             std::process::exit(2);
         }

@@ -39,30 +39,36 @@ pub struct Condensed {
     pub chi: f64,
     /// dχ/dx.
     pub d_chi: f64,
+    /// f̿, the weight of K̿ (as [`crate::characteristic::Factors::bbar`]).
+    pub bbar: f64,
+    /// df̿/dx.
+    pub d_bbar: f64,
 }
 
-/// h(x) = sin x − x cos x and h'(x) = x sin x, h to full relative accuracy.
-fn h_of(x: f64) -> (f64, f64) {
-    let (s, c) = x.sin_cos();
+/// The coefficients (−1)^{k+1} 2k/(2k+1)! of x^{2k+1} in h(x), k = 1 … 9: at |x| < 0.5 the
+/// tenth term is below 1e-21 of the first.
+const H_SERIES: [f64; 9] = {
+    let mut c = [0.0; 9];
+    let mut fact = 6.0; // (2k+1)! at k = 1
+    let mut k = 1;
+    while k <= 9 {
+        let sign = if k % 2 == 1 { 1.0 } else { -1.0 };
+        c[k - 1] = sign * (2 * k) as f64 / fact;
+        fact *= ((2 * k + 2) * (2 * k + 3)) as f64;
+        k += 1;
+    }
+    c
+};
+
+/// h(x) = sin x − x cos x and h'(x) = x sin x from s = sin x, c = cos x, h to full relative
+/// accuracy.
+fn h_of(x: f64, s: f64, c: f64) -> (f64, f64) {
     let h = if x.abs() < 0.5 {
-        // Σ_{k≥1} (−1)^{k+1} 2k x^{2k+1}/(2k+1)!: the leading terms of sin x and x cos x cancel
-        // exactly in the coefficients, not in the sum.
+        // The leading terms of sin x and x cos x cancel exactly in the coefficients, not in
+        // the sum; the series alternates with terms falling by ≥ 80× per step.
         let x2 = x * x;
-        let mut p = x * x2 / 6.0; // x^{2k+1}/(2k+1)! at k = 1
-        let mut sum = 0.0;
-        for k in 1..=20u32 {
-            let term = 2.0 * f64::from(k) * p;
-            if k % 2 == 1 {
-                sum += term;
-            } else {
-                sum -= term;
-            }
-            if term.abs() <= 1e-17 * sum.abs() {
-                break;
-            }
-            p *= x2 / f64::from((2 * k + 2) * (2 * k + 3));
-        }
-        sum
+        let tail = H_SERIES.iter().rev().fold(0.0, |acc, &k| acc * x2 + k);
+        x * x2 * tail
     } else {
         s - x * c
     };
@@ -81,20 +87,27 @@ fn degrees(model: Model) -> [Option<u32>; 3] {
 pub fn condensed(model: Model, x: f64) -> Condensed {
     match degrees(model) {
         [None, None, None] => {
-            let (h, dh) = h_of(x);
             let (s, c) = x.sin_cos();
+            let (h, dh) = h_of(x, s, c);
+            // f̿ = 2(1 − cos 2x) = 4 sin²x, as `characteristic::Phases::exact`.
             Condensed {
                 phi: 4.0 * h * h,
                 d_phi: 8.0 * h * dh,
                 chi: -4.0 * c * h,
                 d_chi: 4.0 * s * h - 4.0 * c * dh,
+                bbar: 4.0 * s * s,
+                d_bbar: 8.0 * s * c,
             }
         }
-        [Some(nu), Some(nt), Some(nb)] => taylor_condensed(nu, nt, nb, x),
-        // Mixed truncations: no model has them. Exact weights then count as very high degree.
         d => {
+            // Mixed truncations (no model has them): exact weights count as very high degree.
             let n = |o: Option<u32>| o.unwrap_or(crate::characteristic::MAX_ORDER);
-            taylor_condensed(n(d[0]), n(d[1]), n(d[2]), x)
+            let f = factors(model, x);
+            Condensed {
+                bbar: f.bbar,
+                d_bbar: f.d_bbar,
+                ..taylor_condensed(n(d[0]), n(d[1]), n(d[2]), x)
+            }
         }
     }
 }
@@ -112,6 +125,8 @@ fn taylor_condensed(nu: u32, nt: u32, nb: u32, x: f64) -> Condensed {
         d_phi: 0.0,
         chi: 0.0,
         d_chi: 0.0,
+        bbar: 0.0,
+        d_bbar: 0.0,
     };
     let b = |c: bool| i64::from(c);
     // φ: t_p and its derivative u_p = 2^{p−1}x^{p−1}/(p−1)!.
@@ -176,10 +191,10 @@ pub struct Plate {
     pub linv_t: Matrix3<f64>,
     /// G (mass-scaled g) on θ1, θ2: the modes are z = (w₀, w₁ + G₀ w₀, w₂ + G₁ w₀).
     pub g: [f64; 2],
-    /// ∂A'/∂ξ_k, k = x, y, z (zeros unless asked).
-    pub grad_a: [Matrix3<f64>; 3],
-    /// ∂N/∂ξ_k, k = x, y, z.
-    pub grad_n: [Matrix3<f64>; 3],
+    /// ∂A'/∂ξ_k, k = x, y (zeros unless asked; ∂/∂ξ_z is zero in the mid-plane).
+    pub grad_a: [Matrix3<f64>; 2],
+    /// ∂G/∂ξ_k, k = x, y: ∂N/∂ξ_k is [[2 G·∂G, ∂Gᵀ], [∂G, 0]].
+    pub grad_g: [[f64; 2]; 2],
 }
 
 impl Plate {
@@ -203,8 +218,7 @@ impl Plate {
         let mut d0 = [[0.0; 2]; 3];
         for c in &d.contacts {
             let x = xi.dot(&c.r);
-            let cf = condensed(model, x);
-            let f = factors(model, x);
+            let f = condensed(model, x);
             let kb = |i: usize, j: usize| c.k_bbar[(i, j)];
             let kbg = [
                 kb(0, 0) * g[0] + kb(0, 1) * g[1],
@@ -213,12 +227,13 @@ impl Plate {
             let gkg = g[0] * kbg[0] + g[1] * kbg[1];
             let k33 = c.k[(2, 2)];
             let kh = [c.k_hat[(2, 0)], c.k_hat[(2, 1)]];
-            r00 += cf.phi * k33 + f.bbar * gkg;
+            r00 += f.phi * k33 + f.bbar * gkg;
             for j in 0..2 {
-                r0[j] += cf.chi * kh[j] + f.bbar * kbg[j];
+                r0[j] += f.chi * kh[j] + f.bbar * kbg[j];
             }
             if grad {
-                for k in 0..3 {
+                // ∂/∂ξ_z is zero: every contact is in the mid-plane and g has no ξ_z.
+                for k in 0..2 {
                     let rk = c.r[k];
                     let dg = DG[k];
                     let kbdg = [
@@ -226,9 +241,9 @@ impl Plate {
                         kb(1, 0) * dg[0] + kb(1, 1) * dg[1],
                     ];
                     let dgkg = dg[0] * kbg[0] + dg[1] * kbg[1];
-                    d00[k] += rk * (cf.d_phi * k33 + f.d_bbar * gkg) + 2.0 * f.bbar * dgkg;
+                    d00[k] += rk * (f.d_phi * k33 + f.d_bbar * gkg) + 2.0 * f.bbar * dgkg;
                     for j in 0..2 {
-                        d0[k][j] += rk * (cf.d_chi * kh[j] + f.d_bbar * kbg[j]) + f.bbar * kbdg[j];
+                        d0[k][j] += rk * (f.d_chi * kh[j] + f.d_bbar * kbg[j]) + f.bbar * kbdg[j];
                     }
                 }
             }
@@ -254,10 +269,13 @@ impl Plate {
         if !a.iter().all(|v| v.is_finite()) {
             return None;
         }
-        let mut grad_a = [Matrix3::zeros(); 3];
-        let mut grad_n = [Matrix3::zeros(); 3];
+        let mut grad_a = [Matrix3::zeros(); 2];
+        let grad_g = [
+            [DG[0][0] * scale[0], DG[0][1] * scale[1]],
+            [DG[1][0] * scale[0], DG[1][1] * scale[1]],
+        ];
         if grad {
-            for k in 0..3 {
+            for k in 0..2 {
                 let m = &mut grad_a[k];
                 m[(0, 0)] = d00[k] * su * su;
                 for j in 0..2 {
@@ -268,13 +286,6 @@ impl Plate {
                         m[(j + 1, l + 1)] = full.grad[k][(OUT[j + 1], OUT[l + 1])] * st[j] * st[l];
                     }
                 }
-                let dgg = [DG[k][0] * scale[0], DG[k][1] * scale[1]];
-                let n = &mut grad_n[k];
-                n[(0, 0)] = 2.0 * (gg[0] * dgg[0] + gg[1] * dgg[1]);
-                for j in 0..2 {
-                    n[(0, j + 1)] = dgg[j];
-                    n[(j + 1, 0)] = dgg[j];
-                }
             }
         }
         Some(Plate {
@@ -282,7 +293,7 @@ impl Plate {
             linv_t: linv.transpose(),
             g: gg,
             grad_a,
-            grad_n,
+            grad_g,
         })
     }
 
@@ -296,33 +307,37 @@ impl Plate {
         Vector3::new(w[0], w[1] + self.g[0] * w[0], w[2] + self.g[1] * w[0])
     }
 
-    /// dλ/dξ_k (k = x, y, z) of the eigenpair (λ, w), 1/s² per rad/m.
+    /// dλ/dξ_k (k = x, y, z) of the eigenpair (λ, w), 1/s² per rad/m: wᵀ(∂A' − λ ∂N)w.
     pub fn d_lambda(&self, lambda: f64, w: &Vector3<f64>) -> [f64; 3] {
-        std::array::from_fn(|k| {
-            let m = self.grad_a[k] - self.grad_n[k] * lambda;
-            w.dot(&(m * w))
-        })
+        let d = |k: usize| {
+            let (m, dg) = (&self.grad_a[k], self.grad_g[k]);
+            let wa = w[0] * w[0] * m[(0, 0)]
+                + w[1] * w[1] * m[(1, 1)]
+                + w[2] * w[2] * m[(2, 2)]
+                + 2.0 * (w[0] * (w[1] * m[(1, 0)] + w[2] * m[(2, 0)]) + w[1] * w[2] * m[(2, 1)]);
+            // wᵀ ∂N w = 2 w₀ (w₀ G·∂G + ∂G·(w₁, w₂)).
+            let wn = 2.0
+                * w[0]
+                * (w[0] * (self.g[0] * dg[0] + self.g[1] * dg[1]) + dg[0] * w[1] + dg[1] * w[2]);
+            wa - lambda * wn
+        };
+        [d(0), d(1), 0.0]
     }
 }
 
-/// L⁻¹ of the Cholesky factor L (lower, u3 first) of N = [[1 + |G|², Gᵀ], [G, I]] (`None` if
-/// |G|² overflows).
+/// L⁻¹ of the Cholesky factor L (lower, u3 first) of N = [[1 + |G|², Gᵀ], [G, I]], in closed
+/// form: with s = √(1 + |G|²) and q = √(1 + G₁²),
+/// L⁻¹ = [[1/s, 0, 0], [−G₀/(s q), s/q, 0], [−G₁/q, G₀G₁/q, q]] (`None` if it overflows).
 fn cholesky_inverse(g: [f64; 2]) -> Option<Matrix3<f64>> {
-    let n = Matrix3::new(
-        1.0 + g[0] * g[0] + g[1] * g[1],
-        g[0],
-        g[1],
-        g[0],
-        1.0,
-        0.0,
-        g[1],
-        0.0,
-        1.0,
+    let s = 1f64.hypot(g[0].hypot(g[1]));
+    let q = 1f64.hypot(g[1]);
+    #[rustfmt::skip]
+    let linv = Matrix3::new(
+        1.0 / s, 0.0, 0.0,
+        -g[0] / (s * q), s / q, 0.0,
+        -g[1] / q, g[0] * g[1] / q, q,
     );
-    if !n.iter().all(|v| v.is_finite()) {
-        return None;
-    }
-    n.cholesky()?.l().try_inverse()
+    linv.iter().all(|v| v.is_finite()).then_some(linv)
 }
 
 #[cfg(test)]
@@ -362,6 +377,8 @@ mod tests {
                     "{m} {x}: {} {chi}",
                     c.chi
                 );
+                let f = factors(m, x);
+                assert_eq!((c.bbar, c.d_bbar), (f.bbar, f.d_bbar), "{m} {x}");
                 // Derivatives by central differences.
                 let e = 1e-6;
                 let (p, q) = (condensed(m, x + e), condensed(m, x - e));
@@ -376,6 +393,40 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_closed_form_factor_reduces_the_mass_to_the_identity() {
+        for g in [
+            [0.0, 0.0],
+            [0.3, -1.7],
+            [-25.0, 4.0],
+            [1e-9, 3e5],
+            [2e3, -7e2],
+        ] {
+            let n = Matrix3::new(
+                1.0 + g[0] * g[0] + g[1] * g[1],
+                g[0],
+                g[1],
+                g[0],
+                1.0,
+                0.0,
+                g[1],
+                0.0,
+                1.0,
+            );
+            let l = cholesky_inverse(g).unwrap();
+            // L⁻¹ lower triangular, and L⁻¹ N L⁻ᵀ = I to the rounding of products of N's
+            // entries (up to 1 + |G|²) with L⁻¹'s.
+            assert_eq!((l[(0, 1)], l[(0, 2)], l[(1, 2)]), (0.0, 0.0, 0.0));
+            let i = l * n * l.transpose();
+            let scale = 1.0 + g[0] * g[0] + g[1] * g[1];
+            assert!(
+                (i - Matrix3::identity()).abs().max() <= 8.0 * f64::EPSILON * scale,
+                "{g:?}: {i}"
+            );
+        }
+        assert!(cholesky_inverse([1e300, 1e300]).is_none());
     }
 
     #[test]

@@ -78,11 +78,9 @@ fn theta_of(name: &str) -> f64 {
     if name == "0deg" { 0.0 } else { 0.6 }
 }
 
-/// A full point (labels, shares, modes, group velocities), specialised assembly.
-#[divan::bench(args = DIRECTIONS)]
-fn isc_point_2d_with_labels(b: divan::Bencher, dir: &str) {
-    let s = solver(&RunningBond, AssemblyPath::Auto);
-    let theta = theta_of(dir);
+/// Benches the ISC point at ξ = 25 rad/m along θ (rad) with every output (labels, shares,
+/// modes, group velocities).
+fn bench_point(b: divan::Bencher, s: &Dispersion, theta: f64) {
     b.bench(|| {
         s.solve(
             Model::Isc,
@@ -93,18 +91,18 @@ fn isc_point_2d_with_labels(b: divan::Bencher, dir: &str) {
     });
 }
 
+/// A full point (labels, shares, modes, group velocities), specialised assembly.
+#[divan::bench(args = DIRECTIONS)]
+fn isc_point_2d_with_labels(b: divan::Bencher, dir: &str) {
+    let s = solver(&RunningBond, AssemblyPath::Auto);
+    bench_point(b, &s, theta_of(dir));
+}
+
 /// The same point through the generic (interpreted) assembly.
 #[divan::bench]
 fn isc_point_2d_generic_assembly(b: divan::Bencher) {
     let s = solver(&RunningBond, AssemblyPath::Generic);
-    b.bench(|| {
-        s.solve(
-            Model::Isc,
-            Direction::radians(black_box(0.6)),
-            black_box(25.0),
-        )
-        .unwrap()
-    });
+    bench_point(b, &s, 0.6);
 }
 
 /// Pieces of a point, one by one: the direction's unit vector (one `sin_cos`).
@@ -219,15 +217,7 @@ fn isc_point_2d_into(b: divan::Bencher, dir: &str) {
 #[divan::bench(args = DIRECTIONS)]
 fn isc_point_2d_jacobi_only(b: divan::Bencher, dir: &str) {
     let s = solver(&RunningBond, AssemblyPath::Auto).with_solver(EigenSolver::Jacobi);
-    let theta = theta_of(dir);
-    b.bench(|| {
-        s.solve(
-            Model::Isc,
-            Direction::radians(black_box(theta)),
-            black_box(25.0),
-        )
-        .unwrap()
-    });
+    bench_point(b, &s, theta_of(dir));
 }
 
 #[divan::bench(args = [AssemblyPath::Specialised, AssemblyPath::Generic])]
@@ -246,42 +236,21 @@ fn isc_omega2_2d(b: divan::Bencher, path: AssemblyPath) {
 #[divan::bench]
 fn isc_point_3d_with_labels(b: divan::Bencher) {
     let s = solver(&MultiLeafWall, AssemblyPath::Auto);
-    b.bench(|| {
-        s.solve(
-            Model::Isc,
-            Direction::radians(black_box(0.6)),
-            black_box(25.0),
-        )
-        .unwrap()
-    });
+    bench_point(b, &s, 0.6);
 }
 
 /// The 3D point of a single leaf, whose flexural block is condensed (`runtime/src/plate.rs`).
 #[divan::bench]
 fn isc_point_3d_single_leaf(b: divan::Bencher) {
     let s = solver(&RunningBondWall, AssemblyPath::Auto);
-    b.bench(|| {
-        s.solve(
-            Model::Isc,
-            Direction::radians(black_box(0.6)),
-            black_box(25.0),
-        )
-        .unwrap()
-    });
+    bench_point(b, &s, 0.6);
 }
 
 /// The 3D point with the Jacobi solver only (the 6×6 solve before the block split).
 #[divan::bench]
 fn isc_point_3d_jacobi_only(b: divan::Bencher) {
     let s = solver(&MultiLeafWall, AssemblyPath::Auto).with_solver(EigenSolver::Jacobi);
-    b.bench(|| {
-        s.solve(
-            Model::Isc,
-            Direction::radians(black_box(0.6)),
-            black_box(25.0),
-        )
-        .unwrap()
-    });
+    bench_point(b, &s, 0.6);
 }
 
 /// The sweep of 301 points along θ = 0.6 rad (no DOF decouples: the certified cubic answers),

@@ -316,6 +316,16 @@ pub fn unknown_keys(schema: &Schema, root: &toml::de::DeTable<'_>) -> Vec<Unknow
     out
 }
 
+/// The schema key (arrays as `[]`) and the shown path (with indices) of field `name` of the
+/// table at `key`, `shown`.
+fn child(key: &str, shown: &str, name: &str) -> (String, String) {
+    if key.is_empty() {
+        (name.to_string(), name.to_string())
+    } else {
+        (format!("{key}.{name}"), format!("{shown}.{name}"))
+    }
+}
+
 fn walk(
     schema: &Schema,
     key: &str,
@@ -328,11 +338,7 @@ fn walk(
     };
     for (k, v) in table {
         let name: &str = k.get_ref();
-        let (sk, sh) = if key.is_empty() {
-            (name.to_string(), name.to_string())
-        } else {
-            (format!("{key}.{name}"), format!("{shown}.{name}"))
-        };
+        let (sk, sh) = child(key, shown, name);
         if !fields.contains(&name) {
             out.push(UnknownKey {
                 path: sh,
@@ -400,11 +406,7 @@ fn lengths_in_table(
 ) {
     for (k, v) in table {
         let name: &str = k.get_ref();
-        let (sk, sh) = if key.is_empty() {
-            (name.to_string(), name.to_string())
-        } else {
-            (format!("{key}.{name}"), format!("{shown}.{name}"))
-        };
+        let (sk, sh) = child(key, shown, name);
         lengths_in_value(schema, &sk, &sh, v, out);
     }
 }

@@ -120,60 +120,59 @@ pub fn condensed(model: Model, x: f64) -> Condensed {
 /// (4 − 4[1 ≤ nt]) x).
 fn taylor_condensed(nu: u32, nt: u32, nb: u32, x: f64) -> Condensed {
     let x2 = x * x;
-    let mut out = Condensed {
-        phi: 0.0,
-        d_phi: 0.0,
-        chi: 0.0,
-        d_chi: 0.0,
-        bbar: 0.0,
-        d_bbar: 0.0,
-    };
     let b = |c: bool| i64::from(c);
-    // φ: t_p and its derivative u_p = 2^{p−1}x^{p−1}/(p−1)!.
-    let top_phi = nu.max(nt + 1).max(nb + 2);
-    let (mut t, mut u) = (x2, 2.0 * x);
-    let mut p = 2u32;
-    while p <= top_phi {
+    // φ over t_p, its derivative u_p = 2^{p−1}x^{p−1}/(p−1)!.
+    let (phi, d_phi) = series(2, nu.max(nt + 1).max(nb + 2), x2, 2.0 * x, x2, |p| {
         let pi = i64::from(p);
         let bracket = if p == 2 {
             4 * b(2 <= nu) - 8 * b(1 <= nt) + 4
         } else {
             4 * b(p <= nu) - 4 * pi * b(p - 1 <= nt) + pi * (pi - 1) * b(p - 2 <= nb)
         };
-        let sigma = if (p / 2) % 2 == 1 { 1.0 } else { -1.0 };
-        if bracket != 0 {
-            let k = sigma * bracket as f64;
-            out.phi += k * t;
-            out.d_phi += k * u;
-        }
-        let step = 4.0 * x2;
-        t *= step / f64::from((p + 1) * (p + 2));
-        u *= step / f64::from(p * (p + 1));
-        p += 2;
-    }
-    // χ: v_q and its derivative w_q = 2^q x^{q−1}/(q−1)!.
-    let top_chi = (nb + 1).max(nt);
-    let (mut v, mut w) = (2.0 * x, 2.0);
-    let mut q = 1u32;
-    while q <= top_chi.max(1) {
-        let qi = i64::from(q);
+        if (p / 2) % 2 == 1 { bracket } else { -bracket }
+    });
+    // χ over v_q, its derivative w_q = 2^q x^{q−1}/(q−1)!.
+    let (chi, d_chi) = series(1, (nb + 1).max(nt).max(1), 2.0 * x, 2.0, x2, |q| {
         let bracket = if q == 1 {
             2 - 2 * b(1 <= nt)
         } else {
-            qi * b(q - 1 <= nb) - 2 * b(q <= nt)
+            i64::from(q) * b(q - 1 <= nb) - 2 * b(q <= nt)
         };
-        let tau = if (q / 2).is_multiple_of(2) { 1.0 } else { -1.0 };
-        if bracket != 0 {
-            let k = tau * bracket as f64;
-            out.chi += k * v;
-            out.d_chi += k * w;
+        if (q / 2).is_multiple_of(2) {
+            bracket
+        } else {
+            -bracket
         }
-        let step = 4.0 * x2;
-        v *= step / f64::from((q + 1) * (q + 2));
-        w *= step / f64::from(q * (q + 1));
-        q += 2;
+    });
+    Condensed {
+        phi,
+        d_phi,
+        chi,
+        d_chi,
+        bbar: 0.0,
+        d_bbar: 0.0,
     }
-    out
+}
+
+/// Σ c(n) t_n and Σ c(n) u_n over n = first, first + 2, … ≤ top, where t and u start at `t0`,
+/// `u0` and step as 2^n x^n/n! and its derivative do (t_{n+2} = t_n 4x²/((n+1)(n+2)),
+/// u_{n+2} = u_n 4x²/(n(n+1))), `c` an integer.
+fn series(first: u32, top: u32, t0: f64, u0: f64, x2: f64, c: impl Fn(u32) -> i64) -> (f64, f64) {
+    let step = 4.0 * x2;
+    let (mut t, mut u) = (t0, u0);
+    let (mut sum, mut d_sum) = (0.0, 0.0);
+    let mut n = first;
+    while n <= top {
+        let k = c(n);
+        if k != 0 {
+            sum += k as f64 * t;
+            d_sum += k as f64 * u;
+        }
+        t *= step / f64::from((n + 1) * (n + 2));
+        u *= step / f64::from(n * (n + 1));
+        n += 2;
+    }
+    (sum, d_sum)
 }
 
 /// Whether a packing's flexural block can be condensed: 3D, every contact in the mid-plane.

@@ -6,7 +6,9 @@
 
 use continuumnize::bond::BondDispersion;
 use continuumnize::nalgebra::{Matrix3, Matrix6, Vector3};
-use continuumnize::packings::{FlemishBond, MultiLeafWall, RunningBond, RunningBondWall};
+use continuumnize::packings::{
+    FlemishBond, FlemishWall, MultiLeafWall, RunningBond, RunningBondWall,
+};
 use continuumnize::{
     AssemblyPath, CellPacking, Direction, Dispersion, EigenSolver, Material, Model, Packing,
     cubic_eigen, eigen,
@@ -327,6 +329,23 @@ fn cell_point(b: divan::Bencher, path: &str) {
     let d = flemish(path);
     b.bench(|| {
         d.solve(Model::Isc, Direction::radians(0.6), black_box(15.0))
+            .unwrap()
+    });
+}
+
+/// A several-block 3D point (the Flemish wall, 12 DOFs, in-plane ξ: its flexural column
+/// condensed, `runtime/src/bond/plate.rs`), under ISC and order 8 (not condensed).
+#[divan::bench(args = ["isc", "order8"])]
+fn cell_point_wall(b: divan::Bencher, model: &str) {
+    let p = FlemishWall::packing();
+    let d = BondDispersion::new(p.cell(&p.default_params(), &Material::PAPER).unwrap()).unwrap();
+    let model = if model == "isc" {
+        Model::Isc
+    } else {
+        Model::order_const(8)
+    };
+    b.bench(|| {
+        d.solve(model, Direction::radians(0.6), black_box(15.0))
             .unwrap()
     });
 }

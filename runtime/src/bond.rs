@@ -7,6 +7,8 @@
 //! - [`bloch`]: per-contact stiffness, the Bloch matrix H(ξ) of each model, ∂H/∂ξ, and the
 //!   graded mass-normalised form A = Wᴴ H W that keeps small ξ free of cancellation;
 //! - [`hermitian`]: a dynamic-size complex Jacobi eigen-solver with relative accuracy;
+//! - `plate`: the flexural branch of a wall open in z under ISC, its bending column
+//!   condensed so that ω² ∝ ξ⁴ keeps full relative accuracy at small ξ;
 //! - [`solve`]: [`BondDispersion`]: branches, shares, labels, group velocities, sweeps;
 //! - [`long_wave`]: acoustic tensor, long-wave velocities, optical frequencies, pair tensors.
 //!
@@ -27,6 +29,7 @@ pub mod cell;
 pub mod compiled;
 pub mod hermitian;
 pub mod long_wave;
+mod plate;
 pub mod solve;
 
 #[cfg(test)]

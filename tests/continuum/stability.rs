@@ -162,6 +162,55 @@ fn the_flexural_branch_keeps_full_relative_accuracy_at_tiny_wave_numbers() {
 }
 
 #[test]
+fn a_several_block_walls_flexural_branch_keeps_full_relative_accuracy_at_tiny_wave_numbers() {
+    // The Flemish wall (two blocks per cell, headers through the thickness): the cell engine's
+    // bending column (`runtime/src/bond/plate.rs`). Solved plainly its flexural ω² was 2e-4 off
+    // at ξa = 1e-6, 3.5 % at 1e-7, and at 1e-8 less than half with a negative group velocity.
+    // The reference is the plain solve (the graded matrix's own eigenvalues, through the public
+    // API) at ξa = 0.01, 0.02, 0.04, extrapolated to ξ = 0 as for the single leaf.
+    let p = FlemishWall::packing();
+    let cell = p.cell(&p.default_params(), &Material::PAPER).unwrap();
+    let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
+    let solver = BondDispersion::new(cell).unwrap();
+    let plain = |dir: Direction, xi: f64| {
+        let g = solver
+            .bloch()
+            .graded(Model::Isc, &(dir.unit() * xi), false)
+            .unwrap();
+        bond::hermitian_eigen(&g.a, false).unwrap().values[0]
+    };
+    for deg in [0.0, 30.0, 90.0, 137.0] {
+        let dir = Direction::degrees(deg);
+        let f = |xia: f64| {
+            let xi = xia / a;
+            plain(dir, xi) / xi.powi(4)
+        };
+        let (f1, f2, f4) = (f(0.01), f(0.02), f(0.04));
+        let (g1, g2) = ((4.0 * f1 - f2) / 3.0, (4.0 * f2 - f4) / 3.0);
+        let limit = (16.0 * g1 - g2) / 15.0;
+        for xia in [1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5] {
+            let xi = xia / a;
+            let point = solver.solve(Model::Isc, dir, xi).unwrap();
+            let b = &point.branches[0];
+            assert_eq!(b.label, Label::F, "θ = {deg}° ξa = {xia:e}");
+            let e = rel(b.omega2 / xi.powi(4), limit);
+            assert!(e <= 1e-9, "θ = {deg}° ξa = {xia:e}: ω²/ξ⁴ {e:e} off");
+            let w2 = solver.omega2(Model::Isc, dir, xi).unwrap()[0];
+            assert_eq!(w2, b.omega2, "θ = {deg}° ξa = {xia:e}");
+            let v = b.group_velocity.unwrap();
+            let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
+            let along = v[0] * c + v[1] * s;
+            let omega = b.omega2.sqrt();
+            assert!(
+                rel(along, 2.0 * omega / xi) <= 1e-8,
+                "θ = {deg}° ξa = {xia:e}: group velocity {along} vs 2ω/ξ {}",
+                2.0 * omega / xi
+            );
+        }
+    }
+}
+
+#[test]
 fn xi_zero_gives_exact_zeros_and_the_spin() {
     for p in [
         &RunningBond as &dyn Packing,

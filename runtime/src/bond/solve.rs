@@ -6,6 +6,7 @@ use super::bloch::{Bloch, Graded};
 use super::cell::Cell;
 use super::hermitian::{C64, HermitianEigen, hermitian_eigen};
 use super::long_wave::long_waves_with_slopes;
+use super::plate;
 use crate::characteristic::Model;
 use crate::direction::Direction;
 use crate::dispersion::Status;
@@ -91,8 +92,9 @@ pub struct BranchSpeeds {
 ///
 /// # Accuracy
 /// Every ω² to high relative accuracy, including the acoustic ones at ξa = 1e-8 (see
-/// [`super::bloch`]); the 3D flexural branch (ω² ∝ ξ⁴) loses digits below ξa ≈ 1e-3, as in the
-/// one-block engine.
+/// [`super::bloch`]); the flexural branch (ω² ∝ ξ⁴) of a wall open in z too under ISC, its
+/// bending column condensed (`plate`); under the truncated models it loses digits below
+/// ξa ≈ 1e-3.
 ///
 /// # Performance
 /// Dense, allocating, O(n_dof³) per point. Measured (release, shared 2-core machine, ISC,
@@ -158,9 +160,8 @@ impl BondDispersion {
         // eigenvalue's basis is chosen by ∂A/∂ξ along the ray, as in `solve_at`).
         let axes = if e.z == 0.0 { 2 } else { 3 };
         let g = self.bloch.graded_axes(model, &(e * xi), axes)?;
-        let mut eig = hermitian_eigen(&g.a, true)?;
+        let (eig, d_lambda) = self.decompose(model, &(e * xi), &g, &e)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        along_the_ray(&mut eig, &g, &e, largest)?;
         let n = eig.values.len();
         let mut omega2 = Vec::with_capacity(n);
         let mut in_plane = Vec::with_capacity(n);
@@ -175,7 +176,11 @@ impl BondDispersion {
                 .zip(eig.vectors.column(col).iter())
                 .for_each(|(a, b)| *a = *b);
             omega2.push(lambda);
-            in_plane.push(group_velocity(lambda, xi, &g, &y, 2).map(|v| v[0].hypot(v[1])));
+            let v = match &d_lambda {
+                Some(dl) => from_d_lambda(lambda, &dl[col]),
+                None => group_velocity(lambda, xi, &g, &y, 2),
+            };
+            in_plane.push(v.map(|v| v[0].hypot(v[1])));
         }
         if !acoustic_at_zero.is_empty() {
             let (_, velocities) = self.long_wave_velocities(xi_vec.y.atan2(xi_vec.x))?;
@@ -194,7 +199,13 @@ impl BondDispersion {
         xi: f64,
     ) -> Result<Vec<f64>, BondError> {
         check_wave(xi, direction.as_radians())?;
-        let g = self.bloch.graded(model, &(direction.unit() * xi), false)?;
+        let k = direction.unit() * xi;
+        let g = self.bloch.graded(model, &k, false)?;
+        if plate::applies(&self.cell, model, &k)
+            && let Some(p) = plate::solve(&self.cell, &self.bloch, &k, &g)?
+        {
+            return Ok(p.eig.values);
+        }
         Ok(hermitian_eigen(&g.a, false)?.values)
     }
 
@@ -218,6 +229,27 @@ impl BondDispersion {
         Ok(out)
     }
 
+    /// The eigen-decomposition of the point's graded matrix `g` at ξ = `k` (vectors in the
+    /// coordinates of W, a degenerate eigenvalue's basis chosen along the ray `e`) and, where
+    /// the flexural column is condensed ([`plate`]), every branch's dλ/dξ_k.
+    fn decompose(
+        &self,
+        model: Model,
+        k: &Vector3<f64>,
+        g: &Graded,
+        e: &Vector3<f64>,
+    ) -> Result<(HermitianEigen, Option<DLambda>), BondError> {
+        if plate::applies(&self.cell, model, k)
+            && let Some(p) = plate::solve(&self.cell, &self.bloch, k, g)?
+        {
+            return Ok((p.eig, Some(p.d_lambda)));
+        }
+        let mut eig = hermitian_eigen(&g.a, true)?;
+        let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        along_the_ray(&mut eig, g, e, largest)?;
+        Ok((eig, None))
+    }
+
     fn point(
         &self,
         model: Model,
@@ -226,9 +258,8 @@ impl BondDispersion {
         xi: f64,
     ) -> Result<BondPoint, BondError> {
         let g = self.bloch.graded(model, &(e * xi), true)?;
-        let mut eig = hermitian_eigen(&g.a, true)?;
+        let (eig, d_lambda) = self.decompose(model, &(e * xi), &g, &e)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        along_the_ray(&mut eig, &g, &e, largest)?;
         let mut branches = Vec::with_capacity(eig.values.len());
         let mut acoustic_at_zero = Vec::new();
         for (col, &value) in eig.values.iter().enumerate() {
@@ -237,7 +268,11 @@ impl BondDispersion {
                 acoustic_at_zero.push(col);
             }
             let y: Vec<C64> = eig.vectors.column(col).iter().copied().collect();
-            branches.push(self.branch(col, lambda, y, &g, &e, xi));
+            let mut branch = self.branch(col, lambda, y, &g, &e, xi);
+            if let Some(dl) = &d_lambda {
+                branch.group_velocity = from_d_lambda(lambda, &dl[col]);
+            }
+            branches.push(branch);
         }
         if !acoustic_at_zero.is_empty() {
             self.long_wave_slots(&mut branches, &acoustic_at_zero, theta)?;
@@ -431,8 +466,20 @@ fn group_velocity(lambda: f64, xi: f64, g: &Graded, y: &[C64], axes: usize) -> O
     })
 }
 
+/// dλ/dξ_k (k = x, y, z) of every branch of a point, rad²/s² per rad/m.
+type DLambda = Vec<[f64; 3]>;
+
+/// The group velocity dλ/dξ_k / 2ω (m/s) of a branch with eigenvalue λ > 0 (rad²/s²) away from
+/// ξ = 0; `None` for λ ≤ 0.
+fn from_d_lambda(lambda: f64, d: &[f64; 3]) -> Option<[f64; 3]> {
+    (lambda > 0.0).then(|| {
+        let two_omega = 2.0 * lambda.sqrt();
+        d.map(|v| v / two_omega)
+    })
+}
+
 /// Re(yᴴ A y).
-fn quadratic(a: &DMatrix<C64>, y: &[C64]) -> f64 {
+pub(super) fn quadratic(a: &DMatrix<C64>, y: &[C64]) -> f64 {
     let mut s = 0.0;
     for i in 0..y.len() {
         let mut row = C64::new(0.0, 0.0);

@@ -1,0 +1,388 @@
+//! The flexural branch of a wall open in z (a 3D cell whose lattice lies in its plane) to full
+//! relative accuracy at small ξ, under ISC.
+//!
+//! In the graded matrix A = Wᴴ H W the flexural ω² ∝ ξ⁴ is what is left once the rotations and
+//! the in-plane motions that follow the slope of u3 cancel entries ∝ ξ²: solved as it is, it
+//! carries an error ε/(ξa)². Here the rigid u3 column of W is replaced by the bending field
+//! of the whole cell (Kirchhoff: per block u = (−i ξ_x z_b, −i ξ_y z_b, 1), θ = (i ξ_y, −i ξ_x, 0)),
+//! whose relative motion at every face is second order in ξ and is computed as such:
+//!
+//! ```text
+//! δ_x,y = −i ξ_x,y P_z ψ(y_d)      Δθ = (i ξ_y, −i ξ_x, 0) ψ(y_d)
+//! δ_z   = e^{i y_i} (E(y_j) − E(y_i)),   E(y) = e^{−iy}(1 + iy) − 1 = Σ_{n≥2} (1−n)/n! (−iy)^n
+//! ```
+//!
+//! with y_i = ξ·ℓ_i, y_j = ξ·ℓ_j, y_d = ξ·d, P_z the face centre's height and ψ = e^{iy} − 1;
+//! y_jⁿ − y_iⁿ = −y_d h_n, h_n even in n carrying the factor y_i + y_j = ξ·(2p − d) taken from
+//! the geometry. The bending column's entries bᴴHb = Σ δᴴKδ + Δθᴴ K̿ Δθ and bᴴHw are then
+//! exact to rounding of their own size; the non-orthogonal mass is reduced by a Cholesky factor
+//! taken with the bending column first. Derivatives (group velocities) are carried along as
+//! dual numbers in ξ_x, ξ_y.
+
+use super::bloch::{Bloch, Graded};
+use super::cell::Cell;
+use super::hermitian::{C64, HermitianEigen, hermitian_eigen};
+use crate::characteristic::Model;
+use crate::discrete::Dim;
+use crate::eigen::EigenError;
+use nalgebra::{DMatrix, Vector3};
+
+/// A complex number with its derivatives by ξ_x and ξ_y.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct D {
+    v: C64,
+    d: [C64; 2],
+}
+
+const ZERO: C64 = C64::new(0.0, 0.0);
+const I: C64 = C64::new(0.0, 1.0);
+
+impl D {
+    fn constant(v: C64) -> D {
+        D { v, d: [ZERO; 2] }
+    }
+    fn real(v: f64, d: [f64; 2]) -> D {
+        D {
+            v: C64::new(v, 0.0),
+            d: [C64::new(d[0], 0.0), C64::new(d[1], 0.0)],
+        }
+    }
+    fn conj(self) -> D {
+        D {
+            v: self.v.conj(),
+            d: [self.d[0].conj(), self.d[1].conj()],
+        }
+    }
+    fn scale(self, s: C64) -> D {
+        D {
+            v: self.v * s,
+            d: [self.d[0] * s, self.d[1] * s],
+        }
+    }
+}
+
+impl std::ops::Add for D {
+    type Output = D;
+    fn add(self, o: D) -> D {
+        D {
+            v: self.v + o.v,
+            d: [self.d[0] + o.d[0], self.d[1] + o.d[1]],
+        }
+    }
+}
+
+impl std::ops::Sub for D {
+    type Output = D;
+    fn sub(self, o: D) -> D {
+        D {
+            v: self.v - o.v,
+            d: [self.d[0] - o.d[0], self.d[1] - o.d[1]],
+        }
+    }
+}
+
+impl std::ops::Mul for D {
+    type Output = D;
+    fn mul(self, o: D) -> D {
+        D {
+            v: self.v * o.v,
+            d: [
+                self.d[0] * o.v + self.v * o.d[0],
+                self.d[1] * o.v + self.v * o.d[1],
+            ],
+        }
+    }
+}
+
+/// e^{iy} and ψ = e^{iy} − 1 of a real dual y, ψ without cancellation.
+fn phase(y: D) -> (D, D) {
+    let t = y.v.re;
+    let (s, c) = (0.5 * t).sin_cos();
+    let e = C64::new(t.cos(), t.sin());
+    let de = |k: usize| I * e * y.d[k];
+    let d = [de(0), de(1)];
+    (
+        D { v: e, d },
+        D {
+            v: C64::new(-2.0 * s * s, 2.0 * s * c),
+            d,
+        },
+    )
+}
+
+/// E(y_j) − E(y_i) with E(y) = e^{−iy}(1 + iy) − 1, from a = y_j, b = y_i, y_d = b − a and
+/// s = a + b, the last two given apart (from the geometry) so that neither cancels.
+fn e_difference(a: D, b: D, yd: D, s: D) -> D {
+    if a.v.re.abs().max(b.v.re.abs()) >= 0.5 {
+        let e = |y: D| {
+            let (ph, _) = phase(y);
+            ph.conj() * (D::constant(C64::new(1.0, 0.0)) + y.scale(I))
+        };
+        return e(a) - e(b);
+    }
+    // Powers a^k, b^k, k = 0 … TOP.
+    const TOP: usize = 24;
+    let one = D::constant(C64::new(1.0, 0.0));
+    let mut pa = [one; TOP + 1];
+    let mut pb = [one; TOP + 1];
+    for k in 1..=TOP {
+        pa[k] = pa[k - 1] * a;
+        pb[k] = pb[k - 1] * b;
+    }
+    let mut sum = D::constant(ZERO);
+    let mut fact = 1.0; // n!
+    for n in 2..=TOP {
+        fact *= n as f64;
+        // h_n = (aⁿ − bⁿ)/(a − b): for even n, s Σ_k a^{2k} b^{n−2−2k}.
+        let h = if n % 2 == 0 {
+            let mut t = D::constant(ZERO);
+            for k in 0..n / 2 {
+                t = t + pa[2 * k] * pb[n - 2 - 2 * k];
+            }
+            s * t
+        } else {
+            let mut t = D::constant(ZERO);
+            for k in 0..n {
+                t = t + pa[k] * pb[n - 1 - k];
+            }
+            t
+        };
+        // (1 − n)/n! (−i)ⁿ.
+        let minus_i_n = match n % 4 {
+            0 => C64::new(1.0, 0.0),
+            1 => C64::new(0.0, -1.0),
+            2 => C64::new(-1.0, 0.0),
+            _ => C64::new(0.0, 1.0),
+        };
+        let term = h.scale(minus_i_n * ((1.0 - n as f64) / fact));
+        sum = sum + term;
+        let big = pa[n].v.norm().max(pb[n].v.norm()) * n as f64 / fact;
+        if big <= 1e-18 * sum.v.norm() {
+            break;
+        }
+    }
+    // aⁿ − bⁿ = (a − b) h_n = −y_d h_n.
+    sum * yd.scale(C64::new(-1.0, 0.0))
+}
+
+/// Whether the bending column applies: ISC, a 3D cell whose lattice lies in the plane z = 0,
+/// at a non-zero in-plane ξ.
+pub(crate) fn applies(cell: &Cell, model: Model, xi: &Vector3<f64>) -> bool {
+    model == Model::Isc
+        && cell.dim == Dim::Three
+        && cell.lattice.len() == 2
+        && cell.lattice.iter().all(|l| l.z == 0.0)
+        && xi.z == 0.0
+        && (xi.x, xi.y) != (0.0, 0.0)
+}
+
+/// A point solved with the bending column: eigenpairs in W-coordinates (as
+/// [`hermitian_eigen`] of the graded matrix gives them) and each branch's dλ/dξ_k.
+pub(crate) struct PlateEigen {
+    /// Eigenvalues ascending and unit eigenvectors in the coordinates of W.
+    pub eig: HermitianEigen,
+    /// dλ/dξ_k, k = x, y, z, of every branch (rad²/s² per rad/m; empty without gradients).
+    pub d_lambda: Vec<[f64; 3]>,
+}
+
+/// Gap, relative to the pair, below which two eigenvalues count as one (the plain path then
+/// answers, with its basis of the eigenspace chosen along the ray).
+const DEGENERATE: f64 = 1e-12;
+
+/// The point at in-plane ξ (`applies`) from the graded matrix `g` of the same point (its
+/// gradient, if any, gives the other entries' derivatives); `None` where a degeneracy, an
+/// overflow or a failed factorisation leaves it to the plain path.
+pub(crate) fn solve(
+    cell: &Cell,
+    bloch: &Bloch,
+    xi: &Vector3<f64>,
+    g: &Graded,
+) -> Result<Option<PlateEigen>, EigenError> {
+    let n = bloch.masses.len();
+    let dofs = bloch.dofs;
+    let t3 = 2;
+    let scale = 1.0 / bloch.total_mass.sqrt();
+    let xd = D::real(xi.x, [1.0, 0.0]);
+    let yd_ = D::real(xi.y, [0.0, 1.0]);
+    // The bending field's reference height: the mass centre (any height gives the same
+    // answer; this one keeps the field nearly orthogonal to the in-plane translations).
+    let z0 = cell
+        .blocks
+        .iter()
+        .map(|b| b.mass * b.centroid.z)
+        .sum::<f64>()
+        / bloch.total_mass;
+    // b per DOF (scaled so that its T_z coordinate is 1) and ∂b/∂ξ_k.
+    let mut b = vec![D::constant(ZERO); n];
+    for (k, blk) in cell.blocks.iter().enumerate() {
+        let zc = blk.centroid.z - z0;
+        let at = k * dofs;
+        b[at] = xd.scale(-I * zc * scale);
+        b[at + 1] = yd_.scale(-I * zc * scale);
+        b[at + 2] = D::constant(C64::new(scale, 0.0));
+        b[at + 3] = yd_.scale(I * scale);
+        b[at + 4] = xd.scale(-I * scale);
+    }
+    // s_b = Wᵀ M b, the bending column in W-coordinates.
+    let w = &bloch.w;
+    let sb: Vec<D> = (0..n)
+        .map(|j| {
+            (0..n).fold(D::constant(ZERO), |acc, i| {
+                acc + b[i].scale(C64::new(w[(i, j)] * bloch.masses[i], 0.0))
+            })
+        })
+        .collect();
+    // The bending row: bᴴHb and bᴴH w_j, per contact.
+    let mut bb = D::constant(ZERO);
+    let mut bw = vec![D::constant(ZERO); n];
+    for c in &cell.contacts {
+        let li = c.p;
+        let lj = c.p - c.d;
+        let dot = |v: &Vector3<f64>| D::real(xi.x * v.x + xi.y * v.y, [v.x, v.y]);
+        let (yi, yj, ydd) = (dot(&li), dot(&lj), dot(&c.d));
+        let s = dot(&(2.0 * c.p - c.d));
+        let (phi, psi) = phase(ydd);
+        let (ei, _) = phase(yi);
+        let pz = cell.blocks[c.from].centroid.z + c.p.z - z0;
+        let delta = [
+            (xd * psi).scale(-I * pz * scale),
+            (yd_ * psi).scale(-I * pz * scale),
+            (ei * e_difference(yj, yi, ydd, s)).scale(C64::new(scale, 0.0)),
+        ];
+        let dtheta = [
+            (yd_ * psi).scale(I * scale),
+            (xd * psi).scale(-I * scale),
+            D::constant(ZERO),
+        ];
+        let form = |m: &nalgebra::Matrix3<f64>, x: &[D; 3], y: &[D; 3]| {
+            let mut acc = D::constant(ZERO);
+            for r in 0..3 {
+                for q in 0..3 {
+                    if m[(r, q)] != 0.0 {
+                        acc = acc + (x[r].conj() * y[q]).scale(C64::new(m[(r, q)], 0.0));
+                    }
+                }
+            }
+            acc
+        };
+        bb = bb + form(&c.k, &delta, &delta) + form(&c.k_bbar, &dtheta, &dtheta);
+        // B_c w and Δθ(w) of every W column: φ (u_j + θ_j × ℓ_j) − (u_i + θ_i × ℓ_i).
+        let (fi, fj) = (c.from * dofs, c.to * dofs);
+        for (col, out) in bw.iter_mut().enumerate() {
+            let at = |base: usize, l: &Vector3<f64>| {
+                let u = Vector3::new(w[(base, col)], w[(base + 1, col)], w[(base + 2, col)]);
+                let t = Vector3::new(w[(base + 3, col)], w[(base + 4, col)], w[(base + 5, col)]);
+                (u + t.cross(l), t)
+            };
+            let (ui, ti) = at(fi, &li);
+            let (uj, tj) = at(fj, &lj);
+            if [ui, uj, ti, tj].iter().all(|v| *v == Vector3::zeros()) {
+                continue;
+            }
+            let rel =
+                |vj: f64, vi: f64| phi.scale(C64::new(vj, 0.0)) - D::constant(C64::new(vi, 0.0));
+            let bwv = [rel(uj.x, ui.x), rel(uj.y, ui.y), rel(uj.z, ui.z)];
+            let bwt = [rel(tj.x, ti.x), rel(tj.y, ti.y), rel(tj.z, ti.z)];
+            *out = *out + form(&c.k, &delta, &bwv) + form(&c.k_bbar, &dtheta, &bwt);
+        }
+    }
+    // Permuted order: the bending column first.
+    let perm: Vec<usize> = std::iter::once(t3)
+        .chain((0..n).filter(|&j| j != t3))
+        .collect();
+    let a_p = DMatrix::from_fn(n, n, |q, r| match (q, r) {
+        (0, 0) => C64::new(bb.v.re, 0.0),
+        (0, r) => bw[perm[r]].v,
+        (q, 0) => bw[perm[q]].v.conj(),
+        (q, r) => g.a[(perm[q], perm[r])],
+    });
+    let n_p = DMatrix::from_fn(n, n, |q, r| match (q, r) {
+        (0, 0) => C64::new(sb.iter().map(|z| z.v.norm_sqr()).sum(), 0.0),
+        (0, r) => sb[perm[r]].v.conj(),
+        (q, 0) => sb[perm[q]].v,
+        (q, r) => C64::new(if q == r { 1.0 } else { 0.0 }, 0.0),
+    });
+    if !a_p
+        .iter()
+        .chain(n_p.iter())
+        .all(|z| z.re.is_finite() && z.im.is_finite())
+    {
+        return Ok(None);
+    }
+    let Some(chol) = n_p.clone().cholesky() else {
+        return Ok(None);
+    };
+    let Some(linv) = chol.l().solve_lower_triangular(&DMatrix::identity(n, n)) else {
+        return Ok(None);
+    };
+    let reduced = &linv * &a_p * linv.adjoint();
+    let reduced = (&reduced + reduced.adjoint()) * C64::new(0.5, 0.0);
+    let eig = hermitian_eigen(&reduced, true)?;
+    // Relative to the pair itself: at small ξ the acoustic ω² are far below the largest.
+    if eig
+        .values
+        .windows(2)
+        .any(|p| p[1] - p[0] <= DEGENERATE * p[0].abs().max(p[1].abs()))
+    {
+        return Ok(None);
+    }
+    // y' = L⁻ᴴ y'' (permuted substituted coordinates), then y = S y' in W-coordinates.
+    let yp = linv.adjoint() * &eig.vectors;
+    let mut vectors = DMatrix::from_element(n, n, ZERO);
+    for col in 0..n {
+        for q in 1..n {
+            vectors[(perm[q], col)] = yp[(q, col)];
+        }
+        for j in 0..n {
+            vectors[(j, col)] += sb[j].v * yp[(0, col)];
+        }
+    }
+    let mut d_lambda = Vec::new();
+    if !g.grad.is_empty() {
+        for (col, &lambda) in eig.values.iter().enumerate() {
+            let y = yp.column(col);
+            let mut dl = [0.0; 3];
+            for (k, dlk) in dl.iter_mut().enumerate().take(g.grad.len().min(2)) {
+                let da = |q: usize, r: usize| match (q, r) {
+                    (0, 0) => C64::new(bb.d[k].re, 0.0),
+                    (0, r) => bw[perm[r]].d[k],
+                    (q, 0) => bw[perm[q]].d[k].conj(),
+                    (q, r) => g.grad[k][(perm[q], perm[r])],
+                };
+                let dn = |q: usize, r: usize| match (q, r) {
+                    (0, 0) => C64::new(
+                        2.0 * sb.iter().map(|z| (z.v.conj() * z.d[k]).re).sum::<f64>(),
+                        0.0,
+                    ),
+                    (0, r) => sb[perm[r]].d[k].conj(),
+                    (q, 0) => sb[perm[q]].d[k],
+                    _ => ZERO,
+                };
+                let mut acc = 0.0;
+                for q in 0..n {
+                    let mut row = ZERO;
+                    for r in 0..n {
+                        row += (da(q, r) - dn(q, r) * lambda) * y[r];
+                    }
+                    acc += (y[q].conj() * row).re;
+                }
+                *dlk = acc;
+            }
+            // Along z (a phase convention of the leaves' offsets, not a wave of the open
+            // wall): Hellmann–Feynman on the plain gradient, as the plain path gives it.
+            if let Some(gz) = g.grad.get(2) {
+                let y: Vec<C64> = vectors.column(col).iter().copied().collect();
+                dl[2] = super::solve::quadratic(gz, &y);
+            }
+            d_lambda.push(dl);
+        }
+    }
+    Ok(Some(PlateEigen {
+        eig: HermitianEigen {
+            values: eig.values,
+            vectors,
+            sweeps: eig.sweeps,
+        },
+        d_lambda,
+    }))
+}

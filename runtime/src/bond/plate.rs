@@ -120,18 +120,16 @@ fn e_difference(a: D, b: D, yd: D, s: D) -> D {
         };
         return e(a) - e(b);
     }
-    // Powers a^k, b^k, k = 0 … TOP.
+    // Powers a^k, b^k, k = 0 … n, grown with n.
     const TOP: usize = 24;
     let one = D::constant(C64::new(1.0, 0.0));
     let mut pa = [one; TOP + 1];
     let mut pb = [one; TOP + 1];
-    for k in 1..=TOP {
-        pa[k] = pa[k - 1] * a;
-        pb[k] = pb[k - 1] * b;
-    }
+    (pa[1], pb[1]) = (a, b);
     let mut sum = D::constant(ZERO);
     let mut fact = 1.0; // n!
     for n in 2..=TOP {
+        (pa[n], pb[n]) = (pa[n - 1] * a, pb[n - 1] * b);
         fact *= n as f64;
         // h_n = (aⁿ − bⁿ)/(a − b): for even n, s Σ_k a^{2k} b^{n−2−2k}.
         let h = if n % 2 == 0 {
@@ -339,34 +337,41 @@ pub(crate) fn solve(
     }
     let mut d_lambda = Vec::new();
     if !g.grad.is_empty() {
-        for (col, &lambda) in eig.values.iter().enumerate() {
-            let y = yp.column(col);
-            let mut dl = [0.0; 3];
-            for (k, dlk) in dl.iter_mut().enumerate().take(g.grad.len().min(2)) {
-                let da = |q: usize, r: usize| match (q, r) {
+        // Per axis: ∂A' (permuted, dense) and the bending row of ∂N (its only non-zero one).
+        let axes = g.grad.len().min(2);
+        let da: Vec<DMatrix<C64>> = (0..axes)
+            .map(|k| {
+                DMatrix::from_fn(n, n, |q, r| match (q, r) {
                     (0, 0) => C64::new(bb.d[k].re, 0.0),
                     (0, r) => bw[perm[r]].d[k],
                     (q, 0) => bw[perm[q]].d[k].conj(),
                     (q, r) => g.grad[k][(perm[q], perm[r])],
-                };
-                let dn = |q: usize, r: usize| match (q, r) {
-                    (0, 0) => C64::new(
-                        2.0 * sb.iter().map(|z| (z.v.conj() * z.d[k]).re).sum::<f64>(),
-                        0.0,
-                    ),
-                    (0, r) => sb[perm[r]].d[k].conj(),
-                    (q, 0) => sb[perm[q]].d[k],
-                    _ => ZERO,
-                };
-                let mut acc = 0.0;
+                })
+            })
+            .collect();
+        let dn: Vec<(f64, Vec<C64>)> = (0..axes)
+            .map(|k| {
+                let corner = 2.0 * sb.iter().map(|z| (z.v.conj() * z.d[k]).re).sum::<f64>();
+                (corner, (0..n).map(|r| sb[perm[r]].d[k].conj()).collect())
+            })
+            .collect();
+        for (col, &lambda) in eig.values.iter().enumerate() {
+            let y = yp.column(col);
+            let mut dl = [0.0; 3];
+            for (k, dlk) in dl.iter_mut().enumerate().take(axes) {
+                let mut wa = 0.0;
                 for q in 0..n {
                     let mut row = ZERO;
                     for r in 0..n {
-                        row += (da(q, r) - dn(q, r) * lambda) * y[r];
+                        row += da[k][(q, r)] * y[r];
                     }
-                    acc += (y[q].conj() * row).re;
+                    wa += (y[q].conj() * row).re;
                 }
-                *dlk = acc;
+                // yᴴ ∂N y = ∂N₀₀ |y₀|² + 2 Re(ȳ₀ Σ_r ∂N₀ᵣ y_r).
+                let (corner, row) = &dn[k];
+                let off: C64 = (1..n).map(|r| row[r] * y[r]).sum();
+                let wn = corner * y[0].norm_sqr() + 2.0 * (y[0].conj() * off).re;
+                *dlk = wa - lambda * wn;
             }
             // Along z (a phase convention of the leaves' offsets, not a wave of the open
             // wall): Hellmann–Feynman on the plain gradient, as the plain path gives it.

@@ -147,8 +147,9 @@ impl BondDispersion {
     /// ω² and the in-plane group speed of every branch at the wave vector ξ (rad/m): the
     /// branches of [`Self::solve_at`] reduced to `omega2` and |(g_x, g_y)| of their group
     /// velocity g, from the same eigen-solve and the same Hellmann–Feynman gradient
-    /// ∂ω/∂ξ_k = yᴴ (∂A/∂ξ_k) y / 2ω (at ξ = 0 the same long-wave velocities), equal to them to
-    /// rounding (the modes' phase is not fixed here).
+    /// ∂ω/∂ξ_k = yᴴ (∂A/∂ξ_k) y / 2ω (the condensed bending column's own where it applies;
+    /// at ξ = 0 the same long-wave velocities), equal to them to rounding (the modes' phase is
+    /// not fixed here).
     ///
     /// # Performance
     /// One graded matrix with its gradient and one eigen-solve with vectors, as `solve_at`,
@@ -268,11 +269,12 @@ impl BondDispersion {
                 acoustic_at_zero.push(col);
             }
             let y: Vec<C64> = eig.vectors.column(col).iter().copied().collect();
-            let mut branch = self.branch(col, lambda, y, &g, &e, xi);
-            if let Some(dl) = &d_lambda {
-                branch.group_velocity = from_d_lambda(lambda, &dl[col]);
-            }
-            branches.push(branch);
+            // The condensed column's dλ/dξ where it is given (the plain form cancels there).
+            let v = match &d_lambda {
+                Some(dl) => from_d_lambda(lambda, &dl[col]),
+                None => group_velocity(lambda, xi, &g, &y, 3),
+            };
+            branches.push(self.branch(col, lambda, y, v, &e));
         }
         if !acoustic_at_zero.is_empty() {
             self.long_wave_slots(&mut branches, &acoustic_at_zero, theta)?;
@@ -288,10 +290,9 @@ impl BondDispersion {
         &self,
         index: usize,
         lambda: f64,
-        mut y: Vec<C64>,
-        g: &Graded,
+        y: Vec<C64>,
+        group_velocity: Option<[f64; 3]>,
         e: &Vector3<f64>,
-        xi: f64,
     ) -> BondBranch {
         let m = &self.bloch.masses;
         let w = &self.bloch.w;
@@ -305,7 +306,6 @@ impl BondDispersion {
         if big.norm() > 0.0 {
             let ph = big.conj() / big.norm();
             x.iter_mut().for_each(|v| *v *= ph);
-            y.iter_mut().for_each(|v| *v *= ph);
         }
         let shares = shares(&self.cell, &x, e);
         let status = if lambda < 0.0 {
@@ -313,7 +313,6 @@ impl BondDispersion {
         } else {
             Status::Stable
         };
-        let group_velocity = group_velocity(lambda, xi, g, &y, 3);
         BondBranch {
             index,
             omega2: lambda,

@@ -200,8 +200,8 @@ pub(crate) fn solve(
     let dofs = bloch.dofs;
     let t3 = 2;
     let scale = 1.0 / bloch.total_mass.sqrt();
-    let xd = D::real(xi.x, [1.0, 0.0]);
-    let yd_ = D::real(xi.y, [0.0, 1.0]);
+    let xi_x = D::real(xi.x, [1.0, 0.0]);
+    let xi_y = D::real(xi.y, [0.0, 1.0]);
     // The bending field's reference height: the mass centre (any height gives the same
     // answer; this one keeps the field nearly orthogonal to the in-plane translations).
     let z0 = cell
@@ -215,11 +215,11 @@ pub(crate) fn solve(
     for (k, blk) in cell.blocks.iter().enumerate() {
         let zc = blk.centroid.z - z0;
         let at = k * dofs;
-        b[at] = xd.scale(-I * zc * scale);
-        b[at + 1] = yd_.scale(-I * zc * scale);
+        b[at] = xi_x.scale(-I * zc * scale);
+        b[at + 1] = xi_y.scale(-I * zc * scale);
         b[at + 2] = D::constant(C64::new(scale, 0.0));
-        b[at + 3] = yd_.scale(I * scale);
-        b[at + 4] = xd.scale(-I * scale);
+        b[at + 3] = xi_y.scale(I * scale);
+        b[at + 4] = xi_x.scale(-I * scale);
     }
     // s_b = Wᵀ M b, the bending column in W-coordinates.
     let w = &bloch.w;
@@ -243,13 +243,13 @@ pub(crate) fn solve(
         let (ei, _) = phase(yi);
         let pz = cell.blocks[c.from].centroid.z + c.p.z - z0;
         let delta = [
-            (xd * psi).scale(-I * pz * scale),
-            (yd_ * psi).scale(-I * pz * scale),
+            (xi_x * psi).scale(-I * pz * scale),
+            (xi_y * psi).scale(-I * pz * scale),
             (ei * e_difference(yj, yi, ydd, s)).scale(C64::new(scale, 0.0)),
         ];
         let dtheta = [
-            (yd_ * psi).scale(I * scale),
-            (xd * psi).scale(-I * scale),
+            (xi_y * psi).scale(I * scale),
+            (xi_x * psi).scale(-I * scale),
             D::constant(ZERO),
         ];
         let form = |m: &nalgebra::Matrix3<f64>, x: &[D; 3], y: &[D; 3]| {

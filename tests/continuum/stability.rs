@@ -102,6 +102,33 @@ fn tiny_wave_numbers_keep_full_relative_accuracy() {
     );
 }
 
+/// The tiny ξa at which a flexural branch is checked against its limit.
+const TINY: [f64; 6] = [1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5];
+
+/// ω²/ξ⁴ at ξ = 0 from `f` (ω²/ξ⁴ at ξa) at ξa = 0.01, 0.02, 0.04: two Richardson steps in
+/// h = ξ² (h, 4h, 16h) take out the h and h² terms.
+fn flexural_limit(f: impl Fn(f64) -> f64) -> f64 {
+    let (f1, f2, f4) = (f(0.01), f(0.02), f(0.04));
+    let (g1, g2) = ((4.0 * f1 - f2) / 3.0, (4.0 * f2 - f4) / 3.0);
+    (16.0 * g1 - g2) / 15.0
+}
+
+/// A flexural branch (ω², rad²/s², and group velocity, m/s) at ξ (rad/m) along θ = `deg`:
+/// ω²/ξ⁴ within 1e-9 of `limit` (its own ξ² term is 0.5 (ξa)² relative, 5e-11 at ξa = 1e-5),
+/// and, ω ∝ ξ², the group velocity along the ray 2ω/ξ to 1e-8.
+fn check_flexural(omega2: f64, v: [f64; 3], deg: f64, xi: f64, limit: f64, ctx: &str) {
+    let e = rel(omega2 / xi.powi(4), limit);
+    assert!(e <= 1e-9, "θ = {deg}° {ctx}: ω²/ξ⁴ {e:e} off");
+    let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
+    let along = v[0] * c + v[1] * s;
+    let omega = omega2.sqrt();
+    assert!(
+        rel(along, 2.0 * omega / xi) <= 1e-8,
+        "θ = {deg}° {ctx}: group velocity {along} vs 2ω/ξ {}",
+        2.0 * omega / xi
+    );
+}
+
 #[test]
 fn the_flexural_branch_keeps_full_relative_accuracy_at_tiny_wave_numbers() {
     // ω² ∝ ξ⁴ of a single leaf came out of entries ∝ ξ² that cancel: 3e-3 wrong at ξa = 1e-6,
@@ -133,28 +160,18 @@ fn the_flexural_branch_keeps_full_relative_accuracy_at_tiny_wave_numbers() {
                 let xi = xia / a;
                 flexural(&plain, model, dir, xi).omega2 / xi.powi(4)
             };
-            let (f1, f2, f4) = (f(0.01), f(0.02), f(0.04));
-            // Two Richardson steps in h = ξ² (h, 4h, 16h): the h and h² terms out.
-            let (g1, g2) = ((4.0 * f1 - f2) / 3.0, (4.0 * f2 - f4) / 3.0);
-            let limit = (16.0 * g1 - g2) / 15.0;
-            for xia in [1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5] {
+            let limit = flexural_limit(f);
+            for xia in TINY {
                 let xi = xia / a;
                 let b = flexural(&fast, model, dir, xi);
-                let e = rel(b.omega2 / xi.powi(4), limit);
-                // The ξ² dispersion term is 0.5 (ξa)² relative: 5e-11 at ξa = 1e-5.
-                assert!(
-                    e <= 1e-9,
-                    "{model} θ = {deg}° ξa = {xia:e}: ω²/ξ⁴ {e:e} off"
-                );
-                // ω ∝ ξ²: the group velocity along the ray is 2ω/ξ.
                 let v = b.group_velocity.unwrap();
-                let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
-                let along = v[0] * c + v[1] * s;
-                let omega = b.omega2.sqrt();
-                assert!(
-                    rel(along, 2.0 * omega / xi) <= 1e-8,
-                    "{model} θ = {deg}° ξa = {xia:e}: group velocity {along} vs 2ω/ξ {}",
-                    2.0 * omega / xi
+                check_flexural(
+                    b.omega2,
+                    v,
+                    deg,
+                    xi,
+                    limit,
+                    &format!("{model} ξa = {xia:e}"),
                 );
             }
         }
@@ -185,27 +202,16 @@ fn a_several_block_walls_flexural_branch_keeps_full_relative_accuracy_at_tiny_wa
             let xi = xia / a;
             plain(dir, xi) / xi.powi(4)
         };
-        let (f1, f2, f4) = (f(0.01), f(0.02), f(0.04));
-        let (g1, g2) = ((4.0 * f1 - f2) / 3.0, (4.0 * f2 - f4) / 3.0);
-        let limit = (16.0 * g1 - g2) / 15.0;
-        for xia in [1e-12, 1e-10, 1e-8, 1e-7, 1e-6, 1e-5] {
+        let limit = flexural_limit(f);
+        for xia in TINY {
             let xi = xia / a;
             let point = solver.solve(Model::Isc, dir, xi).unwrap();
             let b = &point.branches[0];
-            assert_eq!(b.label, Label::F, "θ = {deg}° ξa = {xia:e}");
-            let e = rel(b.omega2 / xi.powi(4), limit);
-            assert!(e <= 1e-9, "θ = {deg}° ξa = {xia:e}: ω²/ξ⁴ {e:e} off");
+            let ctx = format!("ξa = {xia:e}");
+            assert_eq!(b.label, Label::F, "θ = {deg}° {ctx}");
             let w2 = solver.omega2(Model::Isc, dir, xi).unwrap()[0];
-            assert_eq!(w2, b.omega2, "θ = {deg}° ξa = {xia:e}");
-            let v = b.group_velocity.unwrap();
-            let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
-            let along = v[0] * c + v[1] * s;
-            let omega = b.omega2.sqrt();
-            assert!(
-                rel(along, 2.0 * omega / xi) <= 1e-8,
-                "θ = {deg}° ξa = {xia:e}: group velocity {along} vs 2ω/ξ {}",
-                2.0 * omega / xi
-            );
+            assert_eq!(w2, b.omega2, "θ = {deg}° {ctx}");
+            check_flexural(b.omega2, b.group_velocity.unwrap(), deg, xi, limit, &ctx);
         }
     }
 }

@@ -57,6 +57,12 @@ impl Phases {
     #[inline(always)]
     pub fn exact(x: f64) -> Self {
         let (s, c) = x.sin_cos();
+        Self::of_sin_cos(s, c)
+    }
+
+    /// [`Phases::exact`] from s = sin x and c = cos x already at hand.
+    #[inline(always)]
+    pub fn of_sin_cos(s: f64, c: f64) -> Self {
         Phases {
             one_minus_cos: 2.0 * s * s,
             one_plus_cos: 2.0 * c * c,

@@ -14,7 +14,7 @@ use crate::eigen::{EigenError, SymEigen, sym_eigen};
 use crate::label::{Label, dominant, shares};
 use crate::lanes::{F4, Lane};
 use crate::packing::{Dim, Discrete, Material, Packing, PackingError, Params, dof_map};
-use crate::plate::{self, Plate};
+use crate::plate::{self, OUT, Plate};
 use crate::velocities::{VelocityError, direction, long_waves_with_slopes};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
@@ -482,8 +482,6 @@ impl<'a> Dispersion<'a> {
                 return Ok((e, path, None));
             }
             if N == 6 {
-                const IN: [usize; 3] = [0, 1, 5];
-                const OUT: [usize; 3] = plate::OUT;
                 // Lower triangle, as the solvers read it.
                 let coupled = IN
                     .iter()
@@ -594,7 +592,7 @@ impl<'a> Dispersion<'a> {
         // The out-of-plane columns, in merged order, are the block's own in its order.
         let mut k = 0;
         for (col, b) in out.iter_mut().enumerate() {
-            let out_of_plane = [0, 1, 5].iter().all(|&i| eig.vectors[(i, col)] == 0.0);
+            let out_of_plane = IN.iter().all(|&i| eig.vectors[(i, col)] == 0.0);
             if !out_of_plane || k == 3 {
                 continue;
             }
@@ -931,6 +929,10 @@ fn finite(xi: f64, theta: f64) -> Result<(), DispersionError> {
         Err(DispersionError::NotFinite { xi, theta })
     }
 }
+
+/// The kept-DOF indices of u1, u2, θ3 in a 3D point (the in-plane block); the out-of-plane
+/// one is [`plate::OUT`].
+const IN: [usize; 3] = [0, 1, 5];
 
 /// The decomposition of a block-diagonal `N × N` matrix (N = 6) from those of its two 3×3
 /// blocks on the DOFs `da` and `db`: eigenvalues merged ascending (ties: block `a` first),

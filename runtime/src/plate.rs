@@ -20,7 +20,7 @@
 //! form the problem is A'w = λNw, reduced by the Cholesky factor of N taken with u3 first, so
 //! that the u3 row sees only the small entries.
 
-use crate::characteristic::{Assembly, Model, factors};
+use crate::characteristic::{Assembly, Factors, Model, Phases, factors};
 use crate::packing::{Dim, Discrete};
 use continuumnize_spec::ir::{Truncation, Weight};
 use nalgebra::{Matrix3, Vector3};
@@ -89,14 +89,15 @@ pub fn condensed(model: Model, x: f64) -> Condensed {
         [None, None, None] => {
             let (s, c) = x.sin_cos();
             let (h, dh) = h_of(x, s, c);
-            // f̿ = 2(1 − cos 2x) = 4 sin²x, as `characteristic::Phases::exact`.
+            // f̿ by the weights' own rule, from the same sin x and cos x.
+            let f = Factors::of(model, |_| Phases::of_sin_cos(s, c));
             Condensed {
                 phi: 4.0 * h * h,
                 d_phi: 8.0 * h * dh,
                 chi: -4.0 * c * h,
                 d_chi: 4.0 * s * h - 4.0 * c * dh,
-                bbar: 4.0 * s * s,
-                d_bbar: 8.0 * s * c,
+                bbar: f.bbar,
+                d_bbar: f.d_bbar,
             }
         }
         d => {

@@ -218,17 +218,18 @@ fn a_several_block_walls_flexural_branch_keeps_full_relative_accuracy_at_tiny_wa
 
 #[test]
 fn the_condensed_wall_equals_its_plain_solve_where_that_is_accurate() {
-    // Away from small ξ the plain solve of the graded matrix is accurate (its flexural ω² to
-    // 1e-13 at ξa = 0.1): there the condensed column must give the same spectrum, branch by
-    // branch, through the zone and beyond it.
+    // Away from small ξ the plain solve of the graded matrix is accurate to 1e-10 or better:
+    // there the condensed column must give the same spectrum, branch by branch, through the
+    // zone and beyond it. The printed worst per ξa is how far the plain solve has drifted.
     let p = FlemishWall::packing();
     let cell = p.cell(&p.default_params(), &Material::PAPER).unwrap();
     let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
     let solver = BondDispersion::new(cell).unwrap();
-    let mut worst = 0.0f64;
+    const XIA: [f64; 7] = [0.05, 0.1, 0.3, 1.0, 2.0, 3.1, 5.0];
+    let mut worst = [0.0f64; XIA.len()];
     for deg in [0.0, 17.0, 45.0, 90.0, 137.0, 251.0] {
         let dir = Direction::degrees(deg);
-        for xia in [0.3, 1.0, 2.0, 3.1, 5.0] {
+        for (slot, &xia) in XIA.iter().enumerate() {
             let xi = xia / a;
             let g = solver
                 .bloch()
@@ -238,12 +239,14 @@ fn the_condensed_wall_equals_its_plain_solve_where_that_is_accurate() {
             let point = solver.solve(Model::Isc, dir, xi).unwrap();
             for (b, w) in point.branches.iter().zip(&plain) {
                 let e = (b.omega2 - w).abs() / w.abs();
-                worst = worst.max(e);
+                worst[slot] = worst[slot].max(e);
                 assert!(e <= 1e-10, "θ = {deg}° ξa = {xia}: ω² {} vs {w}", b.omega2);
             }
         }
     }
-    eprintln!("condensed against plain, ξa ≥ 0.3: {worst:.1e}");
+    for (xia, w) in XIA.iter().zip(worst) {
+        eprintln!("condensed against plain at ξa = {xia}: {w:.1e}");
+    }
 }
 
 #[test]

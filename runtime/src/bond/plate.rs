@@ -19,12 +19,13 @@
 //! taken with the bending column first. Derivatives (group velocities) are carried along as
 //! dual numbers in ξ_x, ξ_y.
 
-use super::bloch::{Bloch, Graded};
+use super::bloch::{Bloch, BlochPhase, Graded};
 use super::cell::Cell;
 use super::hermitian::{C64, HermitianEigen, hermitian_eigen};
 use crate::characteristic::Model;
 use crate::discrete::Dim;
 use crate::eigen::EigenError;
+use continuumnize_spec::ir::Truncation;
 use nalgebra::{DMatrix, Vector3};
 
 /// A complex number with its derivatives by ξ_x and ξ_y.
@@ -94,20 +95,12 @@ impl std::ops::Mul for D {
     }
 }
 
-/// e^{iy} and ψ = e^{iy} − 1 of a real dual y, ψ without cancellation.
+/// e^{iy} and ψ = e^{iy} − 1 of a real dual y, ψ without cancellation ([`BlochPhase`]'s ISC
+/// phase; dφ/dy = i e^{iy}).
 fn phase(y: D) -> (D, D) {
-    let t = y.v.re;
-    let (s, c) = (0.5 * t).sin_cos();
-    let e = C64::new(t.cos(), t.sin());
-    let de = |k: usize| I * e * y.d[k];
-    let d = [de(0), de(1)];
-    (
-        D { v: e, d },
-        D {
-            v: C64::new(-2.0 * s * s, 2.0 * s * c),
-            d,
-        },
-    )
+    let p = BlochPhase::at(y.v.re, Truncation::Exact);
+    let d = [p.dphi * y.d[0], p.dphi * y.d[1]];
+    (D { v: -I * p.dphi, d }, D { v: p.psi, d })
 }
 
 /// E(y_j) − E(y_i) with E(y) = e^{−iy}(1 + iy) − 1, from a = y_j, b = y_i, y_d = b − a and

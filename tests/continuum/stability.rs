@@ -114,11 +114,19 @@ fn flexural_limit(f: impl Fn(f64) -> f64) -> f64 {
 }
 
 /// A flexural branch (ω², rad²/s², and group velocity, m/s) at ξ (rad/m) along θ = `deg`:
-/// ω²/ξ⁴ within 1e-9 of `limit` (its own ξ² term is 0.5 (ξa)² relative, 5e-11 at ξa = 1e-5),
-/// and, ω ∝ ξ², the group velocity along the ray 2ω/ξ to 1e-8.
-fn check_flexural(omega2: f64, v: [f64; 3], deg: f64, xi: f64, limit: f64, ctx: &str) {
+/// ω²/ξ⁴ within `tol` of `limit` (1e-9 where the limit is ISC's size: its own ξ² term is
+/// 0.5 (ξa)² relative, 5e-11 at ξa = 1e-5), and, ω ∝ ξ², the group velocity along the ray 2ω/ξ
+/// to 1e-8.
+fn check_flexural(
+    omega2: f64,
+    v: [f64; 3],
+    deg: f64,
+    xi: f64,
+    (limit, tol): (f64, f64),
+    ctx: &str,
+) {
     let e = rel(omega2 / xi.powi(4), limit);
-    assert!(e <= 1e-9, "θ = {deg}° {ctx}: ω²/ξ⁴ {e:e} off");
+    assert!(e <= tol, "θ = {deg}° {ctx}: ω²/ξ⁴ {e:e} off");
     let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
     let along = v[0] * c + v[1] * s;
     let omega = omega2.sqrt();
@@ -170,7 +178,7 @@ fn the_flexural_branch_keeps_full_relative_accuracy_at_tiny_wave_numbers() {
                     v,
                     deg,
                     xi,
-                    limit,
+                    (limit, 1e-9),
                     &format!("{model} ξa = {xia:e}"),
                 );
             }
@@ -178,69 +186,117 @@ fn the_flexural_branch_keeps_full_relative_accuracy_at_tiny_wave_numbers() {
     }
 }
 
+/// The models whose condensed Flemish-wall flexural branch is checked: SOC's is unstable
+/// (ω² < 0, no group velocity), OC's and order 4's limits differ from ISC's.
+const WALL_MODELS: [Model; 5] = [
+    Model::Isc,
+    Model::order_const(8),
+    Model::order_const(4),
+    Model::Oc,
+    Model::SOC,
+];
+
 #[test]
 fn a_several_block_walls_flexural_branch_keeps_full_relative_accuracy_at_tiny_wave_numbers() {
     // The Flemish wall (two blocks per cell, headers through the thickness): the cell engine's
-    // bending column (`runtime/src/bond/plate.rs`). Solved plainly its flexural ω² was 2e-4 off
-    // at ξa = 1e-6, 3.5 % at 1e-7, and at 1e-8 less than half with a negative group velocity.
-    // The reference is the plain solve (the graded matrix's own eigenvalues, through the public
-    // API) at ξa = 0.01, 0.02, 0.04, extrapolated to ξ = 0 as for the single leaf.
+    // bending column (`runtime/src/bond/plate.rs`), under ISC and, through the tails of their
+    // phases, the truncated models. Solved plainly its ISC flexural ω² was 2e-4 off at ξa =
+    // 1e-6, 3.5 % at 1e-7, and at 1e-8 less than half with a negative group velocity; order 8
+    // likewise (less than half at 1e-8). The reference is the plain solve (the graded matrix's
+    // own eigenvalues, through the public API) at ξa = 0.01, 0.02, 0.04, extrapolated to ξ = 0
+    // as for the single leaf. That reference's error is the plain solve's, relative to ISC's
+    // flexural ω²: a model whose own limit is c times smaller (SOC along 0°: −263 against
+    // 2.5e5, c = 958) is checked to c·1e-9, and its tiny-ξ values against each other to
+    // c·1e-13, ε beside the condensed row's own cancellation.
     let p = FlemishWall::packing();
     let cell = p.cell(&p.default_params(), &Material::PAPER).unwrap();
     let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
     let solver = BondDispersion::new(cell).unwrap();
-    let plain = |dir: Direction, xi: f64| {
+    let plain = |model: Model, dir: Direction, xi: f64| {
         let g = solver
             .bloch()
-            .graded(Model::Isc, &(dir.unit() * xi), false)
+            .graded(model, &(dir.unit() * xi), false)
             .unwrap();
         bond::hermitian_eigen(&g.a, false).unwrap().values[0]
     };
-    for deg in [0.0, 30.0, 90.0, 137.0] {
-        let dir = Direction::degrees(deg);
-        let f = |xia: f64| {
-            let xi = xia / a;
-            plain(dir, xi) / xi.powi(4)
-        };
-        let limit = flexural_limit(f);
-        for xia in TINY {
-            let xi = xia / a;
-            let point = solver.solve(Model::Isc, dir, xi).unwrap();
-            let b = &point.branches[0];
-            let ctx = format!("ξa = {xia:e}");
-            assert_eq!(b.label, Label::F, "θ = {deg}° {ctx}");
-            let w2 = solver.omega2(Model::Isc, dir, xi).unwrap()[0];
-            assert_eq!(w2, b.omega2, "θ = {deg}° {ctx}");
-            check_flexural(b.omega2, b.group_velocity.unwrap(), deg, xi, limit, &ctx);
+    let mut worst = 0.0f64;
+    for model in WALL_MODELS {
+        for deg in [0.0, 30.0, 90.0, 137.0] {
+            let dir = Direction::degrees(deg);
+            let limit_of = |model: Model| {
+                flexural_limit(|xia: f64| {
+                    let xi = xia / a;
+                    plain(model, dir, xi) / xi.powi(4)
+                })
+            };
+            let limit = limit_of(model);
+            let c = (limit_of(Model::Isc) / limit).abs().max(1.0);
+            let tol = 1e-9 * c;
+            let at = |xia: f64| solver.omega2(model, dir, xia / a).unwrap()[0] / (xia / a).powi(4);
+            let spread = rel(at(1e-12), at(1e-8)).max(rel(at(1e-10), at(1e-8)));
+            assert!(
+                spread <= 1e-13 * c,
+                "{model} θ = {deg}°: ω²/ξ⁴ spread {spread:e}"
+            );
+            for xia in TINY {
+                let xi = xia / a;
+                let point = solver.solve(model, dir, xi).unwrap();
+                let b = &point.branches[0];
+                let ctx = format!("{model} ξa = {xia:e}");
+                assert_eq!(b.label, Label::F, "θ = {deg}° {ctx}");
+                let w2 = solver.omega2(model, dir, xi).unwrap()[0];
+                assert_eq!(w2, b.omega2, "θ = {deg}° {ctx}");
+                worst = worst.max(rel(b.omega2 / xi.powi(4), limit) / c);
+                match b.group_velocity {
+                    Some(v) => check_flexural(b.omega2, v, deg, xi, (limit, tol), &ctx),
+                    None => {
+                        assert!(b.omega2 < 0.0, "θ = {deg}° {ctx}: no group velocity");
+                        let e = rel(b.omega2 / xi.powi(4), limit);
+                        assert!(e <= tol, "θ = {deg}° {ctx}: ω²/ξ⁴ {e:e} off");
+                    }
+                }
+            }
         }
     }
+    eprintln!("Flemish wall's flexural ω²/ξ⁴ against the plain reference, over c: {worst:.1e}");
 }
 
 #[test]
 fn the_condensed_wall_equals_its_plain_solve_where_that_is_accurate() {
     // Away from small ξ the plain solve of the graded matrix is accurate to 1e-10 or better:
     // there the condensed column must give the same spectrum, branch by branch, through the
-    // zone and beyond it. The printed worst per ξa is how far the plain solve has drifted.
+    // zone and beyond it, under every model. The plain solve's error is relative to ISC's
+    // branch: a model's branch c = |ISC ω²|/|ω²| times smaller (SOC's flexural along 0°) is
+    // checked to c·1e-10. The printed worst per ξa (over the models, over c) is how far the
+    // plain solve has drifted.
     let p = FlemishWall::packing();
     let cell = p.cell(&p.default_params(), &Material::PAPER).unwrap();
     let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
     let solver = BondDispersion::new(cell).unwrap();
     const XIA: [f64; 7] = [0.05, 0.1, 0.3, 1.0, 2.0, 3.1, 5.0];
     let mut worst = [0.0f64; XIA.len()];
-    for deg in [0.0, 17.0, 45.0, 90.0, 137.0, 251.0] {
-        let dir = Direction::degrees(deg);
-        for (slot, &xia) in XIA.iter().enumerate() {
-            let xi = xia / a;
-            let g = solver
-                .bloch()
-                .graded(Model::Isc, &(dir.unit() * xi), false)
-                .unwrap();
-            let plain = bond::hermitian_eigen(&g.a, false).unwrap().values;
-            let point = solver.solve(Model::Isc, dir, xi).unwrap();
-            for (b, w) in point.branches.iter().zip(&plain) {
-                let e = (b.omega2 - w).abs() / w.abs();
-                worst[slot] = worst[slot].max(e);
-                assert!(e <= 1e-10, "θ = {deg}° ξa = {xia}: ω² {} vs {w}", b.omega2);
+    for model in WALL_MODELS {
+        for deg in [0.0, 17.0, 45.0, 90.0, 137.0, 251.0] {
+            let dir = Direction::degrees(deg);
+            for (slot, &xia) in XIA.iter().enumerate() {
+                let xi = xia / a;
+                let g = solver
+                    .bloch()
+                    .graded(model, &(dir.unit() * xi), false)
+                    .unwrap();
+                let plain = bond::hermitian_eigen(&g.a, false).unwrap().values;
+                let isc = solver.omega2(Model::Isc, dir, xi).unwrap();
+                let point = solver.solve(model, dir, xi).unwrap();
+                for ((b, w), wi) in point.branches.iter().zip(&plain).zip(&isc) {
+                    let c = (wi / w).abs().max(1.0);
+                    let e = (b.omega2 - w).abs() / w.abs() / c;
+                    worst[slot] = worst[slot].max(e);
+                    assert!(
+                        e <= 1e-10,
+                        "{model} θ = {deg}° ξa = {xia}: ω² {} vs {w}",
+                        b.omega2
+                    );
+                }
             }
         }
     }

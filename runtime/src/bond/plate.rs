@@ -1,5 +1,5 @@
 //! The flexural branch of a wall open in z (a 3D cell whose lattice lies in its plane) to full
-//! relative accuracy at small ξ, under ISC.
+//! relative accuracy at small ξ, under every model.
 //!
 //! In the graded matrix A = Wᴴ H W the flexural ω² ∝ ξ⁴ is what is left once the rotations and
 //! the in-plane motions that follow the slope of u3 cancel entries ∝ ξ²: solved as it is, it
@@ -18,14 +18,21 @@
 //! exact to rounding of their own size; the non-orthogonal mass is reduced by a Cholesky factor
 //! taken with the bending column first. Derivatives (group velocities) are carried along as
 //! dual numbers in ξ_x, ξ_y.
+//!
+//! A truncated model (order N, SOC, OC) differs from ISC only in the phase of each contact's
+//! k^{ij}: φ_N = φ − r_N with the tail r_N = Σ_{m>N} (iy)^m/m! (the lever–lever part with its
+//! own truncation, order 0 under OC). So H_N = H − Σ_c (k^{ij} r_N at (i, j), its adjoint at
+//! (j, i)), and the bending row is ISC's less the tails' terms, each O(ξ^{N+1}) and computed as
+//! such (the tail summed from its leading term). The rest of the matrix is the model's own
+//! graded matrix.
 
-use super::bloch::{Bloch, BlochPhase, Graded};
+use super::bloch::{Bloch, BlochPhase, Graded, taylor_psi};
 use super::cell::Cell;
 use super::hermitian::{C64, HermitianEigen, hermitian_eigen};
 use crate::characteristic::Model;
 use crate::discrete::Dim;
 use crate::eigen::EigenError;
-use continuumnize_spec::ir::Truncation;
+use continuumnize_spec::ir::{Truncation, Weight};
 use nalgebra::{DMatrix, Vector3};
 
 /// A complex number with its derivatives by ξ_x and ξ_y.
@@ -147,8 +154,10 @@ fn e_difference(a: D, b: D, yd: D, s: D) -> D {
         };
         let term = h.scale(minus_i_n * ((1.0 - n as f64) / fact));
         sum = sum + term;
+        // Even n add to the real part, odd n to the imaginary one: each part to its own
+        // relative precision.
         let big = pa[n].v.norm().max(pb[n].v.norm()) * n as f64 / fact;
-        if big <= 1e-18 * sum.v.norm() {
+        if n >= 3 && big <= 1e-18 * smaller_part(sum.v.re, sum.v.im) {
             break;
         }
     }
@@ -156,11 +165,85 @@ fn e_difference(a: D, b: D, yd: D, s: D) -> D {
     sum * yd.scale(C64::new(-1.0, 0.0))
 }
 
-/// Whether the bending column applies: ISC, a 3D cell whose lattice lies in the plane z = 0,
-/// at a non-zero in-plane ξ.
-pub(crate) fn applies(cell: &Cell, model: Model, xi: &Vector3<f64>) -> bool {
-    model == Model::Isc
-        && cell.dim == Dim::Three
+/// The smaller magnitude of a series' real and imaginary parts, a part that is exactly zero
+/// (all its terms vanish, as the real part of E(y_j) − E(y_i) where y_i + y_j = 0) left out.
+fn smaller_part(re: f64, im: f64) -> f64 {
+    match (re == 0.0, im == 0.0) {
+        (false, false) => re.abs().min(im.abs()),
+        _ => re.abs().max(im.abs()),
+    }
+}
+
+/// r_N(y) = e^{iy} − φ_N(y) = Σ_{m>N} (iy)^m/m!, the part of the exact phase that a Taylor
+/// truncation of degree N leaves out (`None` for the exact phase), with dr_N/dy = i r_{N−1}
+/// (r_{−1} = e^{iy}). Below |y| = 1 as the tail series itself, whose leading term dominates
+/// (no cancellation); above it as ψ − ψ_N, both O(1) there.
+fn tail(y: D, truncation: Truncation) -> Option<D> {
+    let Truncation::Degree(n) = truncation else {
+        return None;
+    };
+    let at = |n: i64| -> C64 {
+        let x = y.v.re;
+        let exact = BlochPhase::at(x, Truncation::Exact).psi;
+        if n < 0 {
+            return exact + C64::new(1.0, 0.0);
+        }
+        let n = n as u32;
+        if x.abs() >= 1.0 {
+            return exact - taylor_psi(x, n);
+        }
+        // (iy)^m/m! from m = n + 1 on, real and imaginary parts apart (as `taylor_psi`).
+        let (mut re, mut im) = (0.0, 0.0);
+        let mut term = 1.0;
+        for m in 1..=n + 1 {
+            term *= x / f64::from(m);
+        }
+        let mut m = n + 1;
+        loop {
+            match m % 4 {
+                1 => im += term,
+                2 => re -= term,
+                3 => im -= term,
+                _ => re += term,
+            }
+            m += 1;
+            term *= x / f64::from(m);
+            // Each part to its own relative precision (the leading real and imaginary terms
+            // differ by a factor y); the terms fall, so once one is below both, all are.
+            if term == 0.0 || (m > n + 2 && term.abs() <= 1e-18 * smaller_part(re, im)) {
+                break;
+            }
+        }
+        C64::new(re, im)
+    };
+    let n = i64::from(n);
+    let dr = I * at(n - 1);
+    Some(D {
+        v: at(n),
+        d: [dr * y.d[0], dr * y.d[1]],
+    })
+}
+
+/// xᴴ m y over one block's DOFs.
+fn bilinear(m: &DMatrix<f64>, x: &[D], y: &[D]) -> D {
+    let mut acc = D::constant(ZERO);
+    for (r, xr) in x.iter().enumerate() {
+        let mut row = D::constant(ZERO);
+        for (q, yq) in y.iter().enumerate() {
+            if m[(r, q)] != 0.0 {
+                row = row + yq.scale(C64::new(m[(r, q)], 0.0));
+            }
+        }
+        acc = acc + xr.conj() * row;
+    }
+    acc
+}
+
+/// Whether the bending column applies: a 3D cell whose lattice lies in the plane z = 0, at a
+/// non-zero in-plane ξ (every model: a truncated one differs from ISC by its phases' tails,
+/// which the bending row takes apart).
+pub(crate) fn applies(cell: &Cell, xi: &Vector3<f64>) -> bool {
+    cell.dim == Dim::Three
         && cell.lattice.len() == 2
         && cell.lattice.iter().all(|l| l.z == 0.0)
         && xi.z == 0.0
@@ -186,6 +269,7 @@ const DEGENERATE: f64 = 1e-12;
 pub(crate) fn solve(
     cell: &Cell,
     bloch: &Bloch,
+    model: Model,
     xi: &Vector3<f64>,
     g: &Graded,
 ) -> Result<Option<PlateEigen>, EigenError> {
@@ -226,7 +310,9 @@ pub(crate) fn solve(
     // The bending row: bᴴHb and bᴴH w_j, per contact.
     let mut bb = D::constant(ZERO);
     let mut bw = vec![D::constant(ZERO); n];
-    for c in &cell.contacts {
+    let (main, lever) = (model.truncation(Weight::Uu), model.truncation(Weight::Bar));
+    for (c, stiffness) in cell.contacts.iter().zip(&bloch.contacts) {
+        debug_assert_eq!((c.from, c.to), (stiffness.from, stiffness.to));
         let li = c.p;
         let lj = c.p - c.d;
         let dot = |v: &Vector3<f64>| D::real(xi.x * v.x + xi.y * v.y, [v.x, v.y]);
@@ -275,6 +361,29 @@ pub(crate) fn solve(
             let bwv = [rel(uj.x, ui.x), rel(uj.y, ui.y), rel(uj.z, ui.z)];
             let bwt = [rel(tj.x, ti.x), rel(tj.y, ti.y), rel(tj.z, ti.z)];
             *out = *out + form(&c.k, &delta, &bwv) + form(&c.k_bbar, &dtheta, &bwt);
+        }
+        // A truncated model: H_N = H − Σ_c (M r at (i, j), Mᵀ r̄ at (j, i)), each part of k^{ij}
+        // with the tail of its own truncation.
+        let parts = [
+            (&stiffness.k_ij_rest, tail(ydd, main)),
+            (&stiffness.k_ij_lever, tail(ydd, lever)),
+        ];
+        let (qi, qj) = (&b[fi..fi + dofs], &b[fj..fj + dofs]);
+        for (m, r) in parts {
+            let Some(r) = r else { continue };
+            let x = bilinear(m, qi, qj) * r;
+            bb = bb - x - x.conj();
+            for (col, out) in bw.iter_mut().enumerate() {
+                // A 3D block's six DOFs (`applies`).
+                let real = |base: usize| -> [D; 6] {
+                    std::array::from_fn(|a| D::constant(C64::new(w[(base + a, col)], 0.0)))
+                };
+                let (wi, wj) = (real(fi), real(fj));
+                if wi.iter().chain(&wj).all(|v| v.v == ZERO) {
+                    continue;
+                }
+                *out = *out - bilinear(m, qi, &wj) * r - (bilinear(m, &wi, qj) * r).conj();
+            }
         }
     }
     // Permuted order: the bending column first.

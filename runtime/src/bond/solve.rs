@@ -92,9 +92,9 @@ pub struct BranchSpeeds {
 ///
 /// # Accuracy
 /// Every ω² to high relative accuracy, including the acoustic ones at ξa = 1e-8 (see
-/// [`super::bloch`]); the flexural branch (ω² ∝ ξ⁴) of a wall open in z too under ISC, its
-/// bending column condensed (`plate`); under the truncated models it loses digits below
-/// ξa ≈ 1e-3.
+/// [`super::bloch`]); the flexural branch (ω² ∝ ξ⁴) of a wall open in z too, under every
+/// model, its bending column condensed (`plate`), except where two branches are degenerate at
+/// the point (there the plain solve answers, and loses digits below ξa ≈ 1e-3).
 ///
 /// # Performance
 /// Dense, allocating, O(n_dof³) per point. Measured (release, shared 2-core machine, ISC,
@@ -202,8 +202,8 @@ impl BondDispersion {
         check_wave(xi, direction.as_radians())?;
         let k = direction.unit() * xi;
         let g = self.bloch.graded(model, &k, false)?;
-        if plate::applies(&self.cell, model, &k)
-            && let Some(p) = plate::solve(&self.cell, &self.bloch, &k, &g)?
+        if plate::applies(&self.cell, &k)
+            && let Some(p) = plate::solve(&self.cell, &self.bloch, model, &k, &g)?
         {
             return Ok(p.eig.values);
         }
@@ -240,8 +240,8 @@ impl BondDispersion {
         g: &Graded,
         e: &Vector3<f64>,
     ) -> Result<(HermitianEigen, Option<DLambda>), BondError> {
-        if plate::applies(&self.cell, model, k)
-            && let Some(p) = plate::solve(&self.cell, &self.bloch, k, g)?
+        if plate::applies(&self.cell, k)
+            && let Some(p) = plate::solve(&self.cell, &self.bloch, model, k, g)?
         {
             return Ok((p.eig, Some(p.d_lambda)));
         }

@@ -119,32 +119,41 @@ fn one_block_spectra_equal_the_one_block_engine() {
 
 #[test]
 fn the_condensed_flexural_branch_equals_the_one_block_engines_down_to_tiny_wave_numbers() {
-    // Both engines condense a single leaf's flexural branch, by two derivations (the bending
-    // column of the cell here, the substituted θ of `crate::plate` there): without either, ω²
-    // of the flexural branch is ε/(ξa)² off (3e-3 at ξa = 1e-6) and the two disagree.
+    // Both engines condense a single leaf's flexural branch under every model, by two
+    // derivations (the bending column of the cell with its phases' tails here, the substituted
+    // θ of `crate::plate` with each weight's own series there): without either, ω² of the
+    // flexural branch is ε/(ξa)² off (3e-3 at ξa = 1e-6) and the two disagree.
     let (p, cell) = one_block("running-bond-wall");
     let reference = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
     let bond = BondDispersion::new(cell).unwrap();
     let mut worst = [0.0f64; 2];
-    for deg in [0.0, 30.0, 90.0, 137.0] {
-        for xa in [1e-12, 1e-9, 1e-6, 1e-3, 0.1, 1.0] {
-            let (dir, xi) = (Direction::degrees(deg), xa / A1);
-            let want = reference.solve(Model::Isc, dir, xi).unwrap();
-            let got = bond.solve(Model::Isc, dir, xi).unwrap();
-            let w2 = bond.omega2(Model::Isc, dir, xi).unwrap();
-            for ((w, g), o) in want.branches.iter().zip(&got.branches).zip(&w2) {
-                let ctx = format!("{deg}° ξa={xa} {:?}", w.label);
-                for v in [g.omega2, *o] {
-                    let e = rel(v, w.omega2);
-                    worst[0] = worst[0].max(e);
-                    assert!(e <= 1e-11, "{ctx}: ω² {v} vs {} (rel {e:e})", w.omega2);
+    for model in models() {
+        for deg in [0.0, 30.0, 90.0, 137.0] {
+            for xa in [1e-12, 1e-9, 1e-6, 1e-3, 0.1, 1.0] {
+                let (dir, xi) = (Direction::degrees(deg), xa / A1);
+                let want = reference.solve(model, dir, xi).unwrap();
+                let got = bond.solve(model, dir, xi).unwrap();
+                let w2 = bond.omega2(model, dir, xi).unwrap();
+                for ((w, g), o) in want.branches.iter().zip(&got.branches).zip(&w2) {
+                    let ctx = format!("{model} {deg}° ξa={xa} {:?}", w.label);
+                    for v in [g.omega2, *o] {
+                        let e = rel(v, w.omega2);
+                        worst[0] = worst[0].max(e);
+                        assert!(e <= 1e-11, "{ctx}: ω² {v} vs {} (rel {e:e})", w.omega2);
+                    }
+                    assert_eq!(g.label, w.label, "{ctx}");
+                    assert_eq!(g.status, w.status, "{ctx}");
+                    match (g.group_velocity, w.group_velocity) {
+                        (Some(a), Some(b)) => {
+                            let d = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
+                            let n = (0..3).map(|k| b[k].powi(2)).sum::<f64>().sqrt();
+                            worst[1] = worst[1].max(d / n);
+                            assert!(d <= 1e-10 * n, "{ctx}: group velocity {a:?} vs {b:?}");
+                        }
+                        // SOC's flexural branch is unstable (ω² < 0): no group velocity.
+                        (a, b) => assert!(a.is_none() && b.is_none(), "{ctx}: {a:?} vs {b:?}"),
+                    }
                 }
-                assert_eq!(g.label, w.label, "{ctx}");
-                let (a, b) = (g.group_velocity.unwrap(), w.group_velocity.unwrap());
-                let d = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
-                let n = (0..3).map(|k| b[k].powi(2)).sum::<f64>().sqrt();
-                worst[1] = worst[1].max(d / n);
-                assert!(d <= 1e-10 * n, "{ctx}: group velocity {a:?} vs {b:?}");
             }
         }
     }

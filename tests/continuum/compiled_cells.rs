@@ -224,11 +224,14 @@ fn paths_agree(p: &CellPacking, params: &Params, m: &Material) -> Result<(), Str
         BondDispersion::new(compiled).map_err(|e| e.to_string())?,
         BondDispersion::new(plain).map_err(|e| e.to_string())?,
     );
-    // The 3D flexural branch (ω² ∝ ξ⁴ from an O(ξ²) graded block) keeps only a relative
-    // accuracy of ε/(ξa)² in either path (the engines' documented limit): 3D cells start at
-    // ξa = 1e-3, and there each ω² is compared to 1e-12/(ξa)² of itself.
+    // A 3D cell repeating through the thickness keeps only a relative accuracy of ε/(ξa)² in
+    // its flexural-like branch in either path: it starts at ξa = 1e-3, and there each ω² is
+    // compared to 1e-12/(ξa)² of itself. A wall open in z condenses its flexural branch
+    // (ω² ∝ ξ⁴) in both paths under every model: it starts at ξa = 1e-8, where each ω² is
+    // compared to 1e-12 of itself, with no floor.
     let three = dp.cell().dim == continuumnize::Dim::Three;
-    let tiny = if three { 1e-3 } else { 1e-8 };
+    let open = three && dp.cell().lattice.len() == 2;
+    let tiny = if three && !open { 1e-3 } else { 1e-8 };
     for model in MODELS {
         for (xa, deg) in [(tiny, 17.0), (0.5, 63.0), (2.0, 90.0)] {
             let a = dp
@@ -246,7 +249,7 @@ fn paths_agree(p: &CellPacking, params: &Params, m: &Material) -> Result<(), Str
             // truncated model's ω² (not graded as ISC's: its small and negative ones far below
             // ω²_max) to 10 ε ω²_max at least, the rounding of H's entries.
             let top = max_abs(wp.iter());
-            let loss = if three {
+            let loss = if three && !open {
                 (1.0 / (xa * xa)).max(1.0)
             } else {
                 1.0
@@ -255,14 +258,14 @@ fn paths_agree(p: &CellPacking, params: &Params, m: &Material) -> Result<(), Str
             // 1e-3), where both paths keep only an absolute accuracy of a few ε·ω²_max (the
             // rounding of H's entries, which the ungraded flexural block does not scale):
             // compared to 10 ε ω²_max at least.
-            let floor = if three {
+            let floor = if three && !(open && xa == tiny) {
                 10.0 * f64::EPSILON * top / 1e-12
             } else {
                 0.0
             };
             for (x, y) in wc.iter().zip(&wp) {
                 let own = (y.abs() * loss).max(floor);
-                let s = if model == Model::Isc {
+                let s = if model == Model::Isc || (open && xa == tiny) {
                     own
                 } else {
                     own.max(10.0 * f64::EPSILON * top / 1e-12)

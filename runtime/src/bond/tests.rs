@@ -63,13 +63,16 @@ fn one_block_spectra_equal_the_one_block_engine() {
     for name in PACKINGS {
         let (p, cell) = one_block(name);
         let three = cell.dim == Dim::Three;
+        let thick = cell.lattice.len() == 3;
         let reference = Dispersion::new(&p, &p.default_params(), &Material::PAPER).unwrap();
         let bond = BondDispersion::new(cell).unwrap();
         for model in models() {
             for deg in [0.0, 30.0, 90.0] {
                 for xa in [1e-8, 1e-4, 0.1, 1.0, 3.0] {
-                    if three && xa < 1e-2 {
-                        continue; // the 3D flexural branch is ill-conditioned at small ξ
+                    if three && xa < 1e-2 && thick {
+                        // Through the thickness the flexural-like branch keeps ε/(ξa)²; a
+                        // single leaf's is condensed in both engines.
+                        continue;
                     }
                     let (dir, xi) = (Direction::degrees(deg), xa / A1);
                     let want = reference.solve(model, dir, xi).unwrap();

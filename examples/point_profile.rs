@@ -2,14 +2,16 @@
 //! running bond's ISC point of `benches/dispersion.rs` (θ = 0.6 rad, ξ = 25 rad/m, labels and
 //! group velocities), the long-wave point ξ = 0, its 301-point tracked sweep, the multi-leaf
 //! wall's 3D point at the same ξ (`point3d`) or the single leaf's, whose flexural block is
-//! condensed (`leaf3d`), repeated.
+//! condensed (`leaf3d`), or the Flemish wall's point of the bench `cell_point_wall` (ξ = 15
+//! rad/m, its flexural column condensed) under ISC (`wall`) or order 8 (`wall8`), repeated.
 //!
 //! `cargo build --release --example point_profile`, then
-//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep|sweep_into|point3d|leaf3d]`
+//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep|sweep_into|point3d|leaf3d|wall|wall8]`
 //! (instruction counts repeat exactly, whatever else the machine does; divide by the calls
 //! printed). Times come from `cargo bench --bench dispersion`, not from here.
 
-use continuumnize::packings::{MultiLeafWall, RunningBond, RunningBondWall};
+use continuumnize::bond::BondDispersion;
+use continuumnize::packings::{FlemishWall, MultiLeafWall, RunningBond, RunningBondWall};
 use continuumnize::{Direction, Dispersion, Material, Model, Packing};
 use std::hint::black_box;
 
@@ -61,9 +63,25 @@ fn main() {
             }
             20_000
         }
+        "wall" | "wall8" => {
+            let p = FlemishWall::packing();
+            let cell = p
+                .cell(&p.default_params(), &Material::PAPER)
+                .expect("the defaults");
+            let d = BondDispersion::new(cell).expect("the defaults");
+            let model = if what == "wall" {
+                Model::Isc
+            } else {
+                Model::order_const(8)
+            };
+            for _ in 0..200 {
+                black_box(d.solve(model, dir, black_box(15.0)).expect("solved"));
+            }
+            200
+        }
         other => {
             eprintln!(
-                "point_profile: unknown workload `{other}` (point, zero, sweep, sweep_into, point3d or leaf3d)"
+                "point_profile: unknown workload `{other}` (point, zero, sweep, sweep_into, point3d, leaf3d, wall or wall8)"
             );
             std::process::exit(2);
         }

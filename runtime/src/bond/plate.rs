@@ -61,6 +61,12 @@ impl D {
             d: [self.d[0].conj(), self.d[1].conj()],
         }
     }
+    fn times(self, s: f64) -> D {
+        D {
+            v: self.v * s,
+            d: [self.d[0] * s, self.d[1] * s],
+        }
+    }
     fn scale(self, s: C64) -> D {
         D {
             v: self.v * s,
@@ -182,61 +188,42 @@ fn tail(y: D, truncation: Truncation) -> Option<D> {
     let Truncation::Degree(n) = truncation else {
         return None;
     };
-    let at = |n: i64| -> C64 {
-        let x = y.v.re;
-        let exact = BlochPhase::at(x, Truncation::Exact).psi;
-        if n < 0 {
-            return exact + C64::new(1.0, 0.0);
-        }
-        let n = n as u32;
-        if x.abs() >= 1.0 {
-            return exact - taylor_psi(x, n);
-        }
-        // (iy)^m/m! from m = n + 1 on, real and imaginary parts apart (as `taylor_psi`).
-        let (mut re, mut im) = (0.0, 0.0);
-        let mut term = 1.0;
-        for m in 1..=n + 1 {
-            term *= x / f64::from(m);
-        }
-        let mut m = n + 1;
+    let x = y.v.re;
+    // (iy)^m/m! of magnitude t as a complex number.
+    let power = |m: u32, t: f64| match m % 4 {
+        0 => C64::new(t, 0.0),
+        1 => C64::new(0.0, t),
+        2 => C64::new(-t, 0.0),
+        _ => C64::new(0.0, -t),
+    };
+    let mut top = 1.0; // yⁿ/n!
+    for m in 1..=n {
+        top *= x / f64::from(m);
+    }
+    let r = if x.abs() >= 1.0 {
+        BlochPhase::at(x, Truncation::Exact).psi - taylor_psi(x, n)
+    } else {
+        // From m = n + 1 on, real and imaginary parts apart (as `taylor_psi`).
+        let mut sum = C64::new(0.0, 0.0);
+        let (mut m, mut term) = (n + 1, top * x / f64::from(n + 1));
         loop {
-            match m % 4 {
-                1 => im += term,
-                2 => re -= term,
-                3 => im -= term,
-                _ => re += term,
-            }
+            sum += power(m, term);
             m += 1;
             term *= x / f64::from(m);
             // Each part to its own relative precision (the leading real and imaginary terms
             // differ by a factor y); the terms fall, so once one is below both, all are.
-            if term == 0.0 || (m > n + 2 && term.abs() <= 1e-18 * smaller_part(re, im)) {
+            if term == 0.0 || (m > n + 2 && term.abs() <= 1e-18 * smaller_part(sum.re, sum.im)) {
                 break;
             }
         }
-        C64::new(re, im)
+        sum
     };
-    let n = i64::from(n);
-    let dr = I * at(n - 1);
+    // r_{N−1} = r_N + (iy)^N/N!, the added term the larger (r_{−1} = ψ + 1 = e^{iy}).
+    let dr = I * (r + power(n, top));
     Some(D {
-        v: at(n),
+        v: r,
         d: [dr * y.d[0], dr * y.d[1]],
     })
-}
-
-/// xᴴ m y over one block's DOFs.
-fn bilinear(m: &DMatrix<f64>, x: &[D], y: &[D]) -> D {
-    let mut acc = D::constant(ZERO);
-    for (r, xr) in x.iter().enumerate() {
-        let mut row = D::constant(ZERO);
-        for (q, yq) in y.iter().enumerate() {
-            if m[(r, q)] != 0.0 {
-                row = row + yq.scale(C64::new(m[(r, q)], 0.0));
-            }
-        }
-        acc = acc + xr.conj() * row;
-    }
-    acc
 }
 
 /// Whether the bending column applies: a 3D cell whose lattice lies in the plane z = 0, at a
@@ -364,25 +351,40 @@ pub(crate) fn solve(
         }
         // A truncated model: H_N = H − Σ_c (M r at (i, j), Mᵀ r̄ at (j, i)), each part of k^{ij}
         // with the tail of its own truncation.
+        let r_main = tail(ydd, main);
+        let r_lever = if lever == main {
+            r_main
+        } else {
+            tail(ydd, lever)
+        };
         let parts = [
-            (&stiffness.k_ij_rest, tail(ydd, main)),
-            (&stiffness.k_ij_lever, tail(ydd, lever)),
+            (&stiffness.k_ij_rest, r_main),
+            (&stiffness.k_ij_lever, r_lever),
         ];
         let (qi, qj) = (&b[fi..fi + dofs], &b[fj..fj + dofs]);
         for (m, r) in parts {
             let Some(r) = r else { continue };
-            let x = bilinear(m, qi, qj) * r;
+            // r Mᵀ q̄_i and r M q_j, once per part (a 3D block's six DOFs, `applies`).
+            let row: [D; 6] = std::array::from_fn(|q| {
+                (0..dofs).fold(D::constant(ZERO), |acc, a| {
+                    acc + qi[a].conj().times(m[(a, q)])
+                }) * r
+            });
+            let column: [D; 6] = std::array::from_fn(|a| {
+                (0..dofs).fold(D::constant(ZERO), |acc, q| acc + qj[q].times(m[(a, q)])) * r
+            });
+            // bᴴ(M r at (i, j) + Mᵀ r̄ at (j, i))b = x + x̄, x = q_iᴴ M r q_j.
+            let x = (0..dofs).fold(D::constant(ZERO), |acc, q| acc + row[q] * qj[q]);
             bb = bb - x - x.conj();
+            // bᴴ(…)w = q_iᴴ M r w_j + conj(w_iᵀ M r q_j), w real.
             for (col, out) in bw.iter_mut().enumerate() {
-                // A 3D block's six DOFs (`applies`).
-                let real = |base: usize| -> [D; 6] {
-                    std::array::from_fn(|a| D::constant(C64::new(w[(base + a, col)], 0.0)))
-                };
-                let (wi, wj) = (real(fi), real(fj));
-                if wi.iter().chain(&wj).all(|v| v.v == ZERO) {
+                let (wi, wj) = (|a: usize| w[(fi + a, col)], |a: usize| w[(fj + a, col)]);
+                if (0..dofs).all(|a| wi(a) == 0.0 && wj(a) == 0.0) {
                     continue;
                 }
-                *out = *out - bilinear(m, qi, &wj) * r - (bilinear(m, &wi, qj) * r).conj();
+                let s1 = (0..dofs).fold(D::constant(ZERO), |acc, q| acc + row[q].times(wj(q)));
+                let s2 = (0..dofs).fold(D::constant(ZERO), |acc, a| acc + column[a].times(wi(a)));
+                *out = *out - s1 - s2.conj();
             }
         }
     }

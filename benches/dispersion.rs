@@ -333,7 +333,7 @@ fn cell_point(b: divan::Bencher, path: &str) {
     });
 }
 
-/// A several-block 3D point (the Flemish wall, 12 DOFs, in-plane ξ: its flexural column
+/// A several-block 3D point (the Flemish wall, 18 DOFs, in-plane ξ: its flexural column
 /// condensed, `runtime/src/bond/plate.rs`, under both models), under ISC and order 8.
 #[divan::bench(args = ["isc", "order8"])]
 fn cell_point_wall(b: divan::Bencher, model: &str) {

@@ -15,8 +15,10 @@
 //! with y_i = ξ·ℓ_i, y_j = ξ·ℓ_j, y_d = ξ·d, P_z the face centre's height and ψ = e^{iy} − 1;
 //! y_jⁿ − y_iⁿ = −y_d h_n, h_n even in n carrying the factor y_i + y_j = ξ·(2p − d) taken from
 //! the geometry. The bending column's entries bᴴHb = Σ δᴴKδ + Δθᴴ K̿ Δθ and bᴴHw are then
-//! exact to rounding of their own size; the non-orthogonal mass is reduced by a Cholesky factor
-//! taken with the bending column first. Derivatives (group velocities) are carried along as
+//! exact to rounding of their own size; the non-orthogonal mass is reduced by a factor that
+//! keeps the bending column as it is and orthogonalises the others against it (a rank-one
+//! correction of the identity, so the reduced matrix costs O(n²)). Derivatives (group
+//! velocities) are carried along as
 //! dual numbers in ξ_x, ξ_y.
 //!
 //! A truncated model (order N, SOC, OC) differs from ISC only in the phase of each contact's
@@ -392,32 +394,52 @@ pub(crate) fn solve(
     let perm: Vec<usize> = std::iter::once(t3)
         .chain((0..n).filter(|&j| j != t3))
         .collect();
-    let a_p = DMatrix::from_fn(n, n, |q, r| match (q, r) {
-        (0, 0) => C64::new(bb.v.re, 0.0),
-        (0, r) => bw[perm[r]].v,
-        (q, 0) => bw[perm[q]].v.conj(),
-        (q, r) => g.a[(perm[q], perm[r])],
-    });
-    let n_p = DMatrix::from_fn(n, n, |q, r| match (q, r) {
-        (0, 0) => C64::new(sb.iter().map(|z| z.v.norm_sqr()).sum(), 0.0),
-        (0, r) => sb[perm[r]].v.conj(),
-        (q, 0) => sb[perm[q]].v,
-        (q, r) => C64::new(if q == r { 1.0 } else { 0.0 }, 0.0),
-    });
-    if !a_p
-        .iter()
-        .chain(n_p.iter())
-        .all(|z| z.re.is_finite() && z.im.is_finite())
-    {
+    // The mass in the permuted basis [b, the other W columns] is N = [[s, uᴴ], [u, I]]
+    // (s = |s_b|², u = s_b off T3). Factored N = F Fᴴ with b's column kept as it is (the
+    // point of the condensation) and the others orthogonalised against it:
+    // F = [[α, 0], [v, G]], α = √s, v = u/α, G = (I − v vᴴ)^{1/2} = I − c v vᴴ, whose
+    // √(1 − |v|²) = γ = |s_b,T3|/α comes without cancellation, c = 1/(1 + γ); then
+    // F⁻¹ = [[1/α, 0], [p, H]], p = −v/(αγ), H = G⁻¹ = I + e v vᴴ, e = c/γ: the reduced
+    // matrix F⁻¹ A F⁻ᴴ is A's other block B plus rank-one terms, O(n²).
+    let m = n - 1;
+    let alpha = sb.iter().map(|z| z.v.norm_sqr()).sum::<f64>().sqrt();
+    let gamma = sb[t3].v.norm() / alpha;
+    if !(alpha.is_finite() && gamma > 0.0 && gamma.is_finite()) {
         return Ok(None);
     }
-    let Some(chol) = n_p.clone().cholesky() else {
+    let c = 1.0 / (1.0 + gamma);
+    let e = c / gamma;
+    let v: Vec<C64> = (1..n).map(|q| sb[perm[q]].v / alpha).collect();
+    let p: Vec<C64> = v.iter().map(|z| -z / (alpha * gamma)).collect();
+    let a00 = bb.v.re;
+    // a = A's bending column below its corner; B = A's other block.
+    let a: Vec<C64> = (1..n).map(|q| bw[perm[q]].v.conj()).collect();
+    let big_b = |q: usize, r: usize| g.a[(perm[q + 1], perm[r + 1])];
+    let dot = |x: &[C64], y: &[C64]| -> C64 { x.iter().zip(y).map(|(x, y)| x.conj() * y).sum() };
+    let va = dot(&v, &a);
+    let h: Vec<C64> = a.iter().zip(&v).map(|(a, v)| a + v * (e * va)).collect();
+    let w: Vec<C64> = (0..m)
+        .map(|q| (0..m).map(|r| big_b(q, r) * v[r]).sum())
+        .collect();
+    let beta = dot(&v, &w).re;
+    let mut reduced = DMatrix::from_element(n, n, ZERO);
+    reduced[(0, 0)] = C64::new(a00 / (alpha * alpha), 0.0);
+    for q in 0..m {
+        let col = (p[q] * a00 + h[q]) / alpha;
+        reduced[(q + 1, 0)] = col;
+        reduced[(0, q + 1)] = col.conj();
+        for r in 0..m {
+            reduced[(q + 1, r + 1)] = big_b(q, r)
+                + (v[q] * w[r].conj() + w[q] * v[r].conj()) * e
+                + v[q] * v[r].conj() * (e * e * beta)
+                + p[q] * p[r].conj() * a00
+                + h[q] * p[r].conj()
+                + p[q] * h[r].conj();
+        }
+    }
+    if !reduced.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
         return Ok(None);
-    };
-    let Some(linv) = chol.l().solve_lower_triangular(&DMatrix::identity(n, n)) else {
-        return Ok(None);
-    };
-    let reduced = &linv * &a_p * linv.adjoint();
+    }
     let reduced = (&reduced + reduced.adjoint()) * C64::new(0.5, 0.0);
     let eig = hermitian_eigen(&reduced, true)?;
     // Relative to the pair itself: at small ξ the acoustic ω² are far below the largest.
@@ -428,8 +450,17 @@ pub(crate) fn solve(
     {
         return Ok(None);
     }
-    // y' = L⁻ᴴ y'' (permuted substituted coordinates), then y = S y' in W-coordinates.
-    let yp = linv.adjoint() * &eig.vectors;
+    // y' = F⁻ᴴ y'' (permuted substituted coordinates): y'_0 = y''_0/α + pᴴ y''_rest,
+    // y'_rest = H y''_rest; then y = S y' in W-coordinates.
+    let mut yp = DMatrix::from_element(n, n, ZERO);
+    for col in 0..n {
+        let rest: Vec<C64> = (1..n).map(|q| eig.vectors[(q, col)]).collect();
+        yp[(0, col)] = eig.vectors[(0, col)] / alpha + dot(&p, &rest);
+        let vr = dot(&v, &rest) * e;
+        for q in 0..m {
+            yp[(q + 1, col)] = rest[q] + v[q] * vr;
+        }
+    }
     let mut vectors = DMatrix::from_element(n, n, ZERO);
     for col in 0..n {
         for q in 1..n {

@@ -573,9 +573,14 @@ impl<'a> Dispersion<'a> {
         let scaled = self.scaled::<N>(model, &a.r, xi)?;
         let (eig, _, raw) = self.eigen::<N>(&scaled, plate)?;
         let start = out.len();
-        self.branches_of(model, a, &eig, e, theta, xi, out)?;
+        // The condensed block's branches (their in-plane entries exactly zero) take their group
+        // velocities from it, not from the full matrix's Hellmann–Feynman form.
+        let condensed: [bool; N] = std::array::from_fn(|col| {
+            raw.is_some() && IN.iter().all(|&i| eig.vectors[(i, col)] == 0.0)
+        });
+        self.branches_of(model, a, &eig, e, theta, xi, &condensed, out)?;
         if let (Some(p), Some(raw)) = (plate, raw) {
-            self.plate_group_velocities(p, &raw, &eig, &mut out[start..]);
+            self.plate_group_velocities(p, &raw, &condensed, &mut out[start..]);
         }
         Ok(())
     }
@@ -586,20 +591,16 @@ impl<'a> Dispersion<'a> {
         &self,
         p: &Plate,
         raw: &SymEigen<3>,
-        eig: &SymEigen<N>,
+        condensed: &[bool; N],
         out: &mut [Branch],
     ) {
-        // The out-of-plane columns, in merged order, are the block's own in its order.
-        let mut k = 0;
-        for (col, b) in out.iter_mut().enumerate() {
-            let out_of_plane = IN.iter().all(|&i| eig.vectors[(i, col)] == 0.0);
-            if !out_of_plane || k == 3 {
-                continue;
-            }
+        // The out-of-plane columns, in merged order, are the block's own in its order; their
+        // branches were built without a group velocity, given here where ω² > 0 (ξ ≠ 0 here).
+        let columns = out.iter_mut().zip(condensed).filter(|(_, c)| **c);
+        for (k, (b, _)) in columns.take(3).enumerate() {
             let lambda = raw.values[k];
             let w = p.w(&raw.vectors.column(k).into_owned());
-            k += 1;
-            if b.group_velocity.is_none() || lambda <= 0.0 {
+            if b.omega2 <= 0.0 || lambda <= 0.0 {
                 continue;
             }
             let d = p.d_lambda(lambda, &w);
@@ -626,6 +627,7 @@ impl<'a> Dispersion<'a> {
         e: &Vector3<f64>,
         theta: f64,
         xi: f64,
+        condensed: &[bool; N],
         out: &mut Vec<Branch>,
     ) -> Result<(), DispersionError> {
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -638,7 +640,7 @@ impl<'a> Dispersion<'a> {
             })
         });
         let mut any_acoustic_at_zero = false;
-        for col in 0..N {
+        for (col, &condensed) in condensed.iter().enumerate() {
             let mut lambda = eig.values[col];
             // A PSD model can only be negative by rounding of an exact zero.
             if model.is_psd() && lambda < 0.0 && -lambda <= 64.0 * f64::EPSILON * largest {
@@ -646,7 +648,7 @@ impl<'a> Dispersion<'a> {
             }
             any_acoustic_at_zero |= xi == 0.0 && lambda == 0.0;
             let y: [f64; N] = std::array::from_fn(|i| eig.vectors[(i, col)]);
-            out.push(self.make_branch(&grads, y, lambda, e, xi));
+            out.push(self.make_branch(&grads, y, lambda, e, xi, !condensed));
         }
         if any_acoustic_at_zero {
             let out = &mut out[start..];
@@ -664,6 +666,7 @@ impl<'a> Dispersion<'a> {
         lambda: f64,
         e: &Vector3<f64>,
         xi: f64,
+        hellmann_feynman: bool,
     ) -> Branch {
         let s = &self.inv_sqrt_mass;
         // Sign: the largest mass-weighted component positive.
@@ -703,29 +706,30 @@ impl<'a> Dispersion<'a> {
         } else {
             Status::Stable
         };
-        let group_velocity = (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
-            // Hellmann–Feynman: ∂ω/∂ξ_k = yᵀ ∂R/∂ξ_k y / 2ω (0 at ω = 0), one division for
-            // every axis, and the symmetric quadratic form over one triangle.
-            let half_inv_omega = if lambda > 0.0 {
-                0.5 / lambda.sqrt()
-            } else {
-                0.0
-            };
-            // The three axes in vector lanes (lane k: axis k; the same operations in the same
-            // order as one axis at a time).
-            let mut q = F4::splat(0.0);
-            for i in 0..N {
-                let y_i = F4::splat(yy[i]);
-                let mut row = F4::splat(0.5) * grads[i][i] * y_i;
-                for (&g_ij, &y_j) in grads[i][i + 1..].iter().zip(&yy[i + 1..]) {
-                    row = row + g_ij * F4::splat(y_j);
+        let group_velocity = (hellmann_feynman && (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)))
+            .then(|| {
+                // Hellmann–Feynman: ∂ω/∂ξ_k = yᵀ ∂R/∂ξ_k y / 2ω (0 at ω = 0), one division for
+                // every axis, and the symmetric quadratic form over one triangle.
+                let half_inv_omega = if lambda > 0.0 {
+                    0.5 / lambda.sqrt()
+                } else {
+                    0.0
+                };
+                // The three axes in vector lanes (lane k: axis k; the same operations in the same
+                // order as one axis at a time).
+                let mut q = F4::splat(0.0);
+                for i in 0..N {
+                    let y_i = F4::splat(yy[i]);
+                    let mut row = F4::splat(0.5) * grads[i][i] * y_i;
+                    for (&g_ij, &y_j) in grads[i][i + 1..].iter().zip(&yy[i + 1..]) {
+                        row = row + g_ij * F4::splat(y_j);
+                    }
+                    q = q + row * y_i;
                 }
-                q = q + row * y_i;
-            }
-            let v = F4::splat(2.0) * q * F4::splat(half_inv_omega);
-            // ∂R/∂ξ_k is identically zero: +0, whatever the signs of the zero terms.
-            std::array::from_fn(|k| if self.grad_axes[k] { v.0[k] } else { 0.0 })
-        });
+                let v = F4::splat(2.0) * q * F4::splat(half_inv_omega);
+                // ∂R/∂ξ_k is identically zero: +0, whatever the signs of the zero terms.
+                std::array::from_fn(|k| if self.grad_axes[k] { v.0[k] } else { 0.0 })
+            });
         Branch {
             index: 0,
             omega2: lambda,
@@ -888,6 +892,7 @@ impl<'a> Dispersion<'a> {
                     &e,
                     theta,
                     group[l],
+                    &[false; 3],
                     &mut p.branches,
                 )?;
             }

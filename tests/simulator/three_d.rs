@@ -596,7 +596,7 @@ fn the_flexural_group_velocity_is_the_slope_of_the_branch() {
 fn the_flexural_front_moves_at_twice_the_phase_velocity_at_long_waves() {
     let [block, cell] = flexural_engines();
     // ω low enough for ω ∝ ξ² to 1e-3 (the thick flemish-wall's shear and rotary inertia show
-    // at ξ·t ≈ 0.05), high enough for ω_f's rounding (ε/(ξa)², both engines) to stay small.
+    // at ξ·t ≈ 0.05); both engines condense the flexural branch, so no ξ is too small for ω_f.
     for (name, disp, omega) in [
         ("running-bond-wall", &block, 20.0),
         ("flemish-wall", &cell, 5.0),

@@ -706,30 +706,30 @@ impl<'a> Dispersion<'a> {
         } else {
             Status::Stable
         };
-        let group_velocity = (hellmann_feynman && (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)))
-            .then(|| {
-                // Hellmann–Feynman: ∂ω/∂ξ_k = yᵀ ∂R/∂ξ_k y / 2ω (0 at ω = 0), one division for
-                // every axis, and the symmetric quadratic form over one triangle.
-                let half_inv_omega = if lambda > 0.0 {
-                    0.5 / lambda.sqrt()
-                } else {
-                    0.0
-                };
-                // The three axes in vector lanes (lane k: axis k; the same operations in the same
-                // order as one axis at a time).
-                let mut q = F4::splat(0.0);
-                for i in 0..N {
-                    let y_i = F4::splat(yy[i]);
-                    let mut row = F4::splat(0.5) * grads[i][i] * y_i;
-                    for (&g_ij, &y_j) in grads[i][i + 1..].iter().zip(&yy[i + 1..]) {
-                        row = row + g_ij * F4::splat(y_j);
-                    }
-                    q = q + row * y_i;
+        let wanted = hellmann_feynman && (lambda > 0.0 || (xi == 0.0 && lambda == 0.0));
+        let group_velocity = wanted.then(|| {
+            // Hellmann–Feynman: ∂ω/∂ξ_k = yᵀ ∂R/∂ξ_k y / 2ω (0 at ω = 0), one division for
+            // every axis, and the symmetric quadratic form over one triangle.
+            let half_inv_omega = if lambda > 0.0 {
+                0.5 / lambda.sqrt()
+            } else {
+                0.0
+            };
+            // The three axes in vector lanes (lane k: axis k; the same operations in the same
+            // order as one axis at a time).
+            let mut q = F4::splat(0.0);
+            for i in 0..N {
+                let y_i = F4::splat(yy[i]);
+                let mut row = F4::splat(0.5) * grads[i][i] * y_i;
+                for (&g_ij, &y_j) in grads[i][i + 1..].iter().zip(&yy[i + 1..]) {
+                    row = row + g_ij * F4::splat(y_j);
                 }
-                let v = F4::splat(2.0) * q * F4::splat(half_inv_omega);
-                // ∂R/∂ξ_k is identically zero: +0, whatever the signs of the zero terms.
-                std::array::from_fn(|k| if self.grad_axes[k] { v.0[k] } else { 0.0 })
-            });
+                q = q + row * y_i;
+            }
+            let v = F4::splat(2.0) * q * F4::splat(half_inv_omega);
+            // ∂R/∂ξ_k is identically zero: +0, whatever the signs of the zero terms.
+            std::array::from_fn(|k| if self.grad_axes[k] { v.0[k] } else { 0.0 })
+        });
         Branch {
             index: 0,
             omega2: lambda,

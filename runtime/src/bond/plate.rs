@@ -18,8 +18,7 @@
 //! exact to rounding of their own size; the non-orthogonal mass is reduced by a factor that
 //! keeps the bending column as it is and orthogonalises the others against it (a rank-one
 //! correction of the identity, so the reduced matrix costs O(n²)). Derivatives (group
-//! velocities) are carried along as
-//! dual numbers in ξ_x, ξ_y.
+//! velocities) are carried along as dual numbers in ξ_x, ξ_y.
 //!
 //! A truncated model (order N, SOC, OC) differs from ISC only in the phase of each contact's
 //! k^{ij}: φ_N = φ − r_N with the tail r_N = Σ_{m>N} (iy)^m/m! (the lever–lever part with its
@@ -399,7 +398,7 @@ pub(crate) fn solve(
     // point of the condensation) and the others orthogonalised against it:
     // F = [[α, 0], [v, G]], α = √s, v = u/α, G = (I − v vᴴ)^{1/2} = I − c v vᴴ, whose
     // √(1 − |v|²) = γ = |s_b,T3|/α comes without cancellation, c = 1/(1 + γ); then
-    // F⁻¹ = [[1/α, 0], [p, H]], p = −v/(αγ), H = G⁻¹ = I + e v vᴴ, e = c/γ: the reduced
+    // F⁻¹ = [[1/α, 0], [l, H]], l = −v/(αγ), H = G⁻¹ = I + e v vᴴ, e = c/γ: the reduced
     // matrix F⁻¹ A F⁻ᴴ is A's other block B plus rank-one terms, O(n²).
     let m = n - 1;
     let alpha = sb.iter().map(|z| z.v.norm_sqr()).sum::<f64>().sqrt();
@@ -410,31 +409,32 @@ pub(crate) fn solve(
     let c = 1.0 / (1.0 + gamma);
     let e = c / gamma;
     let v: Vec<C64> = (1..n).map(|q| sb[perm[q]].v / alpha).collect();
-    let p: Vec<C64> = v.iter().map(|z| -z / (alpha * gamma)).collect();
+    let lo: Vec<C64> = v.iter().map(|z| -z / (alpha * gamma)).collect();
     let a00 = bb.v.re;
-    // a = A's bending column below its corner; B = A's other block.
+    // a = A's bending column below its corner, B = A's other block, h = H a.
     let a: Vec<C64> = (1..n).map(|q| bw[perm[q]].v.conj()).collect();
     let big_b = |q: usize, r: usize| g.a[(perm[q + 1], perm[r + 1])];
     let dot = |x: &[C64], y: &[C64]| -> C64 { x.iter().zip(y).map(|(x, y)| x.conj() * y).sum() };
     let va = dot(&v, &a);
     let h: Vec<C64> = a.iter().zip(&v).map(|(a, v)| a + v * (e * va)).collect();
-    let w: Vec<C64> = (0..m)
+    let bv: Vec<C64> = (0..m)
         .map(|q| (0..m).map(|r| big_b(q, r) * v[r]).sum())
         .collect();
-    let beta = dot(&v, &w).re;
+    let beta = dot(&v, &bv).re;
     let mut reduced = DMatrix::from_element(n, n, ZERO);
     reduced[(0, 0)] = C64::new(a00 / (alpha * alpha), 0.0);
     for q in 0..m {
-        let col = (p[q] * a00 + h[q]) / alpha;
+        let col = (lo[q] * a00 + h[q]) / alpha;
         reduced[(q + 1, 0)] = col;
         reduced[(0, q + 1)] = col.conj();
         for r in 0..m {
+            // B + e(v (Bv)ᴴ + Bv vᴴ) + e²β v vᴴ (= H B H) + a₀₀ l lᴴ + h lᴴ + l hᴴ.
             reduced[(q + 1, r + 1)] = big_b(q, r)
-                + (v[q] * w[r].conj() + w[q] * v[r].conj()) * e
+                + (v[q] * bv[r].conj() + bv[q] * v[r].conj()) * e
                 + v[q] * v[r].conj() * (e * e * beta)
-                + p[q] * p[r].conj() * a00
-                + h[q] * p[r].conj()
-                + p[q] * h[r].conj();
+                + lo[q] * lo[r].conj() * a00
+                + h[q] * lo[r].conj()
+                + lo[q] * h[r].conj();
         }
     }
     if !reduced.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
@@ -450,12 +450,12 @@ pub(crate) fn solve(
     {
         return Ok(None);
     }
-    // y' = F⁻ᴴ y'' (permuted substituted coordinates): y'_0 = y''_0/α + pᴴ y''_rest,
+    // y' = F⁻ᴴ y'' (permuted substituted coordinates): y'_0 = y''_0/α + lᴴ y''_rest,
     // y'_rest = H y''_rest; then y = S y' in W-coordinates.
     let mut yp = DMatrix::from_element(n, n, ZERO);
     for col in 0..n {
         let rest: Vec<C64> = (1..n).map(|q| eig.vectors[(q, col)]).collect();
-        yp[(0, col)] = eig.vectors[(0, col)] / alpha + dot(&p, &rest);
+        yp[(0, col)] = eig.vectors[(0, col)] / alpha + dot(&lo, &rest);
         let vr = dot(&v, &rest) * e;
         for q in 0..m {
             yp[(q + 1, col)] = rest[q] + v[q] * vr;

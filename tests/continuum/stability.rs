@@ -262,6 +262,58 @@ fn a_several_block_walls_flexural_branch_keeps_full_relative_accuracy_at_tiny_wa
 }
 
 #[test]
+fn isotropic_joints_leave_the_walls_flexural_branch_condensed() {
+    // With k = h four branches of the Flemish wall (t, o, o, o) coincide as ξ → 0, to 1e-12 of
+    // themselves. The condensed solve used to step aside there for the plain one, whose flexural
+    // ω² was 0 at ξa = 1e-9; it now keeps the cluster, in the basis that diagonalises the
+    // derivative along the ray.
+    let p = FlemishWall::packing();
+    let m = Material {
+        h: Material::PAPER.k,
+        ..Material::PAPER
+    };
+    let cell = p.cell(&p.default_params(), &m).unwrap();
+    let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
+    let solver = BondDispersion::new(cell).unwrap();
+    for deg in [0.0, 30.0, 90.0] {
+        let dir = Direction::degrees(deg);
+        let limit = flexural_limit(|xia: f64| {
+            let xi = xia / a;
+            let g = solver
+                .bloch()
+                .graded(Model::Isc, &(dir.unit() * xi), false)
+                .unwrap();
+            bond::hermitian_eigen(&g.a, false).unwrap().values[0] / xi.powi(4)
+        });
+        let point = solver.solve(Model::Isc, dir, 1e-9 / a).unwrap();
+        let cluster = point
+            .branches
+            .windows(2)
+            .filter(|w| (w[1].omega2 - w[0].omega2).abs() <= 1e-12 * w[1].omega2)
+            .count();
+        assert!(cluster >= 1, "θ = {deg}°: no pair of equal ω²");
+        assert!(point.branches.iter().all(|b| {
+            b.group_velocity
+                .is_some_and(|v| v.iter().all(|x| x.is_finite()))
+        }));
+        for xia in [1e-12, 1e-9, 1e-7] {
+            let xi = xia / a;
+            let b = &solver.solve(Model::Isc, dir, xi).unwrap().branches[0];
+            let ctx = format!("k = h, ξa = {xia:e}");
+            assert_eq!(b.label, Label::F, "θ = {deg}° {ctx}");
+            check_flexural(
+                b.omega2,
+                b.group_velocity.unwrap(),
+                deg,
+                xi,
+                (limit, 1e-8),
+                &ctx,
+            );
+        }
+    }
+}
+
+#[test]
 fn the_condensed_wall_equals_its_plain_solve_where_that_is_accurate() {
     // Away from small ξ the plain solve of the graded matrix is accurate to 1e-10 or better:
     // there the condensed column must give the same spectrum, branch by branch, through the
@@ -302,6 +354,51 @@ fn the_condensed_wall_equals_its_plain_solve_where_that_is_accurate() {
     }
     for (xia, w) in XIA.iter().zip(worst) {
         eprintln!("condensed against plain at ξa = {xia}: {w:.1e}");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The Flemish wall's condensed flexural branch at other geometries (each parameter scaled
+    /// by 0.7–1.4; skipped where the geometry is no longer valid), materials and directions,
+    /// under every model: ω²/ξ⁴ at ξa = 1e-9 against its plain solve at ξa = 0.01, 0.02, 0.04
+    /// extrapolated to ξ = 0, to c·1e-8 (c as in the test at the defaults: the plain solve's
+    /// error is relative to ISC's flexural ω²; the extrapolation's own remainder, O((ξa)⁶) of
+    /// a geometry's ξ² coefficients, is larger here than at the defaults).
+    #[test]
+    fn a_walls_condensed_flexural_branch_is_its_plain_limit_at_any_geometry(
+        scales in proptest::collection::vec(0.7f64..1.4, 4),
+        log_k in 9.0f64..13.0, log_eta in -1.0f64..0.5, rho in 300.0f64..8000.0,
+        deg in 0.0f64..180.0, which in 0usize..WALL_MODELS.len(),
+    ) {
+        let m = Material { rho, k: 10f64.powf(log_k), h: 10f64.powf(log_k + log_eta) };
+        let p = FlemishWall::packing();
+        let mut params = p.default_params();
+        for (i, (n, v)) in params.pairs().into_iter().enumerate() {
+            params.set(&n, v * scales[i]).unwrap();
+        }
+        if p.check(&params, &m).is_err() {
+            return Ok(());
+        }
+        let cell = p.cell(&params, &m).unwrap();
+        let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
+        let solver = BondDispersion::new(cell).unwrap();
+        let dir = Direction::degrees(deg);
+        let limit_of = |model: Model| {
+            flexural_limit(|xia: f64| {
+                let xi = xia / a;
+                let g = solver.bloch().graded(model, &(dir.unit() * xi), false).unwrap();
+                bond::hermitian_eigen(&g.a, false).unwrap().values[0] / xi.powi(4)
+            })
+        };
+        let model = WALL_MODELS[which];
+        let limit = limit_of(model);
+        let c = (limit_of(Model::Isc) / limit).abs().max(1.0);
+        let xi = 1e-9 / a;
+        let got = solver.omega2(model, dir, xi).unwrap()[0] / xi.powi(4);
+        let e = rel(got, limit);
+        prop_assert!(e <= 1e-8 * c, "{model} θ = {deg}° {params:?} {m:?}: ω²/ξ⁴ {got} against {limit} (c = {c:.1}, {e:e})");
     }
 }
 

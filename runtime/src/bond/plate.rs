@@ -247,13 +247,13 @@ pub(crate) struct PlateEigen {
     pub d_lambda: Vec<[f64; 3]>,
 }
 
-/// Gap, relative to the pair, below which two eigenvalues count as one (the plain path then
-/// answers, with its basis of the eigenspace chosen along the ray).
+/// Gap, relative to the pair, below which two eigenvalues count as one (their basis is then
+/// chosen along the ray).
 const DEGENERATE: f64 = 1e-12;
 
 /// The point at in-plane ξ (`applies`) from the graded matrix `g` of the same point (its
-/// gradient, if any, gives the other entries' derivatives); `None` where a degeneracy, an
-/// overflow or a failed factorisation leaves it to the plain path.
+/// gradient, if any, gives the other entries' derivatives); `None` where an overflow or a
+/// bending column without a T3 part leaves it to the plain path.
 pub(crate) fn solve(
     cell: &Cell,
     bloch: &Bloch,
@@ -442,16 +442,8 @@ pub(crate) fn solve(
     }
     let reduced = (&reduced + reduced.adjoint()) * C64::new(0.5, 0.0);
     let eig = hermitian_eigen(&reduced, true)?;
-    // Relative to the pair itself: at small ξ the acoustic ω² are far below the largest.
-    if eig
-        .values
-        .windows(2)
-        .any(|p| p[1] - p[0] <= DEGENERATE * p[0].abs().max(p[1].abs()))
-    {
-        return Ok(None);
-    }
     // y' = F⁻ᴴ y'' (permuted substituted coordinates): y'_0 = y''_0/α + lᴴ y''_rest,
-    // y'_rest = H y''_rest; then y = S y' in W-coordinates.
+    // y'_rest = H y''_rest.
     let mut yp = DMatrix::from_element(n, n, ZERO);
     for col in 0..n {
         let rest: Vec<C64> = (1..n).map(|q| eig.vectors[(q, col)]).collect();
@@ -461,6 +453,76 @@ pub(crate) fn solve(
             yp[(q + 1, col)] = rest[q] + v[q] * vr;
         }
     }
+    // Per in-plane axis: ∂A' (permuted, dense) and the bending row of ∂N (its only non-zero
+    // one), and y₁ᴴ (∂A' − λ ∂N) y₂ from them.
+    let axes = g.grad.len().min(2);
+    let da: Vec<DMatrix<C64>> = (0..axes)
+        .map(|k| {
+            DMatrix::from_fn(n, n, |q, r| match (q, r) {
+                (0, 0) => C64::new(bb.d[k].re, 0.0),
+                (0, r) => bw[perm[r]].d[k],
+                (q, 0) => bw[perm[q]].d[k].conj(),
+                (q, r) => g.grad[k][(perm[q], perm[r])],
+            })
+        })
+        .collect();
+    let dn: Vec<(f64, Vec<C64>)> = (0..axes)
+        .map(|k| {
+            let corner = 2.0 * sb.iter().map(|z| (z.v.conj() * z.d[k]).re).sum::<f64>();
+            (corner, (0..n).map(|r| sb[perm[r]].d[k].conj()).collect())
+        })
+        .collect();
+    let derivative = |k: usize, lambda: f64, y1: &[C64], y2: &[C64]| -> C64 {
+        let mut wa = ZERO;
+        for q in 0..n {
+            let row: C64 = (0..n).map(|r| da[k][(q, r)] * y2[r]).sum();
+            wa += y1[q].conj() * row;
+        }
+        // y₁ᴴ ∂N y₂ = ∂N₀₀ ȳ₁₀ y₂₀ + ȳ₁₀ Σ_r ∂N₀ᵣ y₂ᵣ + (Σ_r ∂N₀ᵣ y₁ᵣ)‾ y₂₀.
+        let (corner, row) = &dn[k];
+        let off = |y: &[C64]| -> C64 { (1..n).map(|r| row[r] * y[r]).sum() };
+        let wn = y1[0].conj() * y2[0] * *corner + y1[0].conj() * off(y2) + off(y1).conj() * y2[0];
+        wa - wn * lambda
+    };
+    let column =
+        |yp: &DMatrix<C64>, col: usize| -> Vec<C64> { yp.column(col).iter().copied().collect() };
+    // A cluster of equal eigenvalues (to DEGENERATE of the pair) has an arbitrary basis: the one
+    // that diagonalises the derivative along the ray gives each branch its slope there, as the
+    // plain path's does.
+    if axes > 0 {
+        let norm = xi.x.hypot(xi.y);
+        let ray = [xi.x / norm, xi.y / norm];
+        let mut start = 0;
+        while start < n {
+            let mut end = start + 1;
+            while end < n
+                && eig.values[end] - eig.values[end - 1]
+                    <= DEGENERATE * eig.values[end - 1].abs().max(eig.values[end].abs())
+            {
+                end += 1;
+            }
+            let size = end - start;
+            if size > 1 {
+                let lambda = eig.values[start..end].iter().sum::<f64>() / size as f64;
+                let ys: Vec<Vec<C64>> = (start..end).map(|c| column(&yp, c)).collect();
+                let along = DMatrix::from_fn(size, size, |i, j| {
+                    (0..axes)
+                        .map(|k| derivative(k, lambda, &ys[i], &ys[j]) * ray[k])
+                        .sum::<C64>()
+                });
+                let along = (&along + along.adjoint()) * C64::new(0.5, 0.0);
+                let rot = hermitian_eigen(&along, true)?;
+                for j in 0..size {
+                    for q in 0..n {
+                        yp[(q, start + j)] =
+                            (0..size).map(|i| ys[i][q] * rot.vectors[(i, j)]).sum();
+                    }
+                }
+            }
+            start = end;
+        }
+    }
+    // y = S y' in W-coordinates.
     let mut vectors = DMatrix::from_element(n, n, ZERO);
     for col in 0..n {
         for q in 1..n {
@@ -472,41 +534,11 @@ pub(crate) fn solve(
     }
     let mut d_lambda = Vec::new();
     if !g.grad.is_empty() {
-        // Per axis: ∂A' (permuted, dense) and the bending row of ∂N (its only non-zero one).
-        let axes = g.grad.len().min(2);
-        let da: Vec<DMatrix<C64>> = (0..axes)
-            .map(|k| {
-                DMatrix::from_fn(n, n, |q, r| match (q, r) {
-                    (0, 0) => C64::new(bb.d[k].re, 0.0),
-                    (0, r) => bw[perm[r]].d[k],
-                    (q, 0) => bw[perm[q]].d[k].conj(),
-                    (q, r) => g.grad[k][(perm[q], perm[r])],
-                })
-            })
-            .collect();
-        let dn: Vec<(f64, Vec<C64>)> = (0..axes)
-            .map(|k| {
-                let corner = 2.0 * sb.iter().map(|z| (z.v.conj() * z.d[k]).re).sum::<f64>();
-                (corner, (0..n).map(|r| sb[perm[r]].d[k].conj()).collect())
-            })
-            .collect();
         for (col, &lambda) in eig.values.iter().enumerate() {
-            let y = yp.column(col);
+            let y = column(&yp, col);
             let mut dl = [0.0; 3];
             for (k, dlk) in dl.iter_mut().enumerate().take(axes) {
-                let mut wa = 0.0;
-                for q in 0..n {
-                    let mut row = ZERO;
-                    for r in 0..n {
-                        row += da[k][(q, r)] * y[r];
-                    }
-                    wa += (y[q].conj() * row).re;
-                }
-                // yᴴ ∂N y = ∂N₀₀ |y₀|² + 2 Re(ȳ₀ Σ_r ∂N₀ᵣ y_r).
-                let (corner, row) = &dn[k];
-                let off: C64 = (1..n).map(|r| row[r] * y[r]).sum();
-                let wn = corner * y[0].norm_sqr() + 2.0 * (y[0].conj() * off).re;
-                *dlk = wa - lambda * wn;
+                *dlk = derivative(k, lambda, &y, &y).re;
             }
             // Along z (a phase convention of the leaves' offsets, not a wave of the open
             // wall): Hellmann–Feynman on the plain gradient, as the plain path gives it.

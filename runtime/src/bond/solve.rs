@@ -93,8 +93,7 @@ pub struct BranchSpeeds {
 /// # Accuracy
 /// Every ω² to high relative accuracy, including the acoustic ones at ξa = 1e-8 (see
 /// [`super::bloch`]); the flexural branch (ω² ∝ ξ⁴) of a wall open in z too, under every
-/// model, its bending column condensed (`plate`), except where two branches are degenerate at
-/// the point (there the plain solve answers, and loses digits below ξa ≈ 1e-3).
+/// model, its bending column condensed (`plate`).
 ///
 /// # Performance
 /// Dense, allocating, O(n_dof³) per point. Measured (release, shared 2-core machine, ISC,

@@ -484,8 +484,10 @@ pub(crate) fn solve(
         let wn = y1[0].conj() * y2[0] * *corner + y1[0].conj() * off(y2) + off(y1).conj() * y2[0];
         wa - wn * lambda
     };
-    let column =
-        |yp: &DMatrix<C64>, col: usize| -> Vec<C64> { yp.column(col).iter().copied().collect() };
+    // Column `col` of a column-major n × n matrix.
+    let column = |yp: &DMatrix<C64>, col: usize| -> Vec<C64> {
+        yp.as_slice()[col * n..(col + 1) * n].to_vec()
+    };
     // A cluster of equal eigenvalues (to DEGENERATE of the pair) has an arbitrary basis: the one
     // that diagonalises the derivative along the ray gives each branch its slope there, as the
     // plain path's does.
@@ -535,10 +537,22 @@ pub(crate) fn solve(
     let mut d_lambda = Vec::new();
     if !g.grad.is_empty() {
         for (col, &lambda) in eig.values.iter().enumerate() {
-            let y = column(&yp, col);
+            let y = &yp.as_slice()[col * n..(col + 1) * n];
             let mut dl = [0.0; 3];
             for (k, dlk) in dl.iter_mut().enumerate().take(axes) {
-                *dlk = derivative(k, lambda, &y, &y).re;
+                // yᴴ (∂A' − λ ∂N) y, real: ∂N's part ∂N₀₀ |y₀|² + 2 Re(ȳ₀ Σ_r ∂N₀ᵣ y_r).
+                let mut wa = 0.0;
+                for q in 0..n {
+                    let mut row = ZERO;
+                    for r in 0..n {
+                        row += da[k][(q, r)] * y[r];
+                    }
+                    wa += (y[q].conj() * row).re;
+                }
+                let (corner, row) = &dn[k];
+                let off: C64 = (1..n).map(|r| row[r] * y[r]).sum();
+                let wn = corner * y[0].norm_sqr() + 2.0 * (y[0].conj() * off).re;
+                *dlk = wa - lambda * wn;
             }
             // Along z (a phase convention of the leaves' offsets, not a wave of the open
             // wall): Hellmann–Feynman on the plain gradient, as the plain path gives it.

@@ -356,6 +356,7 @@ fn long_wave_row(
     let (mut e05, mut e15) = (0.0f64, 0.0f64);
     for (t, len, xis, isc) in rays {
         let waves = waves_at(*t)?;
+        let fastest = waves.iter().map(|w| w.velocity).fold(0.0, f64::max);
         for (p, &xi) in isc.iter().zip(xis) {
             if xi == 0.0 {
                 continue;
@@ -363,7 +364,10 @@ fn long_wave_row(
             let mut acoustic: Vec<f64> = p.branches.iter().filter_map(|b| b.omega()).collect();
             acoustic.sort_by(f64::total_cmp);
             for (w, wi) in waves.iter().zip(&acoustic) {
-                if w.velocity > 0.0 {
+                // A wall's flexural wave has no long-wave speed (ω ∝ ξ²): nothing to compare
+                // (a cell's condensation gives it c ≈ √ε·c_max, which is no prediction; a
+                // one-block wall's is exactly 0).
+                if w.velocity > 0.0 && !super::velocities::flexural_without_speed(w, fastest) {
                     let err = ((w.velocity * xi - wi) / wi).abs();
                     e15 = e15.max(err);
                     if xi * len <= 0.5 + 1e-12 {

@@ -162,6 +162,47 @@ fn report_and_cost_write_their_files_for_a_cell() {
 }
 
 #[test]
+fn a_walls_long_wave_row_leaves_out_the_flexural_wave_it_cannot_predict() {
+    // The wall's flexural wave has no long-wave speed (ω ∝ ξ²); the cell's condensation gives
+    // it c ≈ √ε·c_max, whose ω = c ξ against ISC's flexural ω was an error of 1.00 in the row.
+    // Its in-plane waves are the Flemish bond's: the same error at ξa ≤ 0.5 (3.24e-2).
+    let dir = tempfile::TempDir::new().unwrap();
+    let row = |packing: &str| -> Vec<f64> {
+        let out = dir.path().join(packing);
+        let o = run(&[
+            "cost",
+            "--packing",
+            packing,
+            "--theta",
+            "0",
+            "--rounds",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let csv = std::fs::read_to_string(out.join("cost.csv")).unwrap();
+        let line = csv
+            .lines()
+            .find(|l| l.starts_with("long-wave,condensed,"))
+            .unwrap_or_else(|| panic!("{csv}"))
+            .to_string();
+        line.split(',')
+            .skip(5)
+            .map(|v| v.parse().unwrap())
+            .collect()
+    };
+    let (wall, bond) = (row("flemish-wall"), row("flemish-bond"));
+    assert!(
+        (wall[0] - bond[0]).abs() <= 1e-9 * bond[0],
+        "ξa ≤ 0.5: {} against {}",
+        wall[0],
+        bond[0]
+    );
+    assert!(wall[1] < 1.0, "ξa ≤ 1.5: {}", wall[1]);
+}
+
+#[test]
 fn a_parameter_that_breaks_the_bond_is_named_and_nothing_is_written() {
     let dir = tempfile::TempDir::new().unwrap();
     let out = dir.path().join("report");

@@ -7,6 +7,16 @@ use continuumnize::packings::builtin_any;
 use continuumnize::{AnyPacking, CellPacking, Direction, Material};
 use std::process::{Command, Output};
 
+/// `cost` with `args`, one timing round, into `out`: its cost.csv.
+fn cost_csv(out: &std::path::Path, args: &[&str]) -> String {
+    let mut all = vec!["cost"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--rounds", "1", "--out", out.to_str().unwrap()]);
+    let o = run(&all);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_to_string(out.join("cost.csv")).unwrap()
+}
+
 fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_continuumnize"))
         .args(args)
@@ -138,17 +148,7 @@ fn report_and_cost_write_their_files_for_a_cell() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("No closed forms are known"), "{md}");
     let out = dir.path().join("cost");
-    let o = run(&[
-        "cost",
-        "--packing",
-        "flemish-bond",
-        "--rounds",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let csv = std::fs::read_to_string(out.join("cost.csv")).unwrap();
+    let csv = cost_csv(&out, &["--packing", "flemish-bond"]);
     assert!(csv.lines().any(|l| l.starts_with("isc,compiled,")), "{csv}");
     assert!(
         csv.lines().any(|l| l.starts_with("isc,interpreted,")),
@@ -168,20 +168,10 @@ fn a_walls_long_wave_row_leaves_out_the_flexural_wave_it_cannot_predict() {
     // Its in-plane waves are the Flemish bond's: the same error at ξa ≤ 0.5 (3.24e-2).
     let dir = tempfile::TempDir::new().unwrap();
     let row = |packing: &str| -> Vec<f64> {
-        let out = dir.path().join(packing);
-        let o = run(&[
-            "cost",
-            "--packing",
-            packing,
-            "--theta",
-            "0",
-            "--rounds",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let csv = std::fs::read_to_string(out.join("cost.csv")).unwrap();
+        let csv = cost_csv(
+            &dir.path().join(packing),
+            &["--packing", packing, "--theta", "0"],
+        );
         let line = csv
             .lines()
             .find(|l| l.starts_with("long-wave,condensed,"))

@@ -113,6 +113,26 @@ fn flexural_limit(f: impl Fn(f64) -> f64) -> f64 {
     (16.0 * g1 - g2) / 15.0
 }
 
+/// A cell's solver and its length a, m (the longest centroid distance of a contact).
+fn cell_solver(cell: bond::Cell) -> (BondDispersion, f64) {
+    let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
+    (BondDispersion::new(cell).unwrap(), a)
+}
+
+/// The flexural ω²/ξ⁴ at ξ = 0 of a wall under `model` along `dir`: its plain solve (the
+/// graded matrix's own lowest eigenvalue, through the public API) at ξa = 0.01, 0.02, 0.04,
+/// extrapolated by [`flexural_limit`].
+fn plain_flexural_limit(solver: &BondDispersion, a: f64, model: Model, dir: Direction) -> f64 {
+    flexural_limit(|xia: f64| {
+        let xi = xia / a;
+        let g = solver
+            .bloch()
+            .graded(model, &(dir.unit() * xi), false)
+            .unwrap();
+        bond::hermitian_eigen(&g.a, false).unwrap().values[0] / xi.powi(4)
+    })
+}
+
 /// A flexural branch (ω², rad²/s², and group velocity, m/s) at ξ (rad/m) along θ = `deg`:
 /// ω²/ξ⁴ within `tol` of `limit` (1e-9 where the limit is ISC's size: its own ξ² term is
 /// 0.5 (ξa)² relative, 5e-11 at ξa = 1e-5), and, ω ∝ ξ², the group velocity along the ray 2ω/ξ
@@ -209,26 +229,12 @@ fn a_several_block_walls_flexural_branch_keeps_full_relative_accuracy_at_tiny_wa
     // 2.5e5, c = 958) is checked to c·1e-9, and its tiny-ξ values against each other to
     // c·1e-13, ε beside the condensed row's own cancellation.
     let p = FlemishWall::packing();
-    let cell = p.cell(&p.default_params(), &Material::PAPER).unwrap();
-    let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
-    let solver = BondDispersion::new(cell).unwrap();
-    let plain = |model: Model, dir: Direction, xi: f64| {
-        let g = solver
-            .bloch()
-            .graded(model, &(dir.unit() * xi), false)
-            .unwrap();
-        bond::hermitian_eigen(&g.a, false).unwrap().values[0]
-    };
+    let (solver, a) = cell_solver(p.cell(&p.default_params(), &Material::PAPER).unwrap());
     let mut worst = 0.0f64;
     for model in WALL_MODELS {
         for deg in [0.0, 30.0, 90.0, 137.0] {
             let dir = Direction::degrees(deg);
-            let limit_of = |model: Model| {
-                flexural_limit(|xia: f64| {
-                    let xi = xia / a;
-                    plain(model, dir, xi) / xi.powi(4)
-                })
-            };
+            let limit_of = |model: Model| plain_flexural_limit(&solver, a, model, dir);
             let limit = limit_of(model);
             let c = (limit_of(Model::Isc) / limit).abs().max(1.0);
             let tol = 1e-9 * c;
@@ -272,19 +278,10 @@ fn isotropic_joints_leave_the_walls_flexural_branch_condensed() {
         h: Material::PAPER.k,
         ..Material::PAPER
     };
-    let cell = p.cell(&p.default_params(), &m).unwrap();
-    let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
-    let solver = BondDispersion::new(cell).unwrap();
+    let (solver, a) = cell_solver(p.cell(&p.default_params(), &m).unwrap());
     for deg in [0.0, 30.0, 90.0] {
         let dir = Direction::degrees(deg);
-        let limit = flexural_limit(|xia: f64| {
-            let xi = xia / a;
-            let g = solver
-                .bloch()
-                .graded(Model::Isc, &(dir.unit() * xi), false)
-                .unwrap();
-            bond::hermitian_eigen(&g.a, false).unwrap().values[0] / xi.powi(4)
-        });
+        let limit = plain_flexural_limit(&solver, a, Model::Isc, dir);
         let point = solver.solve(Model::Isc, dir, 1e-9 / a).unwrap();
         let cluster = point
             .branches
@@ -322,9 +319,7 @@ fn the_condensed_wall_equals_its_plain_solve_where_that_is_accurate() {
     // checked to c·1e-10. The printed worst per ξa (over the models, over c) is how far the
     // plain solve has drifted.
     let p = FlemishWall::packing();
-    let cell = p.cell(&p.default_params(), &Material::PAPER).unwrap();
-    let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
-    let solver = BondDispersion::new(cell).unwrap();
+    let (solver, a) = cell_solver(p.cell(&p.default_params(), &Material::PAPER).unwrap());
     const XIA: [f64; 7] = [0.05, 0.1, 0.3, 1.0, 2.0, 3.1, 5.0];
     let mut worst = [0.0f64; XIA.len()];
     for model in WALL_MODELS {
@@ -381,17 +376,9 @@ proptest! {
         if p.check(&params, &m).is_err() {
             return Ok(());
         }
-        let cell = p.cell(&params, &m).unwrap();
-        let a = cell.contacts.iter().map(|c| c.d.norm()).fold(0.0, f64::max);
-        let solver = BondDispersion::new(cell).unwrap();
+        let (solver, a) = cell_solver(p.cell(&params, &m).unwrap());
         let dir = Direction::degrees(deg);
-        let limit_of = |model: Model| {
-            flexural_limit(|xia: f64| {
-                let xi = xia / a;
-                let g = solver.bloch().graded(model, &(dir.unit() * xi), false).unwrap();
-                bond::hermitian_eigen(&g.a, false).unwrap().values[0] / xi.powi(4)
-            })
-        };
+        let limit_of = |model: Model| plain_flexural_limit(&solver, a, model, dir);
         let model = WALL_MODELS[which];
         let limit = limit_of(model);
         let c = (limit_of(Model::Isc) / limit).abs().max(1.0);

@@ -540,7 +540,8 @@ pub(crate) fn solve(
             let y = &yp.as_slice()[col * n..(col + 1) * n];
             let mut dl = [0.0; 3];
             for (k, dlk) in dl.iter_mut().enumerate().take(axes) {
-                // yᴴ (∂A' − λ ∂N) y, real: ∂N's part ∂N₀₀ |y₀|² + 2 Re(ȳ₀ Σ_r ∂N₀ᵣ y_r).
+                // `derivative(k, λ, y, y)`, summed as the real number it is (every branch,
+                // every point): ∂N's part ∂N₀₀ |y₀|² + 2 Re(ȳ₀ Σ_r ∂N₀ᵣ y_r).
                 let mut wa = 0.0;
                 for q in 0..n {
                     let mut row = ZERO;

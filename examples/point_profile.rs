@@ -3,15 +3,18 @@
 //! group velocities), the long-wave point ξ = 0, its 301-point tracked sweep, the multi-leaf
 //! wall's 3D point at the same ξ (`point3d`) or the single leaf's, whose flexural block is
 //! condensed (`leaf3d`), or the Flemish wall's point of the bench `cell_point_wall` (ξ = 15
-//! rad/m, its flexural column condensed) under ISC (`wall`) or order 8 (`wall8`), repeated.
+//! rad/m, its flexural column condensed) under ISC (`wall`) or order 8 (`wall8`), or the
+//! Flemish bond's of the bench `cell_point` (2D, 6 × 6, ξ = 15 rad/m: `bond`), repeated.
 //!
 //! `cargo build --release --example point_profile`, then
-//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep|sweep_into|point3d|leaf3d|wall|wall8]`
+//! `valgrind --tool=callgrind target/release/examples/point_profile [point|zero|sweep|sweep_into|point3d|leaf3d|wall|wall8|bond]`
 //! (instruction counts repeat exactly, whatever else the machine does; divide by the calls
 //! printed). Times come from `cargo bench --bench dispersion`, not from here.
 
 use continuumnize::bond::BondDispersion;
-use continuumnize::packings::{FlemishWall, MultiLeafWall, RunningBond, RunningBondWall};
+use continuumnize::packings::{
+    FlemishBond, FlemishWall, MultiLeafWall, RunningBond, RunningBondWall,
+};
 use continuumnize::{Direction, Dispersion, Material, Model, Packing};
 use std::hint::black_box;
 
@@ -79,9 +82,20 @@ fn main() {
             }
             200
         }
+        "bond" => {
+            let p = FlemishBond::packing();
+            let cell = p
+                .cell(&p.default_params(), &Material::PAPER)
+                .expect("the defaults");
+            let d = BondDispersion::new(cell).expect("the defaults");
+            for _ in 0..2_000 {
+                black_box(d.solve(Model::Isc, dir, black_box(15.0)).expect("solved"));
+            }
+            2_000
+        }
         other => {
             eprintln!(
-                "point_profile: unknown workload `{other}` (point, zero, sweep, sweep_into, point3d, leaf3d, wall or wall8)"
+                "point_profile: unknown workload `{other}` (point, zero, sweep, sweep_into, point3d, leaf3d, wall, wall8 or bond)"
             );
             std::process::exit(2);
         }

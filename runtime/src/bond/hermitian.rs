@@ -110,6 +110,62 @@ pub fn hermitian_eigen(a: &DMatrix<C64>, vectors: bool) -> Result<HermitianEigen
     })
 }
 
+/// yᴴ a y of every column y of `ys` (a Hermitian, as many rows as `ys`; its upper triangle
+/// and the real part of its diagonal are read), the Hellmann–Feynman slopes of a point's
+/// branches: with a = P + iQ and y = u + iv, the sum Σ_i P_ii |y_i|² plus twice
+/// Σ_{i<j} [P_ij (u_i u_j + v_i v_j) + Q_ij (v_i u_j − u_i v_j)], for all columns at once in
+/// vector lanes (AVX2 where the processor has it).
+pub fn hermitian_forms(a: &DMatrix<C64>, ys: &DMatrix<C64>) -> Vec<f64> {
+    let (n, k) = ys.shape();
+    assert_eq!(a.shape(), (n, n), "a square matrix of the vectors' length");
+    // Row j of the columns' parts at j k.
+    let mut u = vec![0.0; n * k];
+    let mut v = vec![0.0; n * k];
+    for c in 0..k {
+        for j in 0..n {
+            u[j * k + c] = ys[(j, c)].re;
+            v[j * k + c] = ys[(j, c)].im;
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn wide(a: &DMatrix<C64>, u: &[f64], v: &[f64], n: usize, k: usize) -> Vec<f64> {
+            forms(a, u, v, n, k)
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2 (checked on the line above).
+            return unsafe { wide(a, &u, &v, n, k) };
+        }
+    }
+    forms(a, &u, &v, n, k)
+}
+
+/// The body of [`hermitian_forms`] on the columns' parts `u`, `v` (row j at j k).
+#[inline(always)]
+fn forms(a: &DMatrix<C64>, u: &[f64], v: &[f64], n: usize, k: usize) -> Vec<f64> {
+    let mut out = vec![0.0; k];
+    let (mut sr, mut si) = (vec![0.0; k], vec![0.0; k]);
+    for i in 0..n {
+        let (ui, vi) = (&u[i * k..(i + 1) * k], &v[i * k..(i + 1) * k]);
+        sr.iter_mut().for_each(|x| *x = 0.0);
+        si.iter_mut().for_each(|x| *x = 0.0);
+        for j in i + 1..n {
+            let (p, q) = (a[(i, j)].re, a[(i, j)].im);
+            let (uj, vj) = (&u[j * k..(j + 1) * k], &v[j * k..(j + 1) * k]);
+            for (((r, i), &u), &v) in sr.iter_mut().zip(si.iter_mut()).zip(uj).zip(vj) {
+                *r += p * u - q * v;
+                *i += p * v + q * u;
+            }
+        }
+        let pii = a[(i, i)].re;
+        for (c, o) in out.iter_mut().enumerate() {
+            *o += pii * (ui[c] * ui[c] + vi[c] * vi[c]) + 2.0 * (ui[c] * sr[c] + vi[c] * si[c]);
+        }
+    }
+    out
+}
+
 /// The cyclic sweeps until one rotates nothing; the rotating sweeps' count. Compiled for AVX2
 /// when the processor has it (without FMA: the same operations, so the same bits, either way).
 fn sweeps(m: &mut Parts, d: &mut [f64], v: &mut Parts, n: usize) -> Result<u32, EigenError> {

@@ -29,7 +29,7 @@
 
 use super::bloch::{Bloch, BlochPhase, Graded, taylor_psi};
 use super::cell::Cell;
-use super::hermitian::{C64, HermitianEigen, hermitian_eigen};
+use super::hermitian::{C64, HermitianEigen, hermitian_eigen, hermitian_forms};
 use crate::characteristic::Model;
 use crate::discrete::Dim;
 use crate::eigen::EigenError;
@@ -536,30 +536,23 @@ pub(crate) fn solve(
     }
     let mut d_lambda = Vec::new();
     if !g.grad.is_empty() {
+        // `derivative(k, λ, y, y)` of every branch, its ∂A' part for all columns at once; ∂N's
+        // part ∂N₀₀ |y₀|² + 2 Re(ȳ₀ Σ_r ∂N₀ᵣ y_r) per column.
+        let forms: Vec<Vec<f64>> = da.iter().map(|a| hermitian_forms(a, &yp)).collect();
+        // Along z (a phase convention of the leaves' offsets, not a wave of the open wall):
+        // Hellmann–Feynman on the plain gradient, as the plain path gives it.
+        let along_z = g.grad.get(2).map(|gz| hermitian_forms(gz, &vectors));
         for (col, &lambda) in eig.values.iter().enumerate() {
             let y = &yp.as_slice()[col * n..(col + 1) * n];
             let mut dl = [0.0; 3];
             for (k, dlk) in dl.iter_mut().enumerate().take(axes) {
-                // `derivative(k, λ, y, y)`, summed as the real number it is (every branch,
-                // every point): ∂N's part ∂N₀₀ |y₀|² + 2 Re(ȳ₀ Σ_r ∂N₀ᵣ y_r).
-                let mut wa = 0.0;
-                for q in 0..n {
-                    let mut row = ZERO;
-                    for r in 0..n {
-                        row += da[k][(q, r)] * y[r];
-                    }
-                    wa += (y[q].conj() * row).re;
-                }
                 let (corner, row) = &dn[k];
                 let off: C64 = (1..n).map(|r| row[r] * y[r]).sum();
                 let wn = corner * y[0].norm_sqr() + 2.0 * (y[0].conj() * off).re;
-                *dlk = wa - lambda * wn;
+                *dlk = forms[k][col] - lambda * wn;
             }
-            // Along z (a phase convention of the leaves' offsets, not a wave of the open
-            // wall): Hellmann–Feynman on the plain gradient, as the plain path gives it.
-            if let Some(gz) = g.grad.get(2) {
-                let y: Vec<C64> = vectors.column(col).iter().copied().collect();
-                dl[2] = super::solve::quadratic(gz, &y);
+            if let Some(z) = &along_z {
+                dl[2] = z[col];
             }
             d_lambda.push(dl);
         }

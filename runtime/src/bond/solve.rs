@@ -4,7 +4,7 @@
 use super::BondError;
 use super::bloch::{Bloch, Graded};
 use super::cell::Cell;
-use super::hermitian::{C64, HermitianEigen, hermitian_eigen};
+use super::hermitian::{C64, HermitianEigen, hermitian_eigen, hermitian_forms};
 use super::long_wave::long_waves_with_slopes;
 use super::plate;
 use crate::characteristic::Model;
@@ -160,25 +160,22 @@ impl BondDispersion {
         // eigenvalue's basis is chosen by ∂A/∂ξ along the ray, as in `solve_at`).
         let axes = if e.z == 0.0 { 2 } else { 3 };
         let g = self.bloch.graded_axes(model, &(e * xi), axes)?;
-        let (eig, d_lambda) = self.decompose(model, &(e * xi), &g, &e)?;
+        let (eig, d_lambda, condensed) = self.decompose(model, &(e * xi), &g, &e)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let n = eig.values.len();
         let mut omega2 = Vec::with_capacity(n);
         let mut in_plane = Vec::with_capacity(n);
         let mut acoustic_at_zero = Vec::new();
-        let mut y = vec![C64::new(0.0, 0.0); n];
         for (col, &value) in eig.values.iter().enumerate() {
             let lambda = clamped(model, value, largest);
             if xi == 0.0 && lambda == 0.0 {
                 acoustic_at_zero.push(col);
             }
-            y.iter_mut()
-                .zip(eig.vectors.column(col).iter())
-                .for_each(|(a, b)| *a = *b);
             omega2.push(lambda);
-            let v = match &d_lambda {
-                Some(dl) => from_d_lambda(lambda, &dl[col]),
-                None => group_velocity(lambda, xi, &g, &y, 2),
+            let v = if condensed {
+                from_d_lambda(lambda, &d_lambda[col])
+            } else {
+                group_velocity(lambda, xi, &d_lambda[col], 2)
             };
             in_plane.push(v.map(|v| v[0].hypot(v[1])));
         }
@@ -230,24 +227,34 @@ impl BondDispersion {
     }
 
     /// The eigen-decomposition of the point's graded matrix `g` at ξ = `k` (vectors in the
-    /// coordinates of W, a degenerate eigenvalue's basis chosen along the ray `e`) and, where
-    /// the flexural column is condensed ([`plate`]), every branch's dλ/dξ_k.
+    /// coordinates of W, a degenerate eigenvalue's basis chosen along the ray `e`), every
+    /// branch's dλ/dξ_k (rad²/s² per rad/m: Hellmann–Feynman on the plain matrix, zero beyond
+    /// `g`'s gradients) and whether the flexural column was condensed ([`plate`]).
     fn decompose(
         &self,
         model: Model,
         k: &Vector3<f64>,
         g: &Graded,
         e: &Vector3<f64>,
-    ) -> Result<(HermitianEigen, Option<DLambda>), BondError> {
+    ) -> Result<(HermitianEigen, DLambda, bool), BondError> {
         if plate::applies(&self.cell, k)
             && let Some(p) = plate::solve(&self.cell, &self.bloch, model, k, g)?
         {
-            return Ok((p.eig, Some(p.d_lambda)));
+            return Ok((p.eig, p.d_lambda, true));
         }
         let mut eig = hermitian_eigen(&g.a, true)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         along_the_ray(&mut eig, g, e, largest)?;
-        Ok((eig, None))
+        // Hellmann–Feynman yᴴ ∂A y of every branch, one axis at a time over all columns.
+        let forms: Vec<Vec<f64>> = g
+            .grad
+            .iter()
+            .map(|a| hermitian_forms(a, &eig.vectors))
+            .collect();
+        let d_lambda = (0..eig.values.len())
+            .map(|col| std::array::from_fn(|k| forms.get(k).map_or(0.0, |f| f[col])))
+            .collect();
+        Ok((eig, d_lambda, false))
     }
 
     fn point(
@@ -258,7 +265,7 @@ impl BondDispersion {
         xi: f64,
     ) -> Result<BondPoint, BondError> {
         let g = self.bloch.graded(model, &(e * xi), true)?;
-        let (eig, d_lambda) = self.decompose(model, &(e * xi), &g, &e)?;
+        let (eig, d_lambda, condensed) = self.decompose(model, &(e * xi), &g, &e)?;
         let largest = eig.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut branches = Vec::with_capacity(eig.values.len());
         let mut acoustic_at_zero = Vec::new();
@@ -269,9 +276,10 @@ impl BondDispersion {
             }
             let y: Vec<C64> = eig.vectors.column(col).iter().copied().collect();
             // The condensed column's dλ/dξ where it is given (the plain form cancels there).
-            let v = match &d_lambda {
-                Some(dl) => from_d_lambda(lambda, &dl[col]),
-                None => group_velocity(lambda, xi, &g, &y, 3),
+            let v = if condensed {
+                from_d_lambda(lambda, &d_lambda[col])
+            } else {
+                group_velocity(lambda, xi, &d_lambda[col], 3)
             };
             branches.push(self.branch(col, lambda, y, v, &e));
         }
@@ -447,16 +455,16 @@ fn along_the_ray(
     Ok(())
 }
 
-/// The first `axes` components of the group velocity ∂ω/∂ξ_k = yᴴ (∂A/∂ξ_k) y / 2ω (m/s, the
-/// rest zero) of the branch with eigenvalue λ (rad²/s²) and unit eigenvector y of the graded
-/// matrix `g` at |ξ| = `xi` (rad/m): `None` when λ ≤ 0 away from ξ = 0; zero for λ = 0 at
-/// ξ = 0, where the caller puts the long-wave velocity.
-fn group_velocity(lambda: f64, xi: f64, g: &Graded, y: &[C64], axes: usize) -> Option<[f64; 3]> {
+/// The first `axes` components of the group velocity ∂ω/∂ξ_k = (dλ/dξ_k)/2ω (m/s, the rest
+/// zero) of the branch with eigenvalue λ (rad²/s²) and Hellmann–Feynman slopes `d` = yᴴ ∂A/∂ξ_k y
+/// of the graded matrix at |ξ| = `xi` (rad/m): `None` when λ ≤ 0 away from ξ = 0; zero for
+/// λ = 0 at ξ = 0, where the caller puts the long-wave velocity.
+fn group_velocity(lambda: f64, xi: f64, d: &[f64; 3], axes: usize) -> Option<[f64; 3]> {
     (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
         let omega = lambda.sqrt();
         std::array::from_fn(|k| {
             if omega > 0.0 && k < axes {
-                quadratic(&g.grad[k], y) / (2.0 * omega)
+                d[k] / (2.0 * omega)
             } else {
                 0.0
             }
@@ -474,19 +482,6 @@ fn from_d_lambda(lambda: f64, d: &[f64; 3]) -> Option<[f64; 3]> {
         let two_omega = 2.0 * lambda.sqrt();
         d.map(|v| v / two_omega)
     })
-}
-
-/// Re(yᴴ A y).
-pub(super) fn quadratic(a: &DMatrix<C64>, y: &[C64]) -> f64 {
-    let mut s = 0.0;
-    for i in 0..y.len() {
-        let mut row = C64::new(0.0, 0.0);
-        for j in 0..y.len() {
-            row += a[(i, j)] * y[j];
-        }
-        s += (y[i].conj() * row).re;
-    }
-    s
 }
 
 /// Kinetic-energy shares (p, s, f, r, t, o) of a mode x (original DOFs): the common

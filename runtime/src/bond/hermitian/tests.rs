@@ -1,5 +1,6 @@
 //! Tests of the packed Jacobi: every sweep gives each entry the bits of the textbook update on
-//! the full Hermitian matrix, and the AVX2 build the bits of the portable one.
+//! the full Hermitian matrix, and the AVX2 build the bits of the portable one; the batched
+//! quadratic forms are the columns' own.
 
 use super::*;
 
@@ -146,5 +147,34 @@ fn the_portable_sweeps_give_the_bits_of_the_dispatched_ones() {
         ] {
             assert_eq!(bits(x), bits(y), "n = {n}: vectors and off-diagonal");
         }
+    }
+}
+
+#[test]
+fn the_forms_are_each_columns_quadratic_form_in_either_build() {
+    let mut rng = fastrand::Rng::with_seed(13);
+    for (n, k) in [(1usize, 1usize), (3, 3), (6, 6), (7, 4), (18, 18), (24, 5)] {
+        let full = graded_hermitian(&mut rng, n, 1.0);
+        let a = DMatrix::from_fn(n, n, |i, j| full[i * n + j]);
+        let ys = DMatrix::from_fn(n, k, |_, _| C64::new(rng.f64() - 0.5, rng.f64() - 0.5));
+        let got = hermitian_forms(&a, &ys);
+        let scale = a.norm() * ys.norm_squared();
+        for (c, g) in got.iter().enumerate() {
+            let y = ys.column(c);
+            let want = (y.adjoint() * &a * y)[(0, 0)];
+            assert!(want.im.abs() <= 1e-14 * scale, "n = {n}: a Hermitian form is real");
+            assert!(
+                (g - want.re).abs() <= 1e-14 * scale,
+                "n = {n}, column {c}: {g} against {}",
+                want.re
+            );
+        }
+        let (mut u, mut v) = (vec![0.0; n * k], vec![0.0; n * k]);
+        for c in 0..k {
+            for j in 0..n {
+                (u[j * k + c], v[j * k + c]) = (ys[(j, c)].re, ys[(j, c)].im);
+            }
+        }
+        assert_eq!(bits(&forms(&a, &u, &v, n, k)), bits(&got), "n = {n}: portable build");
     }
 }

@@ -162,6 +162,9 @@ pub struct Bloch {
     pub contacts: Vec<ContactStiffness>,
     /// W = M^{-1/2} V (n_dof × n_dof): columns T (nt), relative translations, rotations.
     pub w: DMatrix<f64>,
+    /// W's non-zero entries, column by column: (row, value). A column involves one kind of
+    /// DOF, so Wᵀ X W costs the square of their count, not two dense products.
+    support: Vec<Vec<(usize, f64)>>,
     /// H(0) in the original DOFs, N/m, N, N·m.
     pub h0: DMatrix<f64>,
     /// Wᵀ H(0) W with its T rows and columns exactly zero, rad²/s².
@@ -198,6 +201,15 @@ impl Bloch {
         let masses = cell.dof_masses();
         let total_mass = cell.total_mass();
         let w = basis(cell, nt, dofs);
+        let support = w
+            .column_iter()
+            .map(|col| {
+                (col.iter().enumerate())
+                    .filter(|(_, v)| **v != 0.0)
+                    .map(|(l, v)| (l, *v))
+                    .collect()
+            })
+            .collect();
         let mut h0 = DMatrix::zeros(n, n);
         for c in &contacts {
             let k_ij = &c.k_ij_rest + &c.k_ij_lever;
@@ -218,6 +230,7 @@ impl Bloch {
         Ok(Bloch {
             contacts,
             w,
+            support,
             h0,
             a0,
             nt,
@@ -311,6 +324,28 @@ impl Bloch {
         })
     }
 
+    /// Wᵀ X W from W's non-zero entries (X n_dof × n_dof). A non-finite entry of X still
+    /// makes some entry non-finite: W is invertible, so every row of it has a non-zero entry.
+    pub(super) fn congruence(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        let (rows, n) = (x.nrows(), self.support.len());
+        let x = x.as_slice();
+        // X W, column-major.
+        let mut xw = vec![0.0; rows * n];
+        for (out, s) in xw.chunks_exact_mut(rows).zip(&self.support) {
+            for &(m, wm) in s {
+                let column = &x[m * rows..(m + 1) * rows];
+                out.iter_mut().zip(column).for_each(|(o, x)| *o += wm * x);
+            }
+        }
+        let mut a = DMatrix::zeros(n, n);
+        for (j, column) in xw.chunks_exact(rows).enumerate() {
+            for (i, s) in self.support.iter().enumerate() {
+                a[(i, j)] = s.iter().map(|&(l, wl)| wl * column[l]).sum();
+            }
+        }
+        a
+    }
+
     /// The graded matrix A = Wᴴ H W (and ∂A/∂ξ_k if `grad`), built without cancellation (see
     /// the module doc). An error if it is not finite (a Taylor polynomial overflowing).
     pub fn graded(&self, model: Model, xi: &Vector3<f64>, grad: bool) -> Result<Graded, BondError> {
@@ -327,7 +362,6 @@ impl Bloch {
     ) -> Result<Graded, BondError> {
         let ((re, im), g) = self.psi_parts(model, xi, axes);
         let (main, _) = truncations(model);
-        let wt = self.w.transpose();
         let nt = self.nt;
         // T–T blocks per contact: −2 Re ψ K and −2 d_k Re φ' K, over Σm.
         let mut tt = DMatrix::<f64>::zeros(nt, nt);
@@ -343,8 +377,8 @@ impl Bloch {
                      im: &DMatrix<f64>,
                      base: Option<&DMatrix<f64>>,
                      tt: &DMatrix<f64>| {
-            let ar = &wt * re * &self.w;
-            let ai = &wt * im * &self.w;
+            let ar = self.congruence(re);
+            let ai = self.congruence(im);
             let n = ar.nrows();
             let mut a = DMatrix::from_fn(n, n, |i, j| {
                 let b = base.map_or(0.0, |b| b[(i, j)]);

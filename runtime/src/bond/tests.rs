@@ -853,3 +853,29 @@ fn hermitian_jacobi_agrees_with_nalgebra_and_keeps_exact_zeros() {
     let nan = DMatrix::from_element(2, 2, C64::new(f64::NAN, 0.0));
     assert!(hermitian_eigen(&nan, false).is_err());
 }
+
+#[test]
+fn the_sparse_congruence_is_the_dense_product_for_every_cell() {
+    let mut rng = fastrand::Rng::with_seed(21);
+    let (_, two, four) = running_bond_supercells();
+    let cells = [one_block("running-bond-wall").1, two, four];
+    for cell in &cells {
+        let bloch = bloch::Bloch::new(cell).unwrap();
+        let n = bloch.w.nrows();
+        let x = nalgebra::DMatrix::from_fn(n, n, |_, _| rng.f64() - 0.5);
+        let want = bloch.w.transpose() * &x * &bloch.w;
+        let got = bloch.congruence(&x);
+        let scale = x.norm() * bloch.w.norm_squared();
+        assert!(
+            (&got - &want).norm() <= 1e-14 * scale,
+            "n = {n}: {:e} against {scale:e}",
+            (&got - &want).norm()
+        );
+        let mut inf = x.clone();
+        inf[(n - 1, 0)] = f64::INFINITY;
+        assert!(
+            bloch.congruence(&inf).iter().any(|v| !v.is_finite()),
+            "n = {n}: a non-finite entry is not lost"
+        );
+    }
+}

@@ -162,7 +162,10 @@ fn the_forms_are_each_columns_quadratic_form_in_either_build() {
         for (c, g) in got.iter().enumerate() {
             let y = ys.column(c);
             let want = (y.adjoint() * &a * y)[(0, 0)];
-            assert!(want.im.abs() <= 1e-14 * scale, "n = {n}: a Hermitian form is real");
+            assert!(
+                want.im.abs() <= 1e-14 * scale,
+                "n = {n}: a Hermitian form is real"
+            );
             assert!(
                 (g - want.re).abs() <= 1e-14 * scale,
                 "n = {n}, column {c}: {g} against {}",
@@ -175,6 +178,10 @@ fn the_forms_are_each_columns_quadratic_form_in_either_build() {
                 (u[j * k + c], v[j * k + c]) = (ys[(j, c)].re, ys[(j, c)].im);
             }
         }
-        assert_eq!(bits(&forms(&a, &u, &v, n, k)), bits(&got), "n = {n}: portable build");
+        assert_eq!(
+            bits(&forms(&a, &u, &v, n, k)),
+            bits(&got),
+            "n = {n}: portable build"
+        );
     }
 }

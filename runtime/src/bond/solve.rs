@@ -96,10 +96,11 @@ pub struct BranchSpeeds {
 /// model, its bending column condensed (`plate`).
 ///
 /// # Performance
-/// Dense, allocating, O(n_dof³) per point. Measured (release, shared 2-core machine, ISC,
-/// running bond): [`BondDispersion::solve`] 14 µs / 33 µs / 101 µs and
-/// [`BondDispersion::omega2`] 6 µs / 15 µs / 50 µs for 1, 2, 4 blocks (n_dof 3, 6, 12); the
-/// specialised one-block engine is far faster for one block.
+/// Dense, allocating, O(n_dof³) per point. Measured (`cargo bench --bench dispersion --
+/// cell_point`, ISC, 2-core VM, 2026-12-25 07:34, the fastest of six medians):
+/// [`BondDispersion::solve`] 7.95 µs on the Flemish bond (n_dof 6, compiled) and 112.5 µs on
+/// the Flemish wall (n_dof 18, its flexural column condensed); the specialised one-block engine
+/// is far faster for one block.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BondDispersion {
     cell: Cell,

@@ -268,6 +268,23 @@ fn two_runs(x: &mut [f64], n: usize, p: usize, q: usize, len: usize) -> (&mut [f
     (&mut head[p * n..p * n + len], &mut tail[..len])
 }
 
+/// The rotation (t, c, s) that annihilates a pivot of modulus `babs` between diagonal entries
+/// `d` = a_qq − a_pp apart: t = 2|b| sign(d)/(|d| + √(d² + 4|b|²)), 1 + t² = 2r/h, or t = |b|/d,
+/// c = 1 once |d| > 1e8 |b|.
+#[inline(always)]
+pub(super) fn angle(babs: f64, d: f64) -> (f64, f64, f64) {
+    if d.abs() > 1e8 * babs {
+        let t = babs / d;
+        (t, 1.0, t)
+    } else {
+        let r = d.hypot(2.0 * babs);
+        let h = d.abs() + r;
+        let two_b = if d < 0.0 { -2.0 * babs } else { 2.0 * babs };
+        let inv = 1.0 / (2.0 * r * h).sqrt();
+        (two_b / h, h * inv, two_b * inv)
+    }
+}
+
 /// Annihilates the entry (p, q), p < q, unless negligible; returns whether it rotated. `m` is
 /// the strict upper triangle ((i, j), i < j, at j n + i), `d` the diagonal, `v` the accumulated
 /// eigenvectors (column j at j n; may be empty).
@@ -287,22 +304,7 @@ fn rotate(m: &mut Parts, d: &mut [f64], v: &mut Parts, n: usize, p: usize, q: us
     }
     let w = b / babs;
     let wc = w.conj();
-    let dq = aqq - app;
-    let (t, c, s);
-    if dq.abs() > 1e8 * babs {
-        t = babs / dq;
-        c = 1.0;
-        s = t;
-    } else {
-        // t = 2|b| sign(d)/(|d| + √(d² + 4|b|²)), 1 + t² = 2r/h.
-        let r = dq.hypot(2.0 * babs);
-        let h = dq.abs() + r;
-        let two_b = if dq < 0.0 { -2.0 * babs } else { 2.0 * babs };
-        t = two_b / h;
-        let inv = 1.0 / (2.0 * r * h).sqrt();
-        c = h * inv;
-        s = two_b * inv;
-    }
+    let (t, c, s) = angle(babs, aqq - app);
     let rot = Rotation {
         c,
         s,

@@ -5,8 +5,8 @@
 use super::*;
 
 /// The textbook cyclic Jacobi on the full Hermitian matrix (row-major, both triangles written,
-/// eigenvectors row-major), with the rotation of [`rotate`]: the reference whose bits the packed
-/// storage must keep. Returns the diagonal, the eigenvectors (column j at j n) and the sweeps.
+/// eigenvectors row-major), with the rotation angle of [`angle`]: the reference whose bits the
+/// packed storage must keep. Returns the diagonal, the eigenvectors (column j at j n) and the sweeps.
 fn full_reference(a: &[C64], n: usize) -> (Vec<f64>, Vec<C64>, u32) {
     let mut m = a.to_vec();
     let mut v = vec![C64::new(0.0, 0.0); n * n];
@@ -24,18 +24,7 @@ fn full_reference(a: &[C64], n: usize) -> (Vec<f64>, Vec<C64>, u32) {
                 }
                 rotated = true;
                 let wc = (b / babs).conj();
-                let d = aqq - app;
-                let (t, c, s);
-                if d.abs() > 1e8 * babs {
-                    (t, c, s) = (babs / d, 1.0, babs / d);
-                } else {
-                    let r = d.hypot(2.0 * babs);
-                    let h = d.abs() + r;
-                    let two_b = if d < 0.0 { -2.0 * babs } else { 2.0 * babs };
-                    t = two_b / h;
-                    let inv = 1.0 / (2.0 * r * h).sqrt();
-                    (c, s) = (h * inv, two_b * inv);
-                }
+                let (t, c, s) = angle(babs, aqq - app);
                 let (sw, cw) = (wc * s, wc * c);
                 for r in (0..n).filter(|&r| r != p && r != q) {
                     let (x, y) = (m[r * n + p], m[r * n + q]);

@@ -5,7 +5,7 @@
 use continuumnize::any_dispersion::AnyDispersion;
 use continuumnize::bond::{self, BondDispersion};
 use continuumnize::packings::{
-    FlemishBond, FlemishWall, MultiLeafWall, RunningBond, RunningBondWall,
+    EnglishBond, FlemishBond, FlemishWall, MultiLeafWall, RunningBond, RunningBondWall,
 };
 use continuumnize::velocities::{long_waves, spin_frequency};
 use continuumnize::{
@@ -832,5 +832,53 @@ proptest! {
         for (x, y) in w0.iter().zip(&w1) {
             prop_assert!((x - y).abs() <= 1e-9 * w0[2], "{} vs {}", x, y);
         }
+    }
+}
+
+/// A branch through ω² = 0 with a slope has an infinite group velocity there: the English
+/// bond's under OC along 90°, which turns unstable at ξa = 1 (a = 0.0375 m). Where its ω² is
+/// zero to rounding the solver gives no group velocity, not its slope over noise (−3.3e11 m/s
+/// before); just before, a finite one; every other branch keeps its own.
+#[test]
+fn a_branch_through_zero_frequency_has_no_group_velocity_there() {
+    let p = EnglishBond::packing();
+    let cell = p.cell(&p.default_params(), &Material::PAPER).unwrap();
+    let solver = BondDispersion::new(cell).unwrap();
+    let dir = Direction::degrees(90.0);
+    let xi = 1.0 / 0.0375;
+    let point = solver.solve(Model::Oc, dir, xi).unwrap();
+    let largest = point
+        .branches
+        .iter()
+        .map(|b| b.omega2.abs())
+        .fold(0.0, f64::max);
+    let tiny = |w: f64| w.abs() <= 1e-12 * largest;
+    let zero: Vec<_> = point.branches.iter().filter(|b| tiny(b.omega2)).collect();
+    assert_eq!(
+        zero.len(),
+        1,
+        "one branch at ω² = 0 to rounding: {:?}",
+        point.branches
+    );
+    assert_eq!(zero[0].group_velocity, None, "{:?}", zero[0]);
+    for b in point
+        .branches
+        .iter()
+        .filter(|b| b.omega2 > 0.0 && !tiny(b.omega2))
+    {
+        assert!(b.group_velocity.is_some(), "{b:?}");
+    }
+    let speeds = solver.speeds_at(Model::Oc, dir.unit() * xi).unwrap();
+    for (w, v) in speeds.omega2.iter().zip(&speeds.in_plane) {
+        assert_eq!(
+            v.is_none(),
+            *w <= 0.0 || tiny(*w),
+            "ω² {w:e}: in-plane speed {v:?}"
+        );
+    }
+    let before = solver.solve(Model::Oc, dir, 0.99 * xi).unwrap();
+    for b in before.branches.iter().filter(|b| b.omega2 > 0.0) {
+        let v = b.group_velocity.expect("a stable branch's group velocity");
+        assert!(v.iter().all(|x| x.is_finite() && x.abs() < 1e6), "{b:?}");
     }
 }

@@ -27,7 +27,8 @@ pub struct BondBranch {
     /// Mode (re, im) per DOF, block after block, mass-normalised XᴴMX = 1, kg^-1/2 (the
     /// largest mass-weighted component real and positive).
     pub mode: Vec<(f64, f64)>,
-    /// Group velocity ∇_ξ ω, m/s; `None` when ω² ≤ 0 away from ξ = 0.
+    /// Group velocity ∇_ξ ω, m/s; `None` when ω² ≤ 0 away from ξ = 0, or when ω² is zero to
+    /// rounding there (a branch through ω² = 0 with a slope, whose group velocity is infinite).
     pub group_velocity: Option<[f64; 3]>,
     /// Stable or unstable.
     pub status: Status,
@@ -176,7 +177,8 @@ impl BondDispersion {
             let v = if condensed {
                 from_d_lambda(lambda, &d_lambda[col])
             } else {
-                group_velocity(lambda, xi, &d_lambda[col], 2)
+                let y = &eig.vectors.as_slice()[col * n..(col + 1) * n];
+                plain_velocity(lambda, xi, largest, &g.a, y, &d_lambda[col], 2)
             };
             in_plane.push(v.map(|v| v[0].hypot(v[1])));
         }
@@ -280,7 +282,7 @@ impl BondDispersion {
             let v = if condensed {
                 from_d_lambda(lambda, &d_lambda[col])
             } else {
-                group_velocity(lambda, xi, &d_lambda[col], 3)
+                plain_velocity(lambda, xi, largest, &g.a, &y, &d_lambda[col], 3)
             };
             branches.push(self.branch(col, lambda, y, v, &e));
         }
@@ -471,6 +473,41 @@ fn group_velocity(lambda: f64, xi: f64, d: &[f64; 3], axes: usize) -> Option<[f6
             }
         })
     })
+}
+
+/// [`group_velocity`] on the plain path, or `None` where λ is zero to rounding away from ξ = 0
+/// ([`zero_to_rounding`]; only a λ below 1e-6 of the point's `largest` |λ| can be): there ω is
+/// noise, and a slope over 2ω is noise over noise (a branch through ω² = 0 with a slope, as a
+/// mechanism of a model that turns unstable beside it, has an infinite one).
+fn plain_velocity(
+    lambda: f64,
+    xi: f64,
+    largest: f64,
+    a: &DMatrix<C64>,
+    y: &[C64],
+    d: &[f64; 3],
+    axes: usize,
+) -> Option<[f64; 3]> {
+    if xi != 0.0 && lambda > 0.0 && lambda <= 1e-6 * largest && zero_to_rounding(lambda, a, y) {
+        return None;
+    }
+    group_velocity(lambda, xi, d, axes)
+}
+
+/// Whether λ (rad²/s²), with unit eigenvector `y` of the Hermitian `a`, lies below
+/// 16 n ε |y|ᵀ|a||y|: the first-order change of λ when every entry of `a` moves by ε of itself,
+/// the size of the solver's own error. A graded acoustic λ at tiny ξ lies far above it (its
+/// eigenvector lives where the entries are as small as λ); a λ that is zero up to the
+/// cancellation of O(‖a‖) entries does not.
+fn zero_to_rounding(lambda: f64, a: &DMatrix<C64>, y: &[C64]) -> bool {
+    let n = y.len();
+    let mut bound = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            bound += y[i].norm() * a[(i, j)].norm() * y[j].norm();
+        }
+    }
+    lambda <= 16.0 * n as f64 * f64::EPSILON * bound
 }
 
 /// dλ/dξ_k (k = x, y, z) of every branch of a point, rad²/s² per rad/m.

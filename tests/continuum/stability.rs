@@ -836,16 +836,18 @@ proptest! {
 }
 
 /// A branch through ω² = 0 with a slope has an infinite group velocity there: the English
-/// bond's under OC along 90°, which turns unstable at ξa = 1 (a = 0.0375 m). Where its ω² is
+/// bond's under OC along 90°, which turns unstable at ξa = 1 (a = a2, the half course height,
+/// as `dispersion` takes it along 90°). Where its ω² is
 /// zero to rounding the solver gives no group velocity, not its slope over noise (−3.3e11 m/s
 /// before); just before, a finite one; every other branch keeps its own.
 #[test]
 fn a_branch_through_zero_frequency_has_no_group_velocity_there() {
     let p = EnglishBond::packing();
-    let cell = p.cell(&p.default_params(), &Material::PAPER).unwrap();
+    let params = p.default_params();
+    let cell = p.cell(&params, &Material::PAPER).unwrap();
     let solver = BondDispersion::new(cell).unwrap();
     let dir = Direction::degrees(90.0);
-    let xi = 1.0 / 0.0375;
+    let xi = 1.0 / params.get("a2").unwrap();
     let point = solver.solve(Model::Oc, dir, xi).unwrap();
     let largest = point
         .branches

@@ -174,12 +174,8 @@ impl BondDispersion {
                 acoustic_at_zero.push(col);
             }
             omega2.push(lambda);
-            let v = if condensed {
-                from_d_lambda(lambda, &d_lambda[col])
-            } else {
-                let y = &eig.vectors.as_slice()[col * n..(col + 1) * n];
-                plain_velocity(lambda, xi, largest, &g.a, y, &d_lambda[col], 2)
-            };
+            let y = &eig.vectors.as_slice()[col * n..(col + 1) * n];
+            let v = velocity(condensed, lambda, xi, largest, &g.a, y, &d_lambda[col]);
             in_plane.push(v.map(|v| v[0].hypot(v[1])));
         }
         if !acoustic_at_zero.is_empty() {
@@ -278,12 +274,7 @@ impl BondDispersion {
                 acoustic_at_zero.push(col);
             }
             let y: Vec<C64> = eig.vectors.column(col).iter().copied().collect();
-            // The condensed column's dλ/dξ where it is given (the plain form cancels there).
-            let v = if condensed {
-                from_d_lambda(lambda, &d_lambda[col])
-            } else {
-                plain_velocity(lambda, xi, largest, &g.a, &y, &d_lambda[col], 3)
-            };
+            let v = velocity(condensed, lambda, xi, largest, &g.a, &y, &d_lambda[col]);
             branches.push(self.branch(col, lambda, y, v, &e));
         }
         if !acoustic_at_zero.is_empty() {
@@ -458,40 +449,40 @@ fn along_the_ray(
     Ok(())
 }
 
-/// The first `axes` components of the group velocity ∂ω/∂ξ_k = (dλ/dξ_k)/2ω (m/s, the rest
-/// zero) of the branch with eigenvalue λ (rad²/s²) and Hellmann–Feynman slopes `d` = yᴴ ∂A/∂ξ_k y
-/// of the graded matrix at |ξ| = `xi` (rad/m): `None` when λ ≤ 0 away from ξ = 0; zero for
-/// λ = 0 at ξ = 0, where the caller puts the long-wave velocity.
-fn group_velocity(lambda: f64, xi: f64, d: &[f64; 3], axes: usize) -> Option<[f64; 3]> {
+/// The group velocity ∂ω/∂ξ_k = (dλ/dξ_k)/2ω (m/s) of the branch with eigenvalue λ (rad²/s²)
+/// and Hellmann–Feynman slopes `d` = yᴴ ∂A/∂ξ_k y of the graded matrix (zero beyond its
+/// gradients) at |ξ| = `xi` (rad/m): `None` when λ ≤ 0 away from ξ = 0; zero for λ = 0 at
+/// ξ = 0, where the caller puts the long-wave velocity.
+fn group_velocity(lambda: f64, xi: f64, d: &[f64; 3]) -> Option<[f64; 3]> {
     (lambda > 0.0 || (xi == 0.0 && lambda == 0.0)).then(|| {
         let omega = lambda.sqrt();
-        std::array::from_fn(|k| {
-            if omega > 0.0 && k < axes {
-                d[k] / (2.0 * omega)
-            } else {
-                0.0
-            }
-        })
+        d.map(|d| if omega > 0.0 { d / (2.0 * omega) } else { 0.0 })
     })
 }
 
-/// [`group_velocity`] on the plain path, or `None` where λ is zero to rounding away from ξ = 0
-/// ([`zero_to_rounding`]; only a λ below 1e-6 of the point's `largest` |λ| can be): there ω is
-/// noise, and a slope over 2ω is noise over noise (a branch through ω² = 0 with a slope, as a
-/// mechanism of a model that turns unstable beside it, has an infinite one).
-fn plain_velocity(
+/// A branch's group velocity (m/s) from its slopes `d` (rad²/s² per rad/m). Where the
+/// flexural column was `condensed`, [`from_d_lambda`] (the plain form cancels there, and that
+/// branch's λ ∝ ξ⁴ lies below the plain matrix's rounding by design). Else [`group_velocity`],
+/// or `None` where λ is zero to rounding away from ξ = 0 ([`zero_to_rounding`]; only a λ below
+/// 1e-6 of the point's `largest` |λ| can be): there ω is noise, and a slope over 2ω is noise
+/// over noise (a branch through ω² = 0 with a slope, as a mechanism of a model that turns
+/// unstable beside it, has an infinite one).
+fn velocity(
+    condensed: bool,
     lambda: f64,
     xi: f64,
     largest: f64,
     a: &DMatrix<C64>,
     y: &[C64],
     d: &[f64; 3],
-    axes: usize,
 ) -> Option<[f64; 3]> {
+    if condensed {
+        return from_d_lambda(lambda, d);
+    }
     if xi != 0.0 && lambda > 0.0 && lambda <= 1e-6 * largest && zero_to_rounding(lambda, a, y) {
         return None;
     }
-    group_velocity(lambda, xi, d, axes)
+    group_velocity(lambda, xi, d)
 }
 
 /// Whether λ (rad²/s²), with unit eigenvector `y` of the Hermitian `a`, lies below
